@@ -1,0 +1,35 @@
+cmake_minimum_required(VERSION 3.25)
+project(mimic VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+
+option(MIMIC_WERROR "Treat warnings as errors" OFF)
+option(MIMIC_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
+option(MIMIC_TSAN "Build with ThreadSanitizer" OFF)
+option(MIMIC_BUILD_TESTS "Build tests" ON)
+option(MIMIC_BUILD_BENCH "Build benchmarks" ON)
+
+include(MimicOptions)
+include(MimicIdl)
+
+find_package(fastcdr REQUIRED)
+find_package(fastrtps REQUIRED)
+find_package(CycloneDDS REQUIRED)
+find_package(yaml-cpp REQUIRED)
+find_package(spdlog REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(tl-expected REQUIRED)
+find_package(Threads REQUIRED)
+
+add_subdirectory(idl)
+add_subdirectory(components)
+add_subdirectory(tools)
+
+if(MIMIC_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,40 @@
+#pragma once
+// The interface each DDS vendor implements behind the facade.
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "mimic/core/dds.hpp"
+#include "mimic/core/type_support_def.hpp"
+
+namespace mimic::dds {
+
+class Participant::Backend {
+ public:
+  virtual ~Backend() = default;
+  virtual std::unique_ptr<detail::WriterImpl> make_writer(const TypeSupport& ts,
+                                                          const std::string& topic,
+                                                          const Qos& qos) = 0;
+  virtual std::unique_ptr<detail::ReaderImpl> make_reader(const TypeSupport& ts,
+                                                          const std::string& topic, const Qos& qos,
+                                                          std::shared_ptr<detail::Signal> signal) = 0;
+  virtual std::vector<DiscoveredParticipant> participants() const = 0;
+  virtual std::vector<DiscoveredEndpoint> endpoints() const = 0;
+};
+
+Expected<std::unique_ptr<Participant::Backend>> make_fast_backend(const DdsConfig& cfg,
+                                                                   const std::string& name);
+Expected<std::unique_ptr<Participant::Backend>> make_cyclone_backend(const DdsConfig& cfg,
+                                                                      const std::string& name);
+
+// Network helpers shared by both backends.
+// Resolves an interface name ("lo", "eth0") or an IPv4 address to an IPv4 address string.
+Expected<std::string> interface_address(const std::string& name_or_address);
+// RTPS well-known ports (DDSI-RTPS 2.x, section 9.6.1.1): PB=7400, DG=250, PG=2, d1=10, d3=11.
+inline int metatraffic_unicast_port(int domain, int participant_index) {
+  return 7400 + 250 * domain + 10 + 2 * participant_index;
+}
+std::string hex(const uint8_t* data, size_t n);
+uint64_t hash_bytes(const uint8_t* data, size_t n);
+
+}  // namespace mimic::dds

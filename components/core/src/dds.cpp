@@ -1,0 +1,168 @@
+// Vendor-neutral parts of the facade: profiles, signals, sequence tracking, backend dispatch.
+#include "mimic/core/dds.hpp"
+
+#include <arpa/inet.h>
+#include <ifaddrs.h>
+#include <netinet/in.h>
+
+#include <cstdlib>
+
+#include "mimic/core/backend.hpp"
+
+namespace mimic::dds {
+
+const char* to_string(Vendor v) { return v == Vendor::fast ? "fast" : "cyclone"; }
+
+Expected<Vendor> parse_vendor(const std::string& s) {
+  if (s == "fast" || s == "fastdds" || s == "fastrtps") return Vendor::fast;
+  if (s == "cyclone" || s == "cyclonedds") return Vendor::cyclone;
+  return fail("unknown DDS vendor '" + s + "' (expected fast or cyclone)");
+}
+
+Vendor resolve_vendor(const DdsConfig& cfg) {
+  std::string v = cfg.vendor;
+  if (v == "auto") {
+    const char* env = std::getenv("MIMIC_DDS");
+    v = (env != nullptr && *env != '\0') ? env : "fast";
+  }
+  auto parsed = parse_vendor(v);
+  if (!parsed) throw StartError(parsed.error().message);
+  return *parsed;
+}
+
+Expected<Qos> Qos::by_name(const std::string& name) {
+  for (const Qos& q : {sensor_stream(), command(), state_latched(), video()}) {
+    if (q.name == name) return q;
+  }
+  return fail("unknown QoS profile '" + name +
+              "' (expected sensor_stream, command, state_latched or video)");
+}
+
+namespace detail {
+
+void Signal::notify() {
+  std::function<void()> cb;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    pending_ = true;
+    cb = callback_;
+  }
+  cv_.notify_all();
+  if (cb) cb();
+}
+
+bool Signal::wait_until(int64_t deadline_mono_ns) {
+  std::unique_lock<std::mutex> lock(mutex_);
+  while (!pending_) {
+    const int64_t left = deadline_mono_ns - mono_now_ns();
+    if (left <= 0) return false;
+    cv_.wait_for(lock, std::chrono::nanoseconds(left));
+  }
+  pending_ = false;
+  return true;
+}
+
+void Signal::set_callback(std::function<void()> cb) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  callback_ = std::move(cb);
+}
+
+void SequenceTracker::observe(uint64_t writer_id, uint64_t seq) {
+  ++received_;
+  auto [it, inserted] = last_.try_emplace(writer_id, seq);
+  if (inserted) return;  // the first sample of a writer sets the baseline
+  const uint64_t last = it->second;
+  if (seq > last) {
+    gaps_ += seq - last - 1;
+    it->second = seq;
+  } else {
+    ++out_of_order_;  // duplicate or older than the newest seen
+  }
+}
+
+}  // namespace detail
+
+std::string hex(const uint8_t* data, size_t n) {
+  static const char* digits = "0123456789abcdef";
+  std::string s;
+  s.reserve(2 * n);
+  for (size_t i = 0; i < n; ++i) {
+    s.push_back(digits[data[i] >> 4]);
+    s.push_back(digits[data[i] & 15]);
+  }
+  return s;
+}
+
+uint64_t hash_bytes(const uint8_t* data, size_t n) {
+  uint64_t h = 1469598103934665603ULL;  // FNV-1a
+  for (size_t i = 0; i < n; ++i) {
+    h ^= data[i];
+    h *= 1099511628211ULL;
+  }
+  return h;
+}
+
+Expected<std::string> interface_address(const std::string& name_or_address) {
+  in_addr probe{};
+  if (inet_pton(AF_INET, name_or_address.c_str(), &probe) == 1) return name_or_address;
+  ifaddrs* list = nullptr;
+  if (getifaddrs(&list) != 0) return fail("getifaddrs failed");
+  std::string found;
+  for (ifaddrs* a = list; a != nullptr; a = a->ifa_next) {
+    if (a->ifa_addr == nullptr || a->ifa_addr->sa_family != AF_INET) continue;
+    if (name_or_address != a->ifa_name) continue;
+    char buf[INET_ADDRSTRLEN] = {};
+    inet_ntop(AF_INET, &reinterpret_cast<sockaddr_in*>(a->ifa_addr)->sin_addr, buf, sizeof buf);
+    found = buf;
+    break;
+  }
+  freeifaddrs(list);
+  if (found.empty()) return fail("network interface '" + name_or_address + "' has no IPv4 address");
+  return found;
+}
+
+Expected<std::shared_ptr<Participant>> Participant::create(const DdsConfig& cfg,
+                                                           const std::string& name) {
+  Vendor vendor{};
+  try {
+    vendor = resolve_vendor(cfg);
+  } catch (const StartError& e) {
+    return fail(e.what());
+  }
+  if (cfg.domain_id < 0 || cfg.domain_id > 232) return fail("dds.domain_id must be 0..232");
+  auto backend = vendor == Vendor::fast ? make_fast_backend(cfg, name) : make_cyclone_backend(cfg, name);
+  if (!backend) return fail(std::string(to_string(vendor)) + ": " + backend.error().message);
+  return std::shared_ptr<Participant>(new Participant(cfg, name, vendor, std::move(*backend)));
+}
+
+Participant::Participant(DdsConfig cfg, std::string name, Vendor v, std::unique_ptr<Backend> b)
+    : cfg_(std::move(cfg)), name_(std::move(name)), vendor_(v), backend_(std::move(b)) {}
+
+Participant::~Participant() = default;
+
+std::string Participant::full_topic(const std::string& topic) const {
+  if (cfg_.topic_namespace.empty()) return topic;
+  return cfg_.topic_namespace + "/" + topic;
+}
+
+std::unique_ptr<detail::WriterImpl> Participant::make_writer(const TypeSupport& ts,
+                                                             const std::string& topic,
+                                                             const Qos& qos) {
+  return backend_->make_writer(ts, topic, qos);
+}
+
+std::unique_ptr<detail::ReaderImpl> Participant::make_reader(const TypeSupport& ts,
+                                                             const std::string& topic,
+                                                             const Qos& qos,
+                                                             std::shared_ptr<detail::Signal> signal) {
+  return backend_->make_reader(ts, topic, qos, std::move(signal));
+}
+
+std::vector<DiscoveredParticipant> Participant::discovered_participants() const {
+  return backend_->participants();
+}
+std::vector<DiscoveredEndpoint> Participant::discovered_endpoints() const {
+  return backend_->endpoints();
+}
+
+}  // namespace mimic::dds

@@ -1,0 +1,7 @@
+#pragma once
+namespace mimic::cli {
+int ping_main(int argc, char** argv);
+int pong_main(int argc, char** argv);
+int topics_main(int argc, char** argv);
+int echo_main(int argc, char** argv);
+}  // namespace mimic::cli
