@@ -1,0 +1,13 @@
+foreach(t runtime_test shm_test)
+  if(t STREQUAL runtime_test)
+    add_executable(${t} runtime_test.cpp facade_test.cpp)
+  else()
+    add_executable(${t} ${t}.cpp)
+  endif()
+  target_link_libraries(${t} PRIVATE mimic_test_support mimic_options)
+  target_compile_definitions(${t} PRIVATE MIMIC_CLI_EXE="$<TARGET_FILE:mimic>")
+  add_dependencies(${t} mimic)
+endforeach()
+gtest_discover_tests(runtime_test PROPERTIES TIMEOUT 60 LABELS integration)
+# /dev/shm is host-wide: the leftover check must not overlap with other tests.
+gtest_discover_tests(shm_test PROPERTIES TIMEOUT 60 LABELS integration RUN_SERIAL TRUE)

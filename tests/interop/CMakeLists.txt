@@ -1,0 +1,13 @@
+add_executable(mimic_interop_peer peer.cpp)
+target_link_libraries(mimic_interop_peer PRIVATE mimic_core mimic_options)
+
+add_executable(interop_all_types_test all_types_test.cpp)
+target_link_libraries(interop_all_types_test PRIVATE mimic_test_support mimic_options)
+target_compile_definitions(interop_all_types_test PRIVATE MIMIC_PEER_EXE="$<TARGET_FILE:mimic_interop_peer>")
+add_dependencies(interop_all_types_test mimic_interop_peer)
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/c_echo.cmake)
+  include(c_echo.cmake)
+  target_compile_definitions(interop_all_types_test PRIVATE MIMIC_C_ECHO_EXE="$<TARGET_FILE:mimic_c_echo>")
+  add_dependencies(interop_all_types_test mimic_c_echo)
+endif()
+gtest_discover_tests(interop_all_types_test PROPERTIES TIMEOUT 120 LABELS interop)

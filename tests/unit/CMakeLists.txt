@@ -1,0 +1,3 @@
+add_executable(core_unit_test config_test.cpp sequence_test.cpp introspect_test.cpp)
+target_link_libraries(core_unit_test PRIVATE mimic_test_support mimic_options)
+gtest_discover_tests(core_unit_test PROPERTIES TIMEOUT 30 LABELS unit)
