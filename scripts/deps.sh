@@ -1,0 +1,29 @@
+#!/usr/bin/env bash
+# Installs every Debian 12 package mimic needs to build, test and run. Idempotent.
+set -euo pipefail
+PACKAGES=(
+  build-essential cmake ninja-build pkg-config python3 git
+  # DDS: Fast DDS 2.9 + fastddsgen, Cyclone DDS 0.10 (C API, idlc, ddsperf)
+  libfastrtps-dev fastddsgen fastdds-tools libfastcdr-dev cyclonedds-dev cyclonedds-tools
+  # core libraries
+  libyaml-cpp-dev libspdlog-dev libfmt-dev libcli11-dev libexpected-dev
+  # tests and benchmarks
+  libgtest-dev libgmock-dev libbenchmark-dev iproute2 procps
+)
+SUDO=""
+if [ "$(id -u)" -ne 0 ]; then
+  command -v sudo >/dev/null || { echo "deps.sh: run as root or install sudo" >&2; exit 1; }
+  SUDO=sudo
+fi
+missing=()
+for p in "${PACKAGES[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "deps.sh: all ${#PACKAGES[@]} packages present"
+  exit 0
+fi
+echo "deps.sh: installing ${missing[*]}"
+export DEBIAN_FRONTEND=noninteractive
+$SUDO apt-get update -qq
+$SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
