@@ -209,8 +209,10 @@ std::string cyclone_xml(const DdsConfig& cfg) {
     x << "</Peers>";
   }
   x << "</Discovery><Internal>";
-  x << "<SocketReceiveBufferSize min=\"" << cfg.socket_buffer_bytes << "B\"/>";
-  x << "<SocketSendBufferSize min=\"" << cfg.socket_buffer_bytes << "B\"/>";
+  // "min": Cyclone refuses to start if it cannot get it, so never ask above the kernel's limit
+  const int buffer = effective_socket_buffer(cfg.socket_buffer_bytes);
+  x << "<SocketReceiveBufferSize min=\"" << buffer << "B\"/>";
+  x << "<SocketSendBufferSize min=\"" << buffer << "B\"/>";
   x << "</Internal></Domain></CycloneDDS>";
   return x.str();
 }

@@ -6,6 +6,9 @@
 #include <netinet/in.h>
 
 #include <cstdlib>
+#include <fstream>
+
+#include "mimic/core/log.hpp"
 
 #include "mimic/core/backend.hpp"
 
@@ -100,6 +103,25 @@ uint64_t hash_bytes(const uint8_t* data, size_t n) {
     h *= 1099511628211ULL;
   }
   return h;
+}
+
+int effective_socket_buffer(int requested) {
+  int limit = requested;
+  for (const char* f : {"/proc/sys/net/core/rmem_max", "/proc/sys/net/core/wmem_max"}) {
+    std::ifstream in(f);
+    long v = 0;
+    if (in >> v && v > 0 && v < limit) limit = static_cast<int>(v);
+  }
+  if (limit < requested) {
+    static RateLimit once(3600);
+    if (once.ready()) {
+      log().warn(
+          "dds.socket_buffer_bytes={} but the kernel allows {}; large samples may be lost. Raise it with "
+          "`sysctl -w net.core.rmem_max={} net.core.wmem_max={}`",
+          requested, limit, requested, requested);
+    }
+  }
+  return limit;
 }
 
 Expected<std::string> interface_address(const std::string& name_or_address) {

@@ -258,9 +258,10 @@ Expected<std::unique_ptr<Participant::Backend>> make_fast_backend(const DdsConfi
   pq.name(name);
   auto& builtin = pq.wire_protocol().builtin;
 
+  const auto buffer = static_cast<uint32_t>(effective_socket_buffer(cfg.socket_buffer_bytes));
   auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
-  udp->sendBufferSize = static_cast<uint32_t>(cfg.socket_buffer_bytes);
-  udp->receiveBufferSize = static_cast<uint32_t>(cfg.socket_buffer_bytes);
+  udp->sendBufferSize = buffer;
+  udp->receiveBufferSize = buffer;
   udp->maxMessageSize = static_cast<uint32_t>(cfg.max_message_bytes);
   for (const auto& itf : cfg.interfaces) {
     auto addr = interface_address(itf);
@@ -273,8 +274,8 @@ Expected<std::unique_ptr<Participant::Backend>> make_fast_backend(const DdsConfi
     pq.transport().user_transports.push_back(shm);
   }
   pq.transport().user_transports.push_back(udp);
-  pq.transport().send_socket_buffer_size = static_cast<uint32_t>(cfg.socket_buffer_bytes);
-  pq.transport().listen_socket_buffer_size = static_cast<uint32_t>(cfg.socket_buffer_bytes);
+  pq.transport().send_socket_buffer_size = buffer;
+  pq.transport().listen_socket_buffer_size = buffer;
 
   if (!cfg.discovery_server.empty()) {
     auto loc = udp_locator(cfg.discovery_server, 11811);

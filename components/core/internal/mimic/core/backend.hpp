@@ -35,6 +35,9 @@ inline int metatraffic_unicast_port(int domain, int participant_index) {
   return 7400 + 250 * domain + 10 + 2 * participant_index;
 }
 std::string hex(const uint8_t* data, size_t n);
+// The socket buffer size the kernel will grant (net.core.rmem_max / wmem_max, the smaller), and a
+// warning in the log when the configured size is above it.
+int effective_socket_buffer(int requested);
 uint64_t hash_bytes(const uint8_t* data, size_t n);
 
 }  // namespace mimic::dds
