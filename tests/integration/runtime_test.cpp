@@ -93,6 +93,10 @@ TEST_P(RuntimeVendorTest, PublishesHealthAndExitsCleanlyWithinOneSecondOfSigterm
     if (finalized) break;
   }
   EXPECT_TRUE(finalized);
+  // a peer that left cleanly is unmatched at once, so readers can tell their source is gone
+  const int64_t gone_deadline = mono_now_ns() + 5'000'000'000LL;
+  while (health->matched_writers() > 0 && mono_now_ns() < gone_deadline) std::this_thread::sleep_for(milliseconds(10));
+  EXPECT_EQ(health->matched_writers(), 0u);
 }
 
 INSTANTIATE_TEST_SUITE_P(Vendors, RuntimeVendorTest, testing::Values("fast", "cyclone"));
