@@ -33,6 +33,8 @@ struct Pair {
   int domain;
 };
 
+void PrintTo(const Pair& p, std::ostream* os) { *os << p.local << "->" << p.peer; }
+
 std::string PairName(const testing::TestParamInfo<Pair>& info) {
   std::string s = std::string(info.param.local) + "_to_" + info.param.peer;
   for (auto& c : s) c = (c == '-') ? '_' : c;
