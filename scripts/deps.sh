@@ -7,6 +7,8 @@ PACKAGES=(
   libfastrtps-dev fastddsgen fastdds-tools libfastcdr-dev cyclonedds-dev cyclonedds-tools
   # core libraries
   libyaml-cpp-dev libspdlog-dev libfmt-dev libcli11-dev libexpected-dev
+  # math, real recorded human motion (CMU BVH)
+  libeigen3-dev assimp-testmodels
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev iproute2 procps
 )
