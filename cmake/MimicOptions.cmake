@@ -12,3 +12,18 @@ if(MIMIC_TSAN)
   add_compile_options(-fsanitize=thread -fno-omit-frame-pointer)
   add_link_options(-fsanitize=thread)
 endif()
+
+# mimic_fuzz_target(<name> SOURCES <files> LIBS <libs>): a libFuzzer executable (preset "fuzz",
+# clang). Registered with ctest as a short smoke run; longer runs: tests/fuzz/run.sh.
+function(mimic_fuzz_target name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  if(NOT MIMIC_FUZZ)
+    return()
+  endif()
+  add_executable(${name} ${ARG_SOURCES})
+  target_compile_options(${name} PRIVATE -fsanitize=fuzzer,address,undefined)
+  target_link_options(${name} PRIVATE -fsanitize=fuzzer,address,undefined)
+  target_link_libraries(${name} PRIVATE ${ARG_LIBS})
+  add_test(NAME fuzz_smoke_${name} COMMAND ${name} -max_total_time=20 -rss_limit_mb=2048)
+  set_tests_properties(fuzz_smoke_${name} PROPERTIES TIMEOUT 120 LABELS fuzz)
+endfunction()

@@ -8,3 +8,18 @@ target_link_libraries(mimic_test_support INTERFACE mimic_core GTest::gtest GTest
 add_subdirectory(unit)
 add_subdirectory(integration)
 add_subdirectory(interop)
+if(MIMIC_BUILD_BENCH AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench/CMakeLists.txt)
+  add_subdirectory(bench)
+endif()
+if(MIMIC_FUZZ)
+  add_subdirectory(fuzz)
+endif()
+# One folder per component's tests (tests/<component>/CMakeLists.txt).
+file(GLOB children LIST_DIRECTORIES true RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/*)
+list(SORT children)
+foreach(child ${children})
+  if(NOT child MATCHES "^(unit|integration|interop|bench|fuzz|support)$"
+     AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${child}/CMakeLists.txt)
+    add_subdirectory(${child})
+  endif()
+endforeach()

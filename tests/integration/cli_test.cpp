@@ -3,18 +3,20 @@
 #include <unistd.h>
 
 #include "process.hpp"
+#include "test_env.hpp"
 
 namespace mimic {
 namespace {
 
 using std::chrono::milliseconds;
 
-int unique_domain(int base) { return base + static_cast<int>(getpid() % 30) * 3; }
+int unique_domain(int base) { return base; }  // isolation: test::topic_namespace()
 
 std::vector<std::string> cli(std::vector<std::string> args, int domain, const char* vendor) {
   std::vector<std::string> argv{MIMIC_CLI_EXE};
   argv.insert(argv.end(), args.begin(), args.end());
-  for (const std::string& s : {"dds.vendor=" + std::string(vendor), "dds.domain_id=" + std::to_string(domain)}) {
+  for (const std::string& s : {"dds.vendor=" + std::string(vendor), "dds.domain_id=" + std::to_string(domain),
+                               test::namespace_arg()}) {
     argv.push_back("--set");
     argv.push_back(s);
   }

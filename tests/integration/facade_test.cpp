@@ -7,6 +7,7 @@
 
 #include "mimic/core/dds.hpp"
 #include "mimic/msg/all.hpp"
+#include "test_env.hpp"
 
 namespace mimic {
 namespace {
@@ -18,8 +19,8 @@ class FacadeTest : public testing::TestWithParam<const char*> {
   std::shared_ptr<dds::Participant> make(int base, const std::string& ns = "") {
     dds::DdsConfig cfg;
     cfg.vendor = GetParam();
-    cfg.domain_id = base + static_cast<int>(getpid() % 30) * 3 + (GetParam()[0] == 'f' ? 0 : 1);
-    cfg.topic_namespace = ns;
+    cfg.domain_id = base + (GetParam()[0] == 'f' ? 0 : 1);
+    cfg.topic_namespace = test::topic_namespace() + (ns.empty() ? "" : "/" + ns);
     auto p = dds::Participant::create(cfg, "facade_test");
     EXPECT_TRUE(p) << (p ? "" : p.error().message);
     return p ? *p : nullptr;
@@ -83,7 +84,7 @@ TEST_P(FacadeTest, NamespacesSeparateTopics) {
   auto a = make(70, "robot_a");
   ASSERT_TRUE(a);
   auto w = a->writer<msg::Speech>("robot/speech", dds::Qos::command());
-  EXPECT_EQ(w->topic(), "robot_a/robot/speech");
+  EXPECT_EQ(w->topic(), test::topic_namespace() + "/robot_a/robot/speech");
   auto other = a->reader<msg::Speech>("robot/speech_b", dds::Qos::command());
   auto same = a->reader<msg::Speech>("robot/speech", dds::Qos::command());
   ASSERT_TRUE(w->wait_for_readers(1, milliseconds(5000)));

@@ -12,18 +12,19 @@
 #include <yaml-cpp/yaml.h>
 
 #include "process.hpp"
+#include "test_env.hpp"
 
 namespace mimic {
 namespace {
 
 using std::chrono::milliseconds;
 
-int unique_domain(int base) { return base + static_cast<int>(getpid() % 30) * 3; }
+int unique_domain(int base) { return base; }  // isolation: test::topic_namespace()
 
 std::vector<std::string> pong(int domain, const char* vendor, std::vector<std::string> extra = {}) {
   std::vector<std::string> argv{MIMIC_CLI_EXE, "pong", "--set", "dds.vendor=" + std::string(vendor),
                                 "--set", "dds.domain_id=" + std::to_string(domain), "--set",
-                                "health_period_s=0.1"};
+                                "health_period_s=0.1", "--set", test::namespace_arg()};
   argv.insert(argv.end(), extra.begin(), extra.end());
   return argv;
 }
@@ -65,6 +66,7 @@ TEST_P(RuntimeVendorTest, PublishesHealthAndExitsCleanlyWithinOneSecondOfSigterm
   dds::DdsConfig cfg;
   cfg.vendor = GetParam();
   cfg.domain_id = domain;
+  cfg.topic_namespace = test::topic_namespace();
   auto probe = dds::Participant::create(cfg, "probe");
   ASSERT_TRUE(probe) << probe.error().message;
   auto health = (*probe)->reader<msg::Health>("mimic/health", dds::Qos::state_latched());

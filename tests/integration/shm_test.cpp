@@ -6,17 +6,18 @@
 #include <set>
 
 #include "process.hpp"
+#include "test_env.hpp"
 
 namespace mimic {
 namespace {
 
 using std::chrono::milliseconds;
 
-int unique_domain(int base) { return base + static_cast<int>(getpid() % 30) * 3; }
+int unique_domain(int base) { return base; }  // isolation: test::topic_namespace()
 
 std::vector<std::string> pong(int domain, const char* vendor, std::vector<std::string> extra = {}) {
   std::vector<std::string> argv{MIMIC_CLI_EXE, "pong", "--set", "dds.vendor=" + std::string(vendor),
-                                "--set", "dds.domain_id=" + std::to_string(domain)};
+                                "--set", "dds.domain_id=" + std::to_string(domain), "--set", test::namespace_arg()};
   argv.insert(argv.end(), extra.begin(), extra.end());
   return argv;
 }
@@ -40,7 +41,8 @@ TEST(SharedMemoryTest, NoShmLeftoversAfterACleanExit) {
   {
     test::Process pong_proc(pong(domain, "fast", {"--set", "dds.shared_memory=true"}));
     test::Process ping({MIMIC_CLI_EXE, "ping", "--set", "dds.vendor=fast", "--set",
-                        "dds.domain_id=" + std::to_string(domain), "--set", "count=20", "--set", "rate_hz=0"});
+                        "dds.domain_id=" + std::to_string(domain), "--set", "count=20", "--set", "rate_hz=0",
+                        "--set", test::namespace_arg()});
     ASSERT_EQ(ping.wait(milliseconds(20000)), std::optional<int>(0)) << ping.output();
     EXPECT_NE(ping.output().find("received 20 lost 0"), std::string::npos) << ping.output();
     // while running, Fast DDS has its segments in /dev/shm

@@ -45,8 +45,9 @@ class AllTypesTest : public testing::TestWithParam<Pair> {
  protected:
   void SetUp() override {
     const Pair& p = GetParam();
-    // A domain per pair and per run, so parallel ctest runs never cross.
-    domain_ = p.domain + static_cast<int>(getpid() % 20) * 8;
+    // A domain per pair and (mostly) per run: the C peer cannot use topic namespaces, so runs
+    // are separated by domain (10..39), and echoes are matched by (seq, publish stamp) anyway.
+    domain_ = p.domain + static_cast<int>(getpid() % 4) * 6;
     std::vector<std::string> argv;
     if (std::strcmp(p.peer, "idlc-c") == 0) {
       argv = {kCEchoExe, "--domain", std::to_string(domain_), "--timeout", "120"};
