@@ -238,6 +238,11 @@ int RuntimeCore::run(int argc, char** argv, const Hooks& hooks) {
     code = kExitRuntimeFault;
   }
   publish_health(msg::LIFECYCLE_FINALIZED);
+  const int64_t stop_ns = mono_now_ns();
+  hooks.destroy();
+  health.reset();
+  ctx.participant_.reset();
+  log().debug("node and participant closed in {:.1f} ms", static_cast<double>(mono_now_ns() - stop_ns) / 1e6);
   return code;
 }
 

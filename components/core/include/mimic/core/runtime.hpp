@@ -79,6 +79,7 @@ class RuntimeCore {
     std::function<std::string()> dump;             // effective config as YAML
     std::function<void(Context&)> configure, activate, deactivate;
     std::function<StepResult(Context&)> step;
+    std::function<void()> destroy;  // releases the node (and with it its endpoints)
   };
   RuntimeCore(const char* name, const char* description, const char* positional, RuntimeConfig& rt);
   int run(int argc, char** argv, const Hooks& hooks);
@@ -114,7 +115,8 @@ struct FullConfig {
 template <class Node>
 int run(int argc, char** argv) {
   FullConfig<typename Node::Config> full;
-  Node node;
+  auto node_ptr = std::make_unique<Node>();
+  Node& node = *node_ptr;
   RuntimeCore core(Node::kName, Node::kDescription, PositionalKey<Node>::value, full.rt);
   RuntimeCore::Hooks hooks;
   hooks.apply = [&](const YAML::Node& n) { config::apply_yaml(full, n); };
@@ -123,6 +125,7 @@ int run(int argc, char** argv) {
   hooks.activate = [&](Context& c) { node.activate(c); };
   hooks.step = [&](Context& c) { return node.step(c); };
   hooks.deactivate = [&](Context& c) { node.deactivate(c); };
+  hooks.destroy = [&] { node_ptr.reset(); };
   return core.run(argc, argv, hooks);
 }
 
