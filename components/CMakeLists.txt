@@ -1,10 +1,11 @@
 # The shared core first, then every component folder that has a CMakeLists.txt.
 add_subdirectory(core)
 add_subdirectory(motion)
+add_subdirectory(robot_model)
 file(GLOB children LIST_DIRECTORIES true RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/*)
 list(SORT children)
 foreach(child ${children})
-  if(NOT child MATCHES "^(core|motion)$" AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${child}/CMakeLists.txt)
+  if(NOT child MATCHES "^(core|motion|robot_model)$" AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${child}/CMakeLists.txt)
     add_subdirectory(${child})
   endif()
 endforeach()

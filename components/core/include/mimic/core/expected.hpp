@@ -1,5 +1,6 @@
 #pragma once
 // Error handling: Expected<T> for anything that can fail at run time (tl::expected).
+#include <stdexcept>
 #include <string>
 #include <tl/expected.hpp>
 

@@ -1,0 +1,4 @@
+add_executable(robot_model_test robot_model_test.cpp)
+target_link_libraries(robot_model_test PRIVATE mimic_robot_model mimic_test_support mimic_options)
+gtest_discover_tests(robot_model_test PROPERTIES TIMEOUT 30 LABELS unit)
+target_compile_definitions(robot_model_test PRIVATE PROJECT_ROBOTS_DIR="${PROJECT_SOURCE_DIR}/robots")
