@@ -13,6 +13,8 @@ PACKAGES=(
   liburdfdom-dev liborocos-kdl-dev
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev iproute2 procps
+  # libFuzzer (preset fuzz)
+  clang-14 libclang-rt-14-dev
 )
 SUDO=""
 if [ "$(id -u)" -ne 0 ]; then
