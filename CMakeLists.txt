@@ -12,6 +12,7 @@ option(MIMIC_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer"
 option(MIMIC_TSAN "Build with ThreadSanitizer" OFF)
 option(MIMIC_BUILD_TESTS "Build tests" ON)
 option(MIMIC_BUILD_BENCH "Build benchmarks" ON)
+set(MIMIC_EXCLUDE "" CACHE STRING "Component / tool / test folder names to leave out of the build (;-list)")
 option(MIMIC_FUZZ "Build libFuzzer targets (needs clang: preset fuzz)" OFF)
 
 include(MimicOptions)

@@ -18,7 +18,7 @@ endif()
 file(GLOB children LIST_DIRECTORIES true RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/*)
 list(SORT children)
 foreach(child ${children})
-  if(NOT child MATCHES "^(unit|integration|interop|bench|fuzz|support)$"
+  if(NOT child IN_LIST MIMIC_EXCLUDE AND NOT child MATCHES "^(unit|integration|interop|bench|fuzz|support)$"
      AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${child}/CMakeLists.txt)
     add_subdirectory(${child})
   endif()

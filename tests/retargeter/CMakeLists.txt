@@ -1,0 +1,3 @@
+add_executable(retargeter_unit_test rotations_test.cpp)
+target_link_libraries(retargeter_unit_test PRIVATE mimic_retargeter_logic GTest::gtest GTest::gtest_main mimic_options)
+gtest_discover_tests(retargeter_unit_test PROPERTIES TIMEOUT 30 LABELS unit)
