@@ -261,13 +261,18 @@ class CycloneCore {
     registry().release(domain_);
   }
 
-  dds_entity_t topic(const TypeSupport& ts, const std::string& name) {
+  struct TopicRef {
+    dds_entity_t topic;
+    const ddsi_sertype* sertype;  // the one Cyclone uses for the topic (may be an equal, older one)
+  };
+
+  TopicRef topic(const TypeSupport& ts, const std::string& name) {
     std::lock_guard<std::mutex> lock(mutex_);
     if (auto it = topics_.find(name); it != topics_.end()) {
-      if (it->second.second != &ts) {
+      if (it->second.ts != &ts) {
         throw StartError("topic '" + name + "' is already used with another type");
       }
-      return it->second.first;
+      return {it->second.topic, it->second.sertype};
     }
     auto* st = new MimicSertype();
     st->ts = &ts;
@@ -280,8 +285,8 @@ class CycloneCore {
       delete st;
       throw StartError("cyclone: cannot create topic '" + name + "': " + dds_strretcode(t));
     }
-    topics_[name] = {t, &ts};
-    return t;
+    topics_[name] = {t, base, &ts};
+    return {t, base};
   }
 
   std::vector<DiscoveredParticipant> participants() const {
@@ -328,7 +333,12 @@ class CycloneCore {
 
  private:
   std::mutex mutex_;
-  std::map<std::string, std::pair<dds_entity_t, const TypeSupport*>> topics_;
+  struct TopicEntry {
+    dds_entity_t topic;
+    const ddsi_sertype* sertype;
+    const TypeSupport* ts;
+  };
+  std::map<std::string, TopicEntry> topics_;
 };
 
 dds_qos_t* make_qos(const Qos& q) {
@@ -344,14 +354,21 @@ dds_qos_t* make_qos(const Qos& q) {
 
 class CycloneWriter final : public detail::WriterImpl {
  public:
-  CycloneWriter(std::shared_ptr<CycloneCore> core, const TypeSupport& ts, dds_entity_t w)
-      : core_(std::move(core)), ts_(ts), w_(w) {}
+  CycloneWriter(std::shared_ptr<CycloneCore> core, const TypeSupport& ts, const ddsi_sertype* type,
+                dds_entity_t w)
+      : core_(std::move(core)), ts_(ts), type_(type), w_(w) {}
   ~CycloneWriter() override { dds_delete(w_); }
+  // Serialises straight into a new serdata and hands it to Cyclone (dds_writecdr takes the
+  // reference), saving the copy dds_write's from_sample would make.
   bool write(const void* sample) override {
-    std::lock_guard<std::mutex> lock(mutex_);
-    if (!ts_.serialize(sample, buffer_)) return false;
-    RawSample raw{buffer_.data(), buffer_.size()};
-    return dds_write(w_, &raw) == DDS_RETCODE_OK;
+    MimicSerdata* d = new_serdata(type_, SDK_DATA, 0);
+    if (!ts_.serialize(sample, d->bytes)) {
+      sd_free(&d->base);
+      return false;
+    }
+    d->size = static_cast<uint32_t>(d->bytes.size());
+    d->bytes.resize((d->bytes.size() + 3) & ~size_t{3}, 0);
+    return dds_writecdr(w_, &d->base) == DDS_RETCODE_OK;
   }
   size_t matched() const override {
     dds_publication_matched_status_t st{};
@@ -362,9 +379,8 @@ class CycloneWriter final : public detail::WriterImpl {
  private:
   std::shared_ptr<CycloneCore> core_;
   const TypeSupport& ts_;
+  const ddsi_sertype* type_;
   dds_entity_t w_;
-  std::mutex mutex_;
-  std::vector<uint8_t> buffer_;
 };
 
 class CycloneReader final : public detail::ReaderImpl {
@@ -430,23 +446,23 @@ class CycloneBackend final : public Participant::Backend {
 
   std::unique_ptr<detail::WriterImpl> make_writer(const TypeSupport& ts, const std::string& topic,
                                                   const Qos& qos) override {
-    dds_entity_t t = core_->topic(ts, topic);
+    const auto t = core_->topic(ts, topic);
     dds_qos_t* q = make_qos(qos);
-    dds_entity_t w = dds_create_writer(core_->participant_, t, q, nullptr);
+    dds_entity_t w = dds_create_writer(core_->participant_, t.topic, q, nullptr);
     dds_delete_qos(q);
     if (w < 0) throw StartError("cyclone: cannot create writer on '" + topic + "': " + dds_strretcode(w));
-    return std::make_unique<CycloneWriter>(core_, ts, w);
+    return std::make_unique<CycloneWriter>(core_, ts, t.sertype, w);
   }
 
   std::unique_ptr<detail::ReaderImpl> make_reader(const TypeSupport& ts, const std::string& topic,
                                                   const Qos& qos,
                                                   std::shared_ptr<detail::Signal> signal) override {
-    dds_entity_t t = core_->topic(ts, topic);
+    const auto t = core_->topic(ts, topic);
     dds_qos_t* q = make_qos(qos);
     dds_listener_t* l = dds_create_listener(signal.get());
     dds_lset_data_available(l, &CycloneReader::on_data);
     auto reader = std::make_unique<CycloneReader>(core_, ts, signal);
-    reader->r_ = dds_create_reader(core_->participant_, t, q, l);
+    reader->r_ = dds_create_reader(core_->participant_, t.topic, q, l);
     dds_delete_listener(l);
     dds_delete_qos(q);
     if (reader->r_ < 0) {
