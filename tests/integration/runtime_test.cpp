@@ -101,6 +101,29 @@ TEST_P(RuntimeVendorTest, PublishesHealthAndExitsCleanlyWithinOneSecondOfSigterm
   EXPECT_EQ(health->matched_writers(), 0u);
 }
 
+TEST_P(RuntimeVendorTest, AKilledPeerIsUnmatchedAfterTheLeaseDuration) {
+  const int domain = unique_domain(GetParam()[0] == 'f' ? 147 : 148);
+  dds::DdsConfig cfg;
+  cfg.vendor = GetParam();
+  cfg.domain_id = domain;
+  cfg.topic_namespace = test::topic_namespace();
+  cfg.lease_duration_s = 1.0;
+  auto probe = dds::Participant::create(cfg, "probe");
+  ASSERT_TRUE(probe) << probe.error().message;
+  auto health = (*probe)->reader<msg::Health>("mimic/health", dds::Qos::state_latched());
+  // no shared memory: a SIGKILLed process cannot remove its /dev/shm segments
+  test::Process sut(pong(domain, GetParam(), {"--set", "dds.lease_duration_s=1.0", "--set", "dds.shared_memory=false"}));
+  const int64_t match_deadline = mono_now_ns() + 15'000'000'000LL;
+  while (health->matched_writers() == 0 && mono_now_ns() < match_deadline) std::this_thread::sleep_for(milliseconds(10));
+  ASSERT_EQ(health->matched_writers(), 1u);
+  sut.signal(SIGKILL);  // no goodbye: only the lease can tell
+  ASSERT_TRUE(sut.wait(milliseconds(5000)).has_value());
+  const int64_t t0 = mono_now_ns();
+  while (health->matched_writers() > 0 && mono_now_ns() < t0 + 10'000'000'000LL) std::this_thread::sleep_for(milliseconds(10));
+  EXPECT_EQ(health->matched_writers(), 0u) << "a vanished peer must be unmatched";
+  RecordProperty("unmatched_after_ms", std::to_string((mono_now_ns() - t0) / 1'000'000));
+}
+
 INSTANTIATE_TEST_SUITE_P(Vendors, RuntimeVendorTest, testing::Values("fast", "cyclone"));
 
 }  // namespace

@@ -208,6 +208,7 @@ std::string cyclone_xml(const DdsConfig& cfg) {
     for (const auto& p : cfg.peers) x << "<Peer address=\"" << xml_escape(p) << "\"/>";
     x << "</Peers>";
   }
+  x << "<LeaseDuration>" << static_cast<int64_t>(cfg.lease_duration_s * 1000) << "ms</LeaseDuration>";
   x << "</Discovery><Internal>";
   // "min": Cyclone refuses to start if it cannot get it, so never ask above the kernel's limit
   const int buffer = effective_socket_buffer(cfg.socket_buffer_bytes);

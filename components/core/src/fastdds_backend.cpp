@@ -277,6 +277,9 @@ Expected<std::unique_ptr<Participant::Backend>> make_fast_backend(const DdsConfi
   pq.transport().send_socket_buffer_size = buffer;
   pq.transport().listen_socket_buffer_size = buffer;
 
+  // liveliness of participants: announce three times per lease
+  builtin.discovery_config.leaseDuration = eprosima::fastrtps::Duration_t(cfg.lease_duration_s);
+  builtin.discovery_config.leaseDuration_announcementperiod = eprosima::fastrtps::Duration_t(cfg.lease_duration_s / 3);
   if (!cfg.discovery_server.empty()) {
     auto loc = udp_locator(cfg.discovery_server, 11811);
     if (!loc) return fail(loc.error().message);

@@ -58,6 +58,7 @@ void visit_dds_config(DdsConfig& c, V& v) {
   v("shared_memory", c.shared_memory, "Fast DDS shared-memory transport between local processes");
   v("socket_buffer_bytes", c.socket_buffer_bytes, "UDP socket send/receive buffer size", Range{65536, 1 << 30});
   v("max_message_bytes", c.max_message_bytes, "largest RTPS datagram (1472 avoids IP fragmentation)", Range{1024, 65500});
+  v("lease_duration_s", c.lease_duration_s, "a peer that vanishes (killed, link cut) is unmatched after this", Range{0.5, 3600});
 }
 }  // namespace mimic::dds
 

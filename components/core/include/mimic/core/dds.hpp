@@ -41,6 +41,7 @@ struct DdsConfig {
   bool shared_memory = true;           // Fast DDS SHM transport (Cyclone: see docs/dds.md)
   int socket_buffer_bytes = 4 << 20;   // UDP send/receive buffers
   int max_message_bytes = 65500;       // largest RTPS datagram; 1472 avoids IP fragmentation
+  double lease_duration_s = 5.0;       // a peer that stops announcing itself is dropped after this
 };
 
 Vendor resolve_vendor(const DdsConfig& cfg);  // applies "auto"; throws StartError if invalid
