@@ -1,0 +1,151 @@
+#pragma once
+// Helpers for the mvn_gateway / mimic_replay process tests: a DDS probe on a private domain and
+// namespace, health watching, counters, and a plain UDP socket on 127.0.0.1.
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <poll.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <functional>
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "mimic/core/dds.hpp"
+#include "mimic/msg/all.hpp"
+#include "process.hpp"
+
+namespace mimic::mvn_test {
+
+using std::chrono::milliseconds;
+
+// Domains 150-199, offset by pid so parallel runs do not meet; a per-pid topic namespace on top
+// keeps even a domain collision harmless.
+inline int unique_domain(int k) { return 150 + static_cast<int>(getpid() % 25) * 2 + (k % 2); }
+inline std::string unique_namespace() { return "mvn_test_" + std::to_string(getpid()); }
+
+inline std::optional<uint64_t> counter(const msg::Health& h, const std::string& name) {
+  for (const auto& c : h.counters()) {
+    if (c.name() == name) return c.value();
+  }
+  return std::nullopt;
+}
+inline uint64_t counter_or(const msg::Health& h, const std::string& name, uint64_t dflt = ~0ull) {
+  return counter(h, name).value_or(dflt);
+}
+
+// The probe: a participant on the test's domain + namespace, and a deep health reader (several
+// processes publish health on one keyless topic, so depth 1 could hide one behind another).
+class Probe {
+ public:
+  explicit Probe(int domain, const std::string& vendor = "auto") {
+    dds::DdsConfig cfg;
+    cfg.vendor = vendor;
+    cfg.domain_id = domain;
+    cfg.topic_namespace = unique_namespace();
+    auto p = dds::Participant::create(cfg, "mvn_probe");
+    if (p) participant = *p;
+    if (participant) {
+      health = participant->reader<msg::Health>(
+          "mimic/health", dds::Qos{"probe_health", dds::Qos::Reliability::reliable,
+                                   dds::Qos::Durability::transient_local, 64});
+    }
+  }
+  bool ok() const { return participant != nullptr; }
+
+  // The newest health sample of `instance` that satisfies pred, waiting up to timeout.
+  std::optional<msg::Health> wait_health(const std::string& instance,
+                                         const std::function<bool(const msg::Health&)>& pred,
+                                         milliseconds timeout) {
+    const int64_t deadline = mono_now_ns() + timeout.count() * 1'000'000LL;
+    while (true) {
+      msg::Health h;
+      std::optional<msg::Health> found;
+      while (health->take_next(h)) {
+        last[h.instance()] = h;
+        if (h.instance() != instance) continue;
+        if (pred(h)) found = h;
+      }
+      if (found) return found;
+      const int64_t left = deadline - mono_now_ns();
+      if (left <= 0) return std::nullopt;
+      health->wait(std::chrono::nanoseconds(std::min<int64_t>(left, 50'000'000)));
+    }
+  }
+  // The newest health of instance seen so far by wait_health.
+  std::optional<msg::Health> latest(const std::string& instance) const {
+    auto it = last.find(instance);
+    if (it == last.end()) return std::nullopt;
+    return it->second;
+  }
+
+  std::shared_ptr<dds::Participant> participant;
+  std::unique_ptr<dds::Reader<msg::Health>> health;
+  std::map<std::string, msg::Health> last;
+};
+
+// Common arguments of a process under test on the probe's domain.
+inline std::vector<std::string> node_args(const std::string& exe, int domain, const std::string& name,
+                                          std::vector<std::string> extra = {}) {
+  std::vector<std::string> a{exe,
+                             "--set", "dds.domain_id=" + std::to_string(domain),
+                             "--set", "dds.topic_namespace=" + unique_namespace(),
+                             "--set", "health_period_s=0.1",
+                             "--set", "name=" + name};
+  a.insert(a.end(), extra.begin(), extra.end());
+  return a;
+}
+
+// A UDP socket on 127.0.0.1 (port 0 = ephemeral).
+class TestSocket {
+ public:
+  explicit TestSocket(uint16_t port = 0) {
+    fd_ = ::socket(AF_INET, SOCK_DGRAM | SOCK_CLOEXEC, 0);
+    int buf = 4 << 20;
+    ::setsockopt(fd_, SOL_SOCKET, SO_RCVBUF, &buf, sizeof buf);
+    ::setsockopt(fd_, SOL_SOCKET, SO_SNDBUF, &buf, sizeof buf);
+    sockaddr_in a{};
+    a.sin_family = AF_INET;
+    a.sin_port = htons(port);
+    a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    bound_ = ::bind(fd_, reinterpret_cast<sockaddr*>(&a), sizeof a) == 0;
+  }
+  ~TestSocket() { ::close(fd_); }
+  TestSocket(const TestSocket&) = delete;
+  TestSocket& operator=(const TestSocket&) = delete;
+  bool bound() const { return bound_; }
+  uint16_t port() const {
+    sockaddr_in a{};
+    socklen_t n = sizeof a;
+    ::getsockname(fd_, reinterpret_cast<sockaddr*>(&a), &n);
+    return ntohs(a.sin_port);
+  }
+  bool send_to(uint16_t port, const std::vector<uint8_t>& b) const {
+    sockaddr_in a{};
+    a.sin_family = AF_INET;
+    a.sin_port = htons(port);
+    a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    return ::sendto(fd_, b.data(), b.size(), 0, reinterpret_cast<sockaddr*>(&a), sizeof a) ==
+           static_cast<ssize_t>(b.size());
+  }
+  // One datagram, waiting up to timeout; nullopt on timeout.
+  std::optional<std::vector<uint8_t>> receive(milliseconds timeout) const {
+    pollfd p{fd_, POLLIN, 0};
+    if (::poll(&p, 1, static_cast<int>(timeout.count())) <= 0) return std::nullopt;
+    std::vector<uint8_t> b(65536);
+    const ssize_t n = ::recv(fd_, b.data(), b.size(), 0);
+    if (n < 0) return std::nullopt;
+    b.resize(static_cast<size_t>(n));
+    return b;
+  }
+
+ private:
+  int fd_ = -1;
+  bool bound_ = false;
+};
+
+}  // namespace mimic::mvn_test
