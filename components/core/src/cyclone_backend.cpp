@@ -371,6 +371,7 @@ class CycloneWriter final : public detail::WriterImpl {
     d->bytes.resize((d->bytes.size() + 3) & ~size_t{3}, 0);
     return dds_writecdr(w_, &d->base) == DDS_RETCODE_OK;
   }
+  bool wait_for_acks(int64_t timeout_ns) override { return dds_wait_for_acks(w_, timeout_ns) == DDS_RETCODE_OK; }
   size_t matched() const override {
     dds_publication_matched_status_t st{};
     dds_get_publication_matched_status(w_, &st);

@@ -139,6 +139,10 @@ class FastWriter final : public detail::WriterImpl {
   FastWriter(std::shared_ptr<FastCore> core, fdds::DataWriter* w) : core_(std::move(core)), w_(w) {}
   ~FastWriter() override { core_->publisher_->delete_datawriter(w_); }
   bool write(const void* sample) override { return w_->write(const_cast<void*>(sample)); }
+  bool wait_for_acks(int64_t timeout_ns) override {
+    return w_->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(static_cast<double>(timeout_ns) / 1e9)) ==
+           eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK;
+  }
   size_t matched() const override {
     fdds::PublicationMatchedStatus st;
     w_->get_publication_matched_status(st);

@@ -238,6 +238,7 @@ int RuntimeCore::run(int argc, char** argv, const Hooks& hooks) {
     code = kExitRuntimeFault;
   }
   publish_health(msg::LIFECYCLE_FINALIZED);
+  if (health) health->flush(std::chrono::milliseconds(200));  // let the last word reach its readers
   const int64_t stop_ns = mono_now_ns();
   hooks.destroy();
   health.reset();

@@ -86,6 +86,7 @@ class WriterImpl {
   virtual ~WriterImpl() = default;
   virtual bool write(const void* sample) = 0;
   virtual size_t matched() const = 0;
+  virtual bool wait_for_acks(int64_t timeout_ns) = 0;
 };
 
 class ReaderImpl {
@@ -163,6 +164,9 @@ class Writer {
     }
     return true;
   }
+  // Reliable writers: waits until every matched reader acknowledged what was written (e.g. a last
+  // message before shutdown); false on timeout. Best-effort writers return at once.
+  bool flush(std::chrono::milliseconds timeout) { return impl_->wait_for_acks(timeout.count() * 1'000'000LL); }
   const std::string& topic() const { return topic_; }
   uint64_t sequence() const { return seq_; }
 
