@@ -9,6 +9,8 @@ PACKAGES=(
   libyaml-cpp-dev libspdlog-dev libfmt-dev libcli11-dev libexpected-dev
   # math, real recorded human motion (CMU BVH)
   libeigen3-dev assimp-testmodels
+  # operator devices: gamepads (SDL2 game controller API), headsets (OpenHMD)
+  libsdl2-dev libopenhmd-dev
   # robot models and kinematics
   liburdfdom-dev liborocos-kdl-dev
   # tests and benchmarks

@@ -1,0 +1,115 @@
+#include "node.hpp"
+
+#include <spdlog/fmt/fmt.h>
+
+#include <algorithm>
+#include <thread>
+
+namespace mimic::gamepad_gateway {
+namespace {
+
+constexpr const char* kTopic = "operator/gamepad";
+constexpr int64_t kReportPeriodNs = 100'000'000;
+
+}  // namespace
+
+void GamepadGatewayNode::configure(const Config& cfg, Context& ctx) {
+  cfg_ = cfg;
+  if (cfg.rate_hz > cfg.poll_hz) {
+    throw config::ConfigError("rate_hz: " + fmt::format("{:g}", cfg.rate_hz) + " is above poll_hz (" +
+                              fmt::format("{:g}", cfg.poll_hz) + ")");
+  }
+  poll_period_ns_ = static_cast<int64_t>(1e9 / cfg.poll_hz);
+
+  SdlOptions o;
+  o.joycons_combined = cfg.joycons_combined;
+  o.joycons_vertical = cfg.joycons_vertical;
+  o.button_labels = cfg.button_labels;
+  o.mappings_file = cfg.mappings_file;
+  o.stick_deadzone = cfg.stick_deadzone;
+  o.imu = cfg.imu;
+  o.pair_imu_right = cfg.joycon_pair_imu == "right";
+  auto pads = SdlGamepads::open(o);
+  if (!pads) {
+    if (!cfg.mappings_file.empty() && pads.error().message.find(cfg.mappings_file) != std::string::npos) {
+      throw config::ConfigError("mappings_file: " + pads.error().message);
+    }
+    throw StartError(pads.error().message);
+  }
+  pads_ = std::move(*pads);
+
+  out_ = ctx.participant().writer<msg::GamepadState>(kTopic, dds::Qos::sensor_stream());
+  ScheduleOptions s;
+  s.period_ns = static_cast<int64_t>(1e9 / cfg.rate_hz);
+  s.change_threshold = cfg.change_threshold;
+  gateway_.emplace(*pads_, s, [this](const PadState& st) {
+    to_msg(st, msg_);
+    out_->write(msg_);
+  });
+
+  if (cfg.virtual_test_device != "none") {
+    // Device simulator (virtual_pad.hpp): read back through exactly the path of a real pad.
+    const PadKind kind = *parse_kind(cfg.virtual_test_device);
+    auto v = VirtualPad::attach(kind, std::string("mimic virtual ") + to_string(kind));
+    if (!v) throw StartError(v.error().message);
+    simulator_.emplace(std::move(*v));
+    log().warn("virtual_test_device: attached a SIMULATED {} pad (not a real gamepad)", to_string(kind));
+  }
+}
+
+void GamepadGatewayNode::activate(Context&) {
+  next_poll_ns_ = mono_now_ns();
+  next_report_ns_ = 0;  // first report after the first poll
+}
+
+StepResult GamepadGatewayNode::step(Context& ctx) {
+  int64_t now = mono_now_ns();
+  if (now < next_poll_ns_) {
+    std::this_thread::sleep_for(std::chrono::nanoseconds(std::min<int64_t>(next_poll_ns_ - now, 50'000'000)));
+    now = mono_now_ns();
+    if (now < next_poll_ns_) return StepResult::kContinue;
+  }
+  next_poll_ns_ += poll_period_ns_;
+  if (next_poll_ns_ < now) next_poll_ns_ = now + poll_period_ns_;
+  gateway_->step(now, wall_now_ns());
+  if (now >= next_report_ns_) {
+    next_report_ns_ = now + kReportPeriodNs;
+    report(ctx);
+  }
+  return StepResult::kContinue;
+}
+
+void GamepadGatewayNode::deactivate(Context& ctx) {
+  // Safe state: every reader sees its pads released.
+  if (gateway_) gateway_->release_all(wall_now_ns());
+  report(ctx);
+}
+
+void GamepadGatewayNode::report(Context& ctx) {
+  const auto& c = pads_->counters();
+  const auto n = static_cast<int>(pads_->pads().size());
+  uint64_t imu = 0;
+  for (const auto& p : pads_->pads()) imu += p.has_imu ? 1 : 0;
+  ctx.set_counter("pads_connected", static_cast<uint64_t>(n));
+  ctx.set_counter("pads_with_imu", imu);
+  ctx.set_counter("connects", c.connects);
+  ctx.set_counter("disconnects", c.disconnects);
+  ctx.set_counter("unmapped_joysticks", c.unmapped_joysticks);
+  ctx.set_counter("open_failures", c.open_failures);
+  ctx.set_counter("sensor_failures", c.sensor_failures);
+  ctx.set_counter("published", gateway_ ? gateway_->published() : 0);
+  const uint8_t status = n < cfg_.expected_pads ? msg::STATUS_DEGRADED : msg::STATUS_OK;
+  if (status != ctx.status() || (status == msg::STATUS_DEGRADED && c.unmapped_joysticks > reported_unmapped_)) {
+    if (status == msg::STATUS_DEGRADED) {
+      std::string why = fmt::format("{} of {} expected gamepads connected", n, cfg_.expected_pads);
+      if (!pads_->last_unmapped().empty()) why += "; joystick " + pads_->last_unmapped() + " has no mapping";
+      ctx.set_status(status, why);
+      log().warn("{}", why);
+    } else {
+      ctx.set_status(status);
+    }
+    reported_unmapped_ = c.unmapped_joysticks;
+  }
+}
+
+}  // namespace mimic::gamepad_gateway
