@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
-# The main job. Until the pipeline components land (issues 3-5), it is the best demo that exists:
-# real DDS discovery between separate processes on both vendors, a latency probe across them,
-# and live introspection of the running system.
+# The main job. Until the retargeter, safety filter and robot adapter land (issues 4-5), it is the
+# best demo that exists: real DDS discovery between separate processes on both vendors, a latency
+# probe across them, live introspection, and real recorded human motion (CMU 01_01) replayed as an
+# Xsens MVN UDP stream into mvn_gateway, with its drop and latency figures.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 BIN=build/release/tools/mimic/mimic
@@ -27,4 +28,12 @@ done
 echo "-- round trip fast -> cyclone, 300 KB x 60 at 30 Hz:"
 MIMIC_DDS=fast "$BIN" ping --set dds.domain_id="$DOMAIN" --set count=60 --set rate_hz=30 \
   --set payload_bytes=307200 --log-level warn
+BENCH=build/release/tests/mvn_gateway/bench/mvn_sustained_bench
+if [ -x "$BENCH" ]; then
+  for vendor in fast cyclone; do
+    echo "-- operator input ($vendor): CMU 01_01 as an MVN stream, 120 Hz real time, 10 s:"
+    echo "   mimic_replay -> UDP -> mvn_gateway -> operator/body_pose -> probe"
+    "$BENCH" --speed 1 --frames 1200 --vendor "$vendor"
+  done
+fi
 echo "== main job done"
