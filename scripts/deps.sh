@@ -11,6 +11,8 @@ PACKAGES=(
   libeigen3-dev assimp-testmodels
   # operator devices: gamepads (SDL2 game controller API), headsets (OpenHMD)
   libsdl2-dev libopenhmd-dev
+  # RGB-D: OpenPose JSON, 16-bit depth PNG, OpenNI2 depth cameras (optional in CMake)
+  nlohmann-json3-dev libopencv-core-dev libopencv-imgcodecs-dev libopenni2-dev
   # robot models and kinematics
   liburdfdom-dev liborocos-kdl-dev
   # tests and benchmarks
