@@ -145,21 +145,7 @@ TEST(GamepadConfigTest, BadConfigurationExitsWithCode2NamingTheKey) {
   }
 }
 
-TEST(GamepadConfigTest, ShippedConfigFileIsIdenticalToPrintConfig) {
-  test::Process sut({GAMEPAD_GATEWAY_EXE, "--print-config"});
-  ASSERT_EQ(sut.wait(milliseconds(10000)), std::optional<int>(0));
-  std::ifstream f(std::string(MIMIC_SOURCE_DIR) + "/components/gamepad_gateway/config/gamepad_gateway.yaml");
-  std::stringstream shipped;
-  shipped << f.rdbuf();
-  EXPECT_EQ(shipped.str(), sut.output());
-}
-
-TEST(GamepadConfigTest, ShippedConfigFileLoads) {
-  test::Process sut({GAMEPAD_GATEWAY_EXE, "--config",
-                     std::string(MIMIC_SOURCE_DIR) + "/components/gamepad_gateway/config/gamepad_gateway.yaml",
-                     "--print-config"});
-  EXPECT_EQ(sut.wait(milliseconds(10000)), std::optional<int>(0));
-}
+// The shipped config file is checked against --print-config by tests/integration/shipped_config_test.
 
 }  // namespace
 }  // namespace mimic

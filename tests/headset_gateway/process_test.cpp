@@ -388,21 +388,7 @@ TEST(HeadsetConfigTest, BadConfigurationExitsWithCode2NamingTheKey) {
   }
 }
 
-TEST(HeadsetConfigTest, ShippedConfigFileIsIdenticalToPrintConfig) {
-  test::Process sut({HEADSET_GATEWAY_EXE, "--print-config"});
-  ASSERT_EQ(sut.wait(milliseconds(10000)), std::optional<int>(0));
-  std::ifstream f(std::string(MIMIC_SOURCE_DIR) + "/components/headset_gateway/config/headset_gateway.yaml");
-  std::stringstream shipped;
-  shipped << f.rdbuf();
-  EXPECT_EQ(shipped.str(), sut.output());
-}
-
-TEST(HeadsetConfigTest, ShippedConfigFileLoads) {
-  test::Process sut({HEADSET_GATEWAY_EXE, "--config",
-                     std::string(MIMIC_SOURCE_DIR) + "/components/headset_gateway/config/headset_gateway.yaml",
-                     "--print-config"});
-  EXPECT_EQ(sut.wait(milliseconds(10000)), std::optional<int>(0));
-}
+// The shipped config file is checked against --print-config by tests/integration/shipped_config_test.
 
 }  // namespace
 }  // namespace mimic::headset_gateway

@@ -16,8 +16,7 @@ target_link_libraries(mvn_gateway_integration_test PRIVATE mimic_mvn_gateway_log
 target_compile_definitions(mvn_gateway_integration_test PRIVATE
   MVN_GATEWAY_EXE="$<TARGET_FILE:mvn_gateway>"
   MVN_REPLAY_EXE="$<TARGET_FILE:mimic_replay>"
-  MVN_GATEWAY_YAML="${PROJECT_SOURCE_DIR}/components/mvn_gateway/config/mvn_gateway.yaml"
-  MVN_REPLAY_YAML="${PROJECT_SOURCE_DIR}/tools/replay/config/mimic_replay.yaml")
+)
 add_dependencies(mvn_gateway_integration_test mvn_gateway mimic_replay)
 gtest_discover_tests(mvn_gateway_integration_test PROPERTIES TIMEOUT 120 LABELS integration)
 

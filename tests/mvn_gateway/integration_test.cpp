@@ -508,21 +508,7 @@ TEST(MvnReplayProcessTest, SkeletonSourcePublishesTheMvn23JointsOfEachFrame) {
 
 // ---- configuration and start-up -----------------------------------------------------------------
 
-std::string read_file(const std::string& path) {
-  std::ifstream f(path);
-  return std::string((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
-}
-
-TEST(MvnConfigTest, ShippedConfigFilesAreIdenticalToPrintConfig) {
-  for (const auto& [exe, file] : {std::pair<std::string, std::string>{MVN_GATEWAY_EXE, MVN_GATEWAY_YAML},
-                                  {MVN_REPLAY_EXE, MVN_REPLAY_YAML}}) {
-    test::Process p({exe, "--print-config"});
-    ASSERT_EQ(p.wait(milliseconds(10000)), std::optional<int>(0)) << exe;
-    const std::string shipped = read_file(file);
-    ASSERT_FALSE(shipped.empty()) << file;
-    EXPECT_EQ(p.output(), shipped) << file << " differs from " << exe << " --print-config";
-  }
-}
+// The shipped config files are checked against --print-config by tests/integration/shipped_config_test.
 
 TEST(MvnConfigTest, BadValuesExitWithTheBadConfigCodeAndNameTheKey) {
   const std::vector<std::pair<std::vector<std::string>, std::string>> cases = {
