@@ -225,7 +225,11 @@ TEST_F(GatewayProcessTest, ReplayWithoutLoopExitsWithZeroAfterTheLastFrame) {
 
 TEST_F(GatewayProcessTest, OpenNi2WithoutADeviceIsAStartFailure) {
   // built with OpenNI2: "no devices found"; built without: says so. Either way exit 3, never a hang.
-  test::Process sut(gateway("follow", {"--set", "depth_source=openni2"}), {}, true);
+  // OpenNI2 2.2's driver plugins leak a few KB each and are unloaded before LeakSanitizer runs, so
+  // their allocations cannot be attributed or suppressed by name: leak checking is off for this
+  // one child (harmless in builds without sanitizers). Every other rgbd_gateway run keeps it.
+  test::Process sut(gateway("follow", {"--set", "depth_source=openni2"}),
+                    {"ASAN_OPTIONS=detect_leaks=0:abort_on_error=1:new_delete_type_mismatch=0"}, true);
   EXPECT_EQ(sut.wait(milliseconds(20000)), std::optional<int>(3)) << sut.output();
   EXPECT_NE(sut.output().find("openni2"), std::string::npos) << sut.output();
 }
