@@ -53,11 +53,16 @@ class Process {
     out_fd_ = out[0];
     fcntl(out_fd_, F_SETFL, O_NONBLOCK);
   }
+  // A child still running is asked to stop (SIGTERM, so it can release /dev/shm and unregister
+  // from DDS), and killed only if it has not exited after 3 s.
   ~Process() {
     if (pid_ > 0 && !exit_code_) {
-      kill(pid_, SIGKILL);
-      int st = 0;
-      waitpid(pid_, &st, 0);
+      kill(pid_, SIGTERM);
+      if (!wait(std::chrono::milliseconds(3000))) {
+        kill(pid_, SIGKILL);
+        int st = 0;
+        waitpid(pid_, &st, 0);
+      }
     }
     if (out_fd_ >= 0) close(out_fd_);
   }
