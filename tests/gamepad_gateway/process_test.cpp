@@ -11,6 +11,7 @@
 #include "mimic/core/dds.hpp"
 #include "mimic/msg/all.hpp"
 #include "process.hpp"
+#include "test_env.hpp"
 
 namespace mimic {
 namespace {
@@ -35,13 +36,7 @@ struct Probe {
     health = participant->reader<msg::Health>("mimic/health", dds::Qos::state_latched());
   }
   std::vector<std::string> args(const std::string& vendor, std::vector<std::string> extra) const {
-    std::vector<std::string> a{GAMEPAD_GATEWAY_EXE,
-                               "--set", "dds.vendor=" + vendor,
-                               "--set", "dds.domain_id=" + std::to_string(cfg.domain_id),
-                               "--set", "dds.topic_namespace=" + cfg.topic_namespace,
-                               "--set", "health_period_s=0.1"};
-    a.insert(a.end(), extra.begin(), extra.end());
-    return a;
+    return test::node_args(GAMEPAD_GATEWAY_EXE, vendor, cfg.domain_id, cfg.topic_namespace, std::move(extra));
   }
   template <class T>
   static std::optional<T> wait(dds::Reader<T>& r, const std::function<bool(const T&)>& pred, milliseconds timeout) {

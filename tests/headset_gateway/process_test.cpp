@@ -19,6 +19,7 @@
 #include "mimic/headset_gateway/packet.hpp"
 #include "mimic/msg/all.hpp"
 #include "process.hpp"
+#include "test_env.hpp"
 
 namespace mimic::headset_gateway {
 namespace {
@@ -46,13 +47,7 @@ struct Probe {
     health = participant->reader<msg::Health>("mimic/health", dds::Qos::state_latched());
   }
   std::vector<std::string> gateway_args(const std::string& vendor, std::vector<std::string> extra) const {
-    std::vector<std::string> a{HEADSET_GATEWAY_EXE,
-                               "--set", "dds.vendor=" + vendor,
-                               "--set", "dds.domain_id=" + std::to_string(cfg.domain_id),
-                               "--set", "dds.topic_namespace=" + cfg.topic_namespace,
-                               "--set", "health_period_s=0.1"};
-    a.insert(a.end(), extra.begin(), extra.end());
-    return a;
+    return test::node_args(HEADSET_GATEWAY_EXE, vendor, cfg.domain_id, cfg.topic_namespace, std::move(extra));
   }
   // Waits for a health message satisfying pred; between polls runs `tick` (e.g. keep sending).
   std::optional<msg::Health> wait_health(const std::function<bool(const msg::Health&)>& pred,

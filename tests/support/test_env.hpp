@@ -4,8 +4,22 @@
 #include <unistd.h>
 
 #include <string>
+#include <vector>
 
 namespace mimic::test {
 inline std::string topic_namespace() { return "t" + std::to_string(getpid()); }
 inline std::string namespace_arg() { return "dds.topic_namespace=" + topic_namespace(); }
+
+// Command line of a mimic node on the given vendor, domain and topic namespace, with a fast health
+// period, followed by extra arguments.
+inline std::vector<std::string> node_args(const std::string& exe, const std::string& vendor, int domain,
+                                          const std::string& ns, std::vector<std::string> extra = {}) {
+  std::vector<std::string> a{exe,
+                             "--set", "dds.vendor=" + vendor,
+                             "--set", "dds.domain_id=" + std::to_string(domain),
+                             "--set", "dds.topic_namespace=" + ns,
+                             "--set", "health_period_s=0.1"};
+  a.insert(a.end(), extra.begin(), extra.end());
+  return a;
+}
 }  // namespace mimic::test
