@@ -15,6 +15,14 @@ PACKAGES=(
   nlohmann-json3-dev libopencv-core-dev libopencv-imgcodecs-dev libopenni2-dev
   # robot models and kinematics
   liburdfdom-dev liborocos-kdl-dev
+  # learned mapping models and datasets (protobuf), plots (PNG via OpenCV)
+  protobuf-compiler libprotobuf-dev
+  # simulated robot: MuJoCo 2.2 with offscreen rendering (OSMesa / EGL), speech
+  libmujoco-dev libosmesa6-dev libegl-dev libgl-dev espeak-ng libespeak-ng-dev
+  # video: JPEG (libjpeg-turbo), capture and files (OpenCV videoio, vtest.avi), viewer window
+  libturbojpeg0-dev libopencv-videoio-dev libopencv-highgui-dev opencv-doc
+  # headless display for viewer tests and screenshots
+  xvfb x11-utils xauth
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev iproute2 procps
   # libFuzzer (preset fuzz)
