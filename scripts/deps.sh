@@ -22,7 +22,7 @@ PACKAGES=(
   # video: JPEG (libjpeg-turbo), capture and files (OpenCV videoio, vtest.avi), viewer window
   libturbojpeg0-dev libopencv-videoio-dev libopencv-highgui-dev opencv-doc
   # headless display for viewer tests and screenshots
-  xvfb x11-utils xauth
+  xvfb x11-utils x11-apps xauth
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev iproute2 procps
   # libFuzzer (preset fuzz)
