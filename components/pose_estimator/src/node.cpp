@@ -14,15 +14,7 @@ void Node::configure(const Config& cfg, Context& ctx) {
   keypoints_in_ = p.reader<msg::Keypoints2D>(cfg.keypoints_topic, dds::Qos::sensor_stream());
   depth_in_ = p.reader<msg::DepthImage>(cfg.depth_topic, dds::Qos::video());
   skeleton_out_ = p.writer<msg::Skeleton>(cfg.skeleton_topic, dds::Qos::sensor_stream());
-  auto wake = [this] {
-    {
-      std::lock_guard<std::mutex> lock(mutex_);
-      pending_ = true;
-    }
-    cv_.notify_one();
-  };
-  keypoints_in_->on_data(wake);
-  depth_in_->on_data(wake);
+  wakeup_.attach(*keypoints_in_, *depth_in_);
   log().info("pose_estimator: {} + {} -> {} ({} frame, depth sampler {} r={}, match tolerance {} ms)",
              keypoints_in_->topic(), depth_in_->topic(), skeleton_out_->topic(), cfg.output_frame,
              cfg.depth_sampler, cfg.depth_window_radius_px, cfg.match_tolerance_ms);
@@ -31,11 +23,7 @@ void Node::configure(const Config& cfg, Context& ctx) {
 void Node::activate(Context&) {}
 
 StepResult Node::step(Context& ctx) {
-  {
-    std::unique_lock<std::mutex> lock(mutex_);
-    cv_.wait_for(lock, std::chrono::milliseconds(100), [this] { return pending_; });
-    pending_ = false;
-  }
+  wakeup_.wait_for(std::chrono::milliseconds(100));
   const int64_t now = mono_now_ns();
   // depth first: the keypoints of a frame usually come after its depth
   msg::DepthImage d;

@@ -4,6 +4,7 @@
 #include <mutex>
 
 #include "mimic/core/runtime.hpp"
+#include "mimic/core/wakeup.hpp"
 #include "mimic/msg/all.hpp"
 #include "mimic/pose_estimator/estimator.hpp"
 #include "mimic/pose_estimator/node_config.hpp"
@@ -26,9 +27,7 @@ class Node {
 
  private:
   // first, so they outlive the readers whose middleware callbacks use them
-  std::mutex mutex_;
-  std::condition_variable cv_;
-  bool pending_ = false;
+  Wakeup wakeup_;
   Config cfg_;
   std::unique_ptr<PoseEstimator> estimator_;
   std::unique_ptr<StampMatcher<msg::Keypoints2D, msg::DepthImage>> matcher_;
