@@ -8,3 +8,18 @@ set_property(DIRECTORY PROPERTY LABELS retargeter)
 add_executable(retargeter_unit_test rotations_test.cpp mapping_test.cpp hand_ik_test.cpp)
 target_link_libraries(retargeter_unit_test PRIVATE mimic_retargeter_logic mimic_motion GTest::gtest GTest::gtest_main mimic_options)
 gtest_discover_tests(retargeter_unit_test PROPERTIES TIMEOUT 60 LABELS unit)
+
+add_executable(retargeter_process_test process_test.cpp)
+target_link_libraries(retargeter_process_test PRIVATE mimic_robot_model mimic_test_support mimic_options)
+target_compile_definitions(retargeter_process_test PRIVATE
+  RETARGETER_EXE="$<TARGET_FILE:retargeter>"
+  MVN_GATEWAY_EXE="$<TARGET_FILE:mvn_gateway>"
+  MIMIC_REPLAY_EXE="$<TARGET_FILE:mimic_replay>")
+add_dependencies(retargeter_process_test retargeter mvn_gateway mimic_replay)
+gtest_discover_tests(retargeter_process_test PROPERTIES TIMEOUT 120 LABELS integration)
+
+if(MIMIC_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
+  add_executable(retargeter_bench retargeter_bench.cpp)
+  target_link_libraries(retargeter_bench PRIVATE mimic_retargeter_logic mimic_motion benchmark::benchmark mimic_options)
+endif()

@@ -1,0 +1,76 @@
+#pragma once
+// A DDS probe for process tests: a participant on the test's domain and topic namespace with a
+// deep mimic/health reader (several processes publish health on one keyless topic, so depth 1
+// could hide one behind another), health waiting and counters.
+#include <chrono>
+#include <functional>
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "mimic/core/clock.hpp"
+#include "mimic/core/dds.hpp"
+#include "mimic/msg/all.hpp"
+
+namespace mimic::test {
+
+inline std::optional<uint64_t> counter(const msg::Health& h, const std::string& name) {
+  for (const auto& c : h.counters()) {
+    if (c.name() == name) return c.value();
+  }
+  return std::nullopt;
+}
+inline uint64_t counter_or(const msg::Health& h, const std::string& name, uint64_t dflt = ~0ull) {
+  return counter(h, name).value_or(dflt);
+}
+
+class HealthProbe {
+ public:
+  HealthProbe(int domain, const std::string& topic_namespace, const std::string& vendor = "auto",
+              const std::string& name = "test_probe") {
+    dds::DdsConfig cfg;
+    cfg.vendor = vendor;
+    cfg.domain_id = domain;
+    cfg.topic_namespace = topic_namespace;
+    auto p = dds::Participant::create(cfg, name);
+    if (p) participant = *p;
+    if (participant) {
+      health = participant->reader<msg::Health>(
+          "mimic/health", dds::Qos{"probe_health", dds::Qos::Reliability::reliable,
+                                   dds::Qos::Durability::transient_local, 64});
+    }
+  }
+  bool ok() const { return participant != nullptr; }
+
+  // The newest health sample of `instance` that satisfies pred, waiting up to timeout.
+  std::optional<msg::Health> wait_health(const std::string& instance, const std::function<bool(const msg::Health&)>& pred,
+                                         std::chrono::milliseconds timeout) {
+    const int64_t deadline = mono_now_ns() + timeout.count() * 1'000'000LL;
+    while (true) {
+      msg::Health h;
+      std::optional<msg::Health> found;
+      while (health->take_next(h)) {
+        last[h.instance()] = h;
+        if (h.instance() != instance) continue;
+        if (pred(h)) found = h;
+      }
+      if (found) return found;
+      const int64_t left = deadline - mono_now_ns();
+      if (left <= 0) return std::nullopt;
+      health->wait(std::chrono::nanoseconds(std::min<int64_t>(left, 50'000'000)));
+    }
+  }
+  // The newest health of instance seen so far by wait_health.
+  std::optional<msg::Health> latest(const std::string& instance) const {
+    auto it = last.find(instance);
+    if (it == last.end()) return std::nullopt;
+    return it->second;
+  }
+
+  std::shared_ptr<dds::Participant> participant;
+  std::unique_ptr<dds::Reader<msg::Health>> health;
+  std::map<std::string, msg::Health> last;
+};
+
+}  // namespace mimic::test
