@@ -211,6 +211,7 @@ void apply_yaml(C& cfg, const YAML::Node& node) {
 template <class C>
 std::string to_yaml(C& cfg) {
   YAML::Emitter out;
+  out.SetDoublePrecision(15);  // 0.3, not 0.29999999999999999 (15 digits round-trip every decimal literal)
   out << YAML::BeginMap;
   YamlEmit v(out);
   visit_struct(cfg, v);
