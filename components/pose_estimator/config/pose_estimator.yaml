@@ -20,18 +20,18 @@ skeleton_topic: operator/skeleton  # 3D skeleton out (sensor_stream)
 match_tolerance_ms: 10  # keypoints and depth pair when their source stamps differ by at most this
 match_wait_ms: 500  # how long keypoints wait for their depth frame
 depth_buffer_frames: 8  # depth frames kept for matching
-min_confidence: 0.29999999999999999  # keypoints below this confidence are absent
+min_confidence: 0.3  # keypoints below this confidence are absent
 depth_sampler: cluster_median  # depth at a keypoint: cluster_median (median of the keypoint's surface in the window; repairs holes, keeps edges), median (plain window median), mean (seed 003), pixel (single pixel, holes absent)
-depth_band_m: 0.050000000000000003  # cluster_median: depth band of one surface (>= 3 sigma of the sensor noise)
+depth_band_m: 0.05  # cluster_median: depth band of one surface (>= 3 sigma of the sensor noise)
 depth_window_radius_px: 3  # window radius: (2r+1)^2 pixels
 hand_window_radius_px: 2  # window radius for hand keypoints (fingers are a few pixels wide)
 depth_window_always: true  # true: the window also denoises valid pixels; false: only repairs holes
 min_valid_pixels: 3  # valid pixels a window estimate needs
-min_depth_m: 0.20000000000000001  # valid depth range, lower end
+min_depth_m: 0.2  # valid depth range, lower end
 max_depth_m: 10  # valid depth range, upper end
 joint_depth_offset_scale: 1  # scale of the skin-to-joint-centre offsets (0: report the surface)
 body_depth_gate_m: 1  # body keypoints farther than this from the person's median depth are absent (0: off)
-hand_depth_gate_m: 0.14999999999999999  # hand keypoints farther than this from the hand's median depth are absent (0: off)
+hand_depth_gate_m: 0.15  # hand keypoints farther than this from the hand's median depth are absent (0: off)
 max_joint_speed_m_s: 8  # faster joint moves are rejected as jumps (0: off)
 jump_reacquire_frames: 3  # a jump is accepted after this many consecutive rejections
 min_person_keypoints: 4  # confident body keypoints a detection needs to count as a person
