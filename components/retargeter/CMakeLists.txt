@@ -15,5 +15,5 @@ add_library(mimic_retargeter_logic STATIC
 target_include_directories(mimic_retargeter_logic PUBLIC include)
 target_link_libraries(mimic_retargeter_logic PUBLIC Eigen3::Eigen mimic_robot_model mimic_core PRIVATE yaml-cpp mimic_options)
 
-add_executable(retargeter src/main.cpp src/node.cpp)
-target_link_libraries(retargeter PRIVATE mimic_retargeter_logic mimic_options)
+add_executable(retargeter src/main.cpp src/node.cpp src/learned.cpp)
+target_link_libraries(retargeter PRIVATE mimic_retargeter_logic mimic_learning mimic_options)

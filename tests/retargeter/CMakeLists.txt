@@ -23,3 +23,18 @@ if(MIMIC_BUILD_BENCH)
   add_executable(retargeter_bench retargeter_bench.cpp)
   target_link_libraries(retargeter_bench PRIVATE mimic_retargeter_logic mimic_motion benchmark::benchmark mimic_options)
 endif()
+
+# a whole calibration session (about 2 minutes): needs the robot adapter and the safety filter
+if(TARGET robot_adapter AND TARGET safety_filter)
+  find_package(nlohmann_json 3 REQUIRED)
+  add_executable(calibration_test calibration_test.cpp)
+  target_link_libraries(calibration_test PRIVATE mimic_robot_model mimic_test_support nlohmann_json::nlohmann_json mimic_options)
+  target_compile_definitions(calibration_test PRIVATE
+    RETARGETER_EXE="$<TARGET_FILE:retargeter>"
+    ROBOT_ADAPTER_EXE="$<TARGET_FILE:robot_adapter>"
+    SAFETY_FILTER_EXE="$<TARGET_FILE:safety_filter>"
+    SIM_OPERATOR_EXE="$<TARGET_FILE:mimic_sim_operator>"
+    MIMIC_EXE="$<TARGET_FILE:mimic>")
+  add_dependencies(calibration_test retargeter robot_adapter safety_filter mimic_sim_operator mimic)
+  gtest_discover_tests(calibration_test PROPERTIES TIMEOUT 400 LABELS "integration;long")
+endif()

@@ -3,6 +3,7 @@
 
 #include <cmath>
 
+#include "learned.hpp"
 #include "mimic/core/clock.hpp"
 
 namespace mimic::retargeter {
@@ -19,10 +20,15 @@ void RetargeterNode::configure(const Config& cfg, Context& ctx) {
   const std::string path = cfg.mapping_file.empty() ? default_mapping_path(*profile_) : cfg.mapping_file;
   auto mapping = load_mapping(path, *profile_);
   if (!mapping) throw config::ConfigError("mapping_file: " + mapping.error().message);
-  if (!mapping->model_file.empty())
-    throw config::ConfigError("mapping_file: learned mappings need the learning library (not linked in this build)");
+  std::unique_ptr<LearnedJoints> learned;
+  if (!mapping->model_file.empty()) {
+    auto l = load_learned(mapping->model_file, profile_->id());
+    if (!l) throw config::ConfigError("mapping_file: " + l.error().message);
+    learned = std::move(*l);
+    log().info("retargeter: learned mapping {} ({} joints)", mapping->model_file, learned->joints().size());
+  }
   try {
-    retargeter_ = std::make_unique<Retargeter>(*profile_, std::move(*mapping));
+    retargeter_ = std::make_unique<Retargeter>(*profile_, std::move(*mapping), std::move(learned));
   } catch (const std::exception& e) {
     throw config::ConfigError(std::string("mapping_file: ") + e.what());
   }

@@ -4,4 +4,5 @@ int ping_main(int argc, char** argv);
 int pong_main(int argc, char** argv);
 int topics_main(int argc, char** argv);
 int echo_main(int argc, char** argv);
+int calibrate_main(int argc, char** argv);
 }  // namespace mimic::cli

@@ -17,11 +17,12 @@ const Command kCommands[] = {
     {"pong", mimic::cli::pong_main, "answer latency probes"},
     {"topics", mimic::cli::topics_main, "list discovered participants and topics"},
     {"echo", mimic::cli::echo_main, "print the samples of a topic"},
+    {"calibrate", mimic::cli::calibrate_main, "robot-led calibration session -> learned per-joint mapping"},
 };
 
 void usage() {
   std::printf("usage: mimic <command> [options]   (mimic <command> --help for its options)\n\ncommands:\n");
-  for (const auto& c : kCommands) std::printf("  %-8s %s\n", c.name, c.help);
+  for (const auto& c : kCommands) std::printf("  %-10s %s\n", c.name, c.help);
   std::printf("\nExit codes: 0 ok, 2 bad configuration or arguments, 3 start-up failed, 4 runtime fault.\n");
 }
 }  // namespace
