@@ -17,6 +17,7 @@ const Command kCommands[] = {
     {"pong", mimic::cli::pong_main, "answer latency probes"},
     {"topics", mimic::cli::topics_main, "list discovered participants and topics"},
     {"echo", mimic::cli::echo_main, "print the samples of a topic"},
+    {"monitor", mimic::cli::monitor_main, "per-stage counts, latency, limit violations and interventions of a running pipeline"},
     {"calibrate", mimic::cli::calibrate_main, "robot-led calibration session -> learned per-joint mapping"},
 };
 

@@ -1,0 +1,277 @@
+// `mimic monitor`: watches a running pipeline (operator/body_pose -> robot/joint_target ->
+// robot/joint_command -> robot/joint_state, safety/status, mimic/health) and reports what a lab
+// asks of a run: samples in and out per stage, drops, latency from the source stamp to each
+// stage's publish stamp (p50/p99/max), limit violations of commands and robot state, safety
+// interventions; optionally as JSON and a PNG of operator targets vs robot joints.
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include "commands.hpp"
+#include "mimic/core/clock.hpp"
+#include "mimic/core/log.hpp"
+#include "mimic/core/runtime.hpp"
+#include "mimic/core/wakeup.hpp"
+#include "mimic/learning/plot.hpp"
+#include "mimic/msg/all.hpp"
+#include "mimic/robot_model/profile.hpp"
+
+namespace mimic::cli {
+namespace {
+
+struct MonitorConfig {
+  std::string robot = "nao_v5";
+  double duration_s = 0;
+  double idle_exit_s = 0;
+  std::string summary_json;
+  std::string plot_png;
+  std::vector<std::string> plot_joints{"LShoulderPitch", "RShoulderPitch", "LElbowRoll", "HeadYaw"};
+  double velocity_tolerance = 0.01;
+  template <class V>
+  void visit(V& v) {
+    v("robot", robot, "robot profile whose limits commands and states are checked against");
+    v("duration_s", duration_s, "stop after this long (0 = until stopped or idle)", config::Range{0, 1e6});
+    v("idle_exit_s", idle_exit_s, "stop once operator/body_pose was seen and then stayed silent this long (0 = never)",
+      config::Range{0, 3600});
+    v("summary_json", summary_json, "write the summary here as JSON (\"\" = no file)");
+    v("plot_png", plot_png, "write operator targets vs robot joints here (\"\" = no plot)");
+    v("plot_joints", plot_joints, "joints in the plot, one panel each");
+    v("velocity_tolerance", velocity_tolerance, "relative tolerance of the velocity-limit check", config::Range{0, 1});
+  }
+};
+
+struct Stage {
+  std::string topic;
+  uint64_t received = 0;
+  std::vector<double> latency_us;  // publish stamp - source stamp
+  void add(int64_t source, int64_t publish) {
+    ++received;
+    if (source > 0 && publish >= source) latency_us.push_back(static_cast<double>(publish - source) * 1e-3);
+  }
+};
+
+double pct(std::vector<double> v, double p) {
+  if (v.empty()) return NAN;
+  std::sort(v.begin(), v.end());
+  const size_t i = std::min(v.size() - 1, static_cast<size_t>(p / 100.0 * static_cast<double>(v.size() - 1) + 0.5));
+  return v[i];
+}
+
+class MonitorNode {
+ public:
+  static constexpr const char* kName = "monitor";
+  static constexpr const char* kDescription =
+      "mimic monitor: per-stage sample counts, drops, latency (source stamp -> publish stamp), limit violations "
+      "and safety interventions of a running pipeline; JSON summary and a PNG of operator vs robot joints.";
+  using Config = MonitorConfig;
+
+  void configure(const Config& cfg, Context& ctx) {
+    cfg_ = cfg;
+    auto p = robot_model::RobotProfile::load_by_id(cfg.robot);
+    if (!p) throw config::ConfigError("robot: " + p.error().message);
+    profile_ = std::move(*p);
+    auto& part = ctx.participant();
+    const dds::Qos deep{"monitor", dds::Qos::Reliability::best_effort, dds::Qos::Durability::volatile_, 4096};
+    body_ = part.reader<msg::BodyPose>("operator/body_pose", deep);
+    target_ = part.reader<msg::JointTarget>("robot/joint_target", deep);
+    command_ = part.reader<msg::JointCommand>("robot/joint_command", deep);
+    state_ = part.reader<msg::JointState>("robot/joint_state", deep);
+    status_ = part.reader<msg::SafetyStatus>("safety/status", dds::Qos{"monitor_status", dds::Qos::Reliability::reliable,
+                                                                         dds::Qos::Durability::transient_local, 64});
+    health_ = part.reader<msg::Health>("mimic/health", dds::Qos{"monitor_health", dds::Qos::Reliability::reliable,
+                                                                  dds::Qos::Durability::transient_local, 256});
+    wakeup_.attach(*body_, *target_, *command_, *state_);
+    stages_ = {{"operator/body_pose", {}}, {"robot/joint_target", {}}, {"robot/joint_command", {}}, {"robot/joint_state", {}}};
+    for (const auto& j : cfg.plot_joints)
+      if (!profile_->index(j)) throw config::ConfigError("plot_joints: robot " + profile_->id() + " has no joint '" + j + "'");
+    last_cmd_.assign(profile_->joints().size(), NAN);
+  }
+  void activate(Context&) { start_ = mono_now_ns(); }
+
+  StepResult step(Context& ctx) {
+    wakeup_.wait_for(std::chrono::milliseconds(50));
+    const int64_t now = mono_now_ns();
+    const double t = static_cast<double>(now - start_) * 1e-9;
+    msg::BodyPose b;
+    while (body_->take_next(b)) {
+      stages_[0].add(b.header().source_stamp_ns(), b.header().publish_stamp_ns());
+      last_body_ = now;
+    }
+    msg::JointTarget jt;
+    while (target_->take_next(jt)) {
+      stages_[1].add(jt.header().source_stamp_ns(), jt.header().publish_stamp_ns());
+      for (size_t k = 0; k < jt.names().size(); ++k) trace("target", jt.names()[k], t, jt.positions()[k]);
+    }
+    msg::JointCommand c;
+    while (command_->take_next(c)) {
+      stages_[2].add(c.header().source_stamp_ns(), c.header().publish_stamp_ns());
+      check_command(c);
+    }
+    msg::JointState s;
+    while (state_->take_next(s)) {
+      stages_[3].add(s.header().source_stamp_ns(), s.header().publish_stamp_ns());
+      for (size_t k = 0; k < s.names().size() && k < s.positions().size(); ++k) {
+        const auto idx = profile_->index(s.names()[k]);
+        const double q = s.positions()[k];
+        if (idx && (!std::isfinite(q) || q < profile_->joints()[*idx].lower_rad - 1e-6 ||
+                    q > profile_->joints()[*idx].upper_rad + 1e-6))
+          ++state_violations_;
+        trace("robot", s.names()[k], t, q);
+      }
+    }
+    msg::SafetyStatus st;
+    while (status_->take_next(st)) {
+      last_status_ = st;
+      max_code_ = std::max<int>(max_code_, st.code());
+    }
+    msg::Health h;
+    while (health_->take_next(h)) health_by_[h.instance()] = h;
+    ctx.set_counter("commands", stages_[2].received);
+    if (cfg_.duration_s > 0 && t >= cfg_.duration_s) return finish();
+    if (cfg_.idle_exit_s > 0 && last_body_ != 0 && now - last_body_ > static_cast<int64_t>(cfg_.idle_exit_s * 1e9))
+      return finish();
+    return StepResult::kContinue;
+  }
+  void deactivate(Context&) {
+    if (!finished_) finish();
+  }
+
+ private:
+  void trace(const char* kind, const std::string& joint, double t, double q) {
+    if (std::find(cfg_.plot_joints.begin(), cfg_.plot_joints.end(), joint) == cfg_.plot_joints.end()) return;
+    auto& tr = traces_[std::string(kind) + ":" + joint];
+    tr.first.push_back(t);
+    tr.second.push_back(q);
+  }
+
+  void check_command(const msg::JointCommand& c) {
+    for (size_t k = 0; k < c.names().size() && k < c.positions().size(); ++k) {
+      const auto idx = profile_->index(c.names()[k]);
+      if (!idx) {
+        ++unknown_joints_;
+        continue;
+      }
+      const auto& j = profile_->joints()[*idx];
+      const double q = c.positions()[k];
+      if (!std::isfinite(q)) ++nan_commands_;
+      else if (q < j.lower_rad - 1e-9 || q > j.upper_rad + 1e-9) ++position_violations_;
+      if (k < c.velocities().size()) {
+        const double v = c.velocities()[k];
+        if (!std::isfinite(v) || std::abs(v) > j.velocity_radps * (1 + cfg_.velocity_tolerance)) ++velocity_violations_;
+      }
+    }
+  }
+
+  StepResult finish() {
+    finished_ = true;
+    std::printf("== pipeline summary (%s, %.1f s)\n", profile_->id().c_str(), static_cast<double>(mono_now_ns() - start_) * 1e-9);
+    std::printf("%-22s %9s %7s %10s %10s %10s   (latency: source stamp -> stage publish, us)\n", "stage", "samples",
+                "gaps", "p50", "p99", "max");
+    const std::vector<uint64_t> gaps{body_->gaps(), target_->gaps(), command_->gaps(), state_->gaps()};
+    for (size_t i = 0; i < stages_.size(); ++i) {
+      const auto& s = stages_[i];
+      std::printf("%-22s %9llu %7llu %10.1f %10.1f %10.1f\n", s.topic.c_str(), static_cast<unsigned long long>(s.received),
+                  static_cast<unsigned long long>(gaps[i]), pct(s.latency_us, 50), pct(s.latency_us, 99),
+                  s.latency_us.empty() ? NAN : *std::max_element(s.latency_us.begin(), s.latency_us.end()));
+    }
+    std::printf("limit violations: command position %llu, command velocity %llu, NaN commands %llu, robot state %llu\n",
+                ull(position_violations_), ull(velocity_violations_), ull(nan_commands_), ull(state_violations_));
+    uint64_t interventions = last_status_ ? last_status_->interventions() : 0;
+    std::printf("safety: interventions %llu, strongest status code %d%s\n", ull(interventions), max_code_,
+                last_status_ ? (", last: " + last_status_->reason()).c_str() : "");
+    if (last_status_)
+      for (const auto& k : last_status_->counters())
+        if (k.value() > 0) std::printf("  %-24s %llu\n", k.name().c_str(), ull(k.value()));
+    std::string drops;
+    for (const auto& [inst, h] : health_by_)
+      for (const auto& k : h.counters())
+        if ((k.name().find("drop") != std::string::npos || k.name().find("gap") != std::string::npos ||
+             k.name().find("lost") != std::string::npos) && k.value() > 0)
+          drops += "  " + inst + "." + k.name() + " = " + std::to_string(k.value()) + "\n";
+    std::printf("drops reported by the processes:%s\n%s", drops.empty() ? " none" : "", drops.c_str());
+    if (!cfg_.summary_json.empty()) write_json(gaps, interventions);
+    if (!cfg_.plot_png.empty()) write_plot();
+    std::fflush(stdout);
+    return StepResult::kDone;
+  }
+  static unsigned long long ull(uint64_t v) { return static_cast<unsigned long long>(v); }
+
+  void write_json(const std::vector<uint64_t>& gaps, uint64_t interventions) {
+    std::ostringstream o;
+    o << "{\n  \"robot\": \"" << profile_->id() << "\",\n  \"stages\": [\n";
+    for (size_t i = 0; i < stages_.size(); ++i) {
+      const auto& s = stages_[i];
+      auto num = [](double v) { return std::isfinite(v) ? std::to_string(v) : std::string("null"); };
+      o << "    {\"topic\": \"" << s.topic << "\", \"samples\": " << s.received << ", \"gaps\": " << gaps[i]
+        << ", \"latency_p50_us\": " << num(pct(s.latency_us, 50)) << ", \"latency_p99_us\": " << num(pct(s.latency_us, 99))
+        << ", \"latency_max_us\": "
+        << num(s.latency_us.empty() ? NAN : *std::max_element(s.latency_us.begin(), s.latency_us.end())) << "}"
+        << (i + 1 < stages_.size() ? "," : "") << "\n";
+    }
+    o << "  ],\n  \"violations\": {\"command_position\": " << position_violations_ << ", \"command_velocity\": "
+      << velocity_violations_ << ", \"nan_commands\": " << nan_commands_ << ", \"robot_state\": " << state_violations_
+      << "},\n  \"safety_interventions\": " << interventions << ",\n  \"safety_max_code\": " << max_code_ << "\n}\n";
+    std::ofstream(cfg_.summary_json) << o.str();
+    std::printf("summary: %s\n", cfg_.summary_json.c_str());
+  }
+
+  void write_plot() {
+    std::vector<cv::Mat> panels;
+    for (const auto& j : cfg_.plot_joints) {
+      learning::Plot p(1000, 260);
+      p.set_title(j + ": operator target vs robot").set_x_label("time [s]").set_y_label("rad");
+      const auto& jt = profile_->joints()[*profile_->index(j)];
+      for (const char* kind : {"target", "robot"}) {
+        auto it = traces_.find(std::string(kind) + ":" + j);
+        if (it != traces_.end() && !it->second.first.empty())
+          p.add_series(std::string(kind) == "target" ? "retargeted operator (joint_target)" : "robot (joint_state)",
+                       it->second.first, it->second.second);
+      }
+      learning::SeriesStyle dashed;
+      dashed.line = learning::LineStyle::kDashed;
+      dashed.color = learning::Color{120, 120, 120};
+      p.add_hline(jt.lower_rad, "URDF limits", dashed).add_hline(jt.upper_rad, "", dashed);
+      auto png = p.encode_png();
+      if (!png) {
+        log().warn("monitor: plot {}: {}", j, png.error().message);
+        continue;
+      }
+      panels.push_back(cv::imdecode(*png, cv::IMREAD_COLOR));
+    }
+    if (panels.empty()) return;
+    cv::Mat all;
+    cv::vconcat(panels, all);
+    if (cv::imwrite(cfg_.plot_png, all)) std::printf("plot: %s\n", cfg_.plot_png.c_str());
+  }
+
+  Config cfg_;
+  std::optional<robot_model::RobotProfile> profile_;
+  std::unique_ptr<dds::Reader<msg::BodyPose>> body_;
+  std::unique_ptr<dds::Reader<msg::JointTarget>> target_;
+  std::unique_ptr<dds::Reader<msg::JointCommand>> command_;
+  std::unique_ptr<dds::Reader<msg::JointState>> state_;
+  std::unique_ptr<dds::Reader<msg::SafetyStatus>> status_;
+  std::unique_ptr<dds::Reader<msg::Health>> health_;
+  Wakeup wakeup_;
+  std::vector<Stage> stages_;
+  std::map<std::string, std::pair<std::vector<double>, std::vector<double>>> traces_;
+  std::map<std::string, msg::Health> health_by_;
+  std::optional<msg::SafetyStatus> last_status_;
+  std::vector<double> last_cmd_;
+  int max_code_ = 0;
+  int64_t start_ = 0, last_body_ = 0;
+  uint64_t position_violations_ = 0, velocity_violations_ = 0, nan_commands_ = 0, state_violations_ = 0, unknown_joints_ = 0;
+  bool finished_ = false;
+};
+
+}  // namespace
+
+int monitor_main(int argc, char** argv) { return run<MonitorNode>(argc, argv); }
+
+}  // namespace mimic::cli
