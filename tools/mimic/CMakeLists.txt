@@ -2,3 +2,6 @@
 # monitor, calibrate).
 add_executable(mimic src/main.cpp src/probe.cpp src/introspection.cpp src/calibrate.cpp src/monitor.cpp src/calibration_script.cpp)
 target_link_libraries(mimic PRIVATE mimic_core mimic_retargeter_logic mimic_learning mimic_robot_model yaml-cpp mimic_options)
+# the monitor's stacked PNG (OpenCV found by components/learning)
+target_include_directories(mimic SYSTEM PRIVATE ${MIMIC_OPENCV_INCLUDE})
+target_link_libraries(mimic PRIVATE ${MIMIC_OPENCV_CORE} ${MIMIC_OPENCV_IMGCODECS})

@@ -87,7 +87,10 @@ class MonitorNode {
     health_ = part.reader<msg::Health>("mimic/health", dds::Qos{"monitor_health", dds::Qos::Reliability::reliable,
                                                                   dds::Qos::Durability::transient_local, 256});
     wakeup_.attach(*body_, *target_, *command_, *state_);
-    stages_ = {{"operator/body_pose", {}}, {"robot/joint_target", {}}, {"robot/joint_command", {}}, {"robot/joint_state", {}}};
+    for (const char* t : {"operator/body_pose", "robot/joint_target", "robot/joint_command", "robot/joint_state"}) {
+      stages_.emplace_back();
+      stages_.back().topic = t;
+    }
     for (const auto& j : cfg.plot_joints)
       if (!profile_->index(j)) throw config::ConfigError("plot_joints: robot " + profile_->id() + " has no joint '" + j + "'");
     last_cmd_.assign(profile_->joints().size(), NAN);
