@@ -1,39 +1,72 @@
 #!/usr/bin/env bash
-# The main job. Until the retargeter, safety filter and robot adapter land (issues 4-5), it is the
-# best demo that exists: real DDS discovery between separate processes on both vendors, a latency
-# probe across them, live introspection, and real recorded human motion (CMU 01_01) replayed as an
-# Xsens MVN UDP stream into mvn_gateway, with its drop and latency figures.
+# The main job: the full pipeline on one host with a simulated robot and recorded real motion.
+#
+#   mimic_replay (CMU 01_01 BVH as an Xsens MVN UDP stream, real time)
+#     -> mvn_gateway -> retargeter (NAO) -> safety_filter -> robot_adapter (MuJoCo NAO, 100 Hz)
+#
+# each a separate process finding the others by DDS discovery, watched by `mimic monitor`, which
+# prints the summary (samples per stage, drops, latency from the MVN datagram's arrival to each
+# stage, limit violations, safety interventions) and writes out/main_job/{summary.json,
+# trajectories.png}. Exit status 1 if any command or robot state left the URDF limits.
+#
+# Environment: MAIN_JOB_SECONDS (default 20 s of motion), MIMIC_DDS (fast | cyclone),
+# MIMIC_DOMAIN (default 42), MAIN_JOB_BACKEND (mujoco | kinematic), MAIN_JOB_OUT.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-BIN=build/release/tools/mimic/mimic
-[ -x "$BIN" ] || scripts/build.sh release
+B=build/release
+[ -x "$B/tools/mimic/mimic" ] || scripts/build.sh release
+SECONDS_OF_MOTION="${MAIN_JOB_SECONDS:-20}"
 DOMAIN="${MIMIC_DOMAIN:-42}"
+BACKEND="${MAIN_JOB_BACKEND:-mujoco}"
+OUT="${MAIN_JOB_OUT:-out/main_job}"
+NS="main_job_$$"
+PORT=$((20000 + $$ % 20000))
+mkdir -p "$OUT"
+COMMON=(--set dds.domain_id="$DOMAIN" --set dds.topic_namespace="$NS" --log-level warn)
 pids=()
-cleanup() { for p in "${pids[@]}"; do kill "$p" 2>/dev/null || true; wait "$p" 2>/dev/null || true; done; }
+cleanup() {
+  for p in "${pids[@]}"; do kill "$p" 2>/dev/null || true; done
+  for p in "${pids[@]}"; do wait "$p" 2>/dev/null || true; done
+}
 trap cleanup EXIT
 
-echo "== mimic main job: ping (Fast DDS) <-> pong (Cyclone DDS), domain $DOMAIN, loopback only"
-MIMIC_DDS=cyclone "$BIN" pong --set dds.domain_id="$DOMAIN" --set name=pong_cyclone --log-level warn &
+frames=$((SECONDS_OF_MOTION * 120 - 1))
+echo "== mimic main job: ${SECONDS_OF_MOTION} s of CMU 01_01 -> mvn_gateway -> retargeter -> safety_filter -> robot_adapter ($BACKEND NAO)"
+echo "   DDS ${MIMIC_DDS:-fast}, domain $DOMAIN, namespace $NS, MVN UDP port $PORT; logs in $OUT/*.log"
+"$B/components/robot_adapter/robot_adapter" "${COMMON[@]}" --set backend="$BACKEND" --set robot=nao_v5 \
+  --set speech_dir="$OUT/speech" >"$OUT/robot_adapter.log" 2>&1 &
 pids+=($!)
-MIMIC_DDS=fast "$BIN" pong --set dds.domain_id="$DOMAIN" --set name=pong_fast --set channel=fast --log-level warn &
+"$B/components/safety_filter/safety_filter" "${COMMON[@]}" --set robot=nao_v5 >"$OUT/safety_filter.log" 2>&1 &
 pids+=($!)
-echo "-- discovered by a third participant:"
-"$BIN" topics --set dds.domain_id="$DOMAIN" --set wait_s=1.5 --log-level warn
-for pair in "fast:cyclone:" "cyclone:fast:fast"; do
-  IFS=: read -r from to channel <<<"$pair"
-  echo "-- round trip $from -> $to, 1 KiB x 500:"
-  MIMIC_DDS=$from "$BIN" ping --set dds.domain_id="$DOMAIN" --set channel="$channel" --set count=500 \
-    --set rate_hz=200 --set payload_bytes=1024 --log-level warn
-done
-echo "-- round trip fast -> cyclone, 300 KB x 60 at 30 Hz:"
-MIMIC_DDS=fast "$BIN" ping --set dds.domain_id="$DOMAIN" --set count=60 --set rate_hz=30 \
-  --set payload_bytes=307200 --log-level warn
-BENCH=build/release/tests/mvn_gateway/bench/mvn_sustained_bench
-if [ -x "$BENCH" ]; then
-  for vendor in fast cyclone; do
-    echo "-- operator input ($vendor): CMU 01_01 as an MVN stream, 120 Hz real time, 10 s:"
-    echo "   mimic_replay -> UDP -> mvn_gateway -> operator/body_pose -> probe"
-    "$BENCH" --speed 1 --frames 1200 --vendor "$vendor"
-  done
-fi
-echo "== main job done"
+"$B/components/retargeter/retargeter" "${COMMON[@]}" --set robot=nao_v5 >"$OUT/retargeter.log" 2>&1 &
+pids+=($!)
+"$B/components/mvn_gateway/mvn_gateway" "${COMMON[@]}" --set bind_address=127.0.0.1 --set port="$PORT" \
+  >"$OUT/mvn_gateway.log" 2>&1 &
+pids+=($!)
+"$B/tools/mimic/mimic" monitor "${COMMON[@]}" --set robot=nao_v5 --set idle_exit_s=2 \
+  --set duration_s=$((SECONDS_OF_MOTION + 60)) \
+  --set summary_json="$OUT/summary.json" --set plot_png="$OUT/trajectories.png" >"$OUT/monitor.txt" 2>"$OUT/monitor.log" &
+monitor=$!
+pids+=($monitor)
+# discovery and the robot adapter's model build take a moment; the robot must be publishing state
+sleep 3
+echo "-- replaying $((frames + 1)) frames at 120 Hz"
+"$B/tools/replay/mimic_replay" "${COMMON[@]}" --set destination_port="$PORT" --set end_frame="$frames" \
+  >"$OUT/replay.log" 2>&1
+wait "$monitor" || true
+cat "$OUT/monitor.txt"
+python3 - "$OUT/summary.json" <<'EOF'
+import json, sys
+s = json.load(open(sys.argv[1]))
+v = s["violations"]
+bad = v["command_position"] + v["command_velocity"] + v["nan_commands"] + v["robot_state"]
+stages = {x["topic"]: x for x in s["stages"]}
+cmd = stages["robot/joint_command"]
+if cmd["samples"] == 0:
+    print("main job: FAILED: no joint commands reached the robot"); sys.exit(1)
+if bad:
+    print(f"main job: FAILED: {bad} limit violations"); sys.exit(1)
+print(f"main job: ok: {cmd['samples']} commands, MVN datagram -> joint command p50 {cmd['latency_p50_us']:.0f} us, "
+      f"p99 {cmd['latency_p99_us']:.0f} us, 0 limit violations, {s['safety_interventions']} safety interventions")
+EOF
+echo "== main job done: $OUT/summary.json, $OUT/trajectories.png"
