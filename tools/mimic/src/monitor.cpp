@@ -33,6 +33,7 @@ struct MonitorConfig {
   std::string plot_png;
   std::vector<std::string> plot_joints{"LShoulderPitch", "RShoulderPitch", "LElbowRoll", "HeadYaw"};
   double velocity_tolerance = 0.01;
+  double state_tolerance_rad = 0.01;
   template <class V>
   void visit(V& v) {
     v("robot", robot, "robot profile whose limits commands and states are checked against");
@@ -43,16 +44,22 @@ struct MonitorConfig {
     v("plot_png", plot_png, "write operator targets vs robot joints here (\"\" = no plot)");
     v("plot_joints", plot_joints, "joints in the plot, one panel each");
     v("velocity_tolerance", velocity_tolerance, "relative tolerance of the velocity-limit check", config::Range{0, 1});
+    v("state_tolerance_rad", state_tolerance_rad,
+      "a measured joint this far past a URDF limit counts as a robot-state violation (simulated and real joints "
+      "overshoot their limits slightly under load)", config::Range{0, 1});
   }
 };
 
 struct Stage {
   std::string topic;
   uint64_t received = 0;
-  std::vector<double> latency_us;  // publish stamp - source stamp
+  std::vector<double> latency_us;  // publish stamp - source stamp, first sample of each source stamp
+  int64_t last_source = 0;
   void add(int64_t source, int64_t publish) {
     ++received;
-    if (source > 0 && publish >= source) latency_us.push_back(static_cast<double>(publish - source) * 1e-3);
+    // holding / periodic samples repeat the newest source stamp: only the first one is latency
+    if (source > last_source && publish >= source) latency_us.push_back(static_cast<double>(publish - source) * 1e-3);
+    if (source > last_source) last_source = source;
   }
 };
 
@@ -115,6 +122,7 @@ class MonitorNode {
     while (command_->take_next(c)) {
       stages_[2].add(c.header().source_stamp_ns(), c.header().publish_stamp_ns());
       check_command(c);
+      for (size_t k = 0; k < c.names().size() && k < c.positions().size(); ++k) trace("command", c.names()[k], t, c.positions()[k]);
     }
     msg::JointState s;
     while (state_->take_next(s)) {
@@ -122,9 +130,15 @@ class MonitorNode {
       for (size_t k = 0; k < s.names().size() && k < s.positions().size(); ++k) {
         const auto idx = profile_->index(s.names()[k]);
         const double q = s.positions()[k];
-        if (idx && (!std::isfinite(q) || q < profile_->joints()[*idx].lower_rad - 1e-6 ||
-                    q > profile_->joints()[*idx].upper_rad + 1e-6))
-          ++state_violations_;
+        if (idx) {
+          const auto& j = profile_->joints()[*idx];
+          const double excess = !std::isfinite(q) ? INFINITY : std::max(j.lower_rad - q, q - j.upper_rad);
+          if (excess > worst_state_excess_) {
+            worst_state_excess_ = excess;
+            worst_state_joint_ = j.name;
+          }
+          if (excess > cfg_.state_tolerance_rad) ++state_violations_;
+        }
         trace("robot", s.names()[k], t, q);
       }
     }
@@ -183,8 +197,12 @@ class MonitorNode {
                   static_cast<unsigned long long>(gaps[i]), pct(s.latency_us, 50), pct(s.latency_us, 99),
                   s.latency_us.empty() ? NAN : *std::max_element(s.latency_us.begin(), s.latency_us.end()));
     }
-    std::printf("limit violations: command position %llu, command velocity %llu, NaN commands %llu, robot state %llu\n",
-                ull(position_violations_), ull(velocity_violations_), ull(nan_commands_), ull(state_violations_));
+    std::printf("limit violations: command position %llu, command velocity %llu, NaN commands %llu, robot state %llu "
+                "(beyond %.3f rad)\n",
+                ull(position_violations_), ull(velocity_violations_), ull(nan_commands_), ull(state_violations_),
+                cfg_.state_tolerance_rad);
+    if (worst_state_excess_ > 0)
+      std::printf("  measured joints past a limit by at most %.4f rad (%s)\n", worst_state_excess_, worst_state_joint_.c_str());
     uint64_t interventions = last_status_ ? last_status_->interventions() : 0;
     std::printf("safety: interventions %llu, strongest status code %d%s\n", ull(interventions), max_code_,
                 last_status_ ? (", last: " + last_status_->reason()).c_str() : "");
@@ -219,7 +237,7 @@ class MonitorNode {
     }
     o << "  ],\n  \"violations\": {\"command_position\": " << position_violations_ << ", \"command_velocity\": "
       << velocity_violations_ << ", \"nan_commands\": " << nan_commands_ << ", \"robot_state\": " << state_violations_
-      << "},\n  \"safety_interventions\": " << interventions << ",\n  \"safety_max_code\": " << max_code_ << "\n}\n";
+      << ", \"robot_state_worst_excess_rad\": " << worst_state_excess_ << "},\n  \"safety_interventions\": " << interventions << ",\n  \"safety_max_code\": " << max_code_ << "\n}\n";
     std::ofstream(cfg_.summary_json) << o.str();
     std::printf("summary: %s\n", cfg_.summary_json.c_str());
   }
@@ -230,10 +248,12 @@ class MonitorNode {
       learning::Plot p(1000, 260);
       p.set_title(j + ": operator target vs robot").set_x_label("time [s]").set_y_label("rad");
       const auto& jt = profile_->joints()[*profile_->index(j)];
-      for (const char* kind : {"target", "robot"}) {
+      for (const char* kind : {"target", "command", "robot"}) {
         auto it = traces_.find(std::string(kind) + ":" + j);
+        const std::string k = kind;
         if (it != traces_.end() && !it->second.first.empty())
-          p.add_series(std::string(kind) == "target" ? "retargeted operator (joint_target)" : "robot (joint_state)",
+          p.add_series(k == "target" ? "retargeted operator (joint_target)"
+                                     : (k == "command" ? "safety filter (joint_command)" : "robot (joint_state)"),
                        it->second.first, it->second.second);
       }
       learning::SeriesStyle dashed;
@@ -268,6 +288,8 @@ class MonitorNode {
   std::optional<msg::SafetyStatus> last_status_;
   std::vector<double> last_cmd_;
   int max_code_ = 0;
+  double worst_state_excess_ = 0;
+  std::string worst_state_joint_;
   int64_t start_ = 0, last_body_ = 0;
   uint64_t position_violations_ = 0, velocity_violations_ = 0, nan_commands_ = 0, state_violations_ = 0, unknown_joints_ = 0;
   bool finished_ = false;
