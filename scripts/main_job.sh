@@ -36,7 +36,7 @@ echo "   DDS ${MIMIC_DDS:-fast}, domain $DOMAIN, namespace $NS, MVN UDP port $PO
 "$B/components/robot_adapter/robot_adapter" "${COMMON[@]}" --set backend="$BACKEND" --set robot=nao_v5 \
   --set speech_dir="$OUT/speech" >"$OUT/robot_adapter.log" 2>&1 &
 pids+=($!)
-"$B/components/safety_filter/safety_filter" "${COMMON[@]}" --set robot=nao_v5 >"$OUT/safety_filter.log" 2>&1 &
+"$B/components/safety_filter/safety_filter" "${COMMON[@]}" --set robot=nao_v5 ${MAIN_JOB_SAFETY_ARGS:-} >"$OUT/safety_filter.log" 2>&1 &
 pids+=($!)
 "$B/components/retargeter/retargeter" "${COMMON[@]}" --set robot=nao_v5 >"$OUT/retargeter.log" 2>&1 &
 pids+=($!)

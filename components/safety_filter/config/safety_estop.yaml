@@ -1,0 +1,21 @@
+name: ""  # instance name (default: component name)
+log_level: info  # trace | debug | info | warn | error | off
+health_period_s: 1  # period of the health message
+dds:  # DDS deployment settings (docs/dds.md)
+  vendor: auto  # fast | cyclone | auto (= $MIMIC_DDS, else fast)
+  domain_id: 0  # DDS domain id
+  topic_namespace: ""  # prefix for every topic name (several robots on one domain)
+  interfaces: [lo]  # network interfaces (names or IPv4 addresses); empty = all
+  multicast: false  # multicast discovery and data
+  peers: [127.0.0.1]  # unicast discovery peers (IPv4 addresses or host names)
+  max_participants_per_peer: 16  # participant indices probed per peer
+  discovery_server: ""  # Fast DDS discovery server ip:port (Fast DDS only)
+  shared_memory: true  # Fast DDS shared-memory transport between local processes
+  socket_buffer_bytes: 4194304  # UDP socket send/receive buffer size
+  max_message_bytes: 65500  # largest RTPS datagram (1472 avoids IP fragmentation)
+  lease_duration_s: 5  # a peer that vanishes (killed, link cut) is unmatched after this
+action: engage  # engage | reset
+source: safety_estop  # EStop.source: who engages or resets
+reason: ""  # EStop.reason (free text)
+wait_s: 5  # give up (exit 4) if no safety filter confirms within this time
+hold: false  # engage: keep running (the latched message stays available to late joiners) until stopped

@@ -1,0 +1,63 @@
+#pragma once
+// Hard limits for one joint, applied to every command (docs/safety.md, "Hard limits").
+//
+// The limiter keeps the previous command (q_p, v_p) and chooses the next one, dt later, as the
+// point closest to the desired motion inside these constraints, in priority order:
+//   1. position:     lower <= q <= upper
+//   2. measured:     |q - q_meas| <= v_max * (T + min(age, T))
+//                    T = the command period, age = how old the measurement is: never further from the
+//                    robot than it can travel at v_max between the measurement and the end of the
+//                    command's period (= v_max*T for a fresh measurement)
+//   3. velocity:     |q - q_p| <= v_max * dt
+//   4. acceleration: |(q - q_p)/dt - v_p| <= a_max * dt
+//   5. braking:      v^2 / (2 a_max) + v dt <= distance to the position limit ahead
+//                    (the command can always stop inside the limits without exceeding a_max)
+// A lower-priority constraint that cannot be met together with the ones above it is dropped
+// (an "override": e.g. the robot lags far behind, and 2 wins over 4); the velocity state is then
+// re-seeded from the measured velocity so the command does not keep running the wrong way.
+// The desired velocity moves with the goal and closes the remaining gap e = p_des - (q_p + v_des dt)
+// no faster than it can stop (relative to the goal) there:
+//   v = v_des + clamp(e/dt, -b(|e|), b(|e|)),  b(e) = max(-a dt + sqrt(a^2 dt^2 + 2 a e), min(e/dt, a dt))
+// so a far or stationary goal (posture, hold) is reached without overshoot, and a goal that moves
+// smoothly (the Kalman estimate) passes through unchanged.
+#include <cstdint>
+
+namespace mimic::safety_filter {
+
+struct JointLimits {
+  double lower = 0;   // rad
+  double upper = 0;   // rad
+  double v_max = 0;   // rad/s
+  double a_max = 0;   // rad/s^2
+};
+
+enum LimitFlag : uint8_t {
+  kLimitPosition = 1,      // the desired position was outside the position limits
+  kLimitVelocity = 2,      // velocity (or the measured window) changed the command
+  kLimitAcceleration = 4,  // acceleration or braking changed the command
+  kLimitOverride = 8,      // constraints conflicted: a lower-priority one was dropped
+};
+
+struct LimiterInput {
+  double p_des = 0;       // desired position
+  double v_des = 0;       // desired velocity (0 for a stationary goal)
+  double q_meas = 0;      // measured position
+  double v_meas = 0;      // measured velocity (0 if unknown)
+  double dt = 0.01;       // time since the previous command, 0 < dt <= period
+  double period = 0.01;   // command period T
+  double meas_age = 0;    // age of q_meas (s)
+  double speed_scale = 1; // scales the approach speed (not the hard limits), e.g. safe posture
+};
+
+struct LimiterState {
+  double q = 0;
+  double v = 0;
+};
+
+// Discrete braking bound: the largest speed v with v^2/(2a) + v dt <= distance.
+double braking_speed(double distance, double a_max, double dt);
+
+// Computes the next command from state s (updated in place); returns LimitFlag bits.
+uint8_t limit_step(const JointLimits& lim, const LimiterInput& in, LimiterState& s);
+
+}  // namespace mimic::safety_filter

@@ -1,0 +1,103 @@
+#include "mimic/safety_filter/limiter.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace mimic::safety_filter {
+namespace {
+
+constexpr double kTol = 1e-12;
+
+struct Interval {
+  double lo, hi;
+};
+
+// Intersects i with [lo, hi] if the result is not empty (within rounding); false otherwise.
+bool narrow(Interval& i, double lo, double hi) {
+  const double a = std::max(i.lo, lo);
+  const double b = std::min(i.hi, hi);
+  if (a > b + kTol) return false;
+  if (a > b) {
+    i.lo = i.hi = 0.5 * (a + b);
+  } else {
+    i.lo = a;
+    i.hi = b;
+  }
+  return true;
+}
+
+}  // namespace
+
+double braking_speed(double distance, double a_max, double dt) {
+  if (distance <= 0) return 0;
+  const double adt = a_max * dt;
+  return -adt + std::sqrt(adt * adt + 2.0 * a_max * distance);
+}
+
+uint8_t limit_step(const JointLimits& lim, const LimiterInput& in, LimiterState& s) {
+  const double dt = in.dt;
+  const double a = lim.a_max;
+  const double vmax = lim.v_max;
+  uint8_t flags = 0;
+
+  // Desired velocity: move with the goal, and close the remaining gap no faster than we can stop
+  // (relative to the goal) at it; a gap small enough to close in one step at a_max is closed.
+  const double vmax_soft = vmax * in.speed_scale;
+  const double v_goal = std::clamp(in.v_des, -vmax_soft, vmax_soft);
+  const double e_rel = in.p_des - (s.q + v_goal * dt);
+  const double rel_wanted = e_rel / dt;
+  const double b = std::max(braking_speed(std::fabs(e_rel), a, dt) * in.speed_scale,
+                            std::min(std::fabs(e_rel) / dt, a * dt));
+  const double rel = std::clamp(rel_wanted, -b, b);
+  const double v_target = std::clamp(v_goal + rel, -vmax_soft, vmax_soft);
+  const double q_target = s.q + v_target * dt;
+  const bool shaped = std::fabs(q_target - in.p_des) > 1e-9;
+
+  // The feasible set, in velocity space: v = (q - q_p) / dt.
+  Interval v{-1e300, 1e300};
+  bool override_ = false;
+  // 1. position (always satisfiable on its own)
+  narrow(v, (lim.lower - s.q) / dt, (lim.upper - s.q) / dt);
+  // 2. measured window
+  const double w = vmax * (in.period + std::clamp(in.meas_age, 0.0, in.period));
+  if (!narrow(v, (in.q_meas - w - s.q) / dt, (in.q_meas + w - s.q) / dt)) override_ = true;
+  // 3. velocity, 4. acceleration, 5. braking towards the position limits
+  if (!override_ && !narrow(v, -vmax, vmax)) override_ = true;
+  if (!override_ && !narrow(v, s.v - a * dt, s.v + a * dt)) override_ = true;
+  if (!override_ && !narrow(v, -braking_speed(s.q - lim.lower, a, dt), braking_speed(lim.upper - s.q, a, dt))) {
+    override_ = true;
+  }
+
+  double v_new;
+  if (override_) {
+    // Keep what is left of the feasible set (position and, if possible, the measured window) and
+    // choose the point closest to the wanted velocity.
+    v_new = std::clamp(v_target, v.lo, v.hi);
+    flags |= kLimitOverride;
+  } else {
+    v_new = std::clamp(v_target, v.lo, v.hi);
+  }
+  double q_new = s.q + v_new * dt;
+  q_new = std::clamp(q_new, lim.lower, lim.upper);  // rounding
+
+  if (std::fabs(q_new - in.p_des) > 1e-9 || shaped) {
+    const double e_des = in.p_des - s.q;
+    const bool pos = in.p_des < lim.lower - 1e-9 || in.p_des > lim.upper + 1e-9;
+    const bool vel = std::fabs(e_des) > vmax * dt + 1e-9 || std::fabs(in.p_des - in.q_meas) > w + 1e-9;
+    if (pos) flags |= kLimitPosition;
+    if (vel) flags |= kLimitVelocity;
+    if (!pos && !vel) flags |= kLimitAcceleration;
+  }
+
+  const double v_actual = (q_new - s.q) / dt;
+  s.q = q_new;
+  if (override_) {
+    s.v = std::clamp(in.v_meas, -vmax, vmax);
+    if (!std::isfinite(s.v)) s.v = 0;
+  } else {
+    s.v = std::clamp(v_actual, -vmax, vmax);
+  }
+  return flags;
+}
+
+}  // namespace mimic::safety_filter
