@@ -37,10 +37,14 @@ TEST(CalibrationTest, SimulatedOperatorSessionTrainsAModelTheRetargeterUses) {
   // the simulated operator: 0.2 s behind, gains within +-15 %, 4 deg neutral offsets, 1.5 deg noise
   test::Process op(args(SIM_OPERATOR_EXE, "operator", {"--set", "lag_s=0.2", "--set", "amplitude_error=0.15",
                                                        "--set", "offset_deg=4", "--set", "noise_deg=1.5"}));
-  test::Process calibrate(args(MIMIC_EXE, "calibrate",
+  auto calibrate_args = [](std::vector<std::string> a) {
+    a.insert(a.begin() + 1, "calibrate");  // mimic calibrate ...
+    return a;
+  };
+  test::Process calibrate(calibrate_args(args(MIMIC_EXE, "calibrate",
                                {"--set", "out_dir=" + out.string(), "--set", "speed=3", "--set", "repetitions=5",
                                 "--set", "sample_rate_hz=20", "--set", "announce_s=0.3", "--set", "countdown_s=0.1",
-                                "--set", "move_s=0.5", "--set", "trainers=[pso, lm]", "--set", "heldout_fraction=0.2"}));
+                                "--set", "move_s=0.5", "--set", "trainers=[pso, lm]", "--set", "heldout_fraction=0.2"})));
   const auto code = calibrate.wait(milliseconds(240000));
   ASSERT_TRUE(code) << calibrate.output();
   ASSERT_EQ(*code, 0) << calibrate.output();

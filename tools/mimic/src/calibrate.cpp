@@ -136,7 +136,7 @@ class CalibrateNode {
       dataset_.joint_names.push_back(joint);
       const auto& j = profile_->joints()[*profile_->index(joint)];
       dataset_.ranges.push_back({j.lower_rad, j.upper_rad});
-      dataset_.joint_inputs.push_back({joint, inputs});
+      dataset_.joint_inputs.push_back({joint, expand(inputs)});
       learned_index_.push_back(*profile_->index(joint));
     }
     dataset_.rate_hz = cfg.sample_rate_hz;
@@ -190,6 +190,27 @@ class CalibrateNode {
 
  private:
   int64_t fresh() const { return static_cast<int64_t>(cfg_.fresh_s * 1e9); }
+
+  // Feature names matching the script's patterns ("Neck.*", "LeftElbow.y"); an error names a
+  // pattern that matches nothing.
+  static std::vector<std::string> expand(const std::vector<std::string>& patterns) {
+    std::vector<std::string> out;
+    for (const auto& p : patterns) {
+      const auto star = p.find('*');
+      size_t n = 0;
+      for (const auto& f : retargeter::feature_names()) {
+        const bool match = star == std::string::npos ? f == p
+                                                     : f.size() >= star && f.compare(0, star, p, 0, star) == 0 &&
+                                                           p.substr(star + 1).empty();
+        if (match) {
+          out.push_back(f);
+          ++n;
+        }
+      }
+      if (n == 0) throw config::ConfigError("script.learn: '" + p + "' matches no feature (e.g. LeftShoulder.x, Neck.*)");
+    }
+    return out;
+  }
 
   void build_timeline() {
     double t = 0;

@@ -1,0 +1,51 @@
+name: ""  # instance name (default: component name)
+log_level: info  # trace | debug | info | warn | error | off
+health_period_s: 1  # period of the health message
+dds:  # DDS deployment settings (docs/dds.md)
+  vendor: auto  # fast | cyclone | auto (= $MIMIC_DDS, else fast)
+  domain_id: 0  # DDS domain id
+  topic_namespace: ""  # prefix for every topic name (several robots on one domain)
+  interfaces: [lo]  # network interfaces (names or IPv4 addresses); empty = all
+  multicast: false  # multicast discovery and data
+  peers: [127.0.0.1]  # unicast discovery peers (IPv4 addresses or host names)
+  max_participants_per_peer: 16  # participant indices probed per peer
+  discovery_server: ""  # Fast DDS discovery server ip:port (Fast DDS only)
+  shared_memory: true  # Fast DDS shared-memory transport between local processes
+  socket_buffer_bytes: 4194304  # UDP socket send/receive buffer size
+  max_message_bytes: 65500  # largest RTPS datagram (1472 avoids IP fragmentation)
+  lease_duration_s: 5  # a peer that vanishes (killed, link cut) is unmatched after this
+backend: mujoco  # mujoco (physics, camera) | kinematic (first-order tracking, no physics)
+robot: nao_v5  # robot profile id (robots/<id>/)
+rate_hz: 100  # control loop and robot/joint_state rate
+command_timeout_s: 0.2  # no valid joint_command for this long (after one arrived) = command source lost: hold
+startup_hold_s: 1  # joint commands are ignored this long after start, so a latched e-stop arrives before any motion
+velocity_scale: 1  # fraction of the profile's velocity limits the adapter allows
+camera_rate_hz: 15  # head camera frames per second on robot/camera (mujoco; 0 = off)
+speech_dir: /tmp/mimic_speech  # where speech WAV files go when there is no audio device
+walk:  # base velocity from robot/walk_command
+  timeout_s: 0.2  # no walk_command for this long -> base velocity zero
+  max_forward_mps: 0.3  # forward/backward speed limit
+  max_side_mps: 0.2  # sideways speed limit
+  max_turn_radps: 1  # turn rate limit
+kinematic:  # backend kinematic
+  time_constant_s: 0.02  # first-order tracking time constant (0 = none; still velocity-limited)
+mujoco:  # backend mujoco
+  timestep_s: 0.002  # physics step; substeps per control cycle = cycle / timestep
+  servo_bandwidth_hz: 12  # joint position servos: bandwidth; gains from each joint's inertia in the start posture
+  damping_ratio: 1  # joint position servos: damping ratio (1 = critical)
+  armature: 0.01  # joint armature: reflected rotor inertia (kg m^2)
+  gravity_compensation: true  # joints hold against gravity ideally (geared servos)
+  effort_limits: true  # actuator torque limited to the URDF effort
+  floor_contact: true  # robot shapes collide with the floor (never with each other)
+  base_clearance_m: 0.002  # legged robot: lowest point above the floor in the start posture; legless: base mounted so that no posture reaches the floor, plus this
+  mjcf_dump: ""  # write the generated MJCF model to this file ("" = don't)
+camera:  # simulated head camera (backend mujoco)
+  width: 0  # image width (0 = the profile's camera mount)
+  height: 0  # image height (0 = the profile's camera mount)
+  gl: auto  # headless OpenGL: auto (EGL, then OSMesa) | egl | osmesa
+  encoding: rgb8  # robot/camera pixel format
+speech:  # robot/speech through espeak-ng
+  output: auto  # auto (audio device if present, else WAV files) | audio | wav | off
+  voice: en  # espeak-ng voice when a request names none
+  queue_size: 8  # requests waiting to be spoken; more are dropped
+  max_chars: 500  # longer texts are cut

@@ -1,0 +1,32 @@
+#pragma once
+// The kinematic backend: no physics. Each joint follows its setpoint as a first-order lag with
+// time constant tau, its speed capped by the profile's velocity limit, its position by the URDF
+// limits. The base pose integrates the commanded base velocity. Fast and deterministic: for tests.
+#include "mimic/robot_adapter/backend.hpp"
+
+namespace mimic::robot_adapter {
+
+struct KinematicOptions {
+  double time_constant_s = 0.02;  // 0 = reach the setpoint at once (still velocity-limited)
+  double velocity_scale = 1.0;    // fraction of the profile's velocity limits
+};
+
+class KinematicBackend final : public Backend {
+ public:
+  explicit KinematicBackend(KinematicOptions o = {}) : opt_(o) {}
+  const char* name() const override { return "kinematic"; }
+  void configure(const robot_model::RobotProfile& profile) override;
+  void activate(const std::vector<double>& q0) override;
+  void write_command(const BackendCommand& cmd) override;
+  void advance(double dt_s) override;
+  const BackendState& read_state() const override { return state_; }
+  void deactivate() override;
+
+ private:
+  KinematicOptions opt_;
+  std::vector<robot_model::JointInfo> joints_;
+  BackendCommand cmd_;
+  BackendState state_;
+};
+
+}  // namespace mimic::robot_adapter

@@ -1,0 +1,113 @@
+#pragma once
+// The adapter's command logic, independent of DDS and of the backend: which setpoint the robot
+// gets every control cycle. Inputs are the DDS messages, outputs a BackendCommand.
+//
+// - joint_command: checked (robot id, joint names, sizes, finite values); a bad one is ignored
+//   and the robot keeps its previous goal. A good one is clipped into the position limits again.
+// - every cycle the setpoint moves toward the goal at most v_max * dt per joint (the profile's
+//   velocity limits x velocity_scale), and stays within the position limits: defence in depth
+//   behind the safety filter.
+// - lost command source: no valid joint_command for command_timeout_s after one arrived -> hold
+//   the last setpoint until commands return (they are then followed again, velocity-limited).
+// - posture_request: a profile posture reached at limited velocity (blend_time_s spreads it),
+//   honoured only while no command source is active; refused (counted) otherwise.
+// - walk_command: base velocity, clipped to the configured maxima, zeroed when it goes stale.
+// - e-stop: engage latches: hold the measured position, zero the walk, ignore joint commands and
+//   postures until a reset message. Works with no safety filter running.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "mimic/msg/all.hpp"
+#include "mimic/robot_adapter/backend.hpp"
+#include "mimic/robot_model/profile.hpp"
+
+namespace mimic::robot_adapter {
+
+struct LogicOptions {
+  double command_timeout_s = 0.2;
+  double startup_hold_s = 1.0;  // joint commands are ignored this long after reset(), so that a
+                                // latched e-stop (transient local) arrives before any motion
+  double velocity_scale = 1.0;
+  double walk_timeout_s = 0.2;
+  double max_forward_mps = 0.3;
+  double max_side_mps = 0.2;
+  double max_turn_radps = 1.0;
+};
+
+struct LogicCounters {
+  uint64_t commands = 0;           // joint_command samples received
+  uint64_t applied = 0;            // accepted as the new goal
+  uint64_t rejected_robot = 0;     // wrong robot id
+  uint64_t rejected_names = 0;     // joint names are not the profile's
+  uint64_t rejected_size = 0;      // positions (or velocities) of the wrong length
+  uint64_t rejected_nonfinite = 0; // NaN / inf in positions
+  uint64_t ignored_estop = 0;      // valid but ignored: e-stop latched
+  uint64_t ignored_startup = 0;    // valid but ignored: within startup_hold_s of the start
+  uint64_t position_clips = 0;     // commands with a position outside the limits (clipped)
+  uint64_t velocity_clips = 0;     // cycles in which a commanded move was slowed to v_max
+  uint64_t source_lost = 0;        // times the command source was lost
+  uint64_t postures = 0;           // posture moves started
+  uint64_t postures_refused = 0;   // refused: a command source is active, or e-stop
+  uint64_t postures_rejected = 0;  // unknown posture or wrong robot
+  uint64_t walk_commands = 0;
+  uint64_t walk_rejected = 0;      // wrong robot or non-finite
+  uint64_t walk_clips = 0;         // clipped to the configured maxima
+  uint64_t walk_timeouts = 0;      // a moving base stopped because walk commands stopped
+  uint64_t estops = 0;             // engage messages
+  uint64_t estop_resets = 0;
+};
+
+enum class Goal { neutral, command, hold, posture, estop };
+
+class AdapterLogic {
+ public:
+  AdapterLogic(const robot_model::RobotProfile& profile, LogicOptions options);
+
+  // At activate: setpoint = goal = the measured start posture; commands are accepted from
+  // now_ns + startup_hold_s on.
+  void reset(const std::vector<double>& q_measured, int64_t now_ns = 0);
+
+  void on_joint_command(const msg::JointCommand& c, int64_t now_ns);
+  void on_walk_command(const msg::WalkCommand& w, int64_t now_ns);
+  void on_posture_request(const msg::PostureRequest& p, int64_t now_ns);
+  void on_estop(const msg::EStop& e, const std::vector<double>& q_measured);
+
+  // One control cycle: the setpoints for the backend.
+  const BackendCommand& tick(int64_t now_ns, double dt_s);
+
+  const LogicCounters& counters() const { return c_; }
+  bool estopped() const { return estop_; }
+  const std::string& estop_reason() const { return estop_reason_; }
+  bool source_lost() const { return lost_; }
+  bool source_active(int64_t now_ns) const;  // a valid joint_command within command_timeout_s
+  Goal goal_kind() const { return goal_kind_; }
+  int64_t applied_source_stamp_ns() const { return applied_stamp_ns_; }
+  const std::vector<double>& goal() const { return goal_; }
+  const std::vector<double>& setpoint() const { return cmd_.positions; }
+  const std::string& last_rejection() const { return last_rejection_; }
+  const std::string& posture_name() const { return posture_name_; }
+
+ private:
+  bool map_names(const std::vector<std::string>& names);
+  const robot_model::RobotProfile& profile_;
+  LogicOptions opt_;
+  size_t n_;
+  std::vector<double> vmax_;
+  LogicCounters c_;
+  BackendCommand cmd_;
+  std::vector<double> goal_, posture_speed_;
+  Goal goal_kind_ = Goal::neutral;
+  bool have_source_ = false, lost_ = false, estop_ = false;
+  int64_t last_valid_ns_ = 0, last_walk_ns_ = 0;
+  int64_t applied_stamp_ns_ = 0;
+  int64_t accept_after_ns_ = 0;
+  bool hold_pending_ = false;
+  BaseVelocity walk_;
+  std::string estop_reason_, last_rejection_, posture_name_;
+  std::vector<std::string> cached_names_;
+  std::vector<size_t> cached_map_;  // message index -> profile index
+  bool cached_ok_ = false;
+};
+
+}  // namespace mimic::robot_adapter

@@ -1,0 +1,207 @@
+#include "mimic/robot_adapter/logic.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "mimic/core/log.hpp"
+
+namespace mimic::robot_adapter {
+namespace {
+int64_t to_ns(double s) { return static_cast<int64_t>(s * 1e9); }
+}  // namespace
+
+AdapterLogic::AdapterLogic(const robot_model::RobotProfile& profile, LogicOptions options)
+    : profile_(profile), opt_(options), n_(profile.joints().size()) {
+  for (const auto& j : profile.joints()) vmax_.push_back(j.velocity_radps * opt_.velocity_scale);
+  cmd_.positions.assign(n_, 0.0);
+  goal_.assign(n_, 0.0);
+  posture_speed_.assign(n_, 0.0);
+}
+
+void AdapterLogic::reset(const std::vector<double>& q, int64_t now_ns) {
+  accept_after_ns_ = now_ns + to_ns(opt_.startup_hold_s);
+  for (size_t i = 0; i < n_; ++i) cmd_.positions[i] = profile_.joints()[i].clamp(q[i]);
+  goal_ = cmd_.positions;
+  goal_kind_ = Goal::neutral;
+  cmd_.base = {};
+  walk_ = {};
+  have_source_ = lost_ = false;
+  applied_stamp_ns_ = 0;
+}
+
+bool AdapterLogic::map_names(const std::vector<std::string>& names) {
+  if (cached_ok_ && names == cached_names_) return true;
+  cached_ok_ = false;
+  if (names.size() != n_) return false;
+  std::vector<size_t> map(n_);
+  std::vector<bool> used(n_, false);
+  for (size_t i = 0; i < n_; ++i) {
+    const auto idx = profile_.index(names[i]);
+    if (!idx || used[*idx]) return false;
+    used[*idx] = true;
+    map[i] = *idx;
+  }
+  cached_names_ = names;
+  cached_map_ = std::move(map);
+  cached_ok_ = true;
+  return true;
+}
+
+bool AdapterLogic::source_active(int64_t now_ns) const {
+  return have_source_ && now_ns - last_valid_ns_ <= to_ns(opt_.command_timeout_s);
+}
+
+void AdapterLogic::on_joint_command(const msg::JointCommand& m, int64_t now_ns) {
+  ++c_.commands;
+  auto reject = [&](uint64_t& counter, std::string why) {
+    ++counter;
+    last_rejection_ = std::move(why);
+    static RateLimit rl(1.0);
+    if (rl.ready()) log().warn("joint_command ignored: {}", last_rejection_);
+  };
+  if (m.robot() != profile_.id()) {
+    return reject(c_.rejected_robot, "robot '" + m.robot() + "', this adapter drives '" + profile_.id() + "'");
+  }
+  if (!map_names(m.names())) {
+    return reject(c_.rejected_names, std::to_string(m.names().size()) + " joint names that are not the " +
+                                         std::to_string(n_) + " joints of " + profile_.id());
+  }
+  if (m.positions().size() != n_ || (!m.velocities().empty() && m.velocities().size() != n_)) {
+    return reject(c_.rejected_size, "positions/velocities of the wrong length");
+  }
+  for (double q : m.positions()) {
+    if (!std::isfinite(q)) return reject(c_.rejected_nonfinite, "non-finite position");
+  }
+  if (now_ns < accept_after_ns_) {
+    ++c_.ignored_startup;
+    return;
+  }
+  // a valid command: the source is alive
+  have_source_ = true;
+  last_valid_ns_ = now_ns;
+  if (estop_) {
+    ++c_.ignored_estop;
+    return;
+  }
+  bool clipped = false;
+  for (size_t i = 0; i < n_; ++i) {
+    const size_t k = cached_map_[i];
+    const double q = m.positions()[i];
+    const double qc = profile_.joints()[k].clamp(q);
+    clipped = clipped || qc != q;
+    goal_[k] = qc;
+  }
+  if (clipped) ++c_.position_clips;
+  if (lost_) log().info("command source back: following joint_command again");
+  lost_ = false;
+  goal_kind_ = Goal::command;
+  applied_stamp_ns_ = m.header().source_stamp_ns();
+  ++c_.applied;
+}
+
+void AdapterLogic::on_walk_command(const msg::WalkCommand& w, int64_t now_ns) {
+  ++c_.walk_commands;
+  if (w.robot() != profile_.id() || !std::isfinite(w.forward_mps()) || !std::isfinite(w.side_mps()) ||
+      !std::isfinite(w.turn_radps())) {
+    ++c_.walk_rejected;
+    static RateLimit rl(1.0);
+    if (rl.ready()) log().warn("walk_command ignored (robot '{}' or non-finite velocity)", w.robot());
+    return;
+  }
+  if (estop_) return;
+  BaseVelocity v{std::clamp(w.forward_mps(), -opt_.max_forward_mps, opt_.max_forward_mps),
+                 std::clamp(w.side_mps(), -opt_.max_side_mps, opt_.max_side_mps),
+                 std::clamp(w.turn_radps(), -opt_.max_turn_radps, opt_.max_turn_radps)};
+  if (v.forward_mps != w.forward_mps() || v.side_mps != w.side_mps() || v.turn_radps != w.turn_radps()) {
+    ++c_.walk_clips;
+  }
+  walk_ = v;
+  last_walk_ns_ = now_ns;
+}
+
+void AdapterLogic::on_posture_request(const msg::PostureRequest& p, int64_t now_ns) {
+  if (p.robot() != profile_.id()) {
+    ++c_.postures_rejected;
+    log().warn("posture_request for robot '{}' ignored (this is {})", p.robot(), profile_.id());
+    return;
+  }
+  auto q = profile_.posture(p.posture());
+  if (!q) {
+    ++c_.postures_rejected;
+    log().warn("posture_request ignored: {}", q.error().message);
+    return;
+  }
+  if (estop_ || source_active(now_ns)) {
+    ++c_.postures_refused;
+    log().warn("posture '{}' refused: {}", p.posture(), estop_ ? "e-stop latched" : "a command source is active");
+    return;
+  }
+  const double blend = std::isfinite(p.blend_time_s()) && p.blend_time_s() > 0 ? p.blend_time_s() : 0.0;
+  for (size_t i = 0; i < n_; ++i) {
+    const double dist = std::abs((*q)[i] - cmd_.positions[i]);
+    posture_speed_[i] = blend > 0 ? std::min(vmax_[i], std::max(dist / blend, 1e-3)) : vmax_[i];
+  }
+  goal_ = *q;
+  goal_kind_ = Goal::posture;
+  posture_name_ = p.posture().empty() ? profile_.neutral() : p.posture();
+  ++c_.postures;
+  log().info("moving to posture '{}'", posture_name_);
+}
+
+void AdapterLogic::on_estop(const msg::EStop& e, const std::vector<double>& q_measured) {
+  if (e.engage()) {
+    ++c_.estops;
+    if (!estop_) log().warn("E-STOP engaged by '{}': {}", e.source(), e.reason());
+    estop_ = true;
+    estop_reason_ = "e-stop latched by '" + e.source() + "'" + (e.reason().empty() ? "" : ": " + e.reason());
+    for (size_t i = 0; i < n_; ++i) goal_[i] = profile_.joints()[i].clamp(q_measured[i]);
+    cmd_.positions = goal_;  // hold where the robot is, now
+    hold_pending_ = true;
+    goal_kind_ = Goal::estop;
+    walk_ = {};
+  } else if (e.reset()) {
+    ++c_.estop_resets;
+    if (estop_) log().warn("e-stop reset by '{}': holding until new commands", e.source());
+    estop_ = false;
+    estop_reason_.clear();
+    if (goal_kind_ == Goal::estop) goal_kind_ = Goal::hold;
+  }
+}
+
+const BackendCommand& AdapterLogic::tick(int64_t now_ns, double dt) {
+  if (have_source_ && !lost_ && !source_active(now_ns)) {
+    lost_ = true;
+    ++c_.source_lost;
+    log().warn("command source lost: no valid joint_command for {} s, holding position", opt_.command_timeout_s);
+    if (goal_kind_ == Goal::command) {
+      goal_ = cmd_.positions;  // hold the last setpoint
+      goal_kind_ = Goal::hold;
+    }
+  }
+  // base
+  if (estop_) {
+    walk_ = {};
+  } else if (!walk_.zero() && now_ns - last_walk_ns_ > to_ns(opt_.walk_timeout_s)) {
+    walk_ = {};
+    ++c_.walk_timeouts;
+  }
+  cmd_.base = walk_;
+  // joints: toward the goal at limited velocity, within the position limits
+  bool vclip = false;
+  for (size_t i = 0; i < n_; ++i) {
+    const double v = goal_kind_ == Goal::posture ? posture_speed_[i] : vmax_[i];
+    const double step_max = v * dt;
+    double d = goal_[i] - cmd_.positions[i];
+    if (std::abs(d) > step_max) {
+      d = std::copysign(step_max, d);
+      vclip = true;
+    }
+    cmd_.positions[i] = profile_.joints()[i].clamp(cmd_.positions[i] + d);
+  }
+  if (vclip && goal_kind_ == Goal::command) ++c_.velocity_clips;
+  cmd_.hold = hold_pending_;
+  hold_pending_ = false;
+  return cmd_;
+}
+
+}  // namespace mimic::robot_adapter

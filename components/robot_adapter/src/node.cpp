@@ -1,0 +1,275 @@
+#include "node.hpp"
+
+#include <spdlog/fmt/fmt.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "mimic/robot_adapter/kinematic_backend.hpp"
+#include "mimic/robot_adapter/mujoco_backend.hpp"
+
+namespace mimic::robot_adapter {
+namespace {
+
+constexpr const char* kJointCommand = "robot/joint_command";
+constexpr const char* kWalkCommand = "robot/walk_command";
+constexpr const char* kPosture = "robot/posture_request";
+constexpr const char* kSpeech = "robot/speech";
+constexpr const char* kEStop = "safety/estop";
+constexpr const char* kJointState = "robot/joint_state";
+constexpr const char* kCamera = "robot/camera";
+constexpr int64_t kReportPeriodNs = 100'000'000;
+
+}  // namespace
+
+void RobotAdapterNode::configure(const Config& cfg, Context& ctx) {
+  cfg_ = cfg;
+  auto p = robot_model::RobotProfile::load_by_id(cfg.robot);
+  if (!p) throw StartError("robot profile: " + p.error().message);
+  profile_.emplace(std::move(*p));
+  const auto q0 = profile_->posture();
+  if (!q0) throw StartError(q0.error().message);
+  dt_ = 1.0 / cfg.rate_hz;
+
+  auto& dp = ctx.participant();
+  joint_cmd_in_ = dp.reader<msg::JointCommand>(kJointCommand, dds::Qos::sensor_stream());
+  walk_in_ = dp.reader<msg::WalkCommand>(kWalkCommand, dds::Qos::sensor_stream());
+  posture_in_ = dp.reader<msg::PostureRequest>(kPosture, dds::Qos::command());
+  speech_in_ = dp.reader<msg::Speech>(kSpeech, dds::Qos::command());
+  estop_in_ = dp.reader<msg::EStop>(kEStop, dds::Qos::state_latched());
+  state_out_ = dp.writer<msg::JointState>(kJointState, dds::Qos::sensor_stream());
+
+  LogicOptions lo;
+  lo.command_timeout_s = cfg.command_timeout_s;
+  lo.startup_hold_s = cfg.startup_hold_s;
+  lo.velocity_scale = cfg.velocity_scale;
+  lo.walk_timeout_s = cfg.walk.timeout_s;
+  lo.max_forward_mps = cfg.walk.max_forward_mps;
+  lo.max_side_mps = cfg.walk.max_side_mps;
+  lo.max_turn_radps = cfg.walk.max_turn_radps;
+  logic_ = std::make_unique<AdapterLogic>(*profile_, lo);
+
+  if (cfg.backend == "kinematic") {
+    KinematicOptions ko;
+    ko.time_constant_s = cfg.kinematic.time_constant_s;
+    ko.velocity_scale = cfg.velocity_scale;
+    backend_ = std::make_unique<KinematicBackend>(ko);
+    if (cfg.camera_rate_hz > 0) log().info("backend kinematic: no camera (rendering needs the mujoco backend)");
+  } else {
+    MujocoOptions mo;
+    mo.mjcf.timestep_s = cfg.mujoco.timestep_s;
+    mo.servo_bandwidth_hz = cfg.mujoco.servo_bandwidth_hz;
+    mo.damping_ratio = cfg.mujoco.damping_ratio;
+    mo.mjcf.armature = cfg.mujoco.armature;
+    mo.mjcf.effort_limits = cfg.mujoco.effort_limits;
+    mo.mjcf.floor_contact = cfg.mujoco.floor_contact;
+    mo.mjcf.camera_width = cfg.camera.width;
+    mo.mjcf.camera_height = cfg.camera.height;
+    mo.gravity_compensation = cfg.mujoco.gravity_compensation;
+    mo.base_clearance_m = cfg.mujoco.base_clearance_m;
+    mo.camera_rate_hz = cfg.camera_rate_hz;
+    mo.gl_api = cfg.camera.gl;
+    mo.mjcf_dump_path = cfg.mujoco.mjcf_dump;
+    if (cfg.camera_rate_hz > 0 && !profile_->camera().link.empty()) {
+      camera_out_ = dp.writer<msg::ColorImage>(kCamera, dds::Qos::video());
+      mo.camera_sink = [this](const CameraFrame& f) { publish_frame(f); };
+    }
+    backend_ = std::make_unique<MujocoBackend>(std::move(mo));
+  }
+  try {
+    backend_->configure(*profile_);
+  } catch (const std::exception& e) {
+    throw StartError(std::string("backend ") + cfg.backend + ": " + e.what());
+  }
+  if (auto* mb = dynamic_cast<MujocoBackend*>(backend_.get())) {
+    camera_ = mb->camera();
+    log().info("MuJoCo model of {}: {} bodies, {} joints, {} actuators, timestep {} s ({} rigid URDF joints: {})",
+               profile_->id(), mb->model()->nbody, mb->model()->njnt, mb->model()->nu, mb->model()->opt.timestep,
+               mb->mjcf().frozen_joints.size(), fmt::join(mb->mjcf().frozen_joints, " "));
+  }
+
+  SpeechOptions so;
+  so.output = cfg.speech.output;
+  so.dir = cfg.speech_dir;
+  so.voice = cfg.speech.voice;
+  so.queue_size = static_cast<size_t>(cfg.speech.queue_size);
+  so.max_chars = static_cast<size_t>(cfg.speech.max_chars);
+  speech_ = std::make_unique<SpeechEngine>(so);
+
+  state_msg_.robot(profile_->id());
+  state_msg_.names(profile_->joint_names());
+  state_msg_.header().frame_id(profile_->id());
+  ticker_ = std::make_unique<Ticker>(static_cast<int64_t>(1e9 / cfg.rate_hz));
+  log().info("robot_adapter: robot {} ({} joints), backend {}, {} Hz", profile_->id(), profile_->joints().size(),
+             cfg.backend, cfg.rate_hz);
+  report(ctx, true);
+}
+
+void RobotAdapterNode::activate(Context& ctx) {
+  const auto q0 = *profile_->posture();
+  backend_->activate(q0);
+  logic_->reset(backend_->read_state().positions, mono_now_ns());
+  log().info("started in posture '{}'", profile_->neutral().empty() ? "zero" : profile_->neutral());
+  if (camera_ != nullptr) {
+    camera_->wait_started(10000);
+    const auto s = camera_->stats();
+    if (s.state == "running") {
+      log().info("head camera: {}x{} at {} Hz, OpenGL through {}", profile_->camera().width, profile_->camera().height,
+                 cfg_.camera_rate_hz, s.gl_api);
+    }
+  }
+  publish_state();
+  ticker_->start();
+  last_cycle_ns_ = mono_now_ns();
+  update_status(ctx);
+}
+
+StepResult RobotAdapterNode::step(Context& ctx) {
+  if (!ticker_->wait()) return StepResult::kContinue;
+  const int64_t t0 = mono_now_ns();
+  periods_.add(t0 - last_cycle_ns_);
+  last_cycle_ns_ = t0;
+  ++cycles_;
+
+  const auto& measured = backend_->read_state().positions;
+  for (auto& e : estop_in_->take_all()) logic_->on_estop(e, measured);
+  msg::JointCommand jc;
+  while (joint_cmd_in_->take_next(jc)) logic_->on_joint_command(jc, t0);
+  for (auto& w : walk_in_->take_all()) logic_->on_walk_command(w, t0);
+  for (auto& p : posture_in_->take_all()) logic_->on_posture_request(p, t0);
+  for (auto& s : speech_in_->take_all()) speech_->say(s.text(), s.language(), s.rate_wpm(), s.header().seq());
+
+  backend_->write_command(logic_->tick(t0, dt_));
+  backend_->advance(dt_);
+  publish_state();
+  work_.add(mono_now_ns() - t0);
+  update_status(ctx);
+  report(ctx, false);
+  return StepResult::kContinue;
+}
+
+void RobotAdapterNode::deactivate(Context& ctx) {
+  if (backend_) backend_->deactivate();  // holds still; stops the camera thread
+  speech_.reset();
+  report(ctx, true);
+}
+
+void RobotAdapterNode::publish_state() {
+  const auto& s = backend_->read_state();
+  state_msg_.positions(s.positions);
+  state_msg_.velocities(s.velocities);
+  state_msg_.efforts(s.efforts);
+  state_msg_.header().source_stamp_ns(logic_->applied_source_stamp_ns());
+  state_out_->write(state_msg_);
+  ++published_;
+}
+
+void RobotAdapterNode::publish_frame(const CameraFrame& f) {
+  auto& m = image_msg_;
+  m.header().source_stamp_ns(f.stamp_ns);
+  m.header().frame_id(profile_->camera().link);
+  auto& in = m.intrinsics();
+  in.width(static_cast<uint32_t>(f.width));
+  in.height(static_cast<uint32_t>(f.height));
+  in.fx(f.fx);
+  in.fy(f.fy);
+  in.cx(f.cx);
+  in.cy(f.cy);
+  in.distortion_model("");
+  m.width(static_cast<uint32_t>(f.width));
+  m.height(static_cast<uint32_t>(f.height));
+  m.step(static_cast<uint32_t>(f.width * 3));
+  m.encoding(cfg_.camera.encoding);
+  m.data(f.rgb);
+  if (cfg_.camera.encoding == "bgr8") {
+    auto& d = m.data();
+    for (size_t i = 0; i + 2 < d.size(); i += 3) std::swap(d[i], d[i + 2]);
+  }
+  camera_out_->write(m);
+  frames_published_.fetch_add(1);
+}
+
+void RobotAdapterNode::update_status(Context& ctx) {
+  uint8_t status = msg::STATUS_OK;
+  std::vector<std::string> why;
+  const auto raise = [&](uint8_t s, std::string text) {
+    status = std::max(status, s);
+    why.push_back(std::move(text));
+  };
+  if (logic_->source_lost()) {
+    raise(msg::STATUS_STALE, fmt::format("command source lost: no valid {} for {:g} s, holding position",
+                                         kJointCommand, cfg_.command_timeout_s));
+  }
+  if (logic_->estopped()) raise(msg::STATUS_DEGRADED, logic_->estop_reason());
+  if (camera_ != nullptr && camera_->failed()) {
+    if (!camera_warned_) {
+      camera_warned_ = true;
+      log().warn("running WITHOUT the head camera: {}", camera_->stats().error);
+    }
+    raise(msg::STATUS_DEGRADED, "no camera: " + camera_->stats().error);
+  }
+  if (speech_ && speech_->stats().mode == "failed") raise(msg::STATUS_DEGRADED, "no speech: " + speech_->stats().error);
+  std::string text;
+  for (const auto& w : why) text += (text.empty() ? "" : "; ") + w;
+  if (status != ctx.status()) {
+    report(ctx, true);  // the counters that explain the change go out with it
+    ctx.set_status(status, text);
+  } else if (status != msg::STATUS_OK) {
+    ctx.set_status(status, text);
+  }
+}
+
+void RobotAdapterNode::report(Context& ctx, bool force) {
+  const int64_t now = mono_now_ns();
+  if (!force && now < next_report_ns_) return;
+  next_report_ns_ = now + kReportPeriodNs;
+  const auto& c = logic_->counters();
+  ctx.set_counter("cycles", cycles_);
+  ctx.set_counter("joint_states", published_);
+  ctx.set_counter("commands", c.commands);
+  ctx.set_counter("commands_applied", c.applied);
+  ctx.set_counter("rejected_robot", c.rejected_robot);
+  ctx.set_counter("rejected_names", c.rejected_names);
+  ctx.set_counter("rejected_size", c.rejected_size);
+  ctx.set_counter("rejected_nonfinite", c.rejected_nonfinite);
+  ctx.set_counter("ignored_estop", c.ignored_estop);
+  ctx.set_counter("ignored_startup", c.ignored_startup);
+  ctx.set_counter("position_clips", c.position_clips);
+  ctx.set_counter("velocity_clips", c.velocity_clips);
+  ctx.set_counter("source_lost", c.source_lost);
+  ctx.set_counter("postures", c.postures);
+  ctx.set_counter("postures_refused", c.postures_refused);
+  ctx.set_counter("postures_rejected", c.postures_rejected);
+  ctx.set_counter("walk_commands", c.walk_commands);
+  ctx.set_counter("walk_rejected", c.walk_rejected);
+  ctx.set_counter("walk_clips", c.walk_clips);
+  ctx.set_counter("walk_timeouts", c.walk_timeouts);
+  ctx.set_counter("estops", c.estops);
+  ctx.set_counter("estop_resets", c.estop_resets);
+  ctx.set_counter("estop_latched", logic_->estopped() ? 1 : 0);
+  const auto& base = backend_->read_state().base;
+  ctx.set_counter("base_distance_mm", static_cast<uint64_t>(std::lround(1000.0 * std::hypot(base.x, base.y))));
+  if (ticker_) ctx.set_counter("loop_overruns", ticker_->overruns());
+  ctx.set_counter("loop_period_p50_us", static_cast<uint64_t>(std::max<int64_t>(0, periods_.percentile(0.5) / 1000)));
+  ctx.set_counter("loop_period_p99_us", static_cast<uint64_t>(std::max<int64_t>(0, periods_.percentile(0.99) / 1000)));
+  ctx.set_counter("loop_period_max_us", static_cast<uint64_t>(std::max<int64_t>(0, periods_.max() / 1000)));
+  ctx.set_counter("cycle_work_p99_us", static_cast<uint64_t>(std::max<int64_t>(0, work_.percentile(0.99) / 1000)));
+  if (camera_ != nullptr) {
+    const auto s = camera_->stats();
+    ctx.set_counter("camera_running", s.state == "running" ? 1 : 0);
+    ctx.set_counter("camera_frames", frames_published_.load());
+    ctx.set_counter("camera_replaced", s.replaced);
+    ctx.set_counter("camera_render_mean_us", static_cast<uint64_t>(s.render_ms_mean * 1000));
+    ctx.set_counter("camera_render_max_us", static_cast<uint64_t>(s.render_ms_max * 1000));
+  }
+  if (speech_) {
+    const auto s = speech_->stats();
+    ctx.set_counter("speech_requests", s.requested);
+    ctx.set_counter("speech_spoken", s.spoken);
+    ctx.set_counter("speech_dropped", s.dropped);
+    ctx.set_counter("speech_errors", s.errors);
+    ctx.set_counter("speech_files", s.files);
+  }
+}
+
+}  // namespace mimic::robot_adapter

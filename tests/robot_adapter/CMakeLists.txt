@@ -1,0 +1,25 @@
+# robot_adapter tests: the command logic and both backends in-process (URDF -> MJCF for every
+# robot, tracking, limits, camera rendering, speech), and the adapter as a real process over DDS
+# (commands in -> joint_state, e-stop without a safety filter, a killed command writer, speech
+# files, camera frames). Domains 80..89.
+add_executable(robot_adapter_unit_test logic_test.cpp mujoco_test.cpp speech_test.cpp)
+target_link_libraries(robot_adapter_unit_test PRIVATE mimic_robot_adapter mimic_test_support mimic_options)
+gtest_discover_tests(robot_adapter_unit_test TEST_PREFIX "robot_adapter." PROPERTIES TIMEOUT 120 LABELS unit)
+
+# A stand-in for the safety filter: publishes robot/joint_command until it is killed.
+add_executable(robot_adapter_command_writer command_writer.cpp)
+target_link_libraries(robot_adapter_command_writer PRIVATE mimic_robot_model mimic_core mimic_options)
+
+add_executable(robot_adapter_test process_test.cpp)
+target_link_libraries(robot_adapter_test PRIVATE mimic_robot_model mimic_test_support mimic_options)
+target_compile_definitions(robot_adapter_test PRIVATE
+  ROBOT_ADAPTER_EXE="$<TARGET_FILE:robot_adapter>"
+  COMMAND_WRITER_EXE="$<TARGET_FILE:robot_adapter_command_writer>")
+add_dependencies(robot_adapter_test robot_adapter robot_adapter_command_writer)
+gtest_discover_tests(robot_adapter_test TEST_PREFIX "robot_adapter." PROPERTIES TIMEOUT 120 LABELS integration)
+
+# Loop jitter and MuJoCo step / render times: prints figures, not a ctest test.
+if(MIMIC_BUILD_BENCH)
+  add_executable(adapter_loop_bench adapter_loop_bench.cpp)
+  target_link_libraries(adapter_loop_bench PRIVATE mimic_robot_adapter mimic_options)
+endif()

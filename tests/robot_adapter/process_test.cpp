@@ -1,0 +1,585 @@
+// robot_adapter as a real process over real DDS, observed through a probe participant:
+// commands in -> joint_state follows (both backends, every robot); e-stop latches and holds with
+// no safety filter running (also for an adapter that starts after the e-stop); a command writer
+// process killed with SIGKILL -> the adapter holds and reports its lost command source; speech
+// becomes a WAV file; camera frames on robot/camera; bad commands and postures; bad config.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <limits>
+#include <thread>
+
+#include "mimic/core/dds.hpp"
+#include "mimic/msg/all.hpp"
+#include "mimic/robot_model/profile.hpp"
+#include "process.hpp"
+#include "test_env.hpp"
+
+namespace mimic::robot_adapter {
+namespace {
+
+using std::chrono::milliseconds;
+namespace fs = std::filesystem;
+
+// Domains 80..89 (this suite), by pid; every probe has its own topic namespace.
+int unique_domain() { return 80 + static_cast<int>(getpid() % 10); }
+std::string unique_namespace() {
+  static int n = 0;
+  return "ra" + std::to_string(getpid()) + "_" + std::to_string(++n);
+}
+
+robot_model::RobotProfile load(const std::string& id) {
+  auto p = robot_model::RobotProfile::load_by_id(id);
+  if (!p) throw std::runtime_error(p.error().message);
+  return *p;
+}
+
+uint64_t counter(const msg::Health& h, const std::string& name) {
+  for (const auto& c : h.counters()) {
+    if (c.name() == name) return c.value();
+  }
+  return 0;
+}
+
+struct Probe {
+  Probe() {
+    cfg.vendor = "fast";
+    cfg.domain_id = unique_domain();
+    cfg.topic_namespace = unique_namespace();
+    auto p = dds::Participant::create(cfg, "probe");
+    if (!p) throw std::runtime_error(p.error().message);
+    participant = *p;
+    states = participant->reader<msg::JointState>("robot/joint_state", dds::Qos::sensor_stream());
+    health = participant->reader<msg::Health>("mimic/health", dds::Qos::state_latched());
+    commands = participant->writer<msg::JointCommand>("robot/joint_command", dds::Qos::sensor_stream());
+    walk = participant->writer<msg::WalkCommand>("robot/walk_command", dds::Qos::sensor_stream());
+    estop = participant->writer<msg::EStop>("safety/estop", dds::Qos::state_latched());
+    posture = participant->writer<msg::PostureRequest>("robot/posture_request", dds::Qos::command());
+    speech = participant->writer<msg::Speech>("robot/speech", dds::Qos::command());
+  }
+  std::vector<std::string> args(const std::string& vendor, std::vector<std::string> extra) const {
+    return test::node_args(ROBOT_ADAPTER_EXE, vendor, cfg.domain_id, cfg.topic_namespace, std::move(extra));
+  }
+  std::optional<msg::Health> wait_health(const std::function<bool(const msg::Health&)>& pred, milliseconds timeout,
+                                         const std::function<void()>& tick = {}) {
+    const int64_t deadline = mono_now_ns() + timeout.count() * 1'000'000LL;
+    while (mono_now_ns() < deadline) {
+      if (tick) tick();
+      if (health->wait(milliseconds(10))) {
+        for (auto& h : health->take_all()) {
+          if (h.node_name() == "robot_adapter" && pred(h)) return h;
+        }
+      }
+    }
+    return std::nullopt;
+  }
+  // The newest joint_state that satisfies pred, running tick (e.g. publishing) at ~100 Hz.
+  std::optional<msg::JointState> wait_state(const std::function<bool(const msg::JointState&)>& pred,
+                                            milliseconds timeout, const std::function<void()>& tick = {}) {
+    const int64_t deadline = mono_now_ns() + timeout.count() * 1'000'000LL;
+    while (mono_now_ns() < deadline) {
+      if (tick) tick();
+      states->wait(milliseconds(10));
+      auto s = states->take_latest();
+      if (s && pred(*s)) return s;
+    }
+    return std::nullopt;
+  }
+  void send(const robot_model::RobotProfile& p, const std::vector<double>& q, int64_t stamp) {
+    msg::JointCommand c;
+    c.robot(p.id());
+    c.names(p.joint_names());
+    c.positions(q);
+    c.header().source_stamp_ns(stamp);
+    commands->write(c);
+  }
+  void send_estop(bool engage, bool reset) {
+    msg::EStop e;
+    e.engage(engage);
+    e.reset(reset);
+    e.source("process_test");
+    e.reason(engage ? "test engage" : "test reset");
+    estop->write(e);
+  }
+  dds::DdsConfig cfg;
+  std::shared_ptr<dds::Participant> participant;
+  std::unique_ptr<dds::Reader<msg::JointState>> states;
+  std::unique_ptr<dds::Reader<msg::Health>> health;
+  std::unique_ptr<dds::Writer<msg::JointCommand>> commands;
+  std::unique_ptr<dds::Writer<msg::WalkCommand>> walk;
+  std::unique_ptr<dds::Writer<msg::EStop>> estop;
+  std::unique_ptr<dds::Writer<msg::PostureRequest>> posture;
+  std::unique_ptr<dds::Writer<msg::Speech>> speech;
+};
+
+double max_abs_diff(const std::vector<double>& a, const std::vector<double>& b) {
+  double m = 0;
+  for (size_t i = 0; i < std::min(a.size(), b.size()); ++i) m = std::max(m, std::abs(a[i] - b[i]));
+  return a.size() == b.size() ? m : std::numeric_limits<double>::infinity();
+}
+
+void expect_clean_sigterm(test::Process& sut) {
+  sut.signal(SIGTERM);
+  const auto code = sut.wait(milliseconds(3000));
+  ASSERT_TRUE(code.has_value()) << "no exit within 3 s of SIGTERM";
+  EXPECT_EQ(*code, 0) << sut.output();
+}
+
+// ---- commands in -> joint_state follows ----
+
+class Follow : public testing::TestWithParam<std::tuple<const char*, const char*>> {};
+
+TEST_P(Follow, JointStateFollowsCommandsAndCarriesTheirSourceStamp) {
+  const auto [backend, robot] = GetParam();
+  const auto profile = load(robot);
+  Probe probe;
+  test::Process sut(probe.args("fast", {"--set", std::string("backend=") + backend, "--set",
+                                        std::string("robot=") + robot, "--set", "camera_rate_hz=0", "--set",
+                                        "speech.output=off"}),
+                    {}, true);
+  const auto q0 = *profile.posture();
+  // before any command: the neutral posture, source stamp 0
+  auto first = probe.wait_state([](const msg::JointState&) { return true; }, milliseconds(20000));
+  ASSERT_TRUE(first.has_value()) << sut.output();
+  EXPECT_EQ(first->robot(), robot);
+  EXPECT_EQ(first->header().frame_id(), robot);
+  EXPECT_EQ(first->names(), profile.joint_names());
+  EXPECT_EQ(first->header().source_stamp_ns(), 0);
+  ASSERT_EQ(first->velocities().size(), q0.size());
+  ASSERT_EQ(first->efforts().size(), q0.size());
+  EXPECT_LT(max_abs_diff(first->positions(), q0), 0.02);
+
+  std::vector<double> target = q0;
+  for (size_t i = 0; i < target.size(); i += 2) {  // every other joint half way to mid-range
+    const auto& j = profile.joints()[i];
+    target[i] = q0[i] + 0.5 * (0.5 * (j.lower_rad + j.upper_rad) - q0[i]);
+    if (std::abs(target[i] - q0[i]) < 0.05) {  // starts near mid-range: a move toward the middle side
+      target[i] = j.clamp(q0[i] + (target[i] < q0[i] ? -0.15 : 0.15) * j.range());
+    }
+  }
+  const int64_t first_stamp = wall_now_ns();
+  int64_t last_stamp = first_stamp;
+  int64_t next_send = 0;
+  auto tick = [&] {
+    if (mono_now_ns() < next_send) return;
+    next_send = mono_now_ns() + 10'000'000;
+    last_stamp = wall_now_ns();
+    probe.send(profile, target, last_stamp);
+  };
+  std::string worst;
+  auto s = probe.wait_state(
+      [&](const msg::JointState& m) {
+        double e = 0;
+        for (size_t i = 0; i < target.size() && i < m.positions().size(); ++i) {
+          if (std::abs(m.positions()[i] - target[i]) > e) {
+            e = std::abs(m.positions()[i] - target[i]);
+            worst = m.names()[i] + ": " + std::to_string(m.positions()[i]) + " for " + std::to_string(target[i]);
+          }
+        }
+        return m.header().source_stamp_ns() != 0 && max_abs_diff(m.positions(), target) < 0.03;
+      },
+      milliseconds(10000), tick);
+  ASSERT_TRUE(s.has_value()) << "joint_state never reached the commanded posture; worst " << worst << "\n"
+                             << sut.output();
+  EXPECT_GE(s->header().source_stamp_ns(), first_stamp);
+  EXPECT_LE(s->header().source_stamp_ns(), last_stamp);
+  EXPECT_TRUE(profile.within_limits(s->positions(), 0.02));
+  auto h = probe.wait_health([](const msg::Health& x) { return counter(x, "commands_applied") > 10; },
+                             milliseconds(5000), tick);
+  ASSERT_TRUE(h.has_value());
+  EXPECT_EQ(h->status(), msg::STATUS_OK) << h->last_error();
+  EXPECT_EQ(h->state(), msg::LIFECYCLE_ACTIVE);
+  EXPECT_GT(counter(*h, "joint_states"), 0u);
+  EXPECT_EQ(counter(*h, "rejected_robot") + counter(*h, "rejected_names"), 0u);
+  expect_clean_sigterm(sut);
+}
+
+INSTANTIATE_TEST_SUITE_P(BackendsAndRobots, Follow,
+                         testing::Values(std::make_tuple("kinematic", "nao_v5"), std::make_tuple("mujoco", "nao_v5"),
+                                         std::make_tuple("kinematic", "head_2dof"),
+                                         std::make_tuple("mujoco", "head_2dof"),
+                                         std::make_tuple("kinematic", "bimanual"),
+                                         std::make_tuple("mujoco", "bimanual")));
+
+// ---- e-stop ----
+
+TEST(EStop, LatchesAndHoldsWithNoSafetyFilterUntilReset) {
+  const auto profile = load("nao_v5");
+  Probe probe;
+  test::Process sut(probe.args("fast", {"--set", "backend=mujoco", "--set", "camera_rate_hz=0", "--set",
+                                        "speech.output=off"}),
+                    {}, true);
+  ASSERT_TRUE(probe.wait_state([](const msg::JointState&) { return true; }, milliseconds(20000))) << sut.output();
+  const auto q0 = *profile.posture();
+  const size_t yaw = *profile.index("HeadYaw");
+  auto a = q0, b = q0;
+  a[yaw] = 0.8;
+  b[yaw] = -0.8;
+  std::vector<double> target = a;
+  int64_t next_send = 0;
+  auto tick = [&] {
+    if (mono_now_ns() < next_send) return;
+    next_send = mono_now_ns() + 10'000'000;
+    probe.send(profile, target, wall_now_ns());
+  };
+  ASSERT_TRUE(probe.wait_state([&](const msg::JointState& m) { return std::abs(m.positions()[yaw] - 0.8) < 0.03; },
+                               milliseconds(10000), tick));
+  ASSERT_TRUE(probe.estop->wait_for_readers(1, milliseconds(10000)));
+  probe.send_estop(true, false);
+  target = b;  // commands keep coming, toward the other side
+  auto h = probe.wait_health([](const msg::Health& x) { return counter(x, "estop_latched") == 1; },
+                             milliseconds(5000), tick);
+  ASSERT_TRUE(h.has_value()) << sut.output();
+  EXPECT_EQ(h->status(), msg::STATUS_DEGRADED);
+  EXPECT_NE(h->last_error().find("e-stop"), std::string::npos) << h->last_error();
+  // The head was still moving when the e-stop came: the servo brakes from its speed (a few
+  // hundredths of a rad), then holds. From then on 1 s of commands toward -0.8 changes nothing.
+  auto engaged = probe.wait_state([](const msg::JointState&) { return true; }, milliseconds(2000), tick);
+  ASSERT_TRUE(engaged.has_value());
+  const int64_t settle = mono_now_ns() + 300'000'000;
+  while (mono_now_ns() < settle) probe.wait_state([](const msg::JointState&) { return false; }, milliseconds(20), tick);
+  auto held = probe.wait_state([](const msg::JointState&) { return true; }, milliseconds(2000), tick);
+  ASSERT_TRUE(held.has_value());
+  EXPECT_LT(max_abs_diff(held->positions(), engaged->positions()), 0.1) << "braking distance";
+  double drift = 0;
+  std::string drifted;
+  const int64_t until = mono_now_ns() + 1'000'000'000;
+  while (mono_now_ns() < until) {
+    auto s = probe.wait_state([](const msg::JointState&) { return true; }, milliseconds(200), tick);
+    if (!s) continue;
+    for (size_t i = 0; i < s->positions().size(); ++i) {
+      const double d = std::abs(s->positions()[i] - held->positions()[i]);
+      if (d > drift) {
+        drift = d;
+        drifted = s->names()[i];
+      }
+    }
+  }
+  EXPECT_LT(drift, 0.002) << "moved while e-stopped: " << drifted;
+  EXPECT_GT(std::abs(held->positions()[yaw] - (-0.8)), 1.0);
+  h = probe.wait_health([](const msg::Health& x) { return counter(x, "ignored_estop") > 50; }, milliseconds(3000), tick);
+  ASSERT_TRUE(h.has_value()) << "commands during e-stop are counted as ignored";
+  // reset: follows again
+  probe.send_estop(false, true);
+  auto s = probe.wait_state([&](const msg::JointState& m) { return std::abs(m.positions()[yaw] + 0.8) < 0.03; },
+                            milliseconds(10000), tick);
+  ASSERT_TRUE(s.has_value()) << "did not follow after the reset";
+  h = probe.wait_health([](const msg::Health& x) { return counter(x, "estop_latched") == 0; }, milliseconds(3000), tick);
+  ASSERT_TRUE(h.has_value());
+  EXPECT_EQ(h->status(), msg::STATUS_OK) << h->last_error();
+  EXPECT_EQ(counter(*h, "estop_resets"), 1u);
+  expect_clean_sigterm(sut);
+}
+
+TEST(EStop, AnAdapterStartedAfterTheEStopObeysTheLatchedMessage) {
+  const auto profile = load("head_2dof");
+  Probe probe;
+  probe.send_estop(true, false);  // transient local: kept for late joiners
+  test::Process sut(probe.args("fast", {"--set", "backend=kinematic", "--set", "robot=head_2dof", "--set",
+                                        "speech.output=off"}),
+                    {}, true);
+  int64_t next_send = 0;
+  auto tick = [&] {
+    if (mono_now_ns() < next_send) return;
+    next_send = mono_now_ns() + 10'000'000;
+    probe.send(profile, {0.5, 0.2}, wall_now_ns());
+  };
+  auto h = probe.wait_health([](const msg::Health& x) { return counter(x, "ignored_estop") > 20; },
+                             milliseconds(20000), tick);
+  ASSERT_TRUE(h.has_value()) << sut.output();
+  EXPECT_EQ(counter(*h, "estop_latched"), 1u);
+  auto s = probe.wait_state([](const msg::JointState&) { return true; }, milliseconds(2000), tick);
+  ASSERT_TRUE(s.has_value());
+  EXPECT_LT(max_abs_diff(s->positions(), {0.0, 0.0}), 1e-9) << "never moved";
+  expect_clean_sigterm(sut);
+}
+
+// ---- lost command source ----
+
+TEST(LostSource, KilledCommandWriterProcessMakesTheAdapterHoldAndReportIt) {
+  const auto profile = load("nao_v5");
+  Probe probe;
+  test::Process sut(probe.args("fast", {"--set", "backend=mujoco", "--set", "camera_rate_hz=0", "--set",
+                                        "speech.output=off", "--set", "command_timeout_s=0.2"}),
+                    {}, true);
+  ASSERT_TRUE(probe.wait_state([](const msg::JointState&) { return true; }, milliseconds(20000))) << sut.output();
+  // the writer is its own process (on the other DDS vendor), like a safety filter would be
+  test::Process writer({COMMAND_WRITER_EXE, "cyclone", std::to_string(probe.cfg.domain_id), probe.cfg.topic_namespace,
+                        "nao_v5", "HeadYaw", "1.0", "100"},
+                       {}, true);
+  ASSERT_TRUE(writer.wait_for_line("writer ready", milliseconds(20000))) << writer.output();
+  const size_t yaw = *profile.index("HeadYaw");
+  ASSERT_TRUE(probe.wait_state([&](const msg::JointState& m) { return std::abs(m.positions()[yaw]) > 0.3; },
+                               milliseconds(10000)))
+      << "the adapter did not follow the writer\n" << sut.output();
+  auto ok = probe.wait_health([](const msg::Health& x) { return counter(x, "commands_applied") > 10; },
+                              milliseconds(5000));
+  ASSERT_TRUE(ok.has_value());
+  EXPECT_EQ(ok->status(), msg::STATUS_OK) << ok->last_error();
+
+  writer.signal(SIGKILL);
+  ASSERT_TRUE(writer.wait(milliseconds(5000)).has_value());
+  const int64_t killed = mono_now_ns();
+  auto h = probe.wait_health([](const msg::Health& x) { return x.status() == msg::STATUS_STALE; }, milliseconds(2000));
+  ASSERT_TRUE(h.has_value()) << "no STALE status within 2 s of killing the command source\n" << sut.output();
+  RecordProperty("stale_after_kill_ms", std::to_string((mono_now_ns() - killed) / 1'000'000));
+  EXPECT_NE(h->last_error().find("command source lost"), std::string::npos) << h->last_error();
+  EXPECT_EQ(counter(*h, "source_lost"), 1u);
+  // holding: the head stays where it was (the writer's sine would have moved it)
+  auto s0 = probe.wait_state([](const msg::JointState&) { return true; }, milliseconds(2000));
+  ASSERT_TRUE(s0.has_value());
+  double lo = s0->positions()[yaw], hi = lo;
+  const int64_t until = mono_now_ns() + 1'000'000'000;
+  while (mono_now_ns() < until) {
+    auto s = probe.wait_state([](const msg::JointState&) { return true; }, milliseconds(200));
+    if (s) {
+      lo = std::min(lo, s->positions()[yaw]);
+      hi = std::max(hi, s->positions()[yaw]);
+      EXPECT_LT(max_abs_diff(s->positions(), s0->positions()), 0.002);
+    }
+  }
+  EXPECT_LT(hi - lo, 0.002);
+  // a new source: recovery without a jump, status OK again
+  std::vector<double> target = *profile.posture();
+  target[yaw] = 0.0;
+  const double vmax = profile.joints()[yaw].velocity_radps;
+  double prev = s0->positions()[yaw];
+  int64_t prev_ns = mono_now_ns();
+  int64_t next_send = 0;
+  double worst_speed = 0;
+  auto tick = [&] {
+    if (mono_now_ns() < next_send) return;
+    next_send = mono_now_ns() + 10'000'000;
+    probe.send(profile, target, wall_now_ns());
+  };
+  auto back = probe.wait_state(
+      [&](const msg::JointState& m) {
+        const int64_t now = mono_now_ns();
+        // samples are 10 ms apart at the source; measured here with the probe's jitter
+        worst_speed = std::max(worst_speed, std::abs(m.positions()[yaw] - prev) / std::max(0.01, static_cast<double>(now - prev_ns) / 1e9));
+        prev = m.positions()[yaw];
+        prev_ns = now;
+        return std::abs(m.positions()[yaw]) < 0.02;
+      },
+      milliseconds(10000), tick);
+  ASSERT_TRUE(back.has_value());
+  EXPECT_LT(worst_speed, 1.5 * vmax) << "jumped on recovery";
+  h = probe.wait_health([](const msg::Health& x) { return x.status() == msg::STATUS_OK; }, milliseconds(3000), tick);
+  ASSERT_TRUE(h.has_value());
+  expect_clean_sigterm(sut);
+}
+
+// ---- speech ----
+
+TEST(Speech, SpeechBecomesAWavFileWhenThereIsNoAudioDevice) {
+  Probe probe;
+  const fs::path dir = fs::temp_directory_path() / ("mimic_ra_speech_" + std::to_string(getpid()));
+  fs::remove_all(dir);
+  test::Process sut(probe.args("fast", {"--set", "backend=kinematic", "--set", "speech.output=wav", "--set",
+                                        "speech_dir=" + dir.string()}),
+                    {}, true);
+  ASSERT_TRUE(probe.speech->wait_for_readers(1, milliseconds(20000))) << sut.output();
+  msg::Speech m;
+  m.text("Hello operator. Teleoperation is ready.");
+  m.language("en");
+  probe.speech->write(m);  // seq 1
+  const fs::path f = dir / "speech_1.wav";
+  const int64_t deadline = mono_now_ns() + 20'000'000'000LL;
+  while (!fs::exists(f) && mono_now_ns() < deadline) std::this_thread::sleep_for(milliseconds(50));
+  ASSERT_TRUE(fs::exists(f)) << sut.output();
+  EXPECT_GT(fs::file_size(f), 10000u);
+  auto h = probe.wait_health([](const msg::Health& x) { return counter(x, "speech_files") == 1; }, milliseconds(3000));
+  ASSERT_TRUE(h.has_value());
+  expect_clean_sigterm(sut);
+  fs::remove_all(dir);
+}
+
+// ---- camera ----
+
+TEST(Camera, HeadCameraFramesArePublishedOnRobotCamera) {
+  Probe probe;
+  auto images = probe.participant->reader<msg::ColorImage>("robot/camera", dds::Qos::video());
+  test::Process sut(probe.args("fast", {"--set", "backend=mujoco", "--set", "robot=head_2dof", "--set",
+                                        "camera_rate_hz=10", "--set", "camera.width=160", "--set",
+                                        "camera.height=120", "--set", "camera.encoding=bgr8", "--set",
+                                        "speech.output=off"}),
+                    {}, true);
+  auto h = probe.wait_health([](const msg::Health& x) { return x.state() == msg::LIFECYCLE_ACTIVE; },
+                             milliseconds(20000));
+  ASSERT_TRUE(h.has_value()) << sut.output();
+  if (h->last_error().find("no camera") != std::string::npos) {
+    GTEST_SKIP() << "the adapter runs without a camera here: " << h->last_error();
+  }
+  std::optional<msg::ColorImage> img;
+  const int64_t deadline = mono_now_ns() + 10'000'000'000LL;
+  while (!img && mono_now_ns() < deadline) {
+    if (images->wait(milliseconds(50))) img = images->take_latest();
+  }
+  ASSERT_TRUE(img.has_value()) << sut.output();
+  EXPECT_EQ(img->width(), 160u);
+  EXPECT_EQ(img->height(), 120u);
+  EXPECT_EQ(img->step(), 480u);
+  EXPECT_EQ(img->encoding(), "bgr8");
+  EXPECT_EQ(img->data().size(), 160u * 120u * 3u);
+  EXPECT_EQ(img->header().frame_id(), "camera");
+  EXPECT_LT(std::llabs(wall_now_ns() - img->header().source_stamp_ns()), 5'000'000'000LL);
+  EXPECT_EQ(img->intrinsics().width(), 160u);
+  EXPECT_NEAR(img->intrinsics().fx(), 80.0 / std::tan(35.0 * M_PI / 180.0), 0.5);
+  EXPECT_DOUBLE_EQ(img->intrinsics().cx(), 80.0);
+  h = probe.wait_health([](const msg::Health& x) { return counter(x, "camera_frames") >= 5; }, milliseconds(5000));
+  ASSERT_TRUE(h.has_value());
+  EXPECT_EQ(counter(*h, "camera_running"), 1u);
+  EXPECT_EQ(h->status(), msg::STATUS_OK) << h->last_error();
+  expect_clean_sigterm(sut);
+}
+
+TEST(Camera, NoGlContextMeansAWarningAndStatusDegradedNeverACrash) {
+  // A library path where "libOSMesa" is not a library: the context cannot be made.
+  const fs::path fake = fs::temp_directory_path() / ("mimic_ra_nogl_" + std::to_string(getpid()));
+  fs::create_directories(fake);
+  for (const char* n : {"libOSMesa.so.8", "libOSMesa.so"}) std::ofstream(fake / n) << "not a library";
+  Probe probe;
+  auto images = probe.participant->reader<msg::ColorImage>("robot/camera", dds::Qos::video());
+  test::Process sut(probe.args("fast", {"--set", "backend=mujoco", "--set", "robot=head_2dof", "--set",
+                                        "camera.gl=osmesa", "--set", "speech.output=off"}),
+                    {"LD_LIBRARY_PATH=" + fake.string()}, true);
+  auto h = probe.wait_health([](const msg::Health& x) { return x.state() == msg::LIFECYCLE_ACTIVE &&
+                                                               x.status() == msg::STATUS_DEGRADED; },
+                             milliseconds(20000));
+  ASSERT_TRUE(h.has_value()) << sut.output();
+  EXPECT_NE(h->last_error().find("no camera"), std::string::npos) << h->last_error();
+  EXPECT_NE(h->last_error().find("OSMesa"), std::string::npos) << h->last_error();
+  EXPECT_TRUE(sut.wait_for_line("WITHOUT the head camera", milliseconds(5000))) << sut.output();
+  // the robot still works
+  const auto profile = load("head_2dof");
+  int64_t next_send = 0;
+  auto tick = [&] {
+    if (mono_now_ns() < next_send) return;
+    next_send = mono_now_ns() + 10'000'000;
+    probe.send(profile, {0.3, 0.1}, wall_now_ns());
+  };
+  ASSERT_TRUE(probe.wait_state([](const msg::JointState& m) { return std::abs(m.positions()[0] - 0.3) < 0.02; },
+                               milliseconds(10000), tick));
+  EXPECT_FALSE(images->take_latest().has_value());
+  expect_clean_sigterm(sut);
+  fs::remove_all(fake);
+}
+
+// ---- bad input ----
+
+TEST(BadInput, WrongRobotNaNAndWrongNamesAreRejectedAndTheRobotHolds) {
+  const auto profile = load("nao_v5");
+  Probe probe;
+  test::Process sut(probe.args("fast", {"--set", "backend=kinematic", "--set", "speech.output=off"}), {}, true);
+  ASSERT_TRUE(probe.wait_state([](const msg::JointState&) { return true; }, milliseconds(20000))) << sut.output();
+  const auto q0 = *profile.posture();
+  int64_t next_send = 0;
+  int k = 0;
+  auto tick = [&] {
+    if (mono_now_ns() < next_send) return;
+    next_send = mono_now_ns() + 10'000'000;
+    msg::JointCommand c;
+    c.robot(profile.id());
+    c.names(profile.joint_names());
+    auto q = q0;
+    q[0] = 1.0;
+    switch (k++ % 4) {
+      case 0: c.robot("bimanual"); break;
+      case 1: q[3] = std::numeric_limits<double>::quiet_NaN(); break;
+      case 2: c.names()[2] = "Tail"; break;
+      default: q.pop_back(); break;
+    }
+    c.positions(q);
+    probe.commands->write(c);
+  };
+  auto h = probe.wait_health(
+      [](const msg::Health& x) {
+        return counter(x, "rejected_robot") > 5 && counter(x, "rejected_nonfinite") > 5 &&
+               counter(x, "rejected_names") > 5 && counter(x, "rejected_size") > 5;
+      },
+      milliseconds(10000), tick);
+  ASSERT_TRUE(h.has_value()) << sut.output();
+  EXPECT_EQ(counter(*h, "commands_applied"), 0u);
+  auto s = probe.wait_state([](const msg::JointState&) { return true; }, milliseconds(2000));
+  ASSERT_TRUE(s.has_value());
+  EXPECT_LT(max_abs_diff(s->positions(), q0), 1e-9) << "moved on rejected commands";
+  for (double v : s->positions()) EXPECT_TRUE(std::isfinite(v));
+  EXPECT_TRUE(sut.wait_for_line("joint_command ignored", milliseconds(2000))) << "a (rate-limited) log line says why";
+  expect_clean_sigterm(sut);
+}
+
+TEST(Posture, HonouredWhenIdleRefusedWhileCommandsFlow) {
+  const auto profile = load("nao_v5");
+  Probe probe;
+  test::Process sut(probe.args("fast", {"--set", "backend=kinematic", "--set", "speech.output=off"}), {}, true);
+  ASSERT_TRUE(probe.posture->wait_for_readers(1, milliseconds(20000))) << sut.output();
+  msg::PostureRequest p;
+  p.robot("nao_v5");
+  p.posture("crouch");
+  p.blend_time_s(0.5);
+  probe.posture->write(p);
+  const auto crouch = *profile.posture("crouch");
+  ASSERT_TRUE(probe.wait_state([&](const msg::JointState& m) { return max_abs_diff(m.positions(), crouch) < 1e-3; },
+                               milliseconds(10000)))
+      << sut.output();
+  // commands flowing: a posture request is refused
+  int64_t next_send = 0;
+  auto tick = [&] {
+    if (mono_now_ns() < next_send) return;
+    next_send = mono_now_ns() + 10'000'000;
+    probe.send(profile, crouch, wall_now_ns());
+  };
+  ASSERT_TRUE(probe.wait_health([](const msg::Health& x) { return counter(x, "commands_applied") > 5; },
+                                milliseconds(5000), tick));
+  p.posture("sit");
+  probe.posture->write(p);
+  auto h = probe.wait_health([](const msg::Health& x) { return counter(x, "postures_refused") == 1; },
+                             milliseconds(5000), tick);
+  ASSERT_TRUE(h.has_value());
+  EXPECT_EQ(counter(*h, "postures"), 1u);
+  expect_clean_sigterm(sut);
+}
+
+TEST(Walk, WalkCommandMovesTheBaseAndStopsWhenCommandsStop) {
+  Probe probe;
+  test::Process sut(probe.args("fast", {"--set", "backend=kinematic", "--set", "speech.output=off"}), {}, true);
+  ASSERT_TRUE(probe.wait_state([](const msg::JointState&) { return true; }, milliseconds(20000))) << sut.output();
+  int64_t next_send = 0;
+  auto tick = [&] {
+    if (mono_now_ns() < next_send) return;
+    next_send = mono_now_ns() + 10'000'000;
+    msg::WalkCommand w;
+    w.robot("nao_v5");
+    w.forward_mps(0.2);
+    probe.walk->write(w);
+  };
+  auto h = probe.wait_health([](const msg::Health& x) { return counter(x, "base_distance_mm") >= 100; },
+                             milliseconds(10000), tick);
+  ASSERT_TRUE(h.has_value()) << sut.output();
+  h = probe.wait_health([](const msg::Health& x) { return counter(x, "walk_timeouts") == 1; }, milliseconds(3000));
+  ASSERT_TRUE(h.has_value()) << "the base stops when walk commands stop";
+  const uint64_t stopped_at = counter(*h, "base_distance_mm");
+  std::this_thread::sleep_for(milliseconds(500));
+  h = probe.wait_health([](const msg::Health&) { return true; }, milliseconds(2000));
+  ASSERT_TRUE(h.has_value());
+  EXPECT_EQ(counter(*h, "base_distance_mm"), stopped_at);
+  expect_clean_sigterm(sut);
+}
+
+// ---- configuration ----
+
+TEST(Config, BadValuesExitWithCode2) {
+  for (const char* bad : {"robot=atlas", "backend=gazebo", "rate_hz=0", "camera.gl=vulkan", "command_timeout_s=-1"}) {
+    test::Process p({ROBOT_ADAPTER_EXE, "--set", bad}, {}, true);
+    const auto code = p.wait(milliseconds(10000));
+    ASSERT_TRUE(code.has_value()) << bad;
+    EXPECT_EQ(*code, 2) << bad << "\n" << p.output();
+  }
+}
+
+}  // namespace
+}  // namespace mimic::robot_adapter
