@@ -10,7 +10,8 @@
 # trajectories.png}. Exit status 1 if any command or robot state left the URDF limits.
 #
 # Environment: MAIN_JOB_SECONDS (default 20 s of motion), MIMIC_DDS (fast | cyclone),
-# MIMIC_DOMAIN (default 42), MAIN_JOB_BACKEND (mujoco | kinematic), MAIN_JOB_OUT.
+# MIMIC_DOMAIN (default 42), MAIN_JOB_BACKEND (mujoco | kinematic), MAIN_JOB_OUT, MAIN_JOB_CAMERA_HZ
+# (the simulated head camera, default 0 = off: the control path is what is measured here).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 B=build/release
@@ -34,7 +35,7 @@ frames=$((SECONDS_OF_MOTION * 120 - 1))
 echo "== mimic main job: ${SECONDS_OF_MOTION} s of CMU 01_01 -> mvn_gateway -> retargeter -> safety_filter -> robot_adapter ($BACKEND NAO)"
 echo "   DDS ${MIMIC_DDS:-fast}, domain $DOMAIN, namespace $NS, MVN UDP port $PORT; logs in $OUT/*.log"
 "$B/components/robot_adapter/robot_adapter" "${COMMON[@]}" --set backend="$BACKEND" --set robot=nao_v5 \
-  --set speech_dir="$OUT/speech" >"$OUT/robot_adapter.log" 2>&1 &
+  --set speech_dir="$OUT/speech" --set camera_rate_hz="${MAIN_JOB_CAMERA_HZ:-0}" >"$OUT/robot_adapter.log" 2>&1 &
 pids+=($!)
 "$B/components/safety_filter/safety_filter" "${COMMON[@]}" --set robot=nao_v5 ${MAIN_JOB_SAFETY_ARGS:-} >"$OUT/safety_filter.log" 2>&1 &
 pids+=($!)
