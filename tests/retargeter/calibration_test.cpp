@@ -61,7 +61,7 @@ TEST(CalibrationTest, SimulatedOperatorSessionTrainsAModelTheRetargeterUses) {
   ASSERT_EQ(mean.size(), 2u);
   size_t rows = 0;
   std::string table;
-  for (const auto& r : report["rows"]) {
+  for (const auto& r : report["joints"]) {
     ++rows;
     table += r["joint"].get<std::string>() + " " + r["trainer"].get<std::string>() + " " +
              std::to_string(r["heldout_error_pct"].get<double>()) + "\n";
