@@ -23,6 +23,8 @@ PACKAGES=(
   libturbojpeg0-dev libopencv-videoio-dev libopencv-highgui-dev opencv-doc
   # headless display for viewer tests and screenshots
   xvfb x11-utils x11-apps xauth
+  # multi-host tests: network namespaces and packet loss
+  iptables
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev iproute2 procps
   # libFuzzer (preset fuzz)

@@ -121,7 +121,10 @@ struct Gen {
           ax /= n, ay /= n, az /= n;
           xml << ind << "    <joint name=\"" << esc(j.name) << "\" type=\""
               << (j.type == urdf::Joint::PRISMATIC ? "slide" : "hinge") << "\" axis=\"" << vec(ax, ay, az)
-              << "\" limited=\"true\" range=\"" << num(ji.lower_rad) << " " << num(ji.upper_rad) << "\"/>\n";
+              << "\" limited=\"true\" range=\"" << num(ji.lower_rad) << " " << num(ji.upper_rad)
+              // stiff joint-limit constraint (default solref 0.02 lets a swinging forearm pass its
+              // limit by ~0.02 rad); the time constant stays >= 2 timesteps for stability
+              << "\" solreflimit=\"" << num(std::max(0.004, 2 * opt.timestep_s)) << " 1\"/>\n";
           seen_profile_joints.push_back(j.name);
         }
       }

@@ -33,7 +33,7 @@ struct MonitorConfig {
   std::string plot_png;
   std::vector<std::string> plot_joints{"LShoulderPitch", "RShoulderPitch", "LElbowRoll", "HeadYaw"};
   double velocity_tolerance = 0.01;
-  double state_tolerance_rad = 0.01;
+  double state_tolerance_rad = 0.02;
   template <class V>
   void visit(V& v) {
     v("robot", robot, "robot profile whose limits commands and states are checked against");

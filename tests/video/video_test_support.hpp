@@ -1,0 +1,173 @@
+#pragma once
+// Shared helpers of the video tests: a probe participant (readers and fault-injecting writers on
+// the video topics and mimic/health), process arguments, an Xvfb server owned by the test.
+#include <gtest/gtest.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdlib>
+#include <functional>
+#include <map>
+#include <memory>
+#include <optional>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "mimic/core/dds.hpp"
+#include "mimic/msg/all.hpp"
+#include "process.hpp"
+#include "test_env.hpp"
+
+namespace mimic::video_test {
+
+using std::chrono::milliseconds;
+
+// Domains 90..99 belong to the video tests: 90..92 for process tests, 93..94 for the Xvfb test
+// (offset by pid), 95..99 for the scripts. Every test also has its own topic namespace.
+inline int process_domain() { return 90 + static_cast<int>(getpid() % 3); }
+inline int xvfb_domain() { return 93 + static_cast<int>(getpid() % 2); }
+inline std::string unique_namespace(const std::string& tag) {
+  static int n = 0;
+  return "vid" + tag + std::to_string(getpid()) + "_" + std::to_string(++n);
+}
+
+inline std::optional<uint64_t> counter(const msg::Health& h, const std::string& name) {
+  for (const auto& c : h.counters()) {
+    if (c.name() == name) return c.value();
+  }
+  return std::nullopt;
+}
+inline uint64_t counter0(const msg::Health& h, const std::string& name) { return counter(h, name).value_or(0); }
+
+struct Probe {
+  Probe(int domain, const std::string& ns, const std::string& vendor = "fast") {
+    cfg.vendor = vendor;
+    cfg.domain_id = domain;
+    cfg.topic_namespace = ns;
+    auto p = dds::Participant::create(cfg, "video_probe");
+    if (!p) throw std::runtime_error(p.error().message);
+    participant = *p;
+    dds::Qos hq{"health_monitor", dds::Qos::Reliability::reliable, dds::Qos::Durability::transient_local, 256};
+    health = participant->reader<msg::Health>("mimic/health", hq);
+  }
+  std::vector<std::string> args(const std::string& exe, std::vector<std::string> extra,
+                                const std::string& vendor = "fast") const {
+    return test::node_args(exe, vendor, cfg.domain_id, cfg.topic_namespace, std::move(extra));
+  }
+  // Waits for a health message of `node` satisfying pred; runs tick between polls.
+  std::optional<msg::Health> wait_health(const std::string& node, const std::function<bool(const msg::Health&)>& pred,
+                                         milliseconds timeout, const std::function<void()>& tick = {}) {
+    const int64_t deadline = mono_now_ns() + timeout.count() * 1'000'000LL;
+    while (mono_now_ns() < deadline) {
+      if (tick) tick();
+      if (health->wait(milliseconds(20))) {
+        for (auto& h : health->take_all()) {
+          if (h.node_name() == node) last[node] = h;
+          if (h.node_name() == node && pred(h)) return h;
+        }
+      }
+    }
+    return std::nullopt;
+  }
+  std::string last_of(const std::string& node) const {
+    auto it = last.find(node);
+    if (it == last.end()) return "(no health from " + node + ")";
+    std::ostringstream s;
+    s << node << ": state " << int(it->second.state()) << " status " << int(it->second.status()) << " '"
+      << it->second.last_error() << "'";
+    for (const auto& c : it->second.counters()) s << " " << c.name() << "=" << c.value();
+    return s.str();
+  }
+  dds::DdsConfig cfg;
+  std::shared_ptr<dds::Participant> participant;
+  std::unique_ptr<dds::Reader<msg::Health>> health;
+  std::map<std::string, msg::Health> last;
+};
+
+template <class T>
+std::optional<T> wait_sample(dds::Reader<T>& r, const std::function<bool(const T&)>& pred, milliseconds timeout) {
+  const int64_t deadline = mono_now_ns() + timeout.count() * 1'000'000LL;
+  while (mono_now_ns() < deadline) {
+    if (r.wait(milliseconds(20))) {
+      for (auto& m : r.take_all()) {
+        if (pred(m)) return m;
+      }
+    }
+  }
+  return std::nullopt;
+}
+
+inline bool executable(const std::string& p) { return access(p.c_str(), X_OK) == 0; }
+
+// The first `name` on PATH (posix_spawn does not search it), or "".
+inline std::string find_on_path(const std::string& name) {
+  const char* path = std::getenv("PATH");
+  std::stringstream ss(path != nullptr ? path : "/usr/bin:/bin");
+  std::string dir;
+  while (std::getline(ss, dir, ':')) {
+    const std::string p = dir + "/" + name;
+    if (executable(p)) return p;
+  }
+  for (const char* d : {"/usr/bin/", "/usr/local/bin/", "/bin/"}) {
+    if (executable(std::string(d) + name)) return std::string(d) + name;
+  }
+  return "";
+}
+
+// An Xvfb server on a free display number, owned (started and killed by PID) by the test.
+class Xvfb {
+ public:
+  static std::string binary() { return find_on_path("Xvfb"); }
+  // Tries display numbers from `first`; started() is false when none came up.
+  Xvfb(int width, int height, int first = 60 + static_cast<int>(getpid() % 200)) {
+    const std::string exe = binary();
+    if (exe.empty()) return;
+    for (int n = first; n < first + 20 && !proc_; ++n) {
+      const std::string lock = "/tmp/.X" + std::to_string(n) + "-lock";
+      const std::string sock = "/tmp/.X11-unix/X" + std::to_string(n);
+      if (access(lock.c_str(), F_OK) == 0 || access(sock.c_str(), F_OK) == 0) continue;
+      auto p = std::make_unique<test::Process>(
+          std::vector<std::string>{exe, ":" + std::to_string(n), "-screen", "0",
+                                   std::to_string(width) + "x" + std::to_string(height) + "x24", "-nolisten", "tcp",
+                                   "-noreset"},
+          std::vector<std::string>{}, true);
+      if (!p->started()) continue;
+      const int64_t deadline = mono_now_ns() + 5'000'000'000LL;
+      bool up = false;
+      while (mono_now_ns() < deadline) {
+        if (access(sock.c_str(), F_OK) == 0) {
+          up = true;
+          break;
+        }
+        if (p->wait(milliseconds(20))) break;  // exited: display taken or failed
+      }
+      if (up) {
+        number_ = n;
+        proc_ = std::move(p);
+      } else {
+        log_ += p->output();
+      }
+    }
+  }
+  ~Xvfb() {
+    if (proc_) {
+      proc_->signal(SIGTERM);
+      if (!proc_->wait(milliseconds(3000))) proc_->signal(SIGKILL);
+      proc_->wait(milliseconds(3000));
+    }
+  }
+  bool started() const { return proc_ != nullptr; }
+  std::string display() const { return ":" + std::to_string(number_); }
+  const std::string& log() const { return log_; }
+  pid_t pid() const { return proc_ ? proc_->pid() : -1; }
+
+ private:
+  int number_ = -1;
+  std::unique_ptr<test::Process> proc_;
+  std::string log_;
+};
+
+}  // namespace mimic::video_test
