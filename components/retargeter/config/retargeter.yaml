@@ -21,6 +21,7 @@ initial_mode: full_body  # mode at start: idle | gamepad | full_body (gamepad bu
 blend_time_s: 1  # entering a mode or a posture blends from the robot's state over this time
 rate_hz: 50  # publishing rate when no body input drives it (gamepad mode, postures, headset only)
 state_stale_s: 0.5  # robot/joint_state older than this is not used as a blend start
+input_gap_s: 0.5  # body input resuming after a gap this long blends again from the robot's state
 headset:  # operator/headset
   enabled: true  # drive the head joints from operator/headset when it is fresh (overrides body_pose)
   stale_s: 0.5  # a headset sample older than this is ignored
