@@ -13,6 +13,7 @@
 #include "mimic/retargeter/modes.hpp"
 #include "mimic/retargeter/retargeter.hpp"
 #include "mimic/retargeter/walking.hpp"
+#include "recorded_pose.hpp"
 
 namespace mimic::retargeter {
 namespace {
@@ -21,7 +22,7 @@ using Eigen::AngleAxisd;
 using Eigen::Quaterniond;
 using Eigen::Vector3d;
 constexpr double kTol = 1e-9;
-const char* kBvh = "/usr/share/assimp/models/BVH/01_01.bvh";
+using test::kCmuBvh;
 
 robot_model::RobotProfile profile(const std::string& id) {
   auto p = robot_model::RobotProfile::load_by_id(id);
@@ -186,28 +187,10 @@ TEST(MappingFileTest, ErrorsNameTheKey) {
   }
 }
 
-// BodyPose of one BVH frame, as mvn_gateway publishes it.
-msg::BodyPose body_pose_of(const motion::Bvh& bvh, size_t frame) {
-  auto segs = motion::mvn_segments(bvh, bvh.pose(frame));
-  EXPECT_TRUE(segs);
-  msg::BodyPose b;
-  for (size_t i = 0; i < segs->size(); ++i) {
-    msg::Segment s;
-    s.id(static_cast<uint32_t>(i + 1));
-    s.position().x((*segs)[i].position_m.x());
-    s.position().y((*segs)[i].position_m.y());
-    s.position().z((*segs)[i].position_m.z());
-    s.orientation().w((*segs)[i].orientation.w());
-    s.orientation().x((*segs)[i].orientation.x());
-    s.orientation().y((*segs)[i].orientation.y());
-    s.orientation().z((*segs)[i].orientation.z());
-    b.segments().push_back(s);
-  }
-  return b;
-}
+using test::body_pose_of;
 
 TEST(RetargeterTest, RecordedMotionGivesTargetsWithinTheUrdfLimits) {
-  auto bvh = motion::Bvh::load(kBvh);
+  auto bvh = motion::Bvh::load(kCmuBvh);
   ASSERT_TRUE(bvh) << bvh.error().message;
   const auto nao = profile("nao_v5");
   auto m = load_mapping(default_mapping_path(nao), nao);
@@ -249,7 +232,7 @@ TEST(RetargeterTest, MissingSegmentsLeaveTheirJointsUnset) {
   const auto nao = profile("nao_v5");
   auto m = load_mapping(default_mapping_path(nao), nao);
   Retargeter rt(nao, *m);
-  auto bvh = motion::Bvh::load(kBvh);
+  auto bvh = motion::Bvh::load(kCmuBvh);
   ASSERT_TRUE(bvh);
   auto pose = body_pose_of(*bvh, 100);
   pose.segments()[kHead - 1].orientation().w(std::nan(""));  // a NaN quaternion: the head is invalid

@@ -7,6 +7,7 @@
 #include "mimic/motion/body_model.hpp"
 #include "mimic/msg/all.hpp"
 #include "mimic/retargeter/retargeter.hpp"
+#include "recorded_pose.hpp"
 
 namespace mimic::retargeter {
 namespace {
@@ -19,25 +20,9 @@ const robot_model::RobotProfile& profile(const std::string& id) {
 }
 
 std::vector<msg::BodyPose> recorded_poses() {
-  auto bvh = motion::Bvh::load("/usr/share/assimp/models/BVH/01_01.bvh");
+  auto bvh = motion::Bvh::load(test::kCmuBvh);
   std::vector<msg::BodyPose> out;
-  for (size_t f = 0; f < bvh->frame_count(); f += 4) {
-    auto segs = motion::mvn_segments(*bvh, bvh->pose(f));
-    msg::BodyPose b;
-    for (size_t i = 0; i < segs->size(); ++i) {
-      msg::Segment s;
-      s.id(static_cast<uint32_t>(i + 1));
-      s.position().x((*segs)[i].position_m.x());
-      s.position().y((*segs)[i].position_m.y());
-      s.position().z((*segs)[i].position_m.z());
-      s.orientation().w((*segs)[i].orientation.w());
-      s.orientation().x((*segs)[i].orientation.x());
-      s.orientation().y((*segs)[i].orientation.y());
-      s.orientation().z((*segs)[i].orientation.z());
-      b.segments().push_back(s);
-    }
-    out.push_back(std::move(b));
-  }
+  for (size_t f = 0; f < bvh->frame_count(); f += 4) out.push_back(test::body_pose_of(*bvh, f));
   return out;
 }
 
