@@ -45,7 +45,9 @@ target_link_libraries(mimic_learning
 # The SIMD kernel: a * b + c -> FMA; vector-extension ABI notes are irrelevant (all inlined).
 set_source_files_properties(src/kernel.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=fast;-Wno-psabi")
 # Inference: let GCC -O2 vectorise the loops over hidden units (trip count known at run time).
-set_source_files_properties(src/mlp.cpp PROPERTIES COMPILE_OPTIONS "-fvect-cost-model=dynamic")
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")  # a GCC option (the fuzz preset builds with clang)
+  set_source_files_properties(src/mlp.cpp PROPERTIES COMPILE_OPTIONS "-fvect-cost-model=dynamic")
+endif()
 
 add_executable(mimic_train src/train_main.cpp)
 target_link_libraries(mimic_train PRIVATE mimic_learning CLI11::CLI11 mimic_options)
