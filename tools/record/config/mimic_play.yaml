@@ -1,0 +1,27 @@
+name: ""  # instance name (default: component name)
+log_level: info  # trace | debug | info | warn | error | off
+health_period_s: 1  # period of the health message
+dds:  # DDS deployment settings (docs/dds.md)
+  vendor: auto  # fast | cyclone | auto (= $MIMIC_DDS, else fast)
+  domain_id: 0  # DDS domain id
+  topic_namespace: ""  # prefix for every topic name (several robots on one domain)
+  interfaces: [lo]  # network interfaces (names or IPv4 addresses); empty = all
+  multicast: false  # multicast discovery and data
+  peers: [127.0.0.1]  # unicast discovery peers (IPv4 addresses or host names)
+  max_participants_per_peer: 16  # participant indices probed per peer
+  discovery_server: ""  # Fast DDS discovery server ip:port (Fast DDS only)
+  shared_memory: true  # Fast DDS shared-memory transport between local processes
+  socket_buffer_bytes: 4194304  # UDP socket send/receive buffer size
+  max_message_bytes: 65500  # largest RTPS datagram (1472 avoids IP fragmentation)
+  lease_duration_s: 5  # a peer that vanishes (killed, link cut) is unmatched after this
+input: ""  # MCAP file to play (written by mimic_record)
+allow_truncated: false  # play a file that ends early (recorder killed before its Footer) up to its last complete record
+topics: []  # topics to play, relative names as recorded (empty = all)
+exclude: [mimic/health]  # topics not played (recorded health messages would look like live nodes to a monitor)
+speed: 1  # timing factor: 1 = original timing, 4 = four times faster, 0 = as fast as possible
+step: false  # publish one message per line read on stdin (Enter key; 'q' quits), ignoring speed
+qos: command  # QoS profile of the writers (command = reliable, matches every volatile reader)
+restamp: false  # give each message a new header.seq / publish_stamp_ns (default: publish exactly as recorded)
+wait_for_readers_s: 0  # before playing, wait up to this long until every played topic has a matched reader
+start_delay_s: 0  # wait this long before the first message (after wait_for_readers_s), e.g. so that readers that just matched also finished matching the writers and the first samples are not repaired late
+progress_period_s: 1  # period of the progress line (0 = none)
