@@ -145,40 +145,48 @@ void run_case(uint64_t seed, FakeRobot::Model model, size_t n, StreamStats& stat
   ++stats.cases;
 }
 
+// Under ASan (a -O0 build about 40x slower) a tenth of the streams, so the suite stays inside its
+// timeout; the release build runs all of them.
+#if defined(__SANITIZE_ADDRESS__)
+constexpr uint64_t kDivisor = 10;
+#else
+constexpr uint64_t kDivisor = 1;
+#endif
+
 TEST(SafetyFilterPropertyTest, RandomStreamsWithARobotThatExecutesEveryCommandStayWithinAllLimits) {
   StreamStats stats;
-  for (uint64_t seed = 1; seed <= 1500; ++seed) {
+  for (uint64_t seed = 1; seed <= 1500 / kDivisor; ++seed) {
     run_case(seed, FakeRobot::Model::exact, 150, stats);
     if (HasFailure()) break;
   }
   std::printf("[property] exact robot: %zu streams, %zu targets (%zu accepted, %zu rejected), %zu commands; "
               "largest |dv/dt| / a_max = %.6f\n",
               stats.cases, stats.targets, stats.accepted, stats.rejected, stats.commands, stats.worst_accel);
-  EXPECT_EQ(stats.cases, 1500u);
+  EXPECT_EQ(stats.cases, 1500u / kDivisor);
   EXPECT_LE(stats.worst_accel, 1.0 + 1e-6);
 }
 
 TEST(SafetyFilterPropertyTest, RandomStreamsWithALaggingOrSilentRobotStayWithinPositionAndMeasuredWindow) {
   StreamStats stats;
-  for (uint64_t seed = 10001; seed <= 10800; ++seed) {
+  for (uint64_t seed = 10001; seed <= 10000 + 800 / kDivisor; ++seed) {
     run_case(seed, seed % 4 == 0 ? FakeRobot::Model::frozen : FakeRobot::Model::lagging, 150, stats);
     if (HasFailure()) break;
   }
   std::printf("[property] lagging / frozen robot: %zu streams, %zu targets, %zu commands\n", stats.cases,
               stats.targets, stats.commands);
-  EXPECT_EQ(stats.cases, 800u);
+  EXPECT_EQ(stats.cases, 800u / kDivisor);
 }
 
 TEST(SafetyFilterPropertyTest, RandomStreamsOnTheHeadAndBimanualProfilesStayWithinAllLimits) {
   StreamStats stats;
-  for (uint64_t seed = 20001; seed <= 20400; ++seed) {
+  for (uint64_t seed = 20001; seed <= 20000 + 400 / kDivisor; ++seed) {
     run_case(seed, seed % 3 == 0 ? FakeRobot::Model::lagging : FakeRobot::Model::exact, 150, stats,
              seed % 2 == 0 ? "head_2dof" : "bimanual");
     if (HasFailure()) break;
   }
   std::printf("[property] head_2dof + bimanual: %zu streams, %zu targets, %zu commands\n", stats.cases, stats.targets,
               stats.commands);
-  EXPECT_EQ(stats.cases, 400u);
+  EXPECT_EQ(stats.cases, 400u / kDivisor);
 }
 
 }  // namespace

@@ -149,9 +149,10 @@ StepResult RobotAdapterNode::step(Context& ctx) {
 }
 
 void RobotAdapterNode::deactivate(Context& ctx) {
+  report(ctx, true);     // the last counters, while the camera thread still exists
+  camera_ = nullptr;     // owned by the backend, destroyed by its deactivate()
   if (backend_) backend_->deactivate();  // holds still; stops the camera thread
   speech_.reset();
-  report(ctx, true);
 }
 
 void RobotAdapterNode::publish_state() {
