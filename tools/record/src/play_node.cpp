@@ -58,6 +58,9 @@ void PlayNode::configure(const Config& cfg, Context& ctx) {
   if (cfg_.input.empty()) throw config::ConfigError("input: required (mimic_play FILE.mcap)");
   auto qos = dds::Qos::by_name(cfg_.qos);
   if (!qos) throw config::ConfigError(qos.error().message);
+  // as fast as possible, a reliable writer must keep what it has not delivered yet: a shallow
+  // keep-last history would overwrite unacknowledged samples
+  if (cfg_.speed == 0 && qos->reliability == dds::Qos::Reliability::reliable) qos->depth = std::max(qos->depth, 1000);
   try {
     reader_.emplace(cfg_.input, cfg_.allow_truncated);
   } catch (const McapError& e) {
