@@ -184,22 +184,18 @@ StepResult RetargeterNode::step(Context& ctx) {
     }
   }
   const Mode mode = modes_->mode();
-  bool body_seen = false;
   if (body_in_) {
     while (body_in_->take_next(body_msg_)) {
       decode(body_msg_, body_);
-      body_seen = true;
       if (mode == Mode::full_body) process_body(body_, body_msg_.header().source_stamp_ns(), now);
     }
   }
   if (skeleton_in_) {
     while (skeleton_in_->take_next(skeleton_msg_)) {
       decode(skeleton_msg_, body_, retargeter_->mapping().min_confidence);
-      body_seen = true;
       if (mode == Mode::full_body) process_body(body_, skeleton_msg_.header().source_stamp_ns(), now);
     }
   }
-  (void)body_seen;
   // modes not driven by body samples publish at rate_hz
   if (now >= next_tick_) {
     next_tick_ = now + ns(1.0 / cfg_.rate_hz);

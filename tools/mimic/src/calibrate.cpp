@@ -172,7 +172,7 @@ class CalibrateNode {
     const double t = static_cast<double>(now - start_) * 1e-9;
     while (next_event_ < events_.size() && events_[next_event_].t <= t) fire(events_[next_event_++], now);
     if (t < timeline_end_) {
-      publish_command(t);
+      publish_command();
       if (playing_ && now >= next_sample_) {
         next_sample_ = now + static_cast<int64_t>(1e9 / cfg_.sample_rate_hz);
         record(now);
@@ -276,7 +276,7 @@ class CalibrateNode {
     mode_out_->write(r);
   }
 
-  void publish_command(double) {
+  void publish_command() {
     const int64_t now = mono_now_ns();
     if (current_motion_ >= script_.motions.size()) return;
     const auto& m = script_.motions[current_motion_];

@@ -100,7 +100,6 @@ class MonitorNode {
     }
     for (const auto& j : cfg.plot_joints)
       if (!profile_->index(j)) throw config::ConfigError("plot_joints: robot " + profile_->id() + " has no joint '" + j + "'");
-    last_cmd_.assign(profile_->joints().size(), NAN);
   }
   void activate(Context&) { start_ = mono_now_ns(); }
 
@@ -201,6 +200,8 @@ class MonitorNode {
                 "(beyond %.3f rad)\n",
                 ull(position_violations_), ull(velocity_violations_), ull(nan_commands_), ull(state_violations_),
                 cfg_.state_tolerance_rad);
+    if (unknown_joints_ > 0)
+      std::printf("  command entries naming joints robot %s lacks: %llu\n", profile_->id().c_str(), ull(unknown_joints_));
     if (worst_state_excess_ > 0)
       std::printf("  measured joints past a limit by at most %.4f rad (%s)\n", worst_state_excess_, worst_state_joint_.c_str());
     uint64_t interventions = last_status_ ? last_status_->interventions() : 0;
@@ -286,7 +287,6 @@ class MonitorNode {
   std::map<std::string, std::pair<std::vector<double>, std::vector<double>>> traces_;
   std::map<std::string, msg::Health> health_by_;
   std::optional<msg::SafetyStatus> last_status_;
-  std::vector<double> last_cmd_;
   int max_code_ = 0;
   double worst_state_excess_ = 0;
   std::string worst_state_joint_;
