@@ -22,8 +22,7 @@ dds::Qos deep_best_effort() {
 }
 
 std::vector<std::string> args(const std::string& exe, const std::string& name, std::vector<std::string> extra = {}) {
-  extra.insert(extra.begin(), {"--set", "name=" + name});
-  return test::node_args(exe, "auto", kDomain, test::topic_namespace(), extra);
+  return test::named_node_args(exe, name, kDomain, std::move(extra));
 }
 
 robot_model::RobotProfile nao() {

@@ -22,4 +22,11 @@ inline std::vector<std::string> node_args(const std::string& exe, const std::str
   a.insert(a.end(), extra.begin(), extra.end());
   return a;
 }
+// The same for a named instance (config key "name") on the test's own topic namespace, vendor
+// chosen by $MIMIC_DDS.
+inline std::vector<std::string> named_node_args(const std::string& exe, const std::string& name, int domain,
+                                                std::vector<std::string> extra = {}) {
+  extra.insert(extra.begin(), {"--set", "name=" + name});
+  return node_args(exe, "auto", domain, topic_namespace(), std::move(extra));
+}
 }  // namespace mimic::test
