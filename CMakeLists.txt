@@ -30,6 +30,7 @@ find_package(Threads REQUIRED)
 add_subdirectory(idl)
 add_subdirectory(components)
 add_subdirectory(tools)
+include(MimicInstall)
 
 if(MIMIC_BUILD_TESTS)
   enable_testing()

@@ -1,5 +1,8 @@
 #!/usr/bin/env bash
 # Installs every Debian 12 package mimic needs to build, test and run. Idempotent.
+#   scripts/deps.sh          build + run + test (what setup.sh and test.sh use)
+#   MIMIC_DEPS=build scripts/deps.sh
+#                            build + run only (docker/Dockerfile's build stage)
 set -euo pipefail
 PACKAGES=(
   build-essential cmake ninja-build pkg-config python3 git
@@ -19,8 +22,10 @@ PACKAGES=(
   protobuf-compiler libprotobuf-dev
   # simulated robot: MuJoCo 2.2 with offscreen rendering (OSMesa / EGL), speech
   libmujoco-dev libosmesa6-dev libegl-dev libgl-dev espeak-ng libespeak-ng-dev
-  # video: JPEG (libjpeg-turbo), capture and files (OpenCV videoio, vtest.avi), viewer window
-  libturbojpeg0-dev libopencv-videoio-dev libopencv-highgui-dev opencv-doc
+  # video: JPEG (libjpeg-turbo), capture and files (OpenCV videoio), viewer window
+  libturbojpeg0-dev libopencv-videoio-dev libopencv-highgui-dev
+)
+TEST_PACKAGES=(
   # headless display for viewer tests and screenshots
   xvfb x11-utils x11-apps xauth
   # multi-host tests: network namespaces and packet loss
@@ -29,7 +34,16 @@ PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev iproute2 procps
   # libFuzzer (preset fuzz)
   clang-14 libclang-rt-14-dev
+  # camera_gateway's default file source in tests (vtest.avi)
+  opencv-doc
+  # the containerised deployment test (tests/deploy): podman + runc, compose v1, a local base image
+  podman runc docker-compose debootstrap
 )
+case "${MIMIC_DEPS:-all}" in
+  build) ;;
+  all) PACKAGES+=("${TEST_PACKAGES[@]}") ;;
+  *) echo "deps.sh: MIMIC_DEPS must be 'all' or 'build'" >&2; exit 2 ;;
+esac
 SUDO=""
 if [ "$(id -u)" -ne 0 ]; then
   command -v sudo >/dev/null || { echo "deps.sh: run as root or install sudo" >&2; exit 1; }
