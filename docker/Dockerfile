@@ -4,7 +4,8 @@
 # Stage "build" installs the -dev packages (scripts/deps.sh, build profile), builds mimic in
 # Release without tests and installs it to /opt/mimic. Stage "runtime" is a fresh debian:bookworm
 # with only the shared libraries those executables link (docker/runtime-packages.sh) plus the ones
-# they load at run time, the robot profiles, shipped configs and the recorded CMU motion.
+# they load at run time, the robot profiles, shipped configs, the recorded CMU motion, Fast DDS's
+# discovery server and the entry point that applies the deployment's DDS settings.
 ARG BASE=debian:bookworm
 
 FROM ${BASE} AS build
@@ -17,6 +18,8 @@ RUN cmake -S /src -B /build -G Ninja -DCMAKE_BUILD_TYPE=Release -DMIMIC_BUILD_TE
       -DMIMIC_BUILD_BENCH=OFF -DCMAKE_INSTALL_PREFIX=/opt/mimic \
  && if [ "$JOBS" -gt 0 ]; then cmake --build /build -j "$JOBS"; else cmake --build /build; fi \
  && cmake --install /build --strip \
+ && cp /usr/bin/fast-discovery-server /opt/mimic/bin/ \
+ && install -m 0755 /src/docker/entrypoint.sh /opt/mimic/bin/mimic-entrypoint \
  && /src/docker/runtime-packages.sh /opt/mimic/bin > /opt/mimic/share/mimic/runtime-packages.txt \
  && mkdir -p /opt/mimic/share/mimic/motion \
  && cp /usr/share/assimp/models/BVH/01_01.bvh /usr/share/assimp/models/BVH/01_nn.bvh.source.txt \
@@ -36,5 +39,6 @@ ENV PATH=/opt/mimic/bin:$PATH \
     MIMIC_ROBOTS_DIR=/opt/mimic/share/mimic/robots
 USER mimic
 WORKDIR /var/lib/mimic
-# every executable answers --help; compose names the one to run
+# DDS settings from the environment (docker/entrypoint.sh); every executable answers --help
+ENTRYPOINT ["/opt/mimic/bin/mimic-entrypoint"]
 CMD ["mimic", "--help"]

@@ -135,8 +135,10 @@ int RuntimeCore::run(int argc, char** argv, const Hooks& hooks) {
   std::string log_level;
   std::string positional_value;
   app.add_option("--config,-c", config_files, "YAML config file; repeatable, later files win")
-      ->check(CLI::ExistingFile);
-  app.add_option("--set,-s", sets, "override one key: --set dds.domain_id=3 (repeatable, applied last)");
+      ->check(CLI::ExistingFile)
+      ->allow_extra_args(false);  // one file per --config: a positional after it stays a positional
+  app.add_option("--set,-s", sets, "override one key: --set dds.domain_id=3 (repeatable, applied last)")
+      ->allow_extra_args(false);
   app.add_flag("--print-config", print_config, "print the effective configuration as YAML and exit");
   app.add_option("--log-level", log_level, "trace | debug | info | warn | error | off");
   if (positional_ != nullptr) {

@@ -1,0 +1,95 @@
+# mimic across an operator machine and a robot machine (deploy/README.md).
+#   robot machine:     docker-compose --env-file robot.env --profile robot up -d
+#   operator machine:  docker-compose --env-file operator.env --profile operator up -d
+#   replayed motion instead of a suit (operator machine): add --profile replay
+#   a Fast DDS discovery server (robot machine, MIMIC_DDS_PROFILE=fast-discovery-server): add
+#     --profile discovery-server
+#   a run summary and plot on the robot machine (writes $MIMIC_OUT): add --profile monitor
+# Every service: the one mimic image, host networking (DDS discovery and the MVN UDP stream need
+# the machine's own interfaces; a bridged container's multicast never leaves the machine), DDS
+# settings from the env file through docker/entrypoint.sh. There is no depends_on: the processes
+# find each other by DDS discovery in any start order, also across the two machines.
+# Validate without an engine: docker-compose --env-file operator.env config -q
+
+x-mimic: &mimic
+  image: ${MIMIC_IMAGE:-localhost/mimic:latest}
+  network_mode: host
+  restart: ${MIMIC_RESTART:-unless-stopped}
+  stop_grace_period: 5s
+  environment: &mimic-env
+    MIMIC_DDS_CONFIG: /etc/mimic/dds/${MIMIC_DDS_PROFILE:-fast-unicast}.yaml
+    MIMIC_DOMAIN: ${MIMIC_DOMAIN:-0}
+    MIMIC_HOST_IP: ${MIMIC_HOST_IP:?set MIMIC_HOST_IP to this machine's address on the robot link}
+    MIMIC_PEERS: ${MIMIC_PEERS:-}
+    MIMIC_DISCOVERY_SERVER: ${MIMIC_DISCOVERY_SERVER:-}
+  volumes:
+    - ./dds:/etc/mimic/dds:ro
+    - ${MIMIC_OUT:-./out}:/var/lib/mimic/out
+
+services:
+  # ---- operator machine ------------------------------------------------------------------
+  mvn_gateway:
+    <<: *mimic
+    profiles: [operator]
+    command: [mvn_gateway, --set, "bind_address=${MIMIC_MVN_BIND:-0.0.0.0}", --set, "port=${MIMIC_MVN_PORT:-9763}",
+              --log-level, "${MIMIC_LOG_LEVEL:-info}"]
+  retargeter:
+    <<: *mimic
+    profiles: [operator]
+    command: [retargeter, --set, "robot=${MIMIC_ROBOT:-nao_v5}", --log-level, "${MIMIC_LOG_LEVEL:-info}"]
+  viewer:
+    <<: *mimic
+    profiles: [operator]
+    # window mode needs the operator's display: MIMIC_VIEWER_MODE=window, DISPLAY and the X socket
+    environment:
+      <<: *mimic-env
+      DISPLAY: ${DISPLAY:-}
+    volumes:
+      - ./dds:/etc/mimic/dds:ro
+      - ${MIMIC_OUT:-./out}:/var/lib/mimic/out
+      - /tmp/.X11-unix:/tmp/.X11-unix:ro
+    command: [viewer, --set, "display.mode=${MIMIC_VIEWER_MODE:-headless}",
+              --set, "display.fullscreen=${MIMIC_VIEWER_FULLSCREEN:-false}", --set, "display.index=${MIMIC_VIEWER_DISPLAY:-0}",
+              --set, "stats_file=${MIMIC_VIEWER_STATS:-}", --log-level, "${MIMIC_LOG_LEVEL:-info}"]
+  replay:
+    <<: *mimic
+    profiles: [replay]
+    # the recorded CMU 01_01 take as an Xsens MVN UDP stream to this machine's mvn_gateway
+    command: [mimic_replay, --set, "destination_address=127.0.0.1", --set, "destination_port=${MIMIC_MVN_PORT:-9763}",
+              --set, "loop=${MIMIC_REPLAY_LOOP:-true}", --set, "speed=${MIMIC_REPLAY_SPEED:-1}",
+              --set, "end_frame=${MIMIC_REPLAY_END_FRAME:--1}", --log-level, "${MIMIC_LOG_LEVEL:-info}"]
+
+  # ---- robot machine ---------------------------------------------------------------------
+  safety_filter:
+    <<: *mimic
+    profiles: [robot]
+    command: [safety_filter, --set, "robot=${MIMIC_ROBOT:-nao_v5}", --log-level, "${MIMIC_LOG_LEVEL:-info}"]
+  robot_adapter:
+    <<: *mimic
+    profiles: [robot]
+    command: [robot_adapter, --set, "robot=${MIMIC_ROBOT:-nao_v5}", --set, "backend=${MIMIC_BACKEND:-mujoco}",
+              --set, "camera_rate_hz=${MIMIC_CAMERA_HZ:-15}", --set, "speech_dir=/var/lib/mimic/out/speech",
+              --log-level, "${MIMIC_LOG_LEVEL:-info}"]
+  video_splitter:
+    <<: *mimic
+    profiles: [robot]
+    command: [video_splitter, --log-level, "${MIMIC_LOG_LEVEL:-info}"]
+  pong:
+    <<: *mimic
+    profiles: [robot]
+    # answers `mimic ping` / `mimic latency` probes from the operator machine (clock offset, RTT)
+    command: [mimic, pong, --log-level, "${MIMIC_LOG_LEVEL:-warn}"]
+  discovery-server:
+    <<: *mimic
+    profiles: [discovery-server]
+    environment:
+      MIMIC_DDS_ARGS: "0"
+    command: [fast-discovery-server, -i, "0", -l, "${MIMIC_HOST_IP}", -p, "${MIMIC_DISCOVERY_PORT:-11811}"]
+  monitor:
+    <<: *mimic
+    profiles: [monitor]
+    # a run summary (JSON) and a plot of operator targets vs robot joints, in $MIMIC_OUT
+    restart: "no"
+    command: [mimic, monitor, --set, "robot=${MIMIC_ROBOT:-nao_v5}", --set, "duration_s=${MIMIC_MONITOR_SECONDS:-60}",
+              --set, "idle_exit_s=${MIMIC_MONITOR_IDLE_EXIT_S:-0}",
+              --set, "summary_json=/var/lib/mimic/out/summary.json", --set, "plot_png=/var/lib/mimic/out/trajectories.png"]

@@ -1,0 +1,235 @@
+#!/usr/bin/env bash
+# The containerised deployment test (issue 7): the unchanged docker/Dockerfile and
+# deploy/docker-compose.yml, built and brought up for real on this machine.
+#
+#   "operator host" = network namespace mimic_dp_op (10.81.0.1): compose profiles operator + replay
+#                     (mimic_replay -> mvn_gateway -> retargeter, viewer headless)
+#   "robot host"    = network namespace mimic_dp_rb (10.81.0.2): compose profiles robot + monitor
+#                     (safety_filter -> robot_adapter MuJoCo NAO with head camera -> video_splitter,
+#                     pong, mimic monitor)
+#   joined by a veth link; DDS per the site env files (unicast peers by default).
+#
+# The engine is podman (Debian 12's 4.3, runc) driven by docker-compose 1.29 through podman's
+# Docker-compatible API: one `podman system service` per namespace, so a container with host
+# networking lives in that namespace. Image storage is the test's own (tests/deploy/storage.conf,
+# /var/tmp/mimic-deploy); the debian:bookworm base is made with debootstrap and imported once.
+#
+#   tests/deploy/compose_netns.sh [--seconds S] [--dds-operator P] [--dds-robot P] [--no-build]
+#                                 [--jobs N] [--out DIR] [--purge]
+#     --dds-operator / --dds-robot   a deploy/dds profile per side (default fast-unicast both;
+#                                    e.g. --dds-robot cyclone-unicast for mixed vendors)
+#     --no-build                     reuse the image already in the test's storage
+#     --purge                        remove the test's image storage and base rootfs, then exit
+#
+# Success: both compose projects come up; the robot (in its namespace) receives joint commands
+# made from the replayed motion in the other namespace and its joints move; 0 limit violations;
+# the operator's viewer presents frames of the robot's camera; everything it started is gone
+# afterwards (containers, podman services, namespaces, veth). Needs root. Writes a summary to
+# out/deploy/result.json with build time and image sizes.
+set -euo pipefail
+cd "$(dirname "$0")/../.."
+ROOT=$(pwd)
+SECONDS_OF_MOTION=25 DDS_OP=fast-unicast DDS_RB=fast-unicast BUILD=1 JOBS=0 OUT=out/deploy PURGE=0
+while [ $# -gt 0 ]; do
+  case "$1" in
+    --seconds) SECONDS_OF_MOTION="$2"; shift 2 ;;
+    --dds-operator) DDS_OP="$2"; shift 2 ;;
+    --dds-robot) DDS_RB="$2"; shift 2 ;;
+    --no-build) BUILD=0; shift ;;
+    --jobs) JOBS="$2"; shift 2 ;;
+    --out) OUT="$2"; shift 2 ;;
+    --purge) PURGE=1; shift ;;
+    -h|--help) sed -n 2,29p "$0"; exit 0 ;;
+    *) echo "unknown option $1 (--help)" >&2; exit 2 ;;
+  esac
+done
+[ "$(id -u)" -eq 0 ] || { echo "compose_netns.sh: needs root (ip netns, podman)" >&2; exit 2; }
+for tool in podman docker-compose debootstrap ip runc; do
+  command -v "$tool" >/dev/null || { echo "compose_netns.sh: $tool missing (scripts/deps.sh installs it)" >&2; exit 2; }
+done
+for p in "$DDS_OP" "$DDS_RB"; do
+  [ -f "deploy/dds/$p.yaml" ] || { echo "compose_netns.sh: no DDS profile deploy/dds/$p.yaml" >&2; exit 2; }
+done
+
+WORK=/var/tmp/mimic-deploy RUN=/run/mimic-deploy
+export CONTAINERS_CONF="$ROOT/tests/deploy/containers.conf" CONTAINERS_STORAGE_CONF="$ROOT/tests/deploy/storage.conf"
+IMAGE=localhost/mimic:latest BASE=docker.io/library/debian:bookworm
+if [ "$PURGE" = 1 ]; then
+  podman system reset --force >/dev/null 2>&1 || true
+  rm -rf "$WORK" "$RUN"
+  echo "compose_netns.sh: removed $WORK and $RUN"
+  exit 0
+fi
+mkdir -p "$WORK" "$RUN" "$OUT"
+OUT="$(cd "$OUT" && pwd)"
+rm -rf "$OUT"/op "$OUT"/rb && mkdir -p "$OUT"/op "$OUT"/rb && chmod 0777 "$OUT"/op "$OUT"/rb
+log() { printf '[deploy %5.1fs] %s\n' "$(awk -v a="$(date +%s.%N)" -v b="$T0" 'BEGIN{print a-b}')" "$*"; }
+T0=$(date +%s.%N)
+
+OP=mimic_dp_op RB=mimic_dp_rb
+pids=()
+compose() {  # side, compose args...
+  local side=$1; shift
+  DOCKER_HOST="unix://$RUN/$side.sock" docker-compose -p "mimic-$side" -f "$ROOT/deploy/docker-compose.yml" \
+    --env-file "$WORK/$side.env" "$@"
+}
+cleanup() {
+  set +e
+  for side in op rb; do
+    [ -S "$RUN/$side.sock" ] && compose "$side" --profile operator --profile replay --profile robot --profile monitor \
+      down --timeout 5 >/dev/null 2>&1
+  done
+  for p in "${pids[@]}"; do kill "$p" 2>/dev/null; done
+  for p in "${pids[@]}"; do wait "$p" 2>/dev/null; done
+  # containers the API services could not stop (there should be none)
+  left=$(podman ps -a -q --filter label=com.docker.compose.project=mimic-op --filter label=com.docker.compose.project=mimic-rb)
+  [ -n "$left" ] && podman rm -f $left >/dev/null 2>&1
+  ip netns del "$OP" 2>/dev/null
+  ip netns del "$RB" 2>/dev/null
+  rm -f "$RUN"/op.sock "$RUN"/rb.sock
+}
+trap cleanup EXIT
+cleanup
+
+# ---- the base image: debian:bookworm from debootstrap (no registry is reachable) ----------
+if ! podman image exists "$BASE"; then
+  mirror=$(sed -n 's/^URIs: *//p; s/^deb \(http[^ ]*\) bookworm .*/\1/p' /etc/apt/sources.list /etc/apt/sources.list.d/* 2>/dev/null \
+           | grep -v security | head -1)
+  mirror=${mirror:-http://deb.debian.org/debian}
+  log "debootstrap --variant=minbase bookworm from $mirror"
+  t=$(date +%s)
+  rm -rf "$WORK/rootfs"
+  debootstrap --variant=minbase bookworm "$WORK/rootfs" "$mirror" >"$WORK/debootstrap.log" 2>&1 \
+    || { tail -20 "$WORK/debootstrap.log"; exit 1; }
+  rm -rf "$WORK"/rootfs/var/lib/apt/lists/* "$WORK"/rootfs/var/cache/apt/*
+  tar -C "$WORK/rootfs" -c . | podman import -q - "$BASE" >/dev/null
+  rm -rf "$WORK/rootfs"
+  BASE_SECONDS=$(( $(date +%s) - t ))
+  log "base image made in ${BASE_SECONDS} s"
+else
+  BASE_SECONDS=0
+  log "base image $BASE present"
+fi
+
+# ---- the image, from the unchanged Dockerfile --------------------------------------------
+BUILD_SECONDS=0
+if [ "$BUILD" = 1 ] || ! podman image exists "$IMAGE"; then
+  log "podman build -f docker/Dockerfile (log: $OUT/build.log)"
+  t=$(date +%s)
+  podman build --network host --build-arg JOBS="$JOBS" -f docker/Dockerfile -t "$IMAGE" . >"$OUT/build.log" 2>&1 \
+    || { tail -30 "$OUT/build.log"; exit 1; }
+  BUILD_SECONDS=$(( $(date +%s) - t ))
+  log "image built in ${BUILD_SECONDS} s"
+fi
+image_mb() { podman image inspect --format '{{.Size}}' "$1" | awk '{printf "%.0f", $1 / 1e6}'; }
+IMAGE_MB=$(image_mb "$IMAGE") BASE_MB=$(image_mb "$BASE")
+log "image $IMAGE: ${IMAGE_MB} MB (base $BASE: ${BASE_MB} MB)"
+
+# ---- two hosts -----------------------------------------------------------------------------
+ip netns add "$OP"
+ip netns add "$RB"
+ip link add mdp_op type veth peer name mdp_rb
+ip link set mdp_op netns "$OP"
+ip link set mdp_rb netns "$RB"
+ip -n "$OP" addr add 10.81.0.1/24 dev mdp_op
+ip -n "$RB" addr add 10.81.0.2/24 dev mdp_rb
+for ns in "$OP" "$RB"; do ip -n "$ns" link set lo up; done
+ip -n "$OP" link set mdp_op up
+ip -n "$RB" link set mdp_rb up
+ip -n "$OP" route add 224.0.0.0/4 dev mdp_op   # multicast DDS profiles need a route on the link
+ip -n "$RB" route add 224.0.0.0/4 dev mdp_rb
+
+for side in op rb; do
+  ns=$OP; [ "$side" = rb ] && ns=$RB
+  ip netns exec "$ns" podman system service --time=0 "unix://$RUN/$side.sock" >"$OUT/podman-$side.log" 2>&1 &
+  pids+=($!)
+done
+for side in op rb; do
+  for _ in $(seq 100); do [ -S "$RUN/$side.sock" ] && break; sleep 0.1; done
+  [ -S "$RUN/$side.sock" ] || { echo "podman service ($side) did not start"; cat "$OUT/podman-$side.log"; exit 1; }
+done
+
+# ---- site env files: the shipped examples with this test's addresses -------------------------
+frames=$((SECONDS_OF_MOTION * 120 - 1))
+site() {  # example, out, own ip, profile, out dir, extra lines...
+  local example=$1 out=$2 ip=$3 profile=$4 dir=$5; shift 5
+  peers=10.81.0.1,10.81.0.2
+  case "$profile" in *multicast*|*discovery-server*) peers= ;; esac
+  sed -e "s|^MIMIC_HOST_IP=.*|MIMIC_HOST_IP=$ip|" -e "s|^MIMIC_PEERS=.*|MIMIC_PEERS=$peers|" \
+      -e "s|^MIMIC_DDS_PROFILE=.*|MIMIC_DDS_PROFILE=$profile|" -e "s|^MIMIC_OUT=.*|MIMIC_OUT=$dir|" \
+      -e "s|^MIMIC_DOMAIN=.*|MIMIC_DOMAIN=81|" "$example" >"$out"
+  printf '%s\n' MIMIC_RESTART=no "$@" >>"$out"
+  case "$profile" in *discovery-server*) echo "MIMIC_DISCOVERY_SERVER=10.81.0.2:11811" >>"$out" ;; esac
+}
+site deploy/operator.env.example "$WORK/op.env" 10.81.0.1 "$DDS_OP" "$OUT/op" \
+  MIMIC_VIEWER_MODE=headless MIMIC_VIEWER_FULLSCREEN=false MIMIC_REPLAY_LOOP=false MIMIC_REPLAY_END_FRAME="$frames" \
+  MIMIC_VIEWER_STATS=/var/lib/mimic/out/viewer.json MIMIC_LOG_LEVEL=info
+site deploy/robot.env.example "$WORK/rb.env" 10.81.0.2 "$DDS_RB" "$OUT/rb" \
+  MIMIC_CAMERA_HZ=10 MIMIC_MONITOR_SECONDS=$((SECONDS_OF_MOTION + 25)) MIMIC_MONITOR_IDLE_EXIT_S=4 MIMIC_LOG_LEVEL=info
+for side in op rb; do compose "$side" config -q; done
+
+# ---- bring it up: the robot side first (as a lab would), then the operator side ------------
+rb_profiles=(--profile robot --profile monitor)
+[[ "$DDS_RB" == *discovery-server* ]] && rb_profiles+=(--profile discovery-server)
+log "robot host: compose ${rb_profiles[*]} up (DDS $DDS_RB)"
+compose rb "${rb_profiles[@]}" up -d 2>&1 | sed 's/^/  /'
+log "operator host: compose --profile operator --profile replay up (DDS $DDS_OP, $SECONDS_OF_MOTION s of CMU 01_01)"
+T_UP=$(date +%s.%N)
+compose op --profile operator --profile replay up -d 2>&1 | sed 's/^/  /'
+compose op --profile operator --profile replay ps | sed 's/^/  /'
+compose rb "${rb_profiles[@]}" ps | sed 's/^/  /'
+
+# ---- wait for the robot side's monitor to finish the run ----------------------------------------
+monitor=$(compose rb --profile monitor ps -q monitor)
+log "waiting for the monitor (container ${monitor:0:12})"
+podman wait "$monitor" >/dev/null || true
+RUN_SECONDS=$(awk -v a="$(date +%s.%N)" -v b="$T_UP" 'BEGIN{printf "%.0f", a-b}')
+for side in op rb; do
+  compose "$side" --profile operator --profile replay --profile robot --profile monitor logs --no-color >"$OUT/compose-$side.log" 2>&1 || true
+done
+compose rb --profile monitor logs --no-color monitor | sed 's/^/  /' | tail -30
+log "stopping both hosts"
+T_DOWN=$(date +%s.%N)
+for side in op rb; do
+  compose "$side" --profile operator --profile replay --profile robot --profile monitor --profile discovery-server down --timeout 5 2>&1 | sed 's/^/  /'
+done
+DOWN_SECONDS=$(awk -v a="$(date +%s.%N)" -v b="$T_DOWN" 'BEGIN{printf "%.1f", a-b}')
+left=$(podman ps -a -q --filter label=com.docker.compose.project=mimic-op; podman ps -a -q --filter label=com.docker.compose.project=mimic-rb)
+
+# ---- verdict -------------------------------------------------------------------------------
+python3 - "$OUT" "$BUILD_SECONDS" "$BASE_SECONDS" "$IMAGE_MB" "$BASE_MB" "$RUN_SECONDS" "$DOWN_SECONDS" "$DDS_OP" "$DDS_RB" "${left:-}" <<'PY'
+import json, os, sys
+out, build_s, base_s, image_mb, base_mb, run_s, down_s, dds_op, dds_rb, left = sys.argv[1:11]
+fails = []
+def load(p):
+    try:
+        with open(p) as f: return json.load(f)
+    except (OSError, ValueError) as e:
+        fails.append(f"{p}: {e}"); return {}
+s = load(os.path.join(out, "rb", "summary.json"))
+stages = {st["topic"]: st for st in s.get("stages", [])}
+get = lambda t, k: stages.get(t, {}).get(k, 0)
+body, cmds, states = get("operator/body_pose", "samples"), get("robot/joint_command", "samples"), get("robot/joint_state", "samples")
+v = s.get("violations", {})
+viol = sum(v.get(k, 0) for k in ("command_position", "command_velocity", "nan_commands", "robot_state"))
+motion = s.get("robot_motion_rad", {})
+moved = max(motion.values()) if motion else 0.0
+if body < 100: fails.append(f"robot host saw {body} body samples from the operator host (< 100)")
+if cmds < 500: fails.append(f"{cmds} joint commands (< 500)")
+if states < 500: fails.append(f"{states} joint states (< 500)")
+if viol: fails.append(f"{viol} limit violations")
+if moved < 0.2: fails.append(f"the robot's joints moved at most {moved:.3f} rad (< 0.2)")
+viewer = load(os.path.join(out, "op", "viewer.json"))
+frames = viewer.get("frames_decoded", 0)
+if frames < 10: fails.append(f"the operator's viewer decoded {frames} camera frames from the robot host (< 10)")
+if left.strip(): fails.append("containers left after down: " + left.replace("\n", " "))
+result = {"passed": not fails, "failures": fails, "dds_operator": dds_op, "dds_robot": dds_rb,
+          "base_image_seconds": int(base_s), "build_seconds": int(build_s), "image_mb": int(image_mb),
+          "base_image_mb": int(base_mb), "run_seconds": int(run_s), "down_seconds": float(down_s),
+          "body_samples_at_robot": body, "joint_commands": cmds, "joint_states": states, "violations": viol,
+          "max_joint_motion_rad": round(moved, 3),
+          "viewer_frames": frames, "viewer_latency_ms": viewer.get("latency_ms", {}), "stages": s.get("stages", [])}
+with open(os.path.join(out, "result.json"), "w") as f: json.dump(result, f, indent=2)
+print(json.dumps({k: result[k] for k in result if k != "stages"}, indent=2))
+sys.exit(0 if not fails else 1)
+PY
