@@ -185,7 +185,7 @@ void check_recording(Recording& r) {
     EXPECT_EQ(row[5], "0") << "gaps column";
     ++types;
   });
-  EXPECT_EQ(types, 20u);
+  EXPECT_EQ(types, 21u);
 }
 
 // Reliable readers of every type on rec/<Type>, drained into vectors.
@@ -213,10 +213,9 @@ struct AllReaders {
 // Runs mimic_play to completion while draining `drain`; returns its exit code and output.
 std::pair<int, std::string> play(int domain, const std::vector<std::string>& extra,
                                  const std::function<void()>& drain = {}) {
-  // the file is given as `--set input=...` (a positional argument after --set would be taken as a value)
-  std::vector<std::string> args = extra;
-  if (!args.empty() && args[0].rfind("--", 0) != 0) args[0] = "input=" + args[0], args.insert(args.begin(), "--set");
-  test::Process pl(test::node_args(MIMIC_PLAY_EXE, vendor(), domain, test::topic_namespace(), args), {}, true);
+  // node_args puts its --set options first: the recording is a positional after them, as in
+  // `mimic_play --set dds.domain_id=3 run.mcap` (each --set takes exactly one value)
+  test::Process pl(test::node_args(MIMIC_PLAY_EXE, vendor(), domain, test::topic_namespace(), extra), {}, true);
   if (!pl.started()) return {-1, "not started"};
   std::optional<int> code;
   const int64_t deadline = mono_now_ns() + 60'000'000'000LL;
@@ -628,7 +627,7 @@ TEST(RecordProcess, FoxgloveLibrariesDecodeEveryRecordedMessageType) {
       run_capture(std::string("'") + NODE_EXE + "' '" + FOXGLOVE_SCRIPT + "' '" + modules + "' '" + r.path + "' 2>&1", code);
   std::printf("%s", out.substr(0, out.find("field ")).c_str());
   ASSERT_EQ(code, 0) << out;
-  EXPECT_NE(out.find("decoded 40 messages, 20 types, 0 errors"), std::string::npos) << out;
+  EXPECT_NE(out.find("decoded 42 messages, 21 types, 0 errors"), std::string::npos) << out;
   for_each_type(msg::AllMessages{}, [&](auto tag) {
     using T = typename decltype(tag)::type;
     EXPECT_NE(out.find(std::string("type ") + msg::TypeName<T>::value + " 2 " + test::topic_namespace() + "/" +
