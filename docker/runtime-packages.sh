@@ -7,6 +7,7 @@ set -euo pipefail
 dir="${1:?usage: runtime-packages.sh DIR}"
 # ldd resolves the paths; keep only the libraries an executable names itself
 libs=$(for f in "$dir"/*; do
+  [ "$(head -c 4 "$f" | od -An -c | tr -d ' ')" = '177ELF' ] || continue   # scripts need no libraries
   needed=$(readelf -d "$f" | sed -n 's/.*(NEEDED).*\[\(.*\)\]/\1/p')
   ldd "$f" | awk -v n="$needed" 'BEGIN{split(n, a, "\n"); for (i in a) want[a[i]] = 1} ($1 in want) && /=> \//{print $3}'
 done | sort -u)

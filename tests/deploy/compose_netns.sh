@@ -141,7 +141,9 @@ ip -n "$RB" route add 224.0.0.0/4 dev mdp_rb
 
 for side in op rb; do
   ns=$OP; [ "$side" = rb ] && ns=$RB
-  ip netns exec "$ns" podman system service --time=0 "unix://$RUN/$side.sock" >"$OUT/podman-$side.log" 2>&1 &
+  # nsenter switches only the network namespace (`ip netns exec` also remounts /sys, hiding the
+  # cgroup mounts runc needs)
+  nsenter --net="/run/netns/$ns" podman system service --time=0 "unix://$RUN/$side.sock" >"$OUT/podman-$side.log" 2>&1 &
   pids+=($!)
 done
 for side in op rb; do
