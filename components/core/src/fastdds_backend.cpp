@@ -16,6 +16,7 @@
 #include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
 #include <fastrtps/utils/IPLocator.h>
 
+#include <algorithm>
 #include <map>
 #include <mutex>
 #include <set>
@@ -271,6 +272,14 @@ Expected<std::unique_ptr<Participant::Backend>> make_fast_backend(const DdsConfi
     auto addr = interface_address(itf);
     if (!addr) return fail(addr.error().message);
     udp->interfaceWhiteList.push_back(*addr);
+  }
+  // A discovery server on this host reaches its clients through loopback (Fast DDS sends to a
+  // local address over 127.0.0.1): without loopback in the white list the clients next to the
+  // server are never discovered (seen across two namespaces; the peers mode is not affected).
+  if (!cfg.discovery_server.empty() && !udp->interfaceWhiteList.empty() &&
+      std::find(udp->interfaceWhiteList.begin(), udp->interfaceWhiteList.end(), "127.0.0.1") ==
+          udp->interfaceWhiteList.end()) {
+    udp->interfaceWhiteList.push_back("127.0.0.1");
   }
   pq.transport().use_builtin_transports = false;
   if (cfg.shared_memory) {
