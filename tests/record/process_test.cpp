@@ -243,7 +243,7 @@ TEST(RecordProcess, RecordsEveryMessageTypeFoundByDiscoveryAndPlaysItBackFieldBy
   const auto [code, out] = play(110, {r.path, "--set", "speed=0", "--set", "wait_for_readers_s=15"},
                                 [&] { readers.drain(); });
   ASSERT_EQ(code, 0) << out;
-  EXPECT_NE(out.find("mimic_play: done: 100 published, 0 undecodable"), std::string::npos) << out;
+  EXPECT_NE(out.find("mimic_play: done: 105 published, 0 undecodable"), std::string::npos) << out;
   for_each_type(msg::AllMessages{}, [&](auto tag) {
     using T = typename decltype(tag)::type;
     const auto& want = r.samples.get<T>();

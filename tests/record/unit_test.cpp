@@ -50,7 +50,7 @@ TEST(RecordCdr, EveryMessageTypeRoundTripsFieldByField) {
     EXPECT_TRUE(msg::diff(in, out).empty()) << msg::TypeName<T>::value << ": " << msg::diff(in, out).front();
     ++types;
   });
-  EXPECT_EQ(types, 20u);
+  EXPECT_EQ(types, 21u);
 }
 
 TEST(RecordCdr, TruncatedOrCorruptPayloadsAreRejectedWithoutCrashing) {

@@ -10,6 +10,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <random>
 
 #include "mimic/camera_gateway/pattern.hpp"
@@ -359,6 +360,60 @@ TEST(SplitterBadInputTest, RejectsInconsistentFramesCountsThemAndKeepsWorking) {
   EXPECT_NE(h->last_error().find("no valid camera frame"), std::string::npos) << h->last_error();
   EXPECT_GE(counter0(*h, "stale_events"), 1u);
   expect_clean_exit(splitter, "video_splitter");
+}
+
+// operator/view_presented: one FramePresented per good frame, carrying the frame's stamps (for
+// `mimic latency`); presented_topic "" publishes nothing.
+TEST(ViewerPresentedTest, EveryGoodFrameIsReportedWithItsStampsAndTheTopicCanBeOff) {
+  Probe probe(process_domain(), unique_namespace("presented"));
+  auto stereo_out = probe.participant->writer<msg::CompressedImage>("operator/stereo_view", dds::Qos::video());
+  const dds::Qos deep{"presented_test", dds::Qos::Reliability::best_effort, dds::Qos::Durability::volatile_, 64};
+  auto presented_in = probe.participant->reader<msg::FramePresented>("operator/view_presented", deep);
+  test::Process viewer(probe.args(VIEWER_EXE, {"--set", "display.mode=headless"}), {}, true);
+  test::Process viewer_off(probe.args(VIEWER_EXE, {"--set", "display.mode=headless", "--set", "name=viewer_off",
+                                                   "--set", "presented_topic="}),
+                           {}, true);
+  std::map<int64_t, std::pair<int64_t, uint64_t>> sent;  // source stamp -> (publish stamp, seq)
+  std::optional<msg::FramePresented> got;
+  uint32_t n = 0;
+  const int64_t deadline = mono_now_ns() + 10'000'000'000LL;
+  while (!got && mono_now_ns() < deadline) {
+    const int64_t stamp = wall_now_ns();
+    auto m = pattern_jpeg(320, 240, n++, stamp);
+    stereo_out->write(m);
+    sent[stamp] = {m.header().publish_stamp_ns(), m.header().seq()};
+    got = wait_sample<msg::FramePresented>(*presented_in, [](const auto&) { return true; }, milliseconds(40));
+  }
+  ASSERT_TRUE(got.has_value()) << viewer.output();
+  const auto it = sent.find(got->header().source_stamp_ns());
+  ASSERT_NE(it, sent.end()) << "source stamp not one of the frames sent";
+  EXPECT_EQ(got->frame_publish_stamp_ns(), it->second.first);
+  EXPECT_EQ(got->frame_seq(), it->second.second);
+  EXPECT_EQ(got->marker_stamp_ns(), got->header().source_stamp_ns());  // read from the pixels
+  EXPECT_FALSE(got->on_screen());
+  EXPECT_GE(got->decoded_ns(), got->received_ns());
+  EXPECT_EQ(got->presented_ns(), got->decoded_ns());  // headless: presented = decoded
+  EXPECT_GE(got->received_ns(), got->frame_publish_stamp_ns());
+  // a damaged frame is not presented, so not reported
+  auto bad = pattern_jpeg(320, 240, n++, wall_now_ns());
+  bad.data().resize(bad.data().size() / 2);
+  const int64_t bad_stamp = bad.header().source_stamp_ns();
+  stereo_out->write(bad);
+  const auto after = wait_sample<msg::FramePresented>(
+      *presented_in, [&](const auto& f) { return f.header().source_stamp_ns() == bad_stamp; }, milliseconds(500));
+  EXPECT_FALSE(after.has_value());
+  // the second viewer decodes the same frames but has no writer on the topic
+  const auto off_health = probe.wait_health(
+      "viewer", [](const msg::Health& h) { return h.instance() == "viewer_off" && counter0(h, "frames_decoded") > 0; },
+      milliseconds(10000), [&] {
+        auto m = pattern_jpeg(320, 240, n++, wall_now_ns());
+        stereo_out->write(m);
+        std::this_thread::sleep_for(milliseconds(20));
+      });
+  ASSERT_TRUE(off_health.has_value()) << viewer_off.output();
+  EXPECT_EQ(presented_in->matched_writers(), 1u);
+  expect_clean_exit(viewer, "viewer");
+  expect_clean_exit(viewer_off, "viewer");
 }
 
 TEST(ViewerBadInputTest, CorruptAndMissizedFramesAreCountedTheLastGoodFrameStaysAndTheStreamGoesStale) {

@@ -34,5 +34,6 @@ stats_skip_s: 0  # leave the first seconds after the first frame out of the stat
 duration_s: 0  # exit after measuring this long (after the skip; 0 = run until stopped)
 first_frame_timeout_s: 0  # exit (writing the statistics) when no frame arrived this long after start (0 = wait forever)
 reliable: false  # subscribe reliable (only matches a splitter with reliable: true; repairs lost fragments)
+presented_topic: operator/view_presented  # publish a FramePresented per shown frame here (stamps for per-hop latency, `mimic latency`; "" = off)
 max_width: 8192  # frames wider than this are rejected
 max_height: 8192  # frames higher than this are rejected

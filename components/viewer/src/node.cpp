@@ -60,6 +60,8 @@ void ViewerNode::configure(const Config& cfg, Context& ctx) {
     q.reliability = dds::Qos::Reliability::reliable;
   }
   in_ = ctx.participant().reader<msg::CompressedImage>(kTopic, q);
+  if (!cfg.presented_topic.empty())
+    presented_out_ = ctx.participant().writer<msg::FramePresented>(cfg.presented_topic, dds::Qos::sensor_stream());
   report(ctx, true);
 }
 
@@ -96,7 +98,7 @@ StepResult ViewerNode::step(Context& ctx) {
     }
   }
   if (in_->wait(std::chrono::milliseconds(display_ ? 10 : 100))) {
-    if (auto m = in_->take_latest()) on_frame(*m);
+    if (auto m = in_->take_latest()) on_frame(*m, wall_now_ns());
   }
   const int64_t now = mono_now_ns();
   // Start of the measurement window.
@@ -132,7 +134,7 @@ StepResult ViewerNode::step(Context& ctx) {
   return StepResult::kContinue;
 }
 
-void ViewerNode::on_frame(const msg::CompressedImage& m) {
+void ViewerNode::on_frame(const msg::CompressedImage& m, int64_t received_wall_ns) {
   const int64_t t0 = mono_now_ns();
   const auto r = decode_frame(m.format(), m.width(), m.height(), std::span<const uint8_t>(m.data().data(), m.data().size()),
                               decoder_, scratch_, limits_);
@@ -180,18 +182,33 @@ void ViewerNode::on_frame(const msg::CompressedImage& m) {
     latency_us_.add(lat_us);
     decode_us_.add(static_cast<double>(decoded_mono - t0) / 1e3);
   }
-  if (cfg_.marker) decode_marker(m, decoded_wall);
+  const int64_t marker_stamp = cfg_.marker ? decode_marker(m, decoded_wall) : 0;
+  int64_t presented_wall = decoded_wall;
   if (display_) {
     display_->set_frame(frame_.data(), frame_w_, frame_h_);
     display_->present();
+    presented_wall = wall_now_ns();
     ++presented_;
     last_present_mono_ns_ = mono_now_ns();
     dirty_ = false;
-    if (measure) present_latency_us_.add(static_cast<double>(wall_now_ns() - src) / 1e3);
+    if (measure) present_latency_us_.add(static_cast<double>(presented_wall - src) / 1e3);
+  }
+  if (presented_out_) {
+    msg::FramePresented p;
+    p.header().source_stamp_ns(src);
+    p.header().frame_id(m.header().frame_id());
+    p.frame_publish_stamp_ns(m.header().publish_stamp_ns());
+    p.frame_seq(m.header().seq());
+    p.received_ns(received_wall_ns);
+    p.decoded_ns(decoded_wall);
+    p.presented_ns(presented_wall);
+    p.marker_stamp_ns(marker_stamp);
+    p.on_screen(display_ != nullptr);
+    presented_out_->write(p);
   }
 }
 
-void ViewerNode::decode_marker(const msg::CompressedImage& m, int64_t decoded_wall_ns) {
+int64_t ViewerNode::decode_marker(const msg::CompressedImage& m, int64_t decoded_wall_ns) {
   camera_gateway::ImageRef img{frame_.data(), frame_w_, frame_h_, static_cast<size_t>(frame_w_) * 3, 3,
                                camera_gateway::ChannelOrder::rgb};
   std::optional<camera_gateway::MarkerPayload> p;
@@ -205,18 +222,19 @@ void ViewerNode::decode_marker(const msg::CompressedImage& m, int64_t decoded_wa
   }
   if (!p) {
     ++marker_failed_;
-    return;
+    return 0;
   }
   ++marker_ok_;
   if (p->stamp_ns != m.header().source_stamp_ns()) ++marker_mismatch_;  // e.g. not the pattern's own stamp
   const double lat_us = static_cast<double>(decoded_wall_ns - p->stamp_ns) / 1e3;
   recent_marker_us_.add(lat_us);
-  if (!measuring(p->stamp_ns)) return;
+  if (!measuring(p->stamp_ns)) return p->stamp_ns;
   marker_latency_us_.add(lat_us);
   if (!marker_first_) marker_first_ = p->frame;
   if (!marker_prev_ || *marker_prev_ != p->frame) ++marker_distinct_;
   marker_prev_ = p->frame;
   marker_last_ = std::max(marker_last_.value_or(p->frame), p->frame);
+  return p->stamp_ns;
 }
 
 void ViewerNode::update_status(Context& ctx) {

@@ -51,6 +51,7 @@ struct ViewerConfig {
   double duration_s = 0.0;
   double first_frame_timeout_s = 0.0;
   bool reliable = false;
+  std::string presented_topic = "operator/view_presented";
   int max_width = 8192;
   int max_height = 8192;
   template <class V>
@@ -72,6 +73,8 @@ struct ViewerConfig {
       "exit (writing the statistics) when no frame arrived this long after start (0 = wait forever)",
       config::Range{0, 1e6});
     v("reliable", reliable, "subscribe reliable (only matches a splitter with reliable: true; repairs lost fragments)");
+    v("presented_topic", presented_topic,
+      "publish a FramePresented per shown frame here (stamps for per-hop latency, `mimic latency`; \"\" = off)");
     v("max_width", max_width, "frames wider than this are rejected", config::Range{16, 16384});
     v("max_height", max_height, "frames higher than this are rejected", config::Range{16, 16384});
   }
@@ -92,8 +95,9 @@ class ViewerNode {
   void deactivate(Context& ctx);
 
  private:
-  void on_frame(const msg::CompressedImage& m);
-  void decode_marker(const msg::CompressedImage& m, int64_t decoded_wall_ns);
+  void on_frame(const msg::CompressedImage& m, int64_t received_wall_ns);
+  // The capture stamp read from the pixels (0 = none read).
+  int64_t decode_marker(const msg::CompressedImage& m, int64_t decoded_wall_ns);
   void update_status(Context& ctx);
   void update_overlay(bool force);
   void log_stats();
@@ -103,6 +107,7 @@ class ViewerNode {
 
   Config cfg_;
   std::unique_ptr<dds::Reader<msg::CompressedImage>> in_;
+  std::unique_ptr<dds::Writer<msg::FramePresented>> presented_out_;
   std::unique_ptr<Display> display_;
   video::JpegDecoder decoder_;
   FrameCheckLimits limits_;

@@ -18,6 +18,8 @@ const Command kCommands[] = {
     {"topics", mimic::cli::topics_main, "list discovered participants and topics"},
     {"echo", mimic::cli::echo_main, "print the samples of a topic"},
     {"monitor", mimic::cli::monitor_main, "per-stage counts, latency, limit violations and interventions of a running pipeline"},
+    {"latency", mimic::cli::latency_main,
+     "per-hop latency across hosts (clock offset, ddsperf baseline, plots); `latency compare` compares runs"},
     {"calibrate", mimic::cli::calibrate_main, "robot-led calibration session -> learned per-joint mapping"},
 };
 

@@ -21,6 +21,7 @@
 #include "mimic/learning/plot.hpp"
 #include "mimic/msg/all.hpp"
 #include "mimic/robot_model/profile.hpp"
+#include "stage_stats.hpp"
 
 namespace mimic::cli {
 namespace {
@@ -54,21 +55,15 @@ struct Stage {
   std::string topic;
   uint64_t received = 0;
   std::vector<double> latency_us;  // publish stamp - source stamp, first sample of each source stamp
-  int64_t last_source = 0;
+  FirstPerSource first;
   void add(int64_t source, int64_t publish) {
     ++received;
     // holding / periodic samples repeat the newest source stamp: only the first one is latency
-    if (source > last_source && publish >= source) latency_us.push_back(static_cast<double>(publish - source) * 1e-3);
-    if (source > last_source) last_source = source;
+    if (first.accept(source) && publish >= source) latency_us.push_back(static_cast<double>(publish - source) * 1e-3);
   }
 };
 
-double pct(std::vector<double> v, double p) {
-  if (v.empty()) return NAN;
-  std::sort(v.begin(), v.end());
-  const size_t i = std::min(v.size() - 1, static_cast<size_t>(p / 100.0 * static_cast<double>(v.size() - 1) + 0.5));
-  return v[i];
-}
+double pct(const std::vector<double>& v, double p) { return percentile(v, p); }
 
 class MonitorNode {
  public:
@@ -137,6 +132,11 @@ class MonitorNode {
             worst_state_joint_ = j.name;
           }
           if (excess > cfg_.state_tolerance_rad) ++state_violations_;
+          if (std::isfinite(q)) {
+            auto it = state_range_.try_emplace(j.name, q, q).first;
+            it->second.first = std::min(it->second.first, q);
+            it->second.second = std::max(it->second.second, q);
+          }
         }
         trace("robot", s.names()[k], t, q);
       }
@@ -204,6 +204,9 @@ class MonitorNode {
       std::printf("  command entries naming joints robot %s lacks: %llu\n", profile_->id().c_str(), ull(unknown_joints_));
     if (worst_state_excess_ > 0)
       std::printf("  measured joints past a limit by at most %.4f rad (%s)\n", worst_state_excess_, worst_state_joint_.c_str());
+    if (const auto most = largest_motion(); most.second > 0)
+      std::printf("robot motion: joints moved up to %.3f rad (%s, range of the measured position)\n", most.second,
+                  most.first.c_str());
     uint64_t interventions = last_status_ ? last_status_->interventions() : 0;
     std::printf("safety: interventions %llu, strongest status code %d%s\n", ull(interventions), max_code_,
                 last_status_ ? (", last: " + last_status_->reason()).c_str() : "");
@@ -223,6 +226,12 @@ class MonitorNode {
     return StepResult::kDone;
   }
   static unsigned long long ull(uint64_t v) { return static_cast<unsigned long long>(v); }
+  std::pair<std::string, double> largest_motion() const {
+    std::pair<std::string, double> most{"", 0.0};
+    for (const auto& [name, r] : state_range_)
+      if (r.second - r.first > most.second) most = {name, r.second - r.first};
+    return most;
+  }
 
   void write_json(const std::vector<uint64_t>& gaps, uint64_t interventions) {
     std::ostringstream o;
@@ -238,7 +247,15 @@ class MonitorNode {
     }
     o << "  ],\n  \"violations\": {\"command_position\": " << position_violations_ << ", \"command_velocity\": "
       << velocity_violations_ << ", \"nan_commands\": " << nan_commands_ << ", \"robot_state\": " << state_violations_
-      << ", \"robot_state_worst_excess_rad\": " << worst_state_excess_ << "},\n  \"safety_interventions\": " << interventions << ",\n  \"safety_max_code\": " << max_code_ << "\n}\n";
+      << ", \"robot_state_worst_excess_rad\": " << worst_state_excess_ << "},\n  \"safety_interventions\": " << interventions << ",\n  \"safety_max_code\": " << max_code_
+      << ",\n  \"robot_motion_rad\": {";
+    // how far each measured joint moved (max - min over the run): did the robot follow at all
+    bool first = true;
+    for (const auto& [name, r] : state_range_) {
+      o << (first ? "" : ", ") << "\"" << name << "\": " << (r.second - r.first);
+      first = false;
+    }
+    o << "}\n}\n";
     std::ofstream(cfg_.summary_json) << o.str();
     std::printf("summary: %s\n", cfg_.summary_json.c_str());
   }
@@ -280,6 +297,7 @@ class MonitorNode {
   std::unique_ptr<dds::Reader<msg::JointTarget>> target_;
   std::unique_ptr<dds::Reader<msg::JointCommand>> command_;
   std::unique_ptr<dds::Reader<msg::JointState>> state_;
+  std::map<std::string, std::pair<double, double>> state_range_;  // joint -> measured min, max
   std::unique_ptr<dds::Reader<msg::SafetyStatus>> status_;
   std::unique_ptr<dds::Reader<msg::Health>> health_;
   Wakeup wakeup_;
