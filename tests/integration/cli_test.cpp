@@ -81,5 +81,16 @@ TEST(DiscoveryServerTest, FastParticipantsFindEachOtherOnlyThroughTheServer) {
   server.wait(milliseconds(5000));
 }
 
+TEST(DiscoveryServerTest, AServerOffLoopbackThroughLoopbackOnlyInterfacesIsABadConfigNotAnAbort) {
+  // Fast DDS 2.9 itself would abort on this combination; the facade refuses it with the keys named
+  auto args = cli({"pong", "--set", "count=1"}, unique_domain(147), "fast");
+  for (const char* a : {"--set", "dds.interfaces=[lo]", "--set", "dds.peers=[]", "--set",
+                        "dds.discovery_server=10.255.0.1:11811"})
+    args.emplace_back(a);
+  test::Process sut(args, {}, true);
+  EXPECT_EQ(sut.wait(milliseconds(20000)), std::optional<int>(3)) << sut.output();
+  EXPECT_NE(sut.output().find("dds.interfaces only allow loopback"), std::string::npos) << sut.output();
+}
+
 }  // namespace
 }  // namespace mimic

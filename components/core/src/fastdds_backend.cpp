@@ -296,6 +296,16 @@ Expected<std::unique_ptr<Participant::Backend>> make_fast_backend(const DdsConfi
   if (!cfg.discovery_server.empty()) {
     auto loc = udp_locator(cfg.discovery_server, 11811);
     if (!loc) return fail(loc.error().message);
+    // Fast DDS 2.9 aborts (an assertion in its output traffic manager) when a server outside
+    // loopback is to be reached through a loopback-only white list: refuse that here
+    const bool loopback_only = !cfg.interfaces.empty() &&
+        std::all_of(udp->interfaceWhiteList.begin(), udp->interfaceWhiteList.end(),
+                    [](const std::string& a) { return a.rfind("127.", 0) == 0; });
+    if (loopback_only && !eprosima::fastrtps::rtps::IPLocator::isLocal(*loc)) {
+      return fail("dds.discovery_server " + cfg.discovery_server +
+                  " is not on loopback but dds.interfaces only allow loopback: add this host's address "
+                  "on the server's network to dds.interfaces");
+    }
     eprosima::fastdds::rtps::RemoteServerAttributes server;
     eprosima::fastdds::rtps::get_server_client_default_guidPrefix(0, server.guidPrefix);
     server.metatrafficUnicastLocatorList.push_back(*loc);
