@@ -56,12 +56,10 @@ mh_restore() { ip -n "$MH_OP" link set mpl_op up; mh_event link_up; }
 
 # mh_dds VENDOR OWN_IP MODE: the dds.* overrides of one side. MODE: unicast (peers on the link),
 # multicast (no peers), ds (Fast DDS discovery-server client of the server on the robot host).
-# A Fast DDS client on the server's own host reaches the server over localhost: it needs lo in
-# its interfaces, next to the link (with the link address alone it never discovers anybody).
+# Both sides name only their link address: the facade adds loopback for a discovery-server
+# client itself (a client on the server's own host reaches it over localhost; docs/dds.md).
 mh_dds() {
-  local ifs=$2
-  [ "$3" = ds ] && [ "$2" = "$MH_RB_IP" ] && ifs="lo,$2"
-  local common="--set dds.vendor=$1 --set dds.domain_id=$MH_DOMAIN --set dds.interfaces=[$ifs]
+  local common="--set dds.vendor=$1 --set dds.domain_id=$MH_DOMAIN --set dds.interfaces=[$2]
     --set dds.shared_memory=false --set dds.lease_duration_s=3 --log-level warn"
   case "$3" in
     unicast) echo "$common --set dds.multicast=false --set dds.peers=[$MH_OP_IP,$MH_RB_IP]" ;;
