@@ -29,7 +29,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 ROOT=$(pwd)
-SECONDS_OF_MOTION=25 DDS_OP=fast-unicast DDS_RB=fast-unicast BUILD=1 JOBS=0 OUT=out/deploy PURGE=0
+SECONDS_OF_MOTION=20 DDS_OP=fast-unicast DDS_RB=fast-unicast BUILD=1 JOBS=0 OUT=out/deploy PURGE=0
 while [ $# -gt 0 ]; do
   case "$1" in
     --seconds) SECONDS_OF_MOTION="$2"; shift 2 ;;
@@ -152,7 +152,9 @@ for side in op rb; do
 done
 
 # ---- site env files: the shipped examples with this test's addresses -------------------------
-frames=$((SECONDS_OF_MOTION * 120 - 1))
+# CMU 01_01 has 2752 frames at 120 Hz (22.9 s): longer runs loop the take
+frames=$((SECONDS_OF_MOTION * 120 - 1)) loop=false
+if [ "$frames" -gt 2751 ]; then frames=-1 loop=true; fi
 site() {  # example, out, own ip, profile, out dir, extra lines...
   local example=$1 out=$2 ip=$3 profile=$4 dir=$5; shift 5
   peers=10.81.0.1,10.81.0.2
@@ -164,7 +166,7 @@ site() {  # example, out, own ip, profile, out dir, extra lines...
   case "$profile" in *discovery-server*) echo "MIMIC_DISCOVERY_SERVER=10.81.0.2:11811" >>"$out" ;; esac
 }
 site deploy/operator.env.example "$WORK/op.env" 10.81.0.1 "$DDS_OP" "$OUT/op" \
-  MIMIC_VIEWER_MODE=headless MIMIC_VIEWER_FULLSCREEN=false MIMIC_REPLAY_LOOP=false MIMIC_REPLAY_END_FRAME="$frames" \
+  MIMIC_VIEWER_MODE=headless MIMIC_VIEWER_FULLSCREEN=false MIMIC_REPLAY_LOOP="$loop" MIMIC_REPLAY_END_FRAME="$frames" \
   MIMIC_VIEWER_STATS=/var/lib/mimic/out/viewer.json MIMIC_LOG_LEVEL=info
 site deploy/robot.env.example "$WORK/rb.env" 10.81.0.2 "$DDS_RB" "$OUT/rb" \
   MIMIC_CAMERA_HZ=10 MIMIC_MONITOR_SECONDS=$((SECONDS_OF_MOTION + 25)) MIMIC_MONITOR_IDLE_EXIT_S=4 MIMIC_LOG_LEVEL=info
