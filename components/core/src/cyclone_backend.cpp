@@ -484,6 +484,8 @@ class CycloneBackend final : public Participant::Backend {
 
 }  // namespace
 
+std::string cyclone_config_xml(const DdsConfig& cfg) { return cyclone_xml(cfg); }
+
 Expected<std::unique_ptr<Participant::Backend>> make_cyclone_backend(const DdsConfig& cfg,
                                                                       const std::string& name) {
   if (!cfg.discovery_server.empty()) {

@@ -304,45 +304,15 @@ json to_json(const OffsetEstimate& e) {
 
 // ---- ddsperf -------------------------------------------------------------------------------------
 
-std::string xml_escape(const std::string& s) {
-  std::string o;
-  for (char c : s) {
-    switch (c) {
-      case '<': o += "&lt;"; break;
-      case '>': o += "&gt;"; break;
-      case '&': o += "&amp;"; break;
-      case '"': o += "&quot;"; break;
-      default: o += c;
-    }
-  }
-  return o;
-}
-bool is_ipv4(const std::string& s) {
-  int dots = 0;
-  for (char c : s) {
-    if (c == '.') ++dots;
-    else if (c < '0' || c > '9') return false;
-  }
-  return dots == 3;
-}
+// the facade's own Cyclone configuration for these interfaces and peers (no multicast), so the
+// baseline runs over the same transport settings as the pipeline's Cyclone participants
 std::string ddsperf_xml(const DdsperfConfig& c) {
-  std::ostringstream x;
-  x << "<CycloneDDS><Domain id=\"any\"><General>";
-  if (!c.interfaces.empty()) {
-    x << "<Interfaces>";
-    for (const auto& i : c.interfaces)
-      x << "<NetworkInterface " << (is_ipv4(i) ? "address" : "name") << "=\"" << xml_escape(i) << "\"/>";
-    x << "</Interfaces>";
-  }
-  x << "<AllowMulticast>false</AllowMulticast></General><Discovery><ParticipantIndex>auto</ParticipantIndex>"
-       "<MaxAutoParticipantIndex>15</MaxAutoParticipantIndex>";
-  if (!c.peers.empty()) {
-    x << "<Peers>";
-    for (const auto& p : c.peers) x << "<Peer address=\"" << xml_escape(p) << "\"/>";
-    x << "</Peers>";
-  }
-  x << "</Discovery></Domain></CycloneDDS>";
-  return x.str();
+  dds::DdsConfig d;
+  d.domain_id = c.domain_id;
+  d.interfaces = c.interfaces;
+  d.peers = c.peers;
+  d.multicast = false;
+  return dds::cyclone_config_xml(d);
 }
 std::optional<std::string> find_on_path(const std::string& exe) {
   auto executable = [](const std::string& p) {

@@ -46,6 +46,10 @@ struct DdsConfig {
 
 Vendor resolve_vendor(const DdsConfig& cfg);  // applies "auto"; throws StartError if invalid
 
+// The Cyclone DDS configuration (XML) the facade gives a Cyclone domain for `cfg`; external Cyclone
+// tools (ddsperf through CYCLONEDDS_URI) get the same one to join the same deployment.
+std::string cyclone_config_xml(const DdsConfig& cfg);
+
 // Named QoS profiles, defined once and mapped to both vendors in the backends.
 struct Qos {
   enum class Reliability { best_effort, reliable };
