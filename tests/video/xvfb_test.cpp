@@ -148,7 +148,7 @@ TEST(VideoXvfbTest, EachEyeShowsItsPartOfThePatternAndTheLastGoodFrameStaysWhenT
                           std::this_thread::sleep_for(milliseconds(30));
                         });
   ASSERT_TRUE(h.has_value()) << probe.last_of("viewer");
-  std::this_thread::sleep_for(milliseconds(300));  // the banner is redrawn at 4 Hz
+  std::this_thread::sleep_for(milliseconds(300));  // drawn with the stale transition; margin for the X server
   shot = screenshot(x.display(), &err);
   ASSERT_TRUE(shot.has_value()) << err;
   const auto m2 = check_eyes(*shot);

@@ -241,18 +241,20 @@ void ViewerNode::update_status(Context& ctx) {
   const int64_t now = mono_now_ns();
   const int64_t silent = now - last_good_mono_ns_;
   const bool stale = silent > static_cast<int64_t>(cfg_.stale_timeout_s * 1e9);
-  if (stale && !stale_) {
+  const bool was_stale = stale_;
+  // stale_ first: the overlay drawn on a transition must already show (or drop) the banner.
+  stale_ = stale || decoded_ == 0;
+  if (stale && !was_stale) {
     ++stale_events_;
     log().warn("stream stale: no good frame for {:g} s on {} (showing the last good frame)", cfg_.stale_timeout_s,
                in_->topic());
     update_overlay(true);
     dirty_ = true;
-  } else if (!stale && stale_ && decoded_ > 0) {
+  } else if (!stale && was_stale && decoded_ > 0) {
     if (stale_events_ > 0) log().info("stream fresh again");
     update_overlay(true);
     dirty_ = true;
   }
-  stale_ = stale || decoded_ == 0;
   uint8_t status = msg::STATUS_OK;
   std::string why;
   const bool recent_fault = last_fault_mono_ns_ != 0 && now - last_fault_mono_ns_ < kFaultWindowNs;
