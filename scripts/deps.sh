@@ -14,12 +14,12 @@ PACKAGES=(
   libeigen3-dev assimp-testmodels
   # operator devices: gamepads (SDL2 game controller API), headsets (OpenHMD)
   libsdl2-dev libopenhmd-dev
-  # RGB-D: OpenPose JSON, 16-bit depth PNG, OpenNI2 depth cameras (optional in CMake)
-  nlohmann-json3-dev libopencv-core-dev libopencv-imgcodecs-dev libopenni2-dev
+  # RGB-D: OpenPose JSON, OpenNI2 depth cameras (optional in CMake); PNG (depth images, plots)
+  nlohmann-json3-dev libopencv-core-dev libopenni2-dev libpng-dev
   # robot models and kinematics
   liburdfdom-dev liborocos-kdl-dev
-  # learned mapping models and datasets (protobuf), plots (PNG via OpenCV)
-  protobuf-compiler libprotobuf-dev
+  # learned mapping models and datasets (protobuf), plots (OpenCV imgproc drawing)
+  protobuf-compiler libprotobuf-dev libopencv-imgproc-dev
   # simulated robot: MuJoCo 2.2 with offscreen rendering (OSMesa / EGL), speech
   libmujoco-dev libosmesa6-dev libegl-dev libgl-dev espeak-ng libespeak-ng-dev
   # video: JPEG (libjpeg-turbo), capture and files (OpenCV videoio), viewer window
@@ -34,8 +34,8 @@ TEST_PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev iproute2 procps
   # libFuzzer (preset fuzz)
   clang-14 libclang-rt-14-dev
-  # camera_gateway's default file source in tests (vtest.avi)
-  opencv-doc
+  # camera_gateway's default file source in tests (vtest.avi); tests read PNGs with OpenCV too
+  opencv-doc libopencv-imgcodecs-dev
   # the containerised deployment test (tests/deploy): podman + runc, compose v1, a local base image
   podman runc docker-compose debootstrap
 )

@@ -9,3 +9,11 @@ target_include_directories(mimic_core PUBLIC include PRIVATE internal)
 target_link_libraries(mimic_core
   PUBLIC mimic_msgs yaml-cpp spdlog::spdlog tl::expected Threads::Threads
   PRIVATE mimic_options fastrtps CycloneDDS::ddsc CLI11::CLI11)
+
+# mimic_png: PNG in memory / on disk (libpng) for plots and depth images, without DDS, so the
+# learning library links it too; OpenCV's imgcodecs (and GDAL behind it) stays out of the images.
+find_package(PNG REQUIRED)
+add_library(mimic_png STATIC src/png.cpp)
+set_target_properties(mimic_png PROPERTIES POSITION_INDEPENDENT_CODE ON)
+target_include_directories(mimic_png PUBLIC include)
+target_link_libraries(mimic_png PUBLIC tl::expected PRIVATE PNG::PNG mimic_options)

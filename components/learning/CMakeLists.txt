@@ -10,7 +10,6 @@ find_package(Threads REQUIRED)
 find_path(MIMIC_OPENCV_INCLUDE opencv2/imgproc.hpp PATH_SUFFIXES opencv4 REQUIRED)
 find_library(MIMIC_OPENCV_CORE opencv_core REQUIRED)
 find_library(MIMIC_OPENCV_IMGPROC opencv_imgproc REQUIRED)
-find_library(MIMIC_OPENCV_IMGCODECS opencv_imgcodecs REQUIRED)
 
 # Generated protobuf code: its own library, built without the project's warning flags.
 protobuf_generate_cpp(MIMIC_LEARNING_PROTO_SRCS MIMIC_LEARNING_PROTO_HDRS proto/mimic_learning.proto)
@@ -41,7 +40,7 @@ target_include_directories(mimic_learning SYSTEM PRIVATE ${MIMIC_OPENCV_INCLUDE}
 target_link_libraries(mimic_learning
   PUBLIC tl::expected Threads::Threads
   PRIVATE mimic_learning_proto Eigen3::Eigen nlohmann_json::nlohmann_json
-          ${MIMIC_OPENCV_IMGCODECS} ${MIMIC_OPENCV_IMGPROC} ${MIMIC_OPENCV_CORE} mimic_options)
+          mimic_png ${MIMIC_OPENCV_IMGPROC} ${MIMIC_OPENCV_CORE} mimic_options)
 # The SIMD kernel: a * b + c -> FMA; vector-extension ABI notes are irrelevant (all inlined).
 set_source_files_properties(src/kernel.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=fast;-Wno-psabi")
 # Inference: let GCC -O2 vectorise the loops over hidden units (trip count known at run time).

@@ -1,9 +1,6 @@
 # rgbd_gateway: OpenPose --write_json files + depth (16-bit PNG / OpenNI2) -> keypoints + depth topics.
 find_package(nlohmann_json 3 REQUIRED)
-# Debian's per-module OpenCV -dev packages (core, imgcodecs) ship no CMake config: find them directly.
-find_path(MIMIC_OPENCV_INCLUDE opencv2/imgcodecs.hpp PATH_SUFFIXES opencv4 REQUIRED)
-find_library(MIMIC_OPENCV_CORE opencv_core REQUIRED)
-find_library(MIMIC_OPENCV_IMGCODECS opencv_imgcodecs REQUIRED)
+# 16-bit depth PNGs: libpng through mimic_png (components/core).
 
 # OpenNI2 depth devices: optional (Debian libopenni2-dev).
 find_package(PkgConfig QUIET)
@@ -14,10 +11,9 @@ option(MIMIC_OPENNI2 "rgbd_gateway: OpenNI2 depth devices (needs libopenni2-dev)
 
 add_library(mimic_rgbd_gateway STATIC src/openpose_json.cpp src/frame_files.cpp src/openni2_depth.cpp)
 target_include_directories(mimic_rgbd_gateway PUBLIC include)
-target_include_directories(mimic_rgbd_gateway SYSTEM PRIVATE ${MIMIC_OPENCV_INCLUDE})
 target_link_libraries(mimic_rgbd_gateway
   PUBLIC mimic_core
-  PRIVATE nlohmann_json::nlohmann_json ${MIMIC_OPENCV_IMGCODECS} ${MIMIC_OPENCV_CORE} mimic_options)
+  PRIVATE nlohmann_json::nlohmann_json mimic_png mimic_options)
 if(MIMIC_OPENNI2 AND OPENNI2_FOUND)
   target_compile_definitions(mimic_rgbd_gateway PRIVATE MIMIC_HAVE_OPENNI2)
   target_link_libraries(mimic_rgbd_gateway PRIVATE PkgConfig::OPENNI2)

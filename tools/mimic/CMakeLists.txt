@@ -2,8 +2,6 @@
 # monitor, latency, calibrate).
 add_executable(mimic src/main.cpp src/probe.cpp src/introspection.cpp src/calibrate.cpp src/monitor.cpp src/latency.cpp src/calibration_script.cpp)
 target_link_libraries(mimic PRIVATE mimic_core mimic_retargeter_logic mimic_learning mimic_robot_model yaml-cpp mimic_options)
-# the monitor's and latency's stacked PNGs (OpenCV found by components/learning); latency's JSON
+# latency's JSON (the monitor's and latency's stacked PNGs come from mimic_learning's plots)
 find_package(nlohmann_json 3 REQUIRED)
 target_link_libraries(mimic PRIVATE nlohmann_json::nlohmann_json)
-target_include_directories(mimic SYSTEM PRIVATE ${MIMIC_OPENCV_INCLUDE})
-target_link_libraries(mimic PRIVATE ${MIMIC_OPENCV_CORE} ${MIMIC_OPENCV_IMGCODECS})

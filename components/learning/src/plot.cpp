@@ -5,8 +5,8 @@
 #include <cstdio>
 #include <fstream>
 #include <limits>
+#include "mimic/core/png.hpp"
 #include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 namespace mimic::learning {
@@ -135,7 +135,7 @@ Plot& Plot::add_vline(double x, std::string label, SeriesStyle style) {
   return *this;
 }
 
-Expected<std::vector<uint8_t>> Plot::encode_png() const {
+Expected<Raster> Plot::render() const {
   if (width_ < 200 || height_ < 150 || width_ > 20000 || height_ > 20000)
     return fail("plot size " + std::to_string(width_) + " x " + std::to_string(height_) +
                 " px is outside 200 x 150 .. 20000 x 20000");
@@ -304,21 +304,53 @@ Expected<std::vector<uint8_t>> Plot::encode_png() const {
     }
   }
 
-  std::vector<uint8_t> png;
-  try {
-    if (!cv::imencode(".png", img, png)) return fail("PNG encoding failed");
-  } catch (const cv::Exception& e) {
-    return fail(std::string("PNG encoding failed: ") + e.what());
-  }
-  return png;
+  Raster out{width_, height_, std::vector<uint8_t>(static_cast<size_t>(width_) * static_cast<size_t>(height_) * 3)};
+  cv::Mat rgb(height_, width_, CV_8UC3, out.rgb.data());
+  cv::cvtColor(img, rgb, cv::COLOR_BGR2RGB);
+  return out;
+}
+
+Expected<std::vector<uint8_t>> Plot::encode_png() const {
+  auto r = render();
+  if (!r) return fail(r.error().message);
+  return encode_png_column({&*r, 1});
 }
 
 Expected<void> Plot::write(const std::filesystem::path& path) const {
-  auto png = encode_png();
-  if (!png) return fail("'" + path.string() + "': " + png.error().message);
+  auto r = render();
+  if (!r) return fail("'" + path.string() + "': " + r.error().message);
+  return write_png_column(path, {&*r, 1});
+}
+
+Expected<std::vector<uint8_t>> encode_png_column(std::span<const Raster> panels) {
+  if (panels.empty()) return fail("no plots to write");
+  int width = 0;
+  size_t height = 0;
+  for (const auto& p : panels) {
+    if (p.width <= 0 || p.height <= 0 || p.rgb.size() != static_cast<size_t>(p.width) * static_cast<size_t>(p.height) * 3)
+      return fail("a plot panel of " + std::to_string(p.width) + " x " + std::to_string(p.height) + " px has " +
+                  std::to_string(p.rgb.size()) + " bytes");
+    width = std::max(width, p.width);
+    height += static_cast<size_t>(p.height);
+  }
+  const size_t row = static_cast<size_t>(width) * 3;
+  std::vector<uint8_t> all(row * height, 255);  // narrower panels: white on the right
+  size_t y = 0;
+  for (const auto& p : panels) {
+    const size_t prow = static_cast<size_t>(p.width) * 3;
+    for (int r = 0; r < p.height; ++r)
+      std::copy_n(p.rgb.data() + static_cast<size_t>(r) * prow, prow, all.data() + (y + static_cast<size_t>(r)) * row);
+    y += static_cast<size_t>(p.height);
+  }
+  return png::encode({all.data(), width, static_cast<int>(height), row, 3, 8});
+}
+
+Expected<void> write_png_column(const std::filesystem::path& path, std::span<const Raster> panels) {
+  auto bytes = encode_png_column(panels);
+  if (!bytes) return fail("'" + path.string() + "': " + bytes.error().message);
   std::ofstream out(path, std::ios::binary | std::ios::trunc);
   if (!out) return fail("cannot write '" + path.string() + "'");
-  out.write(reinterpret_cast<const char*>(png->data()), static_cast<std::streamsize>(png->size()));
+  out.write(reinterpret_cast<const char*>(bytes->data()), static_cast<std::streamsize>(bytes->size()));
   if (!out) return fail("cannot write '" + path.string() + "'");
   return {};
 }

@@ -7,9 +7,8 @@
 #include <cerrno>
 #include <cstring>
 #include <fstream>
-#include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
 
+#include "mimic/core/png.hpp"
 #include "mimic/rgbd_gateway/openpose_json.hpp"
 
 namespace mimic::rgbd_gateway {
@@ -55,21 +54,15 @@ Expected<std::string> read_file(const std::string& path, size_t max_bytes) {
 }
 
 Expected<void> decode_depth_png(const std::string& bytes, const DepthFormat& fmt, msg::DepthImage& out) {
-  if (bytes.size() < 8 || std::memcmp(bytes.data(), "\x89PNG\r\n\x1a\n", 8) != 0) return fail("not a PNG file");
-  cv::Mat img;
-  try {
-    const cv::Mat raw(1, static_cast<int>(bytes.size()), CV_8UC1, const_cast<char*>(bytes.data()));
-    img = cv::imdecode(raw, cv::IMREAD_ANYDEPTH | cv::IMREAD_UNCHANGED);
-  } catch (const cv::Exception& e) {
-    return fail(std::string("PNG decoding failed: ") + e.what());
+  auto img = png::decode(reinterpret_cast<const uint8_t*>(bytes.data()), bytes.size());
+  if (!img) return fail(img.error().message);
+  if (img->channels != 1 || img->bit_depth != 16) {
+    return fail("PNG is not 16-bit single channel (" + std::to_string(img->bit_depth) + "-bit, " +
+                std::to_string(img->channels) + " channel" + (img->channels == 1 ? "" : "s") + ")");
   }
-  if (img.empty()) return fail("PNG cannot be decoded (truncated or corrupt)");
-  if (img.type() != CV_16UC1) {
-    return fail("PNG is not 16-bit single channel (OpenCV type " + std::to_string(img.type()) + ")");
-  }
-  out.width(static_cast<uint32_t>(img.cols));
-  out.height(static_cast<uint32_t>(img.rows));
-  out.step(static_cast<uint32_t>(img.cols * 2));
+  out.width(static_cast<uint32_t>(img->width));
+  out.height(static_cast<uint32_t>(img->height));
+  out.step(static_cast<uint32_t>(img->width * 2));
   out.encoding("16UC1");
   out.depth_unit_m(fmt.depth_unit_m);
   msg::CameraIntrinsics k = fmt.intrinsics;
@@ -78,34 +71,32 @@ Expected<void> decode_depth_png(const std::string& bytes, const DepthFormat& fmt
     k.height(out.height());
   }
   out.intrinsics(k);
-  out.data().resize(static_cast<size_t>(img.cols) * static_cast<size_t>(img.rows) * 2);
-  for (int y = 0; y < img.rows; ++y) {
-    const auto* row = img.ptr<uint16_t>(y);
-    uint8_t* dst = out.data().data() + static_cast<size_t>(y) * out.step();
-    for (int x = 0; x < img.cols; ++x) {
-      dst[2 * x] = static_cast<uint8_t>(row[x] & 0xff);  // 16UC1 on the wire is little endian
-      dst[2 * x + 1] = static_cast<uint8_t>(row[x] >> 8);
-    }
+  // 16UC1 on the wire is little endian; png::decode gives host order
+  out.data().resize(img->pixels.size());
+  const size_t n = img->pixels.size() / 2;
+  for (size_t i = 0; i < n; ++i) {
+    uint16_t v;
+    std::memcpy(&v, img->pixels.data() + 2 * i, 2);
+    out.data()[2 * i] = static_cast<uint8_t>(v & 0xff);
+    out.data()[2 * i + 1] = static_cast<uint8_t>(v >> 8);
   }
   return {};
 }
 
 Expected<void> write_depth_png(const std::string& path, const msg::DepthImage& img) {
-  if (img.encoding() != "16UC1" || img.data().size() < static_cast<size_t>(img.step()) * img.height()) {
+  if (img.encoding() != "16UC1" || img.width() == 0 || img.height() == 0 || img.step() < img.width() * 2 ||
+      img.data().size() < static_cast<size_t>(img.step()) * img.height()) {
     return fail("not a 16UC1 image");
   }
-  cv::Mat m(static_cast<int>(img.height()), static_cast<int>(img.width()), CV_16UC1);
-  for (int y = 0; y < m.rows; ++y) {
+  std::vector<uint16_t> px(static_cast<size_t>(img.width()) * img.height());
+  for (uint32_t y = 0; y < img.height(); ++y) {
     const uint8_t* src = img.data().data() + static_cast<size_t>(y) * img.step();
-    auto* row = m.ptr<uint16_t>(y);
-    for (int x = 0; x < m.cols; ++x) row[x] = static_cast<uint16_t>(src[2 * x] | (src[2 * x + 1] << 8));
+    for (uint32_t x = 0; x < img.width(); ++x)
+      px[static_cast<size_t>(y) * img.width() + x] = static_cast<uint16_t>(src[2 * x] | (src[2 * x + 1] << 8));
   }
-  try {
-    if (!cv::imwrite(path, m)) return fail("cannot write '" + path + "'");
-  } catch (const cv::Exception& e) {
-    return fail(std::string("cannot write PNG: ") + e.what());
-  }
-  return {};
+  const png::ImageView v{reinterpret_cast<const uint8_t*>(px.data()), static_cast<int>(img.width()),
+                         static_cast<int>(img.height()), static_cast<size_t>(img.width()) * 2, 1, 16};
+  return png::write_file(path, v);
 }
 
 Expected<void> DirectoryFollower::skip_existing() {

@@ -19,8 +19,6 @@
 #include <unistd.h>
 
 #include <nlohmann/json.hpp>
-#include <opencv2/imgcodecs.hpp>
-#include <opencv2/imgproc.hpp>
 
 #include <algorithm>
 #include <cerrno>
@@ -946,7 +944,7 @@ class LatencyNode {
   }
 
   void write_cdf(const std::vector<Hop>& hops) {
-    std::vector<cv::Mat> panels;
+    std::vector<learning::Raster> panels;
     for (const char* path : {"control", "video"}) {
       learning::Plot p(1000, 380);
       double hi = 0;
@@ -973,7 +971,7 @@ class LatencyNode {
   }
 
   void write_timeseries(const std::vector<Hop>& hops) {
-    std::vector<cv::Mat> panels;
+    std::vector<learning::Raster> panels;
     for (const auto& h : hops) {
       if (h.kind != "hop" || h.ms.empty()) continue;
       learning::Plot p(1000, 240);
@@ -987,23 +985,21 @@ class LatencyNode {
     write_panels(panels, cfg_.timeseries_png, "time series");
   }
 
-  static void append_panel(const learning::Plot& p, std::vector<cv::Mat>& panels) {
-    auto png = p.encode_png();
-    if (!png) {
-      log().warn("latency plot: {}", png.error().message);
+  static void append_panel(const learning::Plot& p, std::vector<learning::Raster>& panels) {
+    auto r = p.render();
+    if (!r) {
+      log().warn("latency plot: {}", r.error().message);
       return;
     }
-    panels.push_back(cv::imdecode(*png, cv::IMREAD_COLOR));
+    panels.push_back(std::move(*r));
   }
-  static void write_panels(const std::vector<cv::Mat>& panels, const std::string& file, const char* what) {
+  static void write_panels(const std::vector<learning::Raster>& panels, const std::string& file, const char* what) {
     if (panels.empty()) {
       std::printf("%s: no data to plot, %s not written\n", what, file.c_str());
       return;
     }
-    cv::Mat all;
-    cv::vconcat(panels, all);
-    if (cv::imwrite(file, all)) std::printf("%s: %s\n", what, file.c_str());
-    else log().error("cannot write {}", file);
+    if (auto ok = learning::write_png_column(file, panels)) std::printf("%s: %s\n", what, file.c_str());
+    else log().error("{}", ok.error().message);
   }
 
   Config cfg_;
@@ -1175,7 +1171,7 @@ class CompareNode {
     return nullptr;
   }
   void write_cdf(const std::vector<std::pair<std::string, std::string>>& names) {
-    std::vector<cv::Mat> panels;
+    std::vector<learning::Raster> panels;
     for (const auto& [n, k] : names) {
       learning::Plot p(1000, 300);
       double hi = 0;
@@ -1201,21 +1197,19 @@ class CompareNode {
           .set_y_label("fraction")
           .set_y_range(0, 1.02)
           .set_x_range(0, hi > 0 ? hi * 1.1 : 1);
-      auto png = p.encode_png();
-      if (!png) {
-        log().warn("compare plot {}: {}", n, png.error().message);
+      auto r = p.render();
+      if (!r) {
+        log().warn("compare plot {}: {}", n, r.error().message);
         continue;
       }
-      panels.push_back(cv::imdecode(*png, cv::IMREAD_COLOR));
+      panels.push_back(std::move(*r));
     }
     if (panels.empty()) {
       std::printf("CDF: no data to plot, %s not written\n", cfg_.cdf_png.c_str());
       return;
     }
-    cv::Mat all;
-    cv::vconcat(panels, all);
-    if (cv::imwrite(cfg_.cdf_png, all)) std::printf("CDF: %s\n", cfg_.cdf_png.c_str());
-    else throw std::runtime_error("cannot write " + cfg_.cdf_png);
+    if (auto ok = learning::write_png_column(cfg_.cdf_png, panels)) std::printf("CDF: %s\n", cfg_.cdf_png.c_str());
+    else throw std::runtime_error(ok.error().message);
   }
 
   Config cfg_;

@@ -3,9 +3,6 @@
 // asks of a run: samples in and out per stage, drops, latency from the source stamp to each
 // stage's publish stamp (p50/p99/max), limit violations of commands and robot state, safety
 // interventions; optionally as JSON and a PNG of operator targets vs robot joints.
-#include <opencv2/imgcodecs.hpp>
-#include <opencv2/imgproc.hpp>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -261,7 +258,7 @@ class MonitorNode {
   }
 
   void write_plot() {
-    std::vector<cv::Mat> panels;
+    std::vector<learning::Raster> panels;
     for (const auto& j : cfg_.plot_joints) {
       learning::Plot p(1000, 260);
       p.set_title(j + ": operator target vs robot").set_x_label("time [s]").set_y_label("rad");
@@ -278,17 +275,16 @@ class MonitorNode {
       dashed.line = learning::LineStyle::kDashed;
       dashed.color = learning::Color{120, 120, 120};
       p.add_hline(jt.lower_rad, "URDF limits", dashed).add_hline(jt.upper_rad, "", dashed);
-      auto png = p.encode_png();
-      if (!png) {
-        log().warn("monitor: plot {}: {}", j, png.error().message);
+      auto r = p.render();
+      if (!r) {
+        log().warn("monitor: plot {}: {}", j, r.error().message);
         continue;
       }
-      panels.push_back(cv::imdecode(*png, cv::IMREAD_COLOR));
+      panels.push_back(std::move(*r));
     }
     if (panels.empty()) return;
-    cv::Mat all;
-    cv::vconcat(panels, all);
-    if (cv::imwrite(cfg_.plot_png, all)) std::printf("plot: %s\n", cfg_.plot_png.c_str());
+    if (auto ok = learning::write_png_column(cfg_.plot_png, panels)) std::printf("plot: %s\n", cfg_.plot_png.c_str());
+    else log().error("monitor: {}", ok.error().message);
   }
 
   Config cfg_;

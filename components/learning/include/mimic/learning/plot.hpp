@@ -1,5 +1,5 @@
 #pragma once
-// A small line-plot writer (PNG) on OpenCV imgproc drawing + imgcodecs: line series, axes with
+// A small line-plot writer (PNG) on OpenCV imgproc drawing + libpng (mimic/core/png.hpp): line series, axes with
 // "nice" ticks, axis labels, title, legend, horizontal / vertical reference lines.
 //
 //   mimic::learning::Plot plot(1000, 450);
@@ -33,6 +33,12 @@ struct SeriesStyle {
   int thickness = 2;  // px
 };
 
+// RGB pixels, rows top to bottom, width * height * 3 bytes.
+struct Raster {
+  int width = 0, height = 0;
+  std::vector<uint8_t> rgb;
+};
+
 class Plot {
  public:
   explicit Plot(int width_px = 1000, int height_px = 450);
@@ -59,6 +65,8 @@ class Plot {
   // 200 x 150 px, no finite data to plot, an encode / write failure.
   Expected<std::vector<uint8_t>> encode_png() const;
   Expected<void> write(const std::filesystem::path& path) const;
+  // The drawn plot as RGB pixels (same errors).
+  Expected<Raster> render() const;
 
   static Color palette(size_t i);
 
@@ -85,6 +93,11 @@ class Plot {
   std::vector<RefLine> lines_;
   size_t next_color_ = 0;
 };
+
+// Rendered plots one under the other in one PNG (panels narrower than the widest are padded
+// white on the right), e.g. one panel per joint.
+Expected<std::vector<uint8_t>> encode_png_column(std::span<const Raster> panels);
+Expected<void> write_png_column(const std::filesystem::path& path, std::span<const Raster> panels);
 
 // "Nice" tick positions (steps of 1, 2, 5 x 10^k) covering [lo, hi], about `target` of them.
 std::vector<double> nice_ticks(double lo, double hi, int target = 6);
