@@ -5,7 +5,8 @@
 #   a Fast DDS discovery server (robot machine, MIMIC_DDS_PROFILE=fast-discovery-server): add
 #     --profile discovery-server
 #   a run summary and plot on the robot machine (writes $MIMIC_OUT): add --profile monitor
-# Every service: the one mimic image, host networking (DDS discovery and the MVN UDP stream need
+# Every service: the machine's mimic image (MIMIC_IMAGE from its env file: mimic-operator or
+# mimic-robot, docker/Dockerfile targets; default the full image), host networking (DDS discovery and the MVN UDP stream need
 # the machine's own interfaces; a bridged container's multicast never leaves the machine), DDS
 # settings from the env file through docker/entrypoint.sh. There is no depends_on: the processes
 # find each other by DDS discovery in any start order, also across the two machines.

@@ -1,11 +1,17 @@
-# mimic: one image with every component; compose (deploy/) picks the process per service.
-#   build (context = the repository root):  docker build -f docker/Dockerfile -t mimic:latest .
-#   podman works the same:                  podman build -f docker/Dockerfile -t mimic:latest .
+# mimic images: one build, three runtime targets; compose (deploy/) picks the process per service.
+#   docker build -f docker/Dockerfile --target operator -t localhost/mimic-operator:latest .
+#   docker build -f docker/Dockerfile --target robot    -t localhost/mimic-robot:latest .
+#   docker build -f docker/Dockerfile                   -t localhost/mimic:latest .   # full
+#   (context = the repository root; podman build takes the same arguments)
 # Stage "build" installs the -dev packages (scripts/deps.sh, build profile), builds mimic in
-# Release without tests and installs it to /opt/mimic. Stage "runtime" is a fresh debian:bookworm
-# with only the shared libraries those executables link (docker/runtime-packages.sh) plus the ones
-# they load at run time, the robot profiles, shipped configs, the recorded CMU motion, Fast DDS's
-# discovery server and the entry point that applies the deployment's DDS settings.
+# Release without tests, installs it and stages each target (docker/stage.sh): the target's
+# executables plus the Debian packages owning the shared libraries they link or dlopen. The
+# runtime targets are a fresh debian:bookworm with only those, the robot profiles, shipped
+# configs, the recorded CMU motion, Fast DDS's discovery server and the entry point that applies
+# the deployment's DDS settings:
+#   operator  suit / replay gateway, retargeter, viewer, RGB-D + pose, headset, gamepads, tools
+#   robot     safety filter, robot adapter (simulated robot + camera), stereo splitter, tools
+#   full      everything, also camera_gateway (OpenCV videoio: ffmpeg, GStreamer, GDAL)
 ARG BASE=debian:bookworm
 
 FROM ${BASE} AS build
@@ -20,25 +26,37 @@ RUN cmake -S /src -B /build -G Ninja -DCMAKE_BUILD_TYPE=Release -DMIMIC_BUILD_TE
  && cmake --install /build --strip \
  && cp /usr/bin/fast-discovery-server /opt/mimic/bin/ \
  && install -m 0755 /src/docker/entrypoint.sh /opt/mimic/bin/mimic-entrypoint \
- && /src/docker/runtime-packages.sh /opt/mimic/bin > /opt/mimic/share/mimic/runtime-packages.txt \
+ && install -m 0755 /src/docker/install-runtime.sh /opt/mimic/share/mimic/install-runtime.sh \
  && mkdir -p /opt/mimic/share/mimic/motion \
  && cp /usr/share/assimp/models/BVH/01_01.bvh /usr/share/assimp/models/BVH/01_nn.bvh.source.txt \
-       /opt/mimic/share/mimic/motion/
+       /opt/mimic/share/mimic/motion/ \
+ && for t in operator robot full; do /src/docker/stage.sh "$t" /opt/mimic "/stage/$t"; done
 
-FROM ${BASE} AS runtime
-ENV DEBIAN_FRONTEND=noninteractive
-COPY --from=build /opt/mimic /opt/mimic
-# libosmesa6: the simulated robot's offscreen camera (loaded with dlopen, so not in the list)
-RUN apt-get update -qq \
- && xargs -a /opt/mimic/share/mimic/runtime-packages.txt apt-get install -y -qq --no-install-recommends libosmesa6 \
- && rm -rf /var/lib/apt/lists/* /var/cache/apt/*.bin /usr/share/doc/* /usr/share/man/* \
- && mkdir -p /usr/share/assimp/models/BVH \
- && ln -s /opt/mimic/share/mimic/motion/01_01.bvh /usr/share/assimp/models/BVH/01_01.bvh \
- && useradd --system --create-home --home-dir /var/lib/mimic mimic
-ENV PATH=/opt/mimic/bin:$PATH \
+# What every target shares: the user, paths, the entry point.
+FROM ${BASE} AS runtime-base
+ENV DEBIAN_FRONTEND=noninteractive \
+    PATH=/opt/mimic/bin:$PATH \
     MIMIC_ROBOTS_DIR=/opt/mimic/share/mimic/robots
-USER mimic
+RUN useradd --system --create-home --home-dir /var/lib/mimic mimic \
+ && mkdir -p /usr/share/assimp/models/BVH \
+ && ln -s /opt/mimic/share/mimic/motion/01_01.bvh /usr/share/assimp/models/BVH/01_01.bvh
 WORKDIR /var/lib/mimic
 # DDS settings from the environment (docker/entrypoint.sh); every executable answers --help
 ENTRYPOINT ["/opt/mimic/bin/mimic-entrypoint"]
 CMD ["mimic", "--help"]
+
+FROM runtime-base AS operator
+COPY --from=build /stage/operator /opt/mimic
+RUN /opt/mimic/share/mimic/install-runtime.sh
+USER mimic
+
+FROM runtime-base AS robot
+COPY --from=build /stage/robot /opt/mimic
+RUN /opt/mimic/share/mimic/install-runtime.sh
+USER mimic
+
+# last, so a plain `docker build` gives the full image
+FROM runtime-base AS full
+COPY --from=build /stage/full /opt/mimic
+RUN /opt/mimic/share/mimic/install-runtime.sh
+USER mimic

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Prints the Debian packages that provide the shared libraries the executables in DIR link
 # directly (ELF NEEDED entries), one per line; apt pulls their own dependencies. The runtime stage
-# of docker/Dockerfile installs exactly these plus the libraries loaded with dlopen (no -dev).
+# of docker/Dockerfile installs exactly these (docker/stage.sh adds the ones loaded with dlopen).
 #   docker/runtime-packages.sh /opt/mimic/bin
 set -euo pipefail
 dir="${1:?usage: runtime-packages.sh DIR}"

@@ -45,6 +45,8 @@ command -v iptables >/dev/null || echo "warning: iptables missing: loss variants
 DDSPERF=$(command -v ddsperf || true)
 [ -n "$DDSPERF" ] || echo "warning: ddsperf missing (cyclonedds-tools): the report says so" >&2
 
+# shellcheck source=netns.sh
+source "$(dirname "$0")/netns.sh"
 OP=mimic_lat_op RB=mimic_lat_rb OPA=10.79.0.1 RBA=10.79.0.2
 mkdir -p "$OUT"
 OUT=$(cd "$OUT" && pwd)
@@ -62,30 +64,20 @@ stop_pids() {
   pids=()
 }
 rules() {  # add|del
-  local op=-A; [ "$1" = del ] && op=-D
-  ip netns exec "$RB" iptables $op INPUT -i mlat_rb -m statistic --mode random --probability 0.05 -j DROP 2>/dev/null || true
-  ip netns exec "$OP" iptables $op INPUT -i mlat_op -m statistic --mode random --probability 0.05 -j DROP 2>/dev/null || true
+  local f=netns_loss; [ "$1" = del ] && f=netns_loss_clear
+  $f "$RB" mlat_rb 0.05 2>/dev/null || true
+  $f "$OP" mlat_op 0.05 2>/dev/null || true
 }
 cleanup() {
   stop_pids
   if ip netns list | grep -qw "$OP"; then rules del; fi
-  ip netns del "$OP" 2>/dev/null || true
-  ip netns del "$RB" 2>/dev/null || true
+  netns_pair_down "$OP" "$RB"
 }
 trap 'cleanup; echo "logs: $LOGS"' EXIT
 trap 'exit 130' INT TERM
 cleanup
 step "namespaces $OP ($OPA) and $RB ($RBA), veth mlat_op/mlat_rb"
-ip netns add "$OP"
-ip netns add "$RB"
-ip link add mlat_op type veth peer name mlat_rb
-ip link set mlat_op netns "$OP"
-ip link set mlat_rb netns "$RB"
-ip -n "$OP" addr add $OPA/24 dev mlat_op
-ip -n "$RB" addr add $RBA/24 dev mlat_rb
-for ns in "$OP" "$RB"; do ip -n "$ns" link set lo up; done
-ip -n "$OP" link set mlat_op up
-ip -n "$RB" link set mlat_rb up
+netns_pair_up "$OP" "$RB" mlat_op mlat_rb "$OPA" "$RBA"
 
 cyclone_xml() {  # own address -> file
   local f=$LOGS/cyclone_$1.xml

@@ -15,10 +15,11 @@
 # /var/tmp/mimic-deploy); the debian:bookworm base is made with debootstrap and imported once.
 #
 #   tests/deploy/compose_netns.sh [--seconds S] [--dds-operator P] [--dds-robot P] [--no-build]
-#                                 [--jobs N] [--out DIR] [--purge]
+#                                 [--full] [--jobs N] [--out DIR] [--purge]
 #     --dds-operator / --dds-robot   a deploy/dds profile per side (default fast-unicast both;
 #                                    e.g. --dds-robot cyclone-unicast for mixed vendors)
-#     --no-build                     reuse the image already in the test's storage
+#     --no-build                     reuse the images already in the test's storage
+#     --full                         also build the full image (every executable) and report its size
 #     --purge                        remove the test's image storage and base rootfs, then exit
 #
 # Success: both compose projects come up; the robot (in its namespace) receives joint commands
@@ -29,13 +30,16 @@
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 ROOT=$(pwd)
-SECONDS_OF_MOTION=20 DDS_OP=fast-unicast DDS_RB=fast-unicast BUILD=1 JOBS=0 OUT=out/deploy PURGE=0
+# shellcheck source=../../scripts/netns.sh
+source scripts/netns.sh
+SECONDS_OF_MOTION=20 DDS_OP=fast-unicast DDS_RB=fast-unicast BUILD=1 JOBS=0 OUT=out/deploy PURGE=0 FULL=0
 while [ $# -gt 0 ]; do
   case "$1" in
     --seconds) SECONDS_OF_MOTION="$2"; shift 2 ;;
     --dds-operator) DDS_OP="$2"; shift 2 ;;
     --dds-robot) DDS_RB="$2"; shift 2 ;;
     --no-build) BUILD=0; shift ;;
+    --full) FULL=1; shift ;;
     --jobs) JOBS="$2"; shift 2 ;;
     --out) OUT="$2"; shift 2 ;;
     --purge) PURGE=1; shift ;;
@@ -53,7 +57,9 @@ done
 
 WORK=/var/tmp/mimic-deploy RUN=/run/mimic-deploy
 export CONTAINERS_CONF="$ROOT/tests/deploy/containers.conf" CONTAINERS_STORAGE_CONF="$ROOT/tests/deploy/storage.conf"
-IMAGE=localhost/mimic:latest BASE=docker.io/library/debian:bookworm
+# the images the shipped example env files name (MIMIC_IMAGE)
+OP_IMAGE=$(sed -n 's/^MIMIC_IMAGE=//p' deploy/operator.env.example) RB_IMAGE=$(sed -n 's/^MIMIC_IMAGE=//p' deploy/robot.env.example)
+FULL_IMAGE=localhost/mimic:latest BASE=docker.io/library/debian:bookworm
 if [ "$PURGE" = 1 ]; then
   podman system reset --force >/dev/null 2>&1 || true
   rm -rf "$WORK" "$RUN"
@@ -84,8 +90,7 @@ cleanup() {
   # containers the API services could not stop (there should be none)
   left=$(podman ps -a -q --filter label=com.docker.compose.project=mimic-op --filter label=com.docker.compose.project=mimic-rb)
   [ -n "$left" ] && podman rm -f $left >/dev/null 2>&1
-  ip netns del "$OP" 2>/dev/null
-  ip netns del "$RB" 2>/dev/null
+  netns_pair_down "$OP" "$RB"
   rm -f "$RUN"/op.sock "$RUN"/rb.sock
 }
 trap cleanup EXIT
@@ -111,33 +116,29 @@ else
   log "base image $BASE present"
 fi
 
-# ---- the image, from the unchanged Dockerfile --------------------------------------------
+# ---- the images, from the unchanged Dockerfile: one build stage, a runtime target per side ----
 BUILD_SECONDS=0
-if [ "$BUILD" = 1 ] || ! podman image exists "$IMAGE"; then
-  log "podman build -f docker/Dockerfile (log: $OUT/build.log)"
-  t=$(date +%s)
-  podman build --network host --build-arg JOBS="$JOBS" -f docker/Dockerfile -t "$IMAGE" . >"$OUT/build.log" 2>&1 \
-    || { tail -30 "$OUT/build.log"; exit 1; }
-  BUILD_SECONDS=$(( $(date +%s) - t ))
-  log "image built in ${BUILD_SECONDS} s"
-fi
+targets=("operator $OP_IMAGE" "robot $RB_IMAGE")
+[ "$FULL" = 1 ] && targets+=("full $FULL_IMAGE")
+for tt in "${targets[@]}"; do
+  read -r target image <<<"$tt"
+  if [ "$BUILD" = 1 ] || ! podman image exists "$image"; then
+    log "podman build --target $target -t $image (log: $OUT/build-$target.log)"
+    t=$(date +%s)
+    podman build --network host --build-arg JOBS="$JOBS" --target "$target" -f docker/Dockerfile -t "$image" . \
+      >"$OUT/build-$target.log" 2>&1 || { tail -30 "$OUT/build-$target.log"; exit 1; }
+    BUILD_SECONDS=$(( BUILD_SECONDS + $(date +%s) - t ))
+    log "$target image built in $(( $(date +%s) - t )) s"
+  fi
+done
 image_mb() { podman image inspect --format '{{.Size}}' "$1" | awk '{printf "%.0f", $1 / 1e6}'; }
-IMAGE_MB=$(image_mb "$IMAGE") BASE_MB=$(image_mb "$BASE")
-log "image $IMAGE: ${IMAGE_MB} MB (base $BASE: ${BASE_MB} MB)"
+OP_MB=$(image_mb "$OP_IMAGE") RB_MB=$(image_mb "$RB_IMAGE") BASE_MB=$(image_mb "$BASE") FULL_MB=0
+[ "$FULL" = 1 ] && FULL_MB=$(image_mb "$FULL_IMAGE")
+log "images: $OP_IMAGE ${OP_MB} MB, $RB_IMAGE ${RB_MB} MB$([ "$FULL" = 1 ] && echo ", $FULL_IMAGE ${FULL_MB} MB") (base $BASE: ${BASE_MB} MB)"
 
 # ---- two hosts -----------------------------------------------------------------------------
-ip netns add "$OP"
-ip netns add "$RB"
-ip link add mdp_op type veth peer name mdp_rb
-ip link set mdp_op netns "$OP"
-ip link set mdp_rb netns "$RB"
-ip -n "$OP" addr add 10.81.0.1/24 dev mdp_op
-ip -n "$RB" addr add 10.81.0.2/24 dev mdp_rb
-for ns in "$OP" "$RB"; do ip -n "$ns" link set lo up; done
-ip -n "$OP" link set mdp_op up
-ip -n "$RB" link set mdp_rb up
-ip -n "$OP" route add 224.0.0.0/4 dev mdp_op   # multicast DDS profiles need a route on the link
-ip -n "$RB" route add 224.0.0.0/4 dev mdp_rb
+# multicast DDS profiles need a route on the link
+netns_pair_up "$OP" "$RB" mdp_op mdp_rb 10.81.0.1 10.81.0.2 multicast
 
 for side in op rb; do
   ns=$OP; [ "$side" = rb ] && ns=$RB
@@ -201,9 +202,10 @@ DOWN_SECONDS=$(awk -v a="$(date +%s.%N)" -v b="$T_DOWN" 'BEGIN{printf "%.1f", a-
 left=$(podman ps -a -q --filter label=com.docker.compose.project=mimic-op; podman ps -a -q --filter label=com.docker.compose.project=mimic-rb)
 
 # ---- verdict -------------------------------------------------------------------------------
-python3 - "$OUT" "$BUILD_SECONDS" "$BASE_SECONDS" "$IMAGE_MB" "$BASE_MB" "$RUN_SECONDS" "$DOWN_SECONDS" "$DDS_OP" "$DDS_RB" "${left:-}" <<'PY'
+python3 - "$OUT" "$BUILD_SECONDS" "$BASE_SECONDS" "$OP_MB" "$RB_MB" "$FULL_MB" "$BASE_MB" "$RUN_SECONDS" "$DOWN_SECONDS" \
+  "$DDS_OP" "$DDS_RB" "${left:-}" <<'PY'
 import json, os, sys
-out, build_s, base_s, image_mb, base_mb, run_s, down_s, dds_op, dds_rb, left = sys.argv[1:11]
+out, build_s, base_s, op_mb, rb_mb, full_mb, base_mb, run_s, down_s, dds_op, dds_rb, left = sys.argv[1:13]
 fails = []
 def load(p):
     try:
@@ -228,7 +230,8 @@ frames = viewer.get("frames_decoded", 0)
 if frames < 10: fails.append(f"the operator's viewer decoded {frames} camera frames from the robot host (< 10)")
 if left.strip(): fails.append("containers left after down: " + left.replace("\n", " "))
 result = {"passed": not fails, "failures": fails, "dds_operator": dds_op, "dds_robot": dds_rb,
-          "base_image_seconds": int(base_s), "build_seconds": int(build_s), "image_mb": int(image_mb),
+          "base_image_seconds": int(base_s), "build_seconds": int(build_s),
+          "image_mb": {"operator": int(op_mb), "robot": int(rb_mb), **({"full": int(full_mb)} if int(full_mb) else {})},
           "base_image_mb": int(base_mb), "run_seconds": int(run_s), "down_seconds": float(down_s),
           "body_samples_at_robot": body, "joint_commands": cmds, "joint_states": states, "violations": viol,
           "max_joint_motion_rad": round(moved, 3),

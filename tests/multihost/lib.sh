@@ -9,6 +9,9 @@
 #
 # Variables the caller may set before sourcing: BUILD (default build/release), MH_DOMAIN (77).
 
+# shellcheck source=../../scripts/netns.sh
+source "$(dirname "${BASH_SOURCE[0]}")/../../scripts/netns.sh"
+
 BUILD=${BUILD:-build/release}
 MH_DOMAIN=${MH_DOMAIN:-77}
 MH_OP=mimic_pl_op MH_RB=mimic_pl_rb
@@ -23,33 +26,17 @@ mh_log() { echo "-- [$(date +%T)] $*"; }
 
 mh_require_root() { [ "$(id -u)" -eq 0 ] || { echo "needs root (ip netns, iptables)" >&2; exit 2; }; }
 
-# mh_net_up: namespaces, veth link, addresses. (No multicast route is needed: both vendors set the
-# outgoing multicast interface from dds.interfaces.)
-mh_net_up() {
-  mh_net_down
-  ip netns add "$MH_OP"
-  ip netns add "$MH_RB"
-  ip link add mpl_op type veth peer name mpl_rb
-  ip link set mpl_op netns "$MH_OP"
-  ip link set mpl_rb netns "$MH_RB"
-  ip -n "$MH_OP" addr add "$MH_OP_IP/24" dev mpl_op
-  ip -n "$MH_RB" addr add "$MH_RB_IP/24" dev mpl_rb
-  local ns
-  for ns in "$MH_OP" "$MH_RB"; do ip -n "$ns" link set lo up; done
-  ip -n "$MH_OP" link set mpl_op up
-  ip -n "$MH_RB" link set mpl_rb up
-}
+# mh_net_up: namespaces, veth link, addresses (scripts/netns.sh). (No multicast route is needed:
+# both vendors set the outgoing multicast interface from dds.interfaces.)
+mh_net_up() { netns_pair_up "$MH_OP" "$MH_RB" mpl_op mpl_rb "$MH_OP_IP" "$MH_RB_IP"; }
 
 # Deleting a namespace removes its veth end (and so the peer) and the iptables rules inside it.
-mh_net_down() {
-  ip netns del "$MH_OP" 2>/dev/null || true
-  ip netns del "$MH_RB" 2>/dev/null || true
-}
+mh_net_down() { netns_pair_down "$MH_OP" "$MH_RB"; }
 
 # mh_loss P: drop a random fraction P of the packets arriving on each end of the link.
 mh_loss() {
-  ip netns exec "$MH_RB" iptables -A INPUT -i mpl_rb -m statistic --mode random --probability "$1" -j DROP
-  ip netns exec "$MH_OP" iptables -A INPUT -i mpl_op -m statistic --mode random --probability "$1" -j DROP
+  netns_loss "$MH_RB" mpl_rb "$1"
+  netns_loss "$MH_OP" mpl_op "$1"
 }
 mh_cut() { ip -n "$MH_OP" link set mpl_op down; mh_event link_down; }
 mh_restore() { ip -n "$MH_OP" link set mpl_op up; mh_event link_up; }
