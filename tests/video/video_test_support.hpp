@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "mimic/core/dds.hpp"
+#include "mimic/core/exec_path.hpp"
 #include "mimic/msg/all.hpp"
 #include "process.hpp"
 #include "test_env.hpp"
@@ -100,22 +101,8 @@ std::optional<T> wait_sample(dds::Reader<T>& r, const std::function<bool(const T
   return std::nullopt;
 }
 
-inline bool executable(const std::string& p) { return access(p.c_str(), X_OK) == 0; }
-
 // The first `name` on PATH (posix_spawn does not search it), or "".
-inline std::string find_on_path(const std::string& name) {
-  const char* path = std::getenv("PATH");
-  std::stringstream ss(path != nullptr ? path : "/usr/bin:/bin");
-  std::string dir;
-  while (std::getline(ss, dir, ':')) {
-    const std::string p = dir + "/" + name;
-    if (executable(p)) return p;
-  }
-  for (const char* d : {"/usr/bin/", "/usr/local/bin/", "/bin/"}) {
-    if (executable(std::string(d) + name)) return std::string(d) + name;
-  }
-  return "";
-}
+inline std::string find_on_path(const std::string& name) { return mimic::find_on_path(name).value_or(""); }
 
 // An Xvfb server on a free display number, owned (started and killed by PID) by the test.
 class Xvfb {

@@ -38,6 +38,7 @@
 
 #include "commands.hpp"
 #include "mimic/core/clock.hpp"
+#include "mimic/core/exec_path.hpp"
 #include "mimic/core/log.hpp"
 #include "mimic/core/runtime.hpp"
 #include "mimic/core/wakeup.hpp"
@@ -312,20 +313,6 @@ std::string ddsperf_xml(const DdsperfConfig& c) {
   d.multicast = false;
   return dds::cyclone_config_xml(d);
 }
-std::optional<std::string> find_on_path(const std::string& exe) {
-  auto executable = [](const std::string& p) {
-    struct stat st{};
-    return stat(p.c_str(), &st) == 0 && S_ISREG(st.st_mode) && access(p.c_str(), X_OK) == 0;
-  };
-  if (exe.find('/') != std::string::npos) return executable(exe) ? std::optional<std::string>(exe) : std::nullopt;
-  const char* path = std::getenv("PATH");
-  std::stringstream ss(path ? path : "/usr/bin:/bin");
-  std::string dir;
-  while (std::getline(ss, dir, ':'))
-    if (!dir.empty() && executable(dir + "/" + exe)) return dir + "/" + exe;
-  return std::nullopt;
-}
-
 // ddsperf prints, once a second per peer: "... size S mean Xus min Xus 50% Xus 90% Xus 99% Xus max Xus cnt N",
 // where the latency is half the round trip. The first window (discovery, warm-up) is dropped when
 // there are more; figures are the median of the windows' values x 2 (max: the largest).
