@@ -11,3 +11,26 @@ target_compile_definitions(latency_cli_test PRIVATE MIMIC_CLI_EXE="$<TARGET_FILE
   DDSPERF_EXE="${MIMIC_DDSPERF_EXE}" LATENCY_TEST_DIR="${CMAKE_CURRENT_BINARY_DIR}")
 add_dependencies(latency_cli_test mimic)
 gtest_discover_tests(latency_cli_test TEST_PREFIX "mimic_cli." PROPERTIES TIMEOUT 60 LABELS integration)
+
+# `mimic monitor` as a real process: bounded memory under load, latency figures from the stamps.
+add_executable(monitor_cli_test monitor_test.cpp)
+target_link_libraries(monitor_cli_test PRIVATE mimic_test_support nlohmann_json::nlohmann_json mimic_options)
+target_compile_definitions(monitor_cli_test PRIVATE MIMIC_CLI_EXE="$<TARGET_FILE:mimic>"
+  MONITOR_TEST_DIR="${CMAKE_CURRENT_BINARY_DIR}")
+add_dependencies(monitor_cli_test mimic)
+gtest_discover_tests(monitor_cli_test TEST_PREFIX "mimic_cli." PROPERTIES TIMEOUT 300 LABELS integration)
+
+# The monitor's bounded storage (tools/mimic/src/stage_stats.hpp, decimated_trace.hpp) as units.
+add_executable(stage_stats_test stage_stats_test.cpp)
+target_include_directories(stage_stats_test PRIVATE ${PROJECT_SOURCE_DIR}/tools/mimic/src)
+target_link_libraries(stage_stats_test PRIVATE GTest::gtest GTest::gtest_main mimic_options)
+gtest_discover_tests(stage_stats_test TEST_PREFIX "mimic_cli." PROPERTIES TIMEOUT 60 LABELS unit)
+
+# Benchmarks print figures and never assert on time; run by hand:
+#   build/<b>/tests/mimic_cli/stage_stats_bench
+if(MIMIC_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
+  add_executable(stage_stats_bench stage_stats_bench.cpp)
+  target_include_directories(stage_stats_bench PRIVATE ${PROJECT_SOURCE_DIR}/tools/mimic/src)
+  target_link_libraries(stage_stats_bench PRIVATE benchmark::benchmark mimic_options)
+endif()

@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "commands.hpp"
+#include "decimated_trace.hpp"
 #include "mimic/core/clock.hpp"
 #include "mimic/core/log.hpp"
 #include "mimic/core/runtime.hpp"
@@ -51,16 +52,17 @@ struct MonitorConfig {
 struct Stage {
   std::string topic;
   uint64_t received = 0;
-  std::vector<double> latency_us;  // publish stamp - source stamp, first sample of each source stamp
+  LogHistogram latency_us;  // publish stamp - source stamp, first sample of each source stamp (fixed size)
   FirstPerSource first;
   void add(int64_t source, int64_t publish) {
     ++received;
     // holding / periodic samples repeat the newest source stamp: only the first one is latency
-    if (first.accept(source) && publish >= source) latency_us.push_back(static_cast<double>(publish - source) * 1e-3);
+    if (first.accept(source) && publish >= source) latency_us.add(static_cast<double>(publish - source) * 1e-3);
   }
 };
 
-double pct(const std::vector<double>& v, double p) { return percentile(v, p); }
+// nearest rank within the histogram's error (0.39 % + 1 ns); p 100 = the exact max
+double pct(const LogHistogram& h, double p) { return h.percentile(p); }
 
 class MonitorNode {
  public:
@@ -158,9 +160,11 @@ class MonitorNode {
  private:
   void trace(const char* kind, const std::string& joint, double t, double q) {
     if (std::find(cfg_.plot_joints.begin(), cfg_.plot_joints.end(), joint) == cfg_.plot_joints.end()) return;
-    auto& tr = traces_[std::string(kind) + ":" + joint];
-    tr.first.push_back(t);
-    tr.second.push_back(q);
+    decimated_.try_emplace(std::string(kind) + ":" + joint, kTracePoints).first->second.add(t, q);
+  }
+  // write_plot() reads traces_: the decimated points of the whole run
+  void materialize_traces() {
+    for (const auto& [key, d] : decimated_) traces_[key] = d.points();
   }
 
   void check_command(const msg::JointCommand& c) {
@@ -191,7 +195,7 @@ class MonitorNode {
       const auto& s = stages_[i];
       std::printf("%-22s %9llu %7llu %10.1f %10.1f %10.1f\n", s.topic.c_str(), static_cast<unsigned long long>(s.received),
                   static_cast<unsigned long long>(gaps[i]), pct(s.latency_us, 50), pct(s.latency_us, 99),
-                  s.latency_us.empty() ? NAN : *std::max_element(s.latency_us.begin(), s.latency_us.end()));
+                  s.latency_us.max());
     }
     std::printf("limit violations: command position %llu, command velocity %llu, NaN commands %llu, robot state %llu "
                 "(beyond %.3f rad)\n",
@@ -218,7 +222,10 @@ class MonitorNode {
           drops += "  " + inst + "." + k.name() + " = " + std::to_string(k.value()) + "\n";
     std::printf("drops reported by the processes:%s\n%s", drops.empty() ? " none" : "", drops.c_str());
     if (!cfg_.summary_json.empty()) write_json(gaps, interventions);
-    if (!cfg_.plot_png.empty()) write_plot();
+    if (!cfg_.plot_png.empty()) {
+      materialize_traces();
+      write_plot();
+    }
     std::fflush(stdout);
     return StepResult::kDone;
   }
@@ -239,7 +246,7 @@ class MonitorNode {
       o << "    {\"topic\": \"" << s.topic << "\", \"samples\": " << s.received << ", \"gaps\": " << gaps[i]
         << ", \"latency_p50_us\": " << num(pct(s.latency_us, 50)) << ", \"latency_p99_us\": " << num(pct(s.latency_us, 99))
         << ", \"latency_max_us\": "
-        << num(s.latency_us.empty() ? NAN : *std::max_element(s.latency_us.begin(), s.latency_us.end())) << "}"
+        << num(s.latency_us.max()) << "}"
         << (i + 1 < stages_.size() ? "," : "") << "\n";
     }
     o << "  ],\n  \"violations\": {\"command_position\": " << position_violations_ << ", \"command_velocity\": "
@@ -298,7 +305,9 @@ class MonitorNode {
   std::unique_ptr<dds::Reader<msg::Health>> health_;
   Wakeup wakeup_;
   std::vector<Stage> stages_;
-  std::map<std::string, std::pair<std::vector<double>, std::vector<double>>> traces_;
+  static constexpr size_t kTracePoints = 4096;  // per "kind:joint" trace, whatever the run length
+  std::map<std::string, DecimatedTrace> decimated_;
+  std::map<std::string, std::pair<std::vector<double>, std::vector<double>>> traces_;  // filled at finish
   std::map<std::string, msg::Health> health_by_;
   std::optional<msg::SafetyStatus> last_status_;
   int max_code_ = 0;

@@ -1,0 +1,151 @@
+// `mimic monitor` as a real process over DDS: its memory stays bounded however long it runs (the
+// latency histogram and the decimated plot traces have a fixed size), and the latency figures of
+// its JSON summary still come from the stamps.
+#include <gtest/gtest.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+#include <csignal>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+#include <thread>
+
+#include "mimic/core/clock.hpp"
+#include "mimic/core/dds.hpp"
+#include "mimic/msg/all.hpp"
+#include "process.hpp"
+#include "test_env.hpp"
+
+namespace mimic {
+namespace {
+
+using nlohmann::json;
+using std::chrono::milliseconds;
+
+constexpr int kDomain = 232;  // this folder's DDS domains: 231, 232 (latency_test uses 231)
+
+std::string out_file(const std::string& name) {
+  return std::string(MONITOR_TEST_DIR) + "/" + test::topic_namespace() + "_" + name;
+}
+
+// VmRSS of a process in kB, -1 when unreadable.
+long rss_kb(pid_t pid) {
+  std::ifstream in("/proc/" + std::to_string(pid) + "/status");
+  std::string line;
+  while (std::getline(in, line))
+    if (line.rfind("VmRSS:", 0) == 0) return std::stol(line.substr(6));
+  return -1;
+}
+
+json read_json(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) return json();
+  try {
+    return json::parse(in);
+  } catch (...) {
+    return json();
+  }
+}
+
+bool file_nonempty(const std::string& p) {
+  struct stat st{};
+  return stat(p.c_str(), &st) == 0 && st.st_size > 0;
+}
+
+// The monitor is fed JointCommand samples of the four plotted joints as fast as it takes them. The
+// old monitor kept 8 bytes of latency and 4 x 16 bytes of plot points per sample (>= 21 MB for the
+// 300 000 samples between the two RSS readings); the bounded one grows by far less than the margin.
+// Progress is the monitor's own "commands" counter on mimic/health, so nothing depends on speed.
+// Both vendors: the RSS is flat (about 27-30 MB over 340 k samples here). Fast DDS readers used to
+// keep every cached sample at the type's maximum size (PREALLOCATED_WITH_REALLOC: ~28 KB for a
+// JointCommand), so with the monitor's 4096-deep queue the RSS rose in steps of up to 40 MB each
+// time the backlog reached a new high; the facade now sizes them to the data (DYNAMIC_REUSABLE).
+class MonitorProcess : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(MonitorProcess, MemoryStaysBoundedAndLatencyComesFromTheStamps) {
+  const std::string vendor = GetParam();
+  const std::string summary = out_file("monitor_" + vendor + ".json"), png = out_file("monitor_" + vendor + ".png");
+  std::remove(summary.c_str());
+  std::remove(png.c_str());
+  auto args = test::node_args(MIMIC_CLI_EXE, vendor, kDomain, test::topic_namespace(),
+                              {"--set", "summary_json=" + summary, "--set", "plot_png=" + png});
+  args.insert(args.begin() + 1, "monitor");  // `mimic monitor --set ...`
+  test::Process sut(args, {}, true);
+  ASSERT_TRUE(sut.started());
+  dds::DdsConfig cfg;
+  cfg.vendor = vendor;
+  cfg.domain_id = kDomain;
+  cfg.topic_namespace = test::topic_namespace();
+  auto p = dds::Participant::create(cfg, "monitor_test");
+  ASSERT_TRUE(p) << p.error().message;
+  auto command = (*p)->writer<msg::JointCommand>(
+      "robot/joint_command", dds::Qos{"load", dds::Qos::Reliability::best_effort, dds::Qos::Durability::volatile_, 64});
+  auto health = (*p)->reader<msg::Health>("mimic/health", dds::Qos::state_latched());
+  ASSERT_TRUE(command->wait_for_readers(1, milliseconds(15000))) << sut.output();
+
+  msg::JointCommand c;
+  c.robot("nao_v5");
+  c.names({"LShoulderPitch", "RShoulderPitch", "LElbowRoll", "HeadYaw"});
+  c.positions(std::vector<double>(4, 0.0));
+  c.velocities(std::vector<double>(4, 0.0));
+  const int64_t base = wall_now_ns() - 60'000'000'000LL;
+  uint64_t sent = 0, taken = 0;
+  // latency of sample i: 1000 + i % 1000 us, stamps set here (write_verbatim keeps the header)
+  auto publish_some = [&] {
+    for (int k = 0; k < 200; ++k, ++sent) {
+      const int64_t src = base + static_cast<int64_t>(sent) * 1000;
+      c.header().source_stamp_ns(src);
+      c.header().publish_stamp_ns(src + (1000 + static_cast<int64_t>(sent % 1000)) * 1000);
+      c.header().seq(sent + 1);
+      const double q = 0.5 * std::sin(static_cast<double>(sent) * 1e-3);
+      for (auto& x : c.positions()) x = q;
+      command->write_verbatim(c);
+    }
+    std::this_thread::sleep_for(milliseconds(1));
+    for (auto& h : health->take_all())
+      for (const auto& k : h.counters())
+        if (k.name() == "commands") taken = std::max<uint64_t>(taken, k.value());
+  };
+  auto feed_until = [&](uint64_t n) {
+    const int64_t deadline = mono_now_ns() + 120'000'000'000LL;
+    while (taken < n && mono_now_ns() < deadline) publish_some();
+    return taken >= n;
+  };
+  ASSERT_TRUE(feed_until(40'000)) << "monitor took only " << taken << " of " << sent << "\n" << sut.output();
+  const long warm = rss_kb(sut.pid());
+  ASSERT_TRUE(feed_until(340'000)) << "monitor took only " << taken << " of " << sent << "\n" << sut.output();
+  const long late = rss_kb(sut.pid());
+  ASSERT_GT(warm, 0);
+  ASSERT_GT(late, 0);
+  std::printf("monitor VmRSS: %ld kB after %d samples, %ld kB after %llu (+%ld kB)\n", warm, 40'000, late,
+              static_cast<unsigned long long>(taken), late - warm);
+  EXPECT_LT(late - warm, 8 * 1024) << "monitor memory grows with the run length";
+
+  sut.signal(SIGTERM);
+  const auto code = sut.wait(milliseconds(20000));
+  ASSERT_TRUE(code) << sut.output();
+  EXPECT_EQ(*code, 0) << sut.output();
+  const json j = read_json(summary);
+  ASSERT_TRUE(j.contains("stages")) << sut.output();
+  const json* st = nullptr;
+  for (const auto& s : j["stages"])
+    if (s["topic"] == "robot/joint_command") st = &s;
+  ASSERT_NE(st, nullptr);
+  EXPECT_GE((*st)["samples"].get<uint64_t>(), 340'000u);
+  // the latencies cycle through 1000..1999 us: nearest-rank p50 ~1500, p99 ~1990, max 1999 exactly,
+  // the first two within the histogram's error (0.4 %) plus a few samples lost on the way
+  EXPECT_NEAR((*st)["latency_p50_us"].get<double>(), 1500.0, 15.0) << st->dump();
+  EXPECT_NEAR((*st)["latency_p99_us"].get<double>(), 1990.0, 15.0) << st->dump();
+  EXPECT_DOUBLE_EQ((*st)["latency_max_us"].get<double>(), 1999.0) << st->dump();
+  EXPECT_TRUE(file_nonempty(png)) << sut.output();
+}
+
+INSTANTIATE_TEST_SUITE_P(Vendors, MonitorProcess, ::testing::Values("cyclone", "fast"),
+                         [](const ::testing::TestParamInfo<std::string>& p) { return p.param; });
+
+}  // namespace
+}  // namespace mimic
