@@ -199,7 +199,7 @@ class FastBackend final : public Participant::Backend {
     fdds::Topic* t = core_->topic(ts, topic);
     fdds::DataWriterQos wq = fdds::DATAWRITER_QOS_DEFAULT;
     apply_qos(qos, wq.reliability(), wq.durability(), wq.history());
-    wq.endpoint().history_memory_policy = frtps::PREALLOCATED_WITH_REALLOC_MEMORY_MODE;
+    wq.endpoint().history_memory_policy = frtps::DYNAMIC_REUSABLE_MEMORY_MODE;
     wq.data_sharing().off();
     // Synchronous publication keeps latency low; large samples are fragmented by the transport.
     wq.publish_mode().kind = fdds::SYNCHRONOUS_PUBLISH_MODE;
@@ -214,7 +214,7 @@ class FastBackend final : public Participant::Backend {
     fdds::Topic* t = core_->topic(ts, topic);
     fdds::DataReaderQos rq = fdds::DATAREADER_QOS_DEFAULT;
     apply_qos(qos, rq.reliability(), rq.durability(), rq.history());
-    rq.endpoint().history_memory_policy = frtps::PREALLOCATED_WITH_REALLOC_MEMORY_MODE;
+    rq.endpoint().history_memory_policy = frtps::DYNAMIC_REUSABLE_MEMORY_MODE;
     rq.data_sharing().off();
     auto reader = std::make_unique<FastReader>(core_, std::move(signal));
     reader->r_ = core_->subscriber_->create_datareader(t, rq, reader.get(),
