@@ -13,6 +13,7 @@
 #include "mimic/core/clock.hpp"
 #include "mimic/core/dds.hpp"
 #include "mimic/msg/all.hpp"
+#include "json_file.hpp"
 #include "process.hpp"
 #include "test_env.hpp"
 
@@ -40,15 +41,7 @@ std::vector<std::string> latency(std::vector<std::string> extra) {
   return a;
 }
 
-json read_json(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) return json();
-  try {
-    return json::parse(in);
-  } catch (...) {
-    return json();
-  }
-}
+using cli_test::read_json;
 
 const json* find_hop(const json& j, const std::string& name) {
   if (!j.contains("hops")) return nullptr;

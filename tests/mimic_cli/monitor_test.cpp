@@ -17,6 +17,7 @@
 #include "mimic/core/clock.hpp"
 #include "mimic/core/dds.hpp"
 #include "mimic/msg/all.hpp"
+#include "json_file.hpp"
 #include "process.hpp"
 #include "test_env.hpp"
 
@@ -41,15 +42,7 @@ long rss_kb(pid_t pid) {
   return -1;
 }
 
-json read_json(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) return json();
-  try {
-    return json::parse(in);
-  } catch (...) {
-    return json();
-  }
-}
+using cli_test::read_json;
 
 bool file_nonempty(const std::string& p) {
   struct stat st{};
