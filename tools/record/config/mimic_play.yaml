@@ -23,5 +23,5 @@ step: false  # publish one message per line read on stdin (Enter key; 'q' quits)
 qos: command  # QoS profile of the writers (command = reliable, matches every volatile reader)
 restamp: false  # give each message a new header.seq / publish_stamp_ns (default: publish exactly as recorded)
 wait_for_readers_s: 0  # before playing, wait up to this long until every played topic has a matched reader
-start_delay_s: 0  # wait this long before the first message (after wait_for_readers_s), e.g. so that readers that just matched also finished matching the writers and the first samples are not repaired late
+start_delay_s: 0.25  # wait this long before the first message (after wait_for_readers_s), e.g. so that readers that just matched also finished matching the writers and the first samples are not repaired late
 progress_period_s: 1  # period of the progress line (0 = none)

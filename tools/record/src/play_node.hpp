@@ -42,7 +42,7 @@ class PlayNode {
     std::string qos = "command";
     bool restamp = false;
     double wait_for_readers_s = 0;
-    double start_delay_s = 0;
+    double start_delay_s = 0.25;
     double progress_period_s = 1.0;
     template <class V>
     void visit(V& v) {
