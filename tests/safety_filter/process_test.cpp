@@ -309,10 +309,17 @@ TEST(SafetyFilterProcessTest, StaleInputHoldsWithinTheConfiguredTimeThenGoesToTh
               stop_s * 1e3);
   RecordProperty("stale_stop_ms", std::to_string(stop_s * 1e3));
   EXPECT_LT(stop_s, 0.2 + 0.21 + 0.5) << "hold_after_s + v_max/a_max + generous scheduling";
+  // Once holding (the filter has long taken the last target; `from` may precede its last few
+  // targets on a loaded machine), every tick carries the newest target's source stamp.
+  int64_t newest = 0;
+  for (const auto& c : cmds) newest = std::max(newest, c.cmd.header().source_stamp_ns());
+  size_t ticks = 0;
   for (const auto& c : cmds) {
-    EXPECT_EQ(c.cmd.header().source_stamp_ns(), cmds.front().cmd.header().source_stamp_ns())
-        << "ticks carry the newest target's source stamp";
+    if (c.at_mono < hold_seen) continue;
+    ++ticks;
+    EXPECT_EQ(c.cmd.header().source_stamp_ns(), newest) << "ticks carry the newest target's source stamp";
   }
+  EXPECT_GT(ticks, 30u) << "commands while holding";
   // later: the safe posture
   const auto stale = rig.wait_status([](const msg::SafetyStatus& s) { return s.code() == msg::SAFETY_STALE; },
                                      milliseconds(5000));
