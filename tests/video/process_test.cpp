@@ -203,7 +203,9 @@ TEST(CameraGatewayTest, CameraThatStopsDeliveringIsReportedAsAnErrorAndReopened)
   {
     cv::VideoWriter w(clip, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 30, cv::Size(64, 48));
     ASSERT_TRUE(w.isOpened()) << "cannot write " << clip;
-    for (int i = 0; i < 10; ++i) w.write(cv::Mat(48, 64, CV_8UC3, cv::Scalar(i * 20, 100, 200)));
+    // long enough that the node takes some of each opening's frames: the device thread reads a file
+    // as fast as it decodes (a real camera paces it) and keeps only the newest frame
+    for (int i = 0; i < 300; ++i) w.write(cv::Mat(48, 64, CV_8UC3, cv::Scalar(i % 13 * 20, 100, 200)));
   }
   Probe probe(process_domain(), unique_namespace("unplug"));
   auto camera_in = probe.participant->reader<msg::ColorImage>("robot/camera", dds::Qos::video());
@@ -216,10 +218,11 @@ TEST(CameraGatewayTest, CameraThatStopsDeliveringIsReportedAsAnErrorAndReopened)
   EXPECT_NE(h->last_error().find("stopped delivering frames"), std::string::npos) << h->last_error();
   EXPECT_TRUE(running(camera));
   // Reopened: frames again, and the counters tell the story.
+  const uint64_t published_at_error = counter0(*h, "published");
   h = probe.wait_health("camera_gateway",
-                        [](const msg::Health& x) {
+                        [&](const msg::Health& x) {
                           return counter0(x, "reopen_attempts") >= 1 && counter0(x, "read_errors") >= 2 &&
-                                 counter0(x, "published") >= 15;
+                                 counter0(x, "published") > published_at_error;
                         },
                         milliseconds(10000));
   ASSERT_TRUE(h.has_value()) << probe.last_of("camera_gateway");
