@@ -55,8 +55,8 @@ bool file_nonempty(const std::string& p) {
 // Progress is the monitor's own "commands" counter on mimic/health, so nothing depends on speed.
 // Both vendors: the RSS is flat (about 27-30 MB over 340 k samples here). Fast DDS readers used to
 // keep every cached sample at the type's maximum size (PREALLOCATED_WITH_REALLOC: ~28 KB for a
-// JointCommand), so with the monitor's 4096-deep queue the RSS rose in steps of up to 40 MB each
-// time the backlog reached a new high; the facade now sizes them to the data (DYNAMIC_REUSABLE).
+// JointCommand), so the monitor's 4096-deep queue grew in 40 MB steps with its backlog; the facade
+// now sizes them to the data (DYNAMIC_REUSABLE, docs/dds.md).
 class MonitorProcess : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(MonitorProcess, MemoryStaysBoundedAndLatencyComesFromTheStamps) {
@@ -116,7 +116,13 @@ TEST_P(MonitorProcess, MemoryStaysBoundedAndLatencyComesFromTheStamps) {
   ASSERT_GT(late, 0);
   std::printf("monitor VmRSS: %ld kB after %d samples, %ld kB after %llu (+%ld kB)\n", warm, 40'000, late,
               static_cast<unsigned long long>(taken), late - warm);
+#if defined(__SANITIZE_ADDRESS__)
+  // ASan keeps freed memory in its quarantine (up to 256 MB), so RSS grows with any allocation
+  // churn: the comparison means something only in a normal build (the release run of this test).
+  std::printf("AddressSanitizer build: RSS not compared\n");
+#else
   EXPECT_LT(late - warm, 8 * 1024) << "monitor memory grows with the run length";
+#endif
 
   sut.signal(SIGTERM);
   const auto code = sut.wait(milliseconds(20000));
@@ -137,8 +143,16 @@ TEST_P(MonitorProcess, MemoryStaysBoundedAndLatencyComesFromTheStamps) {
   EXPECT_TRUE(file_nonempty(png)) << sut.output();
 }
 
+#if defined(__SANITIZE_ADDRESS__)
+// Fast DDS 2.9 fails AddressSanitizer's new-delete-type-mismatch check inside ~RTPSReader when the
+// monitor's readers are deleted after this load (64-byte object freed as 56; with either history
+// memory policy): a library defect, not mimic's; the Fast DDS variant runs in normal builds.
+INSTANTIATE_TEST_SUITE_P(Vendors, MonitorProcess, ::testing::Values("cyclone"),
+                         [](const ::testing::TestParamInfo<std::string>& p) { return p.param; });
+#else
 INSTANTIATE_TEST_SUITE_P(Vendors, MonitorProcess, ::testing::Values("cyclone", "fast"),
                          [](const ::testing::TestParamInfo<std::string>& p) { return p.param; });
+#endif
 
 }  // namespace
 }  // namespace mimic
