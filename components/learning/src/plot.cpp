@@ -3,11 +3,11 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <fstream>
 #include <limits>
-#include "mimic/core/png.hpp"
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
+
+#include "mimic/core/png.hpp"
 
 namespace mimic::learning {
 namespace {
@@ -322,37 +322,46 @@ Expected<void> Plot::write(const std::filesystem::path& path) const {
   return write_png_column(path, {&*r, 1});
 }
 
-Expected<std::vector<uint8_t>> encode_png_column(std::span<const Raster> panels) {
+namespace {
+
+// The panels one under the other as one RGB image.
+Expected<png::Image> stack_column(std::span<const Raster> panels) {
   if (panels.empty()) return fail("no plots to write");
-  int width = 0;
+  png::Image all;
+  all.channels = 3;
   size_t height = 0;
   for (const auto& p : panels) {
     if (p.width <= 0 || p.height <= 0 || p.rgb.size() != static_cast<size_t>(p.width) * static_cast<size_t>(p.height) * 3)
       return fail("a plot panel of " + std::to_string(p.width) + " x " + std::to_string(p.height) + " px has " +
                   std::to_string(p.rgb.size()) + " bytes");
-    width = std::max(width, p.width);
+    all.width = std::max(all.width, p.width);
     height += static_cast<size_t>(p.height);
   }
-  const size_t row = static_cast<size_t>(width) * 3;
-  std::vector<uint8_t> all(row * height, 255);  // narrower panels: white on the right
+  all.height = static_cast<int>(height);
+  const size_t row = all.stride();
+  all.pixels.assign(row * height, 255);  // narrower panels: white on the right
   size_t y = 0;
   for (const auto& p : panels) {
     const size_t prow = static_cast<size_t>(p.width) * 3;
     for (int r = 0; r < p.height; ++r)
-      std::copy_n(p.rgb.data() + static_cast<size_t>(r) * prow, prow, all.data() + (y + static_cast<size_t>(r)) * row);
+      std::copy_n(p.rgb.data() + static_cast<size_t>(r) * prow, prow, all.pixels.data() + (y + static_cast<size_t>(r)) * row);
     y += static_cast<size_t>(p.height);
   }
-  return png::encode({all.data(), width, static_cast<int>(height), row, 3, 8});
+  return all;
+}
+
+}  // namespace
+
+Expected<std::vector<uint8_t>> encode_png_column(std::span<const Raster> panels) {
+  auto all = stack_column(panels);
+  if (!all) return fail(all.error().message);
+  return png::encode(all->view());
 }
 
 Expected<void> write_png_column(const std::filesystem::path& path, std::span<const Raster> panels) {
-  auto bytes = encode_png_column(panels);
-  if (!bytes) return fail("'" + path.string() + "': " + bytes.error().message);
-  std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  if (!out) return fail("cannot write '" + path.string() + "'");
-  out.write(reinterpret_cast<const char*>(bytes->data()), static_cast<std::streamsize>(bytes->size()));
-  if (!out) return fail("cannot write '" + path.string() + "'");
-  return {};
+  auto all = stack_column(panels);
+  if (!all) return fail("'" + path.string() + "': " + all.error().message);
+  return png::write_file(path, all->view());
 }
 
 }  // namespace mimic::learning

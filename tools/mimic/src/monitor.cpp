@@ -162,10 +162,6 @@ class MonitorNode {
     if (std::find(cfg_.plot_joints.begin(), cfg_.plot_joints.end(), joint) == cfg_.plot_joints.end()) return;
     decimated_.try_emplace(std::string(kind) + ":" + joint, kTracePoints).first->second.add(t, q);
   }
-  // write_plot() reads traces_: the decimated points of the whole run
-  void materialize_traces() {
-    for (const auto& [key, d] : decimated_) traces_[key] = d.points();
-  }
 
   void check_command(const msg::JointCommand& c) {
     for (size_t k = 0; k < c.names().size() && k < c.positions().size(); ++k) {
@@ -222,10 +218,7 @@ class MonitorNode {
           drops += "  " + inst + "." + k.name() + " = " + std::to_string(k.value()) + "\n";
     std::printf("drops reported by the processes:%s\n%s", drops.empty() ? " none" : "", drops.c_str());
     if (!cfg_.summary_json.empty()) write_json(gaps, interventions);
-    if (!cfg_.plot_png.empty()) {
-      materialize_traces();
-      write_plot();
-    }
+    if (!cfg_.plot_png.empty()) write_plot();
     std::fflush(stdout);
     return StepResult::kDone;
   }
@@ -271,12 +264,14 @@ class MonitorNode {
       p.set_title(j + ": operator target vs robot").set_x_label("time [s]").set_y_label("rad");
       const auto& jt = profile_->joints()[*profile_->index(j)];
       for (const char* kind : {"target", "command", "robot"}) {
-        auto it = traces_.find(std::string(kind) + ":" + j);
+        auto it = decimated_.find(std::string(kind) + ":" + j);
+        if (it == decimated_.end()) continue;
+        const auto [ts, qs] = it->second.points();  // the whole run, decimated
         const std::string k = kind;
-        if (it != traces_.end() && !it->second.first.empty())
+        if (!ts.empty())
           p.add_series(k == "target" ? "retargeted operator (joint_target)"
                                      : (k == "command" ? "safety filter (joint_command)" : "robot (joint_state)"),
-                       it->second.first, it->second.second);
+                       ts, qs);
       }
       learning::SeriesStyle dashed;
       dashed.line = learning::LineStyle::kDashed;
@@ -306,8 +301,7 @@ class MonitorNode {
   Wakeup wakeup_;
   std::vector<Stage> stages_;
   static constexpr size_t kTracePoints = 4096;  // per "kind:joint" trace, whatever the run length
-  std::map<std::string, DecimatedTrace> decimated_;
-  std::map<std::string, std::pair<std::vector<double>, std::vector<double>>> traces_;  // filled at finish
+  std::map<std::string, DecimatedTrace> decimated_;  // "kind:joint" -> plot points
   std::map<std::string, msg::Health> health_by_;
   std::optional<msg::SafetyStatus> last_status_;
   int max_code_ = 0;
