@@ -8,7 +8,9 @@
 # executables plus the Debian packages owning the shared libraries they link or dlopen. The
 # runtime targets are a fresh debian:bookworm with only those, the robot profiles, shipped
 # configs, the recorded CMU motion, Fast DDS's discovery server and the entry point that applies
-# the deployment's DDS settings:
+# the deployment's DDS settings (docker/stage-tree.sh). A host that has built mimic already skips
+# the compile: stage its install tree with docker/stage-tree.sh and pass that folder as the build
+# stage, `--build-context build=DIR` (podman >= 4.3, docker buildx); tests/deploy --from-build.
 #   operator  suit / replay gateway, retargeter, viewer, RGB-D + pose, headset, gamepads, tools
 #   robot     safety filter, robot adapter (simulated robot + camera), stereo splitter, tools
 #   full      everything, also camera_gateway (OpenCV videoio: ffmpeg, GStreamer, GDAL)
@@ -24,13 +26,7 @@ RUN cmake -S /src -B /build -G Ninja -DCMAKE_BUILD_TYPE=Release -DMIMIC_BUILD_TE
       -DMIMIC_BUILD_BENCH=OFF -DCMAKE_INSTALL_PREFIX=/opt/mimic \
  && if [ "$JOBS" -gt 0 ]; then cmake --build /build -j "$JOBS"; else cmake --build /build; fi \
  && cmake --install /build --strip \
- && cp /usr/bin/fast-discovery-server /opt/mimic/bin/ \
- && install -m 0755 /src/docker/entrypoint.sh /opt/mimic/bin/mimic-entrypoint \
- && install -m 0755 /src/docker/install-runtime.sh /opt/mimic/share/mimic/install-runtime.sh \
- && mkdir -p /opt/mimic/share/mimic/motion \
- && cp /usr/share/assimp/models/BVH/01_01.bvh /usr/share/assimp/models/BVH/01_nn.bvh.source.txt \
-       /opt/mimic/share/mimic/motion/ \
- && for t in operator robot full; do /src/docker/stage.sh "$t" /opt/mimic "/stage/$t"; done
+ && /src/docker/stage-tree.sh /src /opt/mimic /
 
 # What every target shares: the user, paths, the entry point.
 FROM ${BASE} AS runtime-base

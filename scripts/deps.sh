@@ -39,6 +39,12 @@ TEST_PACKAGES=(
   # the containerised deployment test (tests/deploy): podman + runc, compose v1, a local base image
   podman runc docker-compose debootstrap
 )
+# Node.js + npm: tests/record decodes recordings with Foxglove's npm libraries (pinned by
+# tests/record/foxglove/package-lock.json). A Node.js that is already there (e.g. NodeSource's,
+# which bundles npm) is used as it is; Debian's packages otherwise.
+if ! command -v node >/dev/null || ! command -v npm >/dev/null; then
+  TEST_PACKAGES+=(nodejs npm)
+fi
 case "${MIMIC_DEPS:-all}" in
   build) ;;
   all) PACKAGES+=("${TEST_PACKAGES[@]}") ;;

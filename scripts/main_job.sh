@@ -15,7 +15,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 B=build/release
-[ -x "$B/tools/mimic/mimic" ] || scripts/build.sh release
+[ -x "$B/tools/mimic/mimic" ] || scripts/build.sh release mimic_executables
 SECONDS_OF_MOTION="${MAIN_JOB_SECONDS:-20}"
 DOMAIN="${MIMIC_DOMAIN:-42}"
 BACKEND="${MAIN_JOB_BACKEND:-mujoco}"

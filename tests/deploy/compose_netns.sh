@@ -15,11 +15,15 @@
 # /var/tmp/mimic-deploy); the debian:bookworm base is made with debootstrap and imported once.
 #
 #   tests/deploy/compose_netns.sh [--seconds S] [--dds-operator P] [--dds-robot P] [--no-build]
-#                                 [--full] [--jobs N] [--out DIR] [--purge]
+#                                 [--full] [--jobs N] [--from-build DIR] [--out DIR] [--purge]
 #     --dds-operator / --dds-robot   a deploy/dds profile per side (default fast-unicast both;
 #                                    e.g. --dds-robot cyclone-unicast for mixed vendors)
 #     --no-build                     reuse the images already in the test's storage
 #     --full                         also build the full image (every executable) and report its size
+#     --from-build DIR               take the executables from this CMake build tree (e.g. build/release,
+#                                    already built): `cmake --install` + docker/stage-tree.sh on the host,
+#                                    given to the Dockerfile as its build stage (--build-context build=);
+#                                    the runtime targets are the same, the in-image compile is skipped
 #     --purge                        remove the test's image storage and base rootfs, then exit
 #
 # Success: both compose projects come up; the robot (in its namespace) receives joint commands
@@ -32,7 +36,7 @@ cd "$(dirname "$0")/../.."
 ROOT=$(pwd)
 # shellcheck source=../../scripts/netns.sh
 source scripts/netns.sh
-SECONDS_OF_MOTION=20 DDS_OP=fast-unicast DDS_RB=fast-unicast BUILD=1 JOBS=0 OUT=out/deploy PURGE=0 FULL=0
+SECONDS_OF_MOTION=20 DDS_OP=fast-unicast DDS_RB=fast-unicast BUILD=1 JOBS=0 FROM_BUILD= OUT=out/deploy PURGE=0 FULL=0
 while [ $# -gt 0 ]; do
   case "$1" in
     --seconds) SECONDS_OF_MOTION="$2"; shift 2 ;;
@@ -41,9 +45,10 @@ while [ $# -gt 0 ]; do
     --no-build) BUILD=0; shift ;;
     --full) FULL=1; shift ;;
     --jobs) JOBS="$2"; shift 2 ;;
+    --from-build) FROM_BUILD="$2"; shift 2 ;;
     --out) OUT="$2"; shift 2 ;;
     --purge) PURGE=1; shift ;;
-    -h|--help) sed -n 2,29p "$0"; exit 0 ;;
+    -h|--help) sed -n 2,33p "$0"; exit 0 ;;
     *) echo "unknown option $1 (--help)" >&2; exit 2 ;;
   esac
 done
@@ -117,7 +122,19 @@ else
 fi
 
 # ---- the images, from the unchanged Dockerfile: one build stage, a runtime target per side ----
-BUILD_SECONDS=0
+BUILD_SECONDS=0 STAGE_SECONDS=0
+build_context=()
+if [ -n "$FROM_BUILD" ] && { [ "$BUILD" = 1 ] || ! podman image exists "$OP_IMAGE" || ! podman image exists "$RB_IMAGE"; }; then
+  [ -x "$FROM_BUILD/tools/mimic/mimic" ] || { echo "compose_netns.sh: $FROM_BUILD has no built mimic (scripts/build.sh release)" >&2; exit 2; }
+  t=$(date +%s)
+  rm -rf "$WORK/prebuilt"
+  cmake --install "$FROM_BUILD" --prefix "$WORK/prebuilt/opt/mimic" --strip >"$OUT/install.log" 2>&1 \
+    || { tail -20 "$OUT/install.log"; exit 1; }
+  docker/stage-tree.sh "$ROOT" "$WORK/prebuilt/opt/mimic" "$WORK/prebuilt" 2>&1 | sed 's/^/  /'
+  build_context=(--build-context "build=$WORK/prebuilt")
+  STAGE_SECONDS=$(( $(date +%s) - t ))
+  log "staged $FROM_BUILD's install tree in ${STAGE_SECONDS} s (the images' build stage)"
+fi
 targets=("operator $OP_IMAGE" "robot $RB_IMAGE")
 [ "$FULL" = 1 ] && targets+=("full $FULL_IMAGE")
 for tt in "${targets[@]}"; do
@@ -125,7 +142,7 @@ for tt in "${targets[@]}"; do
   if [ "$BUILD" = 1 ] || ! podman image exists "$image"; then
     log "podman build --target $target -t $image (log: $OUT/build-$target.log)"
     t=$(date +%s)
-    podman build --network host --build-arg JOBS="$JOBS" --target "$target" -f docker/Dockerfile -t "$image" . \
+    podman build --network host --build-arg JOBS="$JOBS" "${build_context[@]}" --target "$target" -f docker/Dockerfile -t "$image" . \
       >"$OUT/build-$target.log" 2>&1 || { tail -30 "$OUT/build-$target.log"; exit 1; }
     BUILD_SECONDS=$(( BUILD_SECONDS + $(date +%s) - t ))
     log "$target image built in $(( $(date +%s) - t )) s"
@@ -202,7 +219,7 @@ DOWN_SECONDS=$(awk -v a="$(date +%s.%N)" -v b="$T_DOWN" 'BEGIN{printf "%.1f", a-
 left=$(podman ps -a -q --filter label=com.docker.compose.project=mimic-op; podman ps -a -q --filter label=com.docker.compose.project=mimic-rb)
 
 # ---- verdict -------------------------------------------------------------------------------
-python3 - "$OUT" "$BUILD_SECONDS" "$BASE_SECONDS" "$OP_MB" "$RB_MB" "$FULL_MB" "$BASE_MB" "$RUN_SECONDS" "$DOWN_SECONDS" \
+STAGE_SECONDS=$STAGE_SECONDS FROM_BUILD="$FROM_BUILD" python3 - "$OUT" "$BUILD_SECONDS" "$BASE_SECONDS" "$OP_MB" "$RB_MB" "$FULL_MB" "$BASE_MB" "$RUN_SECONDS" "$DOWN_SECONDS" \
   "$DDS_OP" "$DDS_RB" "${left:-}" <<'PY'
 import json, os, sys
 out, build_s, base_s, op_mb, rb_mb, full_mb, base_mb, run_s, down_s, dds_op, dds_rb, left = sys.argv[1:13]
@@ -231,6 +248,7 @@ if frames < 10: fails.append(f"the operator's viewer decoded {frames} camera fra
 if left.strip(): fails.append("containers left after down: " + left.replace("\n", " "))
 result = {"passed": not fails, "failures": fails, "dds_operator": dds_op, "dds_robot": dds_rb,
           "base_image_seconds": int(base_s), "build_seconds": int(build_s),
+          "stage_seconds": int(os.environ["STAGE_SECONDS"]), "built_from": os.environ["FROM_BUILD"] or "Dockerfile build stage",
           "image_mb": {"operator": int(op_mb), "robot": int(rb_mb), **({"full": int(full_mb)} if int(full_mb) else {})},
           "base_image_mb": int(base_mb), "run_seconds": int(run_s), "down_seconds": float(down_s),
           "body_samples_at_robot": body, "joint_commands": cmds, "joint_states": states, "violations": viol,
