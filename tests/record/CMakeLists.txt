@@ -5,7 +5,8 @@
 #                        mimic_replay (BVH -> operator/skeleton) -> mimic_record -> MCAP -> mimic_play ->
 #                        test readers (field by field; speed 0 / 1 / 4, stepped); bad files; and the
 #                        recording decoded by Foxglove's @mcap/core + @foxglove/omgidl-serialization
-#                        (foxglove_decode.mjs, npm packages installed into this build dir at test time)
+#                        (foxglove/decode.mjs; the npm packages pinned by foxglove/package-lock.json,
+#                        installed with `npm ci` into this build dir at test time)
 add_executable(record_unit_test unit_test.cpp)
 target_link_libraries(record_unit_test PRIVATE mimic_record_core mimic_test_support mimic_options)
 gtest_discover_tests(record_unit_test TEST_PREFIX "record." PROPERTIES TIMEOUT 60 LABELS record)
@@ -19,10 +20,13 @@ target_compile_definitions(record_process_test PRIVATE
   MIMIC_PLAY_EXE="$<TARGET_FILE:mimic_play>"
   MIMIC_REPLAY_EXE="$<TARGET_FILE:mimic_replay>"
   RECORD_TEST_DIR="${CMAKE_CURRENT_BINARY_DIR}"
-  FOXGLOVE_SCRIPT="${CMAKE_CURRENT_SOURCE_DIR}/foxglove_decode.mjs"
+  FOXGLOVE_SCRIPT="${CMAKE_CURRENT_SOURCE_DIR}/foxglove/decode.mjs"
   NODE_EXE="${MIMIC_NODE_EXE}"
   NPM_EXE="${MIMIC_NPM_EXE}")
 add_dependencies(record_process_test mimic_record mimic_play mimic_replay)
+# the pinned Foxglove packages: `npm ci` installs exactly what the lock names
+configure_file(foxglove/package.json ${CMAKE_CURRENT_BINARY_DIR}/node/package.json COPYONLY)
+configure_file(foxglove/package-lock.json ${CMAKE_CURRENT_BINARY_DIR}/node/package-lock.json COPYONLY)
 gtest_discover_tests(record_process_test TEST_PREFIX "record." PROPERTIES TIMEOUT 120 LABELS record)
 
 # Throughput figures (never asserted): build/<b>/tests/record/record_bench

@@ -5,7 +5,6 @@
 // every recorded message type.
 #include <fcntl.h>
 #include <gtest/gtest.h>
-#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -607,17 +606,22 @@ TEST(RecordProcess, FoxgloveLibrariesDecodeEveryRecordedMessageType) {
   if (std::string(NODE_EXE).empty() || std::string(NODE_EXE).find("NOTFOUND") != std::string::npos) {
     GTEST_SKIP() << "node not found at configure time";
   }
+  // tests/record/foxglove/package-lock.json (copied here by CMake) pins every package: `npm ci`
+  // installs exactly those versions, again whenever the lock changes
   const std::string modules = std::string(RECORD_TEST_DIR) + "/node";
-  struct stat st{};
-  if (stat((modules + "/node_modules/@foxglove/omgidl-serialization/package.json").c_str(), &st) != 0 ||
-      stat((modules + "/node_modules/@mcap/core/package.json").c_str(), &st) != 0 ||
-      stat((modules + "/node_modules/@foxglove/omgidl-parser/package.json").c_str(), &st) != 0) {
+  const auto slurp = [](const std::string& p) {
+    std::ifstream f(p);
+    return std::string((std::istreambuf_iterator<char>(f)), {});
+  };
+  const std::string lock = slurp(modules + "/package-lock.json");
+  ASSERT_FALSE(lock.empty()) << modules << "/package-lock.json missing (configure copies it)";
+  if (slurp(modules + "/installed-package-lock.json") != lock) {
     int code = 0;
-    const std::string log = run_capture(std::string("'") + NPM_EXE + "' install --prefix '" + modules +
-                                            "' --no-audit --no-fund @mcap/core@^2 @foxglove/omgidl-serialization@^1 "
-                                            "@foxglove/omgidl-parser@^1 2>&1",
+    const std::string log = run_capture(std::string("cd '") + modules + "' && '" + NPM_EXE +
+                                            "' ci --no-audit --no-fund 2>&1",
                                         code);
-    if (code != 0) GTEST_SKIP() << "npm install of the Foxglove libraries failed:\n" << log;
+    if (code != 0) GTEST_SKIP() << "npm ci of the pinned Foxglove libraries failed:\n" << log;
+    std::ofstream(modules + "/installed-package-lock.json") << lock;
   }
   Recording r;
   make_recording(115, 2, /*explicit_topics=*/true, r);

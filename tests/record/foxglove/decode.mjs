@@ -1,6 +1,6 @@
 // Opens an MCAP recording with Foxglove's own libraries (@mcap/core, @foxglove/omgidl-parser,
 // @foxglove/omgidl-serialization) and decodes every message with its channel's schema.
-//   node foxglove_decode.mjs <node_modules parent dir> <file.mcap>
+//   node decode.mjs <node_modules parent dir> <file.mcap>
 // Prints one "type <name> <count>" line per schema, "field <type> <path> <json>" for a few fields
 // of the first message of each type, and "decoded <n> messages, <k> types, <e> errors"; exits 1 on
 // any error.
@@ -10,7 +10,7 @@ import { createRequire } from "node:module";
 
 const [modulesDir, file] = process.argv.slice(2);
 if (!modulesDir || !file) {
-  console.error("usage: node foxglove_decode.mjs <dir with node_modules> <file.mcap>");
+  console.error("usage: node decode.mjs <dir with node_modules> <file.mcap>");
   process.exit(2);
 }
 const require = createRequire(path.join(path.resolve(modulesDir), "package.json"));
