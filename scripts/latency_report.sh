@@ -3,8 +3,10 @@
 # docs/latency/report.md and its PNGs with one command. Builds nothing.
 #
 #   scripts/latency_report.sh [--build DIR] [--seconds S] [--variants "fast cyclone mixed fast_loss5"]
-#                             [--out DIR]
+#                             [--out DIR] [--allow-dirty]
 #
+# The report names the commit it measured: with uncommitted changes in the tree the script refuses
+# to write into docs/latency (commit first; --allow-dirty for a scratch run, marked in the report).
 # Two "hosts" = two network namespaces joined by a veth link, unicast DDS peers, no multicast, no
 # shared memory across them:
 #   operator mimic_lat_op (10.79.0.1): mimic_replay (CMU 01_01 as MVN UDP) -> mvn_gateway -> retargeter;
@@ -20,18 +22,23 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 ROOT=$(pwd)
-BUILD=build/release SECS=20 VARIANTS="fast cyclone mixed fast_loss5" OUT=docs/latency
+BUILD=build/release SECS=20 VARIANTS="fast cyclone mixed fast_loss5" OUT=docs/latency DIRTY_OK=0
 while [ $# -gt 0 ]; do
   case "$1" in
     --build) BUILD="$2"; shift 2 ;;
     --seconds) SECS="$2"; shift 2 ;;
     --variants) VARIANTS="$2"; shift 2 ;;
     --out) OUT="$2"; shift 2 ;;
-    -h|--help) sed -n 2,22p "$0"; exit 0 ;;
+    --allow-dirty) DIRTY_OK=1; shift ;;
+    -h|--help) sed -n 2,25p "$0"; exit 0 ;;
     *) echo "unknown option $1" >&2; exit 2 ;;
   esac
 done
 [ "$(id -u)" -eq 0 ] || { echo "needs root (ip netns, iptables)" >&2; exit 2; }
+if [ "$DIRTY_OK" = 0 ] && ! git -C "$ROOT" diff --quiet HEAD 2>/dev/null; then
+  echo "latency_report.sh: the tree has uncommitted changes; the report must name what it measured: commit first (or --allow-dirty)" >&2
+  exit 2
+fi
 B=$(cd "$BUILD" && pwd) || { echo "no build dir $BUILD" >&2; exit 2; }
 declare -A EXE=(
   [mimic]=$B/tools/mimic/mimic [replay]=$B/tools/replay/mimic_replay [mvn_gateway]=$B/components/mvn_gateway/mvn_gateway
@@ -206,7 +213,7 @@ ver() { dpkg-query -W -f='${Version}' "$1" 2>/dev/null || echo "?"; }
     echo "## $v"
     echo
     echo '```'
-    cat "$LOGS/$v/latency.txt"
+    sed "s|$ROOT/||g" "$LOGS/$v/latency.txt"   # paths relative to the repository
     echo '```'
     echo
     echo "![$v CDF](${v}_cdf.png)"

@@ -31,7 +31,13 @@ cleanup() {
 }
 trap cleanup EXIT
 
-frames=$((SECONDS_OF_MOTION * 120 - 1))
+case "$SECONDS_OF_MOTION" in ''|*[!0-9]*|0) echo "main_job.sh: MAIN_JOB_SECONDS must be a whole number of seconds > 0" >&2; exit 2 ;; esac
+# CMU 01_01 has 2752 frames at 120 Hz (22.9 s): a longer run loops the take (the sample counter
+# keeps counting up) and is stopped after MAIN_JOB_SECONDS
+frames=$((SECONDS_OF_MOTION * 120 - 1)) replay_args=(--set end_frame="$frames") replay_limit=()
+if [ "$frames" -gt 2751 ]; then
+  replay_args=(--set loop=true) replay_limit=(timeout --signal=TERM "$SECONDS_OF_MOTION")
+fi
 echo "== mimic main job: ${SECONDS_OF_MOTION} s of CMU 01_01 -> mvn_gateway -> retargeter -> safety_filter -> robot_adapter ($BACKEND NAO)"
 echo "   DDS ${MIMIC_DDS:-fast}, domain $DOMAIN, namespace $NS, MVN UDP port $PORT; logs in $OUT/*.log"
 "$B/components/robot_adapter/robot_adapter" "${COMMON[@]}" --set backend="$BACKEND" --set robot=nao_v5 \
@@ -51,9 +57,14 @@ monitor=$!
 pids+=($monitor)
 # discovery and the robot adapter's model build take a moment; the robot must be publishing state
 sleep 3
-echo "-- replaying $((frames + 1)) frames at 120 Hz"
-"$B/tools/replay/mimic_replay" "${COMMON[@]}" --set destination_port="$PORT" --set end_frame="$frames" \
-  >"$OUT/replay.log" 2>&1
+echo "-- replaying $((frames + 1)) frames at 120 Hz$([ ${#replay_limit[@]} -gt 0 ] && echo " (the 22.9 s take looped)")"
+rc=0
+"${replay_limit[@]}" "$B/tools/replay/mimic_replay" "${COMMON[@]}" --set destination_port="$PORT" "${replay_args[@]}" \
+  >"$OUT/replay.log" 2>&1 || rc=$?
+# timeout's 124: the looped replay was stopped on time
+if [ "$rc" -ne 0 ] && ! { [ "$rc" -eq 124 ] && [ ${#replay_limit[@]} -gt 0 ]; }; then
+  echo "main job: FAILED: mimic_replay exited with $rc"; tail -5 "$OUT/replay.log"; exit 1
+fi
 wait "$monitor" || true
 cat "$OUT/monitor.txt"
 python3 - "$OUT/summary.json" <<'EOF'
