@@ -1,6 +1,7 @@
 // `mimic monitor` as a real process over DDS: its memory stays bounded however long it runs (the
-// latency histogram and the decimated plot traces have a fixed size), and the latency figures of
-// its JSON summary still come from the stamps.
+// latency histogram and the decimated plot traces have a fixed size), the latency figures of its
+// JSON summary still come from the stamps, and its velocity / acceleration violations come from
+// finite differences of the positions it observes, not from the messages' velocity fields.
 #include <gtest/gtest.h>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -17,6 +18,7 @@
 #include "mimic/core/clock.hpp"
 #include "mimic/core/dds.hpp"
 #include "mimic/msg/all.hpp"
+#include "eventually.hpp"
 #include "json_file.hpp"
 #include "process.hpp"
 #include "test_env.hpp"
@@ -141,6 +143,121 @@ TEST_P(MonitorProcess, MemoryStaysBoundedAndLatencyComesFromTheStamps) {
   EXPECT_NEAR((*st)["latency_p99_us"].get<double>(), 1990.0, 15.0) << st->dump();
   EXPECT_DOUBLE_EQ((*st)["latency_max_us"].get<double>(), 1999.0) << st->dump();
   EXPECT_TRUE(file_nonempty(png)) << sut.output();
+}
+
+// A 100 Hz stream published straight onto robot/joint_command and robot/joint_state (no safety
+// filter), stamps set here: sample i is published at base + i * 10 ms, velocity fields all 0.
+// Monitor settings as in the test (stamp_jitter_s J = 2 ms, acceleration_window_s 8 ms, velocity
+// tolerance 1 %, acceleration tolerance 5 %); NAO V5: v_max 8.268 rad/s (HeadYaw, LShoulderPitch),
+// 7.194 (HeadPitch), a_max 40 rad/s^2. Every sample is an anchor (10 ms >= 8 ms), so:
+//   HeadYaw: 0 rad, from sample 20 on 0.3 rad (one position step, inside the limits). Velocity:
+//     0.3 > 8.268 * 1.01 * (0.010 + J) = 0.100 rad: 1 violation (pair 19-20). Acceleration: the
+//     velocity goes 0 -> [25, 37.5] rad/s (0.3 / (10 ms -+ J)) at sample 20 and back to 0 at 21, both
+//     changes > 40 * 1.05 * (0.010 + J) = 0.504 rad/s: 2 violations.
+//   LShoulderPitch: -1.5 + 0.01 i (1 rad/s) up to sample 50, then 3 rad/s (within v_max): at sample 51
+//     [0.83, 1.25] -> [2.5, 3.75] rad/s, 1.25 rad/s apart > 0.504: 1 acceleration violation.
+//   HeadPitch: -0.08 + 0.2 sin(12 t): up to 2.4 rad/s and 28.8 rad/s^2, within both: none.
+// Expected per stream: velocity 1, acceleration 3. Sample 10 is sent twice (same stamp): counted as
+// a stamp not after the previous one, the differences restart there and nothing else changes.
+// A monitor that read the velocity fields (all 0) would report 0 velocity violations.
+TEST_P(MonitorProcess, VelocityAndAccelerationViolationsComeFromFiniteDifferences) {
+  const std::string vendor = GetParam();
+  const std::string summary = out_file("monitor_fd_" + vendor + ".json");
+  std::remove(summary.c_str());
+  auto args = test::node_args(MIMIC_CLI_EXE, vendor, kDomain, test::topic_namespace(),
+                              {"--set", "summary_json=" + summary, "--set", "stamp_jitter_s=0.002", "--set",
+                               "acceleration_window_s=0.008", "--set", "velocity_tolerance=0.01", "--set",
+                               "acceleration_tolerance=0.05"});
+  args.insert(args.begin() + 1, "monitor");
+  test::Process sut(args, {}, true);
+  ASSERT_TRUE(sut.started());
+  dds::DdsConfig cfg;
+  cfg.vendor = vendor;
+  cfg.domain_id = kDomain;
+  cfg.topic_namespace = test::topic_namespace();
+  auto p = dds::Participant::create(cfg, "monitor_fd_test");
+  ASSERT_TRUE(p) << p.error().message;
+  const dds::Qos qos{"fd", dds::Qos::Reliability::reliable, dds::Qos::Durability::volatile_, 256};
+  auto command = (*p)->writer<msg::JointCommand>("robot/joint_command", qos);
+  auto state = (*p)->writer<msg::JointState>("robot/joint_state", qos);
+  auto health = (*p)->reader<msg::Health>("mimic/health", dds::Qos::state_latched());
+  ASSERT_TRUE(command->wait_for_readers(1, milliseconds(15000))) << sut.output();
+  ASSERT_TRUE(state->wait_for_readers(1, milliseconds(15000))) << sut.output();
+
+  const std::vector<std::string> names{"HeadYaw", "LShoulderPitch", "HeadPitch"};
+  auto positions = [](int i) {
+    const double t = i * 0.01;
+    const double shoulder = i <= 50 ? -1.5 + 0.01 * i : -1.0 + 0.03 * (i - 50);
+    return std::vector<double>{i < 20 ? 0.0 : 0.3, shoulder, -0.08 + 0.2 * std::sin(12.0 * t)};
+  };
+  msg::JointCommand c;
+  c.robot("nao_v5");
+  c.names(names);
+  c.velocities(std::vector<double>(names.size(), 0.0));
+  msg::JointState s;
+  s.robot("nao_v5");
+  s.names(names);
+  s.velocities(std::vector<double>(names.size(), 0.0));
+  s.efforts(std::vector<double>(names.size(), 0.0));
+  const int64_t base = wall_now_ns();
+  constexpr int kSamples = 80;
+  uint64_t sent = 0;
+  for (int i = 0; i < kSamples; ++i) {
+    for (int copy = 0; copy < (i == 10 ? 2 : 1); ++copy, ++sent) {
+      const int64_t stamp = base + static_cast<int64_t>(i) * 10'000'000;
+      c.header().source_stamp_ns(stamp);
+      c.header().publish_stamp_ns(stamp);
+      c.header().seq(sent + 1);
+      c.positions(positions(i));
+      s.header() = c.header();
+      s.positions(positions(i));
+      ASSERT_TRUE(command->write_verbatim(c));
+      ASSERT_TRUE(state->write_verbatim(s));
+    }
+    std::this_thread::sleep_for(milliseconds(2));  // pacing only: the stamps carry the time
+  }
+  uint64_t commands = 0, states = 0;
+  const bool taken = test::eventually(
+      [&] {
+        for (auto& h : health->take_all())
+          for (const auto& k : h.counters()) {
+            if (k.name() == "commands") commands = std::max<uint64_t>(commands, k.value());
+            if (k.name() == "states") states = std::max<uint64_t>(states, k.value());
+          }
+        return commands >= sent && states >= sent;
+      },
+      milliseconds(30000));
+  ASSERT_TRUE(taken) << "monitor took " << commands << " commands, " << states << " states of " << sent << "\n"
+                     << sut.output();
+
+  sut.signal(SIGTERM);
+  const auto code = sut.wait(milliseconds(20000));
+  ASSERT_TRUE(code) << sut.output();
+  EXPECT_EQ(*code, 0) << sut.output();
+  const json j = read_json(summary);
+  ASSERT_TRUE(j.contains("violations")) << sut.output();
+  for (const auto& st : j["stages"]) {
+    if (st["topic"] == "robot/joint_command" || st["topic"] == "robot/joint_state") {
+      ASSERT_EQ(st["samples"].get<uint64_t>(), sent) << st.dump();
+    }
+  }
+  const json& v = j["violations"];
+  EXPECT_EQ(v["command_velocity"], 1) << j.dump(2);
+  EXPECT_EQ(v["command_acceleration"], 3) << j.dump(2);
+  EXPECT_EQ(v["state_velocity"], 1) << j.dump(2);
+  EXPECT_EQ(v["state_acceleration"], 3) << j.dump(2);
+  EXPECT_EQ(v["command_position"], 0) << j.dump(2);
+  EXPECT_EQ(v["nan_commands"], 0) << j.dump(2);
+  EXPECT_EQ(v["robot_state"], 0) << j.dump(2);
+  const json& fd = j["finite_differences"];
+  EXPECT_EQ(fd["command_stamps_not_increasing"], 1) << fd.dump();
+  EXPECT_EQ(fd["state_stamps_not_increasing"], 1) << fd.dump();
+  // the worst samples are the injected ones: the step (3.0 x allowed) and the step's velocity jump
+  EXPECT_EQ(fd["command_worst_velocity_joint"], "HeadYaw") << fd.dump();
+  EXPECT_NEAR(fd["command_worst_velocity_ratio"].get<double>(), 0.3 / (8.26797 * 1.01 * 0.012), 1e-3) << fd.dump();
+  EXPECT_EQ(fd["command_worst_acceleration_joint"], "HeadYaw") << fd.dump();
+  EXPECT_NE(sut.output().find("command velocity 1, command acceleration 3"), std::string::npos) << sut.output();
+  EXPECT_NE(sut.output().find("state velocity 1, state acceleration 3"), std::string::npos) << sut.output();
 }
 
 #if defined(__SANITIZE_ADDRESS__)

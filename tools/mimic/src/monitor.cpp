@@ -1,8 +1,9 @@
 // `mimic monitor`: watches a running pipeline (operator/body_pose -> robot/joint_target ->
 // robot/joint_command -> robot/joint_state, safety/status, mimic/health) and reports what a lab
 // asks of a run: samples in and out per stage, drops, latency from the source stamp to each
-// stage's publish stamp (p50/p99/max), limit violations of commands and robot state, safety
-// interventions; optionally as JSON and a PNG of operator targets vs robot joints.
+// stage's publish stamp (p50/p99/max), limit violations of commands and robot state (positions,
+// and velocity / acceleration from finite differences over the publish stamps: finite_difference.hpp),
+// safety interventions; optionally as JSON and a PNG of operator targets vs robot joints.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -12,6 +13,7 @@
 
 #include "commands.hpp"
 #include "decimated_trace.hpp"
+#include "finite_difference.hpp"
 #include "mimic/core/clock.hpp"
 #include "mimic/core/log.hpp"
 #include "mimic/core/runtime.hpp"
@@ -32,6 +34,9 @@ struct MonitorConfig {
   std::string plot_png;
   std::vector<std::string> plot_joints{"LShoulderPitch", "RShoulderPitch", "LElbowRoll", "HeadYaw"};
   double velocity_tolerance = 0.01;
+  double acceleration_tolerance = 0.05;
+  double stamp_jitter_s = 0.002;
+  double acceleration_window_s = 0.008;
   double state_tolerance_rad = 0.02;
   template <class V>
   void visit(V& v) {
@@ -42,7 +47,19 @@ struct MonitorConfig {
     v("summary_json", summary_json, "write the summary here as JSON (\"\" = no file)");
     v("plot_png", plot_png, "write operator targets vs robot joints here (\"\" = no plot)");
     v("plot_joints", plot_joints, "joints in the plot, one panel each");
-    v("velocity_tolerance", velocity_tolerance, "relative tolerance of the velocity-limit check", config::Range{0, 1});
+    v("velocity_tolerance", velocity_tolerance,
+      "relative tolerance of the velocity check (finite differences of positions over publish stamps vs the URDF "
+      "velocity limit)", config::Range{0, 1});
+    v("acceleration_tolerance", acceleration_tolerance,
+      "relative tolerance of the acceleration check (finite differences vs the profile's acceleration limit)",
+      config::Range{0, 10});
+    v("stamp_jitter_s", stamp_jitter_s,
+      "how far the interval between two publish stamps may differ from the interval the publisher moved in "
+      "(scheduling delay between computing and stamping); a finite difference is a violation only if no timing "
+      "within this of the stamps satisfies the limit", config::Range{0, 0.1});
+    v("acceleration_window_s", acceleration_window_s,
+      "accelerations are differenced from velocities over intervals at least this long (> stamp_jitter_s)",
+      config::Range{1e-4, 1});
     v("state_tolerance_rad", state_tolerance_rad,
       "a measured joint this far past a URDF limit counts as a robot-state violation (simulated and real joints "
       "overshoot their limits slightly under load)", config::Range{0, 1});
@@ -77,6 +94,14 @@ class MonitorNode {
     auto p = robot_model::RobotProfile::load_by_id(cfg.robot);
     if (!p) throw config::ConfigError("robot: " + p.error().message);
     profile_ = std::move(*p);
+    if (!(cfg.acceleration_window_s > cfg.stamp_jitter_s))
+      throw config::ConfigError("acceleration_window_s must be larger than stamp_jitter_s");
+    fd_.jitter_s = cfg.stamp_jitter_s;
+    fd_.velocity_tolerance = cfg.velocity_tolerance;
+    fd_.acceleration_tolerance = cfg.acceleration_tolerance;
+    fd_.window_s = cfg.acceleration_window_s;
+    cmd_fd_.streams.resize(profile_->joints().size());
+    state_fd_.streams.resize(profile_->joints().size());
     auto& part = ctx.participant();
     const dds::Qos deep{"monitor", dds::Qos::Reliability::best_effort, dds::Qos::Durability::volatile_, 4096};
     body_ = part.reader<msg::BodyPose>("operator/body_pose", deep);
@@ -120,11 +145,13 @@ class MonitorNode {
     msg::JointState s;
     while (state_->take_next(s)) {
       stages_[3].add(s.header().source_stamp_ns(), s.header().publish_stamp_ns());
+      bool skipped = false;
       for (size_t k = 0; k < s.names().size() && k < s.positions().size(); ++k) {
         const auto idx = profile_->index(s.names()[k]);
         const double q = s.positions()[k];
         if (idx) {
           const auto& j = profile_->joints()[*idx];
+          if (std::isfinite(q)) skipped |= differentiate(state_fd_, *idx, s.header().publish_stamp_ns(), q);
           const double excess = !std::isfinite(q) ? INFINITY : std::max(j.lower_rad - q, q - j.upper_rad);
           if (excess > worst_state_excess_) {
             worst_state_excess_ = excess;
@@ -139,6 +166,7 @@ class MonitorNode {
         }
         trace("robot", s.names()[k], t, q);
       }
+      state_fd_.skipped += skipped;
     }
     msg::SafetyStatus st;
     while (status_->take_next(st)) {
@@ -148,6 +176,7 @@ class MonitorNode {
     msg::Health h;
     while (health_->take_next(h)) health_by_[h.instance()] = h;
     ctx.set_counter("commands", stages_[2].received);
+    ctx.set_counter("states", stages_[3].received);
     if (cfg_.duration_s > 0 && t >= cfg_.duration_s) return finish();
     if (cfg_.idle_exit_s > 0 && last_body_ != 0 && now - last_body_ > static_cast<int64_t>(cfg_.idle_exit_s * 1e9))
       return finish();
@@ -163,7 +192,35 @@ class MonitorNode {
     decimated_.try_emplace(std::string(kind) + ":" + joint, kTracePoints).first->second.add(t, q);
   }
 
+  // Velocity / acceleration of one stream (topic), per joint, from positions and publish stamps.
+  // The facade does not tell writers apart, so two writers on one topic interleave here (and show
+  // as violations: two sources commanding one robot).
+  struct FdStream {
+    std::vector<JointDifferencer> streams;  // by profile joint index
+    uint64_t velocity = 0, acceleration = 0;
+    uint64_t skipped = 0;  // messages whose stamp was not after the previous one (of a joint they carry)
+    double worst_velocity = 0, worst_acceleration = 0;  // observed / allowed
+    std::string worst_velocity_joint, worst_acceleration_joint;
+  };
+  // Returns true when the sample's stamp was not after the joint's previous one.
+  bool differentiate(FdStream& f, size_t idx, int64_t stamp_ns, double q) {
+    const auto& j = profile_->joints()[idx];
+    const FdResult r = f.streams[idx].add(stamp_ns, q, j.velocity_radps, j.acceleration_radps2, fd_);
+    f.velocity += r.velocity;
+    f.acceleration += r.acceleration;
+    if (r.velocity_ratio > f.worst_velocity) {
+      f.worst_velocity = r.velocity_ratio;
+      f.worst_velocity_joint = j.name;
+    }
+    if (r.acceleration_ratio > f.worst_acceleration) {
+      f.worst_acceleration = r.acceleration_ratio;
+      f.worst_acceleration_joint = j.name;
+    }
+    return r.skipped;
+  }
+
   void check_command(const msg::JointCommand& c) {
+    bool skipped = false;
     for (size_t k = 0; k < c.names().size() && k < c.positions().size(); ++k) {
       const auto idx = profile_->index(c.names()[k]);
       if (!idx) {
@@ -172,13 +229,14 @@ class MonitorNode {
       }
       const auto& j = profile_->joints()[*idx];
       const double q = c.positions()[k];
-      if (!std::isfinite(q)) ++nan_commands_;
-      else if (q < j.lower_rad - 1e-9 || q > j.upper_rad + 1e-9) ++position_violations_;
-      if (k < c.velocities().size()) {
-        const double v = c.velocities()[k];
-        if (!std::isfinite(v) || std::abs(v) > j.velocity_radps * (1 + cfg_.velocity_tolerance)) ++velocity_violations_;
-      }
+      // the velocity field is the publisher's claim: only its finiteness is checked here
+      const bool finite_v = k >= c.velocities().size() || std::isfinite(c.velocities()[k]);
+      if (!std::isfinite(q) || !finite_v) ++nan_commands_;
+      if (!std::isfinite(q)) continue;
+      if (q < j.lower_rad - 1e-9 || q > j.upper_rad + 1e-9) ++position_violations_;
+      skipped |= differentiate(cmd_fd_, *idx, c.header().publish_stamp_ns(), q);
     }
+    cmd_fd_.skipped += skipped;
   }
 
   StepResult finish() {
@@ -193,10 +251,17 @@ class MonitorNode {
                   static_cast<unsigned long long>(gaps[i]), pct(s.latency_us, 50), pct(s.latency_us, 99),
                   s.latency_us.max());
     }
-    std::printf("limit violations: command position %llu, command velocity %llu, NaN commands %llu, robot state %llu "
-                "(beyond %.3f rad)\n",
-                ull(position_violations_), ull(velocity_violations_), ull(nan_commands_), ull(state_violations_),
-                cfg_.state_tolerance_rad);
+    std::printf("limit violations: command position %llu, command velocity %llu, command acceleration %llu, "
+                "NaN commands %llu, robot state %llu (beyond %.3f rad), state velocity %llu, state acceleration %llu\n",
+                ull(position_violations_), ull(cmd_fd_.velocity), ull(cmd_fd_.acceleration), ull(nan_commands_),
+                ull(state_violations_), cfg_.state_tolerance_rad, ull(state_fd_.velocity), ull(state_fd_.acceleration));
+    std::printf("  finite differences over publish stamps (jitter %.1f ms, window %.1f ms): worst of allowed: command "
+                "velocity %.2f (%s), acceleration %.2f (%s); state velocity %.2f (%s), acceleration %.2f (%s); "
+                "stamps not increasing: command %llu, state %llu\n",
+                cfg_.stamp_jitter_s * 1e3, cfg_.acceleration_window_s * 1e3, cmd_fd_.worst_velocity,
+                cmd_fd_.worst_velocity_joint.c_str(), cmd_fd_.worst_acceleration, cmd_fd_.worst_acceleration_joint.c_str(),
+                state_fd_.worst_velocity, state_fd_.worst_velocity_joint.c_str(), state_fd_.worst_acceleration,
+                state_fd_.worst_acceleration_joint.c_str(), ull(cmd_fd_.skipped), ull(state_fd_.skipped));
     if (unknown_joints_ > 0)
       std::printf("  command entries naming joints robot %s lacks: %llu\n", profile_->id().c_str(), ull(unknown_joints_));
     if (worst_state_excess_ > 0)
@@ -242,9 +307,22 @@ class MonitorNode {
         << num(s.latency_us.max()) << "}"
         << (i + 1 < stages_.size() ? "," : "") << "\n";
     }
+    auto num = [](double v) { return std::isfinite(v) ? std::to_string(v) : std::string("null"); };
     o << "  ],\n  \"violations\": {\"command_position\": " << position_violations_ << ", \"command_velocity\": "
-      << velocity_violations_ << ", \"nan_commands\": " << nan_commands_ << ", \"robot_state\": " << state_violations_
-      << ", \"robot_state_worst_excess_rad\": " << worst_state_excess_ << "},\n  \"safety_interventions\": " << interventions << ",\n  \"safety_max_code\": " << max_code_
+      << cmd_fd_.velocity << ", \"command_acceleration\": " << cmd_fd_.acceleration << ", \"nan_commands\": "
+      << nan_commands_ << ", \"robot_state\": " << state_violations_ << ", \"state_velocity\": " << state_fd_.velocity
+      << ", \"state_acceleration\": " << state_fd_.acceleration
+      << ", \"robot_state_worst_excess_rad\": " << num(worst_state_excess_) << "},\n";
+    // observed / allowed of the worst finite difference (<= 1: within the limit), and the settings
+    o << "  \"finite_differences\": {\"stamp_jitter_s\": " << cfg_.stamp_jitter_s << ", \"acceleration_window_s\": "
+      << cfg_.acceleration_window_s << ", \"velocity_tolerance\": " << cfg_.velocity_tolerance
+      << ", \"acceleration_tolerance\": " << cfg_.acceleration_tolerance;
+    for (const auto& [name, f] : {std::pair<const char*, const FdStream*>{"command", &cmd_fd_}, {"state", &state_fd_}})
+      o << ", \"" << name << "_stamps_not_increasing\": " << f->skipped << ", \"" << name
+        << "_worst_velocity_ratio\": " << num(f->worst_velocity) << ", \"" << name << "_worst_velocity_joint\": \""
+        << f->worst_velocity_joint << "\", \"" << name << "_worst_acceleration_ratio\": " << num(f->worst_acceleration)
+        << ", \"" << name << "_worst_acceleration_joint\": \"" << f->worst_acceleration_joint << "\"";
+    o << "},\n  \"safety_interventions\": " << interventions << ",\n  \"safety_max_code\": " << max_code_
       << ",\n  \"robot_motion_rad\": {";
     // how far each measured joint moved (max - min over the run): did the robot follow at all
     bool first = true;
@@ -308,7 +386,9 @@ class MonitorNode {
   double worst_state_excess_ = 0;
   std::string worst_state_joint_;
   int64_t start_ = 0, last_body_ = 0;
-  uint64_t position_violations_ = 0, velocity_violations_ = 0, nan_commands_ = 0, state_violations_ = 0, unknown_joints_ = 0;
+  FdSettings fd_;
+  FdStream cmd_fd_, state_fd_;  // robot/joint_command, robot/joint_state
+  uint64_t position_violations_ = 0, nan_commands_ = 0, state_violations_ = 0, unknown_joints_ = 0;
   bool finished_ = false;
 };
 
