@@ -14,6 +14,33 @@ gtest_discover_tests(runtime_test PROPERTIES TIMEOUT 60 LABELS integration)
 # /dev/shm is host-wide: the leftover check must not overlap with other tests.
 gtest_discover_tests(shm_test PROPERTIES TIMEOUT 60 LABELS integration RUN_SERIAL TRUE)
 
+# undecodable samples: a Cyclone C writer of an idlc type named like mimic's Probe (not_a_probe.idl)
+if(TARGET CycloneDDS::idlc)
+  set(_bad_idlc CycloneDDS::idlc)
+else()
+  find_program(MIMIC_IDLC idlc REQUIRED)
+  set(_bad_idlc ${MIMIC_IDLC})
+endif()
+set(_bad_out ${CMAKE_CURRENT_BINARY_DIR}/bad_writer_gen)
+add_custom_command(
+  OUTPUT ${_bad_out}/not_a_probe.c ${_bad_out}/not_a_probe.h
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${_bad_out}
+  COMMAND ${_bad_idlc} -l c -o ${_bad_out} ${CMAKE_CURRENT_SOURCE_DIR}/not_a_probe.idl
+  DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/not_a_probe.idl ${_bad_idlc}
+  COMMENT "idlc (C) not_a_probe.idl"
+  VERBATIM)
+add_executable(mimic_c_bad_writer c_bad_writer.c ${_bad_out}/not_a_probe.c)
+set_target_properties(mimic_c_bad_writer PROPERTIES LINKER_LANGUAGE C C_STANDARD 99 C_STANDARD_REQUIRED ON)
+target_include_directories(mimic_c_bad_writer PRIVATE ${_bad_out})
+target_link_libraries(mimic_c_bad_writer PRIVATE CycloneDDS::ddsc mimic_options)
+set_source_files_properties(${_bad_out}/not_a_probe.c PROPERTIES COMPILE_OPTIONS -w)
+add_executable(malformed_sample_test malformed_sample_test.cpp)
+target_link_libraries(malformed_sample_test PRIVATE mimic_test_support mimic_options)
+target_compile_definitions(malformed_sample_test PRIVATE MIMIC_CLI_EXE="$<TARGET_FILE:mimic>"
+  MIMIC_RECORD_EXE="$<TARGET_FILE:mimic_record>" MIMIC_C_BAD_WRITER_EXE="$<TARGET_FILE:mimic_c_bad_writer>")
+add_dependencies(malformed_sample_test mimic mimic_record mimic_c_bad_writer)
+gtest_discover_tests(malformed_sample_test PROPERTIES TIMEOUT 120 LABELS integration)
+
 # shipped config files == --print-config, for every executable that ships one
 file(GLOB shipped_yaml ${PROJECT_SOURCE_DIR}/components/*/config/*.yaml ${PROJECT_SOURCE_DIR}/tools/*/config/*.yaml)
 set(shipped_joined "")

@@ -12,6 +12,7 @@
 
 #include <arpa/inet.h>
 
+#include <atomic>
 #include <cstring>
 #include <deque>
 #include <map>
@@ -328,6 +329,7 @@ class CycloneCore {
 
   int domain_;
   dds_entity_t participant_;
+  std::atomic<uint64_t> malformed_{0};  // all readers of this participant
   dds_entity_t builtin_participants_ = 0;
   dds_entity_t builtin_publications_ = 0;
   dds_entity_t builtin_subscriptions_ = 0;
@@ -408,9 +410,11 @@ class CycloneReader final : public detail::ReaderImpl {
         return true;
       }
       ++malformed_;
+      ++core_->malformed_;
     }
     return false;
   }
+  uint64_t malformed() const override { return malformed_.load(); }
   bool has_data() override { return fill(); }
   size_t matched() const override {
     dds_subscription_matched_status_t st{};
@@ -439,7 +443,7 @@ class CycloneReader final : public detail::ReaderImpl {
   const TypeSupport& ts_;
   std::shared_ptr<detail::Signal> signal_;
   std::deque<std::pair<ddsi_serdata*, uint64_t>> pending_;
-  uint64_t malformed_ = 0;
+  std::atomic<uint64_t> malformed_{0};
 };
 
 class CycloneBackend final : public Participant::Backend {
@@ -477,6 +481,7 @@ class CycloneBackend final : public Participant::Backend {
 
   std::vector<DiscoveredParticipant> participants() const override { return core_->participants(); }
   std::vector<DiscoveredEndpoint> endpoints() const override { return core_->endpoints(); }
+  uint64_t malformed() const override { return core_->malformed_.load(); }
 
  private:
   std::shared_ptr<CycloneCore> core_;

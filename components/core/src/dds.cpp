@@ -186,5 +186,6 @@ std::vector<DiscoveredParticipant> Participant::discovered_participants() const 
 std::vector<DiscoveredEndpoint> Participant::discovered_endpoints() const {
   return backend_->endpoints();
 }
+uint64_t Participant::malformed_samples() const { return backend_->malformed(); }
 
 }  // namespace mimic::dds

@@ -17,6 +17,7 @@
 #include <fastrtps/utils/IPLocator.h>
 
 #include <algorithm>
+#include <atomic>
 #include <map>
 #include <mutex>
 #include <set>
@@ -102,6 +103,7 @@ class FastCore : public fdds::DomainParticipantListener {
   }
 
   fdds::DomainParticipant* participant_ = nullptr;
+  std::atomic<uint64_t> malformed_{0};  // all readers of this participant
   fdds::Publisher* publisher_ = nullptr;
   fdds::Subscriber* subscriber_ = nullptr;
 
@@ -167,16 +169,28 @@ class FastReader final : public detail::ReaderImpl, public fdds::DataReaderListe
   }
   void on_data_available(fdds::DataReader*) override { signal_->notify(); }
 
+  // The registered type (CheckedPubSubType) records failed deserialisations on this thread: they
+  // are counted, and a sample whose deserialisation failed is skipped should take return it.
   bool take_one(void* sample, uint64_t& writer_id) override {
     fdds::SampleInfo info;
-    while (r_->take_next_sample(sample, &info) == eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) {
-      if (info.valid_data) {
+    FastDecodeFailures& failed = fast_decode_failures();
+    while (true) {
+      const uint64_t before = failed.count;
+      failed.last_sample = nullptr;
+      const bool took =
+          r_->take_next_sample(sample, &info) == eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK;
+      if (failed.count != before) {
+        malformed_ += failed.count - before;
+        core_->malformed_ += failed.count - before;
+      }
+      if (!took) return false;
+      if (info.valid_data && failed.last_sample != sample) {
         writer_id = writer_id_of(info);
         return true;
       }
     }
-    return false;
   }
+  uint64_t malformed() const override { return malformed_.load(); }
   bool has_data() override { return r_->get_unread_count() > 0; }
   size_t matched() const override {
     fdds::SubscriptionMatchedStatus st;
@@ -188,6 +202,7 @@ class FastReader final : public detail::ReaderImpl, public fdds::DataReaderListe
  private:
   std::shared_ptr<FastCore> core_;
   std::shared_ptr<detail::Signal> signal_;
+  std::atomic<uint64_t> malformed_{0};
 };
 
 class FastBackend final : public Participant::Backend {
@@ -225,6 +240,7 @@ class FastBackend final : public Participant::Backend {
 
   std::vector<DiscoveredParticipant> participants() const override { return core_->participants(); }
   std::vector<DiscoveredEndpoint> endpoints() const override { return core_->endpoints(); }
+  uint64_t malformed() const override { return core_->malformed_.load(); }
 
  private:
   std::shared_ptr<FastCore> core_;

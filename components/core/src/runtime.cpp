@@ -189,7 +189,10 @@ int RuntimeCore::run(int argc, char** argv, const Hooks& hooks) {
     h.status(ctx.status_);
     h.last_error(ctx.last_error_);
     h.uptime_ns(mono_now_ns() - start_ns);
-    for (const auto& [k, v] : ctx.counters_) {
+    auto counters = ctx.counters_;
+    // samples the facade dropped because they did not deserialise (any reader of the node)
+    counters["dds_malformed"] = ctx.participant_->malformed_samples();
+    for (const auto& [k, v] : counters) {
       msg::Counter c;
       c.name(k);
       c.value(v);

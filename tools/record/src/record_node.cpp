@@ -31,6 +31,7 @@ class TypedTap : public Tap {
   }
   uint64_t gaps() const override { return reader_->gaps(); }
   uint64_t out_of_order() const override { return reader_->out_of_order(); }
+  uint64_t malformed() const override { return reader_->malformed(); }
   size_t matched() const override { return reader_->matched_writers(); }
 
  private:
@@ -201,6 +202,9 @@ void RecordNode::progress(Context& ctx) {
   ctx.set_counter("messages", total_messages_);
   ctx.set_counter("bytes", total_bytes_);
   ctx.set_counter("topics", topics_.size());
+  uint64_t writers = 0;  // writers matched by the recording readers: a publisher knows it is recorded
+  for (const auto& [n, t] : topics_) writers += t.tap ? t.tap->matched() : 0;
+  ctx.set_counter("matched_writers", writers);
   if (mono_now_ns() >= next_flush_ns_) {  // a recorder killed later still leaves this much readable
     if (writer_.is_open()) writer_.flush();
     next_flush_ns_ = mono_now_ns() + 1'000'000'000LL;
@@ -276,11 +280,13 @@ void RecordNode::write_json() const {
     const double rate = t.messages > 1 && span > 0 ? static_cast<double>(t.messages - 1) / span : 0.0;
     std::fprintf(f,
                  "%s\n    {\"topic\": %s, \"dds_topic\": %s, \"type\": %s, \"recorded\": %s, \"messages\": %llu, "
-                 "\"rate_hz\": %.3f, \"bytes\": %llu, \"gaps\": %llu, \"out_of_order\": %llu, \"writers\": %zu}",
+                 "\"rate_hz\": %.3f, \"bytes\": %llu, \"gaps\": %llu, \"out_of_order\": %llu, \"malformed\": %llu, "
+                 "\"writers\": %zu}",
                  first ? "" : ",", json_string(t.relative).c_str(), json_string(t.full).c_str(),
                  json_string(t.type).c_str(), t.tap ? "true" : "false", static_cast<unsigned long long>(t.messages), rate,
                  static_cast<unsigned long long>(t.bytes), static_cast<unsigned long long>(t.tap ? t.tap->gaps() : 0),
-                 static_cast<unsigned long long>(t.tap ? t.tap->out_of_order() : 0), t.tap ? t.tap->matched() : 0);
+                 static_cast<unsigned long long>(t.tap ? t.tap->out_of_order() : 0),
+                 static_cast<unsigned long long>(t.tap ? t.tap->malformed() : 0), t.tap ? t.tap->matched() : 0);
     first = false;
   }
   std::fprintf(f, "\n  ]\n}\n");
@@ -289,18 +295,19 @@ void RecordNode::write_json() const {
 
 void RecordNode::print_table() const {
   const double elapsed = static_cast<double>(mono_now_ns() - start_mono_ns_) / 1e9;
-  std::printf("%-36s %-26s %9s %9s %11s %7s %5s %7s\n", "topic", "type", "messages", "rate_hz", "bytes", "gaps",
-              "ooo", "writers");
+  std::printf("%-36s %-26s %9s %9s %11s %7s %5s %9s %7s\n", "topic", "type", "messages", "rate_hz", "bytes",
+              "gaps", "ooo", "malformed", "writers");
   for (const auto& [name, t] : topics_) {
     const double span = static_cast<double>(t.last_ns - t.first_ns) / 1e9;
     const double rate = t.messages > 1 && span > 0 ? static_cast<double>(t.messages - 1) / span : 0.0;
     std::string type = t.type.empty() ? "(not found)" : t.type;
     if (type.rfind("mimic::msg::", 0) == 0) type = type.substr(12);
     if (!t.tap && !t.type.empty()) type += " (not recorded)";
-    std::printf("%-36s %-26s %9llu %9.1f %11llu %7llu %5llu %7zu\n", t.relative.c_str(), type.c_str(),
+    std::printf("%-36s %-26s %9llu %9.1f %11llu %7llu %5llu %9llu %7zu\n", t.relative.c_str(), type.c_str(),
                 static_cast<unsigned long long>(t.messages), rate, static_cast<unsigned long long>(t.bytes),
                 static_cast<unsigned long long>(t.tap ? t.tap->gaps() : 0),
-                static_cast<unsigned long long>(t.tap ? t.tap->out_of_order() : 0), t.tap ? t.tap->matched() : 0);
+                static_cast<unsigned long long>(t.tap ? t.tap->out_of_order() : 0),
+                static_cast<unsigned long long>(t.tap ? t.tap->malformed() : 0), t.tap ? t.tap->matched() : 0);
   }
   std::printf("total: %llu messages, %s in %.1f s (%.0f msg/s, %s/s)%s%s\n",
               static_cast<unsigned long long>(total_messages_), human_bytes(static_cast<double>(total_bytes_)).c_str(),

@@ -24,6 +24,7 @@ class Tap {
   virtual size_t drain(const Sink& sink) = 0;  // takes every queued sample, oldest first
   virtual uint64_t gaps() const = 0;
   virtual uint64_t out_of_order() const = 0;
+  virtual uint64_t malformed() const = 0;  // samples that did not deserialise as the topic's type
   virtual size_t matched() const = 0;
 };
 

@@ -100,6 +100,8 @@ class ReaderImpl {
   virtual bool take_one(void* sample, uint64_t& writer_id) = 0;
   virtual bool has_data() = 0;
   virtual size_t matched() const = 0;
+  // Samples that arrived but could not be deserialised (dropped, never handed out).
+  virtual uint64_t malformed() const = 0;
 };
 
 // Wakes waiting readers; the middleware's listener only calls notify().
@@ -219,6 +221,8 @@ class Reader {
   uint64_t received() const { return seq_.received(); }
   uint64_t gaps() const { return seq_.gaps(); }
   uint64_t out_of_order() const { return seq_.out_of_order(); }
+  // Samples dropped because their bytes did not deserialise as T (corrupt, or another type).
+  uint64_t malformed() const { return impl_->malformed(); }
   const std::string& topic() const { return topic_; }
 
  private:
@@ -263,6 +267,9 @@ class Participant {
   const std::string& name() const { return name_; }
   std::vector<DiscoveredParticipant> discovered_participants() const;
   std::vector<DiscoveredEndpoint> discovered_endpoints() const;
+  // Undecodable samples dropped by all readers of this participant so far (health counter
+  // dds_malformed).
+  uint64_t malformed_samples() const;
 
  private:
   Participant(DdsConfig cfg, std::string name, Vendor v, std::unique_ptr<Backend> b);

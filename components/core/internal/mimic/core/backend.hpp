@@ -20,6 +20,7 @@ class Participant::Backend {
                                                           std::shared_ptr<detail::Signal> signal) = 0;
   virtual std::vector<DiscoveredParticipant> participants() const = 0;
   virtual std::vector<DiscoveredEndpoint> endpoints() const = 0;
+  virtual uint64_t malformed() const = 0;  // sum over every reader ever created
 };
 
 Expected<std::unique_ptr<Participant::Backend>> make_fast_backend(const DdsConfig& cfg,
