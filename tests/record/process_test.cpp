@@ -22,6 +22,7 @@
 #include "mimic/msg/introspect.hpp"
 #include "mimic/record/cdr.hpp"
 #include "mimic/record/mcap.hpp"
+#include "health_probe.hpp"
 #include "process.hpp"
 #include "test_env.hpp"
 
@@ -131,11 +132,32 @@ void make_recording(int domain, int n, bool explicit_topics, Recording& r) {
   ASSERT_TRUE(rec.started());
   ASSERT_TRUE(rec.wait_for_line("mimic_record: recording", milliseconds(20000))) << rec.output();
   for (auto& m : matched) ASSERT_TRUE(m()) << "recorder did not subscribe to every topic\n" << rec.output();
+  // discovery is two one-way matches: the writers saw the recorder's readers, now wait until the
+  // readers have matched the writers too (its health), or the first samples would be lost. Found
+  // by discovery, the recorder also records its own health (one more writer, more messages).
+  test::HealthProbe probe(domain, test::topic_namespace(), vendor());
+  ASSERT_TRUE(probe.ok());
+  const auto types = static_cast<uint64_t>(writes.size());
+  const uint64_t writers = types + (explicit_topics ? 0 : 1);
+  const auto before = probe.wait_health(
+      "mimic_record", [&](const msg::Health& h) { return test::counter_or(h, "matched_writers", 0) >= writers; },
+      milliseconds(20000));
+  ASSERT_TRUE(before) << "the recorder's readers did not match the " << writers << " writers\n" << rec.output();
   for (int i = 0; i < n; ++i) {
     for (auto& w : writes) w(i);
     std::this_thread::sleep_for(5ms);
   }
-  std::this_thread::sleep_for(700ms);
+  // every sample is recorded before the recorder is stopped: messages since `before`, less the
+  // recorder's own health messages published since (at most one per health seq)
+  const uint64_t total = types * static_cast<uint64_t>(n), m0 = test::counter_or(*before, "messages", 0);
+  const uint64_t seq0 = before->header().seq();
+  EXPECT_TRUE(probe.wait_health("mimic_record",
+                                [&](const msg::Health& h) {
+                                  const uint64_t own = explicit_topics ? 0 : h.header().seq() - seq0;
+                                  return test::counter_or(h, "messages", 0) >= m0 + total + own;
+                                },
+                                milliseconds(20000)))
+      << "the recorder did not record the " << total << " messages\n" << rec.output();
   rec.signal(SIGTERM);
   const auto code = rec.wait(milliseconds(15000));
   ASSERT_TRUE(code.has_value()) << rec.output();
@@ -473,7 +495,8 @@ TEST(RecordProcess, RecordsTheRealReplayToolAndPlaysItBack) {
   const auto rep_code = rep.wait(milliseconds(40000));
   ASSERT_TRUE(rep_code.has_value()) << rep.output();
   EXPECT_EQ(*rep_code, 0) << rep.output();
-  std::this_thread::sleep_for(500ms);
+  // mimic_replay outlives its last frame (end_linger_s) so the recorder has it; the recorder takes
+  // what is queued before it closes the file
   rec.signal(SIGTERM);
   const auto code = rec.wait(milliseconds(15000));
   ASSERT_TRUE(code.has_value()) << rec.output();

@@ -22,6 +22,6 @@ speed: 1  # timing factor: 1 = original timing, 4 = four times faster, 0 = as fa
 step: false  # publish one message per line read on stdin (Enter key; 'q' quits), ignoring speed
 qos: command  # QoS profile of the writers (command = reliable, matches every volatile reader)
 restamp: false  # give each message a new header.seq / publish_stamp_ns (default: publish exactly as recorded)
-wait_for_readers_s: 0  # before playing, wait up to this long until every played topic has a matched reader
-start_delay_s: 0.25  # wait this long before the first message (after wait_for_readers_s), e.g. so that readers that just matched also finished matching the writers and the first samples are not repaired late
+wait_for_readers_s: 10  # before playing, wait up to this long until every played topic has a matched reader (then play anyway, naming the topics without one; 0 = do not wait)
+start_delay_s: 0.25  # extra wait before the first message, after the readers matched: a writer sees a reader before the reader knows the writer, and a volatile reader misses what is written in that window (no writer-side event tells when it closed); 0 = start at once
 progress_period_s: 1  # period of the progress line (0 = none)

@@ -123,11 +123,18 @@ void PlayNode::configure(const Config& cfg, Context& ctx) {
 void PlayNode::activate(Context& ctx) {
   if (cfg_.wait_for_readers_s > 0) {
     const int64_t until = mono_now_ns() + static_cast<int64_t>(cfg_.wait_for_readers_s * 1e9);
-    while (mono_now_ns() < until && !ctx.stop_requested()) {
-      bool all = true;
-      for (const auto& [id, c] : channels_) all = all && (!c.publisher || c.publisher->matched() > 0);
-      if (all) break;
-      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    std::string unmatched;
+    while (!ctx.stop_requested()) {
+      unmatched.clear();
+      for (const auto& [id, c] : channels_) {
+        if (c.publisher && c.publisher->matched() == 0) unmatched += (unmatched.empty() ? "" : ", ") + c.topic;
+      }
+      if (unmatched.empty() || mono_now_ns() >= until) break;
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    if (!unmatched.empty() && !ctx.stop_requested()) {
+      log().warn("no reader matched {} after {} s (wait_for_readers_s); playing anyway", unmatched,
+                 cfg_.wait_for_readers_s);
     }
   }
   const int64_t delay_until = mono_now_ns() + static_cast<int64_t>(cfg_.start_delay_s * 1e9);

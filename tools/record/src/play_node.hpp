@@ -41,7 +41,7 @@ class PlayNode {
     bool step = false;
     std::string qos = "command";
     bool restamp = false;
-    double wait_for_readers_s = 0;
+    double wait_for_readers_s = 10;
     double start_delay_s = 0.25;
     double progress_period_s = 1.0;
     template <class V>
@@ -60,10 +60,13 @@ class PlayNode {
       v("restamp", restamp,
         "give each message a new header.seq / publish_stamp_ns (default: publish exactly as recorded)");
       v("wait_for_readers_s", wait_for_readers_s,
-        "before playing, wait up to this long until every played topic has a matched reader", config::Range{0, 600});
+        "before playing, wait up to this long until every played topic has a matched reader (then play anyway, "
+        "naming the topics without one; 0 = do not wait)",
+        config::Range{0, 600});
       v("start_delay_s", start_delay_s,
-        "wait this long before the first message (after wait_for_readers_s), e.g. so that readers that just "
-        "matched also finished matching the writers and the first samples are not repaired late",
+        "extra wait before the first message, after the readers matched: a writer sees a reader before the reader "
+        "knows the writer, and a volatile reader misses what is written in that window (no writer-side event "
+        "tells when it closed); 0 = start at once",
         config::Range{0, 600});
       v("progress_period_s", progress_period_s, "period of the progress line (0 = none)", config::Range{0, 3600});
     }

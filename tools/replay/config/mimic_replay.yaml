@@ -29,6 +29,7 @@ max_datagram_bytes: 1472  # split a sample into several datagrams above this siz
 position_unit: m  # unit of the streamed positions (m, as MVN sends in practice, or cm)
 skeleton_topic: operator/skeleton  # topic of the skeleton source (Skeleton, QoS sensor_stream)
 wait_for_readers_s: 0  # skeleton source: wait up to this for a reader before playing
+end_linger_s: 0.5  # skeleton source: after the last frame, keep the DDS participant this long before exiting, so that readers get the last best-effort samples (Fast DDS drops a sample whose writer's participant is gone before the reader took it from shared memory)
 record_bind_address: 127.0.0.1  # record: IPv4 address to receive on
 record_port: 9763  # record: UDP port to receive on (0 = any free port, reported as counter 'port')
 record_count: 0  # record: stop after this many datagrams (0 = until stopped)

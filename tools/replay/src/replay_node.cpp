@@ -277,6 +277,12 @@ void ReplayNode::counters(Context& ctx) {
 
 void ReplayNode::deactivate(Context& ctx) {
   if (writer_) writer_->flush();
+  if (skeleton_writer_ && skeletons_ > 0 && !ctx.stop_requested() && cfg_.end_linger_s > 0) {
+    // the stream ended (not stopped): the participant outlives the last frame by end_linger_s
+    skeleton_writer_->flush(std::chrono::milliseconds(static_cast<int64_t>(cfg_.end_linger_s * 1000)));
+    const int64_t until = mono_now_ns() + static_cast<int64_t>(cfg_.end_linger_s * 1e9);
+    while (mono_now_ns() < until && !ctx.stop_requested()) sleep_until(until);
+  }
   counters(ctx);
 }
 

@@ -42,6 +42,7 @@ class ReplayNode {
     std::string position_unit = "m";
     std::string skeleton_topic = "operator/skeleton";
     double wait_for_readers_s = 0;
+    double end_linger_s = 0.5;
     std::string record_bind_address = "127.0.0.1";
     int record_port = 9763;
     int record_count = 0;
@@ -71,6 +72,11 @@ class ReplayNode {
       v("skeleton_topic", skeleton_topic, "topic of the skeleton source (Skeleton, QoS sensor_stream)");
       v("wait_for_readers_s", wait_for_readers_s, "skeleton source: wait up to this for a reader before playing",
         config::Range{0, 600});
+      v("end_linger_s", end_linger_s,
+        "skeleton source: after the last frame, keep the DDS participant this long before exiting, so that "
+        "readers get the last best-effort samples (Fast DDS drops a sample whose writer's participant is gone "
+        "before the reader took it from shared memory)",
+        config::Range{0, 60});
       v("record_bind_address", record_bind_address, "record: IPv4 address to receive on");
       v("record_port", record_port, "record: UDP port to receive on (0 = any free port, reported as counter 'port')",
         config::Range{0, 65535});
