@@ -95,7 +95,7 @@ TEST_P(MonitorProcess, MemoryStaysBoundedAndLatencyComesFromTheStamps) {
       const int64_t src = base + static_cast<int64_t>(sent) * 1000;
       c.header().source_stamp_ns(src);
       c.header().publish_stamp_ns(src + (1000 + static_cast<int64_t>(sent % 1000)) * 1000);
-      c.header().seq(sent + 1);
+      c.header().seq(sent + 1);  // after the warm-up's
       const double q = 0.5 * std::sin(static_cast<double>(sent) * 1e-3);
       for (auto& x : c.positions()) x = q;
       command->write_verbatim(c);
@@ -199,15 +199,63 @@ TEST_P(MonitorProcess, VelocityAndAccelerationViolationsComeFromFiniteDifference
   s.names(names);
   s.velocities(std::vector<double>(names.size(), 0.0));
   s.efforts(std::vector<double>(names.size(), 0.0));
+  uint64_t sent = 0, commands = 0, states = 0;
+  int64_t health_stamp = 0;  // publish stamp of the newest health message read
+  auto read_health = [&] {
+    for (auto& h : health->take_all()) {
+      health_stamp = std::max(health_stamp, h.header().publish_stamp_ns());
+      for (const auto& k : h.counters()) {
+        if (k.name() == "commands") commands = std::max<uint64_t>(commands, k.value());
+        if (k.name() == "states") states = std::max<uint64_t>(states, k.value());
+      }
+    }
+  };
+  // A matched writer can still lose its first samples to a reader that has not matched it yet
+  // (Fast DDS: ~60 ms here). Warm-up: a still RHand (not a checked joint) until the monitor has one
+  // of each; its count is the monitor's own, read from a health message stamped 0.5 s after the
+  // last warm-up sample (delivery on loopback takes far less).
+  msg::JointCommand warm;
+  warm.robot("nao_v5");
+  warm.names({"RHand"});
+  warm.positions({0.25});
+  warm.velocities({0.0});
+  msg::JointState warm_state;
+  warm_state.robot("nao_v5");
+  warm_state.names({"RHand"});
+  warm_state.positions({0.25});
+  warm_state.velocities({0.0});
+  warm_state.efforts({0.0});
+  int64_t last_warm = 0;
+  const bool matched = test::eventually(
+      [&] {
+        last_warm = wall_now_ns();
+        warm.header().publish_stamp_ns(last_warm);
+        warm.header().seq(++sent);
+        warm_state.header() = warm.header();
+        command->write_verbatim(warm);
+        state->write_verbatim(warm_state);
+        read_health();
+        return commands >= 1 && states >= 1;
+      },
+      milliseconds(15000), milliseconds(20));
+  ASSERT_TRUE(matched) << sut.output();
+  ASSERT_TRUE(test::eventually(
+      [&] {
+        read_health();
+        return health_stamp > last_warm + 500'000'000;
+      },
+      milliseconds(15000)))
+      << sut.output();
+  const uint64_t warm_commands = commands, warm_states = states;
+
   const int64_t base = wall_now_ns();
   constexpr int kSamples = 80;
-  uint64_t sent = 0;
   for (int i = 0; i < kSamples; ++i) {
     for (int copy = 0; copy < (i == 10 ? 2 : 1); ++copy, ++sent) {
       const int64_t stamp = base + static_cast<int64_t>(i) * 10'000'000;
       c.header().source_stamp_ns(stamp);
       c.header().publish_stamp_ns(stamp);
-      c.header().seq(sent + 1);
+      c.header().seq(sent + 1);  // after the warm-up's
       c.positions(positions(i));
       s.header() = c.header();
       s.positions(positions(i));
@@ -216,19 +264,16 @@ TEST_P(MonitorProcess, VelocityAndAccelerationViolationsComeFromFiniteDifference
     }
     std::this_thread::sleep_for(milliseconds(2));  // pacing only: the stamps carry the time
   }
-  uint64_t commands = 0, states = 0;
-  const bool taken = test::eventually(
+  const uint64_t main_sent = sent - (warm.header().seq());
+  ASSERT_TRUE(test::eventually(
       [&] {
-        for (auto& h : health->take_all())
-          for (const auto& k : h.counters()) {
-            if (k.name() == "commands") commands = std::max<uint64_t>(commands, k.value());
-            if (k.name() == "states") states = std::max<uint64_t>(states, k.value());
-          }
-        return commands >= sent && states >= sent;
+        read_health();
+        return commands >= warm_commands + main_sent && states >= warm_states + main_sent;
       },
-      milliseconds(30000));
-  ASSERT_TRUE(taken) << "monitor took " << commands << " commands, " << states << " states of " << sent << "\n"
-                     << sut.output();
+      milliseconds(30000)))
+      << "monitor took " << commands - warm_commands << " commands, " << states - warm_states << " states of "
+      << main_sent << "\n"
+      << sut.output();
 
   sut.signal(SIGTERM);
   const auto code = sut.wait(milliseconds(20000));
@@ -238,7 +283,8 @@ TEST_P(MonitorProcess, VelocityAndAccelerationViolationsComeFromFiniteDifference
   ASSERT_TRUE(j.contains("violations")) << sut.output();
   for (const auto& st : j["stages"]) {
     if (st["topic"] == "robot/joint_command" || st["topic"] == "robot/joint_state") {
-      ASSERT_EQ(st["samples"].get<uint64_t>(), sent) << st.dump();
+      const uint64_t warm_taken = st["topic"] == "robot/joint_command" ? warm_commands : warm_states;
+      ASSERT_EQ(st["samples"].get<uint64_t>(), warm_taken + main_sent) << st.dump();
     }
   }
   const json& v = j["violations"];
