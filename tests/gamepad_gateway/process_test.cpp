@@ -10,6 +10,7 @@
 
 #include "mimic/core/dds.hpp"
 #include "mimic/msg/all.hpp"
+#include "domain.hpp"
 #include "process.hpp"
 #include "test_env.hpp"
 
@@ -18,7 +19,6 @@ namespace {
 
 using std::chrono::milliseconds;
 
-int unique_domain() { return 101 + static_cast<int>(getpid() % 20) * 2; }
 std::string unique_namespace() {
   static int n = 0;
   return "gpp" + std::to_string(getpid()) + "_" + std::to_string(++n);
@@ -27,7 +27,7 @@ std::string unique_namespace() {
 struct Probe {
   Probe() {
     cfg.vendor = "fast";
-    cfg.domain_id = unique_domain();
+    cfg.domain_id = test::domain_for();
     cfg.topic_namespace = unique_namespace();
     auto p = dds::Participant::create(cfg, "probe");
     if (!p) throw std::runtime_error(p.error().message);

@@ -16,15 +16,15 @@
 #include "mimic/gamepad_gateway/virtual_pad.hpp"
 #include "mimic/msg/all.hpp"
 
+#include "domain.hpp"
+
 namespace mimic::gamepad_gateway {
 namespace {
 
 using std::chrono::milliseconds;
 constexpr int64_t kMs = 1'000'000;
 
-// Domains 100..139: odd ids for this suite (the headset suite uses even ones), offset by pid;
-// each test has its own topic namespace.
-int unique_domain() { return 101 + static_cast<int>(getpid() % 20) * 2; }
+// Domain: test::domain_for(); each test has its own topic namespace.
 std::string unique_namespace() {
   static int n = 0;
   return "gp" + std::to_string(getpid()) + "_" + std::to_string(++n);
@@ -41,7 +41,7 @@ class GamepadSdlTest : public testing::Test {
     pads = std::move(*p);
     dds::DdsConfig cfg;
     cfg.vendor = "fast";
-    cfg.domain_id = unique_domain();
+    cfg.domain_id = test::domain_for();
     cfg.topic_namespace = unique_namespace();
     auto gw = dds::Participant::create(cfg, "gateway_under_test");
     auto pr = dds::Participant::create(cfg, "probe");

@@ -18,6 +18,7 @@
 #include "mimic/headset_gateway/frames.hpp"
 #include "mimic/headset_gateway/packet.hpp"
 #include "mimic/msg/all.hpp"
+#include "domain.hpp"
 #include "process.hpp"
 #include "test_env.hpp"
 
@@ -27,9 +28,7 @@ namespace {
 using std::chrono::milliseconds;
 constexpr double kPi = 3.14159265358979323846;
 
-// Domains 100..139: even ids for this suite (the gamepad suite uses odd ones), offset by pid;
-// every test also gets its own topic namespace, so parallel runs never cross.
-int unique_domain() { return 100 + static_cast<int>(getpid() % 20) * 2; }
+// Domain: test::domain_for(); every test also gets its own topic namespace, so parallel runs never cross.
 std::string unique_namespace() {
   static int n = 0;
   return "hs" + std::to_string(getpid()) + "_" + std::to_string(++n);
@@ -38,7 +37,7 @@ std::string unique_namespace() {
 struct Probe {
   explicit Probe(const std::string& vendor = "fast") {
     cfg.vendor = vendor;
-    cfg.domain_id = unique_domain();
+    cfg.domain_id = test::domain_for();
     cfg.topic_namespace = unique_namespace();
     auto p = dds::Participant::create(cfg, "probe");
     if (!p) throw std::runtime_error(p.error().message);

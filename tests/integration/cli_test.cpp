@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include "domain.hpp"
 #include "process.hpp"
 #include "test_env.hpp"
 
@@ -9,8 +10,6 @@ namespace mimic {
 namespace {
 
 using std::chrono::milliseconds;
-
-int unique_domain(int base) { return base; }  // isolation: test::topic_namespace()
 
 std::vector<std::string> cli(std::vector<std::string> args, int domain, const char* vendor) {
   std::vector<std::string> argv{MIMIC_CLI_EXE};
@@ -26,7 +25,7 @@ std::vector<std::string> cli(std::vector<std::string> args, int domain, const ch
 class CliVendorTest : public testing::TestWithParam<const char*> {};
 
 TEST_P(CliVendorTest, TopicsListsARunningPongAndItsTopics) {
-  const int domain = unique_domain(143);
+  const int domain = test::domain_for(GetParam()[0] == 'f' ? 0 : 1);
   test::Process pong(cli({"pong", "--set", "name=pong_for_topics"}, domain, GetParam()));
   test::Process sut(cli({"topics", "--set", "wait_s=2"}, domain, GetParam()));
   ASSERT_EQ(sut.wait(milliseconds(20000)), std::optional<int>(0));
@@ -38,7 +37,7 @@ TEST_P(CliVendorTest, TopicsListsARunningPongAndItsTopics) {
 }
 
 TEST_P(CliVendorTest, EchoFindsTheTypeByDiscoveryAndPrintsFields) {
-  const int domain = unique_domain(144);
+  const int domain = test::domain_for(GetParam()[0] == 'f' ? 0 : 1);
   test::Process pong(cli({"pong", "--set", "name=pong_for_echo", "--set", "health_period_s=0.2"}, domain, GetParam()));
   test::Process sut(cli({"echo", "mimic/health", "--set", "count=2", "--set", "qos=state_latched"}, domain, GetParam()));
   ASSERT_EQ(sut.wait(milliseconds(20000)), std::optional<int>(0));
@@ -48,7 +47,7 @@ TEST_P(CliVendorTest, EchoFindsTheTypeByDiscoveryAndPrintsFields) {
 }
 
 TEST_P(CliVendorTest, EchoOfAnUnknownTopicIsAStartFailure) {
-  test::Process sut(cli({"echo", "no/such/topic", "--set", "discovery_timeout_s=0.5"}, unique_domain(145), GetParam()),
+  test::Process sut(cli({"echo", "no/such/topic", "--set", "discovery_timeout_s=0.5"}, test::domain_for(GetParam()[0] == 'f' ? 0 : 1), GetParam()),
                     {}, true);
   EXPECT_EQ(sut.wait(milliseconds(20000)), std::optional<int>(3));
   EXPECT_NE(sut.output().find("no/such/topic"), std::string::npos) << sut.output();
@@ -57,7 +56,7 @@ TEST_P(CliVendorTest, EchoOfAnUnknownTopicIsAStartFailure) {
 INSTANTIATE_TEST_SUITE_P(Vendors, CliVendorTest, testing::Values("fast", "cyclone"));
 
 TEST(DiscoveryServerTest, FastParticipantsFindEachOtherOnlyThroughTheServer) {
-  const int domain = unique_domain(146);
+  const int domain = test::domain_for();
   const std::string port = std::to_string(21000 + getpid() % 5000);
   const std::vector<std::string> via_server{"--set", "dds.peers=[]", "--set", "dds.shared_memory=false",
                                             "--set", "dds.discovery_server=127.0.0.1:" + port};
@@ -83,7 +82,7 @@ TEST(DiscoveryServerTest, FastParticipantsFindEachOtherOnlyThroughTheServer) {
 
 TEST(DiscoveryServerTest, AServerOffLoopbackThroughLoopbackOnlyInterfacesIsABadConfigNotAnAbort) {
   // Fast DDS 2.9 itself would abort on this combination; the facade refuses it with the keys named
-  auto args = cli({"pong", "--set", "count=1"}, unique_domain(147), "fast");
+  auto args = cli({"pong", "--set", "count=1"}, test::domain_for(), "fast");
   for (const char* a : {"--set", "dds.interfaces=[lo]", "--set", "dds.peers=[]", "--set",
                         "dds.discovery_server=10.255.0.1:11811"})
     args.emplace_back(a);

@@ -7,6 +7,7 @@
 
 #include "mimic/core/dds.hpp"
 #include "mimic/msg/all.hpp"
+#include "domain.hpp"
 #include "test_env.hpp"
 
 namespace mimic {
@@ -16,10 +17,10 @@ using std::chrono::milliseconds;
 
 class FacadeTest : public testing::TestWithParam<const char*> {
  protected:
-  std::shared_ptr<dds::Participant> make(int base, const std::string& ns = "") {
+  std::shared_ptr<dds::Participant> make(const std::string& ns = "") {
     dds::DdsConfig cfg;
     cfg.vendor = GetParam();
-    cfg.domain_id = base + (GetParam()[0] == 'f' ? 0 : 1);
+    cfg.domain_id = test::domain_for(GetParam()[0] == 'f' ? 0 : 1);
     cfg.topic_namespace = test::topic_namespace() + (ns.empty() ? "" : "/" + ns);
     auto p = dds::Participant::create(cfg, "facade_test");
     EXPECT_TRUE(p) << (p ? "" : p.error().message);
@@ -28,7 +29,7 @@ class FacadeTest : public testing::TestWithParam<const char*> {
 };
 
 TEST_P(FacadeTest, ReaderCountsGapsWhenSamplesAreSuperseded) {
-  auto p = make(50);
+  auto p = make();
   ASSERT_TRUE(p);
   // depth 1: samples the reader does not take in time are overwritten, i.e. dropped for it
   const dds::Qos keep_one{"test", dds::Qos::Reliability::reliable, dds::Qos::Durability::volatile_, 1};
@@ -54,7 +55,7 @@ TEST_P(FacadeTest, ReaderCountsGapsWhenSamplesAreSuperseded) {
 }
 
 TEST_P(FacadeTest, WriterStampsSequenceAndPublishTimeButKeepsSourceStamp) {
-  auto p = make(60);
+  auto p = make();
   ASSERT_TRUE(p);
   auto w = p->writer<msg::WalkCommand>("test/stamps", dds::Qos::command());
   auto sut = p->reader<msg::WalkCommand>("test/stamps", dds::Qos::command());
@@ -81,7 +82,7 @@ TEST_P(FacadeTest, WriterStampsSequenceAndPublishTimeButKeepsSourceStamp) {
 }
 
 TEST_P(FacadeTest, NamespacesSeparateTopics) {
-  auto a = make(70, "robot_a");
+  auto a = make("robot_a");
   ASSERT_TRUE(a);
   auto w = a->writer<msg::Speech>("robot/speech", dds::Qos::command());
   EXPECT_EQ(w->topic(), test::topic_namespace() + "/robot_a/robot/speech");
@@ -93,7 +94,7 @@ TEST_P(FacadeTest, NamespacesSeparateTopics) {
 }
 
 TEST_P(FacadeTest, LatchedStateReachesALateJoiner) {
-  auto p = make(80);
+  auto p = make();
   ASSERT_TRUE(p);
   auto w = p->writer<msg::SafetyStatus>("test/latched", dds::Qos::state_latched());
   msg::SafetyStatus st;
@@ -108,7 +109,7 @@ TEST_P(FacadeTest, LatchedStateReachesALateJoiner) {
 }
 
 TEST_P(FacadeTest, DataCallbackSignalsAndWaitTimesOutWithoutData) {
-  auto p = make(90);
+  auto p = make();
   ASSERT_TRUE(p);
   auto sut = p->reader<msg::EStop>("test/cb", dds::Qos::command());
   std::atomic<int> calls{0};
@@ -125,7 +126,7 @@ TEST_P(FacadeTest, DataCallbackSignalsAndWaitTimesOutWithoutData) {
 }
 
 TEST_P(FacadeTest, UsingATopicWithTwoTypesIsAStartError) {
-  auto p = make(100);
+  auto p = make();
   ASSERT_TRUE(p);
   auto w = p->writer<msg::EStop>("test/typed", dds::Qos::command());
   EXPECT_THROW(p->reader<msg::Speech>("test/typed", dds::Qos::command()), StartError);

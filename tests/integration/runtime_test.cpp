@@ -11,6 +11,7 @@
 #include "mimic/msg/all.hpp"
 #include <yaml-cpp/yaml.h>
 
+#include "domain.hpp"
 #include "process.hpp"
 #include "test_env.hpp"
 
@@ -18,8 +19,6 @@ namespace mimic {
 namespace {
 
 using std::chrono::milliseconds;
-
-int unique_domain(int base) { return base; }  // isolation: test::topic_namespace()
 
 std::vector<std::string> pong(int domain, const char* vendor, std::vector<std::string> extra = {}) {
   std::vector<std::string> argv{MIMIC_CLI_EXE, "pong", "--set", "dds.vendor=" + std::string(vendor),
@@ -62,7 +61,7 @@ TEST(RuntimeTest, PrintConfigShowsTheEffectiveLayeredConfig) {
 class RuntimeVendorTest : public testing::TestWithParam<const char*> {};
 
 TEST_P(RuntimeVendorTest, PublishesHealthAndExitsCleanlyWithinOneSecondOfSigterm) {
-  const int domain = unique_domain(GetParam()[0] == 'f' ? 140 : 141);
+  const int domain = test::domain_for(GetParam()[0] == 'f' ? 0 : 1);
   dds::DdsConfig cfg;
   cfg.vendor = GetParam();
   cfg.domain_id = domain;
@@ -102,7 +101,7 @@ TEST_P(RuntimeVendorTest, PublishesHealthAndExitsCleanlyWithinOneSecondOfSigterm
 }
 
 TEST_P(RuntimeVendorTest, AKilledPeerIsUnmatchedAfterTheLeaseDuration) {
-  const int domain = unique_domain(GetParam()[0] == 'f' ? 147 : 148);
+  const int domain = test::domain_for(GetParam()[0] == 'f' ? 0 : 1);
   dds::DdsConfig cfg;
   cfg.vendor = GetParam();
   cfg.domain_id = domain;

@@ -5,6 +5,7 @@
 
 #include <set>
 
+#include "domain.hpp"
 #include "process.hpp"
 #include "test_env.hpp"
 
@@ -12,8 +13,6 @@ namespace mimic {
 namespace {
 
 using std::chrono::milliseconds;
-
-int unique_domain(int base) { return base; }  // isolation: test::topic_namespace()
 
 std::vector<std::string> pong(int domain, const char* vendor, std::vector<std::string> extra = {}) {
   std::vector<std::string> argv{MIMIC_CLI_EXE, "pong", "--set", "dds.vendor=" + std::string(vendor),
@@ -37,7 +36,7 @@ std::set<std::string> shm_entries() {
 // Runs alone (RUN_SERIAL): /dev/shm is shared by every process on the host.
 TEST(SharedMemoryTest, NoShmLeftoversAfterACleanExit) {
   const auto before = shm_entries();
-  const int domain = unique_domain(142);
+  const int domain = test::domain_for();
   {
     test::Process pong_proc(pong(domain, "fast", {"--set", "dds.shared_memory=true"}));
     test::Process ping({MIMIC_CLI_EXE, "ping", "--set", "dds.vendor=fast", "--set",

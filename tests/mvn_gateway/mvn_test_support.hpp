@@ -17,6 +17,7 @@
 
 #include "mimic/core/dds.hpp"
 #include "mimic/msg/all.hpp"
+#include "domain.hpp"
 #include "health_probe.hpp"
 #include "process.hpp"
 
@@ -24,9 +25,7 @@ namespace mimic::mvn_test {
 
 using std::chrono::milliseconds;
 
-// Domains 150-199, offset by pid so parallel runs do not meet; a per-pid topic namespace on top
-// keeps even a domain collision harmless.
-inline int unique_domain(int k) { return 150 + static_cast<int>(getpid() % 25) * 2 + (k % 2); }
+// Domains: test::domain_for(k) (domain.hpp); a per-pid topic namespace on top.
 inline std::string unique_namespace() { return "mvn_test_" + std::to_string(getpid()); }
 
 using test::counter;

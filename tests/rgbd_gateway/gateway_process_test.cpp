@@ -11,6 +11,7 @@
 
 #include "mimic/core/dds.hpp"
 #include "mimic/msg/all.hpp"
+#include "domain.hpp"
 #include "process.hpp"
 #include "test_env.hpp"
 
@@ -25,8 +26,6 @@ dds::Qos deep(dds::Qos q) {
   q.depth = 32;
   return q;
 }
-
-int domain() { return 200 + static_cast<int>(getpid() % 31); }
 
 std::string body_json(int n, double x0) {
   std::string s = "[";
@@ -53,7 +52,7 @@ class GatewayProcessTest : public testing::Test {
     std::filesystem::create_directories(dir_ + "/json");
     std::filesystem::create_directories(dir_ + "/depth");
     dds::DdsConfig cfg;
-    cfg.domain_id = domain();
+    cfg.domain_id = test::domain_for();
     cfg.topic_namespace = test::topic_namespace();
     auto p = dds::Participant::create(cfg, "probe");
     ASSERT_TRUE(p) << p.error().message;
@@ -77,7 +76,7 @@ class GatewayProcessTest : public testing::Test {
     std::filesystem::rename(tmp, dir_ + "/depth/depth_" + std::to_string(i) + ".png");
   }
   std::vector<std::string> gateway(const std::string& mode, std::vector<std::string> extra = {}) {
-    std::vector<std::string> a{RGBD_GATEWAY_EXE, "--set", "dds.domain_id=" + std::to_string(domain()), "--set",
+    std::vector<std::string> a{RGBD_GATEWAY_EXE, "--set", "dds.domain_id=" + std::to_string(test::domain_for()), "--set",
                                test::namespace_arg(), "--set", "health_period_s=0.1", "--set", "openpose_dir=" + dir_ + "/json",
                                "--set", "depth_dir=" + dir_ + "/depth", "--set", "intrinsics.width=64", "--set",
                                "intrinsics.height=48", "--set", "intrinsics.fx=60", "--set", "mode=" + mode};
@@ -235,14 +234,14 @@ TEST_F(GatewayProcessTest, OpenNi2WithoutADeviceIsAStartFailure) {
 }
 
 TEST_F(GatewayProcessTest, MissingOrUnreadableInputsAreConfigAndStartErrors) {
-  test::Process no_dir({RGBD_GATEWAY_EXE, "--set", "dds.domain_id=" + std::to_string(domain()), "--set",
+  test::Process no_dir({RGBD_GATEWAY_EXE, "--set", "dds.domain_id=" + std::to_string(test::domain_for()), "--set",
                         "depth_source=none"},
                        {}, true);
   EXPECT_EQ(no_dir.wait(milliseconds(10000)), std::optional<int>(2)) << no_dir.output();
   EXPECT_NE(no_dir.output().find("openpose_dir"), std::string::npos);
   test::Process empty(gateway("replay"), {}, true);
   EXPECT_EQ(empty.wait(milliseconds(10000)), std::optional<int>(3)) << empty.output();
-  test::Process no_fx({RGBD_GATEWAY_EXE, "--set", "dds.domain_id=" + std::to_string(domain()), "--set",
+  test::Process no_fx({RGBD_GATEWAY_EXE, "--set", "dds.domain_id=" + std::to_string(test::domain_for()), "--set",
                        "openpose_dir=" + dir_ + "/json", "--set", "depth_dir=" + dir_ + "/depth"},
                       {}, true);
   EXPECT_EQ(no_fx.wait(milliseconds(10000)), std::optional<int>(2)) << no_fx.output();

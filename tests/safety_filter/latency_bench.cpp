@@ -16,6 +16,7 @@
 #include "mimic/core/dds.hpp"
 #include "mimic/msg/all.hpp"
 #include "mimic/robot_model/profile.hpp"
+#include "domain.hpp"
 #include "process.hpp"
 #include "test_env.hpp"
 
@@ -25,7 +26,7 @@ static int run(const std::string& vendor, int samples, double rate_hz) {
   const auto profile = robot_model::RobotProfile::load_by_id("nao_v5").value();
   dds::DdsConfig cfg;
   cfg.vendor = vendor;
-  cfg.domain_id = 70 + static_cast<int>(getpid() % 10);
+  cfg.domain_id = test::domain_for();
   cfg.topic_namespace = "sflat" + std::to_string(getpid()) + vendor;
   auto participant = dds::Participant::create(cfg, "latency_probe").value();
   auto state_out = participant->writer<msg::JointState>("robot/joint_state", dds::Qos::sensor_stream());

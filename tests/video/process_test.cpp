@@ -97,7 +97,7 @@ bool running(test::Process& p) { return !p.wait(milliseconds(0)).has_value(); }
 // ---- the pipeline ----
 
 TEST(VideoPipelineTest, PatternFlowsCameraToSplitterToViewerWithStampsAndIntrinsics) {
-  Probe probe(process_domain(), unique_namespace("pipe"));
+  Probe probe(test::domain_for(), unique_namespace("pipe"));
   auto camera_in = probe.participant->reader<msg::ColorImage>("robot/camera", dds::Qos::video());
   auto stereo_in = probe.participant->reader<msg::CompressedImage>("operator/stereo_view", dds::Qos::video());
   const std::string stats = temp_path("pipeline.json");
@@ -175,7 +175,7 @@ TEST(VideoPipelineTest, PatternFlowsCameraToSplitterToViewerWithStampsAndIntrins
 
 TEST(CameraGatewayTest, PlaysAVideoFileResizedAndLooping) {
   if (access(kVtest, R_OK) != 0) GTEST_SKIP() << kVtest << " missing (Debian package opencv-doc)";
-  Probe probe(process_domain(), unique_namespace("file"));
+  Probe probe(test::domain_for(), unique_namespace("file"));
   auto camera_in = probe.participant->reader<msg::ColorImage>("robot/camera", dds::Qos::video());
   test::Process camera(probe.args(CAMERA_GATEWAY_EXE, {"--set", "source=file", "--set", std::string("file.path=") + kVtest,
                                                        "--set", "width=320", "--set", "height=240", "--set",
@@ -207,7 +207,7 @@ TEST(CameraGatewayTest, CameraThatStopsDeliveringIsReportedAsAnErrorAndReopened)
     // as fast as it decodes (a real camera paces it) and keeps only the newest frame
     for (int i = 0; i < 300; ++i) w.write(cv::Mat(48, 64, CV_8UC3, cv::Scalar(i % 13 * 20, 100, 200)));
   }
-  Probe probe(process_domain(), unique_namespace("unplug"));
+  Probe probe(test::domain_for(), unique_namespace("unplug"));
   auto camera_in = probe.participant->reader<msg::ColorImage>("robot/camera", dds::Qos::video());
   test::Process camera(probe.args(CAMERA_GATEWAY_EXE, {"--set", "source=device", "--set", "device.target=" + clip,
                                                        "--set", "device.reopen_period_s=1"}),
@@ -234,7 +234,7 @@ TEST(CameraGatewayTest, CameraThatStopsDeliveringIsReportedAsAnErrorAndReopened)
 }
 
 TEST(CameraGatewayTest, MissingCameraOrFileFailsAtStartWithAClearMessage) {
-  Probe probe(process_domain(), unique_namespace("missing"));
+  Probe probe(test::domain_for(), unique_namespace("missing"));
   {
     test::Process camera(probe.args(CAMERA_GATEWAY_EXE, {"--set", "source=device", "--set",
                                                          "device.target=/dev/video_mimic_missing", "--set", "device.api=v4l2"}),
@@ -272,7 +272,7 @@ TEST(VideoConfigTest, BadValuesAreRejectedNamingTheKey) {
   for (const auto& c : cases) {
     std::vector<std::string> argv{c.exe};
     argv.insert(argv.end(), c.args.begin(), c.args.end());
-    argv.insert(argv.end(), {"--set", "dds.domain_id=" + std::to_string(process_domain())});
+    argv.insert(argv.end(), {"--set", "dds.domain_id=" + std::to_string(test::domain_for())});
     test::Process p(argv, {}, true);
     const auto code = p.wait(milliseconds(10000));
     ASSERT_TRUE(code.has_value()) << c.exe;
@@ -282,7 +282,7 @@ TEST(VideoConfigTest, BadValuesAreRejectedNamingTheKey) {
 }
 
 TEST(ViewerTest, WindowWithoutADisplayFailsAtStartAndSaysSo) {
-  Probe probe(process_domain(), unique_namespace("nodisplay"));
+  Probe probe(test::domain_for(), unique_namespace("nodisplay"));
   test::Process viewer(probe.args(VIEWER_EXE, {"--set", "display.mode=window"}), {"DISPLAY=", "WAYLAND_DISPLAY="}, true);
   const auto code = viewer.wait(milliseconds(10000));
   ASSERT_TRUE(code.has_value());
@@ -293,7 +293,7 @@ TEST(ViewerTest, WindowWithoutADisplayFailsAtStartAndSaysSo) {
 // ---- bad input ----
 
 TEST(SplitterBadInputTest, RejectsInconsistentFramesCountsThemAndKeepsWorking) {
-  Probe probe(process_domain(), unique_namespace("splitbad"));
+  Probe probe(test::domain_for(), unique_namespace("splitbad"));
   auto camera_out = probe.participant->writer<msg::ColorImage>("robot/camera", dds::Qos::video());
   auto stereo_in = probe.participant->reader<msg::CompressedImage>("operator/stereo_view", dds::Qos::video());
   test::Process splitter(probe.args(VIDEO_SPLITTER_EXE, {"--set", "stale_timeout_s=0.5"}), {}, true);
@@ -368,7 +368,7 @@ TEST(SplitterBadInputTest, RejectsInconsistentFramesCountsThemAndKeepsWorking) {
 // operator/view_presented: one FramePresented per good frame, carrying the frame's stamps (for
 // `mimic latency`); presented_topic "" publishes nothing.
 TEST(ViewerPresentedTest, EveryGoodFrameIsReportedWithItsStampsAndTheTopicCanBeOff) {
-  Probe probe(process_domain(), unique_namespace("presented"));
+  Probe probe(test::domain_for(), unique_namespace("presented"));
   auto stereo_out = probe.participant->writer<msg::CompressedImage>("operator/stereo_view", dds::Qos::video());
   const dds::Qos deep{"presented_test", dds::Qos::Reliability::best_effort, dds::Qos::Durability::volatile_, 64};
   auto presented_in = probe.participant->reader<msg::FramePresented>("operator/view_presented", deep);
@@ -420,7 +420,7 @@ TEST(ViewerPresentedTest, EveryGoodFrameIsReportedWithItsStampsAndTheTopicCanBeO
 }
 
 TEST(ViewerBadInputTest, CorruptAndMissizedFramesAreCountedTheLastGoodFrameStaysAndTheStreamGoesStale) {
-  Probe probe(process_domain(), unique_namespace("viewbad"));
+  Probe probe(test::domain_for(), unique_namespace("viewbad"));
   auto stereo_out = probe.participant->writer<msg::CompressedImage>("operator/stereo_view", dds::Qos::video());
   const std::string stats = temp_path("viewbad.json");
   std::filesystem::remove(stats);
@@ -517,7 +517,7 @@ TEST(ViewerBadInputTest, CorruptAndMissizedFramesAreCountedTheLastGoodFrameStays
 // ---- a camera that disappears ----
 
 TEST(CameraVanishesTest, SplitterAndViewerReportStaleKeepRunningAndRecover) {
-  Probe probe(process_domain(), unique_namespace("vanish"));
+  Probe probe(test::domain_for(), unique_namespace("vanish"));
   test::Process viewer(probe.args(VIEWER_EXE, {"--set", "display.mode=headless", "--set", "stale_timeout_s=0.5"}), {}, true);
   test::Process splitter(probe.args(VIDEO_SPLITTER_EXE, {"--set", "stale_timeout_s=0.5"}), {}, true);
   // Cyclone for the camera: SIGKILL leaves no shared-memory segments behind.
@@ -561,7 +561,7 @@ TEST(CameraVanishesTest, SplitterAndViewerReportStaleKeepRunningAndRecover) {
 // ---- adaptation through the viewer's Health ----
 
 TEST(AdaptationTest, SplitterLowersQualityWhenAViewerReportsLossAndRecoversWhenItStops) {
-  Probe probe(process_domain(), unique_namespace("adapt"));
+  Probe probe(test::domain_for(), unique_namespace("adapt"));
   auto stereo_in = probe.participant->reader<msg::CompressedImage>("operator/stereo_view", dds::Qos::video());
   auto health_out = probe.participant->writer<msg::Health>("mimic/health", dds::Qos::state_latched());
   test::Process splitter(probe.args(VIDEO_SPLITTER_EXE, {"--set", "adaptive.hold_s=0.2", "--set", "adaptive.recover_s=0.5", "--set", "adaptive.retry_s=60",

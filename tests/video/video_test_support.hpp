@@ -19,6 +19,7 @@
 #include "mimic/core/dds.hpp"
 #include "mimic/core/exec_path.hpp"
 #include "mimic/msg/all.hpp"
+#include "domain.hpp"
 #include "process.hpp"
 #include "test_env.hpp"
 
@@ -26,10 +27,8 @@ namespace mimic::video_test {
 
 using std::chrono::milliseconds;
 
-// Domains 90..99 belong to the video tests: 90..92 for process tests, 93..94 for the Xvfb test
-// (offset by pid), 95..99 for the scripts. Every test also has its own topic namespace.
-inline int process_domain() { return 90 + static_cast<int>(getpid() % 3); }
-inline int xvfb_domain() { return 93 + static_cast<int>(getpid() % 2); }
+// Process tests take their domain from test::domain_for() (domain.hpp); 97 and 98 are the
+// scripts'. Every test also has its own topic namespace.
 inline std::string unique_namespace(const std::string& tag) {
   static int n = 0;
   return "vid" + tag + std::to_string(getpid()) + "_" + std::to_string(++n);

@@ -13,6 +13,8 @@
 #include "mimic/mvn_gateway/body_pose.hpp"
 #include "mimic/mvn_gateway/encoder.hpp"
 
+#include "domain.hpp"
+
 namespace {
 using namespace mimic;
 using namespace mimic::mvn_gateway;
@@ -98,7 +100,7 @@ BENCHMARK(BM_DecodeConvert);
 void BM_DecodeConvertPublish(benchmark::State& state) {
   dds::DdsConfig cfg;
   cfg.vendor = state.range(0) == 0 ? "fast" : "cyclone";
-  cfg.domain_id = 150 + static_cast<int>(getpid() % 25) * 2;
+  cfg.domain_id = test::domain_for();
   cfg.topic_namespace = "mvn_bench_" + std::to_string(getpid());
   auto p = dds::Participant::create(cfg, "mvn_bench");
   if (!p) {

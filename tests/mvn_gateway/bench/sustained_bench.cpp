@@ -49,7 +49,7 @@ int main(int argc, char** argv) {
   }
   frames = std::clamp(frames, 2, 2752);
   split = std::clamp(split, 1, 23);
-  const int domain = mvn_test::unique_domain(1);
+  const int domain = test::domain_for(1);
   setenv("MIMIC_DDS", vendor.c_str(), 1);
   mvn_test::Probe probe(domain);
   if (!probe.ok()) return 3;
