@@ -8,9 +8,12 @@
 
 #include <cstdlib>
 #include <filesystem>
+#include <functional>
 #include <random>
 
 #include "mimic/camera_gateway/pattern.hpp"
+#include "domain.hpp"
+#include "eventually.hpp"
 #include "video_test_support.hpp"
 #include "xwd.hpp"
 
@@ -38,6 +41,18 @@ std::optional<test::Screenshot> screenshot(const std::string& display, std::stri
   auto s = test::read_xwd(file, err);
   std::filesystem::remove(file);
   return s;
+}
+
+// Screenshots until `ready` holds for one (the viewer draws asynchronously to the X server);
+// returns the last screenshot taken, nullopt only if xwd failed.
+std::optional<test::Screenshot> screenshot_when(const std::string& display, const std::function<bool(const test::Screenshot&)>& ready,
+                                               milliseconds timeout, std::string* err) {
+  std::optional<test::Screenshot> shot;
+  test::eventually([&] {
+    shot = screenshot(display, err);
+    return !shot || ready(*shot);
+  }, timeout, milliseconds(50));
+  return shot;
 }
 
 std::optional<camera_gateway::MarkerPayload> eye_marker(const test::Screenshot& s, bool right) {
@@ -105,7 +120,7 @@ TEST(VideoXvfbTest, EachEyeShowsItsPartOfThePatternAndTheLastGoodFrameStaysWhenT
   Xvfb x(kW, kH);
   ASSERT_TRUE(x.started()) << "Xvfb did not start: " << x.log();
 
-  Probe probe(xvfb_domain(), unique_namespace("xvfb"));
+  Probe probe(test::domain_for(), unique_namespace("xvfb"));
   auto stereo_out = probe.participant->writer<msg::CompressedImage>("operator/stereo_view", dds::Qos::video());
   test::Process viewer(probe.args(VIEWER_EXE, {"--set", "display.mode=window", "--set", "display.fullscreen=true",
                                                "--set", "display.index=0", "--set", "display.renderer=software",
@@ -122,8 +137,12 @@ TEST(VideoXvfbTest, EachEyeShowsItsPartOfThePatternAndTheLastGoodFrameStaysWhenT
   ASSERT_TRUE(h.has_value()) << probe.last_of("viewer") << "\n" << viewer.output();
   EXPECT_EQ(counter0(*h, "width"), static_cast<uint64_t>(kW));
 
+  // presented is not yet on the X server's screen, and the overlay is drawn at 4 Hz: both eyes'
+  // markers and the overlay text are waited for, then the whole picture is checked
   std::string err;
-  auto shot = screenshot(x.display(), &err);
+  auto shot = screenshot_when(x.display(), [](const test::Screenshot& s) {
+    return s.width == kW && s.height == kH && eye_marker(s, false) && eye_marker(s, true) && overlay_pixels(s, false) > 20;
+  }, milliseconds(15000), &err);
   ASSERT_TRUE(shot.has_value()) << err;
   const auto m1 = check_eyes(*shot);
   ASSERT_TRUE(m1.has_value());
@@ -148,8 +167,10 @@ TEST(VideoXvfbTest, EachEyeShowsItsPartOfThePatternAndTheLastGoodFrameStaysWhenT
                           std::this_thread::sleep_for(milliseconds(30));
                         });
   ASSERT_TRUE(h.has_value()) << probe.last_of("viewer");
-  std::this_thread::sleep_for(milliseconds(300));  // drawn with the stale transition; margin for the X server
-  shot = screenshot(x.display(), &err);
+  // drawn with the stale transition, on screen once the X server has it: screenshots until the banner
+  shot = screenshot_when(x.display(), [](const test::Screenshot& s) {
+    return s.width == kW && s.height == kH && overlay_pixels(s, true) > 20;
+  }, milliseconds(15000), &err);
   ASSERT_TRUE(shot.has_value()) << err;
   const auto m2 = check_eyes(*shot);
   ASSERT_TRUE(m2.has_value());
