@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -11,6 +12,7 @@
 #include <random>
 #include <thread>
 
+#include "eventually.hpp"
 #include "malformed_cases.hpp"
 #include "mimic/motion/body_model.hpp"
 #include "mvn_test_support.hpp"
@@ -59,6 +61,31 @@ void collect(dds::Reader<T>& r, std::vector<T>& out, milliseconds wait) {
   }
 }
 
+// A best-effort writer drops what it writes before it has matched a reader, and its side of the
+// match can come after the reader's. Poses of `character` with sample counters from kPrimeCounter
+// go to the gateway until the probe receives one: from then on its writer sends to the probe.
+// Returns how many were sent (0: none arrived). The real streams start far below kPrimeCounter,
+// which the gateway takes as a sender restart, not as a gap.
+constexpr uint32_t kPrimeCounter = 1u << 30;
+size_t prime_until_received(uint16_t port, dds::Reader<msg::BodyPose>& r, uint8_t character, milliseconds timeout) {
+  TestSocket tx;
+  size_t sent = 0;
+  bool arrived = false;
+  const int64_t deadline = mono_now_ns() + timeout.count() * 1'000'000LL;
+  while (!arrived && mono_now_ns() < deadline) {
+    if (tx.send_to(port, mvn_test::quat_pose(kPrimeCounter + static_cast<uint32_t>(sent), character).bytes())) ++sent;
+    if (r.wait(milliseconds(20))) {
+      for (const auto& m : r.take_all()) arrived = arrived || m.sample_counter() >= kPrimeCounter;
+    }
+  }
+  return arrived ? sent : 0;
+}
+// Drops the priming poses (they can still arrive after the priming stopped).
+void drop_primes(std::vector<msg::BodyPose>& got) {
+  got.erase(std::remove_if(got.begin(), got.end(), [](const msg::BodyPose& m) { return m.sample_counter() >= kPrimeCounter; }),
+            got.end());
+}
+
 // Collects samples until p exits (returns its exit code) or the timeout passes.
 template <class T>
 std::optional<int> collect_until_exit(test::Process& p, dds::Reader<T>& r, std::vector<T>& out, milliseconds timeout) {
@@ -73,8 +100,8 @@ std::optional<int> collect_until_exit(test::Process& p, dds::Reader<T>& r, std::
   return std::nullopt;
 }
 
-TEST(MvnGatewayProcessTest, ReplayedBvhReproducesTheSegmentPosesWithoutLoss) {
-  const int domain = mvn_test::unique_domain(0);
+TEST(MvnGatewayProcessTest, ReplayedBvhReproducesTheSegmentPosesInOrder) {
+  const int domain = test::domain_for(0);
   Probe probe(domain);
   ASSERT_TRUE(probe.ok());
   auto body = probe.participant->reader<msg::BodyPose>("operator/body_pose", deep_best_effort());
@@ -82,9 +109,8 @@ TEST(MvnGatewayProcessTest, ReplayedBvhReproducesTheSegmentPosesWithoutLoss) {
   test::Process gw(gateway_args(domain, gw_name));
   const uint16_t port = active_port(probe, gw_name);
   ASSERT_NE(port, 0) << "gateway not active";
-  const int64_t match_deadline = mono_now_ns() + 10'000'000'000LL;
-  while (body->matched_writers() == 0 && mono_now_ns() < match_deadline) std::this_thread::sleep_for(milliseconds(5));
-  ASSERT_EQ(body->matched_writers(), 1u);
+  const size_t primes = prime_until_received(port, *body, 0, milliseconds(20000));
+  ASSERT_GT(primes, 0u) << "no BodyPose reached the probe";
 
   auto bvh = motion::Bvh::load(kBvh);
   ASSERT_TRUE(bvh) << bvh.error().message;
@@ -105,40 +131,55 @@ TEST(MvnGatewayProcessTest, ReplayedBvhReproducesTheSegmentPosesWithoutLoss) {
                                 "start_frame=" + std::to_string(kRealTimeFrames), "--set", "speed=4", "--set",
                                 "max_datagram_bytes=300"}));
   EXPECT_EQ(collect_until_exit(fast, *body, got, milliseconds(30000)), std::optional<int>(0));
-  const int64_t tail_deadline = mono_now_ns() + 5'000'000'000LL;
-  while (got.size() < frames && mono_now_ns() < tail_deadline) collect(*body, got, milliseconds(20));
 
-  // the gateway's own account
+  // the gateway's own account (UDP on loopback, paced: every datagram)
   const size_t fast_frames = frames - kRealTimeFrames;
   auto h = probe.wait_health(
-      gw_name, [&](const msg::Health& m) { return counter_or(m, "published", 0) >= frames; }, milliseconds(5000));
+      gw_name, [&](const msg::Health& m) { return counter_or(m, "published", 0) >= primes + frames; }, milliseconds(10000));
   ASSERT_TRUE(h) << "gateway did not publish every sample";
-  EXPECT_EQ(counter_or(*h, "datagrams"), kRealTimeFrames + 3 * fast_frames);
-  EXPECT_EQ(counter_or(*h, "samples"), frames);
-  EXPECT_EQ(counter_or(*h, "published"), frames);
+  EXPECT_EQ(counter_or(*h, "datagrams"), primes + kRealTimeFrames + 3 * fast_frames);
+  EXPECT_EQ(counter_or(*h, "samples"), primes + frames);
+  EXPECT_EQ(counter_or(*h, "published"), primes + frames);
   EXPECT_EQ(counter_or(*h, "split_samples"), fast_frames);
   EXPECT_EQ(counter_or(*h, "dropped"), 0u);
   EXPECT_EQ(counter_or(*h, "gaps"), 0u);
   EXPECT_EQ(counter_or(*h, "duplicates"), 0u);
   EXPECT_EQ(counter_or(*h, "out_of_order"), 0u);
 
-  // what a reader of operator/body_pose sees: every frame, in order, reproducing the BVH
-  ASSERT_EQ(got.size(), frames) << "BodyPose samples lost between gateway and probe";
-  EXPECT_EQ(body->gaps(), 0u);
+  // what a reader of operator/body_pose sees: best effort, so not necessarily every frame, but
+  // nearly all of them once matched, in order, each reproducing its BVH frame
+  test::eventually([&] {
+    collect(*body, got, milliseconds(0));
+    return static_cast<size_t>(std::count_if(got.begin(), got.end(), [](const msg::BodyPose& m) {
+             return m.sample_counter() < kPrimeCounter;
+           })) >= frames;
+  }, milliseconds(3000));
+  drop_primes(got);
+  ASSERT_GE(got.size(), frames - frames / 100) << "more than 1 % of the BodyPose samples lost on loopback";
+  ASSERT_FALSE(got.empty());
   double max_rot = 0, max_pos = 0;
   int64_t prev_stamp = 0;
+  size_t rt_first = got.size(), rt_last = 0;  // indices in got of the first / last real-time frame
   for (size_t i = 0; i < got.size(); ++i) {
     const auto& m = got[i];
-    ASSERT_EQ(m.sample_counter(), i) << "sample counter continuity";
+    const size_t frame = m.sample_counter();
+    ASSERT_LT(frame, frames);
+    if (i > 0) {
+      ASSERT_GT(frame, got[i - 1].sample_counter()) << "in order, no duplicates";
+    }
+    if (frame < kRealTimeFrames) {
+      rt_first = std::min(rt_first, i);
+      rt_last = i;
+    }
     ASSERT_EQ(m.segments().size(), 23u);
     EXPECT_EQ(m.character_id(), 0u);
     EXPECT_EQ(m.header().frame_id(), "mvn_world");
-    EXPECT_EQ(m.time_code_ms(), static_cast<uint32_t>(std::llround(static_cast<double>(i) * bvh->frame_time_s() * 1000)));
+    EXPECT_EQ(m.time_code_ms(), static_cast<uint32_t>(std::llround(static_cast<double>(frame) * bvh->frame_time_s() * 1000)));
     EXPECT_GE(m.header().source_stamp_ns(), prev_stamp);
     EXPECT_GE(m.header().source_stamp_ns(), wall_start);
     EXPECT_LE(m.header().source_stamp_ns(), m.header().publish_stamp_ns());
     prev_stamp = m.header().source_stamp_ns();
-    auto expected = motion::mvn_segments(*bvh, bvh->pose(i));
+    auto expected = motion::mvn_segments(*bvh, bvh->pose(frame));
     ASSERT_TRUE(expected);
     for (size_t s = 0; s < 23; ++s) {
       const auto& seg = m.segments()[s];
@@ -152,16 +193,20 @@ TEST(MvnGatewayProcessTest, ReplayedBvhReproducesTheSegmentPosesWithoutLoss) {
   }
   EXPECT_LT(max_rot, kOrientationTolRad);
   EXPECT_LT(max_pos, kPositionTolM);
-  // the real-time part took real time: frame k cannot arrive before k/120 s after frame 0
+  // the real-time part took real time: frame k cannot arrive before (k - j)/120 s after frame j
+  ASSERT_LT(rt_first, rt_last) << "real-time frames received";
+  ASSERT_LT(rt_last + 1, got.size()) << "4x frames received";
+  const double rt_frames = static_cast<double>(got[rt_last].sample_counter() - got[rt_first].sample_counter());
   const double rt_span_s =
-      static_cast<double>(got[kRealTimeFrames - 1].header().source_stamp_ns() - got[0].header().source_stamp_ns()) / 1e9;
-  EXPECT_GE(rt_span_s, 0.98 * (kRealTimeFrames - 1) * bvh->frame_time_s());
+      static_cast<double>(got[rt_last].header().source_stamp_ns() - got[rt_first].header().source_stamp_ns()) / 1e9;
+  EXPECT_GE(rt_span_s, 0.98 * rt_frames * bvh->frame_time_s());
+  const double fast_frames_got = static_cast<double>(got.back().sample_counter() - got[rt_last + 1].sample_counter());
   const double fast_span_s =
-      static_cast<double>(got.back().header().source_stamp_ns() - got[kRealTimeFrames].header().source_stamp_ns()) / 1e9;
-  std::printf("orientation error max %.3g rad, position error max %.3g m over %zu frames x 23 segments; "
+      static_cast<double>(got.back().header().source_stamp_ns() - got[rt_last + 1].header().source_stamp_ns()) / 1e9;
+  std::printf("%zu of %zu frames received; orientation error max %.3g rad, position error max %.3g m x 23 segments; "
               "real-time part %.3f s (%.1f Hz), 4x part %.3f s (%.1f Hz)\n",
-              max_rot, max_pos, frames, rt_span_s, (kRealTimeFrames - 1) / rt_span_s, fast_span_s,
-              static_cast<double>(fast_frames - 1) / fast_span_s);
+              got.size(), frames, max_rot, max_pos, rt_span_s, rt_frames / rt_span_s, fast_span_s,
+              fast_frames_got / fast_span_s);
   RecordProperty("max_orientation_error_rad", std::to_string(max_rot));
   RecordProperty("max_position_error_m", std::to_string(max_pos));
 
@@ -170,7 +215,7 @@ TEST(MvnGatewayProcessTest, ReplayedBvhReproducesTheSegmentPosesWithoutLoss) {
 }
 
 TEST(MvnGatewayProcessTest, ReportsStaleWhenTheStreamStopsAndOkWhenItResumes) {
-  const int domain = mvn_test::unique_domain(1);
+  const int domain = test::domain_for(1);
   Probe probe(domain);
   ASSERT_TRUE(probe.ok());
   const std::string gw_name = "gw_stale_" + kPid;
@@ -212,16 +257,22 @@ class MvnVendorTest : public testing::TestWithParam<const char*> {};
 
 TEST_P(MvnVendorTest, SigtermWhileStreamingExitsZeroWithinOneSecond) {
   const std::string vendor = GetParam();
-  const int domain = mvn_test::unique_domain(vendor == "fast" ? 0 : 1);
+  const int domain = test::domain_for(vendor == "fast" ? 0 : 1);
   Probe probe(domain, vendor);
   ASSERT_TRUE(probe.ok());
   const std::string gw_name = "gw_term_" + kPid;
   test::Process gw(gateway_args(domain, gw_name, {"--set", "dds.vendor=" + vendor}));
   const uint16_t port = active_port(probe, gw_name);
   ASSERT_NE(port, 0);
-  test::Process replay(node_args(MVN_REPLAY_EXE, domain, "replay_term_" + kPid,
+  // 2 s of the file, looped: the replay converts every frame it plays before it starts (all 2752
+  // took longer than the wait under ASan on a loaded machine); streaming is waited for once it runs
+  const std::string replay_name = "replay_term_" + kPid;
+  test::Process replay(node_args(MVN_REPLAY_EXE, domain, replay_name,
                                  {"--set", "destination_port=" + std::to_string(port), "--set", "loop=true", "--set",
-                                  "dds.vendor=" + vendor}));
+                                  "end_frame=239", "--set", "dds.vendor=" + vendor}));
+  ASSERT_TRUE(probe.wait_health(replay_name, [](const msg::Health& m) { return m.state() == msg::LIFECYCLE_ACTIVE; },
+                                milliseconds(60000)))
+      << "replay not active";
   ASSERT_TRUE(probe.wait_health(gw_name, [](const msg::Health& m) { return counter_or(m, "samples", 0) > 60; },
                                 milliseconds(15000)));
   const int64_t t0 = mono_now_ns();
@@ -240,7 +291,7 @@ TEST_P(MvnVendorTest, SigtermWhileStreamingExitsZeroWithinOneSecond) {
 INSTANTIATE_TEST_SUITE_P(Vendors, MvnVendorTest, testing::Values("fast", "cyclone"));
 
 TEST(MvnGatewayProcessTest, MalformedDatagramsAreCountedByReasonAndTheGatewayKeepsWorking) {
-  const int domain = mvn_test::unique_domain(1);
+  const int domain = test::domain_for(1);
   Probe probe(domain);
   ASSERT_TRUE(probe.ok());
   const std::string gw_name = "gw_bad_" + kPid;
@@ -297,7 +348,7 @@ class MvnMultiCharacterTest : public testing::TestWithParam<int> {};
 
 TEST_P(MvnMultiCharacterTest, TwoSuitsNeverOverwriteEachOther) {
   const int filter = GetParam();
-  const int domain = mvn_test::unique_domain(filter < 0 ? 0 : 1);
+  const int domain = test::domain_for(filter < 0 ? 0 : 1);
   Probe probe(domain);
   ASSERT_TRUE(probe.ok());
   auto body = probe.participant->reader<msg::BodyPose>("operator/body_pose", deep_best_effort());
@@ -305,8 +356,8 @@ TEST_P(MvnMultiCharacterTest, TwoSuitsNeverOverwriteEachOther) {
   test::Process gw(gateway_args(domain, gw_name, {"--set", "character_id=" + std::to_string(filter)}));
   const uint16_t port = active_port(probe, gw_name);
   ASSERT_NE(port, 0);
-  const int64_t match_deadline = mono_now_ns() + 10'000'000'000LL;
-  while (body->matched_writers() == 0 && mono_now_ns() < match_deadline) std::this_thread::sleep_for(milliseconds(5));
+  const size_t primes = prime_until_received(port, *body, filter < 0 ? 0 : static_cast<uint8_t>(filter), milliseconds(20000));
+  ASSERT_GT(primes, 0u) << "no BodyPose reached the probe";
   constexpr int kFrames = 240;
   // suit 0 plays frames 0..239, suit 3 frames 1000..1239 split in 3 datagrams, both at 2x
   auto suit = [&](int character, int first, const char* max_bytes) {
@@ -322,27 +373,36 @@ TEST_P(MvnMultiCharacterTest, TwoSuitsNeverOverwriteEachOther) {
   EXPECT_EQ(collect_until_exit(*a, *body, got, milliseconds(30000)), std::optional<int>(0));
   EXPECT_EQ(collect_until_exit(*b, *body, got, milliseconds(30000)), std::optional<int>(0));
   const size_t want = filter < 0 ? 2 * kFrames : kFrames;
-  const int64_t tail = mono_now_ns() + 5'000'000'000LL;
-  while (got.size() < want && mono_now_ns() < tail) collect(*body, got, milliseconds(20));
 
   auto h = probe.wait_health(
-      gw_name, [&](const msg::Health& m) { return counter_or(m, "samples", 0) >= 2u * kFrames; }, milliseconds(5000));
+      gw_name, [&](const msg::Health& m) { return counter_or(m, "samples", 0) >= primes + 2u * kFrames; },
+      milliseconds(10000));
   ASSERT_TRUE(h);
-  EXPECT_EQ(counter_or(*h, "published"), want);
+  EXPECT_EQ(counter_or(*h, "published"), primes + want);
   EXPECT_EQ(counter_or(*h, "filtered"), 2 * kFrames - want);
   EXPECT_EQ(counter_or(*h, "dropped"), 0u);
   EXPECT_EQ(counter_or(*h, "gaps"), 0u) << "each suit's counter is tracked on its own";
-  ASSERT_EQ(got.size(), want);
+  // best effort: nearly every published pose, each in its suit's order
+  test::eventually([&] {
+    collect(*body, got, milliseconds(0));
+    return static_cast<size_t>(std::count_if(got.begin(), got.end(), [](const msg::BodyPose& m) {
+             return m.sample_counter() < kPrimeCounter;
+           })) >= want;
+  }, milliseconds(3000));
+  drop_primes(got);
+  ASSERT_GE(got.size(), want - want / 50) << "more than 2 % of the BodyPose samples lost on loopback";
 
   auto bvh = motion::Bvh::load(kBvh);
   ASSERT_TRUE(bvh);
-  std::map<uint32_t, uint32_t> next{{0, 0}, {3, 1000}};
+  std::map<uint32_t, uint32_t> next{{0, 0}, {3, 1000}};  // lowest counter still allowed per suit
   for (const auto& m : got) {
     ASSERT_TRUE(m.character_id() == 0 || m.character_id() == 3) << m.character_id();
     if (filter >= 0) {
       ASSERT_EQ(m.character_id(), static_cast<uint32_t>(filter));
     }
-    EXPECT_EQ(m.sample_counter(), next[m.character_id()]++) << "character " << m.character_id();
+    EXPECT_GE(m.sample_counter(), next[m.character_id()]) << "character " << m.character_id() << ": in order";
+    EXPECT_LT(m.sample_counter(), (m.character_id() == 0 ? 0u : 1000u) + kFrames);
+    next[m.character_id()] = m.sample_counter() + 1;
     auto expected = motion::mvn_segments(*bvh, bvh->pose(m.sample_counter()));
     ASSERT_TRUE(expected);
     ASSERT_EQ(m.segments().size(), 23u);
@@ -395,7 +455,7 @@ CaptureFile read_capture(const std::string& path) {
 }
 
 TEST(MvnReplayProcessTest, RecordedCaptureReplaysBitExactWithItsTiming) {
-  const int domain = mvn_test::unique_domain(0);
+  const int domain = test::domain_for(0);
   Probe probe(domain);
   ASSERT_TRUE(probe.ok());
   const std::string path = testing::TempDir() + "/mvn_capture_" + kPid + ".mvncap";
@@ -471,7 +531,7 @@ TEST(MvnReplayProcessTest, RecordedCaptureReplaysBitExactWithItsTiming) {
 }
 
 TEST(MvnReplayProcessTest, SkeletonSourcePublishesTheMvn23JointsOfEachFrame) {
-  const int domain = mvn_test::unique_domain(1);
+  const int domain = test::domain_for(1);
   Probe probe(domain);
   ASSERT_TRUE(probe.ok());
   auto skel = probe.participant->reader<msg::Skeleton>("operator/skeleton", deep_best_effort());
@@ -514,11 +574,11 @@ TEST(MvnConfigTest, BadValuesExitWithTheBadConfigCodeAndNameTheKey) {
   const std::vector<std::pair<std::vector<std::string>, std::string>> cases = {
       {{MVN_GATEWAY_EXE, "--set", "port=70000"}, "port"},
       {{MVN_GATEWAY_EXE, "--set", "position_unit=inch"}, "position_unit"},
-      {{MVN_GATEWAY_EXE, "--set", "bind_address=localhost", "--set", "dds.domain_id=" + std::to_string(mvn_test::unique_domain(0))},
+      {{MVN_GATEWAY_EXE, "--set", "bind_address=localhost", "--set", "dds.domain_id=" + std::to_string(test::domain_for(0))},
        "bind_address"},
-      {{MVN_REPLAY_EXE, "--set", "sources=[rgbd_camera]", "--set", "dds.domain_id=" + std::to_string(mvn_test::unique_domain(0))},
+      {{MVN_REPLAY_EXE, "--set", "sources=[rgbd_camera]", "--set", "dds.domain_id=" + std::to_string(test::domain_for(0))},
        "pose_estimator"},
-      {{MVN_REPLAY_EXE, "--set", "end_frame=99999", "--set", "dds.domain_id=" + std::to_string(mvn_test::unique_domain(0))},
+      {{MVN_REPLAY_EXE, "--set", "end_frame=99999", "--set", "dds.domain_id=" + std::to_string(test::domain_for(0))},
        "end_frame"},
   };
   for (const auto& [argv, key] : cases) {
@@ -532,7 +592,7 @@ TEST(MvnConfigTest, PortAlreadyInUseIsAStartFailure) {
   TestSocket busy;
   ASSERT_TRUE(busy.bound());
   test::Process p({MVN_GATEWAY_EXE, "--set", "bind_address=127.0.0.1", "--set", "port=" + std::to_string(busy.port()),
-                   "--set", "dds.domain_id=" + std::to_string(mvn_test::unique_domain(1))},
+                   "--set", "dds.domain_id=" + std::to_string(test::domain_for(1))},
                   {}, true);
   EXPECT_EQ(p.wait(milliseconds(15000)), std::optional<int>(3));
 }
