@@ -16,6 +16,7 @@
 #include "mimic/core/dds.hpp"
 #include "mimic/msg/all.hpp"
 #include "mimic/robot_model/profile.hpp"
+#include "domain.hpp"
 #include "process.hpp"
 #include "test_env.hpp"
 
@@ -25,8 +26,7 @@ namespace {
 using std::chrono::milliseconds;
 namespace fs = std::filesystem;
 
-// Domains 80..89 (this suite), by pid; every probe has its own topic namespace.
-int unique_domain() { return 80 + static_cast<int>(getpid() % 10); }
+// Domain: test::domain_for(); every probe has its own topic namespace.
 std::string unique_namespace() {
   static int n = 0;
   return "ra" + std::to_string(getpid()) + "_" + std::to_string(++n);
@@ -48,7 +48,7 @@ uint64_t counter(const msg::Health& h, const std::string& name) {
 struct Probe {
   Probe() {
     cfg.vendor = "fast";
-    cfg.domain_id = unique_domain();
+    cfg.domain_id = test::domain_for();
     cfg.topic_namespace = unique_namespace();
     auto p = dds::Participant::create(cfg, "probe");
     if (!p) throw std::runtime_error(p.error().message);
@@ -386,14 +386,31 @@ TEST(Speech, SpeechBecomesAWavFileWhenThereIsNoAudioDevice) {
   msg::Speech m;
   m.text("Hello operator. Teleoperation is ready.");
   m.language("en");
-  probe.speech->write(m);  // seq 1
-  const fs::path f = dir / "speech_1.wav";
-  const int64_t deadline = mono_now_ns() + 20'000'000'000LL;
-  while (!fs::exists(f) && mono_now_ns() < deadline) std::this_thread::sleep_for(milliseconds(50));
-  ASSERT_TRUE(fs::exists(f)) << sut.output();
-  EXPECT_GT(fs::file_size(f), 10000u);
-  auto h = probe.wait_health([](const msg::Health& x) { return counter(x, "speech_files") == 1; }, milliseconds(3000));
-  ASSERT_TRUE(h.has_value());
+  // the writer's side of the match can come before the adapter's: sent again each second until
+  // the adapter counts a request (reliable delivery is in order, so none comes after that one)
+  int64_t next_send = 0;
+  auto tick = [&] {
+    if (mono_now_ns() < next_send) return;
+    next_send = mono_now_ns() + 1'000'000'000;
+    probe.speech->write(m);
+  };
+  auto h = probe.wait_health([](const msg::Health& x) { return counter(x, "speech_requests") >= 1; },
+                             milliseconds(20000), tick);
+  ASSERT_TRUE(h.has_value()) << sut.output();
+  const uint64_t requests = counter(*h, "speech_requests");
+  h = probe.wait_health([&](const msg::Health& x) {
+    return counter(x, "speech_files") >= 1 && counter(x, "speech_files") + counter(x, "speech_dropped") >= requests;
+  }, milliseconds(30000));
+  ASSERT_TRUE(h.has_value()) << "a wav file per request\n" << sut.output();
+  EXPECT_EQ(counter(*h, "speech_errors"), 0u);
+  size_t files = 0;
+  for (const auto& e : fs::directory_iterator(dir)) {
+    const std::string name = e.path().filename().string();
+    if (name.rfind("speech_", 0) != 0 || e.path().extension() != ".wav") continue;
+    ++files;
+    EXPECT_GT(fs::file_size(e.path()), 10000u) << name;
+  }
+  EXPECT_EQ(files, counter(*h, "speech_files"));
   expect_clean_sigterm(sut);
   fs::remove_all(dir);
 }
@@ -521,11 +538,25 @@ TEST(Posture, HonouredWhenIdleRefusedWhileCommandsFlow) {
   p.robot("nao_v5");
   p.posture("crouch");
   p.blend_time_s(0.5);
-  probe.posture->write(p);
+  // sent again each second until the adapter counts it (the writer's side of the match can come
+  // before the adapter's; reliable delivery is in order, so no copy comes after the counted one)
+  int64_t next_request = 0;
+  auto request = [&] {
+    if (mono_now_ns() < next_request) return;
+    next_request = mono_now_ns() + 1'000'000'000;
+    probe.posture->write(p);
+  };
+  auto honoured = probe.wait_health([](const msg::Health& x) { return counter(x, "postures") >= 1; },
+                                    milliseconds(20000), request);
+  ASSERT_TRUE(honoured.has_value()) << sut.output();
   const auto crouch = *profile.posture("crouch");
   ASSERT_TRUE(probe.wait_state([&](const msg::JointState& m) { return max_abs_diff(m.positions(), crouch) < 1e-3; },
                                milliseconds(10000)))
       << sut.output();
+  auto idle = probe.wait_health([](const msg::Health&) { return true; }, milliseconds(3000));
+  ASSERT_TRUE(idle.has_value());
+  const uint64_t postures = counter(*idle, "postures");
+  EXPECT_EQ(counter(*idle, "postures_refused"), 0u) << "honoured when idle";
   // commands flowing: a posture request is refused
   int64_t next_send = 0;
   auto tick = [&] {
@@ -540,7 +571,7 @@ TEST(Posture, HonouredWhenIdleRefusedWhileCommandsFlow) {
   auto h = probe.wait_health([](const msg::Health& x) { return counter(x, "postures_refused") == 1; },
                              milliseconds(5000), tick);
   ASSERT_TRUE(h.has_value());
-  EXPECT_EQ(counter(*h, "postures"), 1u);
+  EXPECT_EQ(counter(*h, "postures"), postures);
   expect_clean_sigterm(sut);
 }
 
