@@ -16,6 +16,8 @@
 #include "mimic/core/dds.hpp"
 #include "mimic/msg/all.hpp"
 #include "mimic/robot_model/profile.hpp"
+#include "domain.hpp"
+#include "eventually.hpp"
 #include "process.hpp"
 #include "test_env.hpp"
 
@@ -25,8 +27,7 @@ namespace {
 using std::chrono::milliseconds;
 constexpr int64_t kMs = 1'000'000;
 
-// Domains 70..79 are this suite's; every test also has its own topic namespace.
-int unique_domain() { return 70 + static_cast<int>(getpid() % 10); }
+// Domain: test::domain_for(); every test also has its own topic namespace.
 std::string unique_namespace() {
   static int n = 0;
   return "sf" + std::to_string(getpid()) + "_" + std::to_string(++n);
@@ -47,7 +48,7 @@ class Rig {
  public:
   Rig() : profile(nao()) {
     cfg.vendor = "fast";
-    cfg.domain_id = unique_domain();
+    cfg.domain_id = test::domain_for();
     cfg.topic_namespace = unique_namespace();
     auto p = dds::Participant::create(cfg, "rig");
     if (!p) throw std::runtime_error(p.error().message);
@@ -296,9 +297,14 @@ TEST(SafetyFilterProcessTest, StaleInputHoldsWithinTheConfiguredTimeThenGoesToTh
   EXPECT_LT(hold_s, 0.2 + 0.5) << "generous bound: within the configured time plus scheduling";
   EXPECT_GE(hold_s, 0.2 - 0.01);
   // the commands: still flowing (100 Hz), and at rest shortly after the hold
-  std::this_thread::sleep_for(milliseconds(800));
+  const auto ticks_since_hold = [&] {
+    size_t n = 0;
+    for (const auto& c : rig.commands_since(from)) n += c.at_mono >= hold_seen ? 1 : 0;
+    return n;
+  };
+  ASSERT_TRUE(test::eventually([&] { return ticks_since_hold() > 60; }, milliseconds(10000)))
+      << "the robot keeps receiving commands while holding: " << ticks_since_hold();
   const auto cmds = rig.commands_since(from);
-  ASSERT_GT(cmds.size(), 60u) << "the robot keeps receiving commands while holding";
   int64_t moving_until = 0;
   for (size_t k = 1; k < cmds.size(); ++k) {
     if (std::fabs(cmds[k].cmd.positions()[hy] - cmds[k - 1].cmd.positions()[hy]) > 1e-9) moving_until = cmds[k].at_mono;
@@ -523,7 +529,13 @@ TEST(SafetyFilterProcessTest, ATargetIsCommandedPromptlyWithItsSourceStampOnCycl
     sent.push_back(stamp);
     std::this_thread::sleep_for(milliseconds(16));
   }
-  std::this_thread::sleep_for(milliseconds(100));
+  // every command carries the newest target's stamp until the next: the last one's comes eventually
+  EXPECT_TRUE(test::eventually([&] {
+    for (const auto& c : rig.commands_since(from)) {
+      if (c.cmd.header().source_stamp_ns() == sent.back()) return true;
+    }
+    return false;
+  }, milliseconds(10000))) << "no command carries the last target's stamp";
   size_t seen = 0;
   for (const auto& c : rig.commands_since(from)) {
     const int64_t s = c.cmd.header().source_stamp_ns();
