@@ -7,6 +7,7 @@
 
 #include <cmath>
 
+#include "domain.hpp"
 #include "health_probe.hpp"
 #include "mimic/robot_model/profile.hpp"
 #include "process.hpp"
@@ -16,14 +17,13 @@ namespace mimic {
 namespace {
 
 using std::chrono::milliseconds;
-constexpr int kDomain = 58;
 
 std::vector<std::string> args(const std::string& exe, const std::string& name, std::vector<std::string> extra = {}) {
-  return test::named_node_args(exe, name, kDomain, std::move(extra));
+  return test::named_node_args(exe, name, test::domain_for(), std::move(extra));
 }
 
 TEST(PipelineTest, KillingTheSafetyFilterMidRunMakesTheAdapterHoldAndReportIt) {
-  test::HealthProbe probe(kDomain, test::topic_namespace());
+  test::HealthProbe probe(test::domain_for(), test::topic_namespace());
   ASSERT_TRUE(probe.ok());
   auto profile = *robot_model::RobotProfile::load_by_id("nao_v5");
   auto targets = probe.participant->writer<msg::JointTarget>("robot/joint_target", dds::Qos::sensor_stream());
@@ -49,16 +49,23 @@ TEST(PipelineTest, KillingTheSafetyFilterMidRunMakesTheAdapterHoldAndReportIt) {
     }
     return got;
   };
+  // the swing goes on until the robot has followed it (on a loaded machine the chain can take
+  // seconds to connect): the range counts from the first state near the target (the ramp from
+  // the start posture is not following)
   double q = NAN, q_min = 10, q_max = -10;
+  bool following = false;
   const int64_t start = mono_now_ns();
-  while (mono_now_ns() - start < 4'000'000'000LL) {
+  while (mono_now_ns() - start < 4'000'000'000LL || (q_max - q_min <= 0.2 && mono_now_ns() - start < 30'000'000'000LL)) {
     const double s = static_cast<double>(mono_now_ns() - start) * 1e-9;
     const double v = 1.0 + 0.5 * std::sin(2 * M_PI * 0.5 * s);
     t.positions({v, v});
     t.header().source_stamp_ns(wall_now_ns());
     targets->write(t);
-    if (latest_q(q) && s > 2.0) q_min = std::min(q_min, q), q_max = std::max(q_max, q);
-    std::this_thread::sleep_for(milliseconds(16));
+    if (latest_q(q)) {
+      following = following || std::abs(q - v) < 0.1;
+      if (following) q_min = std::min(q_min, q), q_max = std::max(q_max, q);
+    }
+    std::this_thread::sleep_for(milliseconds(16));  // the retargeter's pace
   }
   ASSERT_GT(q_max - q_min, 0.2) << "the robot did not follow the targets before the kill";
   // kill the safety filter while targets keep coming (the operator side does not know)
