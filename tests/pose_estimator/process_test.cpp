@@ -15,6 +15,7 @@
 #include "mimic/msg/all.hpp"
 #include "mimic/pose_estimator/virtual_camera.hpp"
 #include "mimic/rgbd_gateway/frame_files.hpp"
+#include "domain.hpp"
 #include "process.hpp"
 #include "test_env.hpp"
 
@@ -30,10 +31,8 @@ dds::Qos deep(dds::Qos q) {
   return q;
 }
 
-int domain() { return 200 + static_cast<int>((getpid() + 7) % 31); }
-
 std::vector<std::string> common_args() {
-  return {"--set", "dds.domain_id=" + std::to_string(domain()), "--set", test::namespace_arg(), "--set",
+  return {"--set", "dds.domain_id=" + std::to_string(test::domain_for()), "--set", test::namespace_arg(), "--set",
           "health_period_s=0.2"};
 }
 
@@ -50,7 +49,7 @@ class PoseProcessTest : public testing::Test {
  protected:
   void SetUp() override {
     dds::DdsConfig cfg;
-    cfg.domain_id = domain();
+    cfg.domain_id = test::domain_for();
     cfg.topic_namespace = test::topic_namespace();
     auto p = dds::Participant::create(cfg, "probe");
     ASSERT_TRUE(p) << p.error().message;
@@ -58,7 +57,6 @@ class PoseProcessTest : public testing::Test {
     skeleton_ = probe_->reader<msg::Skeleton>("operator/skeleton", deep(dds::Qos::sensor_stream()));
     truth_ = probe_->reader<msg::Skeleton>("operator/skeleton_truth", deep(dds::Qos::sensor_stream()));
     keypoints_ = probe_->reader<msg::Keypoints2D>("operator/keypoints_2d", deep(dds::Qos::sensor_stream()));
-    depth_ = probe_->reader<msg::DepthImage>("operator/depth", deep(dds::Qos::video()));
   }
   template <class Pred>
   bool collect_until(Pred pred, milliseconds timeout) {
@@ -69,31 +67,35 @@ class PoseProcessTest : public testing::Test {
       for (auto& s : skeleton_->take_all()) skeletons_.push_back(std::move(s));
       for (auto& t : truth_->take_all()) truths_[t.header().source_stamp_ns()] = std::move(t);
       for (auto& k : keypoints_->take_all()) keypoint_stamps_[k.header().source_stamp_ns()] = std::move(k);
-      depth_->take_all();
+      if (depth_) depth_->take_all();
     }
     return true;
   }
   std::shared_ptr<dds::Participant> probe_;
   std::unique_ptr<dds::Reader<msg::Skeleton>> skeleton_, truth_;
   std::unique_ptr<dds::Reader<msg::Keypoints2D>> keypoints_;
-  std::unique_ptr<dds::Reader<msg::DepthImage>> depth_;
+  std::unique_ptr<dds::Reader<msg::DepthImage>> depth_;  // only where a test needs a second depth reader
   std::vector<msg::Skeleton> skeletons_;
   std::map<int64_t, msg::Skeleton> truths_;
   std::map<int64_t, msg::Keypoints2D> keypoint_stamps_;
 };
 
 TEST_F(PoseProcessTest, VirtualRgbdThroughPoseEstimatorTracksTheOperatorWithTheFramesSourceStamps) {
-  // the estimator first, so no frame is published before it listens
+  // the estimator first, so no frame is published before it listens. A skeleton needs the depth
+  // frame (640x480, best effort, newest wins) still there when the estimator takes the keypoints:
+  // the camera runs at 5 Hz, which a slowed machine (sanitizers, a parallel test) keeps up with,
+  // and the probe does not read depth (it would double the camera's largest writes)
   test::Process estimator(with({POSE_ESTIMATOR_EXE}, {"--set", "output_frame=operator", "--set", "track_acquire=nearest"}),
                           {}, true);
-  test::Process camera(with({VIRTUAL_RGBD_EXE}, {"--set", "rate_hz=15", "--set", "bystander=true", "--set",
+  test::Process camera(with({VIRTUAL_RGBD_EXE}, {"--set", "rate_hz=5", "--set", "bystander=true", "--set",
                                                  "noise.depth=true", "--set", "noise.keypoint_hole_probability=0.2",
                                                  "--set", "noise.dropout_probability=0.02", "--set", "noise.keypoint_px=1"}),
                        {}, true);
   ASSERT_TRUE(estimator.started() && camera.started());
   ASSERT_TRUE(collect_until([&] { return skeletons_.size() >= 30; }, milliseconds(60000)))
       << skeletons_.size() << " skeletons\n--- estimator\n" << estimator.output() << "\n--- camera\n" << camera.output();
-  collect_until([] { return false; }, milliseconds(300));  // the truths of the last skeletons
+  // the truth of the newest skeleton (written by the camera before its frame was estimated)
+  collect_until([&] { return truths_.count(skeletons_.back().header().source_stamp_ns()) > 0; }, milliseconds(3000));
 
   std::set<uint32_t> ids;
   size_t matched = 0, checked_joints = 0;
@@ -164,6 +166,7 @@ TEST_F(PoseProcessTest, RgbdGatewayReplayThroughPoseEstimatorPropagatesTheStamps
     ASSERT_TRUE(rgbd_gateway::write_depth_png(dir + name, f.depth));
   }
 
+  depth_ = probe_->reader<msg::DepthImage>("operator/depth", deep(dds::Qos::video()));  // wait_readers=2 counts it
   test::Process estimator(with({POSE_ESTIMATOR_EXE}, {}), {}, true);
   test::Process gateway(with({RGBD_GATEWAY_EXE}, {"--set", "openpose_dir=" + dir + "/json", "--set", "depth_dir=" + dir + "/depth",
                                                   "--set", "intrinsics.fx=525", "--set", "intrinsics.fy=525", "--set",
