@@ -6,6 +6,8 @@
 #include <filesystem>
 #include <fstream>
 
+#include "domain.hpp"
+#include "eventually.hpp"
 #include "health_probe.hpp"
 #include "mimic/robot_model/profile.hpp"
 #include "process.hpp"
@@ -15,14 +17,13 @@ namespace mimic {
 namespace {
 
 using std::chrono::milliseconds;
-constexpr int kDomain = 60;
 
 dds::Qos deep_best_effort() {
   return dds::Qos{"probe_stream", dds::Qos::Reliability::best_effort, dds::Qos::Durability::volatile_, 8192};
 }
 
 std::vector<std::string> args(const std::string& exe, const std::string& name, std::vector<std::string> extra = {}) {
-  return test::named_node_args(exe, name, kDomain, std::move(extra));
+  return test::named_node_args(exe, name, test::domain_for(), std::move(extra));
 }
 
 robot_model::RobotProfile nao() {
@@ -41,7 +42,7 @@ void check_within_limits(const robot_model::RobotProfile& p, const msg::JointTar
 }
 
 TEST(RetargeterProcessTest, RecordedMotionThroughMvnGatewayStaysWithinUrdfLimitsAtTheInputRate) {
-  test::HealthProbe probe(kDomain, test::topic_namespace());
+  test::HealthProbe probe(test::domain_for(), test::topic_namespace());
   ASSERT_TRUE(probe.ok());
   auto body = probe.participant->reader<msg::BodyPose>("operator/body_pose", deep_best_effort());
   auto targets = probe.participant->reader<msg::JointTarget>("robot/joint_target", deep_best_effort());
@@ -63,12 +64,13 @@ TEST(RetargeterProcessTest, RecordedMotionThroughMvnGatewayStaysWithinUrdfLimits
   std::set<std::string> joints_seen;
   const int64_t deadline = mono_now_ns() + 30'000'000'000LL;
   bool replay_done = false;
-  int64_t done_at = 0;
+  int64_t done_at = 0, arrival = 0;
   while (mono_now_ns() < deadline) {
     targets->wait(std::chrono::milliseconds(20));
-    for (auto& b : body->take_all()) (void)b, ++n_body;
+    for (auto& b : body->take_all()) (void)b, ++n_body, arrival = mono_now_ns();
     for (auto& t : targets->take_all()) {
       ++n_target;
+      arrival = mono_now_ns();
       if (first == 0) first = mono_now_ns();
       last = mono_now_ns();
       check_within_limits(profile, t, violations);
@@ -81,19 +83,26 @@ TEST(RetargeterProcessTest, RecordedMotionThroughMvnGatewayStaysWithinUrdfLimits
       replay_done = true;
       done_at = mono_now_ns();
     }
-    if (replay_done && mono_now_ns() - done_at > 500'000'000) break;
+    // the replay has exited and nothing came for 500 ms: the pipeline has drained
+    if (replay_done && mono_now_ns() - std::max(done_at, arrival) > 500'000'000) break;
   }
   ASSERT_TRUE(replay_done);
   EXPECT_EQ(violations, 0u);
-  EXPECT_GE(n_body, 1140u);               // >= 95 % of the 1200 samples reached DDS
-  EXPECT_GE(n_target, n_body * 95 / 100);  // one target per body sample: the input rate
-  EXPECT_GE(n_walk, n_body * 95 / 100);
+  EXPECT_GE(n_body, 1140u);  // >= 95 % of the 1200 samples reached DDS
+  // the retargeter's account once drained: one target per body sample it took (its reader keeps
+  // the newest 4, so a starved retargeter takes fewer than the probe saw), and those reach the probe
+  const int64_t drained = wall_now_ns();
+  auto h = probe.wait_health("rt", [&](const msg::Health& m) { return m.header().publish_stamp_ns() > drained; },
+                             milliseconds(3000));
+  ASSERT_TRUE(h);
+  const uint64_t taken = test::counter_or(*h, "body_samples", 0), published = test::counter_or(*h, "targets_published", 0);
+  EXPECT_GE(taken, n_body * 80 / 100) << "body samples the retargeter took";
+  EXPECT_GE(published, taken * 95 / 100) << "one target per body sample: the input rate";
+  EXPECT_GE(n_target, published * 95 / 100) << "targets that reached the probe";
+  EXPECT_GE(n_walk, test::counter_or(*h, "walk_published", 0) * 95 / 100);
   const double rate = static_cast<double>(n_target) / (static_cast<double>(last - first) * 1e-9);
   EXPECT_GT(rate, 200.0) << "targets/s";  // 240 Hz input
   EXPECT_GE(joints_seen.size(), 20u);
-  auto h = probe.wait_health("rt", [](const msg::Health& m) { return test::counter_or(m, "body_samples", 0) > 0; },
-                             milliseconds(3000));
-  ASSERT_TRUE(h);
   EXPECT_EQ(test::counter_or(*h, "incomplete_inputs", 1), 0u);
 }
 
@@ -108,7 +117,7 @@ msg::GamepadState pad(uint32_t buttons) {
 }
 
 TEST(RetargeterProcessTest, GamepadSelectsModesAndPosturesWithoutJumps) {
-  test::HealthProbe probe(kDomain, test::topic_namespace());
+  test::HealthProbe probe(test::domain_for(), test::topic_namespace());
   ASSERT_TRUE(probe.ok());
   auto targets = probe.participant->reader<msg::JointTarget>("robot/joint_target", deep_best_effort());
   auto pads = probe.participant->writer<msg::GamepadState>("operator/gamepad", dds::Qos::sensor_stream());
@@ -116,6 +125,8 @@ TEST(RetargeterProcessTest, GamepadSelectsModesAndPosturesWithoutJumps) {
                                                    "--set", "input=none", "--set", "rate_hz=100"}));
   ASSERT_TRUE(probe.wait_health("rt_pad", [](const msg::Health& h) { return h.state() == msg::LIFECYCLE_ACTIVE; },
                                 milliseconds(20000)));
+  constexpr uint64_t kIdleMode = 0;  // health counter "mode": retargeter::Mode::idle
+  ASSERT_TRUE(pads->wait_for_readers(1, milliseconds(20000)));
   const auto profile = nao();
   auto send = [&](uint32_t buttons, int times) {
     for (int i = 0; i < times; ++i) {
@@ -133,6 +144,24 @@ TEST(RetargeterProcessTest, GamepadSelectsModesAndPosturesWithoutJumps) {
     }
     return out;
   };
+  auto value = [&](const msg::JointTarget& t, const std::string& j) {
+    for (size_t k = 0; k < t.names().size(); ++k)
+      if (t.names()[k] == j) return t.positions()[k];
+    return std::nan("");
+  };
+  // targets until more than 50 arrived and the newest has the posture's knee (the blend is over)
+  auto collect_until_at = [&](double knee) {
+    std::vector<msg::JointTarget> out;
+    test::eventually([&] {
+      targets->wait(milliseconds(10));
+      for (auto& t : targets->take_all()) out.push_back(std::move(t));
+      return out.size() > 50 && std::abs(value(out.back(), "LKneePitch") - knee) < 1e-9;
+    }, milliseconds(10000), milliseconds(0));
+    return out;
+  };
+  const auto want_stand = *profile.posture("stand");
+  const auto want_sit = *profile.posture("sit");
+  const size_t knee = *profile.index("LKneePitch");
   send(0, 10);
   EXPECT_TRUE(collect(300).empty());  // idle: no targets
   send(1u << msg::BUTTON_X, 3);       // X without START: still idle
@@ -142,40 +171,46 @@ TEST(RetargeterProcessTest, GamepadSelectsModesAndPosturesWithoutJumps) {
   send(0, 3);
   send(1u << msg::BUTTON_X, 3);  // START, X: gamepad mode -> stand
   send(0, 3);
-  auto stand = collect(1200);
+  auto stand = collect_until_at(want_stand[knee]);
   ASSERT_GT(stand.size(), 50u);
   auto sit_pressed = [&] {
     send(1u << msg::BUTTON_DPAD_DOWN, 3);
     send(0, 3);
   };
   sit_pressed();
-  auto sit = collect(1500);
+  auto sit = collect_until_at(want_sit[knee]);
   ASSERT_GT(sit.size(), 50u);
-  const auto want_stand = *profile.posture("stand");
-  const auto want_sit = *profile.posture("sit");
-  auto value = [&](const msg::JointTarget& t, const std::string& j) {
-    for (size_t k = 0; k < t.names().size(); ++k)
-      if (t.names()[k] == j) return t.positions()[k];
-    return std::nan("");
-  };
-  const size_t knee = *profile.index("LKneePitch");
   EXPECT_NEAR(value(stand.back(), "LKneePitch"), want_stand[knee], 1e-9);
   EXPECT_NEAR(value(sit.back(), "LKneePitch"), want_sit[knee], 1e-9);
   // no jump between consecutive targets: a 0.5 s min-jerk blend of at most ~1.9 rad moves at most
-  // 1.875 * 1.9 / 0.5 rad/s, i.e. < 0.1 rad per 10 ms sample (allow for scheduling gaps)
+  // 1.875 * 1.9 / 0.5 rad/s, i.e. < 0.1 rad per 10 ms sample (allow for scheduling gaps). A target
+  // the probe lost (best effort) or one published late spans more than one period: the step is
+  // taken per 10 ms of publish time between the two
   std::vector<msg::JointTarget> all = stand;
   all.insert(all.end(), sit.begin(), sit.end());
   double max_step = 0;
-  for (size_t i = 1; i < all.size(); ++i)
+  for (size_t i = 1; i < all.size(); ++i) {
+    const double dt = static_cast<double>(all[i].header().publish_stamp_ns() - all[i - 1].header().publish_stamp_ns());
+    const double periods = std::max(1.0, dt / 10e6);
     for (const auto& j : profile.joint_names()) {
       const double a = value(all[i - 1], j), b = value(all[i], j);
-      if (std::isfinite(a) && std::isfinite(b)) max_step = std::max(max_step, std::abs(b - a));
+      if (std::isfinite(a) && std::isfinite(b)) max_step = std::max(max_step, std::abs(b - a) / periods);
     }
-  EXPECT_LT(max_step, 0.25);
+  }
+  EXPECT_LT(max_step, 0.25) << "rad per 10 ms";
   send(1u << msg::BUTTON_B, 3);  // B: back to idle, targets stop
   send(0, 3);
-  collect(200);
+  // idle again after having published (older idle health samples may still be queued)
+  const auto idle = probe.wait_health("rt_pad", [](const msg::Health& h) {
+    return test::counter_or(h, "mode") == kIdleMode && test::counter_or(h, "targets_published", 0) > 0;
+  }, milliseconds(10000));
+  ASSERT_TRUE(idle) << "back to idle";
+  collect(200);  // what was in flight when it switched
   EXPECT_TRUE(collect(300).empty());
+  const auto later = probe.wait_health("rt_pad", [](const msg::Health&) { return true; }, milliseconds(3000));
+  ASSERT_TRUE(later);
+  EXPECT_EQ(test::counter_or(*later, "targets_published"), test::counter_or(*idle, "targets_published"))
+      << "no target published once idle";
 }
 
 TEST(RetargeterProcessTest, BadMappingFileExitsTwoNamingTheKey) {
