@@ -10,6 +10,8 @@
 #include <filesystem>
 #include <fstream>
 
+#include "domain.hpp"
+#include "eventually.hpp"
 #include "health_probe.hpp"
 #include "mimic/robot_model/profile.hpp"
 #include "process.hpp"
@@ -20,16 +22,15 @@ namespace {
 
 namespace fs = std::filesystem;
 using std::chrono::milliseconds;
-constexpr int kDomain = 62;
 
 std::vector<std::string> args(const std::string& exe, const std::string& name, std::vector<std::string> extra = {}) {
-  return test::named_node_args(exe, name, kDomain, std::move(extra));
+  return test::named_node_args(exe, name, test::domain_for(), std::move(extra));
 }
 
 TEST(CalibrationTest, SimulatedOperatorSessionTrainsAModelTheRetargeterUses) {
   const fs::path out = fs::temp_directory_path() / ("mimic_calibration_" + std::to_string(getpid()));
   fs::remove_all(out);
-  test::HealthProbe probe(kDomain, test::topic_namespace());
+  test::HealthProbe probe(test::domain_for(), test::topic_namespace());
   ASSERT_TRUE(probe.ok());
   test::Process adapter(args(ROBOT_ADAPTER_EXE, "adapter", {"--set", "backend=kinematic", "--set", "speech_dir=" + (out / "speech").string()}));
   test::Process safety(args(SAFETY_FILTER_EXE, "safety"));
@@ -44,7 +45,9 @@ TEST(CalibrationTest, SimulatedOperatorSessionTrainsAModelTheRetargeterUses) {
                                {"--set", "out_dir=" + out.string(), "--set", "speed=3", "--set", "repetitions=5",
                                 "--set", "sample_rate_hz=20", "--set", "announce_s=0.3", "--set", "countdown_s=0.1",
                                 "--set", "move_s=0.5", "--set", "trainers=[pso, lm]", "--set", "heldout_fraction=0.2"})));
-  const auto code = calibrate.wait(milliseconds(240000));
+  // a bound for a hung session, inside ctest's 400 s: the session plus training took 115 s of a
+  // release build under a 2-process CPU hog, and a sanitizer build runs it several times slower
+  const auto code = calibrate.wait(milliseconds(380000));
   ASSERT_TRUE(code) << calibrate.output();
   ASSERT_EQ(*code, 0) << calibrate.output();
   const std::string& log = calibrate.output();
@@ -78,9 +81,13 @@ TEST(CalibrationTest, SimulatedOperatorSessionTrainsAModelTheRetargeterUses) {
   test::Process rt(args(RETARGETER_EXE, "rt_learned",
                         {"--set", "mapping_file=" + (out / "retarget_learned.yaml").string(), "--set", "blend_time_s=0.2"}));
   auto profile = *robot_model::RobotProfile::load_by_id("nao_v5");
+  // the retargeter loads the model and matches first (seconds under a sanitizer): targets are
+  // counted until more than 50 came, not over a fixed window from its start
+  ASSERT_TRUE(probe.wait_health("rt_learned", [](const msg::Health& h) { return h.state() == msg::LIFECYCLE_ACTIVE; },
+                                milliseconds(60000)))
+      << rt.output();
   size_t n = 0, violations = 0;
-  const int64_t end = mono_now_ns() + 4'000'000'000LL;
-  while (mono_now_ns() < end) {
+  test::eventually([&] {
     targets->wait(milliseconds(50));
     for (auto& t : targets->take_all()) {
       ++n;
@@ -89,7 +96,8 @@ TEST(CalibrationTest, SimulatedOperatorSessionTrainsAModelTheRetargeterUses) {
         if (!(t.positions()[k] >= j.lower_rad && t.positions()[k] <= j.upper_rad)) ++violations;
       }
     }
-  }
+    return n > 50;
+  }, milliseconds(60000), milliseconds(0));
   EXPECT_GT(n, 50u) << rt.output();
   EXPECT_EQ(violations, 0u);
   fs::remove_all(out);
