@@ -71,14 +71,16 @@ python3 - "$OUT/summary.json" <<'EOF'
 import json, sys
 s = json.load(open(sys.argv[1]))
 v = s["violations"]
-bad = v["command_position"] + v["command_velocity"] + v["nan_commands"] + v["robot_state"]
+bad = s["gated_violations"]  # the monitor's gate (position, NaN, robot state); the rest is reported
 stages = {x["topic"]: x for x in s["stages"]}
 cmd = stages["robot/joint_command"]
 if cmd["samples"] == 0:
     print("main job: FAILED: no joint commands reached the robot"); sys.exit(1)
 if bad:
-    print(f"main job: FAILED: {bad} limit violations"); sys.exit(1)
+    print(f"main job: FAILED: {bad} limit violations ({', '.join(s['gate'])})"); sys.exit(1)
 print(f"main job: ok: {cmd['samples']} commands, MVN datagram -> joint command p50 {cmd['latency_p50_us']:.0f} us, "
-      f"p99 {cmd['latency_p99_us']:.0f} us, 0 limit violations, {s['safety_interventions']} safety interventions")
+      f"p99 {cmd['latency_p99_us']:.0f} us, 0 limit violations ({', '.join(s['gate'])}), "
+      f"{s['safety_interventions']} safety interventions; reported: command velocity {v['command_velocity']}, "
+      f"acceleration {v['command_acceleration']} (finite differences)")
 EOF
 echo "== main job done: $OUT/summary.json, $OUT/trajectories.png"

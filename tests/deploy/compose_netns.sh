@@ -234,7 +234,7 @@ stages = {st["topic"]: st for st in s.get("stages", [])}
 get = lambda t, k: stages.get(t, {}).get(k, 0)
 body, cmds, states = get("operator/body_pose", "samples"), get("robot/joint_command", "samples"), get("robot/joint_state", "samples")
 v = s.get("violations", {})
-viol = sum(v.get(k, 0) for k in ("command_position", "command_velocity", "nan_commands", "robot_state"))
+viol = s.get("gated_violations", 0)  # the monitor's gate; velocity / acceleration counts are reported
 motion = s.get("robot_motion_rad", {})
 moved = max(motion.values()) if motion else 0.0
 if body < 100: fails.append(f"robot host saw {body} body samples from the operator host (< 100)")

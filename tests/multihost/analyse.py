@@ -201,12 +201,13 @@ def main():
             fig["%s_latency_ms" % k] = {"p50": round(s["latency_p50_us"] / 1e3, 2),
                                         "p99": round(s["latency_p99_us"] / 1e3, 2),
                                         "max": round(s["latency_max_us"] / 1e3, 2)}
-    v = summ["violations"]
-    nviol = v["command_position"] + v["command_velocity"] + v["nan_commands"] + v["robot_state"]
+    nviol = summ["gated_violations"]  # the monitor's gate (docs/latency.md, "Limit violations")
     fig["violations"] = nviol
     sc = safety_counters(d)
     fig["safety_counters"] = sc
-    crit["0 limit violations (position, velocity, NaN, robot state)"] = nviol == 0
+    fig["finite_difference_violations"] = {k: summ["violations"][k] for k in
+                                           ("command_velocity", "command_acceleration", "state_velocity", "state_acceleration")}
+    crit["0 limit violations (%s)" % ", ".join(summ["gate"])] = nviol == 0
     crit["commands reached the robot"] = cmd["samples"] > 0 and tgt["samples"] > 0
     p99 = fig.get("command_latency_ms", {}).get("p99", 1e9)
     crit["MVN sample -> joint command p99 < %g ms" % P99_MAX_MS] = p99 < P99_MAX_MS

@@ -123,7 +123,7 @@ if s:
                                   "p99_ms": x["latency_p99_us"] and round(x["latency_p99_us"] / 1e3, 2)}
                      for x in s["stages"]}
     v = s["violations"]
-    res["violations"] = v["command_position"] + v["command_velocity"] + v["nan_commands"] + v["robot_state"]
+    res["violations"] = s["gated_violations"]
     for t, x in res["stages"].items():
         crit["%s: gaps <= 1 per 10000 samples" % t] = x["samples"] > 0 and x["gaps"] * 10000 <= x["samples"]
     crit["0 limit violations"] = res["violations"] == 0

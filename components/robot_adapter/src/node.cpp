@@ -118,7 +118,7 @@ void RobotAdapterNode::activate(Context& ctx) {
                  cfg_.camera_rate_hz, s.gl_api);
     }
   }
-  publish_state();
+  publish_state(wall_now_ns());
   ticker_->start();
   last_cycle_ns_ = mono_now_ns();
   update_status(ctx);
@@ -127,6 +127,7 @@ void RobotAdapterNode::activate(Context& ctx) {
 StepResult RobotAdapterNode::step(Context& ctx) {
   if (!ticker_->wait()) return StepResult::kContinue;
   const int64_t t0 = mono_now_ns();
+  const int64_t t0_wall = wall_now_ns();  // the state's publish stamp: the cycle that measured it
   periods_.add(t0 - last_cycle_ns_);
   last_cycle_ns_ = t0;
   ++cycles_;
@@ -141,7 +142,7 @@ StepResult RobotAdapterNode::step(Context& ctx) {
 
   backend_->write_command(logic_->tick(t0, dt_));
   backend_->advance(dt_);
-  publish_state();
+  publish_state(t0_wall);
   work_.add(mono_now_ns() - t0);
   update_status(ctx);
   report(ctx, false);
@@ -155,13 +156,13 @@ void RobotAdapterNode::deactivate(Context& ctx) {
   speech_.reset();
 }
 
-void RobotAdapterNode::publish_state() {
+void RobotAdapterNode::publish_state(int64_t stamp_wall_ns) {
   const auto& s = backend_->read_state();
   state_msg_.positions(s.positions);
   state_msg_.velocities(s.velocities);
   state_msg_.efforts(s.efforts);
   state_msg_.header().source_stamp_ns(logic_->applied_source_stamp_ns());
-  state_out_->write(state_msg_);
+  state_out_->write(state_msg_, stamp_wall_ns);
   ++published_;
 }
 

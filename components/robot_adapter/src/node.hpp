@@ -155,7 +155,7 @@ class RobotAdapterNode {
   void deactivate(Context& ctx);
 
  private:
-  void publish_state();
+  void publish_state(int64_t stamp_wall_ns);
   void publish_frame(const CameraFrame& f);
   void update_status(Context& ctx);
   void report(Context& ctx, bool force);

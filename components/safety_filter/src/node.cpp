@@ -153,13 +153,14 @@ StepResult SafetyFilterNode::step(Context& ctx) {
     wake_->pending = false;
   }
   now = mono_now_ns();
+  const int64_t now_wall = wall_now_ns();  // the commands' publish stamp: the step they were computed in
   bool command_now = false, walk_now = false;
   drain(ctx, now, command_now, walk_now);
 
   if (command_now || now - last_command_ns_ >= period_ns_) {
     const Command* c = filter_->command(now);
     last_command_ns_ = now;
-    if (c != nullptr) publish_command(*c);
+    if (c != nullptr) publish_command(*c, now_wall);
   }
   if (walk_now || now - last_walk_ns_ >= period_ns_) {
     if (auto w = filter_->walk(now)) {
@@ -184,13 +185,13 @@ StepResult SafetyFilterNode::step(Context& ctx) {
   return StepResult::kContinue;
 }
 
-void SafetyFilterNode::publish_command(const Command& c) {
+void SafetyFilterNode::publish_command(const Command& c, int64_t stamp_wall_ns) {
   command_msg_.header().source_stamp_ns(c.source_stamp_ns);
   auto& pos = command_msg_.positions();
   auto& vel = command_msg_.velocities();
   std::copy(c.positions.begin(), c.positions.end(), pos.begin());
   std::copy(c.velocities.begin(), c.velocities.end(), vel.begin());
-  command_out_->write(command_msg_);
+  command_out_->write(command_msg_, stamp_wall_ns);
   ++commands_published_;
 }
 
@@ -245,7 +246,7 @@ void SafetyFilterNode::deactivate(Context& ctx) {
     last.positions = command_msg_.positions();
     last.velocities.assign(last.positions.size(), 0.0);
     last.source_stamp_ns = command_msg_.header().source_stamp_ns();
-    if (commands_published_ > 0) publish_command(last);
+    if (commands_published_ > 0) publish_command(last, wall_now_ns());
     WalkOutput zero;
     publish_walk(zero);
   }

@@ -44,7 +44,7 @@ class SafetyFilterNode {
 
  private:
   void drain(Context& ctx, int64_t now, bool& command_now, bool& walk_now);
-  void publish_command(const Command& c);
+  void publish_command(const Command& c, int64_t stamp_wall_ns);
   void publish_walk(const WalkOutput& w);
   void publish_status(int64_t now);
   void report(Context& ctx, int64_t now, bool force);

@@ -3,8 +3,10 @@
 // robot/joint_state): velocity and acceleration from finite differences of the positions over the
 // messages' publish stamps, never from the velocity field the publisher filled in.
 //
-// Stamps carry scheduling noise: J (stamp_jitter_s) bounds how far the interval between two stamps
-// may differ from the interval the publisher moved the joint in. A sample counts as a violation only
+// The safety filter and the robot adapter stamp a sample with the wall time of the step that
+// computed it (Writer::write(msg, stamp)), so a step published late (preempted before the write)
+// does not shorten the next interval. J (stamp_jitter_s) bounds how far the interval between two
+// stamps may still differ from the interval the publisher moved the joint in. A sample counts as a violation only
 // if no timing within J of the stamps satisfies the limit:
 //   velocity (every pair of consecutive samples, dt = t1 - t0 > 0; a position jump is this check):
 //     |q1 - q0| > v_max (1 + velocity_tolerance) (dt + J)
@@ -22,7 +24,7 @@
 namespace mimic::cli {
 
 struct FdSettings {
-  double jitter_s = 0.002;
+  double jitter_s = 0.0005;
   double velocity_tolerance = 0.01;
   double acceleration_tolerance = 0.05;
   double window_s = 0.008;

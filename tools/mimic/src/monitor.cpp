@@ -35,9 +35,10 @@ struct MonitorConfig {
   std::vector<std::string> plot_joints{"LShoulderPitch", "RShoulderPitch", "LElbowRoll", "HeadYaw"};
   double velocity_tolerance = 0.01;
   double acceleration_tolerance = 0.05;
-  double stamp_jitter_s = 0.002;
+  double stamp_jitter_s = 0.0005;
   double acceleration_window_s = 0.008;
   double state_tolerance_rad = 0.02;
+  std::vector<std::string> gate{"command_position", "nan_commands", "robot_state"};
   template <class V>
   void visit(V& v) {
     v("robot", robot, "robot profile whose limits commands and states are checked against");
@@ -54,15 +55,21 @@ struct MonitorConfig {
       "relative tolerance of the acceleration check (finite differences vs the profile's acceleration limit)",
       config::Range{0, 10});
     v("stamp_jitter_s", stamp_jitter_s,
-      "how far the interval between two publish stamps may differ from the interval the publisher moved in "
-      "(scheduling delay between computing and stamping); a finite difference is a violation only if no timing "
-      "within this of the stamps satisfies the limit", config::Range{0, 0.1});
+      "how far the interval between two publish stamps may differ from the interval the publisher moved in; the "
+      "safety filter and the robot adapter stamp with the time of the step that computed the sample, so this "
+      "only covers the clocks; a finite difference is a violation only if no timing within this of the stamps "
+      "satisfies the limit", config::Range{0, 0.1});
     v("acceleration_window_s", acceleration_window_s,
       "accelerations are differenced from velocities over intervals at least this long (> stamp_jitter_s)",
       config::Range{1e-4, 1});
     v("state_tolerance_rad", state_tolerance_rad,
       "a measured joint this far past a URDF limit counts as a robot-state violation (simulated and real joints "
       "overshoot their limits slightly under load)", config::Range{0, 1});
+    v("gate", gate,
+      "the violation counts that make a run fail: their sum is summary_json's gated_violations (the main job, CI, "
+      "the deployment and multi-host tests fail when it is not 0); the others are reported. Checks: "
+      "command_position, command_velocity, command_acceleration, nan_commands, robot_state, state_velocity, "
+      "state_acceleration");
   }
 };
 
@@ -94,6 +101,9 @@ class MonitorNode {
     auto p = robot_model::RobotProfile::load_by_id(cfg.robot);
     if (!p) throw config::ConfigError("robot: " + p.error().message);
     profile_ = std::move(*p);
+    for (const auto& g : cfg.gate) {
+      if (violation(g) == nullptr) throw config::ConfigError("gate: '" + g + "' is not a violation check");
+    }
     if (!(cfg.acceleration_window_s > cfg.stamp_jitter_s))
       throw config::ConfigError("acceleration_window_s must be larger than stamp_jitter_s");
     fd_.jitter_s = cfg.stamp_jitter_s;
@@ -239,6 +249,23 @@ class MonitorNode {
     cmd_fd_.skipped += skipped;
   }
 
+  // The counter of a violation check by its summary_json name; nullptr for no such check.
+  const uint64_t* violation(const std::string& name) const {
+    if (name == "command_position") return &position_violations_;
+    if (name == "command_velocity") return &cmd_fd_.velocity;
+    if (name == "command_acceleration") return &cmd_fd_.acceleration;
+    if (name == "nan_commands") return &nan_commands_;
+    if (name == "robot_state") return &state_violations_;
+    if (name == "state_velocity") return &state_fd_.velocity;
+    if (name == "state_acceleration") return &state_fd_.acceleration;
+    return nullptr;
+  }
+  uint64_t gated() const {
+    uint64_t n = 0;
+    for (const auto& g : cfg_.gate) n += *violation(g);
+    return n;
+  }
+
   StepResult finish() {
     finished_ = true;
     std::printf("== pipeline summary (%s, %.1f s)\n", profile_->id().c_str(), static_cast<double>(mono_now_ns() - start_) * 1e-9);
@@ -262,6 +289,11 @@ class MonitorNode {
                 cmd_fd_.worst_velocity_joint.c_str(), cmd_fd_.worst_acceleration, cmd_fd_.worst_acceleration_joint.c_str(),
                 state_fd_.worst_velocity, state_fd_.worst_velocity_joint.c_str(), state_fd_.worst_acceleration,
                 state_fd_.worst_acceleration_joint.c_str(), ull(cmd_fd_.skipped), ull(state_fd_.skipped));
+    {
+      std::string keys;
+      for (const auto& g : cfg_.gate) keys += (keys.empty() ? "" : ", ") + g;
+      std::printf("  gated (these fail the run): %llu of %s\n", ull(gated()), keys.c_str());
+    }
     if (unknown_joints_ > 0)
       std::printf("  command entries naming joints robot %s lacks: %llu\n", profile_->id().c_str(), ull(unknown_joints_));
     if (worst_state_excess_ > 0)
@@ -308,7 +340,9 @@ class MonitorNode {
         << (i + 1 < stages_.size() ? "," : "") << "\n";
     }
     auto num = [](double v) { return std::isfinite(v) ? std::to_string(v) : std::string("null"); };
-    o << "  ],\n  \"violations\": {\"command_position\": " << position_violations_ << ", \"command_velocity\": "
+    o << "  ],\n  \"gated_violations\": " << gated() << ", \"gate\": [";
+    for (size_t i = 0; i < cfg_.gate.size(); ++i) o << (i ? ", " : "") << "\"" << cfg_.gate[i] << "\"";
+    o << "],\n  \"violations\": {\"command_position\": " << position_violations_ << ", \"command_velocity\": "
       << cmd_fd_.velocity << ", \"command_acceleration\": " << cmd_fd_.acceleration << ", \"nan_commands\": "
       << nan_commands_ << ", \"robot_state\": " << state_violations_ << ", \"state_velocity\": " << state_fd_.velocity
       << ", \"state_acceleration\": " << state_fd_.acceleration

@@ -156,6 +156,17 @@ class Writer {
     }
     return impl_->write(&msg);
   }
+  // The same with the publish stamp given: a fixed-step stage (safety filter, robot adapter) stamps
+  // its output with the time of the step that computed it (wall clock, read with the step's
+  // monotonic time), so intervals between stamps are the intervals it computed over, not those
+  // plus scheduling delay before the write.
+  bool write(T& msg, int64_t publish_stamp_ns) {
+    if constexpr (detail::HasHeader<T>::value) {
+      msg.header().seq(++seq_);
+      msg.header().publish_stamp_ns(publish_stamp_ns);
+    }
+    return impl_->write(&msg);
+  }
   // Publishes msg as it is, keeping its header (for relays and replays of recorded samples).
   bool write_verbatim(const T& msg) { return impl_->write(&msg); }
 
