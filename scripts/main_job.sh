@@ -52,7 +52,8 @@ pids+=($!)
 pids+=($!)
 "$B/tools/mimic/mimic" monitor "${COMMON[@]}" --set robot=nao_v5 --set idle_exit_s=2 \
   --set duration_s=$((SECONDS_OF_MOTION + 60)) \
-  --set summary_json="$OUT/summary.json" --set plot_png="$OUT/trajectories.png" >"$OUT/monitor.txt" 2>"$OUT/monitor.log" &
+  --set summary_json="$OUT/summary.json" --set plot_png="$OUT/trajectories.png" --set progress_period_s=1 \
+  >"$OUT/monitor.txt" 2> >(tee "$OUT/monitor.log" >&2) &
 monitor=$!
 pids+=($monitor)
 # discovery and the robot adapter's model build take a moment; the robot must be publishing state

@@ -39,6 +39,7 @@ struct MonitorConfig {
   double acceleration_window_s = 0.008;
   double state_tolerance_rad = 0.02;
   std::vector<std::string> gate{"command_position", "nan_commands", "robot_state"};
+  double progress_period_s = 0;
   template <class V>
   void visit(V& v) {
     v("robot", robot, "robot profile whose limits commands and states are checked against");
@@ -65,6 +66,8 @@ struct MonitorConfig {
     v("state_tolerance_rad", state_tolerance_rad,
       "a measured joint this far past a URDF limit counts as a robot-state violation (simulated and real joints "
       "overshoot their limits slightly under load)", config::Range{0, 1});
+    v("progress_period_s", progress_period_s, "print a progress line (samples per stage) to stderr this often (0 = none)",
+      config::Range{0, 3600});
     v("gate", gate,
       "the violation counts that make a run fail: their sum is summary_json's gated_violations (the main job, CI, "
       "the deployment and multi-host tests fail when it is not 0); the others are reported. Checks: "
@@ -187,6 +190,12 @@ class MonitorNode {
     while (health_->take_next(h)) health_by_[h.instance()] = h;
     ctx.set_counter("commands", stages_[2].received);
     ctx.set_counter("states", stages_[3].received);
+    if (cfg_.progress_period_s > 0 && now >= next_progress_) {
+      next_progress_ = now + static_cast<int64_t>(cfg_.progress_period_s * 1e9);
+      std::fprintf(stderr, "monitor: %5.1f s  body poses %llu  targets %llu  commands %llu  states %llu  gated violations %llu\n",
+                   t, ull(stages_[0].received), ull(stages_[1].received), ull(stages_[2].received),
+                   ull(stages_[3].received), ull(gated()));
+    }
     if (cfg_.duration_s > 0 && t >= cfg_.duration_s) return finish();
     if (cfg_.idle_exit_s > 0 && last_body_ != 0 && now - last_body_ > static_cast<int64_t>(cfg_.idle_exit_s * 1e9))
       return finish();
@@ -419,7 +428,7 @@ class MonitorNode {
   int max_code_ = 0;
   double worst_state_excess_ = 0;
   std::string worst_state_joint_;
-  int64_t start_ = 0, last_body_ = 0;
+  int64_t start_ = 0, last_body_ = 0, next_progress_ = 0;
   FdSettings fd_;
   FdStream cmd_fd_, state_fd_;  // robot/joint_command, robot/joint_state
   uint64_t position_violations_ = 0, nan_commands_ = 0, state_violations_ = 0, unknown_joints_ = 0;
