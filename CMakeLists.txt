@@ -17,6 +17,7 @@ option(MIMIC_FUZZ "Build libFuzzer targets (needs clang: preset fuzz)" OFF)
 
 include(MimicOptions)
 include(MimicIdl)
+include(MimicPch)
 
 find_package(fastcdr REQUIRED)
 find_package(fastrtps REQUIRED)
@@ -36,3 +37,4 @@ if(MIMIC_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
 endif()
+mimic_apply_pch()
