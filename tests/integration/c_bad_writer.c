@@ -2,7 +2,7 @@
  * mimic_c_bad_writer: writes samples a mimic reader cannot decode, with Cyclone DDS's C API and
  * the idlc type in not_a_probe.idl (named "mimic::msg::Probe", one byte long).
  *
- * Usage: mimic_c_bad_writer --domain N --topic T [--readers R] [--count C]
+ * Usage: mimic_c_bad_writer --domain N --topic T [--readers R] [--count C] [--period-ms P]
  *   Waits (at most 20 s) until R readers (default 1) are matched on topic T, writes C samples
  *   (default 5, reliable), waits for their acknowledgement and prints "wrote C" on stdout, exit 0.
  *   No match in time: exit 1. Bad arguments: exit 2.
@@ -29,12 +29,12 @@ static const char kDomainXml[] =
     "</Discovery></Domain></CycloneDDS>";
 
 static int usage(void) {
-  fprintf(stderr, "usage: mimic_c_bad_writer --domain N --topic T [--readers R] [--count C]\n");
+  fprintf(stderr, "usage: mimic_c_bad_writer --domain N --topic T [--readers R] [--count C] [--period-ms P]\n");
   return 2;
 }
 
 int main(int argc, char** argv) {
-  long domain = -1, readers = 1, count = 5;
+  long domain = -1, readers = 1, count = 5, period_ms = 0;
   const char* topic_name = NULL;
   for (int i = 1; i + 1 < argc; i += 2) {
     if (strcmp(argv[i], "--domain") == 0) {
@@ -45,11 +45,14 @@ int main(int argc, char** argv) {
       readers = strtol(argv[i + 1], NULL, 10);
     } else if (strcmp(argv[i], "--count") == 0) {
       count = strtol(argv[i + 1], NULL, 10);
+    } else if (strcmp(argv[i], "--period-ms") == 0) {
+      period_ms = strtol(argv[i + 1], NULL, 10);
     } else {
       return usage();
     }
   }
-  if (argc % 2 != 1 || domain < 0 || domain > 232 || topic_name == NULL || readers < 1 || count < 1) return usage();
+  if (argc % 2 != 1 || domain < 0 || domain > 232 || topic_name == NULL || readers < 1 || count < 1 || period_ms < 0)
+    return usage();
 
   const dds_entity_t d = dds_create_domain((dds_domainid_t)domain, kDomainXml);
   const dds_entity_t p = dds_create_participant((dds_domainid_t)domain, NULL, NULL);
@@ -77,6 +80,7 @@ int main(int argc, char** argv) {
     mimic_msg_Probe s;
     s.bogus = (uint8_t)i;
     if (dds_write(w, &s) != DDS_RETCODE_OK) return 1;
+    if (period_ms > 0 && i + 1 < count) dds_sleepfor(DDS_MSECS(period_ms));
   }
   dds_wait_for_acks(w, DDS_SECS(5));
   printf("wrote %ld\n", count);

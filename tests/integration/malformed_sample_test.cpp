@@ -59,7 +59,8 @@ TEST_P(MalformedSampleTest, IsCountedInHealthAndTopicStatsAndTheNodeKeepsRunning
 
   // pong's and the recorder's readers
   test::Process bad({MIMIC_C_BAD_WRITER_EXE, "--domain", std::to_string(domain), "--topic",
-                     test::topic_namespace() + "/mimic/probe/ping", "--readers", "2", "--count", "5"});
+                     test::topic_namespace() + "/mimic/probe/ping", "--readers", "2", "--count", "5", "--period-ms",
+                     "200"});
   ASSERT_EQ(bad.wait(milliseconds(30000)), std::optional<int>(0)) << bad.output();
   ASSERT_NE(bad.output().find("wrote 5"), std::string::npos) << bad.output();
 
@@ -88,7 +89,8 @@ TEST_P(MalformedSampleTest, IsCountedInHealthAndTopicStatsAndTheNodeKeepsRunning
   ASSERT_TRUE(f) << rec.output();
   std::stringstream json;
   json << f.rdbuf();
-  // best-effort recorder reader: on loopback the 5 arrive, but only at least one is required
+  // best-effort recorder reader: what is written before it has matched the writer back is lost
+  // (under ASan all 5 once, written at once); 200 ms apart, the later ones arrive
   const long long malformed = recorded_malformed(json.str(), "mimic/probe/ping");
   EXPECT_GE(malformed, 1) << json.str();
   EXPECT_LE(malformed, 5) << json.str();

@@ -166,11 +166,13 @@ TEST_F(PoseProcessTest, RgbdGatewayReplayThroughPoseEstimatorPropagatesTheStamps
     ASSERT_TRUE(rgbd_gateway::write_depth_png(dir + name, f.depth));
   }
 
+  // 5 Hz: depth is newest-wins, and a sanitizer-slowed estimator that took 15 Hz frames lost most
+  // of them before their keypoints arrived (3 of 24 skeletons in 60 s under ASan)
   depth_ = probe_->reader<msg::DepthImage>("operator/depth", deep(dds::Qos::video()));  // wait_readers=2 counts it
   test::Process estimator(with({POSE_ESTIMATOR_EXE}, {}), {}, true);
   test::Process gateway(with({RGBD_GATEWAY_EXE}, {"--set", "openpose_dir=" + dir + "/json", "--set", "depth_dir=" + dir + "/depth",
                                                   "--set", "intrinsics.fx=525", "--set", "intrinsics.fy=525", "--set",
-                                                  "rate_hz=15", "--set", "wait_readers=2"}),
+                                                  "rate_hz=5", "--set", "wait_readers=2"}),
                         {}, true);
   ASSERT_TRUE(estimator.started() && gateway.started());
   ASSERT_TRUE(collect_until([&] { return skeletons_.size() >= static_cast<size_t>(n) * 8 / 10; }, milliseconds(60000)))
