@@ -39,6 +39,9 @@ if [ "$DIRTY_OK" = 0 ] && ! git -C "$ROOT" diff --quiet HEAD 2>/dev/null; then
   echo "latency_report.sh: the tree has uncommitted changes; the report must name what it measured: commit first (or --allow-dirty)" >&2
   exit 2
 fi
+# what is measured, before the run rewrites docs/latency
+commit=$(git -C "$ROOT" rev-parse --short HEAD 2>/dev/null || echo unknown)
+git -C "$ROOT" diff --quiet HEAD 2>/dev/null || commit="$commit (+ uncommitted changes)"
 B=$(cd "$BUILD" && pwd) || { echo "no build dir $BUILD" >&2; exit 2; }
 declare -A EXE=(
   [mimic]=$B/tools/mimic/mimic [replay]=$B/tools/replay/mimic_replay [mvn_gateway]=$B/components/mvn_gateway/mvn_gateway
@@ -172,8 +175,6 @@ ip netns exec "$OP" "${EXE[mimic]}" latency compare "${done_json[@]}" --log-leve
 cat "$LOGS/compare.txt"
 
 # ---- the report ----------------------------------------------------------------------------------
-commit=$(git -C "$ROOT" rev-parse --short HEAD 2>/dev/null || echo unknown)
-git -C "$ROOT" diff --quiet HEAD 2>/dev/null || commit="$commit (+ uncommitted changes)"
 ver() { dpkg-query -W -f='${Version}' "$1" 2>/dev/null || echo "?"; }
 {
   echo "# Per-hop latency across two hosts"
