@@ -17,11 +17,18 @@ function(mimic_idl_library target)
     set(gen ${out}/${base}.cxx ${out}/${base}.h ${out}/${base}PubSubTypes.cxx ${out}/${base}PubSubTypes.h)
     # fastddsgen needs -cs (case-sensitive: `Header header;`). The generated class header pulls in a
     # Fast DDS utility header it does not use for our types; strip it so no vendor header is reachable.
+    # Each IDL is generated in its own scratch directory (-t for the preprocessed copy, -d for the
+    # output) and only its own four files are copied out: fastddsgen also regenerates every included
+    # IDL (common.*) and by default preprocesses into /tmp/<base>.idl.cc, so parallel runs, in one
+    # build tree or in two (CI builds release and ASan at once), would write the same files.
+    set(scratch ${out}/scratch/${base})
     add_custom_command(
       OUTPUT ${gen}
-      COMMAND ${CMAKE_COMMAND} -E make_directory ${out}
-      COMMAND ${FASTDDSGEN} -cs -replace -d ${out} ${base}.idl > ${out}/${base}.fastddsgen.log
-      COMMAND sed -i "/#include <fastrtps\\/utils\\/fixed_size_string.hpp>/d" ${out}/${base}.h
+      COMMAND ${CMAKE_COMMAND} -E make_directory ${scratch}
+      COMMAND ${FASTDDSGEN} -cs -replace -t ${scratch} -d ${scratch} ${base}.idl > ${out}/${base}.fastddsgen.log
+      COMMAND sed -i "/#include <fastrtps\\/utils\\/fixed_size_string.hpp>/d" ${scratch}/${base}.h
+      COMMAND ${CMAKE_COMMAND} -E copy ${scratch}/${base}.cxx ${scratch}/${base}.h ${scratch}/${base}PubSubTypes.cxx
+              ${scratch}/${base}PubSubTypes.h ${out}
       WORKING_DIRECTORY ${dir}
       DEPENDS ${ARG_IDL}
       COMMENT "fastddsgen ${base}.idl"
