@@ -41,7 +41,7 @@ std::vector<std::string> latency(std::vector<std::string> extra) {
   return a;
 }
 
-using cli_test::read_json;
+using test::read_json;
 
 const json* find_hop(const json& j, const std::string& name) {
   if (!j.contains("hops")) return nullptr;

@@ -44,7 +44,7 @@ long rss_kb(pid_t pid) {
   return -1;
 }
 
-using cli_test::read_json;
+using test::read_json;
 
 bool file_nonempty(const std::string& p) {
   struct stat st{};

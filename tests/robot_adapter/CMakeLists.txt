@@ -18,11 +18,16 @@ add_executable(robot_adapter_command_writer command_writer.cpp)
 target_link_libraries(robot_adapter_command_writer PRIVATE mimic_robot_model mimic_core mimic_options)
 
 add_executable(robot_adapter_test process_test.cpp)
-target_link_libraries(robot_adapter_test PRIVATE mimic_robot_model mimic_test_support mimic_options)
+find_package(nlohmann_json 3 REQUIRED)
+target_link_libraries(robot_adapter_test PRIVATE mimic_robot_model mimic_test_support nlohmann_json::nlohmann_json
+  mimic_options)
+# `mimic monitor` is the oracle of the last-line-of-defence test (finite differences of joint_state)
 target_compile_definitions(robot_adapter_test PRIVATE
   ROBOT_ADAPTER_EXE="$<TARGET_FILE:robot_adapter>"
-  COMMAND_WRITER_EXE="$<TARGET_FILE:robot_adapter_command_writer>")
-add_dependencies(robot_adapter_test robot_adapter robot_adapter_command_writer)
+  COMMAND_WRITER_EXE="$<TARGET_FILE:robot_adapter_command_writer>"
+  MIMIC_CLI_EXE="$<TARGET_FILE:mimic>"
+  ROBOT_ADAPTER_TEST_DIR="${CMAKE_CURRENT_BINARY_DIR}")
+add_dependencies(robot_adapter_test robot_adapter robot_adapter_command_writer mimic)
 gtest_discover_tests(robot_adapter_test TEST_PREFIX "robot_adapter." TEST_FILTER "-Camera.*"
   PROPERTIES TIMEOUT 120 LABELS integration)
 gtest_discover_tests(robot_adapter_test TEST_PREFIX "robot_adapter." TEST_FILTER "Camera.*"

@@ -64,7 +64,9 @@ void loop_run(const char* label, Backend& b, const robot_model::RobotProfile& p,
       q[i] = j.clamp(q0[i] + 0.2 * j.range() * std::sin(2.0 * M_PI * 0.5 * k * 0.01 + static_cast<double>(i)));
     }
     c.positions(q);
-    logic.on_joint_command(c, t0);
+    const int64_t wall = wall_now_ns();
+    c.header().publish_stamp_ns(wall);
+    logic.on_joint_command(c, t0, wall);
     b.write_command(logic.tick(t0, 0.01));
     b.advance(0.01);
     work.add(mono_now_ns() - t0);

@@ -31,6 +31,13 @@ msg::JointCommand command(const robot_model::RobotProfile& p, const std::vector<
   return c;
 }
 
+// Receipt at `now` on a simulated clock that is both the monotonic and the wall clock: the command
+// was published just then (the age check passes; tests of the age check stamp their own).
+void feed(AdapterLogic& logic, msg::JointCommand c, int64_t now, int64_t published = -1) {
+  c.header().publish_stamp_ns(published < 0 ? now : published);
+  logic.on_joint_command(c, now, now);
+}
+
 msg::EStop estop(bool engage, bool reset) {
   msg::EStop e;
   e.engage(engage);
@@ -53,7 +60,7 @@ struct Rig {
     backend.write_command(logic.tick(now, kDt));
     backend.advance(kDt);
   }
-  void send(const std::vector<double>& q, int64_t stamp = 1) { logic.on_joint_command(command(profile, q, stamp), now); }
+  void send(const std::vector<double>& q, int64_t stamp = 1) { feed(logic, command(profile, q, stamp), now); }
   const std::vector<double>& q() const { return backend.read_state().positions; }
   robot_model::RobotProfile profile;
   AdapterLogic logic;
@@ -112,9 +119,110 @@ TEST(Logic, VelocityScaleLowersTheLimit) {
   lo.velocity_scale = 0.25;
   Rig r("head_2dof", lo, KinematicOptions{0.0, 1.0});
   const double vmax = 0.25 * r.profile.joints()[0].velocity_radps;
-  r.send({0.5, 0.0});
-  r.cycle();
-  EXPECT_NEAR(r.logic.setpoint()[0], vmax * kDt, 1e-12);
+  double fastest = 0, prev = r.logic.setpoint()[0];
+  for (int i = 0; i < 100; ++i) {
+    r.send({1.5, 0.0});
+    r.cycle();
+    fastest = std::max(fastest, (r.logic.setpoint()[0] - prev) / kDt);
+    prev = r.logic.setpoint()[0];
+  }
+  EXPECT_NEAR(fastest, vmax, 1e-9) << "cruises at the scaled limit, never faster";
+}
+
+// The last line of defence: a writer that is not the safety filter sends full-vector steps between
+// far postures, reversing before the robot gets there. The setpoint (what the servos get) never
+// moves faster than v_max, never changes its velocity by more than a_max dt in a cycle, never
+// overshoots the range of the goals it was given, and stays inside the position limits.
+TEST(Logic, RawStepsAndReversalsAreFollowedWithinVelocityAndAccelerationLimits) {
+  for (const char* id : {"nao_v5", "head_2dof", "bimanual"}) {
+    Rig r(id, {}, KinematicOptions{0.0, 1.0});
+    const auto& joints = r.profile.joints();
+    std::vector<double> low, high, lo_seen = r.logic.setpoint(), hi_seen = r.logic.setpoint();
+    for (const auto& j : joints) {
+      low.push_back(j.lower_rad + 0.1 * j.range());
+      high.push_back(j.upper_rad - 0.1 * j.range());
+    }
+    std::vector<double> prev = r.logic.setpoint(), v_prev(joints.size(), 0.0);
+    double worst_v = 0, worst_a = 0, worst_overshoot = 0;
+    for (int i = 0; i < 600; ++i) {
+      const auto& goal = (i / 23) % 2 == 0 ? high : low;  // a reversal every 0.23 s
+      for (size_t j = 0; j < goal.size(); ++j) {
+        lo_seen[j] = std::min(lo_seen[j], goal[j]);
+        hi_seen[j] = std::max(hi_seen[j], goal[j]);
+      }
+      r.send(goal);
+      r.cycle();
+      const auto& sp = r.logic.setpoint();
+      for (size_t j = 0; j < joints.size(); ++j) {
+        const double v = (sp[j] - prev[j]) / kDt;
+        worst_v = std::max(worst_v, std::abs(v) / joints[j].velocity_radps);
+        worst_a = std::max(worst_a, std::abs(v - v_prev[j]) / kDt / joints[j].acceleration_radps2);
+        worst_overshoot = std::max({worst_overshoot, sp[j] - hi_seen[j], lo_seen[j] - sp[j]});
+        v_prev[j] = v;
+      }
+      prev = sp;
+      EXPECT_TRUE(r.profile.within_limits(sp)) << id << " cycle " << i;
+    }
+    EXPECT_LE(worst_v, 1.0 + 1e-9) << id;
+    EXPECT_LE(worst_a, 1.0 + 1e-9) << id;
+    EXPECT_LE(worst_overshoot, 1e-9) << id << ": beyond the goals it was given";
+    EXPECT_GT(r.logic.counters().acceleration_clips, 0u) << id;
+    EXPECT_GT(r.logic.counters().velocity_clips, 0u) << id;
+  }
+}
+
+// Commands that carry velocities (the safety filter's) are followed with them as the goal's
+// velocity: a smooth trajectory within the limits passes through unchanged, not one step behind.
+TEST(Logic, ASmoothCommandWithVelocitiesPassesThroughUnchanged) {
+  Rig r("head_2dof", {}, KinematicOptions{0.0, 1.0});
+  double worst = 0;
+  for (int i = 1; i <= 300; ++i) {  // from rest: 0.25 (1 - cos 2t), up to 0.5 rad/s and 1 rad/s^2
+    const double t = i * kDt;
+    auto c = command(r.profile, {0.25 * (1.0 - std::cos(2.0 * t)), 0.0});
+    c.velocities({0.5 * std::sin(2.0 * t), 0.0});
+    feed(r.logic, c, r.now);
+    r.cycle();
+    worst = std::max(worst, std::abs(r.logic.setpoint()[0] - c.positions()[0]));
+  }
+  EXPECT_LT(worst, 1e-6);
+  EXPECT_EQ(r.logic.counters().acceleration_clips, 0u);
+  EXPECT_EQ(r.logic.counters().velocity_clips, 0u);
+}
+
+// A blocked (or far lagging) joint: the setpoint brakes once it is tracking_window_rad ahead of
+// the measured position instead of winding up a lurch for when the joint comes free.
+TEST(Logic, TheSetpointBrakesInsteadOfRunningAheadOfABlockedJoint) {
+  auto profile = load("nao_v5");
+  LogicOptions lo;
+  lo.startup_hold_s = 0;
+  lo.tracking_window_rad = 0.2;
+  AdapterLogic logic(profile, lo);
+  const int64_t t0 = 1'000'000'000;
+  const auto q0 = *profile.posture();
+  logic.reset(q0, t0);
+  const size_t yaw = *profile.index("HeadYaw");
+  const auto& j = profile.joints()[yaw];
+  auto goal = q0;
+  goal[yaw] = 1.5;
+  const auto blocked = q0;  // the robot does not move
+  double furthest = 0;
+  for (int i = 1; i <= 200; ++i) {
+    feed(logic, command(profile, goal), t0 + i * kDtNs);
+    logic.tick(t0 + i * kDtNs, kDt, blocked);
+    furthest = std::max(furthest, logic.setpoint()[yaw] - q0[yaw]);
+  }
+  const double bound = 0.2 + j.velocity_radps * kDt + j.velocity_radps * j.velocity_radps / (2 * j.acceleration_radps2);
+  ASSERT_LT(bound, goal[yaw] - q0[yaw]) << "the test needs a goal beyond window + braking distance";
+  EXPECT_GT(furthest, 0.2);
+  EXPECT_LE(furthest, bound + 1e-9) << "window + one step + braking distance";
+  EXPECT_GT(logic.counters().tracking_clips, 0u);
+  // the joint comes free (follows the setpoint): the setpoint goes on to the goal
+  for (int i = 201; i <= 600; ++i) {
+    feed(logic, command(profile, goal), t0 + i * kDtNs);
+    const auto measured = logic.setpoint();
+    logic.tick(t0 + i * kDtNs, kDt, measured);
+  }
+  EXPECT_NEAR(logic.setpoint()[yaw], 1.5, 1e-6);
 }
 
 TEST(Logic, PositionsOutsideTheLimitsAreClippedAndCounted) {
@@ -152,10 +260,54 @@ TEST(Logic, NonFiniteCommandsAreIgnoredAndTheRobotHolds) {
       r.cycle();
     }
   }
+  auto with_v = command(r.profile, target, 9);  // finite positions, a NaN velocity
+  with_v.positions()[0] = -0.5;
+  with_v.velocities(std::vector<double>(target.size(), 0.0));
+  with_v.velocities()[3] = std::numeric_limits<double>::quiet_NaN();
+  for (int i = 0; i < 20; ++i) {
+    feed(r.logic, with_v, r.now);
+    r.cycle();
+  }
   for (size_t j = 0; j < held.size(); ++j) EXPECT_NEAR(r.q()[j], held[j], 1e-9) << j;
-  EXPECT_EQ(r.logic.counters().rejected_nonfinite, 60u);
+  EXPECT_EQ(r.logic.counters().rejected_nonfinite, 80u);
   EXPECT_EQ(r.logic.applied_source_stamp_ns(), 7) << "the stamp is that of the last applied command";
   for (double x : r.logic.setpoint()) EXPECT_TRUE(std::isfinite(x));
+}
+
+// Late commands are dropped, not executed: a command published more than max_command_age_s before
+// its receipt (a stall upstream or in the network), one stamped in the future by as much (clocks
+// apart), and one without a publish stamp are refused and counted; only accepted commands keep the
+// source alive, so a stream of late ones ends in the lost-source hold.
+TEST(Logic, LateCommandsAreRefusedCountedAndEndInTheLostSourceHold) {
+  Rig r("head_2dof");
+  for (int i = 0; i < 50; ++i) {
+    r.send({0.3, 0.0});
+    r.cycle();
+  }
+  ASSERT_EQ(r.logic.counters().applied, 50u);
+  const auto moving_to = r.logic.goal();
+  const int64_t age = 150'000'000;  // > max_command_age_s (0.1 s)
+  for (int i = 0; i < 40; ++i) {
+    const int64_t published = i % 3 == 0 ? r.now - age : (i % 3 == 1 ? r.now + age : 0);
+    feed(r.logic, command(r.profile, {-0.5, 0.2}), r.now, published);
+    r.cycle();
+  }
+  EXPECT_EQ(r.logic.counters().rejected_late, 40u);
+  EXPECT_EQ(r.logic.counters().applied, 50u);
+  EXPECT_NE(r.logic.goal()[0], -0.5) << "a late command became the goal";
+  EXPECT_TRUE(r.logic.source_lost()) << "only late commands for 0.4 s: the source is lost";
+  EXPECT_NEAR(r.logic.goal()[0], moving_to[0], 0.1);
+  // 99 ms old is still accepted
+  feed(r.logic, command(r.profile, {-0.5, 0.2}), r.now, r.now - 99'000'000);
+  EXPECT_EQ(r.logic.counters().applied, 51u);
+  EXPECT_DOUBLE_EQ(r.logic.goal()[0], -0.5);
+  // max_command_age_s 0: no age check
+  LogicOptions off;
+  off.max_command_age_s = 0;
+  Rig any("head_2dof", off);
+  any.now += 2'000'000'000;  // past the startup hold
+  feed(any.logic, command(any.profile, {0.1, 0.0}), any.now, 1);
+  EXPECT_EQ(any.logic.counters().applied, 1u);
 }
 
 TEST(Logic, CommandsForAnotherRobotOrWithWrongNamesOrSizesAreRejected) {
@@ -163,22 +315,22 @@ TEST(Logic, CommandsForAnotherRobotOrWithWrongNamesOrSizesAreRejected) {
   const auto q0 = *r.profile.posture();
   auto c = command(r.profile, q0);
   c.robot("bimanual");
-  r.logic.on_joint_command(c, r.now);
+  feed(r.logic, c, r.now);
   c = command(r.profile, q0);
   c.names()[3] = "NoSuchJoint";
-  r.logic.on_joint_command(c, r.now);
+  feed(r.logic, c, r.now);
   c = command(r.profile, q0);
   c.names().pop_back();
-  r.logic.on_joint_command(c, r.now);
+  feed(r.logic, c, r.now);
   c = command(r.profile, q0);
   c.names()[1] = c.names()[0];  // duplicate
-  r.logic.on_joint_command(c, r.now);
+  feed(r.logic, c, r.now);
   c = command(r.profile, q0);
   c.positions().pop_back();
-  r.logic.on_joint_command(c, r.now);
+  feed(r.logic, c, r.now);
   c = command(r.profile, q0);
   c.velocities({1.0, 2.0});
-  r.logic.on_joint_command(c, r.now);
+  feed(r.logic, c, r.now);
   const auto& k = r.logic.counters();
   EXPECT_EQ(k.rejected_robot, 1u);
   EXPECT_EQ(k.rejected_names, 3u);
@@ -194,7 +346,7 @@ TEST(Logic, JointNamesInAnotherOrderAreMappedByName) {
   c.names({"HeadPitch", "HeadYaw"});
   c.positions({0.1, -0.2});
   for (int i = 0; i < 100; ++i) {
-    r.logic.on_joint_command(c, r.now);
+    feed(r.logic, c, r.now);
     r.cycle();
   }
   EXPECT_NEAR(r.q()[0], -0.2, 1e-3);  // HeadYaw
@@ -217,10 +369,11 @@ TEST(Logic, LostCommandSourceHoldsThenRecoversWithoutAJump) {
   EXPECT_TRUE(r.logic.source_lost());
   EXPECT_EQ(r.logic.counters().source_lost, 1u);
   EXPECT_EQ(r.logic.goal_kind(), Goal::hold);
+  for (int i = 0; i < 100; ++i) r.cycle();
   const auto held = r.q();
   for (int i = 0; i < 100; ++i) r.cycle();
-  EXPECT_NEAR(r.q()[0], held[0], 1e-12);
-  EXPECT_NEAR(held[0], before[0], 1e-9) << "holds the last setpoint";
+  EXPECT_NEAR(r.q()[0], held[0], 1e-12) << "holds still";
+  EXPECT_NEAR(held[0], before[0], 0.1) << "where the last command left it (plus its braking distance)";
   // commands return far away: followed again at no more than v_max
   const double vmax = r.profile.joints()[0].velocity_radps;
   auto prev = r.q();
@@ -282,12 +435,12 @@ TEST(Logic, CommandsAreIgnoredForTheStartupHoldSoALatchedEStopComesFirst) {
   AdapterLogic logic(profile, lo);
   const int64_t t0 = 5'000'000'000;
   logic.reset({0.0, 0.0}, t0);
-  logic.on_joint_command(command(profile, {0.3, 0.0}), t0 + 100'000'000);
+  feed(logic, command(profile, {0.3, 0.0}), t0 + 100'000'000);
   EXPECT_EQ(logic.counters().ignored_startup, 1u);
   EXPECT_FALSE(logic.source_active(t0 + 100'000'000));
   logic.tick(t0 + 110'000'000, kDt);
   EXPECT_DOUBLE_EQ(logic.setpoint()[0], 0.0);
-  logic.on_joint_command(command(profile, {0.3, 0.0}), t0 + 500'000'000);
+  feed(logic, command(profile, {0.3, 0.0}), t0 + 500'000'000);
   EXPECT_EQ(logic.counters().applied, 1u);
 }
 
@@ -398,7 +551,38 @@ TEST(KinematicBackend, FirstOrderLagWithTheConfiguredTimeConstant) {
   c.positions[j] = q0[j] + 0.1;  // small step: never velocity-limited (2 rad/s * 0.01 s > 0.1 / 0.1 * 0.01)
   b.write_command(c);
   for (int i = 0; i < 10; ++i) b.advance(0.01);  // one time constant
-  EXPECT_NEAR(b.read_state().positions[j] - q0[j], 0.1 * (1.0 - std::exp(-1.0)), 1e-9);
+  // the setpoint ramps to its new value over the first cycle (h), then stays: the lag's exact
+  // response at t = tau is 0.1 (1 - (tau / h) (e^(-(tau - h) / tau) - e^(-1)))
+  const double tau = 0.1, h = 0.01;
+  EXPECT_NEAR(b.read_state().positions[j] - q0[j], 0.1 * (1.0 - tau / h * (std::exp(-(tau - h) / tau) - std::exp(-1.0))),
+              1e-12);
+}
+
+// The trajectory does not depend on how time is cut into cycles: a late cycle and the early one
+// after it end where two regular cycles do (so finite differences over the cycles' stamps see the
+// motion the robot made, not the scheduling).
+TEST(KinematicBackend, TheMotionDoesNotDependOnHowTimeIsCutIntoCycles) {
+  auto profile = load("head_2dof");
+  const auto q0 = *profile.posture();
+  auto run = [&](const std::vector<double>& cuts) {
+    KinematicBackend b(KinematicOptions{0.02, 1.0});
+    b.configure(profile);
+    b.activate(q0);
+    BackendCommand c;
+    double t = 0;
+    for (double dt : cuts) {
+      t += dt;
+      c.positions = q0;
+      c.positions[0] = q0[0] + 2.0 * t;  // a 2 rad/s ramp
+      b.write_command(c);
+      b.advance(dt);
+    }
+    return b.read_state().positions[0];
+  };
+  const double regular = run({0.01, 0.01, 0.01, 0.01});
+  EXPECT_NEAR(run({0.01, 0.018, 0.002, 0.01}), regular, 1e-12);
+  EXPECT_NEAR(run({0.004, 0.016, 0.015, 0.005}), regular, 1e-12);
+  EXPECT_GT(regular - q0[0], 0.03);
 }
 
 }  // namespace

@@ -125,16 +125,27 @@ TEST_P(PerRobot, TracksCommandsWithinTheLimitsWithTheAdapterLogicInTheLoop) {
   }
   c.positions(target);
   int64_t now = 1'000'000'000;
-  double max_speed_ratio = 0, start_speed_ratio = 0;
-  std::string fastest;
+  double max_speed_ratio = 0, start_speed_ratio = 0, max_accel_ratio = 0;
+  std::string fastest, hardest;
+  std::vector<double> prev_q = b.read_state().positions, prev_v(prev_q.size(), 0.0);
   for (int k = 0; k < 300; ++k) {
     now += 10'000'000;
-    logic.on_joint_command(c, now);
+    c.header().publish_stamp_ns(now);  // a simulated clock: monotonic = wall, published just now
+    logic.on_joint_command(c, now, now);
     b.write_command(logic.tick(now, kDt));
     b.advance(kDt);
     const auto& s = b.read_state();
     ASSERT_TRUE(profile.within_limits(s.positions, 0.02)) << "step " << k;
     for (size_t i = 0; i < target.size(); ++i) {
+      // finite differences of the simulated positions, as `mimic monitor` sees robot/joint_state
+      const double v_fd = (s.positions[i] - prev_q[i]) / kDt;
+      const double a_ratio = std::abs(v_fd - prev_v[i]) / kDt / profile.joints()[i].acceleration_radps2;
+      if (a_ratio > max_accel_ratio) {
+        max_accel_ratio = a_ratio;
+        hardest = profile.joints()[i].name + " at step " + std::to_string(k);
+      }
+      prev_q[i] = s.positions[i];
+      prev_v[i] = v_fd;
       const double ratio = std::abs(s.velocities[i]) / profile.joints()[i].velocity_radps;
       if (k < 10) start_speed_ratio = std::max(start_speed_ratio, ratio);
       if (k >= 10 && ratio > max_speed_ratio) {
@@ -145,14 +156,17 @@ TEST_P(PerRobot, TracksCommandsWithinTheLimitsWithTheAdapterLogicInTheLoop) {
   }
   const auto& s = b.read_state();
   for (size_t i = 0; i < target.size(); ++i) EXPECT_NEAR(s.positions[i], target[i], 0.02) << profile.joints()[i].name;
-  // The setpoint moves at most v_max. The simulated joints follow it: within 1.3 v_max once moving;
-  // in the first 0.1 s after a velocity step from rest (no acceleration limit here: the safety
-  // filter's job) the coupling between joints of an arm, each with its own servo, can push a
-  // light joint (a wrist) faster for a few ms.
-  EXPECT_LT(max_speed_ratio, 1.3) << fastest;
-  EXPECT_LT(start_speed_ratio, 2.0);
+  // The setpoint moves within v_max and a_max (the adapter's last line of defence); the simulated
+  // joints follow it with their servos (interpolated setpoint, velocity feed-forward): within
+  // v_max, and by finite differences of their positions within 2 a_max (the servo overshoots a
+  // change of the setpoint's acceleration, and a neighbour's acceleration pushes a joint through
+  // the chain's inertia; seen: 1.5 on the NAO's LHipYawPitch, 1.2 on the bimanual's shoulder).
+  EXPECT_LT(max_speed_ratio, 1.05) << fastest;
+  EXPECT_LT(start_speed_ratio, 1.05);
+  EXPECT_LT(max_accel_ratio, 2.0) << hardest;
   RecordProperty("max_speed_over_vmax", std::to_string(max_speed_ratio));
   RecordProperty("start_speed_over_vmax", std::to_string(start_speed_ratio));
+  RecordProperty("max_accel_over_amax", std::to_string(max_accel_ratio));
 }
 
 TEST_P(PerRobot, WalkCommandMovesTheBaseKinematically) {

@@ -17,6 +17,8 @@
 #include "mimic/msg/all.hpp"
 #include "mimic/robot_model/profile.hpp"
 #include "domain.hpp"
+#include "eventually.hpp"
+#include "json_file.hpp"
 #include "process.hpp"
 #include "test_env.hpp"
 
@@ -204,6 +206,93 @@ INSTANTIATE_TEST_SUITE_P(BackendsAndRobots, Follow,
                                          std::make_tuple("mujoco", "head_2dof"),
                                          std::make_tuple("kinematic", "bimanual"),
                                          std::make_tuple("mujoco", "bimanual")));
+
+// ---- the last line of defence ----
+
+// No safety filter: a writer publishes full-vector commands straight onto robot/joint_command,
+// 100 Hz, stepping every upper-body joint between 10 % and 90 % of its range (HeadYaw: 1.66 rad
+// steps) and reversing every 0.3 s, before the robot gets there; the legs stay in the neutral
+// posture (the simulated NAO's base is fixed above the floor: moving legs would push the feet into
+// it, and contact is not what this checks). `mimic monitor` is the oracle: finite differences of
+// the positions in robot/joint_state over their publish stamps, against the profile's limits
+// (velocity +1 %, acceleration +5 %, 0.5 ms stamp jitter, its defaults). Without the adapter's
+// acceleration limiting HeadYaw reaches its velocity limit within one cycle: ~20x the
+// acceleration limit. The kinematic robot (a first-order lag of the setpoint) stays within the
+// limits themselves. The MuJoCo robot's joints are position servos with the setpoint velocity as
+// a feed-forward (components/robot_adapter/README.md): that servo overshoots a change of the
+// setpoint's acceleration, and one joint's acceleration pushes its neighbours through the arm's
+// inertia, so its measured velocity may exceed the limit by up to ~10 % and its acceleration by
+// up to ~2.5x here (seen: LElbowYaw, HeadPitch, LWristYaw): allowed for that backend (velocity
+// +15 %, acceleration x3), still 7x tighter than without the limiting.
+class LastLine : public testing::TestWithParam<const char*> {};
+
+TEST_P(LastLine, RawStepCommandsMoveTheRobotWithinItsVelocityAndAccelerationLimits) {
+  const std::string backend = GetParam();
+  const bool servo = backend == "mujoco";
+  const auto profile = load("nao_v5");
+  Probe probe;
+  const std::string summary =
+      std::string(ROBOT_ADAPTER_TEST_DIR) + "/" + probe.cfg.topic_namespace + "_last_line_" + backend + ".json";
+  std::remove(summary.c_str());
+  auto margs = test::node_args(MIMIC_CLI_EXE, "fast", probe.cfg.domain_id, probe.cfg.topic_namespace,
+                               {"--set", "summary_json=" + summary, "--set", "robot=nao_v5", "--set",
+                                std::string("velocity_tolerance=") + (servo ? "0.15" : "0.01"), "--set",
+                                std::string("acceleration_tolerance=") + (servo ? "2.0" : "0.05")});
+  margs.insert(margs.begin() + 1, "monitor");
+  test::Process monitor(margs, {}, true);
+  test::Process sut(probe.args("fast", {"--set", "backend=" + backend, "--set", "camera_rate_hz=0", "--set",
+                                        "speech.output=off"}),
+                    {}, true);
+  ASSERT_TRUE(probe.wait_state([](const msg::JointState&) { return true; }, milliseconds(20000))) << sut.output();
+
+  const auto q0 = *profile.posture();
+  std::vector<double> low = q0, high = q0;
+  for (size_t i = 0; i < q0.size(); ++i) {
+    const auto& j = profile.joints()[i];
+    const bool leg = j.name.find("Hip") != std::string::npos || j.name.find("Knee") != std::string::npos ||
+                     j.name.find("Ankle") != std::string::npos;
+    if (leg) continue;
+    low[i] = j.lower_rad + 0.1 * j.range();
+    high[i] = j.upper_rad - 0.1 * j.range();
+  }
+  int64_t next_send = 0;
+  uint64_t sent = 0;
+  auto tick = [&] {
+    if (mono_now_ns() < next_send) return;
+    next_send = mono_now_ns() + 10'000'000;
+    probe.send(profile, (sent++ / 30) % 2 == 0 ? high : low, wall_now_ns());
+  };
+  // 3 s of steps the adapter applied (after its startup hold), seen in its own counters
+  auto h = probe.wait_health([](const msg::Health& x) { return counter(x, "commands_applied") >= 300; },
+                             milliseconds(60000), tick);
+  ASSERT_TRUE(h.has_value()) << sut.output();
+  EXPECT_GT(counter(*h, "acceleration_clips"), 0u);
+  EXPECT_GT(counter(*h, "velocity_clips"), 0u);
+  expect_clean_sigterm(sut);
+  monitor.signal(SIGTERM);
+  ASSERT_TRUE(monitor.wait(milliseconds(20000)).has_value()) << monitor.output();
+  const auto j = test::read_json(summary);
+  ASSERT_TRUE(j.contains("violations")) << monitor.output();
+  const auto& v = j["violations"];
+  const auto& fd = j["finite_differences"];
+  uint64_t states = 0;
+  for (const auto& st : j["stages"])
+    if (st["topic"] == "robot/joint_state") states = st["samples"].get<uint64_t>();
+  EXPECT_GT(states, 250u) << j.dump();
+  EXPECT_EQ(v["state_velocity"].get<uint64_t>(), 0u) << fd.dump();
+  EXPECT_EQ(v["state_acceleration"].get<uint64_t>(), 0u) << fd.dump();
+  EXPECT_EQ(v["robot_state"].get<uint64_t>(), 0u) << v.dump();
+  EXPECT_GT(v["command_acceleration"].get<uint64_t>(), 0u) << "the commands themselves were raw steps";
+  EXPECT_GT(j["robot_motion_rad"]["HeadYaw"].get<double>(), 1.0) << "the robot followed the steps";
+  std::printf("%s: worst state velocity %.3f (%s), acceleration %.3f (%s) of the limits; HeadYaw moved %.2f rad\n",
+              backend.c_str(), fd["state_worst_velocity_ratio"].get<double>(),
+              fd["state_worst_velocity_joint"].get<std::string>().c_str(),
+              fd["state_worst_acceleration_ratio"].get<double>(),
+              fd["state_worst_acceleration_joint"].get<std::string>().c_str(),
+              j["robot_motion_rad"]["HeadYaw"].get<double>());
+}
+
+INSTANTIATE_TEST_SUITE_P(Backends, LastLine, testing::Values("kinematic", "mujoco"));
 
 // ---- e-stop ----
 
@@ -488,7 +577,7 @@ TEST(Camera, NoGlContextMeansAWarningAndStatusDegradedNeverACrash) {
 
 // ---- bad input ----
 
-TEST(BadInput, WrongRobotNaNAndWrongNamesAreRejectedAndTheRobotHolds) {
+TEST(BadInput, WrongRobotNaNWrongNamesAndLateCommandsAreRejectedAndTheRobotHolds) {
   const auto profile = load("nao_v5");
   Probe probe;
   test::Process sut(probe.args("fast", {"--set", "backend=kinematic", "--set", "speech.output=off"}), {}, true);
@@ -504,19 +593,27 @@ TEST(BadInput, WrongRobotNaNAndWrongNamesAreRejectedAndTheRobotHolds) {
     c.names(profile.joint_names());
     auto q = q0;
     q[0] = 1.0;
-    switch (k++ % 4) {
+    const int kind = k++ % 6;
+    switch (kind) {
       case 0: c.robot("bimanual"); break;
       case 1: q[3] = std::numeric_limits<double>::quiet_NaN(); break;
       case 2: c.names()[2] = "Tail"; break;
-      default: q.pop_back(); break;
+      case 3: q.pop_back(); break;
+      default: break;  // valid, but published 1 s ago (4) or without a publish stamp (5)
     }
     c.positions(q);
-    probe.commands->write(c);
+    if (kind < 4) {
+      probe.commands->write(c);
+    } else {
+      c.header().publish_stamp_ns(kind == 4 ? wall_now_ns() - 1'000'000'000 : 0);
+      c.header().seq(static_cast<uint64_t>(k));
+      probe.commands->write_verbatim(c);
+    }
   };
   auto h = probe.wait_health(
       [](const msg::Health& x) {
         return counter(x, "rejected_robot") > 5 && counter(x, "rejected_nonfinite") > 5 &&
-               counter(x, "rejected_names") > 5 && counter(x, "rejected_size") > 5;
+               counter(x, "rejected_names") > 5 && counter(x, "rejected_size") > 5 && counter(x, "rejected_late") > 10;
       },
       milliseconds(10000), tick);
   ASSERT_TRUE(h.has_value()) << sut.output();

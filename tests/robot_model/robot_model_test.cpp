@@ -98,5 +98,25 @@ TEST(RobotProfileTest, BadProfilesAreErrorsThatSayWhat) {
   EXPECT_FALSE(RobotProfile::load_by_id("no_such_robot"));
 }
 
+// A limit that is infinite, NaN, zero or negative would switch the limit off (or freeze the joint):
+// each is an error that names its key.
+TEST(RobotProfileTest, AccelerationLimitsThatAreNotFiniteAndPositiveAreErrorsNamingTheKey) {
+  for (const std::string v : {".inf", "-.inf", ".nan", "0", "-3"}) {
+    auto per_joint = RobotProfile::load(write_profile("acc_joint", "acceleration_limits: {HeadPitch: " + v + "}\n"));
+    ASSERT_FALSE(per_joint) << v;
+    EXPECT_NE(per_joint.error().message.find("acceleration_limits.HeadPitch"), std::string::npos)
+        << v << ": " << per_joint.error().message;
+  }
+  const std::string path = testing::TempDir() + "/acc_default.yaml";
+  std::ofstream(path) << "id: broken\nurdf: " << PROJECT_ROBOTS_DIR << "/head_2dof/head_2dof.urdf\n"
+                      << "base_link: base\njoints: [HeadYaw, HeadPitch]\nacceleration_limit_radps2: .inf\n";
+  auto global = RobotProfile::load(path);
+  ASSERT_FALSE(global);
+  EXPECT_NE(global.error().message.find("acceleration_limit_radps2"), std::string::npos) << global.error().message;
+  auto fine = RobotProfile::load(write_profile("acc_ok", "acceleration_limits: {HeadPitch: 7.5}\n"));
+  ASSERT_TRUE(fine) << fine.error().message;
+  EXPECT_DOUBLE_EQ(fine->joints()[*fine->index("HeadPitch")].acceleration_radps2, 7.5);
+}
+
 }  // namespace
 }  // namespace mimic::robot_model

@@ -18,8 +18,11 @@ backend: mujoco  # mujoco (physics, camera) | kinematic (first-order tracking, n
 robot: nao_v5  # robot profile id (robots/<id>/)
 rate_hz: 100  # control loop and robot/joint_state rate
 command_timeout_s: 0.2  # no valid joint_command for this long (after one arrived) = command source lost: hold
+max_command_age_s: 0.1  # a joint_command whose publish stamp is older than this on receipt (or missing) is refused, not executed (clocks of both machines synchronised; 0 = no age check, e.g. to drive the robot from an old recording)
 startup_hold_s: 1  # joint commands are ignored this long after start, so a latched e-stop arrives before any motion
 velocity_scale: 1  # fraction of the profile's velocity limits the adapter allows
+acceleration_scale: 1  # fraction of the profile's acceleration limits the adapter allows
+tracking_window_rad: 0.35  # the setpoint brakes instead of running further than this ahead of the measured position (a blocked or lagging joint does not wind up a lurch)
 camera_rate_hz: 15  # head camera frames per second on robot/camera (mujoco; 0 = off)
 speech_dir: /tmp/mimic_speech  # where speech WAV files go when there is no audio device
 walk:  # base velocity from robot/walk_command

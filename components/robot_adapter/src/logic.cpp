@@ -1,9 +1,12 @@
 #include "mimic/robot_adapter/logic.hpp"
 
+#include <spdlog/fmt/fmt.h>
+
 #include <algorithm>
 #include <cmath>
 
 #include "mimic/core/log.hpp"
+#include "mimic/robot_model/motion_limits.hpp"
 
 namespace mimic::robot_adapter {
 namespace {
@@ -12,7 +15,12 @@ int64_t to_ns(double s) { return static_cast<int64_t>(s * 1e9); }
 
 AdapterLogic::AdapterLogic(const robot_model::RobotProfile& profile, LogicOptions options)
     : profile_(profile), opt_(options), n_(profile.joints().size()) {
-  for (const auto& j : profile.joints()) vmax_.push_back(j.velocity_radps * opt_.velocity_scale);
+  for (const auto& j : profile.joints()) {
+    vmax_.push_back(j.velocity_radps * opt_.velocity_scale);
+    amax_.push_back(j.acceleration_radps2 * opt_.acceleration_scale);
+  }
+  vel_.assign(n_, 0.0);
+  goal_vel_.assign(n_, 0.0);
   cmd_.positions.assign(n_, 0.0);
   goal_.assign(n_, 0.0);
   posture_speed_.assign(n_, 0.0);
@@ -22,6 +30,8 @@ void AdapterLogic::reset(const std::vector<double>& q, int64_t now_ns) {
   accept_after_ns_ = now_ns + to_ns(opt_.startup_hold_s);
   for (size_t i = 0; i < n_; ++i) cmd_.positions[i] = profile_.joints()[i].clamp(q[i]);
   goal_ = cmd_.positions;
+  vel_.assign(n_, 0.0);
+  goal_vel_.assign(n_, 0.0);
   goal_kind_ = Goal::neutral;
   cmd_.base = {};
   walk_ = {};
@@ -51,7 +61,7 @@ bool AdapterLogic::source_active(int64_t now_ns) const {
   return have_source_ && now_ns - last_valid_ns_ <= to_ns(opt_.command_timeout_s);
 }
 
-void AdapterLogic::on_joint_command(const msg::JointCommand& m, int64_t now_ns) {
+void AdapterLogic::on_joint_command(const msg::JointCommand& m, int64_t now_ns, int64_t wall_now_ns) {
   ++c_.commands;
   auto reject = [&](uint64_t& counter, std::string why) {
     ++counter;
@@ -72,6 +82,20 @@ void AdapterLogic::on_joint_command(const msg::JointCommand& m, int64_t now_ns) 
   for (double q : m.positions()) {
     if (!std::isfinite(q)) return reject(c_.rejected_nonfinite, "non-finite position");
   }
+  for (double v : m.velocities()) {
+    if (!std::isfinite(v)) return reject(c_.rejected_nonfinite, "non-finite velocity");
+  }
+  if (opt_.max_command_age_s > 0) {
+    const int64_t stamp = m.header().publish_stamp_ns();
+    const double age_s = static_cast<double>(wall_now_ns - stamp) * 1e-9;
+    if (stamp == 0) return reject(c_.rejected_late, "no publish stamp: the command's age is unknown");
+    if (!(std::fabs(age_s) <= opt_.max_command_age_s)) {
+      return reject(c_.rejected_late,
+                    fmt::format("{} ms {} (max_command_age_s {:g}; are the clocks synchronised?)",
+                                std::lround(std::fabs(age_s) * 1e3), age_s >= 0 ? "old" : "in the future",
+                                opt_.max_command_age_s));
+    }
+  }
   if (now_ns < accept_after_ns_) {
     ++c_.ignored_startup;
     return;
@@ -90,6 +114,7 @@ void AdapterLogic::on_joint_command(const msg::JointCommand& m, int64_t now_ns) 
     const double qc = profile_.joints()[k].clamp(q);
     clipped = clipped || qc != q;
     goal_[k] = qc;
+    goal_vel_[k] = m.velocities().empty() ? 0.0 : m.velocities()[i];
   }
   if (clipped) ++c_.position_clips;
   if (lost_) log().info("command source back: following joint_command again");
@@ -156,6 +181,7 @@ void AdapterLogic::on_estop(const msg::EStop& e, const std::vector<double>& q_me
     estop_reason_ = "e-stop latched by '" + e.source() + "'" + (e.reason().empty() ? "" : ": " + e.reason());
     for (size_t i = 0; i < n_; ++i) goal_[i] = profile_.joints()[i].clamp(q_measured[i]);
     cmd_.positions = goal_;  // hold where the robot is, now
+    vel_.assign(n_, 0.0);
     hold_pending_ = true;
     goal_kind_ = Goal::estop;
     walk_ = {};
@@ -168,13 +194,16 @@ void AdapterLogic::on_estop(const msg::EStop& e, const std::vector<double>& q_me
   }
 }
 
-const BackendCommand& AdapterLogic::tick(int64_t now_ns, double dt) {
+const BackendCommand& AdapterLogic::tick(int64_t now_ns, double dt, const std::vector<double>& q_measured) {
   if (have_source_ && !lost_ && !source_active(now_ns)) {
     lost_ = true;
     ++c_.source_lost;
     log().warn("command source lost: no valid joint_command for {} s, holding position", opt_.command_timeout_s);
     if (goal_kind_ == Goal::command) {
-      goal_ = cmd_.positions;  // hold the last setpoint
+      // hold where the setpoint stops when it brakes now (at a_max: no overshoot and return)
+      for (size_t i = 0; i < n_; ++i) {
+        goal_[i] = profile_.joints()[i].clamp(cmd_.positions[i] + robot_model::stopping_offset(vel_[i], amax_[i]));
+      }
       goal_kind_ = Goal::hold;
     }
   }
@@ -186,19 +215,50 @@ const BackendCommand& AdapterLogic::tick(int64_t now_ns, double dt) {
     ++c_.walk_timeouts;
   }
   cmd_.base = walk_;
-  // joints: toward the goal at limited velocity, within the position limits
-  bool vclip = false;
-  for (size_t i = 0; i < n_; ++i) {
-    const double v = goal_kind_ == Goal::posture ? posture_speed_[i] : vmax_[i];
-    const double step_max = v * dt;
-    double d = goal_[i] - cmd_.positions[i];
-    if (std::abs(d) > step_max) {
-      d = std::copysign(step_max, d);
-      vclip = true;
+  // joints: toward the goal within the velocity and acceleration limits, stopping at the goal and
+  // inside the position limits, never running further ahead of the robot than the window
+  const bool measured = q_measured.size() == n_;
+  bool vclip = false, aclip = false, tclip = false;
+  if (dt > 0) {
+    for (size_t i = 0; i < n_; ++i) {
+      const auto& j = profile_.joints()[i];
+      const double vcap = goal_kind_ == Goal::posture ? posture_speed_[i] : vmax_[i];
+      const double a = amax_[i];
+      const double q = cmd_.positions[i];
+      double& v = vel_[i];
+      const double v_goal = goal_kind_ == Goal::command ? std::clamp(goal_vel_[i], -vcap, vcap) : 0.0;
+      const double wanted = robot_model::approach_velocity(q, goal_[i], v_goal, a, dt);
+      double vn = std::clamp(wanted, -vcap, vcap);
+      vclip = vclip || vn != wanted;
+      // the acceleration between this step and the last is (v_new - v) / ((dt_prev + dt) / 2), as
+      // finite differences over non-uniform intervals see it (cycles are not exactly periodic)
+      const double dv = a * 0.5 * (dt_prev_ + dt);
+      const double va = std::clamp(vn, v - dv, v + dv);
+      aclip = aclip || va != vn;
+      vn = va;
+      if (measured && std::isfinite(q_measured[i])) {
+        const double ahead = q - q_measured[i];
+        if (ahead > opt_.tracking_window_rad && vn > 0) {
+          vn = std::min(vn, std::max(0.0, v - dv));
+          tclip = true;
+        } else if (ahead < -opt_.tracking_window_rad && vn < 0) {
+          vn = std::max(vn, std::min(0.0, v + dv));
+          tclip = true;
+        }
+      }
+      vn = std::clamp(vn, -robot_model::braking_speed(q - j.lower_rad, a, dt),
+                      robot_model::braking_speed(j.upper_rad - q, a, dt));
+      const double qn = j.clamp(q + vn * dt);
+      v = (qn - q) / dt;
+      cmd_.positions[i] = qn;
     }
-    cmd_.positions[i] = profile_.joints()[i].clamp(cmd_.positions[i] + d);
   }
-  if (vclip && goal_kind_ == Goal::command) ++c_.velocity_clips;
+  if (dt > 0) dt_prev_ = dt;
+  if (goal_kind_ == Goal::command) {
+    if (vclip) ++c_.velocity_clips;
+    if (aclip) ++c_.acceleration_clips;
+  }
+  if (tclip) ++c_.tracking_clips;
   cmd_.hold = hold_pending_;
   hold_pending_ = false;
   return cmd_;

@@ -41,8 +41,11 @@ void RobotAdapterNode::configure(const Config& cfg, Context& ctx) {
 
   LogicOptions lo;
   lo.command_timeout_s = cfg.command_timeout_s;
+  lo.max_command_age_s = cfg.max_command_age_s;
   lo.startup_hold_s = cfg.startup_hold_s;
   lo.velocity_scale = cfg.velocity_scale;
+  lo.acceleration_scale = cfg.acceleration_scale;
+  lo.tracking_window_rad = cfg.tracking_window_rad;
   lo.walk_timeout_s = cfg.walk.timeout_s;
   lo.max_forward_mps = cfg.walk.max_forward_mps;
   lo.max_side_mps = cfg.walk.max_side_mps;
@@ -128,20 +131,27 @@ StepResult RobotAdapterNode::step(Context& ctx) {
   if (!ticker_->wait()) return StepResult::kContinue;
   const int64_t t0 = mono_now_ns();
   const int64_t t0_wall = wall_now_ns();  // the state's publish stamp: the cycle that measured it
-  periods_.add(t0 - last_cycle_ns_);
+  const int64_t period_ns = t0 - last_cycle_ns_;
+  periods_.add(period_ns);
   last_cycle_ns_ = t0;
   ++cycles_;
 
   const auto& measured = backend_->read_state().positions;
   for (auto& e : estop_in_->take_all()) logic_->on_estop(e, measured);
   msg::JointCommand jc;
-  while (joint_cmd_in_->take_next(jc)) logic_->on_joint_command(jc, t0);
+  while (joint_cmd_in_->take_next(jc)) logic_->on_joint_command(jc, t0, wall_now_ns());
   for (auto& w : walk_in_->take_all()) logic_->on_walk_command(w, t0);
   for (auto& p : posture_in_->take_all()) logic_->on_posture_request(p, t0);
   for (auto& s : speech_in_->take_all()) speech_->say(s.text(), s.language(), s.rate_wpm(), s.header().seq());
 
-  backend_->write_command(logic_->tick(t0, dt_));
-  backend_->advance(dt_);
+  // The logic and the simulation advance by the time that really passed since the previous cycle
+  // (a late cycle moves further, the early one after it less), so the simulated time stays the wall
+  // time and the motion between two joint_states is the motion over the interval between their
+  // stamps, also when the process is starved (a clamp would show a stall as a slow interval and
+  // the next one as a spurious acceleration); the setpoint's limits use the same dt.
+  const double dt = std::clamp(static_cast<double>(period_ns) * 1e-9, 1e-4, 1.0);
+  backend_->write_command(logic_->tick(t0, dt, measured));
+  backend_->advance(dt);
   publish_state(t0_wall);
   work_.add(mono_now_ns() - t0);
   update_status(ctx);
@@ -234,10 +244,13 @@ void RobotAdapterNode::report(Context& ctx, bool force) {
   ctx.set_counter("rejected_names", c.rejected_names);
   ctx.set_counter("rejected_size", c.rejected_size);
   ctx.set_counter("rejected_nonfinite", c.rejected_nonfinite);
+  ctx.set_counter("rejected_late", c.rejected_late);
   ctx.set_counter("ignored_estop", c.ignored_estop);
   ctx.set_counter("ignored_startup", c.ignored_startup);
   ctx.set_counter("position_clips", c.position_clips);
   ctx.set_counter("velocity_clips", c.velocity_clips);
+  ctx.set_counter("acceleration_clips", c.acceleration_clips);
+  ctx.set_counter("tracking_clips", c.tracking_clips);
   ctx.set_counter("source_lost", c.source_lost);
   ctx.set_counter("postures", c.postures);
   ctx.set_counter("postures_refused", c.postures_refused);

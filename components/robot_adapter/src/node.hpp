@@ -104,8 +104,11 @@ struct RobotAdapterConfig {
   std::string robot = "nao_v5";
   double rate_hz = 100;
   double command_timeout_s = 0.2;
+  double max_command_age_s = 0.1;
   double startup_hold_s = 1.0;
   double velocity_scale = 1.0;
+  double acceleration_scale = 1.0;
+  double tracking_window_rad = 0.35;
   double camera_rate_hz = 15;
   std::string speech_dir = "/tmp/mimic_speech";
   WalkConfig walk;
@@ -121,11 +124,20 @@ struct RobotAdapterConfig {
     v("rate_hz", rate_hz, "control loop and robot/joint_state rate", config::Range{10, 1000});
     v("command_timeout_s", command_timeout_s,
       "no valid joint_command for this long (after one arrived) = command source lost: hold", config::Range{0.01, 60});
+    v("max_command_age_s", max_command_age_s,
+      "a joint_command whose publish stamp is older than this on receipt (or missing) is refused, not executed "
+      "(clocks of both machines synchronised; 0 = no age check, e.g. to drive the robot from an old recording)",
+      config::Range{0, 10});
     v("startup_hold_s", startup_hold_s,
       "joint commands are ignored this long after start, so a latched e-stop arrives before any motion",
       config::Range{0, 10});
     v("velocity_scale", velocity_scale, "fraction of the profile's velocity limits the adapter allows",
       config::Range{0.01, 1});
+    v("acceleration_scale", acceleration_scale, "fraction of the profile's acceleration limits the adapter allows",
+      config::Range{0.01, 1});
+    v("tracking_window_rad", tracking_window_rad,
+      "the setpoint brakes instead of running further than this ahead of the measured position (a blocked or "
+      "lagging joint does not wind up a lurch)", config::Range{0.01, 10});
     v("camera_rate_hz", camera_rate_hz, "head camera frames per second on robot/camera (mujoco; 0 = off)",
       config::Range{0, 120});
     v("speech_dir", speech_dir, "where speech WAV files go when there is no audio device");

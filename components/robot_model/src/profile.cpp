@@ -98,12 +98,19 @@ Expected<RobotProfile> RobotProfile::load(const std::string& profile_path) {
     const urdf::ModelInterfaceSharedPtr model = urdf::parseURDF(xml.str());
     if (!model) throw ProfileError("cannot parse URDF '" + p.urdf_path_ + "'");
 
+    // Every limit is finite and > 0: .inf / .nan from YAML would silently switch a limit off.
+    const auto positive_finite = [](double v) { return v > 0 && std::isfinite(v); };
     const double vscale = y["velocity_scale"] ? y["velocity_scale"].as<double>() : 1.0;
     if (!(vscale > 0 && vscale <= 1)) throw ProfileError("velocity_scale must be in (0, 1]");
     const double acc = get<double>(y, "acceleration_limit_radps2", "profile");
-    if (!(acc > 0 && std::isfinite(acc))) throw ProfileError("acceleration_limit_radps2 must be > 0");
+    if (!positive_finite(acc)) throw ProfileError("acceleration_limit_radps2 must be finite and > 0");
     std::map<std::string, double> acc_over;
     if (y["acceleration_limits"]) acc_over = y["acceleration_limits"].as<std::map<std::string, double>>();
+    for (const auto& [joint, a] : acc_over) {
+      if (!positive_finite(a)) {
+        throw ProfileError("acceleration_limits." + joint + " must be finite and > 0 (is " + std::to_string(a) + ")");
+      }
+    }
 
     for (const auto& name : get<std::vector<std::string>>(y, "joints", "profile")) {
       const auto j = model->getJoint(name);
@@ -124,8 +131,10 @@ Expected<RobotProfile> RobotProfile::load(const std::string& profile_path) {
         info.acceleration_radps2 = it->second;
         acc_over.erase(it);
       }
-      if (!(info.upper_rad > info.lower_rad) || !(info.velocity_radps > 0)) {
-        throw ProfileError("joint '" + name + "' has empty limits or zero velocity in the URDF");
+      if (!(info.upper_rad > info.lower_rad) || !std::isfinite(info.lower_rad) || !std::isfinite(info.upper_rad) ||
+          !positive_finite(info.velocity_radps)) {
+        throw ProfileError("joint '" + name + "' has empty or infinite limits, or a velocity that is not finite and > 0, "
+                           "in the URDF");
       }
       p.joints_.push_back(info);
     }

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "mimic/robot_model/motion_limits.hpp"
+
 namespace mimic::safety_filter {
 namespace {
 
@@ -28,12 +30,6 @@ bool narrow(Interval& i, double lo, double hi) {
 
 }  // namespace
 
-double braking_speed(double distance, double a_max, double dt) {
-  if (distance <= 0) return 0;
-  const double adt = a_max * dt;
-  return -adt + std::sqrt(adt * adt + 2.0 * a_max * distance);
-}
-
 uint8_t limit_step(const JointLimits& lim, const LimiterInput& in, LimiterState& s) {
   const double dt = in.dt;
   const double a = lim.a_max;
@@ -44,12 +40,8 @@ uint8_t limit_step(const JointLimits& lim, const LimiterInput& in, LimiterState&
   // (relative to the goal) at it; a gap small enough to close in one step at a_max is closed.
   const double vmax_soft = vmax * in.speed_scale;
   const double v_goal = std::clamp(in.v_des, -vmax_soft, vmax_soft);
-  const double e_rel = in.p_des - (s.q + v_goal * dt);
-  const double rel_wanted = e_rel / dt;
-  const double b = std::max(braking_speed(std::fabs(e_rel), a, dt) * in.speed_scale,
-                            std::min(std::fabs(e_rel) / dt, a * dt));
-  const double rel = std::clamp(rel_wanted, -b, b);
-  const double v_target = std::clamp(v_goal + rel, -vmax_soft, vmax_soft);
+  const double v_target =
+      std::clamp(robot_model::approach_velocity(s.q, in.p_des, v_goal, a, dt, in.speed_scale), -vmax_soft, vmax_soft);
   const double q_target = s.q + v_target * dt;
   const bool shaped = std::fabs(q_target - in.p_des) > 1e-9;
 

@@ -2,6 +2,10 @@
 // The kinematic backend: no physics. Each joint follows its setpoint as a first-order lag with
 // time constant tau, its speed capped by the profile's velocity limit, its position by the URDF
 // limits. The base pose integrates the commanded base velocity. Fast and deterministic: for tests.
+// Within a cycle the setpoint moves linearly from the previous one to the new one (as the MuJoCo
+// servos see it), and the lag is solved exactly for that ramp, so the motion does not depend on
+// how the time is cut into cycles (a late cycle and the early one after it give the same
+// trajectory as two regular ones).
 #include "mimic/robot_adapter/backend.hpp"
 
 namespace mimic::robot_adapter {
@@ -26,6 +30,7 @@ class KinematicBackend final : public Backend {
   KinematicOptions opt_;
   std::vector<robot_model::JointInfo> joints_;
   BackendCommand cmd_;
+  std::vector<double> prev_setpoint_;  // the setpoint at the start of the cycle
   BackendState state_;
 };
 

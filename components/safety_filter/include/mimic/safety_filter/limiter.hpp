@@ -22,6 +22,8 @@
 // smoothly (the Kalman estimate) passes through unchanged.
 #include <cstdint>
 
+#include "mimic/robot_model/motion_limits.hpp"
+
 namespace mimic::safety_filter {
 
 struct JointLimits {
@@ -54,8 +56,7 @@ struct LimiterState {
   double v = 0;
 };
 
-// Discrete braking bound: the largest speed v with v^2/(2a) + v dt <= distance.
-double braking_speed(double distance, double a_max, double dt);
+using robot_model::braking_speed;  // the discrete braking bound (mimic/robot_model/motion_limits.hpp)
 
 // Computes the next command from state s (updated in place); returns LimitFlag bits.
 uint8_t limit_step(const JointLimits& lim, const LimiterInput& in, LimiterState& s);

@@ -1,10 +1,10 @@
 #pragma once
-// The JSON files `mimic monitor` / `mimic latency` write, read back by the tests of this folder.
+// The JSON files `mimic monitor` / `mimic latency` write, read back by the tests.
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <string>
 
-namespace mimic::cli_test {
+namespace mimic::test {
 
 // The parsed file, or a null json when it is missing or not JSON (the assertions then say so).
 inline nlohmann::json read_json(const std::string& path) {
@@ -17,4 +17,4 @@ inline nlohmann::json read_json(const std::string& path) {
   }
 }
 
-}  // namespace mimic::cli_test
+}  // namespace mimic::test
