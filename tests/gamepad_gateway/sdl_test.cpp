@@ -11,6 +11,7 @@
 #include <thread>
 
 #include "mimic/core/dds.hpp"
+#include "mimic/gamepad_gateway/estop_button.hpp"
 #include "mimic/gamepad_gateway/gateway.hpp"
 #include "mimic/gamepad_gateway/sdl_gamepads.hpp"
 #include "mimic/gamepad_gateway/virtual_pad.hpp"
@@ -61,6 +62,7 @@ class GamepadSdlTest : public testing::Test {
       msg::GamepadState m;
       to_msg(st, m);
       writer->write(m);
+      if (estop.pressed(st)) ++estop_engages;  // what the node does with every published state
     });
   }
   void TearDown() override {
@@ -98,6 +100,8 @@ class GamepadSdlTest : public testing::Test {
   std::unique_ptr<dds::Reader<msg::GamepadState>> reader;
   std::optional<GamepadGateway> sut;
   std::vector<msg::GamepadState> received;
+  EStopButton estop{msg::BUTTON_GUIDE};  // the node's default estop_button
+  int estop_engages = 0;
 };
 
 TEST_F(GamepadSdlTest, AJoyConAppearsWithItsKindNameAndNeutralState) {
@@ -285,6 +289,35 @@ TEST_F(GamepadSdlTest, APressAndReleaseBetweenTwoPollsIsStillSeen) {
   EXPECT_EQ(tap->buttons(), bit(msg::BUTTON_X));
   EXPECT_TRUE(step_until([&](const msg::GamepadState& m) { return m.name() == name && m.buttons() == 0; }))
       << "and released on the next message";
+}
+
+// The e-stop button through the real SDL path: a press of Home (guide) on a Joy-Con is one
+// engage; holding it, other buttons and the release are none; a second press is a second engage.
+TEST_F(GamepadSdlTest, TheEStopButtonEngagesOncePerPress) {
+  start();
+  const std::string name = unique_name("estop");
+  VirtualPad v = attach(PadKind::kJoyConRight, name);
+  ASSERT_TRUE(step_until(named(name)));
+  ASSERT_TRUE(v.set_button(msg::BUTTON_A, true));
+  ASSERT_TRUE(step_until([&](const msg::GamepadState& m) { return m.name() == name && m.buttons() != 0; }));
+  EXPECT_EQ(estop_engages, 0) << "another button";
+  for (int press = 1; press <= 2; ++press) {
+    ASSERT_TRUE(v.set_button(msg::BUTTON_GUIDE, true));
+    ASSERT_TRUE(step_until([&](const msg::GamepadState& m) {
+      return m.name() == name && (m.buttons() & bit(msg::BUTTON_GUIDE)) != 0;
+    }));
+    EXPECT_EQ(estop_engages, press);
+    // held for a few periodic messages: still one engage per press
+    const size_t seen = received.size();
+    ASSERT_TRUE(step_until([&](const msg::GamepadState&) { return received.size() >= seen + 5; }));
+    EXPECT_EQ(estop_engages, press);
+    ASSERT_TRUE(v.set_button(msg::BUTTON_GUIDE, false));
+    ASSERT_TRUE(step_until([&](const msg::GamepadState& m) {
+      return m.name() == name && (m.buttons() & bit(msg::BUTTON_GUIDE)) == 0;
+    }));
+    EXPECT_EQ(estop_engages, press) << "the release engages nothing";
+  }
+  EXPECT_EQ(estop.presses(), 2u);
 }
 
 // A raw SDL virtual joystick that is not a game controller (no layout SDL could map).

@@ -6,9 +6,11 @@
 
 #include <cmath>
 
+#include "mimic/gamepad_gateway/estop_button.hpp"
 #include "mimic/gamepad_gateway/gateway.hpp"
 #include "mimic/gamepad_gateway/mapping.hpp"
 #include "mimic/msg/all.hpp"
+#include "mimic/msg/buttons.hpp"
 
 namespace mimic::gamepad_gateway {
 namespace {
@@ -199,6 +201,37 @@ TEST(PublishScheduleTest, AForgottenPadStartsOver) {
   ASSERT_TRUE(sut.due(pad(1), kT0));
   sut.forget(1);
   EXPECT_TRUE(sut.due(pad(1), kT0 + 1 * kMs));
+}
+
+// The e-stop button's edge logic: a press (released -> pressed) on any pad is an engage, a pad
+// that first appears with the button down too; holding, releasing, other buttons and a pad going
+// away are not; pads are tracked apart; no button configured = never.
+TEST(EStopButtonTest, APressOnAnyPadIsOneEngage) {
+  EStopButton sut(msg::BUTTON_GUIDE);
+  auto state = [](uint32_t pad, uint32_t buttons, bool connected = true) {
+    PadState s;
+    s.pad_id = pad;
+    s.buttons = buttons;
+    s.connected = connected;
+    return s;
+  };
+  const uint32_t guide = 1u << msg::BUTTON_GUIDE, a = 1u << msg::BUTTON_A;
+  EXPECT_FALSE(sut.pressed(state(1, 0)));
+  EXPECT_FALSE(sut.pressed(state(1, a)));
+  EXPECT_TRUE(sut.pressed(state(1, a | guide)));
+  EXPECT_FALSE(sut.pressed(state(1, guide))) << "held";
+  EXPECT_TRUE(sut.pressed(state(2, guide))) << "another pad, first seen with the button down";
+  EXPECT_FALSE(sut.pressed(state(1, 0))) << "released";
+  EXPECT_TRUE(sut.pressed(state(1, guide)));
+  EXPECT_FALSE(sut.pressed(state(2, 0, false))) << "pad 2 went away";
+  EXPECT_TRUE(sut.pressed(state(2, guide))) << "plugged in again with the button down";
+  EXPECT_EQ(sut.presses(), 4u);
+  EStopButton none(std::nullopt);
+  EXPECT_FALSE(none.enabled());
+  EXPECT_FALSE(none.pressed(state(1, 0xFFFFFu)));
+  EXPECT_EQ(msg::button_bit("guide"), msg::BUTTON_GUIDE);
+  EXPECT_EQ(msg::button_bit("paddle4"), msg::BUTTON_PADDLE4);
+  EXPECT_FALSE(msg::button_bit("Home").has_value());
 }
 
 }  // namespace

@@ -59,7 +59,7 @@ struct Probe {
     health = participant->reader<msg::Health>("mimic/health", dds::Qos::state_latched());
     commands = participant->writer<msg::JointCommand>("robot/joint_command", dds::Qos::sensor_stream());
     walk = participant->writer<msg::WalkCommand>("robot/walk_command", dds::Qos::sensor_stream());
-    estop = participant->writer<msg::EStop>("safety/estop", dds::Qos::state_latched());
+    estop = participant->writer<msg::EStop>("safety/estop", dds::Qos::event_latched());
     posture = participant->writer<msg::PostureRequest>("robot/posture_request", dds::Qos::command());
     speech = participant->writer<msg::Speech>("robot/speech", dds::Qos::command());
   }
@@ -361,6 +361,49 @@ TEST(EStop, LatchesAndHoldsWithNoSafetyFilterUntilReset) {
   ASSERT_TRUE(h.has_value());
   EXPECT_EQ(h->status(), msg::STATUS_OK) << h->last_error();
   EXPECT_EQ(counter(*h, "estop_resets"), 1u);
+  expect_clean_sigterm(sut);
+}
+
+// The e-stop topic loses no event: an engage from one writer and a reset from another within one
+// control cycle (written back to back) are both seen and in order, so each pair ends reset; a
+// reset followed at once by an engage ends latched. With a depth-1 reader the engage of a pair
+// was overwritten by the reset before the adapter's cycle took it (never counted, never obeyed).
+TEST(EStop, EngageAndResetFromTwoWritersWithinOneCycleAreBothSeenInOrder) {
+  Probe probe;
+  auto other = probe.participant->writer<msg::EStop>("safety/estop", dds::Qos::event_latched());
+  test::Process sut(probe.args("fast", {"--set", "backend=kinematic", "--set", "speech.output=off"}), {}, true);
+  ASSERT_TRUE(probe.wait_state([](const msg::JointState&) { return true; }, milliseconds(20000))) << sut.output();
+  ASSERT_TRUE(probe.estop->wait_for_readers(1, milliseconds(10000)));
+  ASSERT_TRUE(other->wait_for_readers(1, milliseconds(10000)));
+  auto from_other = [&](bool engage) {
+    msg::EStop e;
+    e.engage(engage);
+    e.reset(!engage);
+    e.source("second_writer");
+    e.reason(engage ? "engage from the second writer" : "reset from the second writer");
+    other->write(e);
+  };
+  constexpr int kPairs = 5;
+  for (int i = 0; i < kPairs; ++i) {
+    probe.send_estop(true, false);  // engage ...
+    from_other(false);              // ... and at once a reset from another writer
+    auto h = probe.wait_health(
+        [&](const msg::Health& x) {
+          return counter(x, "estops") == static_cast<uint64_t>(i + 1) &&
+                 counter(x, "estop_resets") == static_cast<uint64_t>(i + 1);
+        },
+        milliseconds(5000));
+    ASSERT_TRUE(h.has_value()) << "pair " << i << ": the engage or the reset was lost\n" << sut.output();
+    EXPECT_EQ(counter(*h, "estop_latched"), 0u) << "pair " << i << ": seen out of order";
+  }
+  probe.send_estop(false, true);  // a reset, and at once an engage from another writer: latched
+  from_other(true);
+  auto h = probe.wait_health(
+      [&](const msg::Health& x) { return counter(x, "estops") == kPairs + 1 && counter(x, "estop_resets") == kPairs + 1; },
+      milliseconds(5000));
+  ASSERT_TRUE(h.has_value()) << sut.output();
+  EXPECT_EQ(counter(*h, "estop_latched"), 1u);
+  EXPECT_TRUE(sut.wait_for_line("E-STOP engaged by 'second_writer'", milliseconds(2000))) << "logged with its source";
   expect_clean_sigterm(sut);
 }
 

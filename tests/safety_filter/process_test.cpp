@@ -56,7 +56,7 @@ class Rig {
     state_out = participant->writer<msg::JointState>("robot/joint_state", dds::Qos::sensor_stream());
     target_out = participant->writer<msg::JointTarget>("robot/joint_target", dds::Qos::sensor_stream());
     walk_out = participant->writer<msg::WalkCommand>("robot/walk_target", dds::Qos::sensor_stream());
-    estop_out = participant->writer<msg::EStop>("safety/estop", dds::Qos::state_latched());
+    estop_out = participant->writer<msg::EStop>("safety/estop", dds::Qos::event_latched());
     pad_out = participant->writer<msg::GamepadState>("operator/gamepad", dds::Qos::sensor_stream());
     command_in = participant->reader<msg::JointCommand>("robot/joint_command", dds::Qos::sensor_stream());
     walk_in = participant->reader<msg::WalkCommand>("robot/walk_command", dds::Qos::sensor_stream());

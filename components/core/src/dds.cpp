@@ -33,12 +33,30 @@ Vendor resolve_vendor(const DdsConfig& cfg) {
   return *parsed;
 }
 
+namespace {
+const std::vector<Qos>& profiles() {
+  static const std::vector<Qos> all{Qos::sensor_stream(), Qos::command(), Qos::state_latched(), Qos::event_latched(),
+                                    Qos::video()};
+  return all;
+}
+}  // namespace
+
+const std::vector<std::string>& Qos::names() {
+  static const std::vector<std::string> all = [] {
+    std::vector<std::string> n;
+    for (const Qos& q : profiles()) n.push_back(q.name);
+    return n;
+  }();
+  return all;
+}
+
 Expected<Qos> Qos::by_name(const std::string& name) {
-  for (const Qos& q : {sensor_stream(), command(), state_latched(), video()}) {
+  std::string expected;
+  for (const Qos& q : profiles()) {
     if (q.name == name) return q;
+    expected += (expected.empty() ? "" : ", ") + q.name;
   }
-  return fail("unknown QoS profile '" + name +
-              "' (expected sensor_stream, command, state_latched or video)");
+  return fail("unknown QoS profile '" + name + "' (expected one of " + expected + ")");
 }
 
 namespace detail {

@@ -25,4 +25,5 @@ joycons_vertical: true  # SDL HIDAPI: single Joy-Cons held upright (one per hand
 button_labels: true  # Nintendo face buttons by label (A = the button printed A) instead of by position
 joycon_pair_imu: right  # combined Joy-Cons: whose IMU is published
 mappings_file: ""  # extra SDL game-controller mappings (gamecontrollerdb.txt format)
+estop_button: guide  # a press of this button on any pad engages the latching e-stop on safety/estop ("" = none); only safety_estop action=reset clears it. Joy-Con / Pro controller: guide = Home
 virtual_test_device: none  # DEVICE SIMULATOR for tests/demos: attach one SDL virtual pad of this kind (none = off)

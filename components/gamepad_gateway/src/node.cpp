@@ -9,6 +9,7 @@ namespace mimic::gamepad_gateway {
 namespace {
 
 constexpr const char* kTopic = "operator/gamepad";
+constexpr const char* kEStopTopic = "safety/estop";
 constexpr int64_t kReportPeriodNs = 100'000'000;
 
 }  // namespace
@@ -39,12 +40,19 @@ void GamepadGatewayNode::configure(const Config& cfg, Context& ctx) {
   pads_ = std::move(*pads);
 
   out_ = ctx.participant().writer<msg::GamepadState>(kTopic, dds::Qos::sensor_stream());
+  estop_button_.emplace(msg::button_bit(cfg.estop_button));
+  if (estop_button_->enabled()) {
+    estop_out_ = ctx.participant().writer<msg::EStop>(kEStopTopic, dds::Qos::event_latched());
+    estop_in_ = ctx.participant().reader<msg::EStop>(kEStopTopic, dds::Qos::event_latched());
+    log().info("e-stop button: '{}' on any pad engages {}", cfg.estop_button, kEStopTopic);
+  }
   ScheduleOptions s;
   s.period_ns = static_cast<int64_t>(1e9 / cfg.rate_hz);
   s.change_threshold = cfg.change_threshold;
   gateway_.emplace(*pads_, s, [this](const PadState& st) {
     to_msg(st, msg_);
     out_->write(msg_);
+    if (estop_button_->pressed(st)) engage_estop(st);
   });
 
   if (cfg.virtual_test_device != "none") {
@@ -72,11 +80,35 @@ StepResult GamepadGatewayNode::step(Context& ctx) {
   next_poll_ns_ += poll_period_ns_;
   if (next_poll_ns_ < now) next_poll_ns_ = now + poll_period_ns_;
   gateway_->step(now, wall_now_ns());
+  // The engage is latched (transient local) for processes that start later, until someone resets
+  // the e-stop: then this writer's history goes (a new writer), so a restarted filter or adapter
+  // is not re-latched by an engage that was already reset.
+  if (estop_in_) {
+    for (const auto& e : estop_in_->take_all()) {
+      if (engaged_ && e.reset() && !e.engage()) {
+        engaged_ = false;
+        estop_out_ = ctx.participant().writer<msg::EStop>(kEStopTopic, dds::Qos::event_latched());
+        log().info("e-stop reset by '{}': this gateway's engage is withdrawn for late joiners", e.source());
+      }
+    }
+  }
   if (now >= next_report_ns_) {
     next_report_ns_ = now + kReportPeriodNs;
     report(ctx);
   }
   return StepResult::kContinue;
+}
+
+void GamepadGatewayNode::engage_estop(const PadState& st) {
+  msg::EStop e;
+  e.header().source_stamp_ns(st.stamp_ns);
+  e.engage(true);
+  e.reset(false);
+  e.source(fmt::format("gamepad_gateway: pad {} ({})", st.pad_id, st.name));
+  e.reason(fmt::format("e-stop button '{}' pressed", cfg_.estop_button));
+  estop_out_->write(e);
+  engaged_ = true;
+  log().warn("E-STOP engaged: '{}' pressed on pad {} ({})", cfg_.estop_button, st.pad_id, st.name);
 }
 
 void GamepadGatewayNode::deactivate(Context& ctx) {
@@ -98,6 +130,7 @@ void GamepadGatewayNode::report(Context& ctx) {
   ctx.set_counter("open_failures", c.open_failures);
   ctx.set_counter("sensor_failures", c.sensor_failures);
   ctx.set_counter("published", gateway_ ? gateway_->published() : 0);
+  ctx.set_counter("estop_presses", estop_button_ ? estop_button_->presses() : 0);
   const uint8_t status = n < cfg_.expected_pads ? msg::STATUS_DEGRADED : msg::STATUS_OK;
   if (status != ctx.status() || (status == msg::STATUS_DEGRADED && c.unmapped_joysticks > reported_unmapped_)) {
     if (status == msg::STATUS_DEGRADED) {

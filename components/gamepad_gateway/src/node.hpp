@@ -6,10 +6,12 @@
 #include <string>
 
 #include "mimic/core/runtime.hpp"
+#include "mimic/gamepad_gateway/estop_button.hpp"
 #include "mimic/gamepad_gateway/gateway.hpp"
 #include "mimic/gamepad_gateway/sdl_gamepads.hpp"
 #include "mimic/gamepad_gateway/virtual_pad.hpp"
 #include "mimic/msg/all.hpp"
+#include "mimic/msg/buttons.hpp"
 
 namespace mimic::gamepad_gateway {
 
@@ -26,6 +28,7 @@ struct GamepadGatewayConfig {
   std::string joycon_pair_imu = "right";
   std::string mappings_file;
   std::string virtual_test_device = "none";
+  std::string estop_button = "guide";
   template <class V>
   void visit(V& v) {
     v("rate_hz", rate_hz, "periodic GamepadState per pad (changes go out at once, up to poll_hz)",
@@ -46,6 +49,10 @@ struct GamepadGatewayConfig {
     v("joycon_pair_imu", joycon_pair_imu, "combined Joy-Cons: whose IMU is published",
       config::OneOf{{"left", "right"}});
     v("mappings_file", mappings_file, "extra SDL game-controller mappings (gamecontrollerdb.txt format)");
+    v("estop_button", estop_button,
+      "a press of this button on any pad engages the latching e-stop on safety/estop (\"\" = none); only "
+      "safety_estop action=reset clears it. Joy-Con / Pro controller: guide = Home",
+      config::OneOf{msg::button_names(true)});
     v("virtual_test_device", virtual_test_device,
       "DEVICE SIMULATOR for tests/demos: attach one SDL virtual pad of this kind (none = off)",
       config::OneOf{{"none", "generic", "pro", "joycon_left", "joycon_right", "joycon_pair"}});
@@ -57,7 +64,7 @@ class GamepadGatewayNode {
   static constexpr const char* kName = "gamepad_gateway";
   static constexpr const char* kDescription =
       "gamepad_gateway: publishes every connected gamepad (Joy-Cons, Pro controller, SDL2 game "
-      "controllers) on operator/gamepad (docs/devices.md).";
+      "controllers) on operator/gamepad (docs/devices.md); its e-stop button engages safety/estop.";
   using Config = GamepadGatewayConfig;
 
   void configure(const Config& cfg, Context& ctx);
@@ -67,12 +74,17 @@ class GamepadGatewayNode {
 
  private:
   void report(Context& ctx);
+  void engage_estop(const PadState& st);
 
   Config cfg_;
   int64_t poll_period_ns_ = 0;
   int64_t next_poll_ns_ = 0;
   int64_t next_report_ns_ = 0;
   std::unique_ptr<dds::Writer<msg::GamepadState>> out_;
+  std::unique_ptr<dds::Writer<msg::EStop>> estop_out_;
+  std::unique_ptr<dds::Reader<msg::EStop>> estop_in_;  // sees resets: then our engage is withdrawn
+  bool engaged_ = false;
+  std::optional<EStopButton> estop_button_;
   msg::GamepadState msg_;
   std::unique_ptr<SdlGamepads> pads_;
   std::optional<GamepadGateway> gateway_;

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "mimic/msg/all.hpp"
+#include "mimic/msg/buttons.hpp"
 
 namespace mimic::retargeter {
 
@@ -24,15 +25,8 @@ std::optional<Mode> mode_from_name(const std::string& name) {
 }
 
 int button_bit(const std::string& name) {
-  static const std::map<std::string, int> bits{
-      {"a", msg::BUTTON_A}, {"b", msg::BUTTON_B}, {"x", msg::BUTTON_X}, {"y", msg::BUTTON_Y},
-      {"back", msg::BUTTON_BACK}, {"guide", msg::BUTTON_GUIDE}, {"start", msg::BUTTON_START},
-      {"left_stick", msg::BUTTON_LEFT_STICK}, {"right_stick", msg::BUTTON_RIGHT_STICK},
-      {"left_shoulder", msg::BUTTON_LEFT_SHOULDER}, {"right_shoulder", msg::BUTTON_RIGHT_SHOULDER},
-      {"dpad_up", msg::BUTTON_DPAD_UP}, {"dpad_down", msg::BUTTON_DPAD_DOWN},
-      {"dpad_left", msg::BUTTON_DPAD_LEFT}, {"dpad_right", msg::BUTTON_DPAD_RIGHT}};
-  auto it = bits.find(name);
-  return it == bits.end() ? -1 : it->second;
+  const auto bit = msg::button_bit(name);
+  return bit ? static_cast<int>(*bit) : -1;
 }
 
 ModeMachine::Event ModeMachine::on_buttons(uint32_t buttons, const std::map<std::string, std::string>& posture_buttons) {

@@ -36,7 +36,7 @@ void RobotAdapterNode::configure(const Config& cfg, Context& ctx) {
   walk_in_ = dp.reader<msg::WalkCommand>(kWalkCommand, dds::Qos::sensor_stream());
   posture_in_ = dp.reader<msg::PostureRequest>(kPosture, dds::Qos::command());
   speech_in_ = dp.reader<msg::Speech>(kSpeech, dds::Qos::command());
-  estop_in_ = dp.reader<msg::EStop>(kEStop, dds::Qos::state_latched());
+  estop_in_ = dp.reader<msg::EStop>(kEStop, dds::Qos::event_latched());
   state_out_ = dp.writer<msg::JointState>(kJointState, dds::Qos::sensor_stream());
 
   LogicOptions lo;

@@ -1,21 +1,14 @@
 #include "mimic/safety_filter/deadman.hpp"
 
-#include <iterator>
 #include <utility>
+
+#include "mimic/msg/buttons.hpp"
 
 namespace mimic::safety_filter {
 
 std::optional<int> button_bit(const std::string& name) {
-  // The order of BUTTON_* in idl/devices.idl (bit index = position).
-  static const char* const kNames[] = {"a",          "b",          "x",           "y",
-                                       "back",       "guide",      "start",       "left_stick",
-                                       "right_stick", "left_shoulder", "right_shoulder", "dpad_up",
-                                       "dpad_down",  "dpad_left",  "dpad_right",  "misc1",
-                                       "paddle1",    "paddle2",    "paddle3",     "paddle4"};
-  for (int i = 0; i < static_cast<int>(std::size(kNames)); ++i) {
-    if (name == kNames[i]) return i;
-  }
-  return std::nullopt;
+  const auto bit = msg::button_bit(name);
+  return bit ? std::optional<int>(static_cast<int>(*bit)) : std::nullopt;
 }
 
 void DeadmanTracker::on_gamepad(uint32_t pad_id, bool connected, uint32_t buttons, int64_t now_ns) {

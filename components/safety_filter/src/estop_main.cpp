@@ -40,7 +40,7 @@ class EstopTool {
 
   void configure(const Config& cfg, Context& ctx) {
     cfg_ = cfg;
-    out_ = ctx.participant().writer<msg::EStop>("safety/estop", dds::Qos::state_latched());
+    out_ = ctx.participant().writer<msg::EStop>("safety/estop", dds::Qos::event_latched());
     status_ = ctx.participant().reader<msg::SafetyStatus>("safety/status", dds::Qos::state_latched());
   }
   void activate(Context&) {

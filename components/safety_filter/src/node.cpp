@@ -43,7 +43,7 @@ void SafetyFilterNode::configure(const Config& cfg, Context& ctx) {
   target_in_ = p.reader<msg::JointTarget>("robot/joint_target", dds::Qos::sensor_stream());
   walk_in_ = p.reader<msg::WalkCommand>("robot/walk_target", dds::Qos::sensor_stream());
   state_in_ = p.reader<msg::JointState>("robot/joint_state", dds::Qos::sensor_stream());
-  estop_in_ = p.reader<msg::EStop>("safety/estop", dds::Qos::state_latched());
+  estop_in_ = p.reader<msg::EStop>("safety/estop", dds::Qos::event_latched());
   gamepad_in_ = p.reader<msg::GamepadState>("operator/gamepad", dds::Qos::sensor_stream());
   command_out_ = p.writer<msg::JointCommand>("robot/joint_command", dds::Qos::sensor_stream());
   walk_out_ = p.writer<msg::WalkCommand>("robot/walk_command", dds::Qos::sensor_stream());

@@ -111,7 +111,7 @@ class EchoNode {
       v("topic", topic, "topic to print (relative to dds.topic_namespace)");
       v("type", type, "type name (default: found by discovery), e.g. mimic::msg::JointState");
       v("qos", qos, "QoS profile to subscribe with (best effort matches every writer)",
-        config::OneOf{{"sensor_stream", "command", "state_latched", "video"}});
+        config::OneOf{dds::Qos::names()});
       v("count", count, "exit after printing this many samples (0 = forever)", config::Range{0, 1e9});
       v("discovery_timeout_s", discovery_timeout_s, "how long to look for the topic's type", config::Range{0, 600});
       v("max_elements", max_elements, "sequence elements printed per field", config::Range{0, 1e6});

@@ -140,7 +140,7 @@ struct ClockConfig {
     v("rate_hz", rate_hz, "probe rate", config::Range{1, 10000});
     v("channel", channel, "probe topic suffix (`mimic pong --set channel=...`)");
     v("qos", qos, "QoS profile of the probe topics (as the pong's)",
-      config::OneOf{{"sensor_stream", "command", "state_latched", "video"}});
+      config::OneOf{dds::Qos::names()});
     v("discovery_timeout_s", discovery_timeout_s, "how long to wait for the pong", config::Range{0.1, 600});
     v("reply_timeout_s", reply_timeout_s, "a probe without reply after this is lost", config::Range{0.001, 60});
     v("keep_fraction", keep_fraction, "fraction of the probes with the smallest round trip the offset is taken from",

@@ -21,7 +21,7 @@ struct ProbeTopics {
   template <class V>
   void visit_topics(V& v) {
     v("qos", qos, "QoS profile of the probe topics",
-      config::OneOf{{"sensor_stream", "command", "state_latched", "video"}});
+      config::OneOf{dds::Qos::names()});
     v("channel", channel, "suffix of the probe topic names (several probe pairs on one domain)");
   }
   std::string ping_topic() const { return channel.empty() ? kPingTopic : std::string(kPingTopic) + "/" + channel; }

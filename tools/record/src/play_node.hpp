@@ -56,7 +56,7 @@ class PlayNode {
         config::Range{0, 1000});
       v("step", step, "publish one message per line read on stdin (Enter key; 'q' quits), ignoring speed");
       v("qos", qos, "QoS profile of the writers (command = reliable, matches every volatile reader)",
-        config::OneOf{{"sensor_stream", "command", "state_latched", "video"}});
+        config::OneOf{dds::Qos::names()});
       v("restamp", restamp,
         "give each message a new header.seq / publish_stamp_ns (default: publish exactly as recorded)");
       v("wait_for_readers_s", wait_for_readers_s,

@@ -65,9 +65,13 @@ struct Qos {
   static Qos command() { return {"command", Reliability::reliable, Durability::volatile_, 16}; }
   // Latched state: a late joiner gets the last value.
   static Qos state_latched() { return {"state_latched", Reliability::reliable, Durability::transient_local, 1}; }
+  // Events that must all arrive, in order, also from several writers within one reader loop, and
+  // reach a late joiner (the last 32): the e-stop (an engage is never collapsed into a later reset).
+  static Qos event_latched() { return {"event_latched", Reliability::reliable, Durability::transient_local, 32}; }
   // Large data / video: newest frame wins, never queued.
   static Qos video() { return {"video", Reliability::best_effort, Durability::volatile_, 1}; }
   static Expected<Qos> by_name(const std::string& name);
+  static const std::vector<std::string>& names();  // of the profiles above, for config validation
 };
 
 struct DiscoveredEndpoint {

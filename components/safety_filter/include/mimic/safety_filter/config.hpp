@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "mimic/core/config.hpp"
+#include "mimic/msg/buttons.hpp"
 
 namespace mimic::safety_filter {
 
@@ -139,9 +140,7 @@ struct DeadmanConfig {
   void visit(V& v) {
     v("button", button, "button to hold (\"\" = no deadman): a, b, x, y, back, guide, start, left_stick, "
       "right_stick, left_shoulder, right_shoulder, dpad_up, dpad_down, dpad_left, dpad_right, misc1, paddle1..4",
-      config::OneOf{{"", "a", "b", "x", "y", "back", "guide", "start", "left_stick", "right_stick", "left_shoulder",
-                     "right_shoulder", "dpad_up", "dpad_down", "dpad_left", "dpad_right", "misc1", "paddle1",
-                     "paddle2", "paddle3", "paddle4"}});
+      config::OneOf{msg::button_names(true)});
     v("timeout_s", timeout_s, "a gamepad silent for this long no longer holds the deadman", config::Range{0.01, 60});
   }
 };
