@@ -51,11 +51,11 @@ const std::vector<std::string>& Qos::names() {
 }
 
 Expected<Qos> Qos::by_name(const std::string& name) {
-  std::string expected;
   for (const Qos& q : profiles()) {
     if (q.name == name) return q;
-    expected += (expected.empty() ? "" : ", ") + q.name;
   }
+  std::string expected;
+  for (const auto& n : names()) expected += (expected.empty() ? "" : ", ") + n;
   return fail("unknown QoS profile '" + name + "' (expected one of " + expected + ")");
 }
 

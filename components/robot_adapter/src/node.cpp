@@ -29,7 +29,6 @@ void RobotAdapterNode::configure(const Config& cfg, Context& ctx) {
   profile_.emplace(std::move(*p));
   const auto q0 = profile_->posture();
   if (!q0) throw StartError(q0.error().message);
-  dt_ = 1.0 / cfg.rate_hz;
 
   auto& dp = ctx.participant();
   joint_cmd_in_ = dp.reader<msg::JointCommand>(kJointCommand, dds::Qos::sensor_stream());
@@ -139,7 +138,7 @@ StepResult RobotAdapterNode::step(Context& ctx) {
   const auto& measured = backend_->read_state().positions;
   for (auto& e : estop_in_->take_all()) logic_->on_estop(e, measured);
   msg::JointCommand jc;
-  while (joint_cmd_in_->take_next(jc)) logic_->on_joint_command(jc, t0, wall_now_ns());
+  while (joint_cmd_in_->take_next(jc)) logic_->on_joint_command(jc, t0, t0_wall);
   for (auto& w : walk_in_->take_all()) logic_->on_walk_command(w, t0);
   for (auto& p : posture_in_->take_all()) logic_->on_posture_request(p, t0);
   for (auto& s : speech_in_->take_all()) speech_->say(s.text(), s.language(), s.rate_wpm(), s.header().seq());

@@ -179,7 +179,6 @@ class RobotAdapterNode {
   std::unique_ptr<SpeechEngine> speech_;
   const CameraThread* camera_ = nullptr;
   std::unique_ptr<Ticker> ticker_;
-  double dt_ = 0.01;
 
   std::unique_ptr<dds::Reader<msg::JointCommand>> joint_cmd_in_;
   std::unique_ptr<dds::Reader<msg::WalkCommand>> walk_in_;
