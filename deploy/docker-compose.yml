@@ -5,6 +5,10 @@
 #   a Fast DDS discovery server (robot machine, MIMIC_DDS_PROFILE=fast-discovery-server): add
 #     --profile discovery-server
 #   a run summary and plot on the robot machine (writes $MIMIC_OUT): add --profile monitor
+#   the operator's e-stop actions (robot machine; the safety filter and the robot adapter start
+#     disabled, also after a restart, and keep a latched e-stop in $MIMIC_STATE across restarts):
+#     docker-compose --env-file robot.env run --rm estop safety_estop --set action=enable \
+#       --set 'confirm=[safety_filter,robot_adapter]'        (action=engage | reset | enable)
 # Every service: the machine's mimic image (MIMIC_IMAGE from its env file: mimic-operator or
 # mimic-robot, docker/Dockerfile targets; default the full image), host networking (DDS discovery and the MVN UDP stream need
 # the machine's own interfaces; a bridged container's multicast never leaves the machine), DDS
@@ -23,6 +27,7 @@ x-mimic: &mimic
     MIMIC_HOST_IP: ${MIMIC_HOST_IP:?set MIMIC_HOST_IP to this machine's address on the robot link}
     MIMIC_PEERS: ${MIMIC_PEERS:-}
     MIMIC_DISCOVERY_SERVER: ${MIMIC_DISCOVERY_SERVER:-}
+    MIMIC_STATE_DIR: /var/lib/mimic/state
   volumes:
     - ./dds:/etc/mimic/dds:ro
     - ${MIMIC_OUT:-./out}:/var/lib/mimic/out
@@ -64,10 +69,16 @@ services:
   safety_filter:
     <<: *mimic
     profiles: [robot]
+    volumes: &robot-volumes
+      - ./dds:/etc/mimic/dds:ro
+      - ${MIMIC_OUT:-./out}:/var/lib/mimic/out
+      # the persisted e-stop latch of the safety filter and the robot adapter (docs/safety.md)
+      - ${MIMIC_STATE:-./state}:/var/lib/mimic/state
     command: [safety_filter, --set, "robot=${MIMIC_ROBOT:-nao_v5}", --log-level, "${MIMIC_LOG_LEVEL:-info}"]
   robot_adapter:
     <<: *mimic
     profiles: [robot]
+    volumes: *robot-volumes
     command: [robot_adapter, --set, "robot=${MIMIC_ROBOT:-nao_v5}", --set, "backend=${MIMIC_BACKEND:-mujoco}",
               --set, "camera_rate_hz=${MIMIC_CAMERA_HZ:-15}", --set, "speech_dir=/var/lib/mimic/out/speech",
               --log-level, "${MIMIC_LOG_LEVEL:-info}"]
@@ -80,6 +91,13 @@ services:
     profiles: [robot]
     # answers `mimic ping` / `mimic latency` probes from the operator machine (clock offset, RTT)
     command: [mimic, pong, --log-level, "${MIMIC_LOG_LEVEL:-warn}"]
+  estop:
+    <<: *mimic
+    profiles: [tools]
+    volumes: *robot-volumes
+    # one-shot: docker-compose run --rm estop safety_estop --set action=engage|reset|enable ...
+    restart: "no"
+    command: [safety_estop, --set, "action=engage", --set, "source=compose"]
   discovery-server:
     <<: *mimic
     profiles: [discovery-server]

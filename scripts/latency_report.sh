@@ -61,6 +61,7 @@ OP=mimic_lat_op RB=mimic_lat_rb OPA=10.79.0.1 RBA=10.79.0.2
 mkdir -p "$OUT"
 OUT=$(cd "$OUT" && pwd)
 LOGS=$(mktemp -d /tmp/mimic_latency_report.XXXXXX)
+export MIMIC_STATE_DIR="$LOGS/state"  # a fresh deployment: its own e-stop state
 pids=()
 step() { echo "[$(date +%H:%M:%S)] $*"; }
 stop_pids() {
@@ -126,7 +127,11 @@ run_variant() {  # name vendor_operator vendor_robot loss(0|1) domain
     ip netns exec "$RB" env CYCLONEDDS_URI="file://$RB_XML" "$DDSPERF" -i "$dpd" pong >"$L/ddsperf_pong.log" 2>&1 &
     pids+=($!)
   fi
-  sleep 3
+  # the safety filter and the robot adapter start disabled: the operator's enable, confirmed by both
+  # shellcheck disable=SC2086
+  ip netns exec "$OP" "${EXE[safety_estop]}" $OPD --set action=enable --set source=latency_report \
+    --set 'confirm=[safety_filter,robot_adapter]' --set wait_s=30 >"$L/enable.log" 2>&1 ||
+    echo "   the operator's enable was not confirmed ($L/enable.log)"
   local lat=$L/latency.txt
   # shellcheck disable=SC2086
   ip netns exec "$OP" "${EXE[mimic]}" latency $OPD --set log_level=info --set duration_s=$((SECS + 2)) --set skip_s=1 \

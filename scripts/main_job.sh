@@ -23,6 +23,10 @@ OUT="${MAIN_JOB_OUT:-out/main_job}"
 NS="main_job_$$"
 PORT=$((20000 + $$ % 20000))
 mkdir -p "$OUT"
+# A fresh deployment every run: its own e-stop state directory (a persisted latch would otherwise
+# carry over from an earlier run; docs/safety.md, "E-stop").
+export MIMIC_STATE_DIR="$OUT/state"
+rm -rf "$MIMIC_STATE_DIR"
 COMMON=(--set dds.domain_id="$DOMAIN" --set dds.topic_namespace="$NS" --log-level warn)
 pids=()
 cleanup() {
@@ -56,8 +60,13 @@ pids+=($!)
   >"$OUT/monitor.txt" 2> >(tee "$OUT/monitor.log" >&2) &
 monitor=$!
 pids+=($monitor)
-# discovery and the robot adapter's model build take a moment; the robot must be publishing state
-sleep 3
+# The safety filter and the robot adapter start disabled: the operator's enable (here, this script)
+# arms them, once both are up (the robot adapter's model build takes a moment), confirmed by both.
+if ! "$B/components/safety_filter/safety_estop" "${COMMON[@]}" --set action=enable --set source=main_job \
+    --set 'confirm=[safety_filter,robot_adapter]' --set wait_s=60 >"$OUT/enable.log" 2>&1; then
+  echo "main job: FAILED: the operator's enable was not confirmed"; tail -5 "$OUT/enable.log"; exit 1
+fi
+echo "-- enabled (safety_estop --set action=enable): the safety filter and the robot adapter follow"
 echo "-- replaying $((frames + 1)) frames at 120 Hz$([ ${#replay_limit[@]} -gt 0 ] && echo " (the 22.9 s take looped)")"
 rc=0
 "${replay_limit[@]}" "$B/tools/replay/mimic_replay" "${COMMON[@]}" --set destination_port="$PORT" "${replay_args[@]}" \

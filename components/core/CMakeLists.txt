@@ -4,7 +4,8 @@ add_library(mimic_core STATIC
   src/dds.cpp
   src/fastdds_backend.cpp
   src/cyclone_backend.cpp
-  src/runtime.cpp)
+  src/runtime.cpp
+  src/estop.cpp)
 target_include_directories(mimic_core PUBLIC include PRIVATE internal)
 target_link_libraries(mimic_core
   PUBLIC mimic_msgs yaml-cpp spdlog::spdlog tl::expected Threads::Threads

@@ -186,8 +186,9 @@ site() {  # example, out, own ip, profile, out dir, extra lines...
 site deploy/operator.env.example "$WORK/op.env" 10.81.0.1 "$DDS_OP" "$OUT/op" \
   MIMIC_VIEWER_MODE=headless MIMIC_VIEWER_FULLSCREEN=false MIMIC_REPLAY_LOOP="$loop" MIMIC_REPLAY_END_FRAME="$frames" \
   MIMIC_VIEWER_STATS=/var/lib/mimic/out/viewer.json MIMIC_LOG_LEVEL=info
+mkdir -p "$OUT/rb/state"
 site deploy/robot.env.example "$WORK/rb.env" 10.81.0.2 "$DDS_RB" "$OUT/rb" \
-  MIMIC_CAMERA_HZ=10 MIMIC_MONITOR_SECONDS=$((SECONDS_OF_MOTION + 25)) MIMIC_MONITOR_IDLE_EXIT_S=4 MIMIC_LOG_LEVEL=info
+  MIMIC_STATE="$OUT/rb/state" MIMIC_CAMERA_HZ=10 MIMIC_MONITOR_SECONDS=$((SECONDS_OF_MOTION + 25)) MIMIC_MONITOR_IDLE_EXIT_S=4 MIMIC_LOG_LEVEL=info
 for side in op rb; do compose "$side" config -q; done
 
 # ---- bring it up: the robot side first (as a lab would), then the operator side ------------
@@ -195,6 +196,12 @@ rb_profiles=(--profile robot --profile monitor)
 [[ "$DDS_RB" == *discovery-server* ]] && rb_profiles+=(--profile discovery-server)
 log "robot host: compose ${rb_profiles[*]} up (DDS $DDS_RB)"
 compose rb "${rb_profiles[@]}" up -d 2>&1 | sed 's/^/  /'
+# the safety filter and the robot adapter start disabled: the operator's enable, confirmed by both
+log "robot host: the operator's enable (compose run --rm estop safety_estop --set action=enable)"
+if ! compose rb --profile tools run --rm -T estop safety_estop --set action=enable --set source=deploy_test \
+    --set 'confirm=[safety_filter,robot_adapter]' --set wait_s=120 >"$OUT/enable.log" 2>&1; then
+  echo "the operator's enable was not confirmed:"; tail -20 "$OUT/enable.log"; exit 1
+fi
 log "operator host: compose --profile operator --profile replay up (DDS $DDS_OP, $SECONDS_OF_MOTION s of CMU 01_01)"
 T_UP=$(date +%s.%N)
 compose op --profile operator --profile replay up -d 2>&1 | sed 's/^/  /'

@@ -144,9 +144,24 @@ mh_replay() {
   fi
 }
 
-# mh_pipeline: the five processes and the monitor, then a settle time for discovery.
+# mh_enable: the operator's enable from the operator host (the safety filter and the robot
+# adapter start disabled, and so does each of them after a restart), confirmed by both.
+mh_enable() {
+  # shellcheck disable=SC2086
+  if ip netns exec "$MH_OP" "$BUILD/components/safety_filter/safety_estop" $OPD --set action=enable \
+      --set source=operator --set 'confirm=[safety_filter,robot_adapter]' --set wait_s=30 >>"$MH_OUT/enable.log" 2>&1; then
+    mh_event enabled
+  else
+    mh_log "the operator's enable was not confirmed (enable.log)"
+    return 1
+  fi
+}
+
+# mh_pipeline: the five processes and the monitor, then a settle time for discovery. The robot
+# host's e-stop state (persisted latch) lives in the run's directory.
 mh_pipeline() {
   local idle=$1 duration=$2
+  export MIMIC_STATE_DIR="$MH_OUT/state"
   mh_robot_adapter
   mh_safety_filter
   mh_retargeter

@@ -14,6 +14,7 @@
 #   discovery_server   Fast DDS discovery server on the robot host, every process its client
 #   restart            kill -9 and restart the retargeter (operator), the safety_filter and the
 #                      robot_adapter (robot), one after the other: rediscovery time of each
+#                      (a restarted filter or adapter starts disabled: the operator enables it)
 #   linkcut            the link is cut for 5 s and restored: hold, safe posture, recovery
 #   linkcut_cyclone    the same with Cyclone DDS both sides
 #   loss2 loss5 loss10 2 / 5 / 10 % random loss on both link ends (iptables statistic)
@@ -96,6 +97,7 @@ run_scenario() {
   else
     mh_log "no discovery across the link within 30 s"
   fi
+  mh_enable || true
   sleep 2  # every pair of participants discovers on its own: let the others finish
   T0=$(mh_now)
   mh_replay "$SECS"
@@ -136,6 +138,8 @@ action_restart() {
   for c in retargeter safety_filter robot_adapter; do
     at $((first + k * step)); mh_kill9 "$c"; mh_log "killed $c at $(since_t0) s"
     sleep "$down"; mh_event "restart_$c"; "mh_$c"; mh_log "restarted $c at $(since_t0) s"
+    # a restarted safety filter or robot adapter starts disabled: the operator enables it again
+    if [ "$c" != retargeter ]; then mh_enable || true; fi
     k=$((k + 1))
   done
 }

@@ -49,6 +49,7 @@ RBD=$(mh_dds "$VRB" "$MH_RB_IP" unicast)
 mh_log "soak: $MINUTES min, operator $VOP, robot $VRB, sampling every $INTERVAL s, warm-up $WARMUP s -> $MH_OUT"
 mh_pipeline 0 $((TOTAL + 60))
 sleep 4
+mh_enable
 # shellcheck disable=SC2086
 mh_start replay "$MH_OP" "$BUILD/tools/replay/mimic_replay" $OPD --set destination_port=9763 --set loop=true
 PROCS=(replay mvn_gateway retargeter safety_filter robot_adapter monitor)

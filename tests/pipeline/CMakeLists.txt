@@ -1,12 +1,14 @@
 # Tests across components (real processes of several components together).
-#   pipeline_test  the safety filter killed mid-run: the robot adapter holds and reports it
+#   pipeline_test  the safety filter killed mid-run: the robot adapter holds and reports it;
+#                  an e-stop survives kill -9 of the filter and the adapter (persisted latch)
 set_property(DIRECTORY PROPERTY LABELS pipeline)
 if(TARGET robot_adapter AND TARGET safety_filter)
-  add_executable(pipeline_test safety_loss_test.cpp)
+  add_executable(pipeline_test safety_loss_test.cpp estop_restart_test.cpp)
   target_link_libraries(pipeline_test PRIVATE mimic_robot_model mimic_test_support mimic_options)
   target_compile_definitions(pipeline_test PRIVATE
     ROBOT_ADAPTER_EXE="$<TARGET_FILE:robot_adapter>"
-    SAFETY_FILTER_EXE="$<TARGET_FILE:safety_filter>")
-  add_dependencies(pipeline_test robot_adapter safety_filter)
+    SAFETY_FILTER_EXE="$<TARGET_FILE:safety_filter>"
+    SAFETY_ESTOP_EXE="$<TARGET_FILE:safety_estop>")
+  add_dependencies(pipeline_test robot_adapter safety_filter safety_estop)
   gtest_discover_tests(pipeline_test PROPERTIES TIMEOUT 120 LABELS integration)
 endif()

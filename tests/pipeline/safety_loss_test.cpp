@@ -10,6 +10,7 @@
 #include "domain.hpp"
 #include "health_probe.hpp"
 #include "mimic/robot_model/profile.hpp"
+#include "operator.hpp"
 #include "process.hpp"
 #include "test_env.hpp"
 
@@ -35,6 +36,8 @@ TEST(PipelineTest, KillingTheSafetyFilterMidRunMakesTheAdapterHoldAndReportIt) {
                                 milliseconds(20000)));
   ASSERT_TRUE(probe.wait_health("adapter", [](const msg::Health& h) { return h.state() == msg::LIFECYCLE_ACTIVE; },
                                 milliseconds(20000)));
+  const auto enabled = test::estop_tool(SAFETY_ESTOP_EXE, test::domain_for(), "enable");
+  ASSERT_TRUE(enabled.ok()) << enabled.output;
   // a slow shoulder swing, as the retargeter would send it, at 60 Hz
   msg::JointTarget t;
   t.robot("nao_v5");

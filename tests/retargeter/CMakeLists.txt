@@ -33,8 +33,9 @@ if(TARGET robot_adapter AND TARGET safety_filter)
     RETARGETER_EXE="$<TARGET_FILE:retargeter>"
     ROBOT_ADAPTER_EXE="$<TARGET_FILE:robot_adapter>"
     SAFETY_FILTER_EXE="$<TARGET_FILE:safety_filter>"
+    SAFETY_ESTOP_EXE="$<TARGET_FILE:safety_estop>"
     SIM_OPERATOR_EXE="$<TARGET_FILE:mimic_sim_operator>"
     MIMIC_EXE="$<TARGET_FILE:mimic>")
-  add_dependencies(calibration_test retargeter robot_adapter safety_filter mimic_sim_operator mimic)
+  add_dependencies(calibration_test retargeter robot_adapter safety_filter safety_estop mimic_sim_operator mimic)
   gtest_discover_tests(calibration_test PROPERTIES TIMEOUT 400 LABELS "integration;long")
 endif()

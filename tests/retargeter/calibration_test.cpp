@@ -14,6 +14,7 @@
 #include "eventually.hpp"
 #include "health_probe.hpp"
 #include "mimic/robot_model/profile.hpp"
+#include "operator.hpp"
 #include "process.hpp"
 #include "test_env.hpp"
 
@@ -34,6 +35,12 @@ TEST(CalibrationTest, SimulatedOperatorSessionTrainsAModelTheRetargeterUses) {
   ASSERT_TRUE(probe.ok());
   test::Process adapter(args(ROBOT_ADAPTER_EXE, "adapter", {"--set", "backend=kinematic", "--set", "speech_dir=" + (out / "speech").string()}));
   test::Process safety(args(SAFETY_FILTER_EXE, "safety"));
+  ASSERT_TRUE(probe.wait_health("adapter", [](const msg::Health& h) { return h.state() == msg::LIFECYCLE_ACTIVE; },
+                                milliseconds(30000)));
+  ASSERT_TRUE(probe.wait_health("safety", [](const msg::Health& h) { return h.state() == msg::LIFECYCLE_ACTIVE; },
+                                milliseconds(30000)));
+  const auto enabled = test::estop_tool(SAFETY_ESTOP_EXE, test::domain_for(), "enable");  // the operator's enable
+  ASSERT_TRUE(enabled.ok()) << enabled.output;
   // the simulated operator: 0.2 s behind, gains within +-15 %, 4 deg neutral offsets, 1.5 deg noise
   test::Process op(args(SIM_OPERATOR_EXE, "operator", {"--set", "lag_s=0.2", "--set", "amplitude_error=0.15",
                                                        "--set", "offset_deg=4", "--set", "noise_deg=1.5"}));

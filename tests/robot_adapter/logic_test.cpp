@@ -38,14 +38,18 @@ void feed(AdapterLogic& logic, msg::JointCommand c, int64_t now, int64_t publish
   logic.on_joint_command(c, now, now);
 }
 
-msg::EStop estop(bool engage, bool reset) {
+// A safety/estop message published at wall time `stamp` (the logic's start wall time is 0 here).
+msg::EStop estop(bool engage, bool reset, bool enable = false, int64_t stamp = 1) {
   msg::EStop e;
   e.engage(engage);
   e.reset(reset);
+  e.enable(enable);
   e.source("test");
   e.reason("unit test");
+  e.header().publish_stamp_ns(stamp);
   return e;
 }
+msg::EStop enable_msg() { return estop(false, false, true); }
 
 // The logic driving the kinematic backend, one 10 ms cycle at a time, on a simulated clock.
 struct Rig {
@@ -54,6 +58,7 @@ struct Rig {
     backend.configure(profile);
     backend.activate(*profile.posture());
     logic.reset(backend.read_state().positions);
+    logic.on_estop(enable_msg(), backend.read_state().positions);  // the operator enables motion
   }
   void cycle() {
     now += kDtNs;
@@ -200,6 +205,7 @@ TEST(Logic, TheSetpointBrakesInsteadOfRunningAheadOfABlockedJoint) {
   const int64_t t0 = 1'000'000'000;
   const auto q0 = *profile.posture();
   logic.reset(q0, t0);
+  logic.on_estop(enable_msg(), q0);
   const size_t yaw = *profile.index("HeadYaw");
   const auto& j = profile.joints()[yaw];
   auto goal = q0;
@@ -416,16 +422,65 @@ TEST(Logic, EStopLatchesHoldsTheMeasuredPositionAndIgnoresCommandsUntilReset) {
   p.posture("center");
   r.logic.on_posture_request(p, r.now + 10 * 1'000'000'000LL);
   EXPECT_EQ(r.logic.counters().postures_refused, 1u);
-  // reset: holds until a command arrives, then follows
-  r.logic.on_estop(estop(false, true), r.q());
+  EXPECT_EQ(r.logic.on_estop(enable_msg(), r.q()), EStopLatch::Change::enable_refused) << "no enable while latched";
+  // reset: does not restart (ISO 13850): commands stay ignored until an enable, then are followed
+  EXPECT_EQ(r.logic.on_estop(estop(false, true), r.q()), EStopLatch::Change::reset);
   EXPECT_FALSE(r.logic.estopped());
-  for (int i = 0; i < 10; ++i) r.cycle();
+  EXPECT_FALSE(r.logic.enabled());
+  for (int i = 0; i < 50; ++i) {
+    r.send({-0.5, 0.2});
+    r.cycle();
+  }
   EXPECT_NEAR(r.q()[0], held[0], 1e-12);
+  EXPECT_EQ(r.logic.counters().ignored_disabled, 50u);
+  r.logic.on_posture_request(p, r.now + 10 * 1'000'000'000LL);
+  EXPECT_EQ(r.logic.counters().postures_refused, 2u) << "no posture before an enable either";
+  EXPECT_EQ(r.logic.on_estop(enable_msg(), r.q()), EStopLatch::Change::enabled);
   for (int i = 0; i < 200; ++i) {
     r.send({-0.5, 0.2});
     r.cycle();
   }
   EXPECT_NEAR(r.q()[0], -0.5, 1e-3);
+}
+
+TEST(Logic, StartsDisabledAndOnlyAnEnablePublishedAfterTheStartArmsIt) {
+  auto profile = load("head_2dof");
+  AdapterLogic logic(profile, LogicOptions{});
+  const int64_t t0 = 5'000'000'000, start_wall = 1'000'000'000'000;
+  logic.reset({0.0, 0.0}, t0, start_wall);
+  const int64_t t = t0 + 2'000'000'000;  // after the start-up hold
+  feed(logic, command(profile, {0.3, 0.0}), t);
+  EXPECT_EQ(logic.counters().ignored_disabled, 1u) << "no motion at start without an operator's enable";
+  logic.tick(t + 10'000'000, kDt);
+  EXPECT_DOUBLE_EQ(logic.setpoint()[0], 0.0);
+  // the history a restarted process is handed (published before it started) arms nothing
+  EXPECT_EQ(logic.on_estop(estop(false, true, true, start_wall - 1), {0.0, 0.0}), EStopLatch::Change::history_ignored);
+  EXPECT_EQ(logic.on_estop(estop(false, false, true, 0), {0.0, 0.0}), EStopLatch::Change::history_ignored)
+      << "an unstamped enable has no age: refused";
+  EXPECT_FALSE(logic.enabled());
+  // ... but an engage from the history is obeyed
+  EXPECT_EQ(logic.on_estop(estop(true, false, false, start_wall - 1), {0.0, 0.0}), EStopLatch::Change::engaged);
+  EXPECT_EQ(logic.on_estop(estop(false, true, false, start_wall + 1), {0.0, 0.0}), EStopLatch::Change::reset);
+  EXPECT_EQ(logic.on_estop(estop(false, false, true, start_wall + 2), {0.0, 0.0}), EStopLatch::Change::enabled);
+  feed(logic, command(profile, {0.3, 0.0}), t + 20'000'000);
+  EXPECT_EQ(logic.counters().applied, 1u);
+}
+
+TEST(Logic, ALatchRestoredAtStartHoldsUntilResetAndEnable) {
+  auto profile = load("head_2dof");
+  AdapterLogic logic(profile, LogicOptions{});
+  const int64_t t0 = 5'000'000'000;
+  logic.reset({0.0, 0.0}, t0, 100);
+  logic.restore_estop(true, "gamepad_gateway", "Home pressed");
+  EXPECT_TRUE(logic.estopped());
+  EXPECT_NE(logic.estop_reason().find("gamepad_gateway"), std::string::npos);
+  EXPECT_EQ(logic.on_estop(estop(false, false, true, 200), {0.0, 0.0}), EStopLatch::Change::enable_refused);
+  feed(logic, command(profile, {0.3, 0.0}), t0 + 2'000'000'000);
+  EXPECT_EQ(logic.counters().ignored_estop, 1u);
+  EXPECT_EQ(logic.on_estop(estop(false, true, true, 300), {0.0, 0.0}), EStopLatch::Change::enabled)
+      << "one message may reset and enable";
+  feed(logic, command(profile, {0.3, 0.0}), t0 + 2'100'000'000);
+  EXPECT_EQ(logic.counters().applied, 1u);
 }
 
 TEST(Logic, CommandsAreIgnoredForTheStartupHoldSoALatchedEStopComesFirst) {
@@ -435,6 +490,7 @@ TEST(Logic, CommandsAreIgnoredForTheStartupHoldSoALatchedEStopComesFirst) {
   AdapterLogic logic(profile, lo);
   const int64_t t0 = 5'000'000'000;
   logic.reset({0.0, 0.0}, t0);
+  logic.on_estop(enable_msg(), {0.0, 0.0});
   feed(logic, command(profile, {0.3, 0.0}), t0 + 100'000'000);
   EXPECT_EQ(logic.counters().ignored_startup, 1u);
   EXPECT_FALSE(logic.source_active(t0 + 100'000'000));

@@ -112,6 +112,10 @@ TEST_P(PerRobot, TracksCommandsWithinTheLimitsWithTheAdapterLogicInTheLoop) {
   b.activate(*profile.posture());
   AdapterLogic logic(profile, {});
   logic.reset(b.read_state().positions);
+  msg::EStop enable;  // the operator's enable (the logic starts disabled)
+  enable.enable(true);
+  enable.header().publish_stamp_ns(1);
+  logic.on_estop(enable, b.read_state().positions);
   msg::JointCommand c;
   c.robot(profile.id());
   c.names(profile.joint_names());

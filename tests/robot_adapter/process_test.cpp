@@ -99,12 +99,22 @@ struct Probe {
     c.header().source_stamp_ns(stamp);
     commands->write(c);
   }
-  void send_estop(bool engage, bool reset) {
+  // The operator's enable (the adapter starts disabled): sent once the adapter's e-stop reader has
+  // matched (an enable published before the adapter started is history to it), confirmed by its
+  // health. tick keeps a command stream going meanwhile.
+  bool enable(const std::function<void()>& tick = {}) {
+    if (!estop->wait_for_readers(1, milliseconds(20000))) return false;
+    send_estop(false, false, true);
+    return wait_health([](const msg::Health& h) { return counter(h, "enabled") == 1; }, milliseconds(10000), tick)
+        .has_value();
+  }
+  void send_estop(bool engage, bool reset, bool enable = false) {
     msg::EStop e;
     e.engage(engage);
     e.reset(reset);
+    e.enable(enable);
     e.source("process_test");
-    e.reason(engage ? "test engage" : "test reset");
+    e.reason(engage ? "test engage" : reset ? "test reset" : "test enable");
     estop->write(e);
   }
   dds::DdsConfig cfg;
@@ -143,6 +153,7 @@ TEST_P(Follow, JointStateFollowsCommandsAndCarriesTheirSourceStamp) {
                                         std::string("robot=") + robot, "--set", "camera_rate_hz=0", "--set",
                                         "speech.output=off"}),
                     {}, true);
+  ASSERT_TRUE(probe.enable()) << sut.output();
   const auto q0 = *profile.posture();
   // before any command: the neutral posture, source stamp 0
   auto first = probe.wait_state([](const msg::JointState&) { return true; }, milliseconds(20000));
@@ -244,6 +255,7 @@ TEST_P(LastLine, RawStepCommandsMoveTheRobotWithinItsVelocityAndAccelerationLimi
                                         "speech.output=off"}),
                     {}, true);
   ASSERT_TRUE(probe.wait_state([](const msg::JointState&) { return true; }, milliseconds(20000))) << sut.output();
+  ASSERT_TRUE(probe.enable()) << sut.output();
 
   const auto q0 = *profile.posture();
   std::vector<double> low = q0, high = q0;
@@ -303,6 +315,7 @@ TEST(EStop, LatchesAndHoldsWithNoSafetyFilterUntilReset) {
                                         "speech.output=off"}),
                     {}, true);
   ASSERT_TRUE(probe.wait_state([](const msg::JointState&) { return true; }, milliseconds(20000))) << sut.output();
+  ASSERT_TRUE(probe.enable()) << sut.output();
   const auto q0 = *profile.posture();
   const size_t yaw = *profile.index("HeadYaw");
   auto a = q0, b = q0;
@@ -352,11 +365,23 @@ TEST(EStop, LatchesAndHoldsWithNoSafetyFilterUntilReset) {
   EXPECT_GT(std::abs(held->positions()[yaw] - (-0.8)), 1.0);
   h = probe.wait_health([](const msg::Health& x) { return counter(x, "ignored_estop") > 50; }, milliseconds(3000), tick);
   ASSERT_TRUE(h.has_value()) << "commands during e-stop are counted as ignored";
-  // reset: follows again
+  // reset: still held (a reset does not restart, ISO 13850) ...
   probe.send_estop(false, true);
+  h = probe.wait_health([](const msg::Health& x) { return counter(x, "estop_latched") == 0; }, milliseconds(3000), tick);
+  ASSERT_TRUE(h.has_value());
+  EXPECT_EQ(counter(*h, "enabled"), 0u);
+  const uint64_t disabled_before = counter(*h, "ignored_disabled");
+  h = probe.wait_health([&](const msg::Health& x) { return counter(x, "ignored_disabled") > disabled_before + 30; },
+                        milliseconds(3000), tick);
+  ASSERT_TRUE(h.has_value()) << "commands after a reset are ignored until an enable";
+  auto still = probe.wait_state([](const msg::JointState&) { return true; }, milliseconds(2000), tick);
+  ASSERT_TRUE(still.has_value());
+  EXPECT_LT(max_abs_diff(still->positions(), held->positions()), 0.002) << "moved after a reset without an enable";
+  // ... and follows after an enable
+  ASSERT_TRUE(probe.enable(tick));
   auto s = probe.wait_state([&](const msg::JointState& m) { return std::abs(m.positions()[yaw] + 0.8) < 0.03; },
                             milliseconds(10000), tick);
-  ASSERT_TRUE(s.has_value()) << "did not follow after the reset";
+  ASSERT_TRUE(s.has_value()) << "did not follow after the reset and the enable";
   h = probe.wait_health([](const msg::Health& x) { return counter(x, "estop_latched") == 0; }, milliseconds(3000), tick);
   ASSERT_TRUE(h.has_value());
   EXPECT_EQ(h->status(), msg::STATUS_OK) << h->last_error();
@@ -396,14 +421,14 @@ TEST(EStop, EngageAndResetFromTwoWritersWithinOneCycleAreBothSeenInOrder) {
     ASSERT_TRUE(h.has_value()) << "pair " << i << ": the engage or the reset was lost\n" << sut.output();
     EXPECT_EQ(counter(*h, "estop_latched"), 0u) << "pair " << i << ": seen out of order";
   }
-  probe.send_estop(false, true);  // a reset, and at once an engage from another writer: latched
+  probe.send_estop(false, true);  // a reset (nothing to clear), and at once an engage from another writer: latched
   from_other(true);
-  auto h = probe.wait_health(
-      [&](const msg::Health& x) { return counter(x, "estops") == kPairs + 1 && counter(x, "estop_resets") == kPairs + 1; },
-      milliseconds(5000));
+  auto h = probe.wait_health([&](const msg::Health& x) { return counter(x, "estops") == kPairs + 1; },
+                             milliseconds(5000));
   ASSERT_TRUE(h.has_value()) << sut.output();
   EXPECT_EQ(counter(*h, "estop_latched"), 1u);
-  EXPECT_TRUE(sut.wait_for_line("E-STOP engaged by 'second_writer'", milliseconds(2000))) << "logged with its source";
+  EXPECT_EQ(counter(*h, "estop_resets"), static_cast<uint64_t>(kPairs)) << "only resets that cleared a latch count";
+  EXPECT_TRUE(sut.wait_for_line("E-STOP engage from 'second_writer'", milliseconds(2000))) << "logged with its source";
   expect_clean_sigterm(sut);
 }
 
@@ -439,6 +464,7 @@ TEST(LostSource, KilledCommandWriterProcessMakesTheAdapterHoldAndReportIt) {
                                         "speech.output=off", "--set", "command_timeout_s=0.2"}),
                     {}, true);
   ASSERT_TRUE(probe.wait_state([](const msg::JointState&) { return true; }, milliseconds(20000))) << sut.output();
+  ASSERT_TRUE(probe.enable()) << sut.output();
   // the writer is its own process (on the other DDS vendor), like a safety filter would be
   test::Process writer({COMMAND_WRITER_EXE, "cyclone", std::to_string(probe.cfg.domain_id), probe.cfg.topic_namespace,
                         "nao_v5", "HeadYaw", "1.0", "100"},
@@ -604,6 +630,7 @@ TEST(Camera, NoGlContextMeansAWarningAndStatusDegradedNeverACrash) {
   EXPECT_NE(h->last_error().find("OSMesa"), std::string::npos) << h->last_error();
   EXPECT_TRUE(sut.wait_for_line("WITHOUT the head camera", milliseconds(5000))) << sut.output();
   // the robot still works
+  ASSERT_TRUE(probe.enable()) << sut.output();
   const auto profile = load("head_2dof");
   int64_t next_send = 0;
   auto tick = [&] {
@@ -625,6 +652,7 @@ TEST(BadInput, WrongRobotNaNWrongNamesAndLateCommandsAreRejectedAndTheRobotHolds
   Probe probe;
   test::Process sut(probe.args("fast", {"--set", "backend=kinematic", "--set", "speech.output=off"}), {}, true);
   ASSERT_TRUE(probe.wait_state([](const msg::JointState&) { return true; }, milliseconds(20000))) << sut.output();
+  ASSERT_TRUE(probe.enable()) << sut.output();
   const auto q0 = *profile.posture();
   int64_t next_send = 0;
   int k = 0;
@@ -674,6 +702,7 @@ TEST(Posture, HonouredWhenIdleRefusedWhileCommandsFlow) {
   Probe probe;
   test::Process sut(probe.args("fast", {"--set", "backend=kinematic", "--set", "speech.output=off"}), {}, true);
   ASSERT_TRUE(probe.posture->wait_for_readers(1, milliseconds(20000))) << sut.output();
+  ASSERT_TRUE(probe.enable()) << sut.output();
   msg::PostureRequest p;
   p.robot("nao_v5");
   p.posture("crouch");
@@ -719,6 +748,7 @@ TEST(Walk, WalkCommandMovesTheBaseAndStopsWhenCommandsStop) {
   Probe probe;
   test::Process sut(probe.args("fast", {"--set", "backend=kinematic", "--set", "speech.output=off"}), {}, true);
   ASSERT_TRUE(probe.wait_state([](const msg::JointState&) { return true; }, milliseconds(20000))) << sut.output();
+  ASSERT_TRUE(probe.enable()) << sut.output();
   int64_t next_send = 0;
   auto tick = [&] {
     if (mono_now_ns() < next_send) return;

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 
+#include "mimic/msg/all.hpp"
 #include "mimic/safety_filter/deadman.hpp"
 #include "mimic/safety_filter/filter.hpp"
 #include "mimic/safety_filter/limiter.hpp"
@@ -16,6 +17,7 @@ namespace {
 
 using test::kMs;
 using test::Sim;
+using test::estop_msg;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
@@ -378,7 +380,7 @@ TEST(SafetyFilterTest, EstopLatchesUntilAnExplicitResetAndWinsOverEverything) {
     }
   };
   follow(60);
-  EXPECT_TRUE(sim.sut->on_estop(true, false, "test", "button", sim.now));
+  EXPECT_EQ(sim.sut->on_estop(estop_msg(true, false, false, "test", "button"), sim.now), EStopLatch::Change::engaged);
   sim.command();
   EXPECT_EQ(sim.sut->code(), kEstopped);
   EXPECT_NE(sim.sut->reason(sim.now).find("test"), std::string::npos);
@@ -386,13 +388,23 @@ TEST(SafetyFilterTest, EstopLatchesUntilAnExplicitResetAndWinsOverEverything) {
   const double held = sim.latest[hy];
   follow(30);
   EXPECT_DOUBLE_EQ(sim.latest[hy], held) << "targets do not move it";
-  EXPECT_FALSE(sim.sut->on_estop(false, false, "test", "", sim.now)) << "engage=false alone is no reset";
-  EXPECT_FALSE(sim.sut->on_estop(true, true, "test", "", sim.now)) << "engage wins over reset in one message";
+  EXPECT_EQ(sim.sut->on_estop(estop_msg(false, false), sim.now), EStopLatch::Change::none)
+      << "engage=false alone is no reset";
+  EXPECT_EQ(sim.sut->on_estop(estop_msg(true, true), sim.now), EStopLatch::Change::none)
+      << "engage wins over reset in one message";
+  EXPECT_EQ(sim.sut->on_estop(estop_msg(false, false, true), sim.now), EStopLatch::Change::enable_refused)
+      << "no enable while latched";
   follow(30);
   EXPECT_TRUE(sim.sut->estop_latched());
   EXPECT_DOUBLE_EQ(sim.latest[hy], held);
   EXPECT_EQ(sim.sut->walk(sim.now)->forward_mps, 0.0);
-  EXPECT_TRUE(sim.sut->on_estop(false, true, "test", "", sim.now));
+  EXPECT_EQ(sim.sut->on_estop(estop_msg(false, true), sim.now), EStopLatch::Change::reset);
+  follow(30);
+  EXPECT_EQ(sim.sut->mode(), Mode::disabled) << "a reset does not restart (ISO 13850)";
+  EXPECT_EQ(sim.sut->code(), kHolding);
+  EXPECT_DOUBLE_EQ(sim.latest[hy], held) << "targets do not move it before an enable";
+  EXPECT_EQ(sim.sut->walk(sim.now)->forward_mps, 0.0);
+  EXPECT_EQ(sim.sut->on_estop(estop_msg(false, false, true), sim.now), EStopLatch::Change::enabled);
   sim.command();
   EXPECT_TRUE(sim.sut->ramping(sim.now)) << "recovery blends from the measured state";
   follow(60);
@@ -404,6 +416,7 @@ TEST(SafetyFilterTest, EstopLatchesUntilAnExplicitResetAndWinsOverEverything) {
 TEST(SafetyFilterTest, ReleasingTheDeadmanStopsMotion) {
   SafetyFilterConfig cfg;
   cfg.deadman.button = "right_shoulder";
+  cfg.deadman.modes = {};  // in every mode
   Sim sim(cfg);
   sim.start();
   const size_t hy = sim.index("HeadYaw");
@@ -440,6 +453,32 @@ TEST(SafetyFilterTest, ReleasingTheDeadmanStopsMotion) {
   EXPECT_EQ(sim.sut->mode(), Mode::deadman);
   EXPECT_NE(sim.sut->reason(sim.now).find("no live gamepad"), std::string::npos);
   EXPECT_EQ(sim.sut->counter(Kind::deadman), 3u) << "at start, on release, on silence";
+}
+
+TEST(SafetyFilterTest, TheShippedDeadmanMustBeHeldInGamepadModeAndInUnknownModesOnly) {
+  Sim sim;  // defaults = the shipped config: right_shoulder in mode gamepad
+  ASSERT_EQ(SafetyFilterConfig{}.deadman.button, "right_shoulder");
+  sim.start();
+  const size_t hy = sim.index("HeadYaw");
+  auto follow = [&](uint8_t mode, int n, uint32_t buttons) {
+    sim.target_mode = mode;
+    for (int k = 0; k < n; ++k) {
+      sim.sut->on_gamepad(7, true, buttons, sim.now);
+      sim.target_and_command(with(sim.robot.q, hy, 0.5));
+      sim.advance(33 * kMs);
+    }
+  };
+  follow(msg::MODE_GAMEPAD, 30, 0);
+  EXPECT_EQ(sim.sut->mode(), Mode::deadman) << "gamepad mode, R not held";
+  EXPECT_DOUBLE_EQ(sim.latest[hy], 0.0);
+  EXPECT_EQ(sim.sut->walk(sim.now)->forward_mps, 0.0);
+  follow(msg::MODE_GAMEPAD, 60, 1u << msg::BUTTON_RIGHT_SHOULDER);
+  EXPECT_EQ(sim.sut->mode(), Mode::following) << "gamepad mode, R held";
+  EXPECT_NEAR(sim.latest[hy], 0.5, 1e-3);
+  follow(9, 30, 0);
+  EXPECT_EQ(sim.sut->mode(), Mode::deadman) << "an unknown mode needs the deadman too (fail safe)";
+  follow(msg::MODE_FULL_BODY, 60, 0);
+  EXPECT_EQ(sim.sut->mode(), Mode::following) << "full-body teleoperation: no pad in hand";
 }
 
 TEST(SafetyFilterTest, ARobotThatStopsReportingIsHeld) {
@@ -521,7 +560,7 @@ TEST(SafetyFilterTest, WalkingIsClippedAccelerationLimitedAndZeroedWhenItMustSto
   sim.send_state();
   EXPECT_DOUBLE_EQ(sim.sut->walk(sim.now)->forward_mps, 0.0) << "stale walk target";
   sim.sut->on_walk_target("nao_v5", 0.1, 0, 0, 5, sim.now);
-  sim.sut->on_estop(true, false, "t", "", sim.now);
+  sim.sut->on_estop(estop_msg(true, false), sim.now);
   EXPECT_DOUBLE_EQ(sim.sut->walk(sim.now)->forward_mps, 0.0) << "e-stop";
 }
 
@@ -569,6 +608,9 @@ TEST(SafetyFilterTest, BadConfigurationsAreErrorsThatSayWhat) {
   c = {};
   c.watchdog.safe_after_s = 0.1;
   EXPECT_NE(err(c).find("safe_after_s"), std::string::npos);
+  c = {};
+  c.deadman.modes = {"gamepad", "dancing"};
+  EXPECT_NE(err(c).find("deadman.modes: unknown mode 'dancing'"), std::string::npos) << err(c);
   c = {};
   c.jump.joint_overrides = {"LHand=1.5"};
   c.watchdog.safe_after_s = 0;

@@ -127,11 +127,12 @@ class Rig {
     t.persons_in_view(persons);
     target_out->write(t);
   }
-  void send_estop(bool engage, bool reset) {
+  void send_estop(bool engage, bool reset, bool enable = false) {
     msg::EStop e;
     e.header().source_stamp_ns(wall_now_ns());
     e.engage(engage);
     e.reset(reset);
+    e.enable(enable);
     e.source("process_test");
     e.reason(engage ? "test engage" : "test");
     estop_out->write(e);
@@ -159,6 +160,14 @@ class Rig {
       }
     }
     return std::nullopt;
+  }
+  // The operator's enable (the filter starts disabled): sent once the filter's e-stop reader has
+  // matched (an enable published before the filter started is history to it), confirmed on
+  // safety/status; tick runs meanwhile.
+  bool enable(const std::function<void()>& tick = {}) {
+    if (!estop_out->wait_for_readers(1, milliseconds(20000))) return false;
+    send_estop(false, false, true);
+    return wait_status([](const msg::SafetyStatus& s) { return s.enabled(); }, milliseconds(10000), tick).has_value();
   }
   std::optional<msg::Health> wait_health(const std::function<bool(const msg::Health&)>& pred, milliseconds timeout) {
     const int64_t deadline = mono_now_ns() + timeout.count() * kMs;
@@ -275,6 +284,7 @@ TEST(SafetyFilterProcessTest, StaleInputHoldsWithinTheConfiguredTimeThenGoesToTh
                     {}, true);
   const size_t hy = *rig.profile.index("HeadYaw");
   Streamer stream{rig, hy};
+  ASSERT_TRUE(rig.enable(std::ref(stream))) << sut.output();
   const auto following = rig.wait_status([](const msg::SafetyStatus& s) { return s.code() <= msg::SAFETY_LIMITED; },
                                          milliseconds(20000), std::ref(stream));
   ASSERT_TRUE(following) << rig.last_status.reason() << "\n" << sut.output();
@@ -377,8 +387,29 @@ TEST(SafetyFilterProcessTest, EstopLatchesUntilAnExplicitResetEvenIfSentBeforeTh
   ASSERT_TRUE(st);
   EXPECT_EQ(st->code(), msg::SAFETY_ESTOPPED);
   EXPECT_TRUE(st->estop_latched());
-  // the reset: motion resumes (blended)
+  // an enable while latched is refused
+  rig.send_estop(false, false, true);
+  ASSERT_TRUE(rig.wait_health([](const msg::Health& h) { return counter(h, "enables_refused") == 1; },
+                              milliseconds(5000)));
+  // the reset: no motion yet (a reset does not restart, ISO 13850) ...
   rig.send_estop(false, true);
+  st = rig.wait_status([](const msg::SafetyStatus& s) { return !s.estop_latched(); }, milliseconds(5000),
+                       std::ref(stream));
+  ASSERT_TRUE(st) << rig.last_status.reason();
+  EXPECT_EQ(st->code(), msg::SAFETY_HOLDING);
+  EXPECT_FALSE(st->enabled());
+  EXPECT_NE(st->reason().find("enable"), std::string::npos) << st->reason();
+  const size_t after_reset = rig.command_count();
+  const int64_t until_r = mono_now_ns() + 500 * kMs;
+  while (mono_now_ns() < until_r) {
+    stream();
+    std::this_thread::sleep_for(milliseconds(2));
+  }
+  for (const auto& c : rig.commands_since(after_reset)) {
+    EXPECT_DOUBLE_EQ(c.cmd.positions()[hy], start[hy]) << "moved after a reset without an enable";
+  }
+  // ... until the enable: motion resumes (blended)
+  ASSERT_TRUE(rig.enable(std::ref(stream)));
   st = rig.wait_status([](const msg::SafetyStatus& s) { return !s.estop_latched() && s.code() <= msg::SAFETY_LIMITED; },
                        milliseconds(5000), std::ref(stream));
   ASSERT_TRUE(st) << rig.last_status.reason();
@@ -399,10 +430,13 @@ TEST(SafetyFilterProcessTest, EstopLatchesUntilAnExplicitResetEvenIfSentBeforeTh
 TEST(SafetyFilterProcessTest, ReleasingTheDeadmanStopsMotion) {
   Rig rig;
   rig.start_robot();
-  test::Process sut(rig.args({"--set", "deadman.button=right_shoulder", "--set", "ramp.ramp_time_s=0.3"}), {}, true);
+  test::Process sut(rig.args({"--set", "deadman.button=right_shoulder", "--set", "deadman.modes=[]", "--set",
+                              "ramp.ramp_time_s=0.3"}),
+                    {}, true);
   const size_t hy = *rig.profile.index("HeadYaw");
   Streamer stream{rig, hy};
   const uint32_t held = 1u << msg::BUTTON_RIGHT_SHOULDER;
+  ASSERT_TRUE(rig.enable(std::ref(stream))) << sut.output();
   // no gamepad: deadman
   auto st = rig.wait_status([](const msg::SafetyStatus& s) { return s.code() == msg::SAFETY_DEADMAN; },
                             milliseconds(20000), std::ref(stream));
@@ -444,6 +478,7 @@ TEST(SafetyFilterProcessTest, ActivationBlendsFromTheMeasuredStateWithoutAJump) 
   rig.start_robot();
   test::Process sut(rig.args({"--set", "ramp.ramp_time_s=1.0"}), {}, true);
   const size_t hy = *rig.profile.index("HeadYaw");
+  ASSERT_TRUE(rig.enable()) << sut.output();
   // the robot is at rest at HeadYaw 0 and commanded there; then the target asks for 1.5 rad
   const auto waiting = rig.wait_status(
       [](const msg::SafetyStatus& s) {
@@ -514,6 +549,7 @@ TEST(SafetyFilterProcessTest, ATargetIsCommandedPromptlyWithItsSourceStampOnCycl
   test::Process sut(rig.args({"--set", "ramp.enabled=false"}, "cyclone"), {}, true);
   const size_t hy = *rig.profile.index("HeadYaw");
   Streamer stream{rig, hy};
+  ASSERT_TRUE(rig.enable(std::ref(stream))) << sut.output();
   const auto ok = rig.wait_status([](const msg::SafetyStatus& s) { return s.code() <= msg::SAFETY_LIMITED; },
                                   milliseconds(30000), std::ref(stream));
   ASSERT_TRUE(ok) << rig.last_status.reason() << "\n" << sut.output();
@@ -606,6 +642,29 @@ TEST(SafetyFilterProcessTest, TheEstopToolEngagesAndResetsAndWaitsForTheConfirma
   st = rig.wait_status([](const msg::SafetyStatus& s) { return !s.estop_latched(); }, milliseconds(5000));
   ASSERT_TRUE(st);
   EXPECT_NE(st->code(), msg::SAFETY_ESTOPPED);
+  EXPECT_FALSE(st->enabled()) << "a reset does not enable";
+  {
+    test::Process enable(tool_args({"--set", "action=enable"}), {}, true);
+    const auto code = enable.wait(milliseconds(20000));
+    ASSERT_TRUE(code.has_value());
+    EXPECT_EQ(*code, 0) << enable.output();
+  }
+  st = rig.wait_status([](const msg::SafetyStatus& s) { return s.enabled(); }, milliseconds(5000));
+  ASSERT_TRUE(st) << rig.last_status.reason();
+  // an enable while latched: the tool says it was refused (exit 4), and nothing is enabled
+  rig.send_estop(true, false);
+  ASSERT_TRUE(rig.wait_status([](const msg::SafetyStatus& s) { return s.estop_latched(); }, milliseconds(5000)));
+  {
+    test::Process enable(tool_args({"--set", "action=enable", "--set", "wait_s=3"}), {}, true);
+    const auto code = enable.wait(milliseconds(20000));
+    ASSERT_TRUE(code.has_value());
+    EXPECT_EQ(*code, 4) << enable.output();
+    EXPECT_NE(enable.output().find("latched"), std::string::npos) << enable.output();
+  }
+  st = rig.wait_status([](const msg::SafetyStatus&) { return true; }, milliseconds(2000));
+  ASSERT_TRUE(st);
+  EXPECT_TRUE(st->estop_latched());
+  EXPECT_FALSE(st->enabled());
   expect_clean_sigterm(sut);
 }
 

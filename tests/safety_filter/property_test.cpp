@@ -18,6 +18,7 @@ namespace {
 using test::kMs;
 using test::FakeRobot;
 using test::Sim;
+using test::estop_msg;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
@@ -42,6 +43,7 @@ SafetyFilterConfig random_config(std::mt19937_64& rng) {
   c.watchdog.safe_posture = u(rng) < 0.5 ? "" : (u(rng) < 0.5 ? "crouch" : "sit");
   c.watchdog.safe_velocity_scale = 0.05 + 0.95 * u(rng);
   c.deadman.button = u(rng) < 0.3 ? "right_shoulder" : "";
+  c.deadman.modes = {};  // in every mode (the targets here carry no mode)
   c.command_rate_hz = u(rng) < 0.7 ? 100 : (u(rng) < 0.5 ? 50 : 200);
   return c;
 }
@@ -79,8 +81,8 @@ void run_case(uint64_t seed, FakeRobot::Model model, size_t n, StreamStats& stat
     else if (r < 0.08) gap_ms = 0.2 * u(rng);
     sim.advance(static_cast<int64_t>(gap_ms * 1e6));
     if (model == FakeRobot::Model::frozen && u(rng) < 0.01) sim.report_state = !sim.report_state;
-    if (u(rng) < 0.01) sim.sut->on_estop(true, false, "prop", "", sim.now);
-    if (u(rng) < 0.02) sim.sut->on_estop(false, true, "prop", "", sim.now);
+    if (u(rng) < 0.01) sim.sut->on_estop(estop_msg(true, false), sim.now);
+    if (u(rng) < 0.02) sim.sut->on_estop(estop_msg(false, true, u(rng) < 0.8), sim.now);  // reset (+ enable)
     if (!cfg.deadman.button.empty()) {
       if (u(rng) < 0.03) deadman_held = !deadman_held;
       if (u(rng) < 0.9) sim.sut->on_gamepad(1, true, deadman_held ? 1u << 10 : 0u, sim.now);
@@ -127,7 +129,7 @@ void run_case(uint64_t seed, FakeRobot::Model model, size_t n, StreamStats& stat
     }
   }
   // and then silence: the filter stops and holds (or reaches its safe posture)
-  sim.sut->on_estop(false, true, "prop", "", sim.now);
+  sim.sut->on_estop(estop_msg(false, true, true), sim.now);
   double stop_s = 0;  // the longest controlled stop: v_max / a_max
   for (const auto& l : lim) stop_s = std::max(stop_s, l.v_max / l.a_max);
   sim.advance(static_cast<int64_t>((cfg.watchdog.hold_after_s + stop_s + 0.1) * 1e9));

@@ -19,6 +19,12 @@ inline robot_model::RobotProfile load_profile(const std::string& id = "nao_v5") 
 }
 
 constexpr int64_t kMs = 1'000'000;
+
+// A message on safety/estop (stamped 1: after the filter's start, whose wall time is 0 here).
+inline EStopEvent estop_msg(bool engage, bool reset, bool enable = false, std::string_view source = "test",
+                            std::string_view reason = "") {
+  return EStopEvent{engage, reset, enable, source, reason, 1};
+}
 constexpr double kEps = 1e-9;
 
 // The robot: every robot period it moves to the latest command (exactly, like the kinematic
@@ -44,11 +50,13 @@ class Sim {
     last_robot_ = last_cmd_ = now;
   }
   // The robot reports its state and the filter commands once (what happens at start-up).
-  // Then it waits out the start-up hold (watchdog.startup_hold_s), ticking.
-  const Command* start() {
+  // Then it waits out the start-up hold (watchdog.startup_hold_s), ticking, and the operator
+  // enables motion (with enable = false the filter stays disabled).
+  const Command* start(bool enable = true) {
     send_state();
     const Command* c = command();
     advance(static_cast<int64_t>(cfg_.watchdog.startup_hold_s * 1e9));
+    if (enable) sut->on_estop(estop_msg(false, false, true, "operator"), now);
     return c;
   }
 
@@ -92,8 +100,9 @@ class Sim {
   Verdict target(const std::vector<std::string>& tn, const std::vector<double>& tq, double conf = 1.0,
                  uint32_t persons = 1, int64_t stamp = 0) {
     static const std::vector<double> none;
-    return sut->on_target({profile_.id(), tn, tq, none, conf, persons, stamp == 0 ? now : stamp}, now);
+    return sut->on_target({profile_.id(), tn, tq, none, conf, persons, stamp == 0 ? now : stamp, target_mode}, now);
   }
+  uint8_t target_mode = 0;  // JointTarget.mode of the targets sent (MODE_*)
   // A full-vector target followed by the command it triggers.
   Verdict target_and_command(const std::vector<double>& tq, double conf = 1.0, uint32_t persons = 1) {
     const Verdict v = target(names, tq, conf, persons);

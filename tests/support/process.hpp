@@ -8,7 +8,9 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cstdlib>
 #include <cstring>
+#include <filesystem>
 #include <optional>
 #include <string>
 #include <vector>
@@ -23,8 +25,14 @@ class Process {
  public:
   // Starts argv[0] with argv; extra_env entries ("K=V") are added to the environment.
   // With merge_stderr, the child's stderr goes to the same pipe as its stdout.
-  Process(const std::vector<std::string>& argv, const std::vector<std::string>& extra_env = {},
+  // Unless the caller sets MIMIC_STATE_DIR, every child of one test process shares a state
+  // directory of its own (state_dir(): the persisted e-stop latch), so tests never see each
+  // other's latches, nor the user's.
+  Process(const std::vector<std::string>& argv, std::vector<std::string> extra_env = {},
           bool merge_stderr = false) {
+    bool has_state = false;
+    for (const auto& x : extra_env) has_state = has_state || x.rfind("MIMIC_STATE_DIR=", 0) == 0;
+    if (!has_state) extra_env.push_back("MIMIC_STATE_DIR=" + state_dir());
     int out[2];
     if (pipe(out) != 0) return;
     posix_spawn_file_actions_t fa;
@@ -68,6 +76,12 @@ class Process {
   }
   Process(const Process&) = delete;
   Process& operator=(const Process&) = delete;
+
+  // The state directory children of this test process get by default.
+  static std::string state_dir() {
+    const char* t = std::getenv("TMPDIR");
+    return std::string(t != nullptr && *t != '\0' ? t : "/tmp") + "/mimic-test-state-" + std::to_string(getpid());
+  }
 
   bool started() const { return pid_ > 0; }
   pid_t pid() const { return pid_; }
@@ -122,5 +136,14 @@ class Process {
   std::string output_;
   std::optional<int> exit_code_;
 };
+
+// The default state directory goes when the test process ends.
+struct StateDirCleanup {
+  ~StateDirCleanup() {
+    std::error_code ec;
+    std::filesystem::remove_all(Process::state_dir(), ec);
+  }
+};
+inline StateDirCleanup state_dir_cleanup;
 
 }  // namespace mimic::test

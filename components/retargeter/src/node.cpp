@@ -291,6 +291,7 @@ void RetargeterNode::publish_joints(int64_t source_stamp, float confidence, uint
   target_msg_.header().source_stamp_ns(source_stamp);
   target_msg_.tracking_confidence(confidence);
   target_msg_.persons_in_view(persons);
+  target_msg_.mode(static_cast<uint8_t>(modes_->mode()));
   target_out_->write(target_msg_);
   ++published_;
 }

@@ -23,6 +23,7 @@ startup_hold_s: 1  # joint commands are ignored this long after start, so a latc
 velocity_scale: 1  # fraction of the profile's velocity limits the adapter allows
 acceleration_scale: 1  # fraction of the profile's acceleration limits the adapter allows
 tracking_window_rad: 0.35  # the setpoint brakes instead of running further than this ahead of the measured position (a blocked or lagging joint does not wind up a lurch)
+state_dir: ""  # where the e-stop latch is persisted across restarts ("" = $MIMIC_STATE_DIR, else $XDG_STATE_HOME/mimic, else ~/.local/state/mimic)
 camera_rate_hz: 15  # head camera frames per second on robot/camera (mujoco; 0 = off)
 speech_dir: /tmp/mimic_speech  # where speech WAV files go when there is no audio device
 walk:  # base velocity from robot/walk_command

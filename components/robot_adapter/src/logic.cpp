@@ -26,8 +26,12 @@ AdapterLogic::AdapterLogic(const robot_model::RobotProfile& profile, LogicOption
   posture_speed_.assign(n_, 0.0);
 }
 
-void AdapterLogic::reset(const std::vector<double>& q, int64_t now_ns) {
+void AdapterLogic::reset(const std::vector<double>& q, int64_t now_ns, int64_t start_wall_ns) {
   accept_after_ns_ = now_ns + to_ns(opt_.startup_hold_s);
+  const bool latched = latch_.latched();
+  const std::string src = latch_.source(), why = latch_.reason();
+  latch_ = EStopLatch(start_wall_ns);
+  latch_.restore(latched, src, why);
   for (size_t i = 0; i < n_; ++i) cmd_.positions[i] = profile_.joints()[i].clamp(q[i]);
   goal_ = cmd_.positions;
   vel_.assign(n_, 0.0);
@@ -37,6 +41,16 @@ void AdapterLogic::reset(const std::vector<double>& q, int64_t now_ns) {
   walk_ = {};
   have_source_ = lost_ = false;
   applied_stamp_ns_ = 0;
+}
+
+void AdapterLogic::restore_estop(bool latched, std::string source, std::string reason) {
+  latch_.restore(latched, std::move(source), std::move(reason));
+  if (latched) goal_kind_ = Goal::estop;
+}
+
+std::string AdapterLogic::estop_reason() const {
+  if (!latch_.latched()) return "";
+  return "e-stop latched by '" + latch_.source() + "'" + (latch_.reason().empty() ? "" : ": " + latch_.reason());
 }
 
 bool AdapterLogic::map_names(const std::vector<std::string>& names) {
@@ -103,8 +117,12 @@ void AdapterLogic::on_joint_command(const msg::JointCommand& m, int64_t now_ns, 
   // a valid command: the source is alive
   have_source_ = true;
   last_valid_ns_ = now_ns;
-  if (estop_) {
+  if (latch_.latched()) {
     ++c_.ignored_estop;
+    return;
+  }
+  if (!latch_.enabled()) {
+    ++c_.ignored_disabled;
     return;
   }
   bool clipped = false;
@@ -133,7 +151,7 @@ void AdapterLogic::on_walk_command(const msg::WalkCommand& w, int64_t now_ns) {
     if (rl.ready()) log().warn("walk_command ignored (robot '{}' or non-finite velocity)", w.robot());
     return;
   }
-  if (estop_) return;
+  if (latch_.latched() || !latch_.enabled()) return;
   BaseVelocity v{std::clamp(w.forward_mps(), -opt_.max_forward_mps, opt_.max_forward_mps),
                  std::clamp(w.side_mps(), -opt_.max_side_mps, opt_.max_side_mps),
                  std::clamp(w.turn_radps(), -opt_.max_turn_radps, opt_.max_turn_radps)};
@@ -156,9 +174,10 @@ void AdapterLogic::on_posture_request(const msg::PostureRequest& p, int64_t now_
     log().warn("posture_request ignored: {}", q.error().message);
     return;
   }
-  if (estop_ || source_active(now_ns)) {
+  if (latch_.latched() || !latch_.enabled() || source_active(now_ns)) {
     ++c_.postures_refused;
-    log().warn("posture '{}' refused: {}", p.posture(), estop_ ? "e-stop latched" : "a command source is active");
+    log().warn("posture '{}' refused: {}", p.posture(),
+               latch_.latched() ? "e-stop latched" : !latch_.enabled() ? "not enabled" : "a command source is active");
     return;
   }
   const double blend = std::isfinite(p.blend_time_s()) && p.blend_time_s() > 0 ? p.blend_time_s() : 0.0;
@@ -173,25 +192,36 @@ void AdapterLogic::on_posture_request(const msg::PostureRequest& p, int64_t now_
   log().info("moving to posture '{}'", posture_name_);
 }
 
-void AdapterLogic::on_estop(const msg::EStop& e, const std::vector<double>& q_measured) {
+EStopLatch::Change AdapterLogic::on_estop(const msg::EStop& e, const std::vector<double>& q_measured) {
+  using C = EStopLatch::Change;
+  const C c = latch_.on_event({e.engage(), e.reset(), e.enable(), e.source(), e.reason(), e.header().publish_stamp_ns()});
   if (e.engage()) {
     ++c_.estops;
-    if (!estop_) log().warn("E-STOP engaged by '{}': {}", e.source(), e.reason());
-    estop_ = true;
-    estop_reason_ = "e-stop latched by '" + e.source() + "'" + (e.reason().empty() ? "" : ": " + e.reason());
+    log().warn("E-STOP engage from '{}': {}", e.source(), e.reason());
     for (size_t i = 0; i < n_; ++i) goal_[i] = profile_.joints()[i].clamp(q_measured[i]);
     cmd_.positions = goal_;  // hold where the robot is, now
     vel_.assign(n_, 0.0);
     hold_pending_ = true;
     goal_kind_ = Goal::estop;
     walk_ = {};
-  } else if (e.reset()) {
-    ++c_.estop_resets;
-    if (estop_) log().warn("e-stop reset by '{}': holding until new commands", e.source());
-    estop_ = false;
-    estop_reason_.clear();
-    if (goal_kind_ == Goal::estop) goal_kind_ = Goal::hold;
   }
+  switch (c) {
+    case C::reset:
+      ++c_.estop_resets;
+      log().warn("e-stop reset by '{}': holding until an operator's enable", e.source());
+      if (goal_kind_ == Goal::estop) goal_kind_ = Goal::hold;
+      break;
+    case C::enabled: log().warn("enabled by '{}': joint commands are followed", e.source()); break;
+    case C::enable_refused:
+      log().warn("enable from '{}' refused: the e-stop is latched; reset it first", e.source());
+      break;
+    case C::history_ignored:
+      log().info("{} from '{}' ignored: published before this process started", e.reset() ? "reset" : "enable",
+                 e.source());
+      break;
+    default: break;
+  }
+  return c;
 }
 
 const BackendCommand& AdapterLogic::tick(int64_t now_ns, double dt, const std::vector<double>& q_measured) {
@@ -208,7 +238,7 @@ const BackendCommand& AdapterLogic::tick(int64_t now_ns, double dt, const std::v
     }
   }
   // base
-  if (estop_) {
+  if (latch_.latched() || !latch_.enabled()) {
     walk_ = {};
   } else if (!walk_.zero() && now_ns - last_walk_ns_ > to_ns(opt_.walk_timeout_s)) {
     walk_ = {};

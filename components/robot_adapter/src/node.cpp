@@ -24,6 +24,7 @@ constexpr int64_t kReportPeriodNs = 100'000'000;
 
 void RobotAdapterNode::configure(const Config& cfg, Context& ctx) {
   cfg_ = cfg;
+  start_wall_ns_ = wall_now_ns();  // before the e-stop reader exists: what it receives is newer or history
   auto p = robot_model::RobotProfile::load_by_id(cfg.robot);
   if (!p) throw StartError("robot profile: " + p.error().message);
   profile_.emplace(std::move(*p));
@@ -50,6 +51,10 @@ void RobotAdapterNode::configure(const Config& cfg, Context& ctx) {
   lo.max_side_mps = cfg.walk.max_side_mps;
   lo.max_turn_radps = cfg.walk.max_turn_radps;
   logic_ = std::make_unique<AdapterLogic>(*profile_, lo);
+  // The e-stop latch survives restarts (unreadable state: start latched); either way we start disabled.
+  auto store = EStopStore::open(cfg.state_dir, dp.config().topic_namespace + ctx.instance());
+  if (!store) throw config::ConfigError(store.error().message);
+  store_ = std::move(*store);
 
   if (cfg.backend == "kinematic") {
     KinematicOptions ko;
@@ -110,7 +115,17 @@ void RobotAdapterNode::configure(const Config& cfg, Context& ctx) {
 void RobotAdapterNode::activate(Context& ctx) {
   const auto q0 = *profile_->posture();
   backend_->activate(q0);
-  logic_->reset(backend_->read_state().positions, mono_now_ns());
+  logic_->reset(backend_->read_state().positions, mono_now_ns(), start_wall_ns_);
+  std::string err;
+  const auto st = store_->load_fail_safe(&err);
+  if (!err.empty()) log().error("e-stop state unreadable ({}): starting LATCHED", err);
+  if (st.latched) {
+    logic_->restore_estop(true, st.source, st.reason);
+    log().warn("E-STOP latched before this start (by '{}'{}; {}): holding until a reset and an enable", st.source,
+               st.reason.empty() ? "" : ": " + st.reason, store_->path());
+  }
+  log().info("e-stop state {} ({}); motion needs an operator's enable", st.latched ? "LATCHED" : "clear",
+             store_->path());
   log().info("started in posture '{}'", profile_->neutral().empty() ? "zero" : profile_->neutral());
   if (camera_ != nullptr) {
     camera_->wait_started(10000);
@@ -136,7 +151,17 @@ StepResult RobotAdapterNode::step(Context& ctx) {
   ++cycles_;
 
   const auto& measured = backend_->read_state().positions;
-  for (auto& e : estop_in_->take_all()) logic_->on_estop(e, measured);
+  for (auto& e : estop_in_->take_all()) {
+    const auto c = logic_->on_estop(e, measured);
+    if (c == EStopLatch::Change::engaged || c == EStopLatch::Change::reset) {
+      if (auto r = store_->save(logic_->estop()); !r) {
+        persist_failed_ = true;
+        log().error("e-stop state NOT persisted: {} (a restart would forget it)", r.error().message);
+      } else {
+        persist_failed_ = false;
+      }
+    }
+  }
   msg::JointCommand jc;
   while (joint_cmd_in_->take_next(jc)) logic_->on_joint_command(jc, t0, t0_wall);
   for (auto& w : walk_in_->take_all()) logic_->on_walk_command(w, t0);
@@ -212,6 +237,7 @@ void RobotAdapterNode::update_status(Context& ctx) {
                                          kJointCommand, cfg_.command_timeout_s));
   }
   if (logic_->estopped()) raise(msg::STATUS_DEGRADED, logic_->estop_reason());
+  if (persist_failed_) raise(msg::STATUS_ERROR, "e-stop state not persisted to " + store_->path());
   if (camera_ != nullptr && camera_->failed()) {
     if (!camera_warned_) {
       camera_warned_ = true;
@@ -245,6 +271,7 @@ void RobotAdapterNode::report(Context& ctx, bool force) {
   ctx.set_counter("rejected_nonfinite", c.rejected_nonfinite);
   ctx.set_counter("rejected_late", c.rejected_late);
   ctx.set_counter("ignored_estop", c.ignored_estop);
+  ctx.set_counter("ignored_disabled", c.ignored_disabled);
   ctx.set_counter("ignored_startup", c.ignored_startup);
   ctx.set_counter("position_clips", c.position_clips);
   ctx.set_counter("velocity_clips", c.velocity_clips);
@@ -261,6 +288,10 @@ void RobotAdapterNode::report(Context& ctx, bool force) {
   ctx.set_counter("estops", c.estops);
   ctx.set_counter("estop_resets", c.estop_resets);
   ctx.set_counter("estop_latched", logic_->estopped() ? 1 : 0);
+  ctx.set_counter("enabled", logic_->enabled() ? 1 : 0);
+  ctx.set_counter("enables", logic_->estop().enables());
+  ctx.set_counter("enables_refused", logic_->estop().refused());
+  ctx.set_counter("estop_history_ignored", logic_->estop().history());
   const auto& base = backend_->read_state().base;
   ctx.set_counter("base_distance_mm", static_cast<uint64_t>(std::lround(1000.0 * std::hypot(base.x, base.y))));
   if (ticker_) ctx.set_counter("loop_overruns", ticker_->overruns());

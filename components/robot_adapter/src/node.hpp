@@ -109,6 +109,7 @@ struct RobotAdapterConfig {
   double velocity_scale = 1.0;
   double acceleration_scale = 1.0;
   double tracking_window_rad = 0.35;
+  std::string state_dir;
   double camera_rate_hz = 15;
   std::string speech_dir = "/tmp/mimic_speech";
   WalkConfig walk;
@@ -138,6 +139,9 @@ struct RobotAdapterConfig {
     v("tracking_window_rad", tracking_window_rad,
       "the setpoint brakes instead of running further than this ahead of the measured position (a blocked or "
       "lagging joint does not wind up a lurch)", config::Range{0.01, 10});
+    v("state_dir", state_dir,
+      "where the e-stop latch is persisted across restarts (\"\" = $MIMIC_STATE_DIR, else "
+      "$XDG_STATE_HOME/mimic, else ~/.local/state/mimic)");
     v("camera_rate_hz", camera_rate_hz, "head camera frames per second on robot/camera (mujoco; 0 = off)",
       config::Range{0, 120});
     v("speech_dir", speech_dir, "where speech WAV files go when there is no audio device");
@@ -176,6 +180,8 @@ class RobotAdapterNode {
   std::optional<robot_model::RobotProfile> profile_;
   std::unique_ptr<Backend> backend_;
   std::unique_ptr<AdapterLogic> logic_;
+  std::optional<EStopStore> store_;
+  bool persist_failed_ = false;
   std::unique_ptr<SpeechEngine> speech_;
   const CameraThread* camera_ = nullptr;
   std::unique_ptr<Ticker> ticker_;
@@ -191,6 +197,7 @@ class RobotAdapterNode {
   msg::ColorImage image_msg_;  // used on the camera thread only
 
   Samples periods_{1000}, work_{1000};
+  int64_t start_wall_ns_ = 0;
   int64_t last_cycle_ns_ = 0;
   uint64_t cycles_ = 0, published_ = 0;
   std::atomic<uint64_t> frames_published_{0};

@@ -14,8 +14,9 @@ dds:  # DDS deployment settings (docs/dds.md)
   socket_buffer_bytes: 4194304  # UDP socket send/receive buffer size
   max_message_bytes: 65500  # largest RTPS datagram (1472 avoids IP fragmentation)
   lease_duration_s: 5  # a peer that vanishes (killed, link cut) is unmatched after this
-action: engage  # engage | reset
+action: engage  # engage | reset (clears the latch; motion stays disabled) | enable (arms motion)
 source: safety_estop  # EStop.source: who engages or resets
 reason: ""  # EStop.reason (free text)
 wait_s: 5  # give up (exit 4) if no safety filter confirms within this time
 hold: false  # engage: keep running (the latched message stays available to late joiners) until stopped
+confirm: [safety_filter]  # who must confirm, all of: safety_filter (safety/status), robot_adapter (its mimic/health counters); [] = nobody (send and wait wait_s for late joiners)

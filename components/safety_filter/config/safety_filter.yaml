@@ -17,6 +17,7 @@ dds:  # DDS deployment settings (docs/dds.md)
 robot: nao_v5  # robot profile id (robots/<id>/<id>.yaml); targets for another robot are refused
 command_rate_hz: 100  # a command goes out at least this often (holding, ramping, stale, between targets); its period is the dt of 'never more than v_max*dt ahead of the measured position'
 status_rate_hz: 10  # safety/status rate (also sent on every code change)
+state_dir: ""  # where the e-stop latch is persisted across restarts ("" = $MIMIC_STATE_DIR, else $XDG_STATE_HOME/mimic, else ~/.local/state/mimic)
 gate:  # tracking gate (seed 002)
   enabled: true  # refuse targets from low-confidence or multi-person tracking (and hold)
   min_confidence: 0.5  # JointTarget.tracking_confidence below this is refused
@@ -54,7 +55,8 @@ ramp:  # activation ramp
   enabled: true  # blend from the measured state after start and after every recovery
   ramp_time_s: 1  # duration of the blend
 deadman:  # deadman button on operator/gamepad
-  button: ""  # button to hold ("" = no deadman): a, b, x, y, back, guide, start, left_stick, right_stick, left_shoulder, right_shoulder, dpad_up, dpad_down, dpad_left, dpad_right, misc1, paddle1..4
+  button: right_shoulder  # button to hold ("" = no deadman): a, b, x, y, back, guide, start, left_stick, right_stick, left_shoulder, right_shoulder, dpad_up, dpad_down, dpad_left, dpad_right, misc1, paddle1..4
+  modes: [gamepad]  # operating modes (JointTarget.mode: idle, gamepad, full_body, calibration) in which the button must be held; [] = always
   timeout_s: 0.5  # a gamepad silent for this long no longer holds the deadman
 walk:  # walking velocity limits
   max_forward_mps: 0.1  # forward/backward speed limit

@@ -48,6 +48,7 @@ const char* kind_name(Kind k) {
 const char* mode_name(Mode m) {
   switch (m) {
     case Mode::waiting_robot: return "waiting_robot";
+    case Mode::disabled: return "disabled";
     case Mode::waiting_target: return "waiting_target";
     case Mode::following: return "following";
     case Mode::holding: return "holding";
@@ -128,6 +129,14 @@ Expected<std::unique_ptr<SafetyFilter>> SafetyFilter::create(const robot_model::
     bit = *b;
   }
   f->deadman_ = DeadmanTracker(bit, ns(cfg.deadman.timeout_s));
+  static const char* const kModes[] = {"idle", "gamepad", "full_body", "calibration"};  // MODE_* (robot.idl)
+  for (const auto& m : cfg.deadman.modes) {
+    const auto it = std::find(std::begin(kModes), std::end(kModes), m);
+    if (it == std::end(kModes)) {
+      return fail("deadman.modes: unknown mode '" + m + "' (idle, gamepad, full_body, calibration)");
+    }
+    f->deadman_modes_ |= 1u << static_cast<unsigned>(it - std::begin(kModes));
+  }
 
   int window = 1;
   if (cfg.moving_average.enabled) {
@@ -264,6 +273,7 @@ Verdict SafetyFilter::on_target(const TargetView& t, int64_t now) {
     reject(Kind::nan_rejected, Verdict::non_finite, "joint_target with a non-finite tracking_confidence", now);
     return Verdict::non_finite;
   }
+  target_mode_ = t.mode;
   if (cfg_.gate.enabled) {
     const bool low = t.tracking_confidence < cfg_.gate.min_confidence;
     const bool many = t.persons_in_view > static_cast<uint32_t>(cfg_.gate.max_persons);
@@ -435,23 +445,13 @@ bool SafetyFilter::on_joint_state(const JointStateView& s, int64_t now) {
   return true;
 }
 
-bool SafetyFilter::on_estop(bool engage, bool reset, std::string_view source, std::string_view reason, int64_t now) {
+EStopLatch::Change SafetyFilter::on_estop(const EStopEvent& e, int64_t now) {
   started(now);
-  if (engage) {
-    estop_source_ = std::string(source);
-    estop_reason_ = std::string(reason);
-    if (!estop_latched_) {
-      estop_latched_ = true;
-      count(Kind::estop);
-      return true;
-    }
-    return false;
-  }
-  if (reset && estop_latched_) {
-    estop_latched_ = false;
-    return true;
-  }
-  return false;
+  const auto c = latch_.on_event(e);
+  if (c == EStopLatch::Change::engaged) count(Kind::estop);
+  if (c == EStopLatch::Change::reset) reset_by_ = std::string(e.source);
+  if (c == EStopLatch::Change::enabled) reset_by_.clear();
+  return c;
 }
 
 void SafetyFilter::on_gamepad(uint32_t pad_id, bool connected, uint32_t buttons, int64_t now) {
@@ -460,8 +460,9 @@ void SafetyFilter::on_gamepad(uint32_t pad_id, bool connected, uint32_t buttons,
 
 Mode SafetyFilter::evaluate_mode(int64_t now) const {
   if (!has_state_) return Mode::waiting_robot;
-  if (estop_latched_) return Mode::estop;
-  if (deadman_.enabled() && !deadman_.held(now)) return Mode::deadman;
+  if (latch_.latched()) return Mode::estop;
+  if (!latch_.enabled()) return Mode::disabled;
+  if (deadman_applies() && !deadman_.held(now)) return Mode::deadman;
   if (now - last_state_ns_ > state_timeout_ns_) return Mode::robot_stale;
   if (last_target_ns_ == 0 || now - start_ns_ < startup_ns_) return Mode::waiting_target;
   if (gate_hold_) return Mode::holding;
@@ -625,6 +626,7 @@ uint8_t SafetyFilter::compute_code(int64_t now) const {
   switch (mode_) {
     case Mode::waiting_robot: return kStale;
     case Mode::estop: return kEstopped;
+    case Mode::disabled: return kHolding;
     case Mode::deadman: return kDeadman;
     case Mode::robot_stale: return kStale;
     case Mode::safe_posture: return kStale;
@@ -644,8 +646,11 @@ std::string SafetyFilter::reason(int64_t now) const {
     case Mode::waiting_robot: return "waiting for robot/joint_state (nothing is commanded)";
     case Mode::estop:
       return fmt::format("e-stop engaged{}{}; holding the measured position until a reset",
-                         estop_source_.empty() ? "" : " by " + estop_source_,
-                         estop_reason_.empty() ? "" : ": " + estop_reason_);
+                         latch_.source().empty() ? "" : " by " + latch_.source(),
+                         latch_.reason().empty() ? "" : ": " + latch_.reason());
+    case Mode::disabled:
+      if (!reset_by_.empty()) return "e-stop reset by " + reset_by_ + ": holding until an operator's enable";
+      return "not enabled: holding until an operator's enable (safety_estop --set action=enable)";
     case Mode::deadman:
       return fmt::format("deadman '{}' released{}: holding", cfg_.deadman.button,
                          deadman_.live_pads(now) == 0 ? " (no live gamepad)" : "");
@@ -703,7 +708,7 @@ std::optional<WalkOutput> SafetyFilter::walk(int64_t now) {
   if (!has_state_) return std::nullopt;
   // Zeroed on e-stop, deadman, a robot state that stopped, untrustworthy tracking, or a stale
   // walk stream. (Stale joint targets alone do not stop walking: the gamepad mode walks without them.)
-  const bool allowed = !estop_latched_ && !(deadman_.enabled() && !deadman_.held(now)) &&
+  const bool allowed = !latch_.latched() && latch_.enabled() && !(deadman_applies() && !deadman_.held(now)) &&
                        now - last_state_ns_ <= state_timeout_ns_ && !gate_hold_ && walk_.target_ns != 0 &&
                        now - walk_.target_ns <= ns(cfg_.walk.timeout_s);
   const double dt = walk_.last_step_ns == 0 ? period_s_

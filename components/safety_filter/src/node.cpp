@@ -27,6 +27,7 @@ uint8_t health_status(uint8_t code) {
 
 void SafetyFilterNode::configure(const Config& cfg, Context& ctx) {
   cfg_ = cfg;
+  start_wall_ns_ = wall_now_ns();  // before the e-stop reader exists: what it receives is newer or history
   auto profile = robot_model::RobotProfile::load_by_id(cfg.robot);
   if (!profile) throw config::ConfigError("robot: " + profile.error().message);
   profile_ = std::make_unique<robot_model::RobotProfile>(std::move(*profile));
@@ -35,6 +36,19 @@ void SafetyFilterNode::configure(const Config& cfg, Context& ctx) {
   filter_ = std::move(*filter);
   for (const auto& c : filter_->missing_chains()) {
     log().info("jump.chains: profile {} has no chain '{}': its tip is not checked", profile_->id(), c);
+  }
+  // The e-stop latch survives restarts: a latched state file means we start latched; a file we
+  // cannot read means we start latched too (fail safe); either way we start disabled.
+  auto store = EStopStore::open(cfg.state_dir, ctx.participant().config().topic_namespace + ctx.instance());
+  if (!store) throw config::ConfigError(store.error().message);
+  store_ = std::move(*store);
+  std::string err;
+  const auto st = store_->load_fail_safe(&err);
+  if (!err.empty()) log().error("e-stop state unreadable ({}): starting LATCHED", err);
+  if (st.latched) {
+    log().warn("E-STOP latched before this start (by '{}'{}; {}): holding until a reset and an enable", st.source,
+               st.reason.empty() ? "" : ": " + st.reason, store_->path());
+    filter_->restore_estop(true, st.source, st.reason);
   }
   period_ns_ = static_cast<int64_t>(1e9 / cfg.command_rate_hz);
   status_period_ns_ = static_cast<int64_t>(1e9 / cfg.status_rate_hz);
@@ -73,8 +87,13 @@ void SafetyFilterNode::configure(const Config& cfg, Context& ctx) {
 void SafetyFilterNode::activate(Context& ctx) {
   const int64_t now = mono_now_ns();
   next_status_ns_ = now;
-  filter_->start(now);
+  const bool latched = filter_->estop_latched();
+  std::string src = filter_->estop().source(), why = filter_->estop().reason();
+  filter_->start(now, start_wall_ns_);
+  filter_->restore_estop(latched, std::move(src), std::move(why));
   ctx.set_status(msg::STATUS_STALE, "waiting for robot/joint_state");
+  log().info("e-stop state {} ({}); motion needs an operator's enable", latched ? "LATCHED" : "clear",
+             store_->path());
 }
 
 void SafetyFilterNode::log_rejection(Verdict v) {
@@ -87,20 +106,49 @@ void SafetyFilterNode::log_rejection(Verdict v) {
   }
 }
 
+void SafetyFilterNode::on_estop_message(Context& ctx, int64_t now, bool& command_now, bool& walk_now) {
+  ++estops_received_;
+  const EStopEvent e{estop_.engage(), estop_.reset(), estop_.enable(), estop_.source(), estop_.reason(),
+                     estop_.header().publish_stamp_ns()};
+  using C = EStopLatch::Change;
+  const C c = filter_->on_estop(e, now);
+  if (e.engage) log().warn("E-STOP engage from '{}': {}", estop_.source(), estop_.reason());
+  switch (c) {
+    case C::engaged:
+    case C::reset:
+      persist(ctx);
+      if (c == C::reset) log().warn("e-stop reset by '{}': holding until an operator's enable", estop_.source());
+      break;
+    case C::enabled: log().warn("enabled by '{}': following targets (activation ramp)", estop_.source()); break;
+    case C::enable_refused:
+      log().warn("enable from '{}' refused: the e-stop is latched (by '{}'); reset it first", estop_.source(),
+                 filter_->estop().source());
+      break;
+    case C::history_ignored:
+      log().info("{} from '{}' ignored: published before this process started", e.reset ? "reset" : "enable",
+                 estop_.source());
+      break;
+    case C::none: break;
+  }
+  if (c != C::none) {
+    command_now = true;
+    walk_now = true;
+  }
+}
+
+void SafetyFilterNode::persist(Context& ctx) {
+  if (auto r = store_->save(filter_->estop()); !r) {
+    persist_failed_ = true;
+    log().error("e-stop state NOT persisted: {} (a restart would forget it)", r.error().message);
+    ctx.set_status(msg::STATUS_ERROR, "e-stop state not persisted: " + r.error().message);
+  } else {
+    persist_failed_ = false;
+  }
+}
+
 void SafetyFilterNode::drain(Context& ctx, int64_t now, bool& command_now, bool& walk_now) {
-  (void)ctx;
   for (size_t i = 0; i < kMaxSamplesPerStep && estop_in_->take_next(estop_); ++i) {
-    ++estops_received_;
-    const bool changed = filter_->on_estop(estop_.engage(), estop_.reset(), estop_.source(), estop_.reason(), now);
-    if (changed) {
-      command_now = true;
-      walk_now = true;
-      if (filter_->estop_latched()) {
-        log().warn("E-STOP engaged by '{}': {}", estop_.source(), estop_.reason());
-      } else {
-        log().warn("e-stop reset by '{}'", estop_.source());
-      }
-    }
+    on_estop_message(ctx, now, command_now, walk_now);
   }
   for (size_t i = 0; i < kMaxSamplesPerStep && gamepad_in_->take_next(pad_); ++i) {
     ++gamepads_received_;
@@ -130,7 +178,7 @@ void SafetyFilterNode::drain(Context& ctx, int64_t now, bool& command_now, bool&
     ++targets_received_;
     const Verdict v = filter_->on_target({target_.robot(), target_.names(), target_.positions(), target_.velocities(),
                                           target_.tracking_confidence(), target_.persons_in_view(),
-                                          target_.header().source_stamp_ns()},
+                                          target_.header().source_stamp_ns(), target_.mode()},
                                          now);
     if (v == Verdict::accepted) {
       ++targets_accepted_;
@@ -176,7 +224,9 @@ StepResult SafetyFilterNode::step(Context& ctx) {
     publish_status(now);
     if (static_cast<int>(filter_->code()) != last_code_) {
       last_code_ = filter_->code();
-      ctx.set_status(health_status(filter_->code()), filter_->code() == kOk ? "" : filter_->reason(now));
+      if (!persist_failed_) {
+        ctx.set_status(health_status(filter_->code()), filter_->code() == kOk ? "" : filter_->reason(now));
+      }
       report(ctx, now, true);
     }
     next_status_ns_ = now + status_period_ns_;
@@ -209,6 +259,7 @@ void SafetyFilterNode::publish_status(int64_t now) {
   status_msg_.code(filter_->code());
   status_msg_.reason(filter_->reason(now));
   status_msg_.estop_latched(filter_->estop_latched());
+  status_msg_.enabled(filter_->enabled());
   status_msg_.interventions(filter_->interventions());
   auto& cs = status_msg_.counters();
   cs.resize(kKindCount);
@@ -235,6 +286,12 @@ void SafetyFilterNode::report(Context& ctx, int64_t now, bool force) {
   ctx.set_counter("estop_messages", estops_received_);
   ctx.set_counter("gamepad_messages", gamepads_received_);
   ctx.set_counter("estop_latched", filter_->estop_latched() ? 1 : 0);
+  ctx.set_counter("enabled", filter_->enabled() ? 1 : 0);
+  ctx.set_counter("estop_engages", filter_->estop().engages());
+  ctx.set_counter("estop_resets", filter_->estop().resets());
+  ctx.set_counter("enables", filter_->estop().enables());
+  ctx.set_counter("enables_refused", filter_->estop().refused());
+  ctx.set_counter("estop_history_ignored", filter_->estop().history());
   ctx.set_counter("safety_code", filter_->code());
 }
 
@@ -255,6 +312,7 @@ void SafetyFilterNode::deactivate(Context& ctx) {
     status_msg_.code(kHolding);
     status_msg_.reason("safety_filter stopped: no more commands");
     status_msg_.estop_latched(filter_->estop_latched());
+    status_msg_.enabled(false);
     status_out_->write(status_msg_);
     status_out_->flush(std::chrono::milliseconds(200));
     report(ctx, now, true);

@@ -1,11 +1,12 @@
 #pragma once
 // safety_filter: between the retargeter's targets and the robot's commands (docs/safety.md).
 //   in:  robot/joint_target, robot/walk_target, robot/joint_state, operator/gamepad (sensor_stream),
-//        safety/estop (state_latched)
+//        safety/estop (event_latched)
 //   out: robot/joint_command, robot/walk_command (sensor_stream), safety/status (state_latched)
 #include <condition_variable>
 #include <memory>
 #include <mutex>
+#include <optional>
 
 #include "mimic/core/runtime.hpp"
 #include "mimic/msg/all.hpp"
@@ -49,10 +50,14 @@ class SafetyFilterNode {
   void publish_status(int64_t now);
   void report(Context& ctx, int64_t now, bool force);
   void log_rejection(Verdict v);
+  void on_estop_message(Context& ctx, int64_t now, bool& command_now, bool& walk_now);
+  void persist(Context& ctx);
 
   Config cfg_;
   std::unique_ptr<robot_model::RobotProfile> profile_;
   std::unique_ptr<SafetyFilter> filter_;
+  std::optional<EStopStore> store_;
+  bool persist_failed_ = false;
   std::shared_ptr<Wake> wake_ = std::make_shared<Wake>();
   int64_t period_ns_ = 10'000'000;
   int64_t status_period_ns_ = 100'000'000;
@@ -75,6 +80,7 @@ class SafetyFilterNode {
   msg::WalkCommand walk_msg_;
   msg::SafetyStatus status_msg_;
 
+  int64_t start_wall_ns_ = 0;
   int64_t last_command_ns_ = 0;
   int64_t last_walk_ns_ = 0;
   int64_t next_status_ns_ = 0;

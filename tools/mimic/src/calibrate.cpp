@@ -71,7 +71,8 @@ struct CalibrateConfig {
     v("particles", particles, "PSO particles (seed 000: 50)", config::Range{2, 10000});
     v("generations", generations, "PSO generations (seed 000: 50)", config::Range{1, 100000});
     v("window", window, "past samples per input (seed 004: 30; 1 = current only)", config::Range{1, 1000});
-    v("wait_for_peers_s", wait_for_peers_s, "wait this long for robot/joint_state and operator/body_pose",
+    v("wait_for_peers_s", wait_for_peers_s,
+      "wait this long for robot/joint_state, operator/body_pose and an enabled safety filter (safety/status)",
       config::Range{0.1, 600});
     v("fresh_s", fresh_s, "samples are logged only when both streams are this fresh", config::Range{0.01, 10});
     v("mode_after", mode_after, "robot/mode_request sent at the end: idle | gamepad | full_body",
@@ -128,6 +129,7 @@ class CalibrateNode {
     mode_out_ = part.writer<msg::ModeRequest>("robot/mode_request", dds::Qos::command());
     state_in_ = part.reader<msg::JointState>("robot/joint_state", dds::Qos::sensor_stream());
     body_in_ = part.reader<msg::BodyPose>("operator/body_pose", dds::Qos::sensor_stream());
+    status_in_ = part.reader<msg::SafetyStatus>("safety/status", dds::Qos::state_latched());
     build_timeline();
     // dataset layout
     dataset_.robot = profile_->id();
@@ -156,12 +158,17 @@ class CalibrateNode {
     read_inputs(now);
     if (start_ == 0) {
       // wait for the robot and the operator
-      if (state_at_ != 0 && body_at_ != 0 && now - state_at_ < fresh() && now - body_at_ < fresh()) {
+      if (state_at_ != 0 && body_at_ != 0 && now - state_at_ < fresh() && now - body_at_ < fresh() && enabled_) {
         start_ = now;
         commanded_ = state_q_;
         send_mode(msg::MODE_CALIBRATION, "calibration session");
         log().info("calibrate: robot and operator found; starting");
       } else if (now > wait_until_) {
+        if (state_at_ != 0 && body_at_ != 0 && !enabled_) {
+          throw std::runtime_error(std::string("the safety filter is not enabled (") +
+                                   (status_seen_ ? status_reason_ : "no safety/status") +
+                                   "): the robot cannot move; enable it (safety_estop --set action=enable) and start again");
+        }
         throw std::runtime_error(std::string("no ") + (state_at_ == 0 ? "robot/joint_state" : "operator/body_pose") +
                                  " within wait_for_peers_s: is the robot adapter / operator gateway running?");
       } else {
@@ -307,6 +314,11 @@ class CalibrateNode {
         if (auto idx = profile_->index(s.names()[k])) state_q_[*idx] = s.positions()[k];
       state_at_ = now;
     }
+    for (const auto& st : status_in_->take_all()) {
+      enabled_ = st.enabled() && !st.estop_latched();
+      status_seen_ = true;
+      status_reason_ = st.reason();
+    }
     msg::BodyPose b;
     bool got = false;
     while (body_in_->take_next(b)) got = true;
@@ -413,6 +425,9 @@ class CalibrateNode {
   std::unique_ptr<dds::Writer<msg::ModeRequest>> mode_out_;
   std::unique_ptr<dds::Reader<msg::JointState>> state_in_;
   std::unique_ptr<dds::Reader<msg::BodyPose>> body_in_;
+  std::unique_ptr<dds::Reader<msg::SafetyStatus>> status_in_;
+  bool enabled_ = false, status_seen_ = false;  // the safety filter's: the robot can move
+  std::string status_reason_;
   msg::JointTarget target_msg_;
   retargeter::BodyInput body_;
   std::vector<double> state_q_, commanded_, move_from_;

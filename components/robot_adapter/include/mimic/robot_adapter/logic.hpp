@@ -21,12 +21,15 @@
 // - posture_request: a profile posture reached at limited velocity (blend_time_s spreads it),
 //   honoured only while no command source is active; refused (counted) otherwise.
 // - walk_command: base velocity, clipped to the configured maxima, zeroed when it goes stale.
-// - e-stop: engage latches: hold the measured position, zero the walk, ignore joint commands and
-//   postures until a reset message. Works with no safety filter running.
+// - e-stop (mimic/core/estop.hpp): engage latches: hold the measured position, zero the walk,
+//   ignore joint commands and postures until a reset; a reset does not restart: commands, postures
+//   and walking need an enable, as they do after start (the adapter starts disabled, and latched if
+//   its persisted state says so). Works with no safety filter running.
 #include <cstdint>
 #include <string>
 #include <vector>
 
+#include "mimic/core/estop.hpp"
 #include "mimic/msg/all.hpp"
 #include "mimic/robot_adapter/backend.hpp"
 #include "mimic/robot_model/profile.hpp"
@@ -57,6 +60,7 @@ struct LogicCounters {
   uint64_t rejected_nonfinite = 0; // NaN / inf in positions or velocities
   uint64_t rejected_late = 0;      // publish stamp older than max_command_age_s, or none
   uint64_t ignored_estop = 0;      // valid but ignored: e-stop latched
+  uint64_t ignored_disabled = 0;   // valid but ignored: not enabled (start, after a reset)
   uint64_t ignored_startup = 0;    // valid but ignored: within startup_hold_s of the start
   uint64_t position_clips = 0;     // commands with a position outside the limits (clipped)
   uint64_t velocity_clips = 0;     // cycles in which a commanded move was slowed to v_max
@@ -64,14 +68,14 @@ struct LogicCounters {
   uint64_t tracking_clips = 0;     // cycles in which the setpoint braked: too far ahead of the robot
   uint64_t source_lost = 0;        // times the command source was lost
   uint64_t postures = 0;           // posture moves started
-  uint64_t postures_refused = 0;   // refused: a command source is active, or e-stop
+  uint64_t postures_refused = 0;   // refused: a command source is active, e-stop, not enabled
   uint64_t postures_rejected = 0;  // unknown posture or wrong robot
   uint64_t walk_commands = 0;
   uint64_t walk_rejected = 0;      // wrong robot or non-finite
   uint64_t walk_clips = 0;         // clipped to the configured maxima
   uint64_t walk_timeouts = 0;      // a moving base stopped because walk commands stopped
   uint64_t estops = 0;             // engage messages
-  uint64_t estop_resets = 0;
+  uint64_t estop_resets = 0;       // resets that cleared the latch
 };
 
 enum class Goal { neutral, command, hold, posture, estop };
@@ -82,13 +86,16 @@ class AdapterLogic {
 
   // At activate: setpoint = goal = the measured start posture; commands are accepted from
   // now_ns + startup_hold_s on.
-  void reset(const std::vector<double>& q_measured, int64_t now_ns = 0);
+  // start_wall_ns: resets and enables published before it are history (ignored).
+  void reset(const std::vector<double>& q_measured, int64_t now_ns = 0, int64_t start_wall_ns = 0);
+  // The persisted e-stop latch, at start.
+  void restore_estop(bool latched, std::string source, std::string reason);
 
   // now_ns: monotonic receipt time; wall_now_ns: wall-clock receipt time (the age check)
   void on_joint_command(const msg::JointCommand& c, int64_t now_ns, int64_t wall_now_ns);
   void on_walk_command(const msg::WalkCommand& w, int64_t now_ns);
   void on_posture_request(const msg::PostureRequest& p, int64_t now_ns);
-  void on_estop(const msg::EStop& e, const std::vector<double>& q_measured);
+  EStopLatch::Change on_estop(const msg::EStop& e, const std::vector<double>& q_measured);
 
   // One control cycle of dt_s (the time since the previous one): the setpoints for the backend.
   // q_measured (the robot's positions now) bounds how far the setpoint may run ahead; without it
@@ -96,8 +103,10 @@ class AdapterLogic {
   const BackendCommand& tick(int64_t now_ns, double dt_s, const std::vector<double>& q_measured = {});
 
   const LogicCounters& counters() const { return c_; }
-  bool estopped() const { return estop_; }
-  const std::string& estop_reason() const { return estop_reason_; }
+  bool estopped() const { return latch_.latched(); }
+  bool enabled() const { return latch_.enabled(); }
+  const EStopLatch& estop() const { return latch_; }
+  std::string estop_reason() const;
   bool source_lost() const { return lost_; }
   bool source_active(int64_t now_ns) const;  // a valid joint_command within command_timeout_s
   Goal goal_kind() const { return goal_kind_; }
@@ -120,13 +129,14 @@ class AdapterLogic {
   BackendCommand cmd_;
   std::vector<double> goal_, posture_speed_;
   Goal goal_kind_ = Goal::neutral;
-  bool have_source_ = false, lost_ = false, estop_ = false;
+  bool have_source_ = false, lost_ = false;
+  EStopLatch latch_;
   int64_t last_valid_ns_ = 0, last_walk_ns_ = 0;
   int64_t applied_stamp_ns_ = 0;
   int64_t accept_after_ns_ = 0;
   bool hold_pending_ = false;
   BaseVelocity walk_;
-  std::string estop_reason_, last_rejection_, posture_name_;
+  std::string last_rejection_, posture_name_;
   std::vector<std::string> cached_names_;
   std::vector<size_t> cached_map_;  // message index -> profile index
   bool cached_ok_ = false;

@@ -134,13 +134,17 @@ struct RampConfig {
 
 // Deadman: a gamepad button that must be held.
 struct DeadmanConfig {
-  std::string button;
+  std::string button = "right_shoulder";     // R on a Joy-Con (R) or a Pro Controller
+  std::vector<std::string> modes{"gamepad"};  // full-body teleoperation has no pad in hand
   double timeout_s = 0.5;
   template <class V>
   void visit(V& v) {
     v("button", button, "button to hold (\"\" = no deadman): a, b, x, y, back, guide, start, left_stick, "
       "right_stick, left_shoulder, right_shoulder, dpad_up, dpad_down, dpad_left, dpad_right, misc1, paddle1..4",
       config::OneOf{msg::button_names(true)});
+    v("modes", modes,
+      "operating modes (JointTarget.mode: idle, gamepad, full_body, calibration) in which the button must be held; "
+      "[] = always");
     v("timeout_s", timeout_s, "a gamepad silent for this long no longer holds the deadman", config::Range{0.01, 60});
   }
 };
@@ -168,6 +172,7 @@ struct SafetyFilterConfig {
   std::string robot = "nao_v5";
   double command_rate_hz = 100;
   double status_rate_hz = 10;
+  std::string state_dir;
   GateConfig gate;
   JumpConfig jump;
   MovingAverageConfig moving_average;
@@ -185,6 +190,9 @@ struct SafetyFilterConfig {
       "its period is the dt of 'never more than v_max*dt ahead of the measured position'",
       config::Range{10, 1000});
     v("status_rate_hz", status_rate_hz, "safety/status rate (also sent on every code change)", config::Range{0.1, 100});
+    v("state_dir", state_dir,
+      "where the e-stop latch is persisted across restarts (\"\" = $MIMIC_STATE_DIR, else "
+      "$XDG_STATE_HOME/mimic, else ~/.local/state/mimic)");
     v.section("gate", gate, "tracking gate (seed 002)");
     v.section("jump", jump, "jump rejection (seed 003)");
     v.section("moving_average", moving_average, "moving-average pre-filter (seed 004, eq. 1)");

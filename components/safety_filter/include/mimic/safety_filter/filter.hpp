@@ -18,6 +18,7 @@
 #include <string_view>
 #include <vector>
 
+#include "mimic/core/estop.hpp"
 #include "mimic/core/expected.hpp"
 #include "mimic/robot_model/profile.hpp"
 #include "mimic/safety_filter/config.hpp"
@@ -71,6 +72,7 @@ const char* kind_name(Kind k);
 
 enum class Mode : uint8_t {
   waiting_robot,   // no joint_state yet: nothing is published
+  disabled,        // not enabled (start, after an e-stop reset): holding until an operator's enable
   waiting_target,  // no target yet: holding the start position
   following,
   holding,         // stale targets or untrustworthy tracking: stopped
@@ -101,6 +103,7 @@ struct TargetView {
   double tracking_confidence = 1.0;
   uint32_t persons_in_view = 1;
   int64_t source_stamp_ns = 0;
+  uint8_t mode = 0;  // JointTarget.mode (MODE_*): whether the deadman applies (deadman.modes)
 };
 
 struct JointStateView {
@@ -131,11 +134,19 @@ class SafetyFilter {
 
   // ---- inputs ----
   // The start of the start-up hold (watchdog.startup_hold_s); without a call, the first input.
-  void start(int64_t now_ns) { start_ns_ = now_ns; }
+  // start_wall_ns: resets and enables published before it are history (mimic/core/estop.hpp).
+  void start(int64_t now_ns, int64_t start_wall_ns = 0) {
+    start_ns_ = now_ns;
+    latch_ = EStopLatch(start_wall_ns);
+  }
+  // The persisted e-stop latch, at start (before any e-stop message).
+  void restore_estop(bool latched, std::string source, std::string reason) {
+    latch_.restore(latched, std::move(source), std::move(reason));
+  }
   Verdict on_target(const TargetView& t, int64_t now_ns);
   bool on_joint_state(const JointStateView& s, int64_t now_ns);
-  // engage latches; reset (with engage false) clears. Returns true if the latch changed.
-  bool on_estop(bool engage, bool reset, std::string_view source, std::string_view reason, int64_t now_ns);
+  // engage latches (and disables); reset clears the latch; enable arms motion (refused while latched).
+  EStopLatch::Change on_estop(const EStopEvent& e, int64_t now_ns);
   void on_gamepad(uint32_t pad_id, bool connected, uint32_t buttons, int64_t now_ns);
   bool on_walk_target(std::string_view robot, double forward_mps, double side_mps, double turn_radps,
                       int64_t source_stamp_ns, int64_t now_ns);
@@ -151,7 +162,9 @@ class SafetyFilter {
   uint8_t code() const { return code_; }
   std::string reason(int64_t now_ns) const;
   Mode mode() const { return mode_; }
-  bool estop_latched() const { return estop_latched_; }
+  bool estop_latched() const { return latch_.latched(); }
+  bool enabled() const { return latch_.enabled(); }
+  const EStopLatch& estop() const { return latch_; }
   bool has_robot_state() const { return has_state_; }
   bool ramping(int64_t now_ns) const;
   uint64_t counter(Kind k) const { return counters_[static_cast<size_t>(k)]; }
@@ -227,9 +240,16 @@ class SafetyFilter {
   std::vector<double> q_meas_, v_meas_;
 
   // e-stop, deadman
-  bool estop_latched_ = false;
-  std::string estop_source_, estop_reason_;
+  EStopLatch latch_;
+  std::string reset_by_;  // who reset the last e-stop (the disabled reason says so)
   DeadmanTracker deadman_;
+  uint32_t deadman_modes_ = 0;  // bit m: the deadman applies in mode m (0 = in every mode)
+  uint8_t target_mode_ = 0;     // mode of the newest well-formed target
+  // An unknown mode (> MODE_CALIBRATION) needs the deadman too: fail safe.
+  bool deadman_applies() const {
+    return deadman_.enabled() &&
+           (deadman_modes_ == 0 || target_mode_ > 3 || ((deadman_modes_ >> target_mode_) & 1u) != 0);
+  }
 
   // command generation
   std::vector<LimiterState> ls_;
