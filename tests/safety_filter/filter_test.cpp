@@ -294,14 +294,58 @@ TEST(SafetyFilterTest, ASpikeIsRejectedAndFollowingContinues) {
     sim.advance(33 * kMs);
   }
   EXPECT_EQ(sim.target_and_command(with(q, hy, 1.5)), Verdict::joint_jump);
-  EXPECT_EQ(sim.target_and_command(q), Verdict::joint_jump) << "back from the spike is a jump too (frame to frame)";
-  EXPECT_EQ(sim.target_and_command(q), Verdict::accepted);
-  EXPECT_EQ(sim.sut->counter(Kind::jump_rejected), 2u);
+  EXPECT_EQ(sim.sut->mode(), Mode::following) << "one frame is a spike: following continues";
+  EXPECT_EQ(sim.target_and_command(q), Verdict::accepted) << "the reference is the last accepted target";
+  EXPECT_EQ(sim.sut->counter(Kind::jump_rejected), 1u);
   EXPECT_EQ(sim.sut->code(), kRejected);
   EXPECT_LT(std::fabs(sim.latest[hy]), 1e-6) << "the spike never reached the command";
   sim.advance(600 * kMs);
   sim.target_and_command(q);
   EXPECT_NE(sim.sut->code(), kRejected) << "REJECTED is reported for 0.5 s";
+}
+
+// A step that persists is not accepted after one frame: the filter holds, and once the new level
+// has lasted settle_frames more targets it re-engages through the activation ramp, the command's
+// velocity and acceleration continuous throughout (Sim checks every command).
+TEST(SafetyFilterTest, ASustainedStepIsHeldThenReengagedThroughTheRamp) {
+  Sim sim;
+  sim.start();
+  const size_t hy = sim.index("HeadYaw");
+  auto q = sim.robot.q;
+  for (int k = 0; k < 60; ++k) {
+    sim.target_and_command(q);
+    sim.advance(33 * kMs);
+  }
+  const auto step = with(q, hy, 1.2);
+  EXPECT_EQ(sim.target_and_command(step), Verdict::joint_jump);
+  sim.advance(33 * kMs);
+  EXPECT_EQ(sim.target_and_command(step), Verdict::joint_jump) << "not accepted after one frame";
+  EXPECT_EQ(sim.sut->mode(), Mode::holding);
+  EXPECT_NE(sim.sut->reason(sim.now).find("holding until the new level has lasted"), std::string::npos)
+      << sim.sut->reason(sim.now);
+  const int settle = SafetyFilterConfig{}.jump.settle_frames;
+  for (int k = 3; k <= settle; ++k) {  // the step's k-th target
+    sim.advance(33 * kMs);
+    EXPECT_EQ(sim.target_and_command(step), Verdict::joint_jump) << k;
+    EXPECT_LT(std::fabs(sim.latest[hy]), 1e-9) << "held while the step is not settled";
+  }
+  sim.advance(33 * kMs);
+  EXPECT_EQ(sim.target_and_command(step), Verdict::accepted) << "the new level lasted settle_frames more: accepted";
+  EXPECT_EQ(sim.sut->counter(Kind::step_reengaged), 1u);
+  EXPECT_TRUE(sim.sut->ramping(sim.now)) << "through the activation ramp";
+  for (int k = 0; k < 60; ++k) {
+    sim.advance(33 * kMs);
+    sim.target_and_command(step);
+  }
+  EXPECT_NEAR(sim.latest[hy], 1.2, 1e-3);
+  EXPECT_LE(sim.worst_accel, 1.0 + 1e-6) << "no jump of the command at any transition";
+  // a step that flickers (never the same level twice) is never accepted
+  for (int k = 0; k < 20; ++k) {
+    sim.advance(33 * kMs);
+    EXPECT_EQ(sim.target_and_command(with(q, hy, k % 2 == 0 ? -0.5 : 1.2)), k % 2 == 0 ? Verdict::joint_jump
+                                                                                       : Verdict::accepted)
+        << k;
+  }
 }
 
 TEST(SafetyFilterTest, AWristJumpOfMoreThan10CmIsRejectedBySeed003sRule) {

@@ -38,6 +38,7 @@ SafetyFilterConfig random_config(std::mt19937_64& rng) {
   c.limits.velocity_scale = u(rng) < 0.5 ? 1.0 : 0.1 + 0.9 * u(rng);
   c.limits.acceleration_scale = u(rng) < 0.5 ? 1.0 : 0.1 + 0.9 * u(rng);
   c.limits.position_margin_rad = u(rng) < 0.7 ? 0.0 : 0.1 * u(rng);
+  c.limits.loop_delay_s = u(rng) < 0.5 ? 0.03 : 0.1 * u(rng);
   c.watchdog.hold_after_s = 0.05 + 0.3 * u(rng);
   c.watchdog.safe_after_s = u(rng) < 0.2 ? 0.0 : c.watchdog.hold_after_s + 0.2 + 1.5 * u(rng);
   c.watchdog.safe_posture = u(rng) < 0.5 ? "" : (u(rng) < 0.5 ? "crouch" : "sit");
@@ -50,7 +51,7 @@ SafetyFilterConfig random_config(std::mt19937_64& rng) {
 
 struct StreamStats {
   size_t cases = 0, targets = 0, commands = 0, accepted = 0, rejected = 0;
-  double worst_accel = 0;
+  double worst_accel = 0, worst_window = 0;
 };
 
 // One random stream of n targets against one random configuration.
@@ -63,7 +64,7 @@ void run_case(uint64_t seed, FakeRobot::Model model, size_t n, StreamStats& stat
   Sim sim(cfg, profile);
   sim.robot.model = model;
   sim.robot.lag_speed_fraction = 0.05 + 0.5 * u(rng);
-  sim.strict_dynamics = model == FakeRobot::Model::exact;
+  sim.strict_dynamics = true;  // every robot model: the window is soft, the command never snaps
   sim.tick_period = static_cast<int64_t>(1e9 / cfg.command_rate_hz);
   sim.robot_period = sim.tick_period;  // the command period is the robot's control period
   const size_t joints = sim.n();
@@ -144,6 +145,7 @@ void run_case(uint64_t seed, FakeRobot::Model model, size_t n, StreamStats& stat
   stats.targets += n;
   stats.commands += sim.commands;
   stats.worst_accel = std::max(stats.worst_accel, sim.worst_accel);
+  stats.worst_window = std::max(stats.worst_window, sim.worst_window);
   ++stats.cases;
 }
 
@@ -174,9 +176,11 @@ TEST(SafetyFilterPropertyTest, RandomStreamsWithALaggingOrSilentRobotStayWithinP
     run_case(seed, seed % 4 == 0 ? FakeRobot::Model::frozen : FakeRobot::Model::lagging, 150, stats);
     if (HasFailure()) break;
   }
-  std::printf("[property] lagging / frozen robot: %zu streams, %zu targets, %zu commands\n", stats.cases,
-              stats.targets, stats.commands);
+  std::printf("[property] lagging / frozen robot: %zu streams, %zu targets, %zu commands; largest |dv/dt| / a_max = "
+              "%.6f; largest excess beyond the measured window = %.3f of the stop allowance\n",
+              stats.cases, stats.targets, stats.commands, stats.worst_accel, stats.worst_window);
   EXPECT_EQ(stats.cases, 800u / kDivisor);
+  EXPECT_LE(stats.worst_accel, 1.0 + 1e-6) << "the measured window never makes the command snap";
 }
 
 TEST(SafetyFilterPropertyTest, RandomStreamsOnTheHeadAndBimanualProfilesStayWithinAllLimits) {

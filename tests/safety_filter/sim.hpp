@@ -150,9 +150,14 @@ class Sim {
       EXPECT_GE(q, l.lower - kEps) << names[i];
       EXPECT_LE(q, l.upper + kEps) << names[i];
       EXPECT_LE(std::fabs(v), l.v_max + kEps) << names[i];
-      // never further from the (latest) measured position than v_max * (T + age), age <= T
-      EXPECT_LE(std::fabs(q - meas[i]), l.v_max * (T + std::min(meas_age, T)) + kEps)
+      // never further from the (latest) measured position than the largest measured window
+      // (v_max (T + age) + v_max loop_delay, age <= T) plus the distance to stop at a_max from v_max
+      // relative to the robot (the window is soft: the command brakes toward it, it never snaps)
+      const double w_max = l.v_max * (T + std::min(meas_age, T)) + l.v_max * cfg_.limits.loop_delay_s;
+      const double stop = l.v_max * l.v_max / (2 * l.a_max) + l.v_max * T;
+      EXPECT_LE(std::fabs(q - meas[i]), w_max + stop + kEps)
           << names[i] << " measured " << meas[i] << " age " << meas_age;
+      worst_window = std::max(worst_window, (std::fabs(q - meas[i]) - std::min(std::fabs(q - meas[i]), w_max)) / stop);
       if (strict_dynamics && !prev_.empty() && !estop && !prev_estop_ && dt > 0 && dt <= T + 1e-12) {
         const double vel = (q - prev_[i]) / dt;
         EXPECT_LE(std::fabs(vel), l.v_max + kEps / dt) << names[i] << " at " << now;
@@ -183,8 +188,9 @@ class Sim {
   int64_t robot_period = 10 * kMs;
   int64_t tick_period = 10 * kMs;
   bool report_state = true;
-  bool strict_dynamics = true;  // velocity / acceleration of the command sequence (exact robot)
+  bool strict_dynamics = true;  // velocity / acceleration of the command sequence
   double worst_accel = 0;       // largest |dv/dt| / a_max seen
+  double worst_window = 0;      // largest excess beyond the window / the stop allowance
   size_t commands = 0;
 
  private:

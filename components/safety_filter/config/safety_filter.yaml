@@ -29,6 +29,7 @@ jump:  # jump rejection (seed 003)
   cartesian_enabled: true  # reject a target that moves a chain tip (wrist) too far (KDL FK)
   cartesian_threshold_m: 0.1  # largest tip displacement between consecutive targets (seed 003: 10 cm)
   chains: [left_arm, right_arm]  # profile chains whose tips are checked (chains the profile lacks are skipped)
+  settle_frames: 5  # a jump that persists is held; once the new level has lasted this many more targets (each within the thresholds of the one before) it is accepted, through the activation ramp
 moving_average:  # moving-average pre-filter (seed 004, eq. 1)
   enabled: true  # moving-average pre-filter on every targeted joint
   input_rate_hz: 30  # rate of robot/joint_target (f_s of eq. 1)
@@ -44,6 +45,7 @@ limits:  # hard limits relative to the measured state (always on)
   velocity_scale: 1  # fraction of the profile's velocity limits allowed
   acceleration_scale: 1  # fraction of the profile's acceleration limits allowed
   position_margin_rad: 0  # keep commands this far inside the URDF position limits
+  loop_delay_s: 0.03  # how far the measured state trails the command (command -> robot cycle -> servo -> joint_state): the measured window grows by |v_meas| times this
 watchdog:  # stale-input watchdog
   hold_after_s: 0.2  # no fresh joint_target for this long: stop and hold
   safe_after_s: 2  # no fresh joint_target for this long: move to the safe posture (0 = never)

@@ -31,6 +31,7 @@ const char* kind_name(Kind k) {
     case Kind::clip_velocity: return "clip_velocity";
     case Kind::clip_acceleration: return "clip_acceleration";
     case Kind::limit_override: return "limit_override";
+    case Kind::step_reengaged: return "step_reengaged";
     case Kind::stale_hold: return "stale_hold";
     case Kind::safe_posture: return "safe_posture";
     case Kind::deadman: return "deadman";
@@ -170,9 +171,12 @@ Expected<std::unique_ptr<SafetyFilter>> SafetyFilter::create(const robot_model::
 
   f->ref_q_.assign(n, 0.0);
   f->ref_valid_.assign(n, 0);
+  f->acc_q_.assign(n, 0.0);
+  f->acc_valid_.assign(n, 0);
   f->ref_full_.assign(n, 0.0);
   f->scratch_full_.assign(n, 0.0);
   f->ref_tips_.reserve(f->tips_.size());
+  f->acc_tips_.reserve(f->tips_.size());
   f->new_tips_.reserve(f->tips_.size());
   f->p_out_.assign(n, 0.0);
   f->v_out_.assign(n, 0.0);
@@ -291,41 +295,54 @@ Verdict SafetyFilter::on_target(const TargetView& t, int64_t now) {
   // A stream that was stale starts afresh: no jump reference, filters restart.
   if (last_ref_ns_ == 0 || now - last_ref_ns_ > hold_ns_) {
     std::fill(ref_valid_.begin(), ref_valid_.end(), 0);
-    ref_tips_valid_ = false;
+    std::fill(acc_valid_.begin(), acc_valid_.end(), 0);
+    ref_tips_valid_ = acc_tips_valid_ = false;
+    step_frames_ = 0;
+    step_hold_ = false;
     // joints never targeted are taken where the robot is commanded now
     for (size_t i = 0; i < n_; ++i) ref_full_[i] = has_cmd_ ? ls_[i].q : q_meas_[i];
   }
   if (last_target_ns_ == 0 || now - last_target_ns_ > hold_ns_) reset_pipeline();
   last_ref_ns_ = now;
 
-  // joint-space jump (frame to frame, seed 003): the reference is the previous well-formed target
+  // Jumps (seed 003) are measured against the last ACCEPTED target: a spike and the return from it
+  // cost one frame. A step that persists is held (not accepted after one frame): only once
+  // jump.settle_frames more targets have stayed at the new level (each within the threshold of the
+  // one before) is it accepted, through the activation ramp from the measured state.
   Verdict verdict = Verdict::accepted;
+  bool consistent = true;  // within the thresholds of the previous well-formed target
   std::string why;
   for (size_t k = 0; k < m; ++k) {
     const size_t i = target_idx_[k];
     const double q = t.positions[k];
-    if (cfg_.jump.joint_enabled && ref_valid_[i] && verdict == Verdict::accepted &&
-        std::fabs(q - ref_q_[i]) > jump_thr_[i]) {
-      verdict = Verdict::joint_jump;
-      why = fmt::format("jump of {:.3f} rad on {} (threshold {:.3f})", q - ref_q_[i], names_[i], jump_thr_[i]);
+    if (cfg_.jump.joint_enabled) {
+      if (acc_valid_[i] && verdict == Verdict::accepted && std::fabs(q - acc_q_[i]) > jump_thr_[i]) {
+        verdict = Verdict::joint_jump;
+        why = fmt::format("jump of {:.3f} rad on {} (threshold {:.3f})", q - acc_q_[i], names_[i], jump_thr_[i]);
+      }
+      if (ref_valid_[i] && std::fabs(q - ref_q_[i]) > jump_thr_[i]) consistent = false;
     }
     ref_q_[i] = q;
     ref_valid_[i] = 1;
   }
   // Cartesian jump of the chain tips
+  bool have_tips = false;
   if (tips_.size() > 0) {
     scratch_full_ = ref_full_;
     for (size_t k = 0; k < m; ++k) scratch_full_[target_idx_[k]] = t.positions[k];
     if (tips_.tips(scratch_full_, new_tips_)) {
-      if (ref_tips_valid_ && verdict == Verdict::accepted) {
-        for (size_t c = 0; c < new_tips_.size(); ++c) {
-          const double d = (new_tips_[c] - ref_tips_[c]).norm();
+      have_tips = true;
+      for (size_t c = 0; c < new_tips_.size(); ++c) {
+        if (acc_tips_valid_ && verdict == Verdict::accepted) {
+          const double d = (new_tips_[c] - acc_tips_[c]).norm();
           if (d > cfg_.jump.cartesian_threshold_m) {
             verdict = Verdict::cartesian_jump;
             why = fmt::format("{} tip moved {:.3f} m (threshold {:.3f})", tips_.name(c), d,
                               cfg_.jump.cartesian_threshold_m);
-            break;
           }
+        }
+        if (ref_tips_valid_ && (new_tips_[c] - ref_tips_[c]).norm() > cfg_.jump.cartesian_threshold_m) {
+          consistent = false;
         }
       }
       ref_tips_.swap(new_tips_);
@@ -333,13 +350,35 @@ Verdict SafetyFilter::on_target(const TargetView& t, int64_t now) {
     }
     ref_full_.swap(scratch_full_);
   }
-  if (verdict == Verdict::joint_jump) {
-    reject(Kind::jump_rejected, verdict, std::move(why), now);
-    return verdict;
+  bool settled = false;
+  if (verdict != Verdict::accepted) {
+    step_frames_ = (step_frames_ > 0 && consistent) ? step_frames_ + 1 : 1;
+    if (step_frames_ >= 2) {
+      step_hold_ = true;  // a step that persists: hold
+      if (step_frames_ > cfg_.jump.settle_frames) settled = true;
+    }
+    if (!settled) {
+      reject(verdict == Verdict::joint_jump ? Kind::jump_rejected : Kind::cartesian_jump_rejected, verdict,
+             step_hold_ ? fmt::format("{}; holding until the new level has lasted {} targets", why,
+                                      cfg_.jump.settle_frames)
+                        : std::move(why),
+             now);
+      return verdict;
+    }
+    // the new level lasted: accept it, afresh (filters restarted), through the activation ramp
+    count(Kind::step_reengaged);
+    reset_pipeline();
+    if (mode_ == Mode::following) start_ramp(now);
   }
-  if (verdict == Verdict::cartesian_jump) {
-    reject(Kind::cartesian_jump_rejected, verdict, std::move(why), now);
-    return verdict;
+  step_frames_ = 0;
+  step_hold_ = false;
+  for (size_t k = 0; k < m; ++k) {
+    acc_q_[target_idx_[k]] = t.positions[k];
+    acc_valid_[target_idx_[k]] = 1;
+  }
+  if (have_tips) {
+    acc_tips_ = ref_tips_;
+    acc_tips_valid_ = true;
   }
 
   // accepted: moving average -> Kalman filter
@@ -465,7 +504,7 @@ Mode SafetyFilter::evaluate_mode(int64_t now) const {
   if (deadman_applies() && !deadman_.held(now)) return Mode::deadman;
   if (now - last_state_ns_ > state_timeout_ns_) return Mode::robot_stale;
   if (last_target_ns_ == 0 || now - start_ns_ < startup_ns_) return Mode::waiting_target;
-  if (gate_hold_) return Mode::holding;
+  if (gate_hold_ || step_hold_) return Mode::holding;
   const int64_t age = now - last_target_ns_;
   if (safe_ns_ > 0 && age > safe_ns_) return Mode::safe_posture;
   if (age > hold_ns_) return Mode::holding;
@@ -480,11 +519,7 @@ void SafetyFilter::set_mode(Mode m, int64_t now) {
       for (size_t i = 0; i < n_; ++i) {
         if (!targeted_[i]) goal_q_[i] = ls_[i].q;
       }
-      if (ramp_ns_ > 0) {
-        ramp_active_ = true;
-        ramp_t0_ns_ = now;
-        for (size_t i = 0; i < n_; ++i) ramp_from_[i] = std::clamp(q_meas_[i], limits_[i].lower, limits_[i].upper);
-      }
+      start_ramp(now);
       break;
     case Mode::holding:
       if (!gate_hold_) count(Kind::stale_hold);
@@ -497,6 +532,13 @@ void SafetyFilter::set_mode(Mode m, int64_t now) {
   if (m != Mode::following) ramp_active_ = false;
   mode_ = m;
   mode_since_ns_ = now;
+}
+
+void SafetyFilter::start_ramp(int64_t now) {
+  if (ramp_ns_ <= 0) return;
+  ramp_active_ = true;
+  ramp_t0_ns_ = now;
+  for (size_t i = 0; i < n_; ++i) ramp_from_[i] = std::clamp(q_meas_[i], limits_[i].lower, limits_[i].upper);
 }
 
 bool SafetyFilter::ramping(int64_t now) const { return ramp_active_ && now - ramp_t0_ns_ < ramp_ns_; }
@@ -531,6 +573,7 @@ const Command* SafetyFilter::command(int64_t now) {
     in.dt = dt;
     in.period = period_s_;
     in.meas_age = static_cast<double>(now - last_state_ns_) * 1e-9;
+    in.loop_delay = cfg_.limits.loop_delay_s;
     const bool following = mode_ == Mode::following;
     const bool ramp = following && ramping(now);
     if (following && !ramp) ramp_active_ = false;
@@ -661,6 +704,7 @@ std::string SafetyFilter::reason(int64_t now) const {
       return fmt::format("no fresh joint_target for {:.2f} s: moving to posture '{}'", age, safe_name_);
     case Mode::holding:
       if (gate_hold_) return gate_reason_ + ": holding";
+      if (step_hold_) return "rejected: " + reject_reason_;
       return fmt::format("no fresh joint_target for {:.2f} s: holding", age);
     case Mode::waiting_target:
       if (now - start_ns_ < startup_ns_) return "starting: holding the start position";

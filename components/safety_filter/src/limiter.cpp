@@ -30,6 +30,11 @@ bool narrow(Interval& i, double lo, double hi) {
 
 }  // namespace
 
+double window(const JointLimits& lim, const LimiterInput& in) {
+  const double vm = std::isfinite(in.v_meas) ? std::min(std::fabs(in.v_meas), lim.v_max) : 0.0;
+  return lim.v_max * (in.period + std::clamp(in.meas_age, 0.0, in.period)) + vm * in.loop_delay;
+}
+
 uint8_t limit_step(const JointLimits& lim, const LimiterInput& in, LimiterState& s) {
   const double dt = in.dt;
   const double a = lim.a_max;
@@ -48,34 +53,47 @@ uint8_t limit_step(const JointLimits& lim, const LimiterInput& in, LimiterState&
   // The feasible set, in velocity space: v = (q - q_p) / dt.
   Interval v{-1e300, 1e300};
   bool override_ = false;
-  // 1. position (always satisfiable on its own)
+  // 1. position (always satisfiable on its own), 2. velocity, 3. acceleration, 4. braking towards
+  // the position limits: the hard constraints (consistent along any trajectory that obeyed them)
   narrow(v, (lim.lower - s.q) / dt, (lim.upper - s.q) / dt);
-  // 2. measured window
-  const double w = vmax * (in.period + std::clamp(in.meas_age, 0.0, in.period));
-  if (!narrow(v, (in.q_meas - w - s.q) / dt, (in.q_meas + w - s.q) / dt)) override_ = true;
-  // 3. velocity, 4. acceleration, 5. braking towards the position limits
-  if (!override_ && !narrow(v, -vmax, vmax)) override_ = true;
+  if (!narrow(v, -vmax, vmax)) override_ = true;
   if (!override_ && !narrow(v, s.v - a * dt, s.v + a * dt)) override_ = true;
   if (!override_ && !narrow(v, -braking_speed(s.q - lim.lower, a, dt), braking_speed(lim.upper - s.q, a, dt))) {
     override_ = true;
   }
-
-  double v_new;
-  if (override_) {
-    // Keep what is left of the feasible set (position and, if possible, the measured window) and
-    // choose the point closest to the wanted velocity.
-    v_new = std::clamp(v_target, v.lo, v.hi);
-    flags |= kLimitOverride;
-  } else {
-    v_new = std::clamp(v_target, v.lo, v.hi);
+  // 5. the measured window, soft: relative to the robot (moving at v_m), approach the window's edges
+  // no faster than the command can stop at them, and come back at most that fast from beyond them.
+  // When that conflicts with the hard constraints (the robot stopped short, or lags more than the
+  // window allows), the command brakes at a_max toward the window: it never snaps.
+  const double vm = std::isfinite(in.v_meas) ? std::clamp(in.v_meas, -vmax, vmax) : 0.0;
+  const double w = window(lim, in);
+  const auto toward = [&](double d) { return d >= 0 ? braking_speed(d, a, dt) : -braking_speed(-d, a, dt); };
+  const double w_hi = vm + toward(in.q_meas + w - s.q);
+  const double w_lo = vm - toward(s.q - (in.q_meas - w));
+  bool windowed = false;
+  if (!override_) {
+    if (w_hi < v.lo) {
+      v.hi = v.lo;  // brake as hard as allowed
+      windowed = true;
+    } else if (w_lo > v.hi) {
+      v.lo = v.hi;
+      windowed = true;
+    } else {
+      const double lo = std::max(v.lo, w_lo), hi = std::min(v.hi, w_hi);
+      windowed = v_target < lo || v_target > hi;
+      v.lo = lo;
+      v.hi = hi;
+    }
   }
+  if (override_) flags |= kLimitOverride;
+  const double v_new = std::clamp(v_target, v.lo, v.hi);
   double q_new = s.q + v_new * dt;
   q_new = std::clamp(q_new, lim.lower, lim.upper);  // rounding
 
   if (std::fabs(q_new - in.p_des) > 1e-9 || shaped) {
     const double e_des = in.p_des - s.q;
     const bool pos = in.p_des < lim.lower - 1e-9 || in.p_des > lim.upper + 1e-9;
-    const bool vel = std::fabs(e_des) > vmax * dt + 1e-9 || std::fabs(in.p_des - in.q_meas) > w + 1e-9;
+    const bool vel = std::fabs(e_des) > vmax * dt + 1e-9 || windowed;
     if (pos) flags |= kLimitPosition;
     if (vel) flags |= kLimitVelocity;
     if (!pos && !vel) flags |= kLimitAcceleration;
@@ -83,12 +101,7 @@ uint8_t limit_step(const JointLimits& lim, const LimiterInput& in, LimiterState&
 
   const double v_actual = (q_new - s.q) / dt;
   s.q = q_new;
-  if (override_) {
-    s.v = std::clamp(in.v_meas, -vmax, vmax);
-    if (!std::isfinite(s.v)) s.v = 0;
-  } else {
-    s.v = std::clamp(v_actual, -vmax, vmax);
-  }
+  s.v = std::clamp(v_actual, -vmax, vmax);
   return flags;
 }
 

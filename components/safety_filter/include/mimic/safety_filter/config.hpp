@@ -33,6 +33,7 @@ struct JumpConfig {
   bool cartesian_enabled = true;
   double cartesian_threshold_m = 0.10;
   std::vector<std::string> chains{"left_arm", "right_arm"};
+  int settle_frames = 5;
   template <class V>
   void visit(V& v) {
     v("joint_enabled", joint_enabled, "reject a target in which a joint moved more than its threshold");
@@ -43,6 +44,9 @@ struct JumpConfig {
     v("cartesian_threshold_m", cartesian_threshold_m, "largest tip displacement between consecutive targets (seed 003: 10 cm)",
       config::Range{0.001, 10});
     v("chains", chains, "profile chains whose tips are checked (chains the profile lacks are skipped)");
+    v("settle_frames", settle_frames,
+      "a jump that persists is held; once the new level has lasted this many more targets (each within the "
+      "thresholds of the one before) it is accepted, through the activation ramp", config::Range{1, 1000});
   }
 };
 
@@ -87,6 +91,7 @@ struct LimitsConfig {
   double velocity_scale = 1.0;
   double acceleration_scale = 1.0;
   double position_margin_rad = 0.0;
+  double loop_delay_s = 0.03;
   template <class V>
   void visit(V& v) {
     v("velocity_scale", velocity_scale, "fraction of the profile's velocity limits allowed", config::Range{0.01, 1});
@@ -94,6 +99,9 @@ struct LimitsConfig {
       config::Range{0.01, 1});
     v("position_margin_rad", position_margin_rad, "keep commands this far inside the URDF position limits",
       config::Range{0, 0.5});
+    v("loop_delay_s", loop_delay_s,
+      "how far the measured state trails the command (command -> robot cycle -> servo -> joint_state): the "
+      "measured window grows by |v_meas| times this", config::Range{0, 1});
   }
 };
 

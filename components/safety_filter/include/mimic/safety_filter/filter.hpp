@@ -55,7 +55,8 @@ enum class Kind : uint8_t {
   clip_position,            // command clipped at a position limit
   clip_velocity,            // ... at the velocity limit or the measured-state window
   clip_acceleration,        // ... by the acceleration limit (or braking before a limit)
-  limit_override,           // robot far from the command: re-anchored to the measured state
+  limit_override,           // the hard limits conflicted: the position won (never expected)
+  step_reengaged,           // a rejected jump that lasted (jump.settle_frames): accepted through the ramp
   stale_hold,               // targets stale: holding
   safe_posture,             // targets stale longer: moving to the safe posture
   deadman,                  // deadman released (or its gamepad went silent)
@@ -188,6 +189,7 @@ class SafetyFilter {
                  std::vector<size_t>& cache_idx, std::string* unknown);
   void reset_pipeline();
   void set_mode(Mode m, int64_t now_ns);
+  void start_ramp(int64_t now_ns);
   Mode evaluate_mode(int64_t now_ns) const;
   void count(Kind k) { ++counters_[static_cast<size_t>(k)]; }
   void reject(Kind k, Verdict v, std::string why, int64_t now_ns);
@@ -213,8 +215,14 @@ class SafetyFilter {
   MovingAverage ma_;
   std::vector<MinJerkKalman> kf_;
   TipKinematics tips_;
-  std::vector<double> ref_q_;          // previous well-formed target per joint (jump reference)
+  std::vector<double> ref_q_;          // previous well-formed target per joint (is a step consistent?)
   std::vector<char> ref_valid_;
+  std::vector<double> acc_q_;          // last accepted target per joint (the jump reference)
+  std::vector<char> acc_valid_;
+  std::vector<Eigen::Vector3d> acc_tips_;
+  bool acc_tips_valid_ = false;
+  int step_frames_ = 0;                // consecutive rejected jumps, each consistent with the one before
+  bool step_hold_ = false;             // a jump that persists: holding
   std::vector<double> ref_full_;       // full vector of the previous target (for FK)
   std::vector<Eigen::Vector3d> ref_tips_, new_tips_;
   bool ref_tips_valid_ = false;

@@ -2,19 +2,26 @@
 // Hard limits for one joint, applied to every command (docs/safety.md, "Hard limits").
 //
 // The limiter keeps the previous command (q_p, v_p) and chooses the next one, dt later, as the
-// point closest to the desired motion inside these constraints, in priority order:
+// point closest to the desired motion inside these constraints. Hard, in priority order:
 //   1. position:     lower <= q <= upper
-//   2. measured:     |q - q_meas| <= v_max * (T + min(age, T))
-//                    T = the command period, age = how old the measurement is: never further from the
-//                    robot than it can travel at v_max between the measurement and the end of the
-//                    command's period (= v_max*T for a fresh measurement)
-//   3. velocity:     |q - q_p| <= v_max * dt
-//   4. acceleration: |(q - q_p)/dt - v_p| <= a_max * dt
-//   5. braking:      v^2 / (2 a_max) + v dt <= distance to the position limit ahead
+//   2. velocity:     |q - q_p| <= v_max * dt
+//   3. acceleration: |(q - q_p)/dt - v_p| <= a_max * dt
+//   4. braking:      v^2 / (2 a_max) + v dt <= distance to the position limit ahead
 //                    (the command can always stop inside the limits without exceeding a_max)
-// A lower-priority constraint that cannot be met together with the ones above it is dropped
-// (an "override": e.g. the robot lags far behind, and 2 wins over 4); the velocity state is then
-// re-seeded from the measured velocity so the command does not keep running the wrong way.
+// and soft:
+//   5. measured window: the command stays within w of the measured position,
+//                    w = v_max (T + min(age, T)) + |v_meas| loop_delay
+//                    (T = the command period, age = how old the measurement is, loop_delay = how far
+//                    the measured state trails the command: command -> robot cycle -> joint_state);
+//                    relative to the robot (moving at v_meas) the command approaches the window's
+//                    edges no faster than it can stop at them (the braking bound of 4). Where that
+//                    conflicts with 1-4 (the robot stopped short, or lags more than w) the command
+//                    brakes at a_max toward the window: it overshoots the window by at most the
+//                    distance it needs to stop, v_rel^2 / (2 a_max), and never jumps. A stuck robot
+//                    (v_meas = 0) is never run ahead of by more than w = v_max (T + age) when the
+//                    command starts at rest inside the window.
+// Constraints 1-4 are consistent along any trajectory that obeyed them; if they ever conflict (an
+// "override", never expected) the position wins.
 // The desired velocity moves with the goal and closes the remaining gap e = p_des - (q_p + v_des dt)
 // no faster than it can stop (relative to the goal) there:
 //   v = v_des + clamp(e/dt, -b(|e|), b(|e|)),  b(e) = max(-a dt + sqrt(a^2 dt^2 + 2 a e), min(e/dt, a dt))
@@ -37,7 +44,7 @@ enum LimitFlag : uint8_t {
   kLimitPosition = 1,      // the desired position was outside the position limits
   kLimitVelocity = 2,      // velocity (or the measured window) changed the command
   kLimitAcceleration = 4,  // acceleration or braking changed the command
-  kLimitOverride = 8,      // constraints conflicted: a lower-priority one was dropped
+  kLimitOverride = 8,      // the hard constraints conflicted: the position won (never expected)
 };
 
 struct LimiterInput {
@@ -48,6 +55,7 @@ struct LimiterInput {
   double dt = 0.01;       // time since the previous command, 0 < dt <= period
   double period = 0.01;   // command period T
   double meas_age = 0;    // age of q_meas (s)
+  double loop_delay = 0.03; // how far the measured state trails the command (s), see the window
   double speed_scale = 1; // scales the approach speed (not the hard limits), e.g. safe posture
 };
 
@@ -57,6 +65,9 @@ struct LimiterState {
 };
 
 using robot_model::braking_speed;  // the discrete braking bound (mimic/robot_model/motion_limits.hpp)
+
+// The measured window w (constraint 5) for this input.
+double window(const JointLimits& lim, const LimiterInput& in);
 
 // Computes the next command from state s (updated in place); returns LimitFlag bits.
 uint8_t limit_step(const JointLimits& lim, const LimiterInput& in, LimiterState& s);
