@@ -6,7 +6,7 @@
 #     --profile discovery-server
 #   a run summary and plot on the robot machine (writes $MIMIC_OUT): add --profile monitor
 #   the operator's e-stop actions (robot machine; the safety filter and the robot adapter start
-#     disabled, also after a restart, and keep a latched e-stop in $MIMIC_STATE across restarts):
+#     disabled, also after a restart, and keep a latched e-stop in the volume `state` across restarts):
 #     docker-compose --env-file robot.env run --rm estop safety_estop --set action=enable \
 #       --set 'confirm=[safety_filter,robot_adapter]'        (action=engage | reset | enable)
 # Every service: the machine's mimic image (MIMIC_IMAGE from its env file: mimic-operator or
@@ -27,7 +27,6 @@ x-mimic: &mimic
     MIMIC_HOST_IP: ${MIMIC_HOST_IP:?set MIMIC_HOST_IP to this machine's address on the robot link}
     MIMIC_PEERS: ${MIMIC_PEERS:-}
     MIMIC_DISCOVERY_SERVER: ${MIMIC_DISCOVERY_SERVER:-}
-    MIMIC_STATE_DIR: /var/lib/mimic/state
   volumes:
     - ./dds:/etc/mimic/dds:ro
     - ${MIMIC_OUT:-./out}:/var/lib/mimic/out
@@ -72,8 +71,9 @@ services:
     volumes: &robot-volumes
       - ./dds:/etc/mimic/dds:ro
       - ${MIMIC_OUT:-./out}:/var/lib/mimic/out
-      # the persisted e-stop latch of the safety filter and the robot adapter (docs/safety.md)
-      - ${MIMIC_STATE:-./state}:/var/lib/mimic/state
+      # the persisted e-stop latch of the safety filter and the robot adapter (docs/safety.md): a
+      # named volume, kept across restarts and `down` (not `down -v`), owned by the image's user
+      - state:/var/lib/mimic/state
     command: [safety_filter, --set, "robot=${MIMIC_ROBOT:-nao_v5}", --log-level, "${MIMIC_LOG_LEVEL:-info}"]
   robot_adapter:
     <<: *mimic
@@ -112,3 +112,6 @@ services:
     command: [mimic, monitor, --set, "robot=${MIMIC_ROBOT:-nao_v5}", --set, "duration_s=${MIMIC_MONITOR_SECONDS:-60}",
               --set, "idle_exit_s=${MIMIC_MONITOR_IDLE_EXIT_S:-0}",
               --set, "summary_json=/var/lib/mimic/out/summary.json", --set, "plot_png=/var/lib/mimic/out/trajectories.png"]
+
+volumes:
+  state: {}

@@ -34,9 +34,13 @@ ENV DEBIAN_FRONTEND=noninteractive \
     PATH=/opt/mimic/bin:$PATH \
     MIMIC_ROBOTS_DIR=/opt/mimic/share/mimic/robots
 RUN useradd --system --create-home --home-dir /var/lib/mimic mimic \
+ && install -d -o mimic -g mimic -m 0750 /var/lib/mimic/state \
  && mkdir -p /usr/share/assimp/models/BVH \
  && ln -s /opt/mimic/share/mimic/motion/01_01.bvh /usr/share/assimp/models/BVH/01_01.bvh
 WORKDIR /var/lib/mimic
+# the persisted e-stop latch (docs/safety.md); compose mounts a named volume here, initialised
+# from this directory (owner mimic)
+ENV MIMIC_STATE_DIR=/var/lib/mimic/state
 # DDS settings from the environment (docker/entrypoint.sh); every executable answers --help
 ENTRYPOINT ["/opt/mimic/bin/mimic-entrypoint"]
 CMD ["mimic", "--help"]

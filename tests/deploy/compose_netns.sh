@@ -88,7 +88,7 @@ cleanup() {
   set +e
   for side in op rb; do
     [ -S "$RUN/$side.sock" ] && compose "$side" --profile operator --profile replay --profile robot --profile monitor \
-      down --timeout 5 >/dev/null 2>&1
+      down --volumes --timeout 5 >/dev/null 2>&1
   done
   for p in "${pids[@]}"; do kill "$p" 2>/dev/null; done
   for p in "${pids[@]}"; do wait "$p" 2>/dev/null; done
@@ -186,9 +186,8 @@ site() {  # example, out, own ip, profile, out dir, extra lines...
 site deploy/operator.env.example "$WORK/op.env" 10.81.0.1 "$DDS_OP" "$OUT/op" \
   MIMIC_VIEWER_MODE=headless MIMIC_VIEWER_FULLSCREEN=false MIMIC_REPLAY_LOOP="$loop" MIMIC_REPLAY_END_FRAME="$frames" \
   MIMIC_VIEWER_STATS=/var/lib/mimic/out/viewer.json MIMIC_LOG_LEVEL=info
-mkdir -p "$OUT/rb/state"
 site deploy/robot.env.example "$WORK/rb.env" 10.81.0.2 "$DDS_RB" "$OUT/rb" \
-  MIMIC_STATE="$OUT/rb/state" MIMIC_CAMERA_HZ=10 MIMIC_MONITOR_SECONDS=$((SECONDS_OF_MOTION + 25)) MIMIC_MONITOR_IDLE_EXIT_S=4 MIMIC_LOG_LEVEL=info
+  MIMIC_CAMERA_HZ=10 MIMIC_MONITOR_SECONDS=$((SECONDS_OF_MOTION + 25)) MIMIC_MONITOR_IDLE_EXIT_S=4 MIMIC_LOG_LEVEL=info
 for side in op rb; do compose "$side" config -q; done
 
 # ---- bring it up: the robot side first (as a lab would), then the operator side ------------
@@ -220,7 +219,7 @@ compose rb --profile monitor logs --no-color monitor | sed 's/^/  /' | tail -30
 log "stopping both hosts"
 T_DOWN=$(date +%s.%N)
 for side in op rb; do
-  compose "$side" --profile operator --profile replay --profile robot --profile monitor --profile discovery-server down --timeout 5 2>&1 | sed 's/^/  /'
+  compose "$side" --profile operator --profile replay --profile robot --profile monitor --profile discovery-server down --volumes --timeout 5 2>&1 | sed 's/^/  /'
 done
 DOWN_SECONDS=$(awk -v a="$(date +%s.%N)" -v b="$T_DOWN" 'BEGIN{printf "%.1f", a-b}')
 left=$(podman ps -a -q --filter label=com.docker.compose.project=mimic-op; podman ps -a -q --filter label=com.docker.compose.project=mimic-rb)

@@ -94,10 +94,21 @@ class EstopTool {
   StepResult step(Context& ctx) {
     const bool engage = cfg_.action == "engage";
     if (!sent_) {
-      if (out_->wait_for_readers(1, std::chrono::milliseconds(50))) {
+      // Everyone who must confirm is running (its status or active health heard): it started before
+      // this message, so the message is not history to it, even if its reader matches only later.
+      if (status_ && !filter_up_ && status_->wait(std::chrono::milliseconds(20))) filter_up_ = !status_->take_all().empty();
+      if (health_ && !adapter_up_ && health_->wait(std::chrono::milliseconds(20))) {
+        for (const auto& h : health_->take_all()) {
+          adapter_up_ = adapter_up_ || (h.node_name() == "robot_adapter" && h.state() == msg::LIFECYCLE_ACTIVE);
+        }
+      }
+      const bool up = (!status_ || filter_up_) && (!health_ || adapter_up_);
+      if (up && out_->wait_for_readers(1, std::chrono::milliseconds(20))) {
         send();
       } else if (mono_now_ns() > deadline_) {
-        throw std::runtime_error("no reader of safety/estop appeared within " + std::to_string(cfg_.wait_s) + " s");
+        throw std::runtime_error(fmt::format("not sent within {:g} s: {}", cfg_.wait_s,
+                                             !up ? "not every process in 'confirm' is running"
+                                                 : "no reader of safety/estop appeared"));
       }
       return StepResult::kContinue;
     }
@@ -165,6 +176,7 @@ class EstopTool {
   int64_t deadline_ = 0, next_resend_ = 0, sent_wall_ns_ = 0;
   bool sent_ = false;
   bool filter_ok_ = true, adapter_ok_ = true;  // false while that confirmation is still needed
+  bool filter_up_ = false, adapter_up_ = false;  // heard from (before a reset / an enable is sent)
   bool confirmed_ = false;
 };
 
