@@ -670,8 +670,12 @@ namespace {
 
 // A smooth motion well inside every limit (around mid-range, 20 % of the range, 0.72 Hz), at
 // 120 Hz, is passed through: no intervention.
-void smooth_motion_is_not_limited(SafetyFilterConfig cfg) {
+// A smooth feasible motion (peaks at 3.8 rad/s on HeadYaw) passes without intervention. With the
+// overshoot bound on (the default), its only intervention is the braking that bound asks for
+// near each turning point (goal_braked: v^2 / (2 a_max) - goal_overshoot_rad of lag at speed v).
+void smooth_motion_is_not_limited(SafetyFilterConfig cfg, bool bound) {
   cfg.ramp.enabled = false;
+  if (!bound) cfg.limits.goal_overshoot_rad = 10;  // no bound on the overshoot
   Sim sim(cfg);
   sim.start();
   auto frame = [&](int k) {
@@ -696,6 +700,13 @@ void smooth_motion_is_not_limited(SafetyFilterConfig cfg) {
     sim.advance(8'333'333);
   }
   for (size_t i = 0; i < kKindCount; ++i) {
+    const Kind kind = static_cast<Kind>(i);
+    if (bound && kind == Kind::goal_braked) {
+      EXPECT_GT(sim.sut->counters()[i] - before[i], 0u) << "the bound brakes near the turning points";
+      continue;
+    }
+    // ... and catching up after it, at the velocity and acceleration limits
+    if (bound && (kind == Kind::clip_velocity || kind == Kind::clip_acceleration)) continue;
     EXPECT_EQ(sim.sut->counters()[i] - before[i], 0u) << kind_name(static_cast<Kind>(i)) << ": " << first;
   }
 }
@@ -704,13 +715,15 @@ TEST(SafetyFilterTest, ASmoothFeasibleMotionPassesWithoutInterventionLimitsOnly)
   SafetyFilterConfig cfg;
   cfg.kalman.enabled = false;
   cfg.moving_average.enabled = false;
-  smooth_motion_is_not_limited(cfg);
+  smooth_motion_is_not_limited(cfg, false);
+  smooth_motion_is_not_limited(cfg, true);
 }
 
 TEST(SafetyFilterTest, ASmoothFeasibleMotionPassesWithoutInterventionFullChain) {
   SafetyFilterConfig cfg;
   cfg.moving_average.input_rate_hz = 120;
-  smooth_motion_is_not_limited(cfg);
+  smooth_motion_is_not_limited(cfg, false);
+  smooth_motion_is_not_limited(cfg, true);
 }
 
 }  // namespace

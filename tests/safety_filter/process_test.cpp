@@ -497,14 +497,20 @@ TEST(SafetyFilterProcessTest, ActivationBlendsFromTheMeasuredStateWithoutAJump) 
   const auto cmds = rig.commands_since(from);
   ASSERT_GT(cmds.size(), 100u);
   const double vmax = rig.profile.joints()[hy].velocity_radps;
-  double biggest_step = 0;
+  // speeds over the commands' own stamps (each the time of the step that computed it; a late step
+  // on a loaded machine moves further, over a longer interval)
+  double biggest_step = 0, fastest = 0;
   for (size_t k = 1; k < cmds.size(); ++k) {
-    biggest_step = std::max(biggest_step, std::fabs(cmds[k].cmd.positions()[hy] - cmds[k - 1].cmd.positions()[hy]));
+    const double step = std::fabs(cmds[k].cmd.positions()[hy] - cmds[k - 1].cmd.positions()[hy]);
+    const double dt = static_cast<double>(cmds[k].cmd.header().publish_stamp_ns() -
+                                          cmds[k - 1].cmd.header().publish_stamp_ns()) * 1e-9;
+    biggest_step = std::max(biggest_step, step);
+    if (dt > 1e-4) fastest = std::max(fastest, step / dt);
   }
-  std::printf("[activation] largest step between consecutive commands: %.4f rad (v_max*T = %.4f)\n", biggest_step,
-              vmax * 0.01);
-  EXPECT_LE(biggest_step, vmax * 0.02 + 1e-9) << "no jump: never more than the robot can move in two periods";
-  EXPECT_LT(biggest_step, 0.05) << "a 1 s blend of 1.5 rad moves at most ~0.023 rad per 10 ms";
+  std::printf("[activation] largest step between consecutive commands: %.4f rad, fastest %.2f rad/s (v_max %.2f)\n",
+              biggest_step, fastest, vmax);
+  EXPECT_LE(biggest_step, vmax * 0.03 + 1e-9) << "no jump: never more than the robot can move in three periods";
+  EXPECT_LT(fastest, 1.1 * 2.25) << "a 1 s smoothstep blend of 1.5 rad peaks at 2.25 rad/s";
   EXPECT_NEAR(cmds.back().cmd.positions()[hy], 1.5, 1e-3);
   expect_clean_sigterm(sut);
 }

@@ -195,5 +195,93 @@ TEST(SafetyFilterPropertyTest, RandomStreamsOnTheHeadAndBimanualProfilesStayWith
   EXPECT_EQ(stats.cases, 400u / kDivisor);
 }
 
+// No overshoot on fast goal reversals (docs/safety.md, stage 6, constraint 6): targets that move
+// at up to v_max and reverse abruptly (triangle waves with random early reversals), on several
+// joints, through random chain configurations. While following (not ramping), once a command is
+// inside the range of the targets of the last 2 x goal_window_s (widened by goal_overshoot_rad) and
+// can stop inside it, no later command leaves it. Without the bound the follower overshot such reversals by up to ~0.35 rad.
+TEST(SafetyFilterPropertyTest, ReversingGoalsAreNeverOvershotByMoreThanTheTolerance) {
+  const char* const kJoints[] = {"HeadYaw", "HeadPitch", "LShoulderPitch", "RShoulderRoll", "LElbowRoll", "RElbowYaw"};
+  double worst = 0;  // largest excess beyond the range, rad
+  size_t checked = 0, streams = 0;
+  for (uint64_t seed = 30001; seed <= 30000 + 300 / kDivisor; ++seed) {
+    std::mt19937_64 rng(seed);
+    std::uniform_real_distribution<double> u(0, 1);
+    SafetyFilterConfig cfg;
+    cfg.kalman.enabled = u(rng) < 0.7;
+    cfg.moving_average.enabled = u(rng) < 0.7;
+    cfg.moving_average.input_rate_hz = u(rng) < 0.5 ? 30 : 120;
+    cfg.ramp.ramp_time_s = 0.2;
+    cfg.jump.joint_enabled = cfg.jump.cartesian_enabled = false;  // fast reversals are not jumps here
+    Sim sim(cfg);
+    sim.start();
+    const auto& lim = sim.sut->limits();
+    const double tol = cfg.limits.goal_overshoot_rad;
+    // the test's range: targets of twice the filter's window (a turning point stays in it long after
+    // the command has come back; the filter's own range may shrink under a command that is braking)
+    const int64_t window = static_cast<int64_t>(2 * cfg.limits.goal_window_s * 1e9);
+    std::vector<size_t> idx;
+    for (const char* j : kJoints) idx.push_back(sim.index(j));
+    std::vector<std::deque<std::pair<int64_t, double>>> recent(idx.size());
+    std::vector<char> inside(idx.size(), 0);
+    sim.on_command = [&](const Command& c) {
+      if (sim.sut->mode() != Mode::following || sim.sut->ramping(sim.now)) {
+        std::fill(inside.begin(), inside.end(), 0);
+        return;
+      }
+      for (size_t k = 0; k < idx.size(); ++k) {
+        if (recent[k].empty()) continue;
+        double lo = 1e300, hi = -1e300;
+        for (const auto& [t, q] : recent[k]) lo = std::min(lo, q), hi = std::max(hi, q);
+        const double q = c.positions[idx[k]];
+        const double excess = std::max({0.0, q - (hi + tol), (lo - tol) - q});
+        if (inside[k]) {
+          EXPECT_LE(excess, 1e-9) << "seed " << seed << " " << kJoints[k] << " q " << q << " range [" << lo << ", "
+                                  << hi << "] at " << sim.now;
+          worst = std::max(worst, excess);
+          ++checked;
+        }
+        // checked from a state that can stop inside (v^2 / (2 a_max) to the edge ahead): a ramp (or a
+        // mode change) may hand over a command moving faster than that; it then brakes at a_max
+        const double v = c.velocities[idx[k]], a = lim[idx[k]].a_max;
+        const double room = v > 0 ? hi + tol - q : q - (lo - tol);
+        if (excess <= 1e-9 && v * v / (2 * a) <= room + 1e-9) inside[k] = 1;
+      }
+    };
+    auto q = sim.robot.q;
+    std::vector<double> dir(idx.size()), speed(idx.size()), centre(idx.size()), amp(idx.size());
+    for (size_t k = 0; k < idx.size(); ++k) {
+      const auto& l = lim[idx[k]];
+      dir[k] = u(rng) < 0.5 ? -1 : 1;
+      speed[k] = l.v_max * (0.3 + 0.7 * u(rng));
+      centre[k] = 0.5 * (l.lower + l.upper);
+      amp[k] = 0.5 * (l.upper - l.lower) * (0.2 + 0.7 * u(rng));
+      q[idx[k]] = centre[k];
+    }
+    const double dt_s = 1.0 / cfg.moving_average.input_rate_hz;
+    for (int n = 0; n < static_cast<int>(3.0 / dt_s); ++n) {
+      for (size_t k = 0; k < idx.size(); ++k) {
+        double& x = q[idx[k]];
+        x += dir[k] * speed[k] * dt_s;
+        if (x > centre[k] + amp[k] || x < centre[k] - amp[k] || u(rng) < 0.05) dir[k] = -dir[k];  // reversals
+        x = std::clamp(x, centre[k] - amp[k], centre[k] + amp[k]);
+        recent[k].emplace_back(sim.now, std::clamp(x, lim[idx[k]].lower, lim[idx[k]].upper));
+        while (!recent[k].empty() && recent[k].front().first < sim.now - window && recent[k].size() > 1) {
+          recent[k].pop_front();
+        }
+      }
+      sim.target_and_command(q);
+      if (HasFailure()) return;
+      sim.advance(static_cast<int64_t>(dt_s * 1e9));
+    }
+    ++streams;
+  }
+  std::printf("[property] reversing goals: %zu streams, %zu commands checked per joint; largest overshoot beyond "
+              "the recent targets' range + %.3f rad: %.2e rad\n",
+              streams, checked, SafetyFilterConfig{}.limits.goal_overshoot_rad, worst);
+  EXPECT_EQ(streams, 300u / kDivisor);
+  EXPECT_GT(checked, 1000u);
+}
+
 }  // namespace
 }  // namespace mimic::safety_filter

@@ -4,6 +4,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <deque>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -93,6 +95,7 @@ class Sim {
       check(*c);
       latest = c->positions;
       ++commands;
+      if (on_command) on_command(*c);
     }
     return c;
   }
@@ -103,6 +106,7 @@ class Sim {
     return sut->on_target({profile_.id(), tn, tq, none, conf, persons, stamp == 0 ? now : stamp, target_mode}, now);
   }
   uint8_t target_mode = 0;  // JointTarget.mode of the targets sent (MODE_*)
+  std::function<void(const Command&)> on_command;  // called with every command, after the checks
   // A full-vector target followed by the command it triggers.
   Verdict target_and_command(const std::vector<double>& tq, double conf = 1.0, uint32_t persons = 1) {
     const Verdict v = target(names, tq, conf, persons);
@@ -158,7 +162,7 @@ class Sim {
       EXPECT_LE(std::fabs(q - meas[i]), w_max + stop + kEps)
           << names[i] << " measured " << meas[i] << " age " << meas_age;
       worst_window = std::max(worst_window, (std::fabs(q - meas[i]) - std::min(std::fabs(q - meas[i]), w_max)) / stop);
-      if (strict_dynamics && !prev_.empty() && !estop && !prev_estop_ && dt > 0 && dt <= T + 1e-12) {
+      if (strict_dynamics && !prev_.empty() && !estop && !prev_estop_ && dt > 0 && dt <= 3 * T + 1e-12) {
         const double vel = (q - prev_[i]) / dt;
         EXPECT_LE(std::fabs(vel), l.v_max + kEps / dt) << names[i] << " at " << now;
         EXPECT_LE(std::fabs(vel - prev_v_[i]), l.a_max * dt + 1e-7)

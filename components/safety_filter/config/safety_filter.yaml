@@ -46,6 +46,8 @@ limits:  # hard limits relative to the measured state (always on)
   acceleration_scale: 1  # fraction of the profile's acceleration limits allowed
   position_margin_rad: 0  # keep commands this far inside the URDF position limits
   loop_delay_s: 0.03  # how far the measured state trails the command (command -> robot cycle -> servo -> joint_state): the measured window grows by |v_meas| times this
+  goal_overshoot_rad: 0.02  # while following, a command goes at most this far beyond the range of the targets of the last goal_window_s (no overshoot on reversals: it brakes in time, at a_max)
+  goal_window_s: 0.5  # how far back the targets that bound a command's overshoot reach
 watchdog:  # stale-input watchdog
   hold_after_s: 0.2  # no fresh joint_target for this long: stop and hold
   safe_after_s: 2  # no fresh joint_target for this long: move to the safe posture (0 = never)

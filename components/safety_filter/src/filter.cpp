@@ -32,6 +32,7 @@ const char* kind_name(Kind k) {
     case Kind::clip_acceleration: return "clip_acceleration";
     case Kind::limit_override: return "limit_override";
     case Kind::step_reengaged: return "step_reengaged";
+    case Kind::goal_braked: return "goal_braked";
     case Kind::stale_hold: return "stale_hold";
     case Kind::safe_posture: return "safe_posture";
     case Kind::deadman: return "deadman";
@@ -184,6 +185,10 @@ Expected<std::unique_ptr<SafetyFilter>> SafetyFilter::create(const robot_model::
   f->upd_mono_.assign(n, 0);
   f->upd_src_.assign(n, 0);
   f->targeted_.assign(n, 0);
+  f->goal_val_.assign(n * kGoalRing, 0.0);
+  f->goal_t_.assign(n * kGoalRing, 0);
+  f->goal_head_.assign(n, 0);
+  f->goal_count_.assign(n, 0);
   f->goal_q_.assign(n, 0.0);
   f->seen_.assign(n, 0);
   f->q_meas_.assign(n, 0.0);
@@ -231,7 +236,29 @@ void SafetyFilter::reject(Kind k, Verdict v, std::string why, int64_t now_ns) {
   reject_reason_ = std::move(why);
 }
 
+void SafetyFilter::push_goal(size_t i, double q, int64_t now) {
+  const size_t slot = i * kGoalRing + goal_head_[i];
+  goal_val_[slot] = q;
+  goal_t_[slot] = now;
+  goal_head_[i] = (goal_head_[i] + 1) % kGoalRing;
+  goal_count_[i] = std::min(goal_count_[i] + 1, kGoalRing);
+}
+
+bool SafetyFilter::goal_range(size_t i, int64_t now, double& lo, double& hi) const {
+  const int64_t since = now - ns(cfg_.limits.goal_window_s);
+  lo = 1e300;
+  hi = -1e300;
+  for (size_t k = 0; k < goal_count_[i]; ++k) {
+    const size_t slot = i * kGoalRing + (goal_head_[i] + kGoalRing - 1 - k) % kGoalRing;  // newest first
+    if (goal_t_[slot] < since && k > 0) break;  // the newest one always counts
+    lo = std::min(lo, goal_val_[slot]);
+    hi = std::max(hi, goal_val_[slot]);
+  }
+  return goal_count_[i] > 0;
+}
+
 void SafetyFilter::reset_pipeline() {
+  std::fill(goal_count_.begin(), goal_count_.end(), 0);
   ma_.reset_all();
   for (auto& k : kf_) k.clear();
   std::fill(targeted_.begin(), targeted_.end(), 0);
@@ -391,6 +418,7 @@ Verdict SafetyFilter::on_target(const TargetView& t, int64_t now) {
     if (upd_mono_[i] != 0 && now - upd_mono_[i] > hold_ns_) {  // this joint's stream was stale
       ma_.reset(i);
       kf_[i].clear();
+      goal_count_[i] = 0;
       upd_mono_[i] = 0;
       upd_src_[i] = 0;
     }
@@ -426,6 +454,7 @@ Verdict SafetyFilter::on_target(const TargetView& t, int64_t now) {
       a_out_[i] = 0;
     }
     upd_mono_[i] = now;
+    push_goal(i, std::clamp(t.positions[k], limits_[i].lower, limits_[i].upper), now);
     upd_src_[i] = t.source_stamp_ns;
     targeted_[i] = 1;
   }
@@ -557,7 +586,10 @@ const Command* SafetyFilter::command(int64_t now) {
       code_ = compute_code(now);
       return &cmd_;
     }
-    dt = std::min(static_cast<double>(now - last_cmd_ns_) * 1e-9, period_s_);
+    // the real elapsed time (the commands' stamps are their steps' times, so a late step may move
+    // further, the finite differences stay within the limits), up to 3 periods: a stall longer
+    // than that shows as a slow-down, not a lurch
+    dt = std::min(static_cast<double>(now - last_cmd_ns_) * 1e-9, 3 * period_s_);
   }
 
   if (mode_ == Mode::estop) {
@@ -619,6 +651,18 @@ const Command* SafetyFilter::command(int64_t now) {
         p = ls_[i].q;  // holding: stop as fast as the acceleration limit allows
         v = 0;
       }
+      in.goal_lo = -1e300;
+      in.goal_hi = 1e300;
+      if (following && targeted_[i] && goal_range(i, now, in.goal_lo, in.goal_hi)) {
+        in.goal_tol = cfg_.limits.goal_overshoot_rad;
+        if (ramp) {  // the blend starts at the measured state: its path is in the range too
+          in.goal_lo = std::min(in.goal_lo, ramp_from_[i]);
+          in.goal_hi = std::max(in.goal_hi, ramp_from_[i]);
+        }
+      } else {
+        in.goal_lo = -1e300;
+        in.goal_hi = 1e300;
+      }
       in.p_des = p;
       in.v_des = v;
       in.q_meas = q_meas_[i];
@@ -629,6 +673,7 @@ const Command* SafetyFilter::command(int64_t now) {
         flags_all |= f;
       }
       if (f & kLimitOverride) flags_all |= kLimitOverride;
+      if (f & kLimitGoal) flags_all |= kLimitGoal;
       cmd_.positions[i] = ls_[i].q;
       cmd_.velocities[i] = ls_[i].v;
     }
@@ -637,12 +682,14 @@ const Command* SafetyFilter::command(int64_t now) {
     if (flags_all & kLimitVelocity) count(Kind::clip_velocity);
     if (flags_all & kLimitAcceleration) count(Kind::clip_acceleration);
     if (flags_all & kLimitOverride) count(Kind::limit_override);
-    if ((flags_all & (kLimitPosition | kLimitVelocity | kLimitAcceleration)) != 0 && first_limited < n_) {
+    if (flags_all & kLimitGoal) count(Kind::goal_braked);
+    if ((flags_all & (kLimitPosition | kLimitVelocity | kLimitAcceleration | kLimitGoal)) != 0 && first_limited < n_) {
       last_limit_ns_ = now;
-      limit_reason_ = fmt::format("{} {} limited", names_[first_limited],
-                                  (flags_all & kLimitPosition)   ? "position"
-                                  : (flags_all & kLimitVelocity) ? "velocity"
-                                                                 : "acceleration");
+      limit_reason_ = fmt::format("{} {}", names_[first_limited],
+                                  (flags_all & kLimitPosition)       ? "position limited"
+                                  : (flags_all & kLimitVelocity)     ? "velocity limited"
+                                  : (flags_all & kLimitAcceleration) ? "acceleration limited"
+                                                                     : "braked not to overshoot the recent targets");
     }
   }
   // Never publish a non-finite value (cannot happen; a fault if it does): hold the measured state.

@@ -85,12 +85,27 @@ uint8_t limit_step(const JointLimits& lim, const LimiterInput& in, LimiterState&
       v.hi = hi;
     }
   }
+  // 6. the goal range, soft, below 5: brake in time to stop within goal_tol of the recent targets' range
+  if (!override_ && in.goal_hi >= in.goal_lo && in.goal_hi < 1e299) {
+    const double g_hi = toward(in.goal_hi + in.goal_tol - s.q);
+    const double g_lo = -toward(s.q - (in.goal_lo - in.goal_tol));
+    const double before = std::clamp(v_target, v.lo, v.hi);
+    if (g_hi < v.lo) {
+      v.hi = v.lo;
+    } else if (g_lo > v.hi) {
+      v.lo = v.hi;
+    } else {
+      v.lo = std::max(v.lo, g_lo);
+      v.hi = std::min(v.hi, g_hi);
+    }
+    if (std::fabs(std::clamp(v_target, v.lo, v.hi) - before) > 1e-12) flags |= kLimitGoal;
+  }
   if (override_) flags |= kLimitOverride;
   const double v_new = std::clamp(v_target, v.lo, v.hi);
   double q_new = s.q + v_new * dt;
   q_new = std::clamp(q_new, lim.lower, lim.upper);  // rounding
 
-  if (std::fabs(q_new - in.p_des) > 1e-9 || shaped) {
+  if ((std::fabs(q_new - in.p_des) > 1e-9 || shaped) && !(flags & kLimitGoal)) {
     const double e_des = in.p_des - s.q;
     const bool pos = in.p_des < lim.lower - 1e-9 || in.p_des > lim.upper + 1e-9;
     const bool vel = std::fabs(e_des) > vmax * dt + 1e-9 || windowed;

@@ -92,6 +92,8 @@ struct LimitsConfig {
   double acceleration_scale = 1.0;
   double position_margin_rad = 0.0;
   double loop_delay_s = 0.03;
+  double goal_overshoot_rad = 0.02;
+  double goal_window_s = 0.5;
   template <class V>
   void visit(V& v) {
     v("velocity_scale", velocity_scale, "fraction of the profile's velocity limits allowed", config::Range{0.01, 1});
@@ -102,6 +104,11 @@ struct LimitsConfig {
     v("loop_delay_s", loop_delay_s,
       "how far the measured state trails the command (command -> robot cycle -> servo -> joint_state): the "
       "measured window grows by |v_meas| times this", config::Range{0, 1});
+    v("goal_overshoot_rad", goal_overshoot_rad,
+      "while following, a command goes at most this far beyond the range of the targets of the last goal_window_s "
+      "(no overshoot on reversals: it brakes in time, at a_max)", config::Range{0, 10});
+    v("goal_window_s", goal_window_s, "how far back the targets that bound a command's overshoot reach",
+      config::Range{0.05, 10});
   }
 };
 

@@ -57,6 +57,7 @@ enum class Kind : uint8_t {
   clip_acceleration,        // ... by the acceleration limit (or braking before a limit)
   limit_override,           // the hard limits conflicted: the position won (never expected)
   step_reengaged,           // a rejected jump that lasted (jump.settle_frames): accepted through the ramp
+  goal_braked,              // braked so as not to overshoot the recent targets (limits.goal_overshoot_rad)
   stale_hold,               // targets stale: holding
   safe_posture,             // targets stale longer: moving to the safe posture
   deadman,                  // deadman released (or its gamepad went silent)
@@ -231,6 +232,13 @@ class SafetyFilter {
   std::vector<double> p_out_, v_out_, a_out_;  // chain output per joint (estimate at update time)
   std::vector<int64_t> upd_mono_, upd_src_;    // when each joint was last updated
   std::vector<char> targeted_;
+  // recent accepted targets per joint (ring of kGoalRing): their range bounds the overshoot
+  static constexpr size_t kGoalRing = 256;
+  std::vector<double> goal_val_;   // n_ * kGoalRing
+  std::vector<int64_t> goal_t_;    // n_ * kGoalRing
+  std::vector<size_t> goal_head_, goal_count_;
+  void push_goal(size_t i, double q, int64_t now_ns);
+  bool goal_range(size_t i, int64_t now_ns, double& lo, double& hi) const;
   std::vector<double> goal_q_;                 // joints not targeted keep this
   int64_t last_target_ns_ = 0;                 // last accepted target (monotonic)
   int64_t newest_source_stamp_ = 0;

@@ -20,6 +20,11 @@
 //                    distance it needs to stop, v_rel^2 / (2 a_max), and never jumps. A stuck robot
 //                    (v_meas = 0) is never run ahead of by more than w = v_max (T + age) when the
 //                    command starts at rest inside the window.
+//   6. goal range:   goal_lo - goal_tol <= q <= goal_hi + goal_tol (the range of the recent targets):
+//                    approached no faster than the command can stop at its edge (fixed: a goal that
+//                    reverses leaves its turning point as the edge), so a reversing goal is not
+//                    overshot by more than goal_tol; the price is lag behind a fast goal,
+//                    v^2 / (2 a_max) - goal_tol. Soft like 5, and below it.
 // Constraints 1-4 are consistent along any trajectory that obeyed them; if they ever conflict (an
 // "override", never expected) the position wins.
 // The desired velocity moves with the goal and closes the remaining gap e = p_des - (q_p + v_des dt)
@@ -45,6 +50,7 @@ enum LimitFlag : uint8_t {
   kLimitVelocity = 2,      // velocity (or the measured window) changed the command
   kLimitAcceleration = 4,  // acceleration or braking changed the command
   kLimitOverride = 8,      // the hard constraints conflicted: the position won (never expected)
+  kLimitGoal = 16,         // braked so as not to overshoot the recent targets' range (constraint 6)
 };
 
 struct LimiterInput {
@@ -52,10 +58,13 @@ struct LimiterInput {
   double v_des = 0;       // desired velocity (0 for a stationary goal)
   double q_meas = 0;      // measured position
   double v_meas = 0;      // measured velocity (0 if unknown)
-  double dt = 0.01;       // time since the previous command, 0 < dt <= period
+  double dt = 0.01;       // time since the previous command, 0 < dt <= 3 periods
   double period = 0.01;   // command period T
   double meas_age = 0;    // age of q_meas (s)
   double loop_delay = 0.03; // how far the measured state trails the command (s), see the window
+  double goal_lo = -1e300;  // the range the command may not leave by more than goal_tol (constraint 6;
+  double goal_hi = 1e300;   //   the recent targets while following; unbounded otherwise)
+  double goal_tol = 0;
   double speed_scale = 1; // scales the approach speed (not the hard limits), e.g. safe posture
 };
 
