@@ -28,8 +28,10 @@
 #
 # Success: both compose projects come up; the robot (in its namespace) receives joint commands
 # made from the replayed motion in the other namespace and its joints move; 0 limit violations;
-# the operator's viewer presents frames of the robot's camera; everything it started is gone
-# afterwards (containers, podman services, namespaces, veth). Needs root. Writes a summary to
+# the operator's viewer presents frames of the robot's camera; an e-stop engaged before `kill -9` of
+# the safety filter and the robot adapter holds after the restart policy brought them back, and the
+# robot moves again only after a reset and an enable; everything it started is gone afterwards
+# (containers, volumes, podman services, namespaces, veth). Needs root. Writes a summary to
 # out/deploy/result.json with build time and image sizes.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
@@ -186,7 +188,7 @@ site() {  # example, out, own ip, profile, out dir, extra lines...
 site deploy/operator.env.example "$WORK/op.env" 10.81.0.1 "$DDS_OP" "$OUT/op" \
   MIMIC_VIEWER_MODE=headless MIMIC_VIEWER_FULLSCREEN=false MIMIC_REPLAY_LOOP="$loop" MIMIC_REPLAY_END_FRAME="$frames" \
   MIMIC_VIEWER_STATS=/var/lib/mimic/out/viewer.json MIMIC_LOG_LEVEL=info
-site deploy/robot.env.example "$WORK/rb.env" 10.81.0.2 "$DDS_RB" "$OUT/rb" \
+site deploy/robot.env.example "$WORK/rb.env" 10.81.0.2 "$DDS_RB" "$OUT/rb" MIMIC_RESTART=unless-stopped \
   MIMIC_CAMERA_HZ=10 MIMIC_MONITOR_SECONDS=$((SECONDS_OF_MOTION + 25)) MIMIC_MONITOR_IDLE_EXIT_S=4 MIMIC_LOG_LEVEL=info
 for side in op rb; do compose "$side" config -q; done
 
@@ -216,6 +218,56 @@ for side in op rb; do
   compose "$side" --profile operator --profile replay --profile robot --profile monitor logs --no-color >"$OUT/compose-$side.log" 2>&1 || true
 done
 compose rb --profile monitor logs --no-color monitor | sed 's/^/  /' | tail -30
+# ---- an e-stop that nothing forgets (docs/safety.md): with the motion looping, engage; kill -9 the
+# safety filter and the robot adapter; `restart: unless-stopped` brings them back, latched from their
+# state volume (the engage's writer is gone); nothing moves until a reset AND an enable ----------
+estop_tool() {  # ACTION
+  compose rb --profile tools run --rm -T estop safety_estop --set action="$1" --set source=deploy_test \
+    --set 'confirm=[safety_filter,robot_adapter]' --set wait_s=90 >>"$OUT/estop.log" 2>&1
+}
+observe() {  # NAME SECONDS: a short monitor run -> "<largest joint motion, rad> <highest safety code>"
+  compose rb --profile monitor run --rm -T monitor mimic monitor --set robot=nao_v5 --set duration_s="$2" \
+    --set summary_json="/var/lib/mimic/out/$1.json" >>"$OUT/estop.log" 2>&1 || true
+  python3 -c 'import json, sys
+try:
+    s = json.load(open(sys.argv[1])); m = s.get("robot_motion_rad", {})
+    print("%.4f %d" % (max(m.values()) if m else -1, s.get("safety_max_code", -1)))
+except (OSError, ValueError):
+    print("-1 -1")' "$OUT/rb/$1.json"
+}
+pid_of() { podman inspect --format '{{.State.Pid}}' "$1" 2>/dev/null || echo 0; }
+ESTOP_FAIL="" SF=mimic-rb_safety_filter_1 RA=mimic-rb_robot_adapter_1 LOOP=mimic-op-replay-loop
+log "e-stop across restarts: motion looping, engage, kill -9 $SF and $RA"
+compose op --profile replay run -d --rm --name "$LOOP" replay mimic_replay --set destination_address=127.0.0.1 \
+  --set destination_port=9763 --set loop=true >>"$OUT/estop.log" 2>&1 || ESTOP_FAIL+="no looping replay; "
+estop_tool engage || ESTOP_FAIL+="engage not confirmed; "
+p_sf=$(pid_of $SF) p_ra=$(pid_of $RA)
+T_KILL=$(date +%s.%N)
+kill -9 "$p_sf" "$p_ra" 2>/dev/null || ESTOP_FAIL+="could not kill the safety filter / robot adapter; "
+restarted=0
+for _ in $(seq 600); do
+  n_sf=$(pid_of $SF) n_ra=$(pid_of $RA)
+  if [ "$n_sf" != 0 ] && [ "$n_sf" != "$p_sf" ] && [ "$n_ra" != 0 ] && [ "$n_ra" != "$p_ra" ]; then restarted=1; break; fi
+  sleep 0.1
+done
+RESTART_S=$(awk -v a="$(date +%s.%N)" -v b="$T_KILL" 'BEGIN{printf "%.1f", a-b}')
+[ "$restarted" = 1 ] || ESTOP_FAIL+="not restarted within 60 s; "
+log "restarted by the restart policy after ${RESTART_S} s; watching 5 s (latched: nothing may move)"
+read -r M_LATCHED C_LATCHED <<<"$(observe estop_latched 5)"
+estop_tool reset || ESTOP_FAIL+="reset not confirmed; "
+read -r M_RESET C_RESET <<<"$(observe estop_reset 3)"
+estop_tool enable || ESTOP_FAIL+="enable not confirmed; "
+read -r M_ENABLED C_ENABLED <<<"$(observe estop_enabled 6)"
+podman rm -f "$LOOP" >/dev/null 2>&1 || true
+log "e-stop across restarts: motion latched ${M_LATCHED} rad (code ${C_LATCHED}), after reset ${M_RESET} rad (code ${C_RESET}), after enable ${M_ENABLED} rad"
+awk -v m="$M_LATCHED" 'BEGIN{exit !(m >= 0 && m < 0.01)}' || ESTOP_FAIL+="the robot moved ${M_LATCHED} rad while latched after the restart; "
+[ "$C_LATCHED" = 6 ] || ESTOP_FAIL+="the restarted safety filter did not report ESTOPPED (code ${C_LATCHED}); "
+awk -v m="$M_RESET" 'BEGIN{exit !(m >= 0 && m < 0.01)}' || ESTOP_FAIL+="the robot moved ${M_RESET} rad after a reset without an enable; "
+awk -v m="$M_ENABLED" 'BEGIN{exit !(m > 0.2)}' || ESTOP_FAIL+="the robot did not move after reset + enable (${M_ENABLED} rad); "
+for side in op rb; do
+  compose "$side" --profile operator --profile replay --profile robot --profile monitor logs --no-color >"$OUT/compose-$side-estop.log" 2>&1 || true
+done
+
 log "stopping both hosts"
 T_DOWN=$(date +%s.%N)
 for side in op rb; do
@@ -225,6 +277,7 @@ DOWN_SECONDS=$(awk -v a="$(date +%s.%N)" -v b="$T_DOWN" 'BEGIN{printf "%.1f", a-
 left=$(podman ps -a -q --filter label=com.docker.compose.project=mimic-op; podman ps -a -q --filter label=com.docker.compose.project=mimic-rb)
 
 # ---- verdict -------------------------------------------------------------------------------
+ESTOP_FAIL="$ESTOP_FAIL" ESTOP_FIG="restart_s=$RESTART_S latched_rad=$M_LATCHED latched_code=$C_LATCHED reset_rad=$M_RESET reset_code=$C_RESET enabled_rad=$M_ENABLED" \
 STAGE_SECONDS=$STAGE_SECONDS FROM_BUILD="$FROM_BUILD" python3 - "$OUT" "$BUILD_SECONDS" "$BASE_SECONDS" "$OP_MB" "$RB_MB" "$FULL_MB" "$BASE_MB" "$RUN_SECONDS" "$DOWN_SECONDS" \
   "$DDS_OP" "$DDS_RB" "${left:-}" <<'PY'
 import json, os, sys
@@ -252,13 +305,15 @@ viewer = load(os.path.join(out, "op", "viewer.json"))
 frames = viewer.get("frames_decoded", 0)
 if frames < 10: fails.append(f"the operator's viewer decoded {frames} camera frames from the robot host (< 10)")
 if left.strip(): fails.append("containers left after down: " + left.replace("\n", " "))
+if os.environ.get("ESTOP_FAIL"): fails.append("e-stop across restarts: " + os.environ["ESTOP_FAIL"].strip())
+estop = dict(kv.split("=", 1) for kv in os.environ.get("ESTOP_FIG", "").split())
 result = {"passed": not fails, "failures": fails, "dds_operator": dds_op, "dds_robot": dds_rb,
           "base_image_seconds": int(base_s), "build_seconds": int(build_s),
           "stage_seconds": int(os.environ["STAGE_SECONDS"]), "built_from": os.environ["FROM_BUILD"] or "Dockerfile build stage",
           "image_mb": {"operator": int(op_mb), "robot": int(rb_mb), **({"full": int(full_mb)} if int(full_mb) else {})},
           "base_image_mb": int(base_mb), "run_seconds": int(run_s), "down_seconds": float(down_s),
           "body_samples_at_robot": body, "joint_commands": cmds, "joint_states": states, "violations": viol,
-          "max_joint_motion_rad": round(moved, 3),
+          "max_joint_motion_rad": round(moved, 3), "estop_across_restarts": estop,
           "viewer_frames": frames, "viewer_latency_ms": viewer.get("latency_ms", {}), "stages": s.get("stages", [])}
 with open(os.path.join(out, "result.json"), "w") as f: json.dump(result, f, indent=2)
 print(json.dumps({k: result[k] for k in result if k != "stages"}, indent=2))
