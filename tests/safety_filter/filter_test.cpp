@@ -289,10 +289,7 @@ TEST(SafetyFilterTest, ASpikeIsRejectedAndFollowingContinues) {
   sim.start();
   const size_t hy = sim.index("HeadYaw");
   auto q = sim.robot.q;
-  for (int k = 0; k < 60; ++k) {
-    sim.target_and_command(q);
-    sim.advance(33 * kMs);
-  }
+  sim.stream(q, 60);
   EXPECT_EQ(sim.target_and_command(with(q, hy, 1.5)), Verdict::joint_jump);
   EXPECT_EQ(sim.sut->mode(), Mode::following) << "one frame is a spike: following continues";
   EXPECT_EQ(sim.target_and_command(q), Verdict::accepted) << "the reference is the last accepted target";
@@ -312,10 +309,7 @@ TEST(SafetyFilterTest, ASustainedStepIsHeldThenReengagedThroughTheRamp) {
   sim.start();
   const size_t hy = sim.index("HeadYaw");
   auto q = sim.robot.q;
-  for (int k = 0; k < 60; ++k) {
-    sim.target_and_command(q);
-    sim.advance(33 * kMs);
-  }
+  sim.stream(q, 60);
   const auto step = with(q, hy, 1.2);
   EXPECT_EQ(sim.target_and_command(step), Verdict::joint_jump);
   sim.advance(33 * kMs);

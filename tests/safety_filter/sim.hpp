@@ -105,6 +105,13 @@ class Sim {
     static const std::vector<double> none;
     return sut->on_target({profile_.id(), tn, tq, none, conf, persons, stamp == 0 ? now : stamp, target_mode}, now);
   }
+  // n targets of q (each followed by its command), one every period_ns
+  void stream(const std::vector<double>& q, int n, int64_t period_ns = 33 * kMs) {
+    for (int k = 0; k < n; ++k) {
+      target_and_command(q);
+      advance(period_ns);
+    }
+  }
   uint8_t target_mode = 0;  // JointTarget.mode of the targets sent (MODE_*)
   std::function<void(const Command&)> on_command;  // called with every command, after the checks
   // A full-vector target followed by the command it triggers.
