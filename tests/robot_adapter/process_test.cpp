@@ -302,6 +302,7 @@ TEST_P(LastLine, RawStepCommandsMoveTheRobotWithinItsVelocityAndAccelerationLimi
               fd["state_worst_acceleration_ratio"].get<double>(),
               fd["state_worst_acceleration_joint"].get<std::string>().c_str(),
               j["robot_motion_rad"]["HeadYaw"].get<double>());
+  if (!HasFailure()) std::remove(summary.c_str());  // kept as evidence when the test fails
 }
 
 INSTANTIATE_TEST_SUITE_P(Backends, LastLine, testing::Values("kinematic", "mujoco"));
