@@ -60,7 +60,11 @@ class EstopTool {
         status_ = ctx.participant().reader<msg::SafetyStatus>("safety/status", dds::Qos::state_latched());
       } else if (c == "robot_adapter") {
         adapter_ok_ = false;
-        health_ = ctx.participant().reader<msg::Health>("mimic/health", dds::Qos::state_latched());
+        // every process publishes health on this one keyless topic: a depth-1 reader holds only the
+        // newest sample of all of them and could miss the adapter's for as long as it likes
+        health_ = ctx.participant().reader<msg::Health>(
+            "mimic/health", dds::Qos{"estop_health", dds::Qos::Reliability::reliable,
+                                     dds::Qos::Durability::transient_local, 64});
       } else {
         throw config::ConfigError("confirm: '" + c + "' is neither safety_filter nor robot_adapter");
       }
