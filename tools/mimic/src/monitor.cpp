@@ -4,6 +4,8 @@
 // stage's publish stamp (p50/p99/max), limit violations of commands and robot state (positions,
 // and velocity / acceleration from finite differences over the publish stamps: finite_difference.hpp),
 // safety interventions; optionally as JSON and a PNG of operator targets vs robot joints.
+#include <spdlog/fmt/fmt.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -38,6 +40,7 @@ struct MonitorConfig {
   double stamp_jitter_s = 0.0005;
   double acceleration_window_s = 0.008;
   double state_tolerance_rad = 0.02;
+  double estop_window_s = 0.15;
   std::vector<std::string> gate{"command_position", "nan_commands", "robot_state"};
   double progress_period_s = 0;
   template <class V>
@@ -66,6 +69,10 @@ struct MonitorConfig {
     v("state_tolerance_rad", state_tolerance_rad,
       "a measured joint this far past a URDF limit counts as a robot-state violation (simulated and real joints "
       "overshoot their limits slightly under load)", config::Range{0, 1});
+    v("estop_window_s", estop_window_s,
+      "velocity / acceleration violations of samples stamped within this long after an e-stop engage (safety/estop "
+      "publish stamp) are counted apart, as stops at an e-stop (the e-stop stops at once, by design: "
+      "docs/safety.md); 0 = count them as violations", config::Range{0, 10});
     v("progress_period_s", progress_period_s, "print a progress line (samples per stage) to stderr this often (0 = none)",
       config::Range{0, 3600});
     v("gate", gate,
@@ -123,6 +130,8 @@ class MonitorNode {
     state_ = part.reader<msg::JointState>("robot/joint_state", deep);
     status_ = part.reader<msg::SafetyStatus>("safety/status", dds::Qos{"monitor_status", dds::Qos::Reliability::reliable,
                                                                          dds::Qos::Durability::transient_local, 64});
+    estop_ = part.reader<msg::EStop>("safety/estop", dds::Qos{"monitor_estop", dds::Qos::Reliability::reliable,
+                                                               dds::Qos::Durability::transient_local, 256});
     health_ = part.reader<msg::Health>("mimic/health", dds::Qos{"monitor_health", dds::Qos::Reliability::reliable,
                                                                   dds::Qos::Durability::transient_local, 256});
     wakeup_.attach(*body_, *target_, *command_, *state_);
@@ -188,6 +197,9 @@ class MonitorNode {
     }
     msg::Health h;
     while (health_->take_next(h)) health_by_[h.instance()] = h;
+    msg::EStop e;
+    while (estop_->take_next(e))
+      if (e.engage()) engages_.push_back(e.header().publish_stamp_ns());
     ctx.set_counter("commands", stages_[2].received);
     ctx.set_counter("states", stages_[3].received);
     if (cfg_.progress_period_s > 0 && now >= next_progress_) {
@@ -218,6 +230,15 @@ class MonitorNode {
     std::vector<JointDifferencer> streams;  // by profile joint index
     uint64_t velocity = 0, acceleration = 0;
     uint64_t skipped = 0;  // messages whose stamp was not after the previous one (of a joint they carry)
+    // stamps of the violating samples (classified at the end: an e-stop engage may arrive after the
+    // commands it caused), and what was classified as a stop at an e-stop
+    struct Violation {
+      int64_t stamp_ns;
+      double ratio;
+      size_t joint;
+    };
+    std::vector<Violation> velocity_at, acceleration_at;
+    uint64_t estop_velocity = 0, estop_acceleration = 0;
     double worst_velocity = 0, worst_acceleration = 0;  // observed / allowed
     std::string worst_velocity_joint, worst_acceleration_joint;
   };
@@ -227,15 +248,20 @@ class MonitorNode {
     const FdResult r = f.streams[idx].add(stamp_ns, q, j.velocity_radps, j.acceleration_radps2, fd_);
     f.velocity += r.velocity;
     f.acceleration += r.acceleration;
-    if (r.velocity_ratio > f.worst_velocity) {
-      f.worst_velocity = r.velocity_ratio;
-      f.worst_velocity_joint = j.name;
-    }
-    if (r.acceleration_ratio > f.worst_acceleration) {
-      f.worst_acceleration = r.acceleration_ratio;
-      f.worst_acceleration_joint = j.name;
-    }
+    // a violation's ratio joins the worst once it is known not to be a stop at an e-stop (finish())
+    constexpr size_t kMaxKept = 1 << 20;
+    if (r.velocity && f.velocity_at.size() < kMaxKept) f.velocity_at.push_back({stamp_ns, r.velocity_ratio, idx});
+    if (r.acceleration && f.acceleration_at.size() < kMaxKept)
+      f.acceleration_at.push_back({stamp_ns, r.acceleration_ratio, idx});
+    if (!r.velocity) worst(f.worst_velocity, f.worst_velocity_joint, r.velocity_ratio, idx);
+    if (!r.acceleration) worst(f.worst_acceleration, f.worst_acceleration_joint, r.acceleration_ratio, idx);
     return r.skipped;
+  }
+  void worst(double& w, std::string& joint, double ratio, size_t idx) const {
+    if (ratio > w) {
+      w = ratio;
+      joint = profile_->joints()[idx].name;
+    }
   }
 
   void check_command(const msg::JointCommand& c) {
@@ -275,8 +301,47 @@ class MonitorNode {
     return n;
   }
 
+  // Moves the violations stamped within estop_window_s after an engage to the e-stop counts.
+  void classify_estop_stops() {
+    std::sort(engages_.begin(), engages_.end());
+    const auto window = static_cast<int64_t>(cfg_.estop_window_s * 1e9);
+    auto at_estop = [&](int64_t t) {
+      if (window <= 0) return false;
+      auto it = std::upper_bound(engages_.begin(), engages_.end(), t);  // the first engage after t
+      return it != engages_.begin() && t - *std::prev(it) <= window;
+    };
+    for (FdStream* f : {&cmd_fd_, &state_fd_}) {
+      const char* stream = f == &cmd_fd_ ? "command" : "state";
+      for (const auto& v : f->velocity_at) {
+        if (at_estop(v.stamp_ns)) ++f->estop_velocity;
+        else {
+          worst(f->worst_velocity, f->worst_velocity_joint, v.ratio, v.joint);
+          keep_example(stream, "velocity", v);
+        }
+      }
+      for (const auto& v : f->acceleration_at) {
+        if (at_estop(v.stamp_ns)) ++f->estop_acceleration;
+        else {
+          worst(f->worst_acceleration, f->worst_acceleration_joint, v.ratio, v.joint);
+          keep_example(stream, "acceleration", v);
+        }
+      }
+      f->velocity -= f->estop_velocity;
+      f->acceleration -= f->estop_acceleration;
+    }
+  }
+
+  // The first violations (of the finite-difference checks), to find where they happened.
+  void keep_example(const char* stream, const char* check, const FdStream::Violation& v) {
+    if (examples_.size() >= 20) return;
+    examples_.push_back(fmt::format("{{\"stream\": \"{}\", \"check\": \"{}\", \"joint\": \"{}\", \"publish_stamp_ns\": {}, "
+                                    "\"ratio\": {:.3f}}}",
+                                    stream, check, profile_->joints()[v.joint].name, v.stamp_ns, v.ratio));
+  }
+
   StepResult finish() {
     finished_ = true;
+    classify_estop_stops();
     std::printf("== pipeline summary (%s, %.1f s)\n", profile_->id().c_str(), static_cast<double>(mono_now_ns() - start_) * 1e-9);
     std::printf("%-22s %9s %7s %10s %10s %10s   (latency: source stamp -> stage publish, us)\n", "stage", "samples",
                 "gaps", "p50", "p99", "max");
@@ -298,6 +363,11 @@ class MonitorNode {
                 cmd_fd_.worst_velocity_joint.c_str(), cmd_fd_.worst_acceleration, cmd_fd_.worst_acceleration_joint.c_str(),
                 state_fd_.worst_velocity, state_fd_.worst_velocity_joint.c_str(), state_fd_.worst_acceleration,
                 state_fd_.worst_acceleration_joint.c_str(), ull(cmd_fd_.skipped), ull(state_fd_.skipped));
+    if (!engages_.empty())
+      std::printf("  e-stop engages %zu; stops at an e-stop (within %.2f s of an engage, not violations): command "
+                  "velocity %llu, acceleration %llu; state velocity %llu, acceleration %llu\n",
+                  engages_.size(), cfg_.estop_window_s, ull(cmd_fd_.estop_velocity), ull(cmd_fd_.estop_acceleration),
+                  ull(state_fd_.estop_velocity), ull(state_fd_.estop_acceleration));
     {
       std::string keys;
       for (const auto& g : cfg_.gate) keys += (keys.empty() ? "" : ", ") + g;
@@ -356,6 +426,13 @@ class MonitorNode {
       << nan_commands_ << ", \"robot_state\": " << state_violations_ << ", \"state_velocity\": " << state_fd_.velocity
       << ", \"state_acceleration\": " << state_fd_.acceleration
       << ", \"robot_state_worst_excess_rad\": " << num(worst_state_excess_) << "},\n";
+    o << "  \"violation_examples\": [";
+    for (size_t i = 0; i < examples_.size(); ++i) o << (i ? ", " : "") << examples_[i];
+    o << "],\n";
+    o << "  \"estop\": {\"engages\": " << engages_.size() << ", \"window_s\": " << cfg_.estop_window_s
+      << ", \"command_velocity\": " << cmd_fd_.estop_velocity << ", \"command_acceleration\": "
+      << cmd_fd_.estop_acceleration << ", \"state_velocity\": " << state_fd_.estop_velocity
+      << ", \"state_acceleration\": " << state_fd_.estop_acceleration << "},\n";
     // observed / allowed of the worst finite difference (<= 1: within the limit), and the settings
     o << "  \"finite_differences\": {\"stamp_jitter_s\": " << cfg_.stamp_jitter_s << ", \"acceleration_window_s\": "
       << cfg_.acceleration_window_s << ", \"velocity_tolerance\": " << cfg_.velocity_tolerance
@@ -365,8 +442,11 @@ class MonitorNode {
         << "_worst_velocity_ratio\": " << num(f->worst_velocity) << ", \"" << name << "_worst_velocity_joint\": \""
         << f->worst_velocity_joint << "\", \"" << name << "_worst_acceleration_ratio\": " << num(f->worst_acceleration)
         << ", \"" << name << "_worst_acceleration_joint\": \"" << f->worst_acceleration_joint << "\"";
-    o << "},\n  \"safety_interventions\": " << interventions << ",\n  \"safety_max_code\": " << max_code_
-      << ",\n  \"robot_motion_rad\": {";
+    o << "},\n  \"safety_interventions\": " << interventions << ",\n  \"safety_counters\": {";
+    if (last_status_)  // the safety filter's interventions by kind (its last safety/status)
+      for (size_t i = 0; i < last_status_->counters().size(); ++i)
+        o << (i ? ", " : "") << "\"" << last_status_->counters()[i].name() << "\": " << last_status_->counters()[i].value();
+    o << "},\n  \"safety_max_code\": " << max_code_ << ",\n  \"robot_motion_rad\": {";
     // how far each measured joint moved (max - min over the run): did the robot follow at all
     bool first = true;
     for (const auto& [name, r] : state_range_) {
@@ -419,6 +499,9 @@ class MonitorNode {
   std::map<std::string, std::pair<double, double>> state_range_;  // joint -> measured min, max
   std::unique_ptr<dds::Reader<msg::SafetyStatus>> status_;
   std::unique_ptr<dds::Reader<msg::Health>> health_;
+  std::unique_ptr<dds::Reader<msg::EStop>> estop_;
+  std::vector<int64_t> engages_;  // publish stamps of the e-stop engages seen
+  std::vector<std::string> examples_;  // the first finite-difference violations, as JSON objects
   Wakeup wakeup_;
   std::vector<Stage> stages_;
   static constexpr size_t kTracePoints = 4096;  // per "kind:joint" trace, whatever the run length
