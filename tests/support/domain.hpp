@@ -8,7 +8,7 @@
 // /tmp/mimic-test-domain-<block>.lock, held until it exits, so concurrent processes (ctest -j, other
 // runs on the host) never share one. If all blocks are taken, the pid's block is used unclaimed.
 // Ids outside the range that tests and scripts use on their own (keep them out of 150..229):
-// 10..39 interop (C peer, no namespaces), 42 scripts/main_job.sh, 77 multihost (netns),
+// 10..39 interop (C peer, no namespaces), 42 scripts/main_job.sh, 77 multihost (netns), 230 tests/bench/safety_soak.sh,
 // 81 tests/deploy (netns), 97 and 98 the video scripts, 114 tests/record, 231 and 232 tests/mimic_cli;
 // tests/bench/latency_bench.sh probes 100..232 for ids with no bound port.
 #include <fcntl.h>
