@@ -7,14 +7,10 @@
 // The robot must follow (it moves), no command and no measured state may leave the position,
 // velocity or acceleration limits by finite differences (the e-stop's stop at once counted apart,
 // docs/safety.md), and each kind of fault must show as the filter's intervention of that kind.
-// One known limit, asserted as a bound rather than gated (docs/safety.md, "Known limits"): with
-// targets faster than the command rate (here 1 kHz) the filter publishes commands at irregular
-// intervals (one per target plus its 100 Hz ticks), and its limiter bounds each step's velocity
-// change by a_max times that step's length; a long step after short ones while it brakes at a_max
-// (the start of a stale gap, a phase change of the soak) shows in finite differences of the
-// commands as up to ~1.2 a_max (seen: 1.01-1.17, a few samples per 12000 targets). The robot's
-// measured motion stays within the limits (gated); sources up to the command rate (the
-// retargeter's 30-60 Hz, the main job) show none.
+// Targets come at 2 kHz, faster than the filter's 100 Hz command rate: commands go out at irregular
+// intervals (one per target plus the ticks), which is what found the limiter's acceleration bound
+// for steps of unequal length (docs/safety.md, "Hard limits": a long step after short ones changed
+// the velocity by up to ~1.3 a_max before the bound used the midpoint rule).
 #include <gtest/gtest.h>
 #include <signal.h>
 
@@ -42,8 +38,8 @@ TEST(Soak, AdversarialTargetsEStopsAndDeadmanTogglesNeverMoveTheRobotOutsideItsL
   const std::string monitor_json = dir + "/soak_monitor.json", soak_json = dir + "/soak_sent.json";
   auto margs = test::named_node_args(MIMIC_CLI_EXE, "monitor", test::domain_for(),
                                      {"--set", "summary_json=" + monitor_json, "--set", "robot=nao_v5", "--set",
-                                      "gate=[command_position, command_velocity, nan_commands, robot_state, "
-                                      "state_velocity, state_acceleration]"});
+                                      "gate=[command_position, command_velocity, command_acceleration, nan_commands, "
+                                      "robot_state, state_velocity, state_acceleration]"});
   margs.insert(margs.begin() + 1, "monitor");
   test::Process monitor(margs, {}, true);
   test::Process adapter(test::named_node_args(ROBOT_ADAPTER_EXE, "adapter", test::domain_for(),
@@ -57,9 +53,9 @@ TEST(Soak, AdversarialTargetsEStopsAndDeadmanTogglesNeverMoveTheRobotOutsideItsL
                                   milliseconds(30000)))
         << who << "\n" << safety.output() << adapter.output() << monitor.output();
   }
-  // 12000 targets at 1 kHz: 12 s, four schedule cycles
+  // 24000 targets at 2 kHz: 12 s, four schedule cycles
   test::Process soak(test::named_node_args(SAFETY_SOAK_EXE, "soak", test::domain_for(),
-                                           {"--set", "targets=12000", "--set", "rate_hz=1000", "--set", "cycle_s=3",
+                                           {"--set", "targets=24000", "--set", "rate_hz=2000", "--set", "cycle_s=3",
                                             "--set", "summary_json=" + soak_json}),
                      {}, true);
   // (the others' output is read meanwhile: a full pipe would stall a logging process)
@@ -107,11 +103,7 @@ TEST(Soak, AdversarialTargetsEStopsAndDeadmanTogglesNeverMoveTheRobotOutsideItsL
   EXPECT_EQ(m["gated_violations"].get<uint64_t>(), 0u)
       << m["violations"].dump() << "\n" << m["finite_differences"].dump() << "\n" << where;
   EXPECT_EQ(m["violations"]["nan_commands"].get<uint64_t>(), 0u);
-  const double worst_accel = m["finite_differences"]["command_worst_acceleration_ratio"].get<double>();
-  EXPECT_LE(worst_accel, 1.5) << "command acceleration beyond the known limit\n" << where;
-  std::printf("soak: command acceleration violations %llu (worst %.2f a_max; known limit, see the header)\n",
-              static_cast<unsigned long long>(m["violations"]["command_acceleration"].get<uint64_t>()), worst_accel);
-  EXPECT_GE(received, 9000u) << "the filter received too few of the 12000 targets to call this a soak";
+  EXPECT_GE(received, 18000u) << "the filter received too few of the 24000 targets to call this a soak";
   EXPECT_GE(m["estop"]["engages"].get<uint64_t>(), 3u) << m["estop"].dump();
   double moved = 0;
   for (const auto& [joint, r] : m["robot_motion_rad"].items()) moved = std::max(moved, r.get<double>());

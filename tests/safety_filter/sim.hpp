@@ -172,19 +172,27 @@ class Sim {
       if (strict_dynamics && !prev_.empty() && !estop && !prev_estop_ && dt > 0 && dt <= 3 * T + 1e-12) {
         const double vel = (q - prev_[i]) / dt;
         EXPECT_LE(std::fabs(vel), l.v_max + kEps / dt) << names[i] << " at " << now;
-        EXPECT_LE(std::fabs(vel - prev_v_[i]), l.a_max * dt + 1e-7)
+        // each interval's velocity belongs to its midpoint: two are (dt_prev + dt) / 2 apart (as
+        // finite differences over the stamps see them: mimic monitor)
+        const double span = prev_dt_ > 0 ? 0.5 * (prev_dt_ + dt) : dt;
+        EXPECT_LE(std::fabs(vel - prev_v_[i]), l.a_max * span + 1e-7)
             << names[i] << " at " << now << " dt " << dt << " mode " << mode_name(sut->mode()) << " overrides "
             << sut->counter(Kind::limit_override) << " q " << q << " prev " << prev_[i] << " meas " << meas[i];
-        if (dt >= 1e-4) worst_accel = std::max(worst_accel, std::fabs(vel - prev_v_[i]) / dt / l.a_max);
+        if (dt >= 1e-4) worst_accel = std::max(worst_accel, std::fabs(vel - prev_v_[i]) / span / l.a_max);
       }
     }
     if (!prev_.empty() && dt > 0) {
       for (size_t i = 0; i < n(); ++i) prev_v_[i] = (c.positions[i] - prev_[i]) / dt;
+      prev_dt_ = dt;
     } else {
       prev_v_.assign(n(), 0.0);
       if (!prev_.empty()) prev_v_ = c.velocities;
+      prev_dt_ = 0;
     }
-    if (estop) prev_v_.assign(n(), 0.0);
+    if (estop) {
+      prev_v_.assign(n(), 0.0);
+      prev_dt_ = 0;
+    }
     prev_ = c.positions;
     prev_t_ = now;
     prev_estop_ = estop;
@@ -210,6 +218,7 @@ class Sim {
   int64_t last_robot_ = 0, last_cmd_ = 0, last_state_t_ = 0;
   std::vector<double> prev_, prev_v_;
   int64_t prev_t_ = 0;
+  double prev_dt_ = 0;  // the interval that set prev_v_ (0: none)
   bool prev_estop_ = false;
 };
 

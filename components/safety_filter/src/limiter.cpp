@@ -57,9 +57,20 @@ uint8_t limit_step(const JointLimits& lim, const LimiterInput& in, LimiterState&
   // the position limits: the hard constraints (consistent along any trajectory that obeyed them)
   narrow(v, (lim.lower - s.q) / dt, (lim.upper - s.q) / dt);
   if (!narrow(v, -vmax, vmax)) override_ = true;
-  if (!override_ && !narrow(v, s.v - a * dt, s.v + a * dt)) override_ = true;
-  if (!override_ && !narrow(v, -braking_speed(s.q - lim.lower, a, dt), braking_speed(lim.upper - s.q, a, dt))) {
-    override_ = true;
+  // The velocity change between two steps of unequal length (a burst of targets makes short ones,
+  // the fixed-rate ticks longer ones) as finite differences over the stamps see it: each step's
+  // velocity belongs to its midpoint, so two steps' velocities are (dt_prev + dt) / 2 apart. (With
+  // a * dt alone, a long step after short ones changed the velocity by up to ~1.3 a_max.)
+  const double dv = a * (s.dt > 0 ? 0.5 * (s.dt + dt) : dt);
+  if (!override_ && !narrow(v, s.v - dv, s.v + dv)) override_ = true;
+  // Braking toward the position limits: the bound assumes the next steps as long as this one; after
+  // short steps a long one may not shed enough, so when the bound cannot be met the command brakes
+  // as hard as the acceleration limit allows (the position limit itself is constraint 1, never given up).
+  if (!override_) {
+    const double b_lo = -braking_speed(s.q - lim.lower, a, dt), b_hi = braking_speed(lim.upper - s.q, a, dt);
+    if (b_hi < v.lo) v.hi = v.lo;
+    else if (b_lo > v.hi) v.lo = v.hi;
+    else narrow(v, b_lo, b_hi);
   }
   // 5. the measured window, soft: relative to the robot (moving at v_m), approach the window's edges
   // no faster than the command can stop at them, and come back at most that fast from beyond them.
@@ -117,6 +128,7 @@ uint8_t limit_step(const JointLimits& lim, const LimiterInput& in, LimiterState&
   const double v_actual = (q_new - s.q) / dt;
   s.q = q_new;
   s.v = std::clamp(v_actual, -vmax, vmax);
+  s.dt = dt;
   return flags;
 }
 

@@ -71,6 +71,7 @@ struct LimiterInput {
 struct LimiterState {
   double q = 0;
   double v = 0;
+  double dt = 0;  // length of the step that set v (0: none yet, e.g. after a reset to the measured state)
 };
 
 using robot_model::braking_speed;  // the discrete braking bound (mimic/robot_model/motion_limits.hpp)
