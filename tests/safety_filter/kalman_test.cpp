@@ -11,6 +11,7 @@
 #include "mimic/safety_filter/filter.hpp"
 #include "mimic/safety_filter/kalman.hpp"
 #include "mimic/safety_filter/moving_average.hpp"
+#include "overshoot_oracle.hpp"
 #include "recorded_motion.hpp"
 
 namespace mimic::safety_filter {
@@ -358,19 +359,39 @@ TEST(KalmanTest, ReportsTheLagTheKalmanFilterAddsToTheMovingAverage) {
   std::vector<double> zero(names.size(), 0.0), none;
   int64_t now = 1'000'000'000;
   (*chain)->on_joint_state({"nao_v5", names, robot, zero}, now);
+  // the operator enables motion (every safety filter starts disabled)
+  ASSERT_EQ((*chain)->on_estop(EStopEvent{false, false, true, "operator", "", 1}, now), EStopLatch::Change::enabled);
   const int64_t period = 10'000'000;
   int64_t next_tick = now;
   const int64_t target_period = static_cast<int64_t>(std::llround(dt * 1e9));
+  // No overshoot on the recording's reversals either (docs/safety.md): every command of a recorded
+  // joint stays within the range of its recent targets + goal_overshoot_rad (the property test's
+  // oracle, on real motion through the whole chain, Kalman filter included).
+  std::vector<size_t> recorded;
+  for (const auto& jn : rec.traj.names) recorded.push_back(*rec.profile.index(jn));
+  test::OvershootOracle oracle(recorded, 2 * cfg.limits.goal_window_s, cfg.limits.goal_overshoot_rad);
+  std::vector<double> goal = robot;
+  double worst_overshoot = 0;
+  auto check = [&](const Command& c, int64_t t) {
+    const bool following = (*chain)->mode() == Mode::following && !(*chain)->ramping(t);
+    worst_overshoot = std::max(worst_overshoot, oracle.command(c, following, (*chain)->limits(), t));
+  };
   for (size_t k = 0; k < rec.traj.samples.size(); ++k) {
     const int64_t t_target = 1'000'000'000 + static_cast<int64_t>(k) * target_period;
     while (next_tick < t_target) {  // 100 Hz ticks between targets; the robot follows at each
-      if (const Command* c = (*chain)->command(next_tick)) robot = c->positions;
+      if (const Command* c = (*chain)->command(next_tick)) {
+        robot = c->positions;
+        check(*c, next_tick);
+      }
       (*chain)->on_joint_state({"nao_v5", names, robot, zero}, next_tick);
       next_tick += period;
     }
+    for (size_t j = 0; j < n; ++j) goal[recorded[j]] = rec.traj.samples[k][j];
+    oracle.target(t_target, goal, (*chain)->limits());
     (*chain)->on_target({"nao_v5", rec.traj.names, rec.traj.samples[k], none, 1.0, 1, 0}, t_target);
     const Command* c = (*chain)->command(t_target);
     ASSERT_NE(c, nullptr);
+    check(*c, t_target);
     robot = c->positions;
     for (size_t j = 0; j < n; ++j) cmd[j].push_back(c->positions[*rec.profile.index(rec.traj.names[j])]);
   }
@@ -381,6 +402,11 @@ TEST(KalmanTest, ReportsTheLagTheKalmanFilterAddsToTheMovingAverage) {
     }
   }
   std::printf(" (of %zu targets)\n", rec.traj.samples.size());
+  std::printf("[overshoot] CMU 01_01 through the chain: %zu joint-commands checked; largest excess beyond the recent "
+              "targets' range + %.3f rad: %.2e rad\n",
+              oracle.checked(), cfg.limits.goal_overshoot_rad, worst_overshoot);
+  EXPECT_LE(worst_overshoot, 1e-9) << oracle.first_failure();
+  EXPECT_GT(oracle.checked(), 10000u);
   const size_t skip = 30;  // the first second: filters settle (and the chain starts from the posture)
   auto tail = [&](const std::vector<double>& v) { return std::vector<double>(v.begin() + skip, v.end()); };
   double sum_ma = 0, sum_kf = 0, sum_pred = 0, sum_cmd = 0;
@@ -447,6 +473,10 @@ TEST(KalmanTest, ReportsTheLagTheKalmanFilterAddsToTheMovingAverage) {
   EXPECT_NEAR(sum_ma / N, (window - 1) / 2.0 * dt, 0.5 * dt);
   // Regression guard on the tuning, not a timing assertion: the Kalman filter adds under 2 samples.
   EXPECT_LT((sum_kf - sum_ma) / N, 2 * dt);
+  // The commands follow the recording (the chain moved: a lag within a few samples, not the
+  // cross-correlation's search bound of a chain that held still)
+  EXPECT_GT(sum_cmd / N, 0.0);
+  EXPECT_LT(sum_cmd / N, 6 * dt);
 }
 
 }  // namespace

@@ -10,6 +10,7 @@
 #include <limits>
 #include <random>
 
+#include "overshoot_oracle.hpp"
 #include "sim.hpp"
 
 namespace mimic::safety_filter {
@@ -216,37 +217,14 @@ TEST(SafetyFilterPropertyTest, ReversingGoalsAreNeverOvershotByMoreThanTheTolera
     Sim sim(cfg);
     sim.start();
     const auto& lim = sim.sut->limits();
-    const double tol = cfg.limits.goal_overshoot_rad;
-    // the test's range: targets of twice the filter's window (a turning point stays in it long after
-    // the command has come back; the filter's own range may shrink under a command that is braking)
-    const int64_t window = static_cast<int64_t>(2 * cfg.limits.goal_window_s * 1e9);
     std::vector<size_t> idx;
     for (const char* j : kJoints) idx.push_back(sim.index(j));
-    std::vector<std::deque<std::pair<int64_t, double>>> recent(idx.size());
-    std::vector<char> inside(idx.size(), 0);
+    // the test's range: targets of twice the filter's window (a turning point stays in it long after
+    // the command has come back; the filter's own range may shrink under a command that is braking)
+    mimic::test::OvershootOracle oracle(idx, 2 * cfg.limits.goal_window_s, cfg.limits.goal_overshoot_rad);
     sim.on_command = [&](const Command& c) {
-      if (sim.sut->mode() != Mode::following || sim.sut->ramping(sim.now)) {
-        std::fill(inside.begin(), inside.end(), 0);
-        return;
-      }
-      for (size_t k = 0; k < idx.size(); ++k) {
-        if (recent[k].empty()) continue;
-        double lo = 1e300, hi = -1e300;
-        for (const auto& [t, q] : recent[k]) lo = std::min(lo, q), hi = std::max(hi, q);
-        const double q = c.positions[idx[k]];
-        const double excess = std::max({0.0, q - (hi + tol), (lo - tol) - q});
-        if (inside[k]) {
-          EXPECT_LE(excess, 1e-9) << "seed " << seed << " " << kJoints[k] << " q " << q << " range [" << lo << ", "
-                                  << hi << "] at " << sim.now;
-          worst = std::max(worst, excess);
-          ++checked;
-        }
-        // checked from a state that can stop inside (v^2 / (2 a_max) to the edge ahead): a ramp (or a
-        // mode change) may hand over a command moving faster than that; it then brakes at a_max
-        const double v = c.velocities[idx[k]], a = lim[idx[k]].a_max;
-        const double room = v > 0 ? hi + tol - q : q - (lo - tol);
-        if (excess <= 1e-9 && v * v / (2 * a) <= room + 1e-9) inside[k] = 1;
-      }
+      const bool following = sim.sut->mode() == Mode::following && !sim.sut->ramping(sim.now);
+      EXPECT_LE(oracle.command(c, following, lim, sim.now), 1e-9) << "seed " << seed << " " << oracle.first_failure();
     };
     auto q = sim.robot.q;
     std::vector<double> dir(idx.size()), speed(idx.size()), centre(idx.size()), amp(idx.size());
@@ -265,18 +243,17 @@ TEST(SafetyFilterPropertyTest, ReversingGoalsAreNeverOvershotByMoreThanTheTolera
         x += dir[k] * speed[k] * dt_s;
         if (x > centre[k] + amp[k] || x < centre[k] - amp[k] || u(rng) < 0.05) dir[k] = -dir[k];  // reversals
         x = std::clamp(x, centre[k] - amp[k], centre[k] + amp[k]);
-        recent[k].emplace_back(sim.now, std::clamp(x, lim[idx[k]].lower, lim[idx[k]].upper));
-        while (!recent[k].empty() && recent[k].front().first < sim.now - window && recent[k].size() > 1) {
-          recent[k].pop_front();
-        }
       }
+      oracle.target(sim.now, q, lim);
       sim.target_and_command(q);
       if (HasFailure()) return;
       sim.advance(static_cast<int64_t>(dt_s * 1e9));
     }
+    worst = std::max(worst, oracle.worst());
+    checked += oracle.checked();
     ++streams;
   }
-  std::printf("[property] reversing goals: %zu streams, %zu commands checked per joint; largest overshoot beyond "
+  std::printf("[property] reversing goals: %zu streams, %zu joint-commands checked; largest overshoot beyond "
               "the recent targets' range + %.3f rad: %.2e rad\n",
               streams, checked, SafetyFilterConfig{}.limits.goal_overshoot_rad, worst);
   EXPECT_EQ(streams, 300u / kDivisor);
