@@ -141,6 +141,32 @@ TEST(FacadeConfigTest, UnknownInterfaceIsReported) {
   EXPECT_NE(p.error().message.find("nosuchif0"), std::string::npos);
 }
 
+// Qos::lifespan_s: a sample not taken within its lifespan expires in the reader's cache, so a
+// reader that stalled (the robot adapter's loop, a stopped process) never takes an old command.
+// Control: the same wait without a lifespan, the sample is still there.
+TEST_P(FacadeTest, ASampleNotTakenWithinItsLifespanExpires) {
+  auto p = make();
+  ASSERT_TRUE(p);
+  const auto qos = dds::Qos::sensor_stream();
+  for (const double lifespan : {0.3, 0.0}) {
+    const std::string topic = "test/lifespan_" + std::to_string(lifespan > 0);
+    auto w = p->writer<msg::Speech>(topic, qos.with_lifespan(lifespan));
+    auto witness = p->reader<msg::Speech>(topic, qos.with_lifespan(lifespan));  // takes at once: it arrived
+    auto sut = p->reader<msg::Speech>(topic, qos.with_lifespan(lifespan));      // takes only later
+    ASSERT_TRUE(w->wait_for_readers(2, milliseconds(5000)));
+    msg::Speech s;
+    s.text("old");
+    w->write(s);
+    ASSERT_TRUE(witness->wait(milliseconds(5000)));
+    ASSERT_TRUE(witness->take_latest().has_value());
+    // the behaviour under test is time passing: well past the lifespan (not a synchronisation)
+    std::this_thread::sleep_for(milliseconds(900));
+    const auto late = sut->take_latest();
+    if (lifespan > 0) EXPECT_FALSE(late.has_value()) << "taken 0.9 s after it was written, lifespan 0.3 s";
+    else EXPECT_TRUE(late.has_value()) << "without a lifespan the sample stays";
+  }
+}
+
 INSTANTIATE_TEST_SUITE_P(Vendors, FacadeTest, testing::Values("fast", "cyclone"));
 
 }  // namespace

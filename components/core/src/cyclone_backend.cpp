@@ -352,6 +352,8 @@ dds_qos_t* make_qos(const Qos& q) {
   dds_qset_durability(qos, q.durability == Qos::Durability::transient_local ? DDS_DURABILITY_TRANSIENT_LOCAL
                                                                             : DDS_DURABILITY_VOLATILE);
   dds_qset_history(qos, DDS_HISTORY_KEEP_LAST, q.depth);
+  // a writer policy (DDS: Topic, DataWriter); the readers' caches drop what expired
+  if (q.lifespan_s > 0) dds_qset_lifespan(qos, static_cast<dds_duration_t>(q.lifespan_s * 1e9));
   return qos;
 }
 

@@ -214,6 +214,7 @@ class FastBackend final : public Participant::Backend {
     fdds::Topic* t = core_->topic(ts, topic);
     fdds::DataWriterQos wq = fdds::DATAWRITER_QOS_DEFAULT;
     apply_qos(qos, wq.reliability(), wq.durability(), wq.history());
+    if (qos.lifespan_s > 0) wq.lifespan().duration = eprosima::fastrtps::Duration_t(qos.lifespan_s);
     wq.endpoint().history_memory_policy = frtps::DYNAMIC_REUSABLE_MEMORY_MODE;
     wq.data_sharing().off();
     // Synchronous publication keeps latency low; large samples are fragmented by the transport.
@@ -229,6 +230,7 @@ class FastBackend final : public Participant::Backend {
     fdds::Topic* t = core_->topic(ts, topic);
     fdds::DataReaderQos rq = fdds::DATAREADER_QOS_DEFAULT;
     apply_qos(qos, rq.reliability(), rq.durability(), rq.history());
+    if (qos.lifespan_s > 0) rq.lifespan().duration = eprosima::fastrtps::Duration_t(qos.lifespan_s);
     rq.endpoint().history_memory_policy = frtps::DYNAMIC_REUSABLE_MEMORY_MODE;
     rq.data_sharing().off();
     auto reader = std::make_unique<FastReader>(core_, std::move(signal));

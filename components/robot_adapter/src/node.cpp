@@ -32,7 +32,10 @@ void RobotAdapterNode::configure(const Config& cfg, Context& ctx) {
   if (!q0) throw StartError(q0.error().message);
 
   auto& dp = ctx.participant();
-  joint_cmd_in_ = dp.reader<msg::JointCommand>(kJointCommand, dds::Qos::sensor_stream());
+  // a command older than max_command_age_s also expires in DDS (lifespan; Fast DDS applies it on
+  // the reader, Cyclone on the writer: the safety filter's command_lifespan_s)
+  joint_cmd_in_ =
+      dp.reader<msg::JointCommand>(kJointCommand, dds::Qos::sensor_stream().with_lifespan(cfg.max_command_age_s));
   walk_in_ = dp.reader<msg::WalkCommand>(kWalkCommand, dds::Qos::sensor_stream());
   posture_in_ = dp.reader<msg::PostureRequest>(kPosture, dds::Qos::command());
   speech_in_ = dp.reader<msg::Speech>(kSpeech, dds::Qos::command());
@@ -164,6 +167,7 @@ StepResult RobotAdapterNode::step(Context& ctx) {
   }
   msg::JointCommand jc;
   while (joint_cmd_in_->take_next(jc)) logic_->on_joint_command(jc, t0, t0_wall);
+  warn_if_commands_expire(t0);
   for (auto& w : walk_in_->take_all()) logic_->on_walk_command(w, t0);
   for (auto& p : posture_in_->take_all()) logic_->on_posture_request(p, t0);
   for (auto& s : speech_in_->take_all()) speech_->say(s.text(), s.language(), s.rate_wpm(), s.header().seq());
@@ -253,6 +257,24 @@ void RobotAdapterNode::update_status(Context& ctx) {
     ctx.set_status(status, text);
   } else if (status != msg::STATUS_OK) {
     ctx.set_status(status, text);
+  }
+}
+
+// A joint_command writer that is matched but none of whose commands ever arrives: with the
+// lifespan (max_command_age_s) DDS drops commands that are already that old when they arrive, so
+// clocks out of sync by more than that look like silence. Said once, with the likely cause.
+void RobotAdapterNode::warn_if_commands_expire(int64_t now) {
+  if (silent_writer_warned_ || logic_->counters().commands > 0 || joint_cmd_in_->matched_writers() == 0) {
+    writer_silent_since_ns_ = 0;
+    return;
+  }
+  if (writer_silent_since_ns_ == 0) writer_silent_since_ns_ = now;
+  if (now - writer_silent_since_ns_ > 3'000'000'000LL) {
+    silent_writer_warned_ = true;
+    log().warn("a robot/joint_command writer is matched but no command arrived in 3 s; if it is sending, its "
+               "commands are older than max_command_age_s ({:g} s) on arrival and expire in DDS: are the clocks "
+               "of both machines in sync?",
+               cfg_.max_command_age_s);
   }
 }
 

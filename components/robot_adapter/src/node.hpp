@@ -175,6 +175,7 @@ class RobotAdapterNode {
   void publish_frame(const CameraFrame& f);
   void update_status(Context& ctx);
   void report(Context& ctx, bool force);
+  void warn_if_commands_expire(int64_t now);
 
   Config cfg_;
   std::optional<robot_model::RobotProfile> profile_;
@@ -203,6 +204,8 @@ class RobotAdapterNode {
   std::atomic<uint64_t> frames_published_{0};
   int64_t next_report_ns_ = 0;
   bool camera_warned_ = false;
+  int64_t writer_silent_since_ns_ = 0;  // a joint_command writer matched, nothing arrived since (0: no)
+  bool silent_writer_warned_ = false;
 };
 
 }  // namespace mimic::robot_adapter

@@ -16,6 +16,7 @@ dds:  # DDS deployment settings (docs/dds.md)
   lease_duration_s: 5  # a peer that vanishes (killed, link cut) is unmatched after this
 robot: nao_v5  # robot profile id (robots/<id>/<id>.yaml); targets for another robot are refused
 command_rate_hz: 100  # a command goes out at least this often (holding, ramping, stale, between targets); its period is the dt of 'never more than v_max*dt ahead of the measured position'
+command_lifespan_s: 0.1  # DDS lifespan of robot/joint_command: a command not taken within this long after it was written expires in the readers' caches, so a stalled robot adapter never executes it (the adapter also refuses commands older than its max_command_age_s on receipt; clocks in sync; 0 = infinite)
 status_rate_hz: 10  # safety/status rate (also sent on every code change)
 state_dir: ""  # where the e-stop latch is persisted across restarts ("" = $MIMIC_STATE_DIR, else $XDG_STATE_HOME/mimic, else ~/.local/state/mimic)
 gate:  # tracking gate (seed 002)

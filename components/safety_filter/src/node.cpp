@@ -59,7 +59,8 @@ void SafetyFilterNode::configure(const Config& cfg, Context& ctx) {
   state_in_ = p.reader<msg::JointState>("robot/joint_state", dds::Qos::sensor_stream());
   estop_in_ = p.reader<msg::EStop>("safety/estop", dds::Qos::event_latched());
   gamepad_in_ = p.reader<msg::GamepadState>("operator/gamepad", dds::Qos::sensor_stream());
-  command_out_ = p.writer<msg::JointCommand>("robot/joint_command", dds::Qos::sensor_stream());
+  command_out_ = p.writer<msg::JointCommand>("robot/joint_command",
+                                             dds::Qos::sensor_stream().with_lifespan(cfg.command_lifespan_s));
   walk_out_ = p.writer<msg::WalkCommand>("robot/walk_command", dds::Qos::sensor_stream());
   status_out_ = p.writer<msg::SafetyStatus>("safety/status", dds::Qos::state_latched());
   // Targets, e-stops, gamepads and walk targets wake the loop at once (the command latency path).

@@ -58,6 +58,15 @@ struct Qos {
   Reliability reliability = Reliability::best_effort;
   Durability durability = Durability::volatile_;
   int depth = 1;  // KEEP_LAST depth
+  // DDS lifespan: a sample not taken within this long after it was written expires in the reader
+  // caches (both vendors; set on the writer, and on Fast DDS readers too; the expiry counts from the
+  // source timestamp, so the hosts' clocks must be in sync); 0 = infinite
+  double lifespan_s = 0;
+  Qos with_lifespan(double s) const {
+    Qos q = *this;
+    q.lifespan_s = s;
+    return q;
+  }
 
   // High-rate sensor samples: newest wins, a lost sample is not repaired.
   static Qos sensor_stream() { return {"sensor_stream", Reliability::best_effort, Durability::volatile_, 4}; }

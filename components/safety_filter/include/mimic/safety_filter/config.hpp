@@ -186,6 +186,7 @@ struct WalkConfig {
 struct SafetyFilterConfig {
   std::string robot = "nao_v5";
   double command_rate_hz = 100;
+  double command_lifespan_s = 0.1;
   double status_rate_hz = 10;
   std::string state_dir;
   GateConfig gate;
@@ -204,6 +205,11 @@ struct SafetyFilterConfig {
       "a command goes out at least this often (holding, ramping, stale, between targets); "
       "its period is the dt of 'never more than v_max*dt ahead of the measured position'",
       config::Range{10, 1000});
+    v("command_lifespan_s", command_lifespan_s,
+      "DDS lifespan of robot/joint_command: a command not taken within this long after it was written expires "
+      "in the readers' caches, so a stalled robot adapter never executes it (the adapter also refuses commands "
+      "older than its max_command_age_s on receipt; clocks in sync; 0 = infinite)",
+      config::Range{0, 10});
     v("status_rate_hz", status_rate_hz, "safety/status rate (also sent on every code change)", config::Range{0.1, 100});
     v("state_dir", state_dir,
       "where the e-stop latch is persisted across restarts (\"\" = $MIMIC_STATE_DIR, else "
