@@ -129,6 +129,7 @@ TEST(GamepadConfigTest, BadConfigurationExitsWithCode2NamingTheKey) {
       {{"--set", "stick_deadzone=1.5"}, "stick_deadzone"},
       {{"--set", "mappings_file=/nonexistent/db.txt"}, "mappings_file"},
       {{"--set", "joycons_combined=maybe"}, "joycons_combined"},
+      {{"--set", "virtual_test_press=guide"}, "virtual_test_press"},  // without a virtual_test_device
       {{"--set", "deadzone=0.1"}, "deadzone"},  // unknown key
   };
   Probe probe;

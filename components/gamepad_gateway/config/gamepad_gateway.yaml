@@ -27,3 +27,5 @@ joycon_pair_imu: right  # combined Joy-Cons: whose IMU is published
 mappings_file: ""  # extra SDL game-controller mappings (gamecontrollerdb.txt format)
 estop_button: guide  # a press of this button on any pad engages the latching e-stop on safety/estop ("" = none); only safety_estop action=reset clears it. Joy-Con / Pro controller: guide = Home
 virtual_test_device: none  # DEVICE SIMULATOR for tests/demos: attach one SDL virtual pad of this kind (none = off)
+virtual_test_press: ""  # DEVICE SIMULATOR: the simulated pad presses this button for 0.2 s every virtual_test_press_period_s, first after one period ("" = never; needs virtual_test_device)
+virtual_test_press_period_s: 2  # period of virtual_test_press

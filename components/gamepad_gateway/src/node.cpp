@@ -63,10 +63,17 @@ void GamepadGatewayNode::configure(const Config& cfg, Context& ctx) {
     simulator_.emplace(std::move(*v));
     log().warn("virtual_test_device: attached a SIMULATED {} pad (not a real gamepad)", to_string(kind));
   }
+  if (!cfg.virtual_test_press.empty()) {
+    if (!simulator_) throw config::ConfigError("virtual_test_press: needs a virtual_test_device");
+    press_bit_ = msg::button_bit(cfg.virtual_test_press);
+    log().warn("virtual_test_press: the simulated pad presses '{}' every {:g} s", cfg.virtual_test_press,
+               cfg.virtual_test_press_period_s);
+  }
 }
 
 void GamepadGatewayNode::activate(Context&) {
   next_poll_ns_ = mono_now_ns();
+  press_t0_ns_ = next_poll_ns_;
   next_report_ns_ = 0;  // first report after the first poll
 }
 
@@ -79,6 +86,7 @@ StepResult GamepadGatewayNode::step(Context& ctx) {
   }
   next_poll_ns_ += poll_period_ns_;
   if (next_poll_ns_ < now) next_poll_ns_ = now + poll_period_ns_;
+  simulate_press(now);
   gateway_->step(now, wall_now_ns());
   // The engage is latched (transient local) for processes that start later, until someone resets
   // the e-stop: then this writer's history goes (a new writer), so a restarted filter or adapter
@@ -97,6 +105,16 @@ StepResult GamepadGatewayNode::step(Context& ctx) {
     report(ctx);
   }
   return StepResult::kContinue;
+}
+
+// Device simulator: the virtual pad's button goes down for 0.2 s once per period (the first
+// press one period after the start), read back through SDL like a real press.
+void GamepadGatewayNode::simulate_press(int64_t now) {
+  if (!press_bit_ || !simulator_) return;
+  const auto period = static_cast<int64_t>(cfg_.virtual_test_press_period_s * 1e9);
+  const int64_t t = now - press_t0_ns_;
+  const bool down = t >= period && t % period < 200'000'000;
+  if (down != press_down_ && simulator_->set_button(*press_bit_, down)) press_down_ = down;
 }
 
 void GamepadGatewayNode::engage_estop(const PadState& st) {

@@ -28,6 +28,8 @@ struct GamepadGatewayConfig {
   std::string joycon_pair_imu = "right";
   std::string mappings_file;
   std::string virtual_test_device = "none";
+  std::string virtual_test_press;
+  double virtual_test_press_period_s = 2;
   std::string estop_button = "guide";
   template <class V>
   void visit(V& v) {
@@ -56,6 +58,12 @@ struct GamepadGatewayConfig {
     v("virtual_test_device", virtual_test_device,
       "DEVICE SIMULATOR for tests/demos: attach one SDL virtual pad of this kind (none = off)",
       config::OneOf{{"none", "generic", "pro", "joycon_left", "joycon_right", "joycon_pair"}});
+    v("virtual_test_press", virtual_test_press,
+      "DEVICE SIMULATOR: the simulated pad presses this button for 0.2 s every virtual_test_press_period_s, "
+      "first after one period (\"\" = never; needs virtual_test_device)",
+      config::OneOf{msg::button_names(true)});
+    v("virtual_test_press_period_s", virtual_test_press_period_s, "period of virtual_test_press",
+      config::Range{0.5, 3600});
   }
 };
 
@@ -74,6 +82,7 @@ class GamepadGatewayNode {
 
  private:
   void report(Context& ctx);
+  void simulate_press(int64_t now);
   void engage_estop(const PadState& st);
 
   Config cfg_;
@@ -89,6 +98,9 @@ class GamepadGatewayNode {
   std::unique_ptr<SdlGamepads> pads_;
   std::optional<GamepadGateway> gateway_;
   std::optional<VirtualPad> simulator_;
+  std::optional<uint32_t> press_bit_;  // virtual_test_press
+  int64_t press_t0_ns_ = 0;
+  bool press_down_ = false;
   uint64_t reported_unmapped_ = 0;
 };
 
