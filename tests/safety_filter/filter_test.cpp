@@ -6,6 +6,7 @@
 #include <limits>
 
 #include "mimic/msg/all.hpp"
+#include "mimic/msg/buttons.hpp"
 #include "mimic/safety_filter/deadman.hpp"
 #include "mimic/safety_filter/filter.hpp"
 #include "mimic/safety_filter/limiter.hpp"
@@ -132,9 +133,9 @@ TEST(LimiterTest, BrakingSpeedStopsExactlyAtTheDistance) {
 // ---- deadman ----
 
 TEST(DeadmanTest, AnyLivePadHoldingTheButtonCounts) {
-  DeadmanTracker sut(*button_bit("right_shoulder"), 500 * kMs);
-  EXPECT_EQ(*button_bit("right_shoulder"), 10);
-  EXPECT_FALSE(button_bit("bogus"));
+  DeadmanTracker sut(static_cast<int>(*msg::button_bit("right_shoulder")), 500 * kMs);
+  EXPECT_EQ(*msg::button_bit("right_shoulder"), 10u);
+  EXPECT_FALSE(msg::button_bit("bogus"));
   EXPECT_FALSE(sut.held(0)) << "no gamepad yet";
   sut.on_gamepad(1, true, 1u << 10, 0);
   EXPECT_TRUE(sut.held(100 * kMs));

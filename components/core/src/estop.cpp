@@ -1,6 +1,7 @@
 #include "mimic/core/estop.hpp"
 
 #include "mimic/core/clock.hpp"
+#include "mimic/core/log.hpp"
 
 #include <fcntl.h>
 #include <unistd.h>
@@ -141,6 +142,14 @@ Expected<void> EStopStore::save(const EStopLatch& l) const {
   s.reason = l.reason();
   s.since_wall_ns = wall_now_ns();
   return save(s);
+}
+
+bool EStopStore::persist(const EStopLatch& l) const {
+  if (auto r = save(l); !r) {
+    log().error("e-stop state NOT persisted: {} (a restart would forget it)", r.error().message);
+    return false;
+  }
+  return true;
 }
 
 Expected<void> EStopStore::save(const State& s) const {

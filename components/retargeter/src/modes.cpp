@@ -24,11 +24,6 @@ std::optional<Mode> mode_from_name(const std::string& name) {
   return std::nullopt;
 }
 
-int button_bit(const std::string& name) {
-  const auto bit = msg::button_bit(name);
-  return bit ? static_cast<int>(*bit) : -1;
-}
-
 ModeMachine::Event ModeMachine::on_buttons(uint32_t buttons, const std::map<std::string, std::string>& posture_buttons) {
   const uint32_t pressed = buttons & ~last_buttons_;
   last_buttons_ = buttons;
@@ -54,8 +49,8 @@ ModeMachine::Event ModeMachine::on_buttons(uint32_t buttons, const std::map<std:
   }
   if (mode_ == Mode::gamepad) {
     for (const auto& [button, posture] : posture_buttons) {
-      const int bit = button_bit(button);
-      if (bit >= 0 && is(static_cast<uint32_t>(bit))) e.posture = posture;
+      const auto bit = msg::button_bit(button);
+      if (bit && is(*bit)) e.posture = posture;
     }
   }
   return e;

@@ -28,10 +28,7 @@ AdapterLogic::AdapterLogic(const robot_model::RobotProfile& profile, LogicOption
 
 void AdapterLogic::reset(const std::vector<double>& q, int64_t now_ns, int64_t start_wall_ns) {
   accept_after_ns_ = now_ns + to_ns(opt_.startup_hold_s);
-  const bool latched = latch_.latched();
-  const std::string src = latch_.source(), why = latch_.reason();
-  latch_ = EStopLatch(start_wall_ns);
-  latch_.restore(latched, src, why);
+  latch_.set_start_wall(start_wall_ns);  // a latch restored at start stays
   for (size_t i = 0; i < n_; ++i) cmd_.positions[i] = profile_.joints()[i].clamp(q[i]);
   goal_ = cmd_.positions;
   vel_.assign(n_, 0.0);

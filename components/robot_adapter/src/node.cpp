@@ -157,12 +157,7 @@ StepResult RobotAdapterNode::step(Context& ctx) {
   for (auto& e : estop_in_->take_all()) {
     const auto c = logic_->on_estop(e, measured);
     if (c == EStopLatch::Change::engaged || c == EStopLatch::Change::reset) {
-      if (auto r = store_->save(logic_->estop()); !r) {
-        persist_failed_ = true;
-        log().error("e-stop state NOT persisted: {} (a restart would forget it)", r.error().message);
-      } else {
-        persist_failed_ = false;
-      }
+      persist_failed_ = !store_->persist(logic_->estop());
     }
   }
   msg::JointCommand jc;

@@ -2,14 +2,8 @@
 
 #include <utility>
 
-#include "mimic/msg/buttons.hpp"
 
 namespace mimic::safety_filter {
-
-std::optional<int> button_bit(const std::string& name) {
-  const auto bit = msg::button_bit(name);
-  return bit ? std::optional<int>(static_cast<int>(*bit)) : std::nullopt;
-}
 
 void DeadmanTracker::on_gamepad(uint32_t pad_id, bool connected, uint32_t buttons, int64_t now_ns) {
   for (auto& p : pads_) {

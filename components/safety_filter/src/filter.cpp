@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "mimic/msg/buttons.hpp"
+
 namespace mimic::safety_filter {
 namespace {
 
@@ -126,9 +128,9 @@ Expected<std::unique_ptr<SafetyFilter>> SafetyFilter::create(const robot_model::
   }
   int bit = -1;
   if (!cfg.deadman.button.empty()) {
-    const auto b = button_bit(cfg.deadman.button);
+    const auto b = msg::button_bit(cfg.deadman.button);
     if (!b) return fail("deadman.button: unknown button '" + cfg.deadman.button + "'");
-    bit = *b;
+    bit = static_cast<int>(*b);
   }
   f->deadman_ = DeadmanTracker(bit, ns(cfg.deadman.timeout_s));
   static const char* const kModes[] = {"idle", "gamepad", "full_body", "calibration"};  // MODE_* (robot.idl)

@@ -89,9 +89,7 @@ void SafetyFilterNode::activate(Context& ctx) {
   const int64_t now = mono_now_ns();
   next_status_ns_ = now;
   const bool latched = filter_->estop_latched();
-  std::string src = filter_->estop().source(), why = filter_->estop().reason();
   filter_->start(now, start_wall_ns_);
-  filter_->restore_estop(latched, std::move(src), std::move(why));
   ctx.set_status(msg::STATUS_STALE, "waiting for robot/joint_state");
   log().info("e-stop state {} ({}); motion needs an operator's enable", latched ? "LATCHED" : "clear",
              store_->path());
@@ -138,13 +136,8 @@ void SafetyFilterNode::on_estop_message(Context& ctx, int64_t now, bool& command
 }
 
 void SafetyFilterNode::persist(Context& ctx) {
-  if (auto r = store_->save(filter_->estop()); !r) {
-    persist_failed_ = true;
-    log().error("e-stop state NOT persisted: {} (a restart would forget it)", r.error().message);
-    ctx.set_status(msg::STATUS_ERROR, "e-stop state not persisted: " + r.error().message);
-  } else {
-    persist_failed_ = false;
-  }
+  persist_failed_ = !store_->persist(filter_->estop());
+  if (persist_failed_) ctx.set_status(msg::STATUS_ERROR, "e-stop state not persisted to " + store_->path());
 }
 
 void SafetyFilterNode::drain(Context& ctx, int64_t now, bool& command_now, bool& walk_now) {

@@ -41,6 +41,8 @@ class EStopLatch {
   };
   // start_wall_ns: this process's start (wall clock); older resets/enables are history.
   explicit EStopLatch(int64_t start_wall_ns = 0) : start_wall_ns_(start_wall_ns) {}
+  // Moves the start (e.g. configure -> activate); the latch, its source and the counters stay.
+  void set_start_wall(int64_t start_wall_ns) { start_wall_ns_ = start_wall_ns; }
 
   // The persisted state at start: latched (disabled) or not (still disabled: needs an enable).
   void restore(bool latched, std::string source, std::string reason);
@@ -90,6 +92,9 @@ class EStopStore {
   State load_fail_safe(std::string* error) const;
   // Persists the latch as it is now.
   Expected<void> save(const EStopLatch& l) const;
+  // save(l), and on failure the error line every process logs ("e-stop state NOT persisted: ...");
+  // false then (the caller reports it in its health).
+  bool persist(const EStopLatch& l) const;
 
  private:
   std::string dir_, path_;

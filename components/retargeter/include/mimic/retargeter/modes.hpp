@@ -35,9 +35,6 @@ class ModeMachine {
   uint32_t last_buttons_ = 0;
 };
 
-// Button bit of a name used in mapping files ("a", "dpad_up", ...); -1 if unknown.
-int button_bit(const std::string& name);
-
 // Minimum-jerk blend from a start vector to whatever the mappings produce, over duration_s:
 // out = from + s(t) (target - from), s = 10t^3 - 15t^4 + 6t^5.
 class Blend {

@@ -9,9 +9,6 @@
 
 namespace mimic::safety_filter {
 
-// BUTTON_* bit index (idl/devices.idl) of a button name ("right_shoulder" -> 10); nullopt if unknown.
-std::optional<int> button_bit(const std::string& name);
-
 class DeadmanTracker {
  public:
   DeadmanTracker() = default;

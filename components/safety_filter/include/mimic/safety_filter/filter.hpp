@@ -136,10 +136,11 @@ class SafetyFilter {
 
   // ---- inputs ----
   // The start of the start-up hold (watchdog.startup_hold_s); without a call, the first input.
-  // start_wall_ns: resets and enables published before it are history (mimic/core/estop.hpp).
+  // start_wall_ns: resets and enables published before it are history (mimic/core/estop.hpp);
+  // a latch restored before (restore_estop) stays.
   void start(int64_t now_ns, int64_t start_wall_ns = 0) {
     start_ns_ = now_ns;
-    latch_ = EStopLatch(start_wall_ns);
+    latch_.set_start_wall(start_wall_ns);
   }
   // The persisted e-stop latch, at start (before any e-stop message).
   void restore_estop(bool latched, std::string source, std::string reason) {
