@@ -29,6 +29,7 @@ find_package(tl-expected REQUIRED)
 find_package(Threads REQUIRED)
 
 add_subdirectory(idl)
+add_subdirectory(libs)
 add_subdirectory(components)
 add_subdirectory(tools)
 include(MimicInstall)

@@ -45,8 +45,8 @@ function(mimic_idl_library target)
     VERBATIM)
   add_library(${target} STATIC ${sources} ${out}/type_support.cpp ${out}/mimic/msg/reflect.hpp)
   target_include_directories(${target} PUBLIC ${out} ${CMAKE_CURRENT_SOURCE_DIR}/include)
-  target_include_directories(${target} PRIVATE ${PROJECT_SOURCE_DIR}/components/core/include
-                                               ${PROJECT_SOURCE_DIR}/components/core/internal)
+  target_include_directories(${target} PRIVATE ${PROJECT_SOURCE_DIR}/libs/core/include
+                                               ${PROJECT_SOURCE_DIR}/libs/core/internal)
   target_link_libraries(${target} PUBLIC fastcdr PRIVATE fastrtps)
   set_target_properties(${target} PROPERTIES POSITION_INDEPENDENT_CODE ON)
   # generated code is not ours to warn about

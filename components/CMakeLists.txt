@@ -1,11 +1,8 @@
-# The shared core first, then every component folder that has a CMakeLists.txt.
-add_subdirectory(core)
-add_subdirectory(motion)
-add_subdirectory(robot_model)
+# Every process folder that has a CMakeLists.txt (the libraries they link are in libs/).
 file(GLOB children LIST_DIRECTORIES true RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/*)
 list(SORT children)
 foreach(child ${children})
-  if(NOT child IN_LIST MIMIC_EXCLUDE AND NOT child MATCHES "^(core|motion|robot_model)$" AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${child}/CMakeLists.txt)
+  if(NOT child IN_LIST MIMIC_EXCLUDE AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${child}/CMakeLists.txt)
     add_subdirectory(${child})
   endif()
 endforeach()

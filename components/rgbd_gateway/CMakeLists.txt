@@ -1,6 +1,6 @@
 # rgbd_gateway: OpenPose --write_json files + depth (16-bit PNG / OpenNI2) -> keypoints + depth topics.
 find_package(nlohmann_json 3 REQUIRED)
-# 16-bit depth PNGs: libpng through mimic_png (components/core).
+# 16-bit depth PNGs: libpng through mimic_png (libs/core).
 
 # OpenNI2 depth devices: optional (Debian libopenni2-dev).
 find_package(PkgConfig QUIET)

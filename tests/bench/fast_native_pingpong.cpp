@@ -3,7 +3,7 @@
 // A round-trip ping-pong written directly against the Fast DDS 2.9 DCPS API, without the mimic
 // facade, so that `mimic ping`/`mimic pong` over the Fast backend can be compared with what Fast DDS
 // itself does with the same settings. It uses the fastddsgen-generated mimic::msg::Probe and
-// ProbePubSubType from mimic_msgs and the transport and QoS of components/core/src/fastdds_backend.cpp:
+// ProbePubSubType from mimic_msgs and the transport and QoS of libs/core/src/fastdds_backend.cpp:
 //   - UDPv4 (interface whitelist 127.0.0.1, 4 MB socket buffers, 65500 B max message) + SHM,
 //     no builtin transports, no multicast (explicit unicast locators), unicast initial peers
 //     127.0.0.1 for participant indices 0..15;

@@ -112,7 +112,7 @@ pick_domain() {
 }
 CHANNEL="bench$$"
 
-# Cyclone configuration for ddsperf: what cyclone_xml() (components/core/src/cyclone_backend.cpp)
+# Cyclone configuration for ddsperf: what cyclone_xml() (libs/core/src/cyclone_backend.cpp)
 # generates for the default DdsConfig.
 CYCLONE_XML=$LOGS/cyclone_loopback.xml
 cat >"$CYCLONE_XML" <<'EOF'

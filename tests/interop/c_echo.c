@@ -17,7 +17,7 @@
  *   so an echo is not lost to the peer's pong reader being discovered after its ping writer.
  *
  * The domain is configured like mimic's Cyclone backend with its default settings (see
- * cyclone_xml() in components/core/src/cyclone_backend.cpp): loopback only, unicast discovery.
+ * cyclone_xml() in libs/core/src/cyclone_backend.cpp): loopback only, unicast discovery.
  */
 #define _POSIX_C_SOURCE 200809L
 
@@ -40,7 +40,7 @@ struct mimic_c_type {
 };
 extern const struct mimic_c_type mimic_c_types[];
 
-/* mimic's Cyclone defaults (DdsConfig in components/core/include/mimic/core/dds.hpp):
+/* mimic's Cyclone defaults (DdsConfig in libs/core/include/mimic/core/dds.hpp):
  * interfaces {"lo"}, multicast false, max_message_bytes 65500, max_participants_per_peer 16
  * (so MaxAutoParticipantIndex 15), peers {"127.0.0.1"}, socket_buffer_bytes 4 MiB. */
 static const char kDomainXml[] =

@@ -8,7 +8,7 @@ find_package(nlohmann_json 3 REQUIRED)
 add_executable(learning_unit_test
   dataset_test.cpp io_test.cpp mlp_test.cpp predictor_test.cpp trainer_test.cpp plot_test.cpp)
 target_include_directories(learning_unit_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}
-  ${PROJECT_SOURCE_DIR}/components/learning/src)  # trainer_test checks the SIMD kernel
+  ${PROJECT_SOURCE_DIR}/libs/learning/src)  # trainer_test checks the SIMD kernel
 target_include_directories(learning_unit_test SYSTEM PRIVATE ${MIMIC_LEARNING_TEST_OPENCV_INCLUDE})
 # mimic_learning_proto: io_test hand-crafts invalid protobuf messages.
 target_link_libraries(learning_unit_test PRIVATE mimic_learning mimic_learning_proto

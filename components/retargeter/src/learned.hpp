@@ -1,5 +1,5 @@
 #pragma once
-// The learned mapping (seed 000): a calibrated model file (components/learning) behind the
+// The learned mapping (seed 000): a calibrated model file (libs/learning) behind the
 // retargeter's LearnedJoints interface.
 #include <memory>
 #include <string>

@@ -36,7 +36,7 @@ struct GamepadInput {
 };
 
 // A learned per-joint model: features (kFeatureCount, see body_input.hpp) -> joint value.
-// Implemented by the learning library (components/learning); the retargeter only calls it.
+// Implemented by the learning library (libs/learning); the retargeter only calls it.
 class LearnedJoints {
  public:
   virtual ~LearnedJoints() = default;

@@ -97,7 +97,7 @@ struct DiscoveredParticipant {
 
 namespace detail {
 
-// What a backend gives a writer / reader; implemented in components/core/src.
+// What a backend gives a writer / reader; implemented in libs/core/src.
 class WriterImpl {
  public:
   virtual ~WriterImpl() = default;
@@ -264,7 +264,7 @@ class Reader {
 
 class Participant {
  public:
-  class Backend;  // vendor-specific, in components/core/src
+  class Backend;  // vendor-specific, in libs/core/src
   static Expected<std::shared_ptr<Participant>> create(const DdsConfig& cfg, const std::string& name);
   ~Participant();
   Participant(const Participant&) = delete;

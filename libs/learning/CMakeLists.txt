@@ -1,7 +1,7 @@
 # mimic_learning: the learned mapping of seed 000 / seed 004 (README.md): datasets and models as
 # protobuf files, per-joint MLP inference (WindowedPredictor), PSO / Levenberg-Marquardt / Adam
 # trainers, evaluation, PNG plots. No DDS: the retargeter node and `mimic calibrate` link it.
-# CLI: mimic_train.
+# CLI: mimic_train (tools/train).
 find_package(Eigen3 REQUIRED)
 find_package(Protobuf REQUIRED)            # Debian protobuf-compiler + libprotobuf-dev 3.21
 find_package(nlohmann_json 3 REQUIRED)
@@ -48,5 +48,3 @@ if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")  # a GCC option (the fuzz preset builds
   set_source_files_properties(src/mlp.cpp PROPERTIES COMPILE_OPTIONS "-fvect-cost-model=dynamic")
 endif()
 
-add_executable(mimic_train src/train_main.cpp)
-target_link_libraries(mimic_train PRIVATE mimic_learning CLI11::CLI11 mimic_options)

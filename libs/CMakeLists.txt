@@ -1,0 +1,10 @@
+# Libraries: what processes link, never a process themselves (docs/architecture.md, "The tree").
+#   core         DDS facade, runtime (CLI, config, logging, lifecycle, health), clock, e-stop latch, PNG
+#   motion       BVH motion files, forward kinematics, the MVN-23 / BODY_25 body models (mimic_replay,
+#                virtual_rgbd)
+#   robot_model  robot profiles (URDF + limits + chains), the discrete motion limits
+#   learning     the learned mapping of seed 000 / seed 004: datasets, models, inference, training
+add_subdirectory(core)
+add_subdirectory(motion)
+add_subdirectory(robot_model)
+add_subdirectory(learning)
