@@ -37,7 +37,9 @@ void RetargeterNode::configure(const Config& cfg, Context& ctx) {
   const size_t n = profile_->joints().size();
   targets_.reset(n);
   ever_set_.assign(n, 0);
-  last_out_ = *profile_->posture();
+  auto neutral = profile_->posture();  // a profile without a neutral posture is a config error, not UB
+  if (!neutral) throw config::ConfigError("robot: " + neutral.error().message);
+  last_out_ = std::move(*neutral);
   state_q_.assign(n, std::nan(""));
 
   auto& p = ctx.participant();

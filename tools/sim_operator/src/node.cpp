@@ -24,7 +24,8 @@ StepResult SimOperatorNode::step(Context& ctx) {
   if (now < next_) std::this_thread::sleep_for(std::chrono::nanoseconds(std::min<int64_t>(next_ - now, 20'000'000)));
   msg::JointState s;
   while (state_in_->take_next(s)) {
-    if (s.robot() != cfg_.robot || s.names().size() != names_.size()) continue;
+    // a malformed state (another robot, other joints, fewer positions than names) is not observed
+    if (s.robot() != cfg_.robot || s.names().size() != names_.size() || s.positions().size() != names_.size()) continue;
     std::vector<double> q(names_.size());
     bool ok = true;
     for (size_t k = 0; k < names_.size(); ++k) {
