@@ -3,8 +3,10 @@
 #   motion       BVH motion files, forward kinematics, the MVN-23 / BODY_25 body models (mimic_replay,
 #                virtual_rgbd)
 #   robot_model  robot profiles (URDF + limits + chains), the discrete motion limits
+#   plot         line plots to PNG (the monitor's, the latency report's, the calibration report's)
 #   learning     the learned mapping of seed 000 / seed 004: datasets, models, inference, training
 add_subdirectory(core)
 add_subdirectory(motion)
 add_subdirectory(robot_model)
+add_subdirectory(plot)
 add_subdirectory(learning)

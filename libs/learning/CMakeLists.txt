@@ -1,15 +1,12 @@
 # mimic_learning: the learned mapping of seed 000 / seed 004 (README.md): datasets and models as
 # protobuf files, per-joint MLP inference (WindowedPredictor), PSO / Levenberg-Marquardt / Adam
-# trainers, evaluation, PNG plots. No DDS: the retargeter node and `mimic calibrate` link it.
+# trainers, evaluation, the calibration report's plots (through libs/plot). No DDS: the retargeter
+# node and `mimic calibrate` link it.
 # CLI: mimic_train (tools/train).
 find_package(Eigen3 REQUIRED)
 find_package(Protobuf REQUIRED)            # Debian protobuf-compiler + libprotobuf-dev 3.21
 find_package(nlohmann_json 3 REQUIRED)
 find_package(Threads REQUIRED)
-# Debian's per-module OpenCV -dev packages ship no CMake config: find them directly.
-find_path(MIMIC_OPENCV_INCLUDE opencv2/imgproc.hpp PATH_SUFFIXES opencv4 REQUIRED)
-find_library(MIMIC_OPENCV_CORE opencv_core REQUIRED)
-find_library(MIMIC_OPENCV_IMGPROC opencv_imgproc REQUIRED)
 
 # Generated protobuf code: its own library, built without the project's warning flags.
 protobuf_generate_cpp(MIMIC_LEARNING_PROTO_SRCS MIMIC_LEARNING_PROTO_HDRS proto/mimic_learning.proto)
@@ -31,16 +28,14 @@ add_library(mimic_learning STATIC
   src/adam.cpp
   src/training.cpp
   src/evaluation.cpp
-  src/pipeline.cpp
-  src/plot.cpp)
+  src/pipeline.cpp)
 target_include_directories(mimic_learning PUBLIC include
   # mimic/core/expected.hpp only (header-only: tl::expected); no DDS is linked.
   $<TARGET_PROPERTY:mimic_core,INTERFACE_INCLUDE_DIRECTORIES>)
-target_include_directories(mimic_learning SYSTEM PRIVATE ${MIMIC_OPENCV_INCLUDE})
 target_link_libraries(mimic_learning
   PUBLIC tl::expected Threads::Threads
   PRIVATE mimic_learning_proto Eigen3::Eigen nlohmann_json::nlohmann_json
-          mimic_png ${MIMIC_OPENCV_IMGPROC} ${MIMIC_OPENCV_CORE} mimic_options)
+          mimic_plot mimic_options)
 # The SIMD kernel: a * b + c -> FMA; vector-extension ABI notes are irrelevant (all inlined).
 set_source_files_properties(src/kernel.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=fast;-Wno-psabi")
 # Inference: let GCC -O2 vectorise the loops over hidden units (trip count known at run time).

@@ -1,4 +1,4 @@
-# mimic_learning tests: file formats, inference, windowed predictor, trainers, evaluation, plots,
+# mimic_learning tests: file formats, inference, windowed predictor, trainers, evaluation,
 # and the mimic_train CLI as a real process. learning_bench: Google Benchmark (not in ctest).
 find_path(MIMIC_LEARNING_TEST_OPENCV_INCLUDE opencv2/imgcodecs.hpp PATH_SUFFIXES opencv4 REQUIRED)
 find_library(MIMIC_LEARNING_TEST_OPENCV_CORE opencv_core REQUIRED)
@@ -6,7 +6,7 @@ find_library(MIMIC_LEARNING_TEST_OPENCV_IMGCODECS opencv_imgcodecs REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 
 add_executable(learning_unit_test
-  dataset_test.cpp io_test.cpp mlp_test.cpp predictor_test.cpp trainer_test.cpp plot_test.cpp)
+  dataset_test.cpp io_test.cpp mlp_test.cpp predictor_test.cpp trainer_test.cpp)
 target_include_directories(learning_unit_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}
   ${PROJECT_SOURCE_DIR}/libs/learning/src)  # trainer_test checks the SIMD kernel
 target_include_directories(learning_unit_test SYSTEM PRIVATE ${MIMIC_LEARNING_TEST_OPENCV_INCLUDE})

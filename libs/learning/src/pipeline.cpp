@@ -5,10 +5,14 @@
 #include <cstdio>
 #include <system_error>
 
-#include "mimic/learning/plot.hpp"
+#include "mimic/plot/plot.hpp"
 
 namespace mimic::learning {
 namespace {
+
+using plot::Color;
+using plot::LineStyle;
+using plot::Plot;
 
 std::string file_name(const std::string& joint) {
   std::string s;

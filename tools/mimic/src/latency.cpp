@@ -42,7 +42,7 @@
 #include "mimic/core/log.hpp"
 #include "mimic/core/runtime.hpp"
 #include "mimic/core/wakeup.hpp"
-#include "mimic/learning/plot.hpp"
+#include "mimic/plot/plot.hpp"
 #include "mimic/msg/all.hpp"
 #include "stage_stats.hpp"
 
@@ -931,9 +931,9 @@ class LatencyNode {
   }
 
   void write_cdf(const std::vector<Hop>& hops) {
-    std::vector<learning::Raster> panels;
+    std::vector<plot::Raster> panels;
     for (const char* path : {"control", "video"}) {
-      learning::Plot p(1000, 380);
+      plot::Plot p(1000, 380);
       double hi = 0;
       for (const auto& h : hops) {
         if (h.path != path || h.ms.empty()) continue;
@@ -942,8 +942,8 @@ class LatencyNode {
         std::vector<double> y;
         for (size_t i = 0; i < x.size(); ++i) y.push_back(static_cast<double>(i + 1) / static_cast<double>(x.size()));
         hi = std::max(hi, percentile(x, 99.5));
-        learning::SeriesStyle st;
-        if (h.kind == "end_to_end") st.line = learning::LineStyle::kDashed;
+        plot::SeriesStyle st;
+        if (h.kind == "end_to_end") st.line = plot::LineStyle::kDashed;
         p.add_series(h.name + (h.kind == "end_to_end" ? " (end to end)" : ""), x, y, st);
       }
       if (p.series_count() == 0) continue;
@@ -958,12 +958,12 @@ class LatencyNode {
   }
 
   void write_timeseries(const std::vector<Hop>& hops) {
-    std::vector<learning::Raster> panels;
+    std::vector<plot::Raster> panels;
     for (const auto& h : hops) {
       if (h.kind != "hop" || h.ms.empty()) continue;
-      learning::Plot p(1000, 240);
-      learning::SeriesStyle st;
-      st.line = learning::LineStyle::kMarkers;
+      plot::Plot p(1000, 240);
+      plot::SeriesStyle st;
+      st.line = plot::LineStyle::kMarkers;
       st.thickness = 1;
       p.set_title(label_ + ": " + h.name).set_x_label("time [s] (source stamp)").set_y_label("ms").set_legend(false);
       p.add_series(h.name, h.t_s, h.ms, st);
@@ -972,7 +972,7 @@ class LatencyNode {
     write_panels(panels, cfg_.timeseries_png, "time series");
   }
 
-  static void append_panel(const learning::Plot& p, std::vector<learning::Raster>& panels) {
+  static void append_panel(const plot::Plot& p, std::vector<plot::Raster>& panels) {
     auto r = p.render();
     if (!r) {
       log().warn("latency plot: {}", r.error().message);
@@ -980,12 +980,12 @@ class LatencyNode {
     }
     panels.push_back(std::move(*r));
   }
-  static void write_panels(const std::vector<learning::Raster>& panels, const std::string& file, const char* what) {
+  static void write_panels(const std::vector<plot::Raster>& panels, const std::string& file, const char* what) {
     if (panels.empty()) {
       std::printf("%s: no data to plot, %s not written\n", what, file.c_str());
       return;
     }
-    if (auto ok = learning::write_png_column(file, panels)) std::printf("%s: %s\n", what, file.c_str());
+    if (auto ok = plot::write_png_column(file, panels)) std::printf("%s: %s\n", what, file.c_str());
     else log().error("{}", ok.error().message);
   }
 
@@ -1158,9 +1158,9 @@ class CompareNode {
     return nullptr;
   }
   void write_cdf(const std::vector<std::pair<std::string, std::string>>& names) {
-    std::vector<learning::Raster> panels;
+    std::vector<plot::Raster> panels;
     for (const auto& [n, k] : names) {
-      learning::Plot p(1000, 300);
+      plot::Plot p(1000, 300);
       double hi = 0;
       for (size_t i = 0; i < runs_.size(); ++i) {
         const json* h = hop(runs_[i], n);
@@ -1174,8 +1174,8 @@ class CompareNode {
         }
         if (x.size() < 2) continue;
         hi = std::max(hi, x[x.size() * 99 / 100]);
-        learning::SeriesStyle st;
-        st.color = learning::Plot::palette(i);
+        plot::SeriesStyle st;
+        st.color = plot::Plot::palette(i);
         p.add_series(runs_[i].label, x, y, st);
       }
       if (p.series_count() == 0) continue;
@@ -1195,7 +1195,7 @@ class CompareNode {
       std::printf("CDF: no data to plot, %s not written\n", cfg_.cdf_png.c_str());
       return;
     }
-    if (auto ok = learning::write_png_column(cfg_.cdf_png, panels)) std::printf("CDF: %s\n", cfg_.cdf_png.c_str());
+    if (auto ok = plot::write_png_column(cfg_.cdf_png, panels)) std::printf("CDF: %s\n", cfg_.cdf_png.c_str());
     else throw std::runtime_error(ok.error().message);
   }
 

@@ -20,7 +20,7 @@
 #include "mimic/core/log.hpp"
 #include "mimic/core/runtime.hpp"
 #include "mimic/core/wakeup.hpp"
-#include "mimic/learning/plot.hpp"
+#include "mimic/plot/plot.hpp"
 #include "mimic/msg/all.hpp"
 #include "mimic/robot_model/profile.hpp"
 #include "stage_stats.hpp"
@@ -459,9 +459,9 @@ class MonitorNode {
   }
 
   void write_plot() {
-    std::vector<learning::Raster> panels;
+    std::vector<plot::Raster> panels;
     for (const auto& j : cfg_.plot_joints) {
-      learning::Plot p(1000, 260);
+      plot::Plot p(1000, 260);
       p.set_title(j + ": operator target vs robot").set_x_label("time [s]").set_y_label("rad");
       const auto& jt = profile_->joints()[*profile_->index(j)];
       for (const char* kind : {"target", "command", "robot"}) {
@@ -474,9 +474,9 @@ class MonitorNode {
                                      : (k == "command" ? "safety filter (joint_command)" : "robot (joint_state)"),
                        ts, qs);
       }
-      learning::SeriesStyle dashed;
-      dashed.line = learning::LineStyle::kDashed;
-      dashed.color = learning::Color{120, 120, 120};
+      plot::SeriesStyle dashed;
+      dashed.line = plot::LineStyle::kDashed;
+      dashed.color = plot::Color{120, 120, 120};
       p.add_hline(jt.lower_rad, "URDF limits", dashed).add_hline(jt.upper_rad, "", dashed);
       auto r = p.render();
       if (!r) {
@@ -486,7 +486,7 @@ class MonitorNode {
       panels.push_back(std::move(*r));
     }
     if (panels.empty()) return;
-    if (auto ok = learning::write_png_column(cfg_.plot_png, panels)) std::printf("plot: %s\n", cfg_.plot_png.c_str());
+    if (auto ok = plot::write_png_column(cfg_.plot_png, panels)) std::printf("plot: %s\n", cfg_.plot_png.c_str());
     else log().error("monitor: {}", ok.error().message);
   }
 

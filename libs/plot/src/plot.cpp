@@ -1,4 +1,4 @@
-#include "mimic/learning/plot.hpp"
+#include "mimic/plot/plot.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -9,7 +9,7 @@
 
 #include "mimic/core/png.hpp"
 
-namespace mimic::learning {
+namespace mimic::plot {
 namespace {
 
 constexpr int kShift = 4;  // sub-pixel bits for anti-aliased lines
@@ -364,4 +364,4 @@ Expected<void> write_png_column(const std::filesystem::path& path, std::span<con
   return png::write_file(path, all->view());
 }
 
-}  // namespace mimic::learning
+}  // namespace mimic::plot

@@ -6,9 +6,9 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 
-#include "mimic/learning/plot.hpp"
+#include "mimic/plot/plot.hpp"
 
-namespace mimic::learning {
+namespace mimic::plot {
 namespace {
 
 namespace fs = std::filesystem;
@@ -86,4 +86,4 @@ TEST(PlotTest, NiceTicks) {
 }
 
 }  // namespace
-}  // namespace mimic::learning
+}  // namespace mimic::plot

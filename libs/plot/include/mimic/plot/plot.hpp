@@ -2,7 +2,7 @@
 // A small line-plot writer (PNG) on OpenCV imgproc drawing + libpng (mimic/core/png.hpp): line series, axes with
 // "nice" ticks, axis labels, title, legend, horizontal / vertical reference lines.
 //
-//   mimic::learning::Plot plot(1000, 450);
+//   mimic::plot::Plot plot(1000, 450);
 //   plot.set_title("RShoulderPitch").set_x_label("time [s]").set_y_label("angle [deg]");
 //   plot.add_series("robot", t, robot).add_series("model", t, model);
 //   plot.add_hline(119.5, "upper limit", {.line = LineStyle::kDashed});
@@ -19,7 +19,7 @@
 
 #include "mimic/core/expected.hpp"
 
-namespace mimic::learning {
+namespace mimic::plot {
 
 struct Color {
   uint8_t r = 0, g = 0, b = 0;
@@ -102,4 +102,4 @@ Expected<void> write_png_column(const std::filesystem::path& path, std::span<con
 // "Nice" tick positions (steps of 1, 2, 5 x 10^k) covering [lo, hi], about `target` of them.
 std::vector<double> nice_ticks(double lo, double hi, int target = 6);
 
-}  // namespace mimic::learning
+}  // namespace mimic::plot
