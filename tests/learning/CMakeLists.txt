@@ -11,7 +11,7 @@ target_include_directories(learning_unit_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR
   ${PROJECT_SOURCE_DIR}/libs/learning/src)  # trainer_test checks the SIMD kernel
 target_include_directories(learning_unit_test SYSTEM PRIVATE ${MIMIC_LEARNING_TEST_OPENCV_INCLUDE})
 # mimic_learning_proto: io_test hand-crafts invalid protobuf messages.
-target_link_libraries(learning_unit_test PRIVATE mimic_learning mimic_learning_proto
+target_link_libraries(learning_unit_test PRIVATE mimic_learning_training mimic_learning_proto
   ${MIMIC_LEARNING_TEST_OPENCV_IMGCODECS} ${MIMIC_LEARNING_TEST_OPENCV_CORE}
   GTest::gtest GTest::gtest_main mimic_options)
 gtest_discover_tests(learning_unit_test TEST_PREFIX "learning." PROPERTIES TIMEOUT 120 LABELS unit)
@@ -19,7 +19,7 @@ gtest_discover_tests(learning_unit_test TEST_PREFIX "learning." PROPERTIES TIMEO
 add_executable(learning_cli_test cli_test.cpp)
 target_include_directories(learning_cli_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_include_directories(learning_cli_test SYSTEM PRIVATE ${MIMIC_LEARNING_TEST_OPENCV_INCLUDE})
-target_link_libraries(learning_cli_test PRIVATE mimic_learning mimic_test_support
+target_link_libraries(learning_cli_test PRIVATE mimic_learning_training mimic_test_support
   nlohmann_json::nlohmann_json ${MIMIC_LEARNING_TEST_OPENCV_IMGCODECS}
   ${MIMIC_LEARNING_TEST_OPENCV_CORE} mimic_options)
 target_compile_definitions(learning_cli_test PRIVATE MIMIC_TRAIN_EXE="$<TARGET_FILE:mimic_train>")
@@ -32,7 +32,7 @@ if(MIMIC_BUILD_BENCH)
   find_package(benchmark REQUIRED)
   add_executable(learning_bench learning_bench.cpp)
   target_include_directories(learning_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-  target_link_libraries(learning_bench PRIVATE mimic_learning benchmark::benchmark mimic_options)
+  target_link_libraries(learning_bench PRIVATE mimic_learning_training benchmark::benchmark mimic_options)
 endif()
 
 # Dataset / model files are external bytes: libFuzzer target (preset fuzz).
