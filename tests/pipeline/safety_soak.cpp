@@ -11,7 +11,9 @@
 // Every `cycle_s` (10 s of wall time) the stream runs the same schedule (fractions of the cycle):
 //   0.00-0.20 smooth, with a stale gap (no targets for gap_s) at 0.10   0.20-0.30 reversals
 //   0.30-0.40 beyond limits   0.40-0.50 sustained step   0.50-0.65 gamepad mode, deadman toggling
-//   0.65-0.80 random targets (jumps)   0.80-1.00 smooth, with an e-stop engage at 0.85, reset at 0.88, enable at 0.90.
+//   0.65-0.80 random targets (jumps)   0.80-1.00 smooth, with an e-stop engage at 0.85, its reset
+//   estop_reset_after_s (0.3 s) and the enable estop_enable_after_s (0.5 s) after it. (The monitor
+//   counts the stop at the engage apart for estop_window_s, 0.25 s: the reset comes after that.)
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -35,6 +37,8 @@ struct SoakConfig {
   double rate_hz = 4000;
   double cycle_s = 10;
   double gap_s = 0.3;
+  double estop_reset_after_s = 0.3;
+  double estop_enable_after_s = 0.5;
   uint32_t seed = 1;
   double injection_probability = 0.02;
   std::string deadman_button = "right_shoulder";
@@ -49,6 +53,10 @@ struct SoakConfig {
                           "gap, random, smooth + e-stop)", config::Range{1, 600});
     v("gap_s", gap_s, "the stale gap of each cycle (no targets; the filter holds after its watchdog.hold_after_s)",
       config::Range{0, 60});
+    v("estop_reset_after_s", estop_reset_after_s, "the reset follows each engage this long after it",
+      config::Range{0.01, 60});
+    v("estop_enable_after_s", estop_enable_after_s, "the enable follows each engage this long after it",
+      config::Range{0.02, 60});
     v("seed", seed, "random seed (the same seed, the same stream)");
     v("injection_probability", injection_probability,
       "probability per target of one random fault (NaN, spike, wrong size, unknown joint, other robot, low "
@@ -72,6 +80,10 @@ class SoakNode {
     cfg_ = cfg;
     gap_ = cfg.gap_s / cfg.cycle_s;
     if (gap_ > 0.12) throw config::ConfigError("gap_s: at most 12 % of cycle_s");
+    if (!(cfg.estop_enable_after_s > cfg.estop_reset_after_s))
+      throw config::ConfigError("estop_enable_after_s must be larger than estop_reset_after_s");
+    if (0.85 * cfg.cycle_s + cfg.estop_enable_after_s >= cfg.cycle_s)
+      throw config::ConfigError("estop_enable_after_s: the enable must come within the cycle (engage at 0.85 cycle_s)");
     auto p = robot_model::RobotProfile::load_by_id(cfg.robot);
     if (!p) throw config::ConfigError("robot: " + p.error().message);
     profile_ = std::make_unique<robot_model::RobotProfile>(std::move(*p));
@@ -110,7 +122,7 @@ class SoakNode {
     const double t = static_cast<double>(now - t0_) * 1e-9;
     const auto cycle = static_cast<uint64_t>(t / cfg_.cycle_s);
     const double u = std::fmod(t, cfg_.cycle_s) / cfg_.cycle_s;  // where in the schedule
-    events(cycle, u);
+    events(cycle, u, now);
     gamepad(now, u);
     if (u >= 0.10 && u < 0.10 + gap_) {  // stale gap
       if (gap_cycle_ != cycle) ++counts_["stale_gaps"];
@@ -153,18 +165,20 @@ class SoakNode {
   }
 
   // The e-stop cycle, once per schedule pass.
-  void events(uint64_t cycle, double u) {
+  void events(uint64_t cycle, double u, int64_t now) {
     if (cycle != estop_cycle_) {
       estop_cycle_ = cycle;
       estop_phase_ = 0;
     }
+    const double since_engage = static_cast<double>(now - engaged_at_ns_) * 1e-9;
     if (estop_phase_ == 0 && u >= 0.85) {
       send_estop(true, false, false, "soak engage");
+      engaged_at_ns_ = now;
       estop_phase_ = 1;
-    } else if (estop_phase_ == 1 && u >= 0.88) {
+    } else if (estop_phase_ == 1 && since_engage >= cfg_.estop_reset_after_s) {
       send_estop(false, true, false, "soak reset");
       estop_phase_ = 2;
-    } else if (estop_phase_ == 2 && u >= 0.90) {
+    } else if (estop_phase_ == 2 && since_engage >= cfg_.estop_enable_after_s) {
       send_estop(false, false, true, "soak enable");
       estop_phase_ = 3;
     }
@@ -290,6 +304,7 @@ class SoakNode {
   double gap_ = 0;  // gap_s as a fraction of the cycle
   uint64_t sent_ = 0, estop_cycle_ = ~0ull, gap_cycle_ = ~0ull;
   int estop_phase_ = 0;
+  int64_t engaged_at_ns_ = 0;
   std::map<std::string, uint64_t> counts_;
 };
 

@@ -53,9 +53,9 @@ TEST(Soak, AdversarialTargetsEStopsAndDeadmanTogglesNeverMoveTheRobotOutsideItsL
                                   milliseconds(30000)))
         << who << "\n" << safety.output() << adapter.output() << monitor.output();
   }
-  // 24000 targets at 2 kHz: 12 s, four schedule cycles
+  // 24000 targets at 2 kHz: 12 s (+ the stale gaps), three schedule cycles, three e-stop cycles
   test::Process soak(test::named_node_args(SAFETY_SOAK_EXE, "soak", test::domain_for(),
-                                           {"--set", "targets=24000", "--set", "rate_hz=2000", "--set", "cycle_s=3",
+                                           {"--set", "targets=24000", "--set", "rate_hz=2000", "--set", "cycle_s=4",
                                             "--set", "summary_json=" + soak_json}),
                      {}, true);
   // (the others' output is read meanwhile: a full pipe would stall a logging process)

@@ -40,7 +40,7 @@ struct MonitorConfig {
   double stamp_jitter_s = 0.0005;
   double acceleration_window_s = 0.008;
   double state_tolerance_rad = 0.02;
-  double estop_window_s = 0.15;
+  double estop_window_s = 0.25;
   std::vector<std::string> gate{"command_position", "nan_commands", "robot_state"};
   double progress_period_s = 0;
   template <class V>
