@@ -156,7 +156,9 @@ class MonitorNode {
     msg::JointTarget jt;
     while (target_->take_next(jt)) {
       stages_[1].add(jt.header().source_stamp_ns(), jt.header().publish_stamp_ns());
-      for (size_t k = 0; k < jt.names().size(); ++k) trace("target", jt.names()[k], t, jt.positions()[k]);
+      // a malformed target (fewer positions than names) is traced as far as it goes
+      for (size_t k = 0; k < jt.names().size() && k < jt.positions().size(); ++k)
+        trace("target", jt.names()[k], t, jt.positions()[k]);
     }
     msg::JointCommand c;
     while (command_->take_next(c)) {
