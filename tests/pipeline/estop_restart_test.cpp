@@ -87,12 +87,7 @@ class Operator {
     }
     return false;
   }
-  bool active(const std::string& instance) {
-    return probe
-        .wait_health(instance, [](const msg::Health& h) { return h.state() == msg::LIFECYCLE_ACTIVE; },
-                     milliseconds(30000))
-        .has_value();
-  }
+  bool active(const std::string& instance) { return probe.wait_active(instance, milliseconds(30000)); }
   test::HealthProbe probe;
   std::unique_ptr<dds::Writer<msg::JointTarget>> targets;
   std::unique_ptr<dds::Reader<msg::JointState>> states;

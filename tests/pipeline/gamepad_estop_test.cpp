@@ -27,8 +27,7 @@ TEST(GamepadEStop, AHomePressOnThePadLatchesTheFilterAndTheAdapterOncePerPressUn
                         {}, true);
   test::Process safety(test::named_node_args(SAFETY_FILTER_EXE, "safety", test::domain_for(), {}), {}, true);
   for (const char* who : {"safety", "adapter"}) {
-    ASSERT_TRUE(probe.wait_health(who, [](const msg::Health& h) { return h.state() == msg::LIFECYCLE_ACTIVE; },
-                                  milliseconds(30000)))
+    ASSERT_TRUE(probe.wait_active(who, milliseconds(30000)))
         << who << "\n" << safety.output() << adapter.output();
   }
   auto latched = [&](const char* who, uint64_t engages_at_least) {

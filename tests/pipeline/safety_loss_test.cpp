@@ -32,10 +32,8 @@ TEST(PipelineTest, KillingTheSafetyFilterMidRunMakesTheAdapterHoldAndReportIt) {
       "robot/joint_state", dds::Qos{"probe", dds::Qos::Reliability::best_effort, dds::Qos::Durability::volatile_, 1024});
   test::Process adapter(args(ROBOT_ADAPTER_EXE, "adapter", {"--set", "backend=kinematic", "--set", "robot=nao_v5"}));
   test::Process safety(args(SAFETY_FILTER_EXE, "safety", {"--set", "robot=nao_v5"}));
-  ASSERT_TRUE(probe.wait_health("safety", [](const msg::Health& h) { return h.state() == msg::LIFECYCLE_ACTIVE; },
-                                milliseconds(20000)));
-  ASSERT_TRUE(probe.wait_health("adapter", [](const msg::Health& h) { return h.state() == msg::LIFECYCLE_ACTIVE; },
-                                milliseconds(20000)));
+  ASSERT_TRUE(probe.wait_active("safety", milliseconds(20000)));
+  ASSERT_TRUE(probe.wait_active("adapter", milliseconds(20000)));
   const auto enabled = test::estop_tool(SAFETY_ESTOP_EXE, test::domain_for(), "enable");
   ASSERT_TRUE(enabled.ok()) << enabled.output;
   // a slow shoulder swing, as the retargeter would send it, at 60 Hz

@@ -49,8 +49,7 @@ TEST(Soak, AdversarialTargetsEStopsAndDeadmanTogglesNeverMoveTheRobotOutsideItsL
   test::Process safety(test::named_node_args(SAFETY_FILTER_EXE, "safety", test::domain_for(), {"--set", "robot=nao_v5"}),
                        {}, true);
   for (const char* who : {"safety", "adapter", "monitor"}) {
-    ASSERT_TRUE(probe.wait_health(who, [](const msg::Health& h) { return h.state() == msg::LIFECYCLE_ACTIVE; },
-                                  milliseconds(30000)))
+    ASSERT_TRUE(probe.wait_active(who, milliseconds(30000)))
         << who << "\n" << safety.output() << adapter.output() << monitor.output();
   }
   // 24000 targets at 2 kHz: 12 s (+ the stale gaps), three schedule cycles, three e-stop cycles

@@ -61,6 +61,11 @@ class HealthProbe {
       health->wait(std::chrono::nanoseconds(std::min<int64_t>(left, 50'000'000)));
     }
   }
+  // Waits until `instance` reports LIFECYCLE_ACTIVE (it configured and activated).
+  bool wait_active(const std::string& instance, std::chrono::milliseconds timeout) {
+    return wait_health(instance, [](const msg::Health& h) { return h.state() == msg::LIFECYCLE_ACTIVE; }, timeout)
+        .has_value();
+  }
   // The newest health of instance seen so far by wait_health.
   std::optional<msg::Health> latest(const std::string& instance) const {
     auto it = last.find(instance);
