@@ -314,22 +314,22 @@ class MonitorNode {
     };
     for (FdStream* f : {&cmd_fd_, &state_fd_}) {
       const char* stream = f == &cmd_fd_ ? "command" : "state";
-      for (const auto& v : f->velocity_at) {
-        if (at_estop(v.stamp_ns)) ++f->estop_velocity;
-        else {
-          worst(f->worst_velocity, f->worst_velocity_joint, v.ratio, v.joint);
-          keep_example(stream, "velocity", v);
+      // one check's violations: stops at an e-stop counted apart, the others join the worst
+      auto classify = [&](const std::vector<FdStream::Violation>& at, const char* check, uint64_t& count,
+                          uint64_t& at_stop, double& worst_ratio, std::string& worst_joint) {
+        for (const auto& v : at) {
+          if (at_estop(v.stamp_ns)) {
+            ++at_stop;
+          } else {
+            worst(worst_ratio, worst_joint, v.ratio, v.joint);
+            keep_example(stream, check, v);
+          }
         }
-      }
-      for (const auto& v : f->acceleration_at) {
-        if (at_estop(v.stamp_ns)) ++f->estop_acceleration;
-        else {
-          worst(f->worst_acceleration, f->worst_acceleration_joint, v.ratio, v.joint);
-          keep_example(stream, "acceleration", v);
-        }
-      }
-      f->velocity -= f->estop_velocity;
-      f->acceleration -= f->estop_acceleration;
+        count -= at_stop;
+      };
+      classify(f->velocity_at, "velocity", f->velocity, f->estop_velocity, f->worst_velocity, f->worst_velocity_joint);
+      classify(f->acceleration_at, "acceleration", f->acceleration, f->estop_acceleration, f->worst_acceleration,
+               f->worst_acceleration_joint);
     }
   }
 
