@@ -66,17 +66,28 @@ Options parse(int argc, char** argv) {
       if (i + 1 >= argc) usage("missing value after " + a);
       return argv[++i];
     };
-    if (a == "--vendor") o.vendor = value();
-    else if (a == "--domain") o.domain = std::atoi(value().c_str());
-    else if (a == "--channel") o.channel = value();
-    else if (a == "--qos") o.qos = value();
-    else if (a == "--count") o.count = std::atoi(value().c_str());
-    else if (a == "--rate") o.rate_hz = std::atof(value().c_str());
-    else if (a == "--size") o.size = std::atoi(value().c_str());
-    else if (a == "--idle-timeout") o.idle_timeout_s = std::atof(value().c_str());
-    else if (a == "--discovery-timeout") o.discovery_timeout_s = std::atof(value().c_str());
-    else if (a == "--settle") o.settle_s = std::atof(value().c_str());
-    else usage("unknown option " + a);
+    if (a == "--vendor")
+      o.vendor = value();
+    else if (a == "--domain")
+      o.domain = std::atoi(value().c_str());
+    else if (a == "--channel")
+      o.channel = value();
+    else if (a == "--qos")
+      o.qos = value();
+    else if (a == "--count")
+      o.count = std::atoi(value().c_str());
+    else if (a == "--rate")
+      o.rate_hz = std::atof(value().c_str());
+    else if (a == "--size")
+      o.size = std::atoi(value().c_str());
+    else if (a == "--idle-timeout")
+      o.idle_timeout_s = std::atof(value().c_str());
+    else if (a == "--discovery-timeout")
+      o.discovery_timeout_s = std::atof(value().c_str());
+    else if (a == "--settle")
+      o.settle_s = std::atof(value().c_str());
+    else
+      usage("unknown option " + a);
   }
   if (o.count < 1 || o.size < 0 || o.rate_hz <= 0) usage("bad --count/--size/--rate");
   return o;
@@ -85,7 +96,8 @@ Options parse(int argc, char** argv) {
 double pct(std::vector<double> v, double p) {  // same estimator as `mimic ping`
   if (v.empty()) return 0;
   std::sort(v.begin(), v.end());
-  const size_t i = std::min(v.size() - 1, static_cast<size_t>(p / 100.0 * static_cast<double>(v.size())));
+  const size_t i =
+      std::min(v.size() - 1, static_cast<size_t>(p / 100.0 * static_cast<double>(v.size())));
   return v[i];
 }
 
@@ -132,7 +144,8 @@ int run_recv(const Options& o) {
   mimic::msg::Probe s;
   while (max_seq < static_cast<uint64_t>(o.count)) {
     // Before the first sample allow the sender its start-up time; then stop after idle_timeout.
-    const int64_t limit = first ? idle_ns : idle_ns + static_cast<int64_t>(o.discovery_timeout_s * 1e9);
+    const int64_t limit =
+        first ? idle_ns : idle_ns + static_cast<int64_t>(o.discovery_timeout_s * 1e9);
     if (mono_now_ns() - last_rx > limit) break;
     if (!reader->wait(std::chrono::milliseconds(100))) continue;
     while (reader->take_next(s)) {
@@ -151,9 +164,11 @@ int run_recv(const Options& o) {
     }
   }
   const double frac = 100.0 * static_cast<double>(received) / static_cast<double>(o.count);
-  const double mx = one_way_us.empty() ? 0 : *std::max_element(one_way_us.begin(), one_way_us.end());
+  const double mx =
+      one_way_us.empty() ? 0 : *std::max_element(one_way_us.begin(), one_way_us.end());
   std::printf(
-      "stream recv: expected %d received %llu (%.1f %%) lost %llu dup_or_old %llu | one-way us: p50 %.1f p99 "
+      "stream recv: expected %d received %llu (%.1f %%) lost %llu dup_or_old %llu | one-way us: "
+      "p50 %.1f p99 "
       "%.1f max %.1f\n",
       o.count, static_cast<unsigned long long>(received), frac,
       static_cast<unsigned long long>(static_cast<uint64_t>(o.count) - received),
@@ -171,7 +186,8 @@ int run_recv(const Options& o) {
     ++ranges;
     i = j;
   }
-  if (!missing.empty()) std::printf("stream recv: missing seq%s%s\n", missing.c_str(), ranges == 8 ? " ..." : "");
+  if (!missing.empty())
+    std::printf("stream recv: missing seq%s%s\n", missing.c_str(), ranges == 8 ? " ..." : "");
   std::fflush(stdout);
   return 0;
 }
@@ -179,7 +195,8 @@ int run_recv(const Options& o) {
 int run_send(const Options& o) {
   auto p = participant(o, "bench_stream_send");
   auto writer = p->writer<mimic::msg::Probe>(topic(o), qos_of(o.qos));
-  if (!writer->wait_for_readers(1, std::chrono::milliseconds(static_cast<int64_t>(o.discovery_timeout_s * 1000)))) {
+  if (!writer->wait_for_readers(
+          1, std::chrono::milliseconds(static_cast<int64_t>(o.discovery_timeout_s * 1000)))) {
     std::fprintf(stderr, "facade_stream send: no receiver within %.1f s\n", o.discovery_timeout_s);
     return 3;
   }
@@ -206,9 +223,11 @@ int run_send(const Options& o) {
     if (wait > 0) std::this_thread::sleep_for(std::chrono::nanoseconds(wait));
   }
   const double secs = static_cast<double>(mono_now_ns() - start) / 1e9;
-  std::printf("stream send: wrote %d samples of %d B in %.2f s (%.1f Hz), write() failed %llu | write() us: p50 %.1f p99 %.1f\n",
-              o.count, o.size, secs, o.count / secs, static_cast<unsigned long long>(failed), pct(write_us, 50),
-              pct(write_us, 99));
+  std::printf(
+      "stream send: wrote %d samples of %d B in %.2f s (%.1f Hz), write() failed %llu | write() "
+      "us: p50 %.1f p99 %.1f\n",
+      o.count, o.size, secs, o.count / secs, static_cast<unsigned long long>(failed),
+      pct(write_us, 50), pct(write_us, 99));
   std::fflush(stdout);
   // Keep the writer alive (reliable repairs) until the receiver has finished and left.
   const int64_t linger_deadline = mono_now_ns() + 10'000'000'000LL;

@@ -1,8 +1,8 @@
 // fast_native_pingpong: the vendor baseline for the facade's Fast DDS backend.
 //
 // A round-trip ping-pong written directly against the Fast DDS 2.9 DCPS API, without the mimic
-// facade, so that `mimic ping`/`mimic pong` over the Fast backend can be compared with what Fast DDS
-// itself does with the same settings. It uses the fastddsgen-generated mimic::msg::Probe and
+// facade, so that `mimic ping`/`mimic pong` over the Fast backend can be compared with what Fast
+// DDS itself does with the same settings. It uses the fastddsgen-generated mimic::msg::Probe and
 // ProbePubSubType from mimic_msgs and the transport and QoS of libs/core/src/fastdds_backend.cpp:
 //   - UDPv4 (interface whitelist 127.0.0.1, 4 MB socket buffers, 65500 B max message) + SHM,
 //     no builtin transports, no multicast (explicit unicast locators), unicast initial peers
@@ -24,6 +24,9 @@
 // The ping prints the same line as `mimic ping`:
 //   probes N payload B B: received R lost L | round trip us: min .. p50 .. p90 .. p99 .. max ..
 // It never judges the figures; exit status is 0 when at least one probe was answered.
+#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
+#include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
+#include <fastrtps/utils/IPLocator.h>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
@@ -34,9 +37,6 @@
 #include <fastdds/dds/subscriber/Subscriber.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
-#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
-#include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
-#include <fastrtps/utils/IPLocator.h>
 
 #include <pthread.h>
 #include <signal.h>
@@ -63,10 +63,10 @@ namespace fdds = eprosima::fastdds::dds;
 namespace frtps = eprosima::fastrtps::rtps;
 using RC = eprosima::fastrtps::types::ReturnCode_t;
 
-constexpr int kSocketBuffer = 4 << 20;   // DdsConfig::socket_buffer_bytes
-constexpr int kMaxMessage = 65500;       // DdsConfig::max_message_bytes
-constexpr int kMaxParticipants = 16;     // DdsConfig::max_participants_per_peer
-constexpr int kDepth = 16;               // Qos::command().depth
+constexpr int kSocketBuffer = 4 << 20;  // DdsConfig::socket_buffer_bytes
+constexpr int kMaxMessage = 65500;      // DdsConfig::max_message_bytes
+constexpr int kMaxParticipants = 16;    // DdsConfig::max_participants_per_peer
+constexpr int kDepth = 16;              // Qos::command().depth
 
 int64_t mono_ns() {
   timespec ts{};
@@ -90,7 +90,8 @@ struct Options {
 [[noreturn]] void usage(const char* msg) {
   std::fprintf(stderr,
                "%s\nusage: fast_native_pingpong ping|pong --domain D [--channel C] [--size B] "
-               "[--count N] [--warmup W] [--reply-timeout S] [--discovery-timeout S] [--handoff] [--no-shm]\n",
+               "[--count N] [--warmup W] [--reply-timeout S] [--discovery-timeout S] [--handoff] "
+               "[--no-shm]\n",
                msg);
   std::exit(2);
 }
@@ -106,16 +107,26 @@ Options parse(int argc, char** argv) {
       if (i + 1 >= argc) usage(("missing value after " + a).c_str());
       return argv[++i];
     };
-    if (a == "--domain") o.domain = std::atoi(value().c_str());
-    else if (a == "--channel") o.channel = value();
-    else if (a == "--size") o.size = std::atoi(value().c_str());
-    else if (a == "--count") o.count = std::atoi(value().c_str());
-    else if (a == "--warmup") o.warmup = std::atoi(value().c_str());
-    else if (a == "--reply-timeout") o.reply_timeout_s = std::atof(value().c_str());
-    else if (a == "--discovery-timeout") o.discovery_timeout_s = std::atof(value().c_str());
-    else if (a == "--handoff") o.handoff = true;
-    else if (a == "--no-shm") o.shm = false;
-    else usage(("unknown option " + a).c_str());
+    if (a == "--domain")
+      o.domain = std::atoi(value().c_str());
+    else if (a == "--channel")
+      o.channel = value();
+    else if (a == "--size")
+      o.size = std::atoi(value().c_str());
+    else if (a == "--count")
+      o.count = std::atoi(value().c_str());
+    else if (a == "--warmup")
+      o.warmup = std::atoi(value().c_str());
+    else if (a == "--reply-timeout")
+      o.reply_timeout_s = std::atof(value().c_str());
+    else if (a == "--discovery-timeout")
+      o.discovery_timeout_s = std::atof(value().c_str());
+    else if (a == "--handoff")
+      o.handoff = true;
+    else if (a == "--no-shm")
+      o.shm = false;
+    else
+      usage(("unknown option " + a).c_str());
   }
   if (o.domain < 0 || o.domain > 232) usage("--domain must be 0..232");
   if (o.count < 1 || o.size < 0 || o.warmup < 0) usage("bad --count/--size/--warmup");
@@ -216,21 +227,25 @@ struct Endpoints {
   fdds::DataWriter* writer = nullptr;
   fdds::DataReader* reader = nullptr;
 
-  bool create(const Options& o, const std::string& name, const std::string& out, const std::string& in,
-              fdds::DataReaderListener* listener) {
+  bool create(const Options& o, const std::string& name, const std::string& out,
+              const std::string& in, fdds::DataReaderListener* listener) {
     auto* factory = fdds::DomainParticipantFactory::get_instance();
     participant = factory->create_participant(static_cast<fdds::DomainId_t>(o.domain),
                                               participant_qos(o.domain, name, o.shm));
     if (participant == nullptr) return false;
     fdds::TypeSupport type(new mimic::msg::ProbePubSubType());
     if (type.register_type(participant) != RC::RETCODE_OK) return false;
-    fdds::Topic* t_out = participant->create_topic(out, type.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
-    fdds::Topic* t_in = participant->create_topic(in, type.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
+    fdds::Topic* t_out =
+        participant->create_topic(out, type.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
+    fdds::Topic* t_in =
+        participant->create_topic(in, type.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
     publisher = participant->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
     subscriber = participant->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
-    if (t_out == nullptr || t_in == nullptr || publisher == nullptr || subscriber == nullptr) return false;
+    if (t_out == nullptr || t_in == nullptr || publisher == nullptr || subscriber == nullptr)
+      return false;
     writer = publisher->create_datawriter(t_out, writer_qos());
-    reader = subscriber->create_datareader(t_in, reader_qos(), listener, fdds::StatusMask::data_available());
+    reader = subscriber->create_datareader(t_in, reader_qos(), listener,
+                                           fdds::StatusMask::data_available());
     return writer != nullptr && reader != nullptr;
   }
   void destroy() {
@@ -353,7 +368,8 @@ class PingListener : public fdds::DataReaderListener {
 double pct(std::vector<double> v, double p) {  // same estimator as `mimic ping`
   if (v.empty()) return 0;
   std::sort(v.begin(), v.end());
-  const size_t i = std::min(v.size() - 1, static_cast<size_t>(p / 100.0 * static_cast<double>(v.size())));
+  const size_t i =
+      std::min(v.size() - 1, static_cast<size_t>(p / 100.0 * static_cast<double>(v.size())));
   return v[i];
 }
 
@@ -368,7 +384,8 @@ int run_ping(const Options& o) {
     return 3;
   }
   if (!ep.wait_matched(o.discovery_timeout_s)) {
-    std::fprintf(stderr, "fast_native_pingpong ping: no pong within %.1f s\n", o.discovery_timeout_s);
+    std::fprintf(stderr, "fast_native_pingpong ping: no pong within %.1f s\n",
+                 o.discovery_timeout_s);
     ep.destroy();
     return 3;
   }
@@ -407,7 +424,8 @@ int run_ping(const Options& o) {
   const double mn = rtt_us.empty() ? 0 : *std::min_element(rtt_us.begin(), rtt_us.end());
   const double mx = rtt_us.empty() ? 0 : *std::max_element(rtt_us.begin(), rtt_us.end());
   std::printf(
-      "probes %d payload %d B: received %zu lost %llu | round trip us: min %.1f p50 %.1f p90 %.1f p99 "
+      "probes %d payload %d B: received %zu lost %llu | round trip us: min %.1f p50 %.1f p90 %.1f "
+      "p99 "
       "%.1f max %.1f\n",
       o.count, o.size, rtt_us.size(), static_cast<unsigned long long>(lost), mn, pct(rtt_us, 50),
       pct(rtt_us, 90), pct(rtt_us, 99), mx);

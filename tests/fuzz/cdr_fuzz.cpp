@@ -34,7 +34,8 @@ void one(const uint8_t* data, size_t size) {
   std::vector<uint8_t> once, twice;
   if (!ts.serialize(&sample, once)) broken(ts.name, "an accepted sample does not encode");
   T back;
-  if (!decode(ts, once.data(), once.size(), &back)) broken(ts.name, "its own encoding does not decode");
+  if (!decode(ts, once.data(), once.size(), &back))
+    broken(ts.name, "its own encoding does not decode");
   if (!ts.serialize(&back, twice) || once != twice) broken(ts.name, "encode(decode(e1)) != e1");
 }
 template <class... Ts>

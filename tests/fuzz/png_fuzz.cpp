@@ -14,6 +14,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   std::memcpy(file.data(), kSignature, sizeof kSignature);
   if (size > 0) std::memcpy(file.data() + sizeof kSignature, data, size);
   auto img = mimic::png::decode(file.data(), file.size(), size_t{1} << 22);
-  if (img && img->pixels.size() != img->stride() * static_cast<size_t>(img->height)) __builtin_trap();
+  if (img && img->pixels.size() != img->stride() * static_cast<size_t>(img->height))
+    __builtin_trap();
   return 0;
 }

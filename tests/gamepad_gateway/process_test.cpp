@@ -8,9 +8,9 @@
 #include <functional>
 #include <sstream>
 
+#include "domain.hpp"
 #include "mimic/core/dds.hpp"
 #include "mimic/msg/all.hpp"
-#include "domain.hpp"
 #include "process.hpp"
 #include "test_env.hpp"
 
@@ -36,10 +36,12 @@ struct Probe {
     health = participant->reader<msg::Health>("mimic/health", dds::Qos::state_latched());
   }
   std::vector<std::string> args(const std::string& vendor, std::vector<std::string> extra) const {
-    return test::node_args(GAMEPAD_GATEWAY_EXE, vendor, cfg.domain_id, cfg.topic_namespace, std::move(extra));
+    return test::node_args(GAMEPAD_GATEWAY_EXE, vendor, cfg.domain_id, cfg.topic_namespace,
+                           std::move(extra));
   }
   template <class T>
-  static std::optional<T> wait(dds::Reader<T>& r, const std::function<bool(const T&)>& pred, milliseconds timeout) {
+  static std::optional<T> wait(dds::Reader<T>& r, const std::function<bool(const T&)>& pred,
+                               milliseconds timeout) {
     const int64_t deadline = mono_now_ns() + timeout.count() * 1'000'000LL;
     while (mono_now_ns() < deadline) {
       if (r.wait(milliseconds(20))) {
@@ -67,16 +69,20 @@ class GamepadProcessTest : public testing::TestWithParam<const char*> {};
 
 TEST_P(GamepadProcessTest, SimulatedJoyConIsPublishedAndReleasedOnSigterm) {
   Probe probe;
-  test::Process sut(probe.args(GetParam(), {"--set", "virtual_test_device=joycon_right", "--set", "rate_hz=50"}),
-                    {}, true);
+  test::Process sut(
+      probe.args(GetParam(), {"--set", "virtual_test_device=joycon_right", "--set", "rate_hz=50"}),
+      {}, true);
   const std::string name = "mimic virtual joycon_right";
   int seen = 0;
   std::optional<msg::GamepadState> last;
-  Probe::wait<msg::GamepadState>(*probe.pads, [&](const msg::GamepadState& m) {
-    if (m.name() != name) return false;
-    last = m;
-    return ++seen >= 5;  // periodic messages keep coming
-  }, milliseconds(20000));
+  Probe::wait<msg::GamepadState>(
+      *probe.pads,
+      [&](const msg::GamepadState& m) {
+        if (m.name() != name) return false;
+        last = m;
+        return ++seen >= 5;  // periodic messages keep coming
+      },
+      milliseconds(20000));
   ASSERT_GE(seen, 5) << sut.output();
   EXPECT_EQ(last->kind(), "joycon_right");
   EXPECT_TRUE(last->connected());
@@ -85,9 +91,12 @@ TEST_P(GamepadProcessTest, SimulatedJoyConIsPublishedAndReleasedOnSigterm) {
   EXPECT_FALSE(last->has_imu());
   const uint32_t pad_id = last->pad_id();
 
-  const auto h = Probe::wait<msg::Health>(*probe.health, [](const msg::Health& x) {
-    return x.state() == msg::LIFECYCLE_ACTIVE && counter(x, "pads_connected") >= 1;
-  }, milliseconds(5000));
+  const auto h = Probe::wait<msg::Health>(
+      *probe.health,
+      [](const msg::Health& x) {
+        return x.state() == msg::LIFECYCLE_ACTIVE && counter(x, "pads_connected") >= 1;
+      },
+      milliseconds(5000));
   ASSERT_TRUE(h.has_value());
   EXPECT_EQ(h->node_name(), "gamepad_gateway");
   EXPECT_EQ(h->status(), msg::STATUS_OK) << h->last_error();
@@ -99,9 +108,10 @@ TEST_P(GamepadProcessTest, SimulatedJoyConIsPublishedAndReleasedOnSigterm) {
   ASSERT_TRUE(code.has_value()) << "no exit within 1 s of SIGTERM";
   EXPECT_EQ(*code, 0) << sut.output();
   // Its last word for the pad: connected = false, nothing held.
-  const auto released = Probe::wait<msg::GamepadState>(*probe.pads, [&](const msg::GamepadState& m) {
-    return m.pad_id() == pad_id && !m.connected();
-  }, milliseconds(3000));
+  const auto released = Probe::wait<msg::GamepadState>(
+      *probe.pads,
+      [&](const msg::GamepadState& m) { return m.pad_id() == pad_id && !m.connected(); },
+      milliseconds(3000));
   ASSERT_TRUE(released.has_value());
   EXPECT_EQ(released->buttons(), 0u);
 }
@@ -111,9 +121,12 @@ INSTANTIATE_TEST_SUITE_P(Vendors, GamepadProcessTest, testing::Values("fast", "c
 TEST(GamepadProcessHealthTest, FewerPadsThanExpectedIsDegraded) {
   Probe probe;
   test::Process sut(probe.args("fast", {"--set", "expected_pads=16"}), {}, true);
-  const auto h = Probe::wait<msg::Health>(*probe.health, [](const msg::Health& x) {
-    return x.state() == msg::LIFECYCLE_ACTIVE && x.status() == msg::STATUS_DEGRADED;
-  }, milliseconds(15000));
+  const auto h = Probe::wait<msg::Health>(
+      *probe.health,
+      [](const msg::Health& x) {
+        return x.state() == msg::LIFECYCLE_ACTIVE && x.status() == msg::STATUS_DEGRADED;
+      },
+      milliseconds(15000));
   ASSERT_TRUE(h.has_value()) << sut.output();
   EXPECT_NE(h->last_error().find("of 16 expected gamepads"), std::string::npos) << h->last_error();
   sut.signal(SIGTERM);
@@ -129,7 +142,8 @@ TEST(GamepadConfigTest, BadConfigurationExitsWithCode2NamingTheKey) {
       {{"--set", "stick_deadzone=1.5"}, "stick_deadzone"},
       {{"--set", "mappings_file=/nonexistent/db.txt"}, "mappings_file"},
       {{"--set", "joycons_combined=maybe"}, "joycons_combined"},
-      {{"--set", "virtual_test_press=guide"}, "virtual_test_press"},  // without a virtual_test_device
+      {{"--set", "virtual_test_press=guide"},
+       "virtual_test_press"},                   // without a virtual_test_device
       {{"--set", "deadzone=0.1"}, "deadzone"},  // unknown key
   };
   Probe probe;
@@ -141,7 +155,8 @@ TEST(GamepadConfigTest, BadConfigurationExitsWithCode2NamingTheKey) {
   }
 }
 
-// The shipped config file is checked against --print-config by tests/integration/shipped_config_test.
+// The shipped config file is checked against --print-config by
+// tests/integration/shipped_config_test.
 
 }  // namespace
 }  // namespace mimic

@@ -30,7 +30,9 @@ std::string unique_namespace() {
   static int n = 0;
   return "gp" + std::to_string(getpid()) + "_" + std::to_string(++n);
 }
-std::string unique_name(const std::string& what) { return "test " + what + " " + std::to_string(getpid()); }
+std::string unique_name(const std::string& what) {
+  return "test " + what + " " + std::to_string(getpid());
+}
 
 uint32_t bit(uint32_t b) { return 1u << b; }
 
@@ -54,7 +56,8 @@ class GamepadSdlTest : public testing::Test {
     // Both sides matched: a best-effort sample reaches only a reader that knows its writer.
     ASSERT_TRUE(writer->wait_for_readers(1, milliseconds(10000)));
     const int64_t deadline = mono_now_ns() + 10'000 * kMs;
-    while (reader->matched_writers() == 0 && mono_now_ns() < deadline) std::this_thread::sleep_for(milliseconds(5));
+    while (reader->matched_writers() == 0 && mono_now_ns() < deadline)
+      std::this_thread::sleep_for(milliseconds(5));
     ASSERT_EQ(reader->matched_writers(), 1u);
     ScheduleOptions s;
     s.period_ns = period_ns;
@@ -71,8 +74,9 @@ class GamepadSdlTest : public testing::Test {
   }
   // Steps the gateway (real clock, ~4 ms polls) until a received message satisfies pred;
   // every received message is also handed to `seen`.
-  std::optional<msg::GamepadState> step_until(const std::function<bool(const msg::GamepadState&)>& pred,
-                                              milliseconds timeout = milliseconds(10000)) {
+  std::optional<msg::GamepadState> step_until(
+      const std::function<bool(const msg::GamepadState&)>& pred,
+      milliseconds timeout = milliseconds(10000)) {
     const int64_t deadline = mono_now_ns() + timeout.count() * kMs;
     while (mono_now_ns() < deadline) {
       sut->step(mono_now_ns(), wall_now_ns());
@@ -136,8 +140,8 @@ TEST_F(GamepadSdlTest, ButtonsSticksAndTriggersAreMappedAndNormalised) {
   ASSERT_TRUE(v.set_axis(PadAxis::kRightY, 32767));  // SDL: down
   ASSERT_TRUE(v.set_axis(PadAxis::kLeftTrigger, 32767));
   ASSERT_TRUE(v.set_axis(PadAxis::kRightTrigger, 16384));
-  const uint32_t want = bit(msg::BUTTON_A) | bit(msg::BUTTON_DPAD_LEFT) | bit(msg::BUTTON_LEFT_SHOULDER) |
-                        bit(msg::BUTTON_PADDLE2);
+  const uint32_t want = bit(msg::BUTTON_A) | bit(msg::BUTTON_DPAD_LEFT) |
+                        bit(msg::BUTTON_LEFT_SHOULDER) | bit(msg::BUTTON_PADDLE2);
   const auto m = step_until([&](const msg::GamepadState& x) {
     return x.name() == name && x.buttons() == want && x.right_trigger() > 0;
   });
@@ -150,7 +154,8 @@ TEST_F(GamepadSdlTest, ButtonsSticksAndTriggersAreMappedAndNormalised) {
   EXPECT_NEAR(m->left_trigger(), 1.0, 1e-4);
   EXPECT_NEAR(m->right_trigger(), 0.5, 1e-3);
   // release everything: all back to neutral
-  for (uint32_t b : {msg::BUTTON_A, msg::BUTTON_DPAD_LEFT, msg::BUTTON_LEFT_SHOULDER, msg::BUTTON_PADDLE2}) {
+  for (uint32_t b :
+       {msg::BUTTON_A, msg::BUTTON_DPAD_LEFT, msg::BUTTON_LEFT_SHOULDER, msg::BUTTON_PADDLE2}) {
     v.set_button(b, false);
   }
   v.set_axis(PadAxis::kLeftY, 0);
@@ -205,9 +210,11 @@ TEST_F(GamepadSdlTest, AnUnpluggedPadPublishesConnectedFalseExactlyOnce) {
   ASSERT_TRUE(step_until(named(b_name)));
   const uint32_t a_id = a.instance_id();
   ASSERT_TRUE(a.set_button(msg::BUTTON_START, true));  // held while unplugged
-  ASSERT_TRUE(step_until([&](const msg::GamepadState& m) { return m.pad_id() == a_id && m.buttons() != 0; }));
+  ASSERT_TRUE(step_until(
+      [&](const msg::GamepadState& m) { return m.pad_id() == a_id && m.buttons() != 0; }));
   a.detach();
-  const auto gone = step_until([&](const msg::GamepadState& m) { return m.pad_id() == a_id && !m.connected(); });
+  const auto gone =
+      step_until([&](const msg::GamepadState& m) { return m.pad_id() == a_id && !m.connected(); });
   ASSERT_TRUE(gone.has_value());
   EXPECT_EQ(gone->buttons(), 0u) << "a disconnected pad holds nothing";
   EXPECT_EQ(gone->name(), a_name);
@@ -215,7 +222,8 @@ TEST_F(GamepadSdlTest, AnUnpluggedPadPublishesConnectedFalseExactlyOnce) {
   // The other pad keeps publishing periodically (10 ms); the unplugged one is never heard of again.
   const size_t mark = received.size();
   int b_after = 0;
-  step_until([&](const msg::GamepadState& m) { return m.pad_id() == b.instance_id() && ++b_after >= 20; });
+  step_until(
+      [&](const msg::GamepadState& m) { return m.pad_id() == b.instance_id() && ++b_after >= 20; });
   ASSERT_GE(b_after, 20);
   for (size_t i = mark; i < received.size(); ++i) EXPECT_NE(received[i].pad_id(), a_id);
   int disconnects = 0;
@@ -284,11 +292,13 @@ TEST_F(GamepadSdlTest, APressAndReleaseBetweenTwoPollsIsStillSeen) {
     e.cbutton.state = type == SDL_CONTROLLERBUTTONDOWN ? SDL_PRESSED : SDL_RELEASED;
     ASSERT_EQ(SDL_PushEvent(&e), 1);
   }
-  const auto tap = step_until([&](const msg::GamepadState& m) { return m.name() == name && m.buttons() != 0; });
+  const auto tap =
+      step_until([&](const msg::GamepadState& m) { return m.name() == name && m.buttons() != 0; });
   ASSERT_TRUE(tap.has_value());
   EXPECT_EQ(tap->buttons(), bit(msg::BUTTON_X));
-  EXPECT_TRUE(step_until([&](const msg::GamepadState& m) { return m.name() == name && m.buttons() == 0; }))
-      << "and released on the next message";
+  EXPECT_TRUE(step_until([&](const msg::GamepadState& m) {
+    return m.name() == name && m.buttons() == 0;
+  })) << "and released on the next message";
 }
 
 // The e-stop button through the real SDL path: a press of Home (guide) on a Joy-Con is one
@@ -299,7 +309,8 @@ TEST_F(GamepadSdlTest, TheEStopButtonEngagesOncePerPress) {
   VirtualPad v = attach(PadKind::kJoyConRight, name);
   ASSERT_TRUE(step_until(named(name)));
   ASSERT_TRUE(v.set_button(msg::BUTTON_A, true));
-  ASSERT_TRUE(step_until([&](const msg::GamepadState& m) { return m.name() == name && m.buttons() != 0; }));
+  ASSERT_TRUE(
+      step_until([&](const msg::GamepadState& m) { return m.name() == name && m.buttons() != 0; }));
   EXPECT_EQ(estop_engages, 0) << "another button";
   for (int press = 1; press <= 2; ++press) {
     ASSERT_TRUE(v.set_button(msg::BUTTON_GUIDE, true));
@@ -358,8 +369,9 @@ TEST_F(GamepadSdlTest, AMappingsFileTurnsAPlainJoystickIntoAGamepad) {
   char guid[64];
   SDL_JoystickGetGUIDString(SDL_JoystickGetDeviceGUID(index), guid, sizeof guid);
   const std::string path = testing::TempDir() + "/mappings_" + std::to_string(getpid()) + ".txt";
-  std::ofstream(path) << "# test mapping\n"
-                      << guid << ",Mapped Test Stick,a:b0,b:b1,x:b2,y:b3,leftx:a0,lefty:a1,platform:Linux,\n";
+  std::ofstream(path)
+      << "# test mapping\n"
+      << guid << ",Mapped Test Stick,a:b0,b:b1,x:b2,y:b3,leftx:a0,lefty:a1,platform:Linux,\n";
   SdlOptions o;
   o.mappings_file = path;
   start(o);
@@ -368,9 +380,10 @@ TEST_F(GamepadSdlTest, AMappingsFileTurnsAPlainJoystickIntoAGamepad) {
   EXPECT_EQ(m->kind(), "generic");
   SDL_Joystick* j = SDL_JoystickOpen(index);
   ASSERT_NE(j, nullptr);
-  ASSERT_EQ(SDL_JoystickSetVirtualButton(j, 2, 1), 0);  // b2 is "x"
+  ASSERT_EQ(SDL_JoystickSetVirtualButton(j, 2, 1), 0);     // b2 is "x"
   ASSERT_EQ(SDL_JoystickSetVirtualAxis(j, 1, -32768), 0);  // a1 is lefty: up
-  const auto x = step_until([](const msg::GamepadState& s) { return s.buttons() == bit(msg::BUTTON_X); });
+  const auto x =
+      step_until([](const msg::GamepadState& s) { return s.buttons() == bit(msg::BUTTON_X); });
   ASSERT_TRUE(x.has_value());
   EXPECT_FLOAT_EQ(x->left_y(), 1.0f);
   EXPECT_EQ(pads->counters().unmapped_joysticks, 0u);

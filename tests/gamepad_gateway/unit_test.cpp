@@ -62,9 +62,11 @@ TEST(MappingTest, TriggersAreZeroToOne) {
 
 TEST(MappingTest, RadialDeadZoneIsContinuousAndStillReachesFullScale) {
   EXPECT_FLOAT_EQ(radial_deadzone({0.1f, 0.0f}, 0.125).x, 0.0f);
-  EXPECT_FLOAT_EQ(radial_deadzone({0.08f, 0.08f}, 0.125).y, 0.0f) << "radial: |(0.08, 0.08)| < 0.125";
+  EXPECT_FLOAT_EQ(radial_deadzone({0.08f, 0.08f}, 0.125).y, 0.0f)
+      << "radial: |(0.08, 0.08)| < 0.125";
   EXPECT_NEAR(radial_deadzone({0.5f, 0.0f}, 0.125).x, (0.5 - 0.125) / 0.875, 1e-6);
-  EXPECT_NEAR(radial_deadzone({0.13f, 0.0f}, 0.125).x, 0.005 / 0.875, 1e-5) << "no jump at the edge";
+  EXPECT_NEAR(radial_deadzone({0.13f, 0.0f}, 0.125).x, 0.005 / 0.875, 1e-5)
+      << "no jump at the edge";
   EXPECT_FLOAT_EQ(radial_deadzone({0.0f, 1.0f}, 0.125).y, 1.0f);
   EXPECT_FLOAT_EQ(radial_deadzone({0.0f, -1.0f}, 0.125).y, -1.0f);
   const Stick d = radial_deadzone({1.0f, 1.0f}, 0.125);  // a square gate's corner
@@ -92,9 +94,12 @@ TEST(MappingTest, ImuIsReexpressedInThePadFrameForwardLeftUp) {
 }
 
 TEST(MappingTest, ControllerTypesMapToTheIdlKinds) {
-  EXPECT_EQ(kind_from_sdl_type(SDL_CONTROLLER_TYPE_NINTENDO_SWITCH_JOYCON_LEFT), PadKind::kJoyConLeft);
-  EXPECT_EQ(kind_from_sdl_type(SDL_CONTROLLER_TYPE_NINTENDO_SWITCH_JOYCON_RIGHT), PadKind::kJoyConRight);
-  EXPECT_EQ(kind_from_sdl_type(SDL_CONTROLLER_TYPE_NINTENDO_SWITCH_JOYCON_PAIR), PadKind::kJoyConPair);
+  EXPECT_EQ(kind_from_sdl_type(SDL_CONTROLLER_TYPE_NINTENDO_SWITCH_JOYCON_LEFT),
+            PadKind::kJoyConLeft);
+  EXPECT_EQ(kind_from_sdl_type(SDL_CONTROLLER_TYPE_NINTENDO_SWITCH_JOYCON_RIGHT),
+            PadKind::kJoyConRight);
+  EXPECT_EQ(kind_from_sdl_type(SDL_CONTROLLER_TYPE_NINTENDO_SWITCH_JOYCON_PAIR),
+            PadKind::kJoyConPair);
   EXPECT_EQ(kind_from_sdl_type(SDL_CONTROLLER_TYPE_NINTENDO_SWITCH_PRO), PadKind::kPro);
   EXPECT_EQ(kind_from_sdl_type(SDL_CONTROLLER_TYPE_XBOXONE), PadKind::kGeneric);
   EXPECT_EQ(kind_from_sdl_type(SDL_CONTROLLER_TYPE_VIRTUAL), PadKind::kGeneric);

@@ -36,7 +36,8 @@ TEST(OpenHmdTest, AutomaticSelectionNeverPicksASimulatedDevice) {
     EXPECT_FALSE((*sut)->info().is_null());
     EXPECT_FALSE((*sut)->info().is_external());
   } else {
-    EXPECT_NE(sut.error().message.find("HMD Null Device"), std::string::npos) << sut.error().message;
+    EXPECT_NE(sut.error().message.find("HMD Null Device"), std::string::npos)
+        << sut.error().message;
   }
 }
 
@@ -44,7 +45,8 @@ TEST(OpenHmdTest, ExternalDeviceYawAboutUpBecomesYawLeftInTheOperatorFrame) {
   auto sut = OpenHmdHeadset::open(-1, "External Device");
   ASSERT_TRUE(sut.has_value()) << sut.error().message;
   // 1 rad/s about OpenHMD +y (up) for 1 s, gravity along +y: OpenHMD integrates a 1 rad yaw.
-  for (int i = 0; i < 100; ++i) ASSERT_TRUE((*sut)->feed_external_imu(0.01f, {0, 1, 0}, {0, kG, 0}));
+  for (int i = 0; i < 100; ++i)
+    ASSERT_TRUE((*sut)->feed_external_imu(0.01f, {0, 1, 0}, {0, kG, 0}));
   const auto r = (*sut)->read();
   ASSERT_TRUE(r.has_value());
   EXPECT_NEAR(r->raw_xyzw[1], std::sin(0.5), 1e-3) << "OpenHMD's y component";
@@ -61,13 +63,15 @@ TEST(OpenHmdTest, ExternalDevicePitchUpBecomesNegativeRotationAboutOperatorY) {
   // sees gravity rotate in the sensor frame as it would on a real headset.
   for (int i = 1; i <= 100; ++i) {
     const float a = 0.005f * static_cast<float>(i);
-    ASSERT_TRUE((*sut)->feed_external_imu(0.01f, {0.5f, 0, 0}, {0, kG * std::cos(a), -kG * std::sin(a)}));
+    ASSERT_TRUE(
+        (*sut)->feed_external_imu(0.01f, {0.5f, 0, 0}, {0, kG * std::cos(a), -kG * std::sin(a)}));
   }
   const auto r = (*sut)->read();
   ASSERT_TRUE(r.has_value());
   EXPECT_NEAR(r->orientation.w, std::cos(0.25), 2e-3);
   EXPECT_NEAR(r->orientation.x, 0, 2e-3);
-  EXPECT_NEAR(r->orientation.y, -std::sin(0.25), 2e-3) << "pitch up = negative about operator +y (left)";
+  EXPECT_NEAR(r->orientation.y, -std::sin(0.25), 2e-3)
+      << "pitch up = negative about operator +y (left)";
   EXPECT_NEAR(r->orientation.z, 0, 2e-3);
 }
 

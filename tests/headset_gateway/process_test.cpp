@@ -14,11 +14,11 @@
 #include <sstream>
 #include <thread>
 
+#include "domain.hpp"
 #include "mimic/core/dds.hpp"
 #include "mimic/headset_gateway/frames.hpp"
 #include "mimic/headset_gateway/packet.hpp"
 #include "mimic/msg/all.hpp"
-#include "domain.hpp"
 #include "process.hpp"
 #include "test_env.hpp"
 
@@ -28,7 +28,8 @@ namespace {
 using std::chrono::milliseconds;
 constexpr double kPi = 3.14159265358979323846;
 
-// Domain: test::domain_for(); every test also gets its own topic namespace, so parallel runs never cross.
+// Domain: test::domain_for(); every test also gets its own topic namespace, so parallel runs never
+// cross.
 std::string unique_namespace() {
   static int n = 0;
   return "hs" + std::to_string(getpid()) + "_" + std::to_string(++n);
@@ -45,12 +46,15 @@ struct Probe {
     poses = participant->reader<msg::HeadsetPose>("operator/headset", dds::Qos::sensor_stream());
     health = participant->reader<msg::Health>("mimic/health", dds::Qos::state_latched());
   }
-  std::vector<std::string> gateway_args(const std::string& vendor, std::vector<std::string> extra) const {
-    return test::node_args(HEADSET_GATEWAY_EXE, vendor, cfg.domain_id, cfg.topic_namespace, std::move(extra));
+  std::vector<std::string> gateway_args(const std::string& vendor,
+                                        std::vector<std::string> extra) const {
+    return test::node_args(HEADSET_GATEWAY_EXE, vendor, cfg.domain_id, cfg.topic_namespace,
+                           std::move(extra));
   }
   // Waits for a health message satisfying pred; between polls runs `tick` (e.g. keep sending).
   std::optional<msg::Health> wait_health(const std::function<bool(const msg::Health&)>& pred,
-                                         milliseconds timeout, const std::function<void()>& tick = {}) {
+                                         milliseconds timeout,
+                                         const std::function<void()>& tick = {}) {
     const int64_t deadline = mono_now_ns() + timeout.count() * 1'000'000LL;
     while (mono_now_ns() < deadline) {
       if (tick) tick();
@@ -62,8 +66,9 @@ struct Probe {
     }
     return std::nullopt;
   }
-  std::optional<msg::HeadsetPose> wait_pose(const std::function<bool(const msg::HeadsetPose&)>& pred,
-                                            milliseconds timeout, const std::function<void()>& tick = {}) {
+  std::optional<msg::HeadsetPose> wait_pose(
+      const std::function<bool(const msg::HeadsetPose&)>& pred, milliseconds timeout,
+      const std::function<void()>& tick = {}) {
     const int64_t deadline = mono_now_ns() + timeout.count() * 1'000'000LL;
     while (mono_now_ns() < deadline) {
       if (tick) tick();
@@ -87,7 +92,9 @@ std::optional<uint64_t> counter(const msg::Health& h, const std::string& name) {
   }
   return std::nullopt;
 }
-uint64_t counter_or0(const msg::Health& h, const std::string& name) { return counter(h, name).value_or(0); }
+uint64_t counter_or0(const msg::Health& h, const std::string& name) {
+  return counter(h, name).value_or(0);
+}
 
 bool near(const msg::Quaternion& q, const Quat& e, double tol) {
   // q and -q are the same rotation
@@ -102,7 +109,8 @@ void expect_clean_sigterm(test::Process& sut) {
   const auto code = sut.wait(milliseconds(1000));
   ASSERT_TRUE(code.has_value()) << "no exit within 1 s of SIGTERM";
   EXPECT_EQ(*code, 0) << sut.output();
-  testing::Test::RecordProperty("sigterm_exit_ms", std::to_string((mono_now_ns() - t0) / 1'000'000));
+  testing::Test::RecordProperty("sigterm_exit_ms",
+                                std::to_string((mono_now_ns() - t0) / 1'000'000));
 }
 
 class UdpSender {
@@ -129,11 +137,16 @@ class OpenHmdProcessTest : public testing::TestWithParam<const char*> {};
 
 TEST_P(OpenHmdProcessTest, NullHeadsetPublishesTheIdentityPoseInTheOperatorFrame) {
   Probe probe;  // the probe is on Fast DDS; the gateway on the parameter's vendor
-  test::Process sut(probe.gateway_args(GetParam(), {"--set", "openhmd.device=HMD Null Device", "--set", "rate_hz=50"}),
+  test::Process sut(probe.gateway_args(GetParam(), {"--set", "openhmd.device=HMD Null Device",
+                                                    "--set", "rate_hz=50"}),
                     {}, true);
   std::vector<msg::HeadsetPose> got;
-  probe.wait_pose([&](const msg::HeadsetPose& m) { got.push_back(m); return got.size() >= 10; },
-                  milliseconds(20000));
+  probe.wait_pose(
+      [&](const msg::HeadsetPose& m) {
+        got.push_back(m);
+        return got.size() >= 10;
+      },
+      milliseconds(20000));
   ASSERT_GE(got.size(), 10u) << sut.output();
   for (size_t i = 0; i < got.size(); ++i) {
     const auto& m = got[i];
@@ -150,7 +163,9 @@ TEST_P(OpenHmdProcessTest, NullHeadsetPublishesTheIdentityPoseInTheOperatorFrame
     }
   }
   const auto h = probe.wait_health(
-      [](const msg::Health& x) { return x.state() == msg::LIFECYCLE_ACTIVE && counter_or0(x, "published") > 0; },
+      [](const msg::Health& x) {
+        return x.state() == msg::LIFECYCLE_ACTIVE && counter_or0(x, "published") > 0;
+      },
       milliseconds(5000));
   ASSERT_TRUE(h.has_value());
   EXPECT_EQ(h->node_name(), "headset_gateway");
@@ -164,12 +179,13 @@ INSTANTIATE_TEST_SUITE_P(Vendors, OpenHmdProcessTest, testing::Values("fast", "c
 // ---- UDP ----
 
 // Starts a UDP gateway on an ephemeral port and returns the port it reports in its health.
-uint16_t start_udp_gateway(Probe& probe, std::optional<test::Process>& sut, std::vector<std::string> extra) {
+uint16_t start_udp_gateway(Probe& probe, std::optional<test::Process>& sut,
+                           std::vector<std::string> extra) {
   std::vector<std::string> args{"--set", "source=udp", "--set", "udp.port=0"};
   args.insert(args.end(), extra.begin(), extra.end());
   sut.emplace(probe.gateway_args("fast", args), std::vector<std::string>{}, true);
-  const auto h = probe.wait_health([](const msg::Health& x) { return counter_or0(x, "udp_port") > 0; },
-                                   milliseconds(20000));
+  const auto h = probe.wait_health(
+      [](const msg::Health& x) { return counter_or0(x, "udp_port") > 0; }, milliseconds(20000));
   if (!h) return 0;
   return static_cast<uint16_t>(counter_or0(*h, "udp_port"));
 }
@@ -187,13 +203,14 @@ Packet valid_packet(uint32_t seq, SourceFrame frame, const Quat& q_op) {
 TEST(UdpProcessTest, ConvertsValidDatagramsCountsMalformedOnesAndReportsStaleness) {
   Probe probe;
   std::optional<test::Process> sut;
-  const uint16_t port = start_udp_gateway(probe, sut, {"--set", "stale_timeout_s=0.3", "--set", "rate_hz=1000"});
+  const uint16_t port =
+      start_udp_gateway(probe, sut, {"--set", "stale_timeout_s=0.3", "--set", "rate_hz=1000"});
   ASSERT_NE(port, 0) << sut->output();
   UdpSender tx(port);
 
   // Before any datagram: stale.
-  auto h = probe.wait_health([](const msg::Health& x) { return x.state() == msg::LIFECYCLE_ACTIVE; },
-                             milliseconds(5000));
+  auto h = probe.wait_health(
+      [](const msg::Health& x) { return x.state() == msg::LIFECYCLE_ACTIVE; }, milliseconds(5000));
   ASSERT_TRUE(h.has_value());
   EXPECT_EQ(h->status(), msg::STATUS_STALE);
 
@@ -201,15 +218,18 @@ TEST(UdpProcessTest, ConvertsValidDatagramsCountsMalformedOnesAndReportsStalenes
   uint32_t seq = 100;
   Packet p;
   p.frame = SourceFrame::kUnity;
-  p.orientation_wxyz = {static_cast<float>(std::cos(kPi / 12)), 0, static_cast<float>(std::sin(kPi / 12)), 0};
+  p.orientation_wxyz = {static_cast<float>(std::cos(kPi / 12)), 0,
+                        static_cast<float>(std::sin(kPi / 12)), 0};
   p.has_position = true;
   p.position_xyz = {0, 1.6f, 0.2f};
   const Quat expected = axis_angle(0, 0, 1, -kPi / 6);
-  auto m = probe.wait_pose([&](const msg::HeadsetPose& x) { return near(x.orientation(), expected, 1e-6); },
-                           milliseconds(10000), [&] {
-                             p.sequence = ++seq;
-                             tx.send(encode_packet(p));
-                           });
+  auto m = probe.wait_pose(
+      [&](const msg::HeadsetPose& x) { return near(x.orientation(), expected, 1e-6); },
+      milliseconds(10000),
+      [&] {
+        p.sequence = ++seq;
+        tx.send(encode_packet(p));
+      });
   ASSERT_TRUE(m.has_value()) << sut->output();
   EXPECT_TRUE(m->position_valid());
   EXPECT_NEAR(m->position().x(), 0.2, 1e-6);
@@ -217,11 +237,12 @@ TEST(UdpProcessTest, ConvertsValidDatagramsCountsMalformedOnesAndReportsStalenes
   EXPECT_NEAR(m->position().z(), 1.6, 1e-6);
   EXPECT_EQ(m->device(), "udp:127.0.0.1");
   EXPECT_EQ(m->header().frame_id(), "operator");
-  const auto fresh = probe.wait_health([](const msg::Health& x) { return x.status() == msg::STATUS_OK; },
-                                       milliseconds(5000), [&] {
-                                         p.sequence = ++seq;
-                                         tx.send(encode_packet(p));
-                                       });
+  const auto fresh = probe.wait_health(
+      [](const msg::Health& x) { return x.status() == msg::STATUS_OK; }, milliseconds(5000),
+      [&] {
+        p.sequence = ++seq;
+        tx.send(encode_packet(p));
+      });
   ASSERT_TRUE(fresh.has_value());
   const uint64_t accepted_before = counter_or0(*fresh, "accepted");
 
@@ -230,8 +251,8 @@ TEST(UdpProcessTest, ConvertsValidDatagramsCountsMalformedOnesAndReportsStalenes
   tx.send(std::vector<uint8_t>(good.begin(), good.begin() + 10));  // bad_size
   auto huge = good;
   huge.resize(3000, 0);
-  tx.send(huge);                                // bad_size (larger than the receive buffer)
-  tx.send(std::vector<uint8_t>(40, 0xAB));      // bad_magic
+  tx.send(huge);                            // bad_size (larger than the receive buffer)
+  tx.send(std::vector<uint8_t>(40, 0xAB));  // bad_magic
   auto b = good;
   b[1] = 'X';
   tx.send(b);  // bad_magic (2)
@@ -247,8 +268,9 @@ TEST(UdpProcessTest, ConvertsValidDatagramsCountsMalformedOnesAndReportsStalenes
   bad.orientation_wxyz = {2, 0, 0, 0};
   tx.send(encode_packet(bad));  // non_unit
   tx.send(good);                // seq_duplicate (== last accepted)
-  tx.send(encode_packet(valid_packet(seq - 5, SourceFrame::kOperator, Quat{})));  // seq_out_of_order
-  seq += 4;                                                                     // 3 missing
+  tx.send(
+      encode_packet(valid_packet(seq - 5, SourceFrame::kOperator, Quat{})));  // seq_out_of_order
+  seq += 4;                                                                   // 3 missing
   Packet almost = valid_packet(seq, SourceFrame::kOperator, Quat{});
   almost.orientation_wxyz = {1.004f, 0, 0, 0};
   tx.send(encode_packet(almost));  // normalised, accepted
@@ -258,7 +280,9 @@ TEST(UdpProcessTest, ConvertsValidDatagramsCountsMalformedOnesAndReportsStalenes
     std::this_thread::sleep_for(milliseconds(5));  // pacing of the sender, not an oracle
   };
   h = probe.wait_health(
-      [](const msg::Health& x) { return counter_or0(x, "normalised") == 1 && x.status() == msg::STATUS_DEGRADED; },
+      [](const msg::Health& x) {
+        return counter_or0(x, "normalised") == 1 && x.status() == msg::STATUS_DEGRADED;
+      },
       milliseconds(5000), keep_sending);
   ASSERT_TRUE(h.has_value()) << "counters and DEGRADED status after malformed datagrams";
   EXPECT_EQ(counter_or0(*h, "bad_size"), 2u);
@@ -274,14 +298,16 @@ TEST(UdpProcessTest, ConvertsValidDatagramsCountsMalformedOnesAndReportsStalenes
   EXPECT_GT(counter_or0(*h, "accepted"), accepted_before);
 
   // Valid samples keep flowing: back to OK once no datagram was rejected for a second.
-  h = probe.wait_health([](const msg::Health& x) { return x.status() == msg::STATUS_OK; }, milliseconds(5000),
-                        keep_sending);
+  h = probe.wait_health([](const msg::Health& x) { return x.status() == msg::STATUS_OK; },
+                        milliseconds(5000), keep_sending);
   ASSERT_TRUE(h.has_value());
   // The sender stops: STALE.
-  h = probe.wait_health([](const msg::Health& x) { return x.status() == msg::STATUS_STALE; }, milliseconds(5000));
+  h = probe.wait_health([](const msg::Health& x) { return x.status() == msg::STATUS_STALE; },
+                        milliseconds(5000));
   ASSERT_TRUE(h.has_value());
   EXPECT_GE(counter_or0(*h, "stale_events"), 1u);
-  EXPECT_NE(h->last_error().find("no valid headset datagram"), std::string::npos) << h->last_error();
+  EXPECT_NE(h->last_error().find("no valid headset datagram"), std::string::npos)
+      << h->last_error();
   expect_clean_sigterm(*sut);
 }
 
@@ -292,10 +318,9 @@ TEST(UdpProcessTest, DatagramsFromSendersNotAllowedAreDropped) {
   ASSERT_NE(port, 0) << sut->output();
   UdpSender tx(port);
   uint32_t seq = 0;
-  const auto h = probe.wait_health([](const msg::Health& x) { return counter_or0(x, "bad_source") >= 5; },
-                                   milliseconds(10000), [&] {
-                                     tx.send(encode_packet(valid_packet(++seq, SourceFrame::kOperator, Quat{})));
-                                   });
+  const auto h = probe.wait_health(
+      [](const msg::Health& x) { return counter_or0(x, "bad_source") >= 5; }, milliseconds(10000),
+      [&] { tx.send(encode_packet(valid_packet(++seq, SourceFrame::kOperator, Quat{}))); });
   ASSERT_TRUE(h.has_value()) << sut->output();
   EXPECT_EQ(counter_or0(*h, "accepted"), 0u);
   EXPECT_EQ(counter_or0(*h, "published"), 0u);
@@ -321,12 +346,22 @@ TEST(UdpProcessTest, TheSenderToolDrivesTheGatewayInEveryFrame) {
   ASSERT_NE(port, 0) << sut->output();
   for (const auto& c : cases) {
     SCOPED_TRACE(c.frame);
-    std::vector<std::string> argv{HEADSET_UDP_SEND_EXE, "--port", std::to_string(port), "--frame", c.frame,
-                                  "--rate-hz", "200", "--count", "2000", "--position", "0.1,0.2,1.5"};
+    std::vector<std::string> argv{HEADSET_UDP_SEND_EXE,
+                                  "--port",
+                                  std::to_string(port),
+                                  "--frame",
+                                  c.frame,
+                                  "--rate-hz",
+                                  "200",
+                                  "--count",
+                                  "2000",
+                                  "--position",
+                                  "0.1,0.2,1.5"};
     argv.insert(argv.end(), c.pose.begin(), c.pose.end());
     test::Process sender(argv, {}, true);
-    const auto m = probe.wait_pose([&](const msg::HeadsetPose& x) { return near(x.orientation(), c.expected, 1e-6); },
-                                   milliseconds(10000));
+    const auto m = probe.wait_pose(
+        [&](const msg::HeadsetPose& x) { return near(x.orientation(), c.expected, 1e-6); },
+        milliseconds(10000));
     ASSERT_TRUE(m.has_value()) << sender.output();
     EXPECT_TRUE(m->position_valid());
     EXPECT_NEAR(m->position().x(), 0.1, 1e-6);
@@ -370,8 +405,12 @@ TEST(HeadsetConfigTest, BadConfigurationExitsWithCode2NamingTheKey) {
       {{"--set", "rate_hz=0"}, 2, "rate_hz"},
       {{"--set", "udp.stamp=gps"}, 2, "udp.stamp"},
       {{"--set", "source=udp", "--set", "udp.bind_address=localhost:1"}, 2, "udp.bind_address"},
-      {{"--set", "udp.allowed_sources=[10.0.0.300]"}, 2, "udp.allowed_sources"},  // checked in any mode
-      {{"--set", "openhmd.device=No Such Headset"}, 3, "HMD Null Device"},  // start-up failure lists devices
+      {{"--set", "udp.allowed_sources=[10.0.0.300]"},
+       2,
+       "udp.allowed_sources"},  // checked in any mode
+      {{"--set", "openhmd.device=No Such Headset"},
+       3,
+       "HMD Null Device"},  // start-up failure lists devices
   };
   Probe probe;
   for (const auto& c : cases) {
@@ -382,7 +421,8 @@ TEST(HeadsetConfigTest, BadConfigurationExitsWithCode2NamingTheKey) {
   }
 }
 
-// The shipped config file is checked against --print-config by tests/integration/shipped_config_test.
+// The shipped config file is checked against --print-config by
+// tests/integration/shipped_config_test.
 
 }  // namespace
 }  // namespace mimic::headset_gateway

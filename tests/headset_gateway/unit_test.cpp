@@ -280,7 +280,8 @@ TEST_F(PoseStreamTest, CountsEachMalformationUnderItsOwnCounter) {
   b = encode_packet(pkt(1));
   b[6] = 7;
   sut.on_datagram(b, 0, kT0);
-  sut.on_datagram(encode_packet(pkt(1, {std::numeric_limits<float>::quiet_NaN(), 0, 0, 0})), 0, kT0);
+  sut.on_datagram(encode_packet(pkt(1, {std::numeric_limits<float>::quiet_NaN(), 0, 0, 0})), 0,
+                  kT0);
   sut.count_bad_source(kT0);
   const auto& c = sut.counters();
   EXPECT_EQ(c.datagrams, 6u);
@@ -298,7 +299,7 @@ TEST_F(PoseStreamTest, CountsEachMalformationUnderItsOwnCounter) {
 TEST_F(PoseStreamTest, CountsGapsAndDropsDuplicatesAndLatePackets) {
   ASSERT_TRUE(feed(pkt(10), kT0));
   ASSERT_TRUE(feed(pkt(11), kT0 + 1 * kMs));
-  ASSERT_TRUE(feed(pkt(15), kT0 + 2 * kMs));  // 12, 13, 14 missing
+  ASSERT_TRUE(feed(pkt(15), kT0 + 2 * kMs));   // 12, 13, 14 missing
   EXPECT_FALSE(feed(pkt(15), kT0 + 3 * kMs));  // duplicate
   EXPECT_FALSE(feed(pkt(13), kT0 + 4 * kMs));  // late
   ASSERT_TRUE(feed(pkt(16), kT0 + 5 * kMs));

@@ -29,7 +29,9 @@ static const char kDomainXml[] =
     "</Discovery></Domain></CycloneDDS>";
 
 static int usage(void) {
-  fprintf(stderr, "usage: mimic_c_bad_writer --domain N --topic T [--readers R] [--count C] [--period-ms P]\n");
+  fprintf(
+      stderr,
+      "usage: mimic_c_bad_writer --domain N --topic T [--readers R] [--count C] [--period-ms P]\n");
   return 2;
 }
 
@@ -51,7 +53,8 @@ int main(int argc, char** argv) {
       return usage();
     }
   }
-  if (argc % 2 != 1 || domain < 0 || domain > 232 || topic_name == NULL || readers < 1 || count < 1 || period_ms < 0)
+  if (argc % 2 != 1 || domain < 0 || domain > 232 || topic_name == NULL || readers < 1 ||
+      count < 1 || period_ms < 0)
     return usage();
 
   const dds_entity_t d = dds_create_domain((dds_domainid_t)domain, kDomainXml);
@@ -68,7 +71,8 @@ int main(int argc, char** argv) {
   const dds_time_t deadline = dds_time() + DDS_SECS(20);
   dds_publication_matched_status_t st;
   memset(&st, 0, sizeof st);
-  while (dds_get_publication_matched_status(w, &st) == DDS_RETCODE_OK && st.current_count < (uint32_t)readers) {
+  while (dds_get_publication_matched_status(w, &st) == DDS_RETCODE_OK &&
+         st.current_count < (uint32_t)readers) {
     if (dds_time() > deadline) {
       fprintf(stderr, "matched %u of %ld readers\n", st.current_count, readers);
       dds_delete(d);

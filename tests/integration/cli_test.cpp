@@ -14,8 +14,8 @@ using std::chrono::milliseconds;
 std::vector<std::string> cli(std::vector<std::string> args, int domain, const char* vendor) {
   std::vector<std::string> argv{MIMIC_CLI_EXE};
   argv.insert(argv.end(), args.begin(), args.end());
-  for (const std::string& s : {"dds.vendor=" + std::string(vendor), "dds.domain_id=" + std::to_string(domain),
-                               test::namespace_arg()}) {
+  for (const std::string& s : {"dds.vendor=" + std::string(vendor),
+                               "dds.domain_id=" + std::to_string(domain), test::namespace_arg()}) {
     argv.push_back("--set");
     argv.push_back(s);
   }
@@ -38,8 +38,10 @@ TEST_P(CliVendorTest, TopicsListsARunningPongAndItsTopics) {
 
 TEST_P(CliVendorTest, EchoFindsTheTypeByDiscoveryAndPrintsFields) {
   const int domain = test::domain_for(GetParam()[0] == 'f' ? 0 : 1);
-  test::Process pong(cli({"pong", "--set", "name=pong_for_echo", "--set", "health_period_s=0.2"}, domain, GetParam()));
-  test::Process sut(cli({"echo", "mimic/health", "--set", "count=2", "--set", "qos=state_latched"}, domain, GetParam()));
+  test::Process pong(cli({"pong", "--set", "name=pong_for_echo", "--set", "health_period_s=0.2"},
+                         domain, GetParam()));
+  test::Process sut(cli({"echo", "mimic/health", "--set", "count=2", "--set", "qos=state_latched"},
+                        domain, GetParam()));
   ASSERT_EQ(sut.wait(milliseconds(20000)), std::optional<int>(0));
   const std::string& out = sut.output();
   EXPECT_NE(out.find("instance: \"pong_for_echo\""), std::string::npos) << out;
@@ -47,7 +49,8 @@ TEST_P(CliVendorTest, EchoFindsTheTypeByDiscoveryAndPrintsFields) {
 }
 
 TEST_P(CliVendorTest, EchoOfAnUnknownTopicIsAStartFailure) {
-  test::Process sut(cli({"echo", "no/such/topic", "--set", "discovery_timeout_s=0.5"}, test::domain_for(GetParam()[0] == 'f' ? 0 : 1), GetParam()),
+  test::Process sut(cli({"echo", "no/such/topic", "--set", "discovery_timeout_s=0.5"},
+                        test::domain_for(GetParam()[0] == 'f' ? 0 : 1), GetParam()),
                     {}, true);
   EXPECT_EQ(sut.wait(milliseconds(20000)), std::optional<int>(3));
   EXPECT_NE(sut.output().find("no/such/topic"), std::string::npos) << sut.output();
@@ -58,7 +61,8 @@ INSTANTIATE_TEST_SUITE_P(Vendors, CliVendorTest, testing::Values("fast", "cyclon
 TEST(DiscoveryServerTest, FastParticipantsFindEachOtherOnlyThroughTheServer) {
   const int domain = test::domain_for();
   const std::string port = std::to_string(21000 + getpid() % 5000);
-  const std::vector<std::string> via_server{"--set", "dds.peers=[]", "--set", "dds.shared_memory=false",
+  const std::vector<std::string> via_server{"--set", "dds.peers=[]",
+                                            "--set", "dds.shared_memory=false",
                                             "--set", "dds.discovery_server=127.0.0.1:" + port};
   auto with = [&](std::vector<std::string> a) {
     auto v = cli(std::move(a), domain, "fast");
@@ -67,7 +71,8 @@ TEST(DiscoveryServerTest, FastParticipantsFindEachOtherOnlyThroughTheServer) {
   };
   {  // no server: nobody is found
     test::Process pong(with({"pong"}));
-    test::Process sut(with({"ping", "--set", "count=5", "--set", "discovery_timeout_s=2"}), {}, true);
+    test::Process sut(with({"ping", "--set", "count=5", "--set", "discovery_timeout_s=2"}), {},
+                      true);
     EXPECT_EQ(sut.wait(milliseconds(20000)), std::optional<int>(3)) << sut.output();
   }
   test::Process server({FAST_DISCOVERY_SERVER_EXE, "-i", "0", "-l", "127.0.0.1", "-p", port});
@@ -88,7 +93,8 @@ TEST(DiscoveryServerTest, AServerOffLoopbackThroughLoopbackOnlyInterfacesIsABadC
     args.emplace_back(a);
   test::Process sut(args, {}, true);
   EXPECT_EQ(sut.wait(milliseconds(20000)), std::optional<int>(3)) << sut.output();
-  EXPECT_NE(sut.output().find("dds.interfaces only allow loopback"), std::string::npos) << sut.output();
+  EXPECT_NE(sut.output().find("dds.interfaces only allow loopback"), std::string::npos)
+      << sut.output();
 }
 
 }  // namespace

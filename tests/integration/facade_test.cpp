@@ -5,9 +5,9 @@
 #include <atomic>
 #include <thread>
 
+#include "domain.hpp"
 #include "mimic/core/dds.hpp"
 #include "mimic/msg/all.hpp"
-#include "domain.hpp"
 #include "test_env.hpp"
 
 namespace mimic {
@@ -32,7 +32,8 @@ TEST_P(FacadeTest, ReaderCountsGapsWhenSamplesAreSuperseded) {
   auto p = make();
   ASSERT_TRUE(p);
   // depth 1: samples the reader does not take in time are overwritten, i.e. dropped for it
-  const dds::Qos keep_one{"test", dds::Qos::Reliability::reliable, dds::Qos::Durability::volatile_, 1};
+  const dds::Qos keep_one{"test", dds::Qos::Reliability::reliable, dds::Qos::Durability::volatile_,
+                          1};
   auto w = p->writer<msg::Speech>("test/gaps", keep_one);
   auto sut = p->reader<msg::Speech>("test/gaps", keep_one);
   ASSERT_TRUE(w->wait_for_readers(1, milliseconds(5000)));
@@ -51,7 +52,8 @@ TEST_P(FacadeTest, ReaderCountsGapsWhenSamplesAreSuperseded) {
   }
   ASSERT_EQ(last, 101u);
   EXPECT_GT(sut->gaps(), 0u);
-  EXPECT_EQ(sut->gaps() + sut->received(), 101u) << "every sample is either received or counted as a gap";
+  EXPECT_EQ(sut->gaps() + sut->received(), 101u)
+      << "every sample is either received or counted as a gap";
 }
 
 TEST_P(FacadeTest, WriterStampsSequenceAndPublishTimeButKeepsSourceStamp) {
@@ -151,8 +153,9 @@ TEST_P(FacadeTest, ASampleNotTakenWithinItsLifespanExpires) {
   for (const double lifespan : {0.3, 0.0}) {
     const std::string topic = "test/lifespan_" + std::to_string(lifespan > 0);
     auto w = p->writer<msg::Speech>(topic, qos.with_lifespan(lifespan));
-    auto witness = p->reader<msg::Speech>(topic, qos.with_lifespan(lifespan));  // takes at once: it arrived
-    auto sut = p->reader<msg::Speech>(topic, qos.with_lifespan(lifespan));      // takes only later
+    auto witness =
+        p->reader<msg::Speech>(topic, qos.with_lifespan(lifespan));  // takes at once: it arrived
+    auto sut = p->reader<msg::Speech>(topic, qos.with_lifespan(lifespan));  // takes only later
     ASSERT_TRUE(w->wait_for_readers(2, milliseconds(5000)));
     msg::Speech s;
     s.text("old");
@@ -162,8 +165,10 @@ TEST_P(FacadeTest, ASampleNotTakenWithinItsLifespanExpires) {
     // the behaviour under test is time passing: well past the lifespan (not a synchronisation)
     std::this_thread::sleep_for(milliseconds(900));
     const auto late = sut->take_latest();
-    if (lifespan > 0) EXPECT_FALSE(late.has_value()) << "taken 0.9 s after it was written, lifespan 0.3 s";
-    else EXPECT_TRUE(late.has_value()) << "without a lifespan the sample stays";
+    if (lifespan > 0)
+      EXPECT_FALSE(late.has_value()) << "taken 0.9 s after it was written, lifespan 0.3 s";
+    else
+      EXPECT_TRUE(late.has_value()) << "without a lifespan the sample stays";
   }
 }
 

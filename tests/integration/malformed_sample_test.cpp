@@ -1,5 +1,5 @@
-// Undecodable samples on the wire: a Cyclone C writer (mimic_c_bad_writer) publishes a one-byte type
-// named mimic::msg::Probe on `mimic pong`'s ping topic. On either backend the node drops them,
+// Undecodable samples on the wire: a Cyclone C writer (mimic_c_bad_writer) publishes a one-byte
+// type named mimic::msg::Probe on `mimic pong`'s ping topic. On either backend the node drops them,
 // counts them in its health (dds_malformed), keeps answering real probes, and mimic_record's topic
 // stats count them per topic (malformed).
 #include <gtest/gtest.h>
@@ -19,9 +19,10 @@ namespace {
 
 using std::chrono::milliseconds;
 
-std::vector<std::string> with_dds(std::vector<std::string> argv, const std::string& vendor, int domain) {
-  for (const std::string& s : {"dds.vendor=" + vendor, "dds.domain_id=" + std::to_string(domain),
-                               test::namespace_arg()}) {
+std::vector<std::string> with_dds(std::vector<std::string> argv, const std::string& vendor,
+                                  int domain) {
+  for (const std::string& s :
+       {"dds.vendor=" + vendor, "dds.domain_id=" + std::to_string(domain), test::namespace_arg()}) {
     argv.push_back("--set");
     argv.push_back(s);
   }
@@ -44,40 +45,47 @@ TEST_P(MalformedSampleTest, IsCountedInHealthAndTopicStatsAndTheNodeKeepsRunning
   const int domain = test::domain_for(vendor == "fast" ? 0 : 1);
   test::HealthProbe probe(domain, test::topic_namespace(), vendor);
   ASSERT_TRUE(probe.ok());
-  test::Process pong(with_dds({MIMIC_CLI_EXE, "pong", "--set", "name=malformed_pong", "--set", "health_period_s=0.1"},
-                              vendor, domain));
-  const auto zero = probe.wait_health("malformed_pong", [](const msg::Health& h) { return test::counter(h, "dds_malformed") == 0u; },
-                                      milliseconds(20000));
+  test::Process pong(with_dds(
+      {MIMIC_CLI_EXE, "pong", "--set", "name=malformed_pong", "--set", "health_period_s=0.1"},
+      vendor, domain));
+  const auto zero = probe.wait_health(
+      "malformed_pong",
+      [](const msg::Health& h) { return test::counter(h, "dds_malformed") == 0u; },
+      milliseconds(20000));
   ASSERT_TRUE(zero) << "no health with dds_malformed = 0\n" << pong.output();
 
   const std::string summary = testing::TempDir() + "malformed_record_" + vendor + ".json";
   std::remove(summary.c_str());
-  test::Process rec(with_dds({MIMIC_RECORD_EXE, "--set", "output=", "--set", "topics=[mimic/probe/ping]",
-                              "--set", "discovery_s=0", "--set", "progress_period_s=0", "--set", "summary_json=" + summary},
-                             vendor, domain));
+  test::Process rec(with_dds(
+      {MIMIC_RECORD_EXE, "--set", "output=", "--set", "topics=[mimic/probe/ping]", "--set",
+       "discovery_s=0", "--set", "progress_period_s=0", "--set", "summary_json=" + summary},
+      vendor, domain));
   ASSERT_TRUE(rec.wait_for_line("mimic_record: subscribed", milliseconds(20000))) << rec.output();
 
   // pong's and the recorder's readers
   test::Process bad({MIMIC_C_BAD_WRITER_EXE, "--domain", std::to_string(domain), "--topic",
-                     test::topic_namespace() + "/mimic/probe/ping", "--readers", "2", "--count", "5", "--period-ms",
-                     "200"});
+                     test::topic_namespace() + "/mimic/probe/ping", "--readers", "2", "--count",
+                     "5", "--period-ms", "200"});
   ASSERT_EQ(bad.wait(milliseconds(30000)), std::optional<int>(0)) << bad.output();
   ASSERT_NE(bad.output().find("wrote 5"), std::string::npos) << bad.output();
 
   // reliable and acknowledged by pong's reader: all 5 are taken and dropped
   const auto counted = probe.wait_health(
-      "malformed_pong", [](const msg::Health& h) { return test::counter_or(h, "dds_malformed", 0) >= 5; },
+      "malformed_pong",
+      [](const msg::Health& h) { return test::counter_or(h, "dds_malformed", 0) >= 5; },
       milliseconds(20000));
   ASSERT_TRUE(counted) << pong.output();
   EXPECT_EQ(test::counter_or(*counted, "dds_malformed"), 5u);
 
   // still answering real probes, and still alive
-  test::Process ping(with_dds({MIMIC_CLI_EXE, "ping", "--set", "count=5", "--set", "discovery_timeout_s=10"},
-                              vendor, domain));
+  test::Process ping(
+      with_dds({MIMIC_CLI_EXE, "ping", "--set", "count=5", "--set", "discovery_timeout_s=10"},
+               vendor, domain));
   ASSERT_EQ(ping.wait(milliseconds(30000)), std::optional<int>(0)) << ping.output();
   EXPECT_NE(ping.output().find("received 5 lost 0"), std::string::npos) << ping.output();
   const auto later = probe.wait_health(
-      "malformed_pong", [&](const msg::Health& h) { return h.uptime_ns() > counted->uptime_ns(); }, milliseconds(10000));
+      "malformed_pong", [&](const msg::Health& h) { return h.uptime_ns() > counted->uptime_ns(); },
+      milliseconds(10000));
   ASSERT_TRUE(later) << pong.output();
   EXPECT_EQ(test::counter_or(*later, "dds_malformed"), 5u) << "real probes are not malformed";
 

@@ -7,9 +7,9 @@
 #include <set>
 #include <thread>
 
+#include <yaml-cpp/yaml.h>
 #include "mimic/core/dds.hpp"
 #include "mimic/msg/all.hpp"
-#include <yaml-cpp/yaml.h>
 
 #include "domain.hpp"
 #include "process.hpp"
@@ -21,9 +21,11 @@ namespace {
 using std::chrono::milliseconds;
 
 std::vector<std::string> pong(int domain, const char* vendor, std::vector<std::string> extra = {}) {
-  std::vector<std::string> argv{MIMIC_CLI_EXE, "pong", "--set", "dds.vendor=" + std::string(vendor),
-                                "--set", "dds.domain_id=" + std::to_string(domain), "--set",
-                                "health_period_s=0.1", "--set", test::namespace_arg()};
+  std::vector<std::string> argv{MIMIC_CLI_EXE, "pong",
+                                "--set",       "dds.vendor=" + std::string(vendor),
+                                "--set",       "dds.domain_id=" + std::to_string(domain),
+                                "--set",       "health_period_s=0.1",
+                                "--set",       test::namespace_arg()};
   argv.insert(argv.end(), extra.begin(), extra.end());
   return argv;
 }
@@ -39,7 +41,8 @@ TEST(RuntimeTest, OutOfRangeValueInConfigFileExitsWithBadConfigCode) {
   std::ofstream(path) << "dds:\n  domain_id: 999\n";
   test::Process sut({MIMIC_CLI_EXE, "pong", "--config", path}, {}, true);
   EXPECT_EQ(sut.wait(milliseconds(10000)), std::optional<int>(2));
-  EXPECT_NE(sut.output().find("dds.domain_id: 999 is outside 0..232"), std::string::npos) << sut.output();
+  EXPECT_NE(sut.output().find("dds.domain_id: 999 is outside 0..232"), std::string::npos)
+      << sut.output();
 }
 
 TEST(RuntimeTest, BadVendorIsAStartFailure) {
@@ -51,7 +54,8 @@ TEST(RuntimeTest, BadVendorIsAStartFailure) {
 TEST(RuntimeTest, PrintConfigShowsTheEffectiveLayeredConfig) {
   const std::string path = testing::TempDir() + "/layer.yaml";
   std::ofstream(path) << "count: 5\ndds:\n  domain_id: 9\n";
-  test::Process sut({MIMIC_CLI_EXE, "pong", "--config", path, "--set", "dds.domain_id=10", "--print-config"});
+  test::Process sut(
+      {MIMIC_CLI_EXE, "pong", "--config", path, "--set", "dds.domain_id=10", "--print-config"});
   EXPECT_EQ(sut.wait(milliseconds(10000)), std::optional<int>(0));
   const auto cfg = YAML::Load(sut.output());
   EXPECT_EQ(cfg["count"].as<int>(), 5);
@@ -96,7 +100,8 @@ TEST_P(RuntimeVendorTest, PublishesHealthAndExitsCleanlyWithinOneSecondOfSigterm
   EXPECT_TRUE(finalized);
   // a peer that left cleanly is unmatched at once, so readers can tell their source is gone
   const int64_t gone_deadline = mono_now_ns() + 5'000'000'000LL;
-  while (health->matched_writers() > 0 && mono_now_ns() < gone_deadline) std::this_thread::sleep_for(milliseconds(10));
+  while (health->matched_writers() > 0 && mono_now_ns() < gone_deadline)
+    std::this_thread::sleep_for(milliseconds(10));
   EXPECT_EQ(health->matched_writers(), 0u);
 }
 
@@ -111,14 +116,18 @@ TEST_P(RuntimeVendorTest, AKilledPeerIsUnmatchedAfterTheLeaseDuration) {
   ASSERT_TRUE(probe) << probe.error().message;
   auto health = (*probe)->reader<msg::Health>("mimic/health", dds::Qos::state_latched());
   // no shared memory: a SIGKILLed process cannot remove its /dev/shm segments
-  test::Process sut(pong(domain, GetParam(), {"--set", "dds.lease_duration_s=1.0", "--set", "dds.shared_memory=false"}));
+  test::Process sut(
+      pong(domain, GetParam(),
+           {"--set", "dds.lease_duration_s=1.0", "--set", "dds.shared_memory=false"}));
   const int64_t match_deadline = mono_now_ns() + 15'000'000'000LL;
-  while (health->matched_writers() == 0 && mono_now_ns() < match_deadline) std::this_thread::sleep_for(milliseconds(10));
+  while (health->matched_writers() == 0 && mono_now_ns() < match_deadline)
+    std::this_thread::sleep_for(milliseconds(10));
   ASSERT_EQ(health->matched_writers(), 1u);
   sut.signal(SIGKILL);  // no goodbye: only the lease can tell
   ASSERT_TRUE(sut.wait(milliseconds(5000)).has_value());
   const int64_t t0 = mono_now_ns();
-  while (health->matched_writers() > 0 && mono_now_ns() < t0 + 10'000'000'000LL) std::this_thread::sleep_for(milliseconds(10));
+  while (health->matched_writers() > 0 && mono_now_ns() < t0 + 10'000'000'000LL)
+    std::this_thread::sleep_for(milliseconds(10));
   EXPECT_EQ(health->matched_writers(), 0u) << "a vanished peer must be unmatched";
   RecordProperty("unmatched_after_ms", std::to_string((mono_now_ns() - t0) / 1'000'000));
 }

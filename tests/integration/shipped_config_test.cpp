@@ -41,7 +41,8 @@ void check(const Shipped& s) {
   const auto& [exe, yaml] = s;
   SCOPED_TRACE(yaml);
   ASSERT_FALSE(yaml.empty()) << "no config file given";
-  ASSERT_FALSE(exe.empty()) << yaml << ": no executable of that name is built (the file name must be <exe>.yaml)";
+  ASSERT_FALSE(exe.empty())
+      << yaml << ": no executable of that name is built (the file name must be <exe>.yaml)";
   ASSERT_EQ(access(exe.c_str(), X_OK), 0) << exe << " is not an executable file";
   std::ifstream f(yaml);
   ASSERT_TRUE(f) << "cannot read " << yaml;
@@ -49,7 +50,8 @@ void check(const Shipped& s) {
   content << f.rdbuf();
   test::Process printed({exe, "--print-config"});
   ASSERT_EQ(printed.wait(milliseconds(10000)), std::optional<int>(0)) << exe;
-  EXPECT_EQ(printed.output(), content.str()) << yaml << " differs from " << exe << " --print-config";
+  EXPECT_EQ(printed.output(), content.str())
+      << yaml << " differs from " << exe << " --print-config";
   test::Process loaded({exe, "--config", yaml, "--print-config"});
   EXPECT_EQ(loaded.wait(milliseconds(10000)), std::optional<int>(0)) << exe << " --config " << yaml;
 }

@@ -15,8 +15,10 @@ namespace {
 using std::chrono::milliseconds;
 
 std::vector<std::string> pong(int domain, const char* vendor, std::vector<std::string> extra = {}) {
-  std::vector<std::string> argv{MIMIC_CLI_EXE, "pong", "--set", "dds.vendor=" + std::string(vendor),
-                                "--set", "dds.domain_id=" + std::to_string(domain), "--set", test::namespace_arg()};
+  std::vector<std::string> argv{MIMIC_CLI_EXE, "pong",
+                                "--set",       "dds.vendor=" + std::string(vendor),
+                                "--set",       "dds.domain_id=" + std::to_string(domain),
+                                "--set",       test::namespace_arg()};
   argv.insert(argv.end(), extra.begin(), extra.end());
   return argv;
 }
@@ -26,7 +28,9 @@ std::set<std::string> shm_entries() {
   if (DIR* d = opendir("/dev/shm")) {
     while (dirent* e = readdir(d)) {
       const std::string n = e->d_name;
-      if (n.find("fastrtps") != std::string::npos || n.find("fast_datasharing") != std::string::npos) out.insert(n);
+      if (n.find("fastrtps") != std::string::npos ||
+          n.find("fast_datasharing") != std::string::npos)
+        out.insert(n);
     }
     closedir(d);
   }
@@ -40,8 +44,8 @@ TEST(SharedMemoryTest, NoShmLeftoversAfterACleanExit) {
   {
     test::Process pong_proc(pong(domain, "fast", {"--set", "dds.shared_memory=true"}));
     test::Process ping({MIMIC_CLI_EXE, "ping", "--set", "dds.vendor=fast", "--set",
-                        "dds.domain_id=" + std::to_string(domain), "--set", "count=20", "--set", "rate_hz=0",
-                        "--set", test::namespace_arg()});
+                        "dds.domain_id=" + std::to_string(domain), "--set", "count=20", "--set",
+                        "rate_hz=0", "--set", test::namespace_arg()});
     ASSERT_EQ(ping.wait(milliseconds(20000)), std::optional<int>(0)) << ping.output();
     EXPECT_NE(ping.output().find("received 20 lost 0"), std::string::npos) << ping.output();
     // while running, Fast DDS has its segments in /dev/shm

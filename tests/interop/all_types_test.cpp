@@ -52,7 +52,8 @@ class AllTypesTest : public testing::TestWithParam<Pair> {
     if (std::strcmp(p.peer, "idlc-c") == 0) {
       argv = {kCEchoExe, "--domain", std::to_string(domain_), "--timeout", "120"};
     } else {
-      argv = {MIMIC_PEER_EXE, "--domain", std::to_string(domain_), "--vendor", p.peer, "--timeout", "120"};
+      argv = {MIMIC_PEER_EXE, "--domain", std::to_string(domain_), "--vendor", p.peer,
+              "--timeout",    "120"};
     }
     peer_ = std::make_unique<test::Process>(argv);
     ASSERT_TRUE(peer_->started());
@@ -77,7 +78,8 @@ class AllTypesTest : public testing::TestWithParam<Pair> {
   // when our reader has matched the peer's writer but the peer's writer has not matched it yet.
   template <class T>
   std::optional<T> round_trip(T& sut) {
-    const std::string shortname = std::string(msg::TypeName<T>::value).substr(std::strlen("mimic::msg::"));
+    const std::string shortname =
+        std::string(msg::TypeName<T>::value).substr(std::strlen("mimic::msg::"));
     auto out = participant_->writer<T>("interop/" + shortname + "/ping", dds::Qos::command());
     auto in = participant_->reader<T>("interop/" + shortname + "/pong", dds::Qos::command());
     if (!out->wait_for_readers(1, milliseconds(15000))) return std::nullopt;
@@ -94,7 +96,9 @@ class AllTypesTest : public testing::TestWithParam<Pair> {
       for (auto& echo : in->take_all()) {
         // (seq, publish stamp) identifies our own sample even if another run shares the domain
         auto it = sent.find(echo.header().seq());
-        if (it == sent.end() || it->second.header().publish_stamp_ns() != echo.header().publish_stamp_ns()) continue;
+        if (it == sent.end() ||
+            it->second.header().publish_stamp_ns() != echo.header().publish_stamp_ns())
+          continue;
         sut = it->second;
         return echo;
       }
@@ -127,7 +131,9 @@ class AllTypesTest : public testing::TestWithParam<Pair> {
   std::shared_ptr<dds::Participant> participant_;
 };
 
-TEST_P(AllTypesTest, EveryMessageTypeSurvivesTheRoundTripFieldByField) { check_all(msg::AllMessages{}); }
+TEST_P(AllTypesTest, EveryMessageTypeSurvivesTheRoundTripFieldByField) {
+  check_all(msg::AllMessages{});
+}
 
 TEST_P(AllTypesTest, OneMegabyteImageSurvivesTheRoundTrip) {
   msg::ColorImage sut;
@@ -136,7 +142,8 @@ TEST_P(AllTypesTest, OneMegabyteImageSurvivesTheRoundTrip) {
   sut.height(341);
   sut.step(3 * 1024);
   sut.data().resize(1 << 20);
-  for (size_t i = 0; i < sut.data().size(); ++i) sut.data()[i] = static_cast<uint8_t>((i * 31) ^ (i >> 9));
+  for (size_t i = 0; i < sut.data().size(); ++i)
+    sut.data()[i] = static_cast<uint8_t>((i * 31) ^ (i >> 9));
   auto echo = round_trip(sut);
   ASSERT_TRUE(echo.has_value());
   ASSERT_EQ(echo->data().size(), size_t{1} << 20);
@@ -156,7 +163,8 @@ TEST(FillTest, FillSetsEveryFieldToANonDefaultValue) {
 
 INSTANTIATE_TEST_SUITE_P(BackendPairs, AllTypesTest,
                          testing::Values(Pair{"fast", "fast", 10}, Pair{"fast", "cyclone", 11},
-                                         Pair{"cyclone", "fast", 12}, Pair{"cyclone", "cyclone", 13}),
+                                         Pair{"cyclone", "fast", 12},
+                                         Pair{"cyclone", "cyclone", 13}),
                          PairName);
 #ifdef MIMIC_C_ECHO_EXE
 INSTANTIATE_TEST_SUITE_P(CycloneIdlcWireCompat, AllTypesTest,

@@ -150,8 +150,8 @@ static double monotonic_s(void) {
 /* Exits 1 with a message when a DDS call returned an error. */
 static dds_entity_t check(dds_entity_t rc, const char* what, const char* detail) {
   if (rc < 0) {
-    fprintf(stderr, "mimic_c_echo: %s%s%s failed: %s\n", what, detail ? " " : "", detail ? detail : "",
-            dds_strretcode(rc));
+    fprintf(stderr, "mimic_c_echo: %s%s%s failed: %s\n", what, detail ? " " : "",
+            detail ? detail : "", dds_strretcode(rc));
     exit(1);
   }
   return rc;
@@ -169,12 +169,15 @@ static void create_endpoints(dds_entity_t participant, const dds_qos_t* qos,
 
   e->name = t->name;
   e->echoed = 0;
-  dds_entity_t ping_topic = check(dds_create_topic(participant, t->desc, ping, NULL, NULL), "create topic", ping);
-  dds_entity_t pong_topic = check(dds_create_topic(participant, t->desc, pong, NULL, NULL), "create topic", pong);
+  dds_entity_t ping_topic =
+      check(dds_create_topic(participant, t->desc, ping, NULL, NULL), "create topic", ping);
+  dds_entity_t pong_topic =
+      check(dds_create_topic(participant, t->desc, pong, NULL, NULL), "create topic", pong);
   e->reader = check(dds_create_reader(participant, ping_topic, qos, NULL), "create reader", ping);
   e->writer = check(dds_create_writer(participant, pong_topic, qos, NULL), "create writer", pong);
   /* level-triggered: the condition stays set while the reader holds any sample */
-  e->readcond = check(dds_create_readcondition(e->reader, DDS_ANY_STATE), "create read condition", ping);
+  e->readcond =
+      check(dds_create_readcondition(e->reader, DDS_ANY_STATE), "create read condition", ping);
 }
 
 /* Waits (bounded) until the pong writer has matched at least one reader. Discovery is not
@@ -217,7 +220,8 @@ static void echo_available(struct echo_type* e) {
         e->echoed++;
     }
     dds_return_t rc = dds_return_loan(e->reader, samples, n);
-    if (rc < 0) fprintf(stderr, "mimic_c_echo: return loan %s failed: %s\n", e->name, dds_strretcode(rc));
+    if (rc < 0)
+      fprintf(stderr, "mimic_c_echo: return loan %s failed: %s\n", e->name, dds_strretcode(rc));
     if (n < kTakeBatch) return;
   }
 }
@@ -248,7 +252,8 @@ int main(int argc, char** argv) {
 
   dds_qos_t* pqos = dds_create_qos();
   dds_qset_entity_name(pqos, "mimic_c_echo");
-  dds_entity_t participant = check(dds_create_participant(did, pqos, NULL), "create participant", NULL);
+  dds_entity_t participant =
+      check(dds_create_participant(did, pqos, NULL), "create participant", NULL);
   dds_delete_qos(pqos);
 
   /* Reader and writer QoS: reliable (writes block at most 1 s), volatile, keep last 16.
@@ -279,7 +284,8 @@ int main(int argc, char** argv) {
       fprintf(stderr, "mimic_c_echo: waitset wait failed: %s\n", dds_strretcode(n));
       break;
     }
-    for (dds_return_t k = 0; k < n && (size_t)k < ntypes; k++) echo_available(&types[(size_t)triggered[k]]);
+    for (dds_return_t k = 0; k < n && (size_t)k < ntypes; k++)
+      echo_available(&types[(size_t)triggered[k]]);
   }
 
   unsigned long long total = 0;

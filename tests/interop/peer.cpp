@@ -24,9 +24,12 @@ volatile std::sig_atomic_t g_stop = 0;
 
 template <class T>
 std::function<size_t()> make_echo(mimic::dds::Participant& p) {
-  const std::string shortname = std::string(mimic::msg::TypeName<T>::value).substr(std::strlen("mimic::msg::"));
-  std::shared_ptr<mimic::dds::Reader<T>> in = p.reader<T>("interop/" + shortname + "/ping", mimic::dds::Qos::command());
-  std::shared_ptr<mimic::dds::Writer<T>> out = p.writer<T>("interop/" + shortname + "/pong", mimic::dds::Qos::command());
+  const std::string shortname =
+      std::string(mimic::msg::TypeName<T>::value).substr(std::strlen("mimic::msg::"));
+  std::shared_ptr<mimic::dds::Reader<T>> in =
+      p.reader<T>("interop/" + shortname + "/ping", mimic::dds::Qos::command());
+  std::shared_ptr<mimic::dds::Writer<T>> out =
+      p.writer<T>("interop/" + shortname + "/pong", mimic::dds::Qos::command());
   in->on_data([] {
     std::lock_guard<std::mutex> lock(g_mutex);
     g_pending = true;
@@ -44,7 +47,8 @@ std::function<size_t()> make_echo(mimic::dds::Participant& p) {
 }
 
 template <class... Ts>
-std::vector<std::function<size_t()>> make_all(mimic::dds::Participant& p, mimic::msg::TypeList<Ts...>) {
+std::vector<std::function<size_t()>> make_all(mimic::dds::Participant& p,
+                                              mimic::msg::TypeList<Ts...>) {
   return {make_echo<Ts>(p)...};
 }
 
@@ -54,9 +58,12 @@ int main(int argc, char** argv) {
   mimic::dds::DdsConfig cfg;
   double timeout_s = 60;
   for (int i = 1; i + 1 < argc; i += 2) {
-    if (std::strcmp(argv[i], "--domain") == 0) cfg.domain_id = std::atoi(argv[i + 1]);
-    else if (std::strcmp(argv[i], "--vendor") == 0) cfg.vendor = argv[i + 1];
-    else if (std::strcmp(argv[i], "--timeout") == 0) timeout_s = std::atof(argv[i + 1]);
+    if (std::strcmp(argv[i], "--domain") == 0)
+      cfg.domain_id = std::atoi(argv[i + 1]);
+    else if (std::strcmp(argv[i], "--vendor") == 0)
+      cfg.vendor = argv[i + 1];
+    else if (std::strcmp(argv[i], "--timeout") == 0)
+      timeout_s = std::atof(argv[i + 1]);
     else {
       std::fprintf(stderr, "usage: %s --domain N --vendor fast|cyclone [--timeout S]\n", argv[0]);
       return 2;

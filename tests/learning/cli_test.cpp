@@ -52,11 +52,10 @@ TEST_F(CliTest, TrainsFromMergedDatasetsAndWritesModelReportAndPlots) {
   ASSERT_TRUE(save_dataset(dir_ / "a.pb", a));
   ASSERT_TRUE(save_dataset(dir_ / "b.pb", b));
 
-  const auto [rc, out] = run({"--dataset", (dir_ / "a.pb").string(), "--dataset",
-                              (dir_ / "b.pb").string(), "--trainer", "both", "--heldout", "0.2",
-                              "--model-out", (dir_ / "model.pb").string(), "--plots-dir",
-                              (dir_ / "plots").string(), "--report-json",
-                              (dir_ / "report.json").string()});
+  const auto [rc, out] = run(
+      {"--dataset", (dir_ / "a.pb").string(), "--dataset", (dir_ / "b.pb").string(), "--trainer",
+       "both", "--heldout", "0.2", "--model-out", (dir_ / "model.pb").string(), "--plots-dir",
+       (dir_ / "plots").string(), "--report-json", (dir_ / "report.json").string()});
   ASSERT_EQ(rc, 0) << out;
   // Progress: one line per network.
   EXPECT_NE(out.find("[  1/6]"), std::string::npos) << out;
@@ -82,7 +81,7 @@ TEST_F(CliTest, TrainsFromMergedDatasetsAndWritesModelReportAndPlots) {
   const auto report = nlohmann::json::parse(rj);
   EXPECT_EQ(report["robot"], "synthetic16");
   EXPECT_EQ(report["heldout_motions"], 4);  // the last repetition of each of 4 motions
-  ASSERT_EQ(report["joints"].size(), 6u);    // 3 joints x (pso, lm)
+  ASSERT_EQ(report["joints"].size(), 6u);   // 3 joints x (pso, lm)
   ASSERT_EQ(report["summary"].size(), 2u);
   for (const auto& row : report["joints"]) {
     EXPECT_TRUE(row["heldout_error_pct"].is_number());
@@ -107,10 +106,9 @@ TEST_F(CliTest, TrainsFromMergedDatasetsAndWritesModelReportAndPlots) {
 
 TEST_F(CliTest, WindowAndInputsOptions) {
   ASSERT_TRUE(save_dataset(dir_ / "f.pb", test::function_dataset(2, 3, 30)));
-  const auto [rc, out] =
-      run({"--dataset", (dir_ / "f.pb").string(), "--trainer", "lm", "--window", "3", "--hidden",
-           "8", "--inputs", "a=x", "--heldout", "motion1#2", "--model-out",
-           (dir_ / "m.pb").string(), "--quiet"});
+  const auto [rc, out] = run({"--dataset", (dir_ / "f.pb").string(), "--trainer", "lm", "--window",
+                              "3", "--hidden", "8", "--inputs", "a=x", "--heldout", "motion1#2",
+                              "--model-out", (dir_ / "m.pb").string(), "--quiet"});
   ASSERT_EQ(rc, 0) << out;
   auto m = load_model(dir_ / "m.pb");
   ASSERT_TRUE(m);
@@ -138,7 +136,8 @@ TEST_F(CliTest, BadFilesGiveClearErrors) {
   d2.robot = "other";
   ASSERT_TRUE(save_dataset(dir_ / "d1.pb", d1));
   ASSERT_TRUE(save_dataset(dir_ / "d2.pb", d2));
-  std::tie(rc, out) = run({"--dataset", (dir_ / "d1.pb").string(), "--dataset", (dir_ / "d2.pb").string()});
+  std::tie(rc, out) =
+      run({"--dataset", (dir_ / "d1.pb").string(), "--dataset", (dir_ / "d2.pb").string()});
   EXPECT_EQ(rc, 3);
   EXPECT_NE(out.find("robot"), std::string::npos) << out;
 
@@ -159,7 +158,7 @@ TEST_F(CliTest, BadArgumentsAndHelp) {
   EXPECT_EQ(run({"--dataset", d, "--inputs", "a"}).first, 2);
   EXPECT_EQ(run({"--dataset", d, "--inputs", "a=zz"}).first, 2);
   EXPECT_EQ(run({"--dataset", d, "--heldout", "nope"}).first, 4);  // unknown motion: training fails
-  EXPECT_EQ(run({}).first, 2);  // --dataset is required
+  EXPECT_EQ(run({}).first, 2);                                     // --dataset is required
   const auto [rc, out] = run({"--help"});
   EXPECT_EQ(rc, 0);
   EXPECT_NE(out.find("--particles"), std::string::npos);

@@ -17,8 +17,9 @@ namespace fs = std::filesystem;
 class IoTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("mimic_learning_io_" + std::to_string(getpid()) + "_" +
-                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    dir_ = fs::temp_directory_path() /
+           ("mimic_learning_io_" + std::to_string(getpid()) + "_" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
     fs::create_directories(dir_);
   }
   void TearDown() override { fs::remove_all(dir_); }
@@ -66,8 +67,10 @@ TEST_F(IoTest, DatasetRoundTrip) {
       EXPECT_EQ(a.joints, b.joints);
       ASSERT_EQ(a.features.size(), b.features.size());
       for (size_t f = 0; f < a.features.size(); ++f)
-        if (std::isnan(a.features[f])) EXPECT_TRUE(std::isnan(b.features[f]));
-        else EXPECT_EQ(a.features[f], b.features[f]);
+        if (std::isnan(a.features[f]))
+          EXPECT_TRUE(std::isnan(b.features[f]));
+        else
+          EXPECT_EQ(a.features[f], b.features[f]);
     }
   }
   ASSERT_EQ(back->joint_inputs.size(), 1u);
@@ -116,7 +119,8 @@ TEST_F(IoTest, WrongVersionIsNamed) {
   write_bytes(dir_ / "v2.pb", *bytes);
   auto r = load_model(dir_ / "v2.pb");
   ASSERT_FALSE(r);
-  EXPECT_NE(r.error().message.find("model version 2, this build reads version 1"), std::string::npos)
+  EXPECT_NE(r.error().message.find("model version 2, this build reads version 1"),
+            std::string::npos)
       << r.error().message;
 
   auto ds = encode_dataset(test::function_dataset(1, 1, 3));

@@ -20,7 +20,7 @@ JointModel tiny() {
   m.normalisation.output_lower = -1.0;
   m.normalisation.output_upper = 2.0;
   //           W1 (row per hidden unit)  b1          w2          b2
-  m.weights = {0.5, -0.25, 1.0, 0.5,     0.1, -0.2,  0.8, -0.4,  0.05};
+  m.weights = {0.5, -0.25, 1.0, 0.5, 0.1, -0.2, 0.8, -0.4, 0.05};
   return m;
 }
 
@@ -75,7 +75,8 @@ TEST(MlpTest, CreateRejectsBadModels) {
   m.weights.pop_back();
   auto r = Mlp::create(m);
   ASSERT_FALSE(r);
-  EXPECT_NE(r.error().message.find("8 weights, expected 9"), std::string::npos) << r.error().message;
+  EXPECT_NE(r.error().message.find("8 weights, expected 9"), std::string::npos)
+      << r.error().message;
   m = tiny();
   m.weights[2] = NAN;
   EXPECT_FALSE(Mlp::create(m));

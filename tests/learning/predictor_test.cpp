@@ -12,9 +12,7 @@ namespace {
 const std::vector<std::string> kFeatures = {"noise", "y", "x"};
 
 // The feature vector of sample t (x and y vary, "noise" is not a model input).
-std::vector<double> features_at(int t) {
-  return {100.0 + t, std::cos(0.3 * t), std::sin(0.2 * t)};
-}
+std::vector<double> features_at(int t) { return {100.0 + t, std::cos(0.3 * t), std::sin(0.2 * t)}; }
 
 TEST(PredictorTest, WindowedPredictorEqualsDirectComputation) {
   for (uint32_t stride : {1u, 3u}) {
@@ -74,7 +72,8 @@ TEST(PredictorTest, ResetForgetsTheHistory) {
   ASSERT_TRUE(sut && fresh);
   for (int t = 0; t < 12; ++t) sut->predict(features_at(t));
   sut->reset();
-  for (int t = 40; t < 45; ++t) EXPECT_DOUBLE_EQ(*sut->predict(features_at(t)), *fresh->predict(features_at(t)));
+  for (int t = 40; t < 45; ++t)
+    EXPECT_DOUBLE_EQ(*sut->predict(features_at(t)), *fresh->predict(features_at(t)));
 }
 
 TEST(PredictorTest, MissingFeatureIsAnError) {

@@ -3,10 +3,10 @@
 #include <atomic>
 #include <cmath>
 
-#include "mimic/learning/pipeline.hpp"
-#include "mimic/learning/predictor.hpp"
 #include "fit_detail.hpp"  // internals: the SIMD kernel vs the reference
 #include "kernel.hpp"
+#include "mimic/learning/pipeline.hpp"
+#include "mimic/learning/predictor.hpp"
 #include "synthetic.hpp"
 
 namespace mimic::learning {

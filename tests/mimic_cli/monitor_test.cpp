@@ -15,11 +15,11 @@
 #include <sstream>
 #include <thread>
 
+#include "eventually.hpp"
+#include "json_file.hpp"
 #include "mimic/core/clock.hpp"
 #include "mimic/core/dds.hpp"
 #include "mimic/msg/all.hpp"
-#include "eventually.hpp"
-#include "json_file.hpp"
 #include "process.hpp"
 #include "test_env.hpp"
 
@@ -47,7 +47,7 @@ long rss_kb(pid_t pid) {
 using test::read_json;
 
 bool file_nonempty(const std::string& p) {
-  struct stat st{};
+  struct stat st {};
   return stat(p.c_str(), &st) == 0 && st.st_size > 0;
 }
 
@@ -63,7 +63,8 @@ class MonitorProcess : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(MonitorProcess, MemoryStaysBoundedAndLatencyComesFromTheStamps) {
   const std::string vendor = GetParam();
-  const std::string summary = out_file("monitor_" + vendor + ".json"), png = out_file("monitor_" + vendor + ".png");
+  const std::string summary = out_file("monitor_" + vendor + ".json"),
+                    png = out_file("monitor_" + vendor + ".png");
   std::remove(summary.c_str());
   std::remove(png.c_str());
   auto args = test::node_args(MIMIC_CLI_EXE, vendor, kDomain, test::topic_namespace(),
@@ -78,7 +79,8 @@ TEST_P(MonitorProcess, MemoryStaysBoundedAndLatencyComesFromTheStamps) {
   auto p = dds::Participant::create(cfg, "monitor_test");
   ASSERT_TRUE(p) << p.error().message;
   auto command = (*p)->writer<msg::JointCommand>(
-      "robot/joint_command", dds::Qos{"load", dds::Qos::Reliability::best_effort, dds::Qos::Durability::volatile_, 64});
+      "robot/joint_command",
+      dds::Qos{"load", dds::Qos::Reliability::best_effort, dds::Qos::Durability::volatile_, 64});
   auto health = (*p)->reader<msg::Health>("mimic/health", dds::Qos::state_latched());
   ASSERT_TRUE(command->wait_for_readers(1, milliseconds(15000))) << sut.output();
 
@@ -110,14 +112,16 @@ TEST_P(MonitorProcess, MemoryStaysBoundedAndLatencyComesFromTheStamps) {
     while (taken < n && mono_now_ns() < deadline) publish_some();
     return taken >= n;
   };
-  ASSERT_TRUE(feed_until(40'000)) << "monitor took only " << taken << " of " << sent << "\n" << sut.output();
+  ASSERT_TRUE(feed_until(40'000)) << "monitor took only " << taken << " of " << sent << "\n"
+                                  << sut.output();
   const long warm = rss_kb(sut.pid());
-  ASSERT_TRUE(feed_until(340'000)) << "monitor took only " << taken << " of " << sent << "\n" << sut.output();
+  ASSERT_TRUE(feed_until(340'000)) << "monitor took only " << taken << " of " << sent << "\n"
+                                   << sut.output();
   const long late = rss_kb(sut.pid());
   ASSERT_GT(warm, 0);
   ASSERT_GT(late, 0);
-  std::printf("monitor VmRSS: %ld kB after %d samples, %ld kB after %llu (+%ld kB)\n", warm, 40'000, late,
-              static_cast<unsigned long long>(taken), late - warm);
+  std::printf("monitor VmRSS: %ld kB after %d samples, %ld kB after %llu (+%ld kB)\n", warm, 40'000,
+              late, static_cast<unsigned long long>(taken), late - warm);
 #if defined(__SANITIZE_ADDRESS__)
   // ASan keeps freed memory in its quarantine (up to 256 MB), so RSS grows with any allocation
   // churn: the comparison means something only in a normal build (the release run of this test).
@@ -152,9 +156,10 @@ TEST_P(MonitorProcess, MemoryStaysBoundedAndLatencyComesFromTheStamps) {
 // 7.194 (HeadPitch), a_max 40 rad/s^2. Every sample is an anchor (10 ms >= 8 ms), so:
 //   HeadYaw: 0 rad, from sample 20 on 0.3 rad (one position step, inside the limits). Velocity:
 //     0.3 > 8.268 * 1.01 * (0.010 + J) = 0.100 rad: 1 violation (pair 19-20). Acceleration: the
-//     velocity goes 0 -> [25, 37.5] rad/s (0.3 / (10 ms -+ J)) at sample 20 and back to 0 at 21, both
-//     changes > 40 * 1.05 * (0.010 + J) = 0.504 rad/s: 2 violations.
-//   LShoulderPitch: -1.5 + 0.01 i (1 rad/s) up to sample 50, then 3 rad/s (within v_max): at sample 51
+//     velocity goes 0 -> [25, 37.5] rad/s (0.3 / (10 ms -+ J)) at sample 20 and back to 0 at 21,
+//     both changes > 40 * 1.05 * (0.010 + J) = 0.504 rad/s: 2 violations.
+//   LShoulderPitch: -1.5 + 0.01 i (1 rad/s) up to sample 50, then 3 rad/s (within v_max): at sample
+//   51
 //     [0.83, 1.25] -> [2.5, 3.75] rad/s, 1.25 rad/s apart > 0.504: 1 acceleration violation.
 //   HeadPitch: -0.08 + 0.2 sin(12 t): up to 2.4 rad/s and 28.8 rad/s^2, within both: none.
 // Expected per stream: velocity 1, acceleration 3. Sample 10 is sent twice (same stamp): counted as
@@ -165,9 +170,9 @@ TEST_P(MonitorProcess, VelocityAndAccelerationViolationsComeFromFiniteDifference
   const std::string summary = out_file("monitor_fd_" + vendor + ".json");
   std::remove(summary.c_str());
   auto args = test::node_args(MIMIC_CLI_EXE, vendor, kDomain, test::topic_namespace(),
-                              {"--set", "summary_json=" + summary, "--set", "stamp_jitter_s=0.002", "--set",
-                               "acceleration_window_s=0.008", "--set", "velocity_tolerance=0.01", "--set",
-                               "acceleration_tolerance=0.05"});
+                              {"--set", "summary_json=" + summary, "--set", "stamp_jitter_s=0.002",
+                               "--set", "acceleration_window_s=0.008", "--set",
+                               "velocity_tolerance=0.01", "--set", "acceleration_tolerance=0.05"});
   args.insert(args.begin() + 1, "monitor");
   test::Process sut(args, {}, true);
   ASSERT_TRUE(sut.started());
@@ -271,8 +276,8 @@ TEST_P(MonitorProcess, VelocityAndAccelerationViolationsComeFromFiniteDifference
         return commands >= warm_commands + main_sent && states >= warm_states + main_sent;
       },
       milliseconds(30000)))
-      << "monitor took " << commands - warm_commands << " commands, " << states - warm_states << " states of "
-      << main_sent << "\n"
+      << "monitor took " << commands - warm_commands << " commands, " << states - warm_states
+      << " states of " << main_sent << "\n"
       << sut.output();
 
   sut.signal(SIGTERM);
@@ -283,7 +288,8 @@ TEST_P(MonitorProcess, VelocityAndAccelerationViolationsComeFromFiniteDifference
   ASSERT_TRUE(j.contains("violations")) << sut.output();
   for (const auto& st : j["stages"]) {
     if (st["topic"] == "robot/joint_command" || st["topic"] == "robot/joint_state") {
-      const uint64_t warm_taken = st["topic"] == "robot/joint_command" ? warm_commands : warm_states;
+      const uint64_t warm_taken =
+          st["topic"] == "robot/joint_command" ? warm_commands : warm_states;
       ASSERT_EQ(st["samples"].get<uint64_t>(), warm_taken + main_sent) << st.dump();
     }
   }
@@ -300,10 +306,14 @@ TEST_P(MonitorProcess, VelocityAndAccelerationViolationsComeFromFiniteDifference
   EXPECT_EQ(fd["state_stamps_not_increasing"], 1) << fd.dump();
   // the worst samples are the injected ones: the step (3.0 x allowed) and the step's velocity jump
   EXPECT_EQ(fd["command_worst_velocity_joint"], "HeadYaw") << fd.dump();
-  EXPECT_NEAR(fd["command_worst_velocity_ratio"].get<double>(), 0.3 / (8.26797 * 1.01 * 0.012), 1e-3) << fd.dump();
+  EXPECT_NEAR(fd["command_worst_velocity_ratio"].get<double>(), 0.3 / (8.26797 * 1.01 * 0.012),
+              1e-3)
+      << fd.dump();
   EXPECT_EQ(fd["command_worst_acceleration_joint"], "HeadYaw") << fd.dump();
-  EXPECT_NE(sut.output().find("command velocity 1, command acceleration 3"), std::string::npos) << sut.output();
-  EXPECT_NE(sut.output().find("state velocity 1, state acceleration 3"), std::string::npos) << sut.output();
+  EXPECT_NE(sut.output().find("command velocity 1, command acceleration 3"), std::string::npos)
+      << sut.output();
+  EXPECT_NE(sut.output().find("state velocity 1, state acceleration 3"), std::string::npos)
+      << sut.output();
 }
 
 #if defined(__SANITIZE_ADDRESS__)

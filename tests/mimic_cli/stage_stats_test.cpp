@@ -96,7 +96,8 @@ TEST(LogHistogram, AdversarialData) {
   {  // huge range: 0, the resolution, bucket edges (powers of two), up to exactly `highest`
     LogHistogram h;
     std::vector<double> v{0.0, 1e-3, 2e-3, h.highest()};
-    for (int e = 0; e < 39; ++e) v.push_back(std::ldexp(1e-3, e)), v.push_back(std::ldexp(1e-3, e) * 1.999);
+    for (int e = 0; e < 39; ++e)
+      v.push_back(std::ldexp(1e-3, e)), v.push_back(std::ldexp(1e-3, e) * 1.999);
     for (double x : v) h.add(x);
     expect_matches(h, v, "huge range");
     EXPECT_EQ(h.overflow(), 0u);
@@ -120,9 +121,9 @@ TEST(LogHistogram, ValuesOverTheTopAreClampedAndCounted) {
   for (double x : v) EXPECT_TRUE(h.add(x));
   EXPECT_EQ(h.count(), 100u);
   EXPECT_EQ(h.overflow(), 10u);
-  EXPECT_EQ(h.max(), 1e12 + 9);                // exact
-  EXPECT_EQ(h.percentile(99), h.highest());    // reported as the top (a lower bound)
-  EXPECT_NEAR(h.percentile(50), 100.0, 0.5);   // the rest unaffected
+  EXPECT_EQ(h.max(), 1e12 + 9);               // exact
+  EXPECT_EQ(h.percentile(99), h.highest());   // reported as the top (a lower bound)
+  EXPECT_NEAR(h.percentile(50), 100.0, 0.5);  // the rest unaffected
   EXPECT_EQ(h.percentile(100), 1e12 + 9);
   LogHistogram only_over;
   only_over.add(5e9);
@@ -134,8 +135,9 @@ TEST(LogHistogram, ValuesOverTheTopAreClampedAndCounted) {
 
 TEST(LogHistogram, NanInfAndNegativeAreRejected) {
   LogHistogram h;
-  for (double bad : {std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::infinity(),
-                     -std::numeric_limits<double>::infinity(), -1e-9, -5.0})
+  for (double bad :
+       {std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::infinity(),
+        -std::numeric_limits<double>::infinity(), -1e-9, -5.0})
     EXPECT_FALSE(h.add(bad));
   EXPECT_EQ(h.rejected(), 5u);
   EXPECT_EQ(h.count(), 0u);
@@ -143,8 +145,8 @@ TEST(LogHistogram, NanInfAndNegativeAreRejected) {
   h.add(3.0);
   EXPECT_EQ(h.count(), 1u);
   EXPECT_EQ(h.percentile(50), 3.0);
-  EXPECT_EQ(h.percentile(250), 3.0);                  // p over 100 is 100
-  EXPECT_TRUE(std::isnan(h.percentile(-1)));          // bad p: NaN
+  EXPECT_EQ(h.percentile(250), 3.0);          // p over 100 is 100
+  EXPECT_TRUE(std::isnan(h.percentile(-1)));  // bad p: NaN
   EXPECT_TRUE(std::isnan(h.percentile(std::nan(""))));
 }
 
@@ -207,7 +209,8 @@ TEST(DecimatedTrace, BoundedFirstLastAndExtremesKeptShapeFollowed) {
     EXPECT_EQ(pt[imin], t_lo);
     EXPECT_EQ(pv[imax], hi);
     EXPECT_EQ(pt[imax], t_hi);
-    if (cap == 4096) {  // the whole run's shape: the polyline follows the sine within a bin's motion
+    if (cap ==
+        4096) {  // the whole run's shape: the polyline follows the sine within a bin's motion
       EXPECT_GT(pt.size(), 1000u);
       double worst = 0;
       for (double x = 1; x < 1999; x += 0.37)
@@ -232,7 +235,8 @@ TEST(DecimatedTrace, LastSampleKeptExactly) {
 
 TEST(DecimatedTrace, NonFiniteSamplesBreakTheLineAndStayBounded) {
   DecimatedTrace d(256);
-  for (int i = 0; i < 200000; ++i) d.add(i, i == 99999 ? NAN : (i >= 150000 && i < 150100 ? INFINITY : 0.1 * (i % 7)));
+  for (int i = 0; i < 200000; ++i)
+    d.add(i, i == 99999 ? NAN : (i >= 150000 && i < 150100 ? INFINITY : 0.1 * (i % 7)));
   const auto [pt, pv] = d.points();
   EXPECT_LE(pt.size(), 256u);
   size_t nans = 0;
@@ -242,11 +246,13 @@ TEST(DecimatedTrace, NonFiniteSamplesBreakTheLineAndStayBounded) {
       if (nans++ == 0) t_first_nan = pt[i];
     }
   EXPECT_GE(nans, 1u);
-  EXPECT_LE(nans, 2u);                // one per bin holding a non-finite sample
-  EXPECT_EQ(t_first_nan, 99999.0);    // where the fault was
-  EXPECT_EQ(*std::max_element(pv.begin(), pv.end(), [](double a, double b) {
-    return (std::isfinite(a) ? a : -1) < (std::isfinite(b) ? b : -1);
-  }), 0.1 * 6);
+  EXPECT_LE(nans, 2u);              // one per bin holding a non-finite sample
+  EXPECT_EQ(t_first_nan, 99999.0);  // where the fault was
+  EXPECT_EQ(*std::max_element(pv.begin(), pv.end(),
+                              [](double a, double b) {
+                                return (std::isfinite(a) ? a : -1) < (std::isfinite(b) ? b : -1);
+                              }),
+            0.1 * 6);
   // all samples non-finite: only breaks, never a crash
   DecimatedTrace all_nan(16);
   for (int i = 0; i < 10000; ++i) all_nan.add(i, NAN);

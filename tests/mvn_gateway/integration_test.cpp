@@ -37,10 +37,12 @@ constexpr double kOrientationTolRad = 1e-6;
 constexpr double kPositionTolM = 1e-6;
 
 dds::Qos deep_best_effort() {
-  return dds::Qos{"probe_stream", dds::Qos::Reliability::best_effort, dds::Qos::Durability::volatile_, 8192};
+  return dds::Qos{"probe_stream", dds::Qos::Reliability::best_effort,
+                  dds::Qos::Durability::volatile_, 8192};
 }
 
-std::vector<std::string> gateway_args(int domain, const std::string& name, std::vector<std::string> extra = {}) {
+std::vector<std::string> gateway_args(int domain, const std::string& name,
+                                      std::vector<std::string> extra = {}) {
   std::vector<std::string> a{"--set", "bind_address=127.0.0.1", "--set", "port=0"};
   a.insert(a.end(), extra.begin(), extra.end());
   return node_args(MVN_GATEWAY_EXE, domain, name, a);
@@ -49,7 +51,8 @@ std::vector<std::string> gateway_args(int domain, const std::string& name, std::
 // Starts a gateway and returns the UDP port it reports once active (0 on failure).
 uint16_t active_port(Probe& probe, const std::string& name) {
   auto h = probe.wait_health(
-      name, [](const msg::Health& m) { return m.state() == msg::LIFECYCLE_ACTIVE && counter(m, "port"); },
+      name,
+      [](const msg::Health& m) { return m.state() == msg::LIFECYCLE_ACTIVE && counter(m, "port"); },
       milliseconds(20000));
   return h ? static_cast<uint16_t>(counter_or(*h, "port", 0)) : 0;
 }
@@ -67,13 +70,17 @@ void collect(dds::Reader<T>& r, std::vector<T>& out, milliseconds wait) {
 // Returns how many were sent (0: none arrived). The real streams start far below kPrimeCounter,
 // which the gateway takes as a sender restart, not as a gap.
 constexpr uint32_t kPrimeCounter = 1u << 30;
-size_t prime_until_received(uint16_t port, dds::Reader<msg::BodyPose>& r, uint8_t character, milliseconds timeout) {
+size_t prime_until_received(uint16_t port, dds::Reader<msg::BodyPose>& r, uint8_t character,
+                            milliseconds timeout) {
   TestSocket tx;
   size_t sent = 0;
   bool arrived = false;
   const int64_t deadline = mono_now_ns() + timeout.count() * 1'000'000LL;
   while (!arrived && mono_now_ns() < deadline) {
-    if (tx.send_to(port, mvn_test::quat_pose(kPrimeCounter + static_cast<uint32_t>(sent), character).bytes())) ++sent;
+    if (tx.send_to(
+            port,
+            mvn_test::quat_pose(kPrimeCounter + static_cast<uint32_t>(sent), character).bytes()))
+      ++sent;
     if (r.wait(milliseconds(20))) {
       for (const auto& m : r.take_all()) arrived = arrived || m.sample_counter() >= kPrimeCounter;
     }
@@ -82,13 +89,16 @@ size_t prime_until_received(uint16_t port, dds::Reader<msg::BodyPose>& r, uint8_
 }
 // Drops the priming poses (they can still arrive after the priming stopped).
 void drop_primes(std::vector<msg::BodyPose>& got) {
-  got.erase(std::remove_if(got.begin(), got.end(), [](const msg::BodyPose& m) { return m.sample_counter() >= kPrimeCounter; }),
-            got.end());
+  got.erase(
+      std::remove_if(got.begin(), got.end(),
+                     [](const msg::BodyPose& m) { return m.sample_counter() >= kPrimeCounter; }),
+      got.end());
 }
 
 // Collects samples until p exits (returns its exit code) or the timeout passes.
 template <class T>
-std::optional<int> collect_until_exit(test::Process& p, dds::Reader<T>& r, std::vector<T>& out, milliseconds timeout) {
+std::optional<int> collect_until_exit(test::Process& p, dds::Reader<T>& r, std::vector<T>& out,
+                                      milliseconds timeout) {
   const int64_t deadline = mono_now_ns() + timeout.count() * 1'000'000LL;
   while (mono_now_ns() < deadline) {
     collect(r, out, milliseconds(20));
@@ -121,21 +131,24 @@ TEST(MvnGatewayProcessTest, ReplayedBvhReproducesTheSegmentPosesInOrder) {
   got.reserve(frames);
 
   // 1: real time, one 760-byte datagram per sample, as MVN Studio sends it
-  test::Process rt(node_args(MVN_REPLAY_EXE, domain, "replay_rt_" + kPid,
-                             {"--set", "destination_port=" + std::to_string(port), "--set",
-                              "end_frame=" + std::to_string(kRealTimeFrames - 1), "--set", "speed=1"}));
+  test::Process rt(
+      node_args(MVN_REPLAY_EXE, domain, "replay_rt_" + kPid,
+                {"--set", "destination_port=" + std::to_string(port), "--set",
+                 "end_frame=" + std::to_string(kRealTimeFrames - 1), "--set", "speed=1"}));
   EXPECT_EQ(collect_until_exit(rt, *body, got, milliseconds(30000)), std::optional<int>(0));
   // 2: the rest of the file at 4x real time (480 Hz), each sample split over 3 datagrams
   test::Process fast(node_args(MVN_REPLAY_EXE, domain, "replay_fast_" + kPid,
                                {"--set", "destination_port=" + std::to_string(port), "--set",
-                                "start_frame=" + std::to_string(kRealTimeFrames), "--set", "speed=4", "--set",
-                                "max_datagram_bytes=300"}));
+                                "start_frame=" + std::to_string(kRealTimeFrames), "--set",
+                                "speed=4", "--set", "max_datagram_bytes=300"}));
   EXPECT_EQ(collect_until_exit(fast, *body, got, milliseconds(30000)), std::optional<int>(0));
 
   // the gateway's own account (UDP on loopback, paced: every datagram)
   const size_t fast_frames = frames - kRealTimeFrames;
   auto h = probe.wait_health(
-      gw_name, [&](const msg::Health& m) { return counter_or(m, "published", 0) >= primes + frames; }, milliseconds(10000));
+      gw_name,
+      [&](const msg::Health& m) { return counter_or(m, "published", 0) >= primes + frames; },
+      milliseconds(10000));
   ASSERT_TRUE(h) << "gateway did not publish every sample";
   EXPECT_EQ(counter_or(*h, "datagrams"), primes + kRealTimeFrames + 3 * fast_frames);
   EXPECT_EQ(counter_or(*h, "samples"), primes + frames);
@@ -148,14 +161,18 @@ TEST(MvnGatewayProcessTest, ReplayedBvhReproducesTheSegmentPosesInOrder) {
 
   // what a reader of operator/body_pose sees: best effort, so not necessarily every frame, but
   // nearly all of them once matched, in order, each reproducing its BVH frame
-  test::eventually([&] {
-    collect(*body, got, milliseconds(0));
-    return static_cast<size_t>(std::count_if(got.begin(), got.end(), [](const msg::BodyPose& m) {
-             return m.sample_counter() < kPrimeCounter;
-           })) >= frames;
-  }, milliseconds(3000));
+  test::eventually(
+      [&] {
+        collect(*body, got, milliseconds(0));
+        return static_cast<size_t>(
+                   std::count_if(got.begin(), got.end(), [](const msg::BodyPose& m) {
+                     return m.sample_counter() < kPrimeCounter;
+                   })) >= frames;
+      },
+      milliseconds(3000));
   drop_primes(got);
-  ASSERT_GE(got.size(), frames - frames / 100) << "more than 1 % of the BodyPose samples lost on loopback";
+  ASSERT_GE(got.size(), frames - frames / 100)
+      << "more than 1 % of the BodyPose samples lost on loopback";
   ASSERT_FALSE(got.empty());
   double max_rot = 0, max_pos = 0;
   int64_t prev_stamp = 0;
@@ -174,7 +191,8 @@ TEST(MvnGatewayProcessTest, ReplayedBvhReproducesTheSegmentPosesInOrder) {
     ASSERT_EQ(m.segments().size(), 23u);
     EXPECT_EQ(m.character_id(), 0u);
     EXPECT_EQ(m.header().frame_id(), "mvn_world");
-    EXPECT_EQ(m.time_code_ms(), static_cast<uint32_t>(std::llround(static_cast<double>(frame) * bvh->frame_time_s() * 1000)));
+    EXPECT_EQ(m.time_code_ms(), static_cast<uint32_t>(std::llround(static_cast<double>(frame) *
+                                                                   bvh->frame_time_s() * 1000)));
     EXPECT_GE(m.header().source_stamp_ns(), prev_stamp);
     EXPECT_GE(m.header().source_stamp_ns(), wall_start);
     EXPECT_LE(m.header().source_stamp_ns(), m.header().publish_stamp_ns());
@@ -184,8 +202,8 @@ TEST(MvnGatewayProcessTest, ReplayedBvhReproducesTheSegmentPosesInOrder) {
     for (size_t s = 0; s < 23; ++s) {
       const auto& seg = m.segments()[s];
       ASSERT_EQ(seg.id(), motion::kMvnSegments[s].id);
-      const Eigen::Quaterniond q(seg.orientation().w(), seg.orientation().x(), seg.orientation().y(),
-                                 seg.orientation().z());
+      const Eigen::Quaterniond q(seg.orientation().w(), seg.orientation().x(),
+                                 seg.orientation().y(), seg.orientation().z());
       const Eigen::Vector3d p(seg.position().x(), seg.position().y(), seg.position().z());
       max_rot = std::max(max_rot, q.angularDistance((*expected)[s].orientation));
       max_pos = std::max(max_pos, (p - (*expected)[s].position_m).norm());
@@ -196,17 +214,23 @@ TEST(MvnGatewayProcessTest, ReplayedBvhReproducesTheSegmentPosesInOrder) {
   // the real-time part took real time: frame k cannot arrive before (k - j)/120 s after frame j
   ASSERT_LT(rt_first, rt_last) << "real-time frames received";
   ASSERT_LT(rt_last + 1, got.size()) << "4x frames received";
-  const double rt_frames = static_cast<double>(got[rt_last].sample_counter() - got[rt_first].sample_counter());
-  const double rt_span_s =
-      static_cast<double>(got[rt_last].header().source_stamp_ns() - got[rt_first].header().source_stamp_ns()) / 1e9;
+  const double rt_frames =
+      static_cast<double>(got[rt_last].sample_counter() - got[rt_first].sample_counter());
+  const double rt_span_s = static_cast<double>(got[rt_last].header().source_stamp_ns() -
+                                               got[rt_first].header().source_stamp_ns()) /
+                           1e9;
   EXPECT_GE(rt_span_s, 0.98 * rt_frames * bvh->frame_time_s());
-  const double fast_frames_got = static_cast<double>(got.back().sample_counter() - got[rt_last + 1].sample_counter());
-  const double fast_span_s =
-      static_cast<double>(got.back().header().source_stamp_ns() - got[rt_last + 1].header().source_stamp_ns()) / 1e9;
-  std::printf("%zu of %zu frames received; orientation error max %.3g rad, position error max %.3g m x 23 segments; "
-              "real-time part %.3f s (%.1f Hz), 4x part %.3f s (%.1f Hz)\n",
-              got.size(), frames, max_rot, max_pos, rt_span_s, rt_frames / rt_span_s, fast_span_s,
-              fast_frames_got / fast_span_s);
+  const double fast_frames_got =
+      static_cast<double>(got.back().sample_counter() - got[rt_last + 1].sample_counter());
+  const double fast_span_s = static_cast<double>(got.back().header().source_stamp_ns() -
+                                                 got[rt_last + 1].header().source_stamp_ns()) /
+                             1e9;
+  std::printf(
+      "%zu of %zu frames received; orientation error max %.3g rad, position error max %.3g m x 23 "
+      "segments; "
+      "real-time part %.3f s (%.1f Hz), 4x part %.3f s (%.1f Hz)\n",
+      got.size(), frames, max_rot, max_pos, rt_span_s, rt_frames / rt_span_s, fast_span_s,
+      fast_frames_got / fast_span_s);
   RecordProperty("max_orientation_error_rad", std::to_string(max_rot));
   RecordProperty("max_position_error_m", std::to_string(max_pos));
 
@@ -225,27 +249,37 @@ TEST(MvnGatewayProcessTest, ReportsStaleWhenTheStreamStopsAndOkWhenItResumes) {
   auto replay = [&](int first, int last) {
     return std::make_unique<test::Process>(node_args(
         MVN_REPLAY_EXE, domain, "replay_stale_" + kPid + "_" + std::to_string(first),
-        {"--set", "destination_port=" + std::to_string(port), "--set", "start_frame=" + std::to_string(first), "--set",
-         "end_frame=" + std::to_string(last)}));
+        {"--set", "destination_port=" + std::to_string(port), "--set",
+         "start_frame=" + std::to_string(first), "--set", "end_frame=" + std::to_string(last)}));
   };
   auto a = replay(0, 179);  // 1.5 s
   auto ok = probe.wait_health(
-      gw_name, [](const msg::Health& m) { return m.status() == msg::STATUS_OK && counter_or(m, "samples", 0) > 0; },
+      gw_name,
+      [](const msg::Health& m) {
+        return m.status() == msg::STATUS_OK && counter_or(m, "samples", 0) > 0;
+      },
       milliseconds(15000));
   ASSERT_TRUE(ok) << "never OK while streaming";
   const uint64_t stale_before = counter_or(*ok, "stale");
   EXPECT_EQ(a->wait(milliseconds(15000)), std::optional<int>(0));
   auto stale = probe.wait_health(
-      gw_name, [](const msg::Health& m) { return m.status() == msg::STATUS_STALE && counter_or(m, "samples", 0) == 180; },
+      gw_name,
+      [](const msg::Health& m) {
+        return m.status() == msg::STATUS_STALE && counter_or(m, "samples", 0) == 180;
+      },
       milliseconds(5000));
   ASSERT_TRUE(stale) << "no STATUS_STALE after the stream stopped";
   EXPECT_EQ(counter_or(*stale, "stale"), stale_before + 1);
   EXPECT_FALSE(stale->last_error().empty()) << "the stale status carries its reason";
-  EXPECT_EQ(stale->state(), msg::LIFECYCLE_ACTIVE) << "stale is a status, the gateway keeps running";
+  EXPECT_EQ(stale->state(), msg::LIFECYCLE_ACTIVE)
+      << "stale is a status, the gateway keeps running";
 
   auto b = replay(180, 299);
   auto resumed = probe.wait_health(
-      gw_name, [](const msg::Health& m) { return m.status() == msg::STATUS_OK && counter_or(m, "samples", 0) > 180; },
+      gw_name,
+      [](const msg::Health& m) {
+        return m.status() == msg::STATUS_OK && counter_or(m, "samples", 0) > 180;
+      },
       milliseconds(15000));
   EXPECT_TRUE(resumed) << "not OK again when the stream resumed";
   EXPECT_EQ(b->wait(milliseconds(15000)), std::optional<int>(0));
@@ -267,25 +301,30 @@ TEST_P(MvnVendorTest, SigtermWhileStreamingExitsZeroWithinOneSecond) {
   // 2 s of the file, looped: the replay converts every frame it plays before it starts (all 2752
   // took longer than the wait under ASan on a loaded machine); streaming is waited for once it runs
   const std::string replay_name = "replay_term_" + kPid;
-  test::Process replay(node_args(MVN_REPLAY_EXE, domain, replay_name,
-                                 {"--set", "destination_port=" + std::to_string(port), "--set", "loop=true", "--set",
-                                  "end_frame=239", "--set", "dds.vendor=" + vendor}));
-  ASSERT_TRUE(probe.wait_health(replay_name, [](const msg::Health& m) { return m.state() == msg::LIFECYCLE_ACTIVE; },
-                                milliseconds(60000)))
+  test::Process replay(
+      node_args(MVN_REPLAY_EXE, domain, replay_name,
+                {"--set", "destination_port=" + std::to_string(port), "--set", "loop=true", "--set",
+                 "end_frame=239", "--set", "dds.vendor=" + vendor}));
+  ASSERT_TRUE(probe.wait_health(
+      replay_name, [](const msg::Health& m) { return m.state() == msg::LIFECYCLE_ACTIVE; },
+      milliseconds(60000)))
       << "replay not active";
-  ASSERT_TRUE(probe.wait_health(gw_name, [](const msg::Health& m) { return counter_or(m, "samples", 0) > 60; },
-                                milliseconds(15000)));
+  ASSERT_TRUE(probe.wait_health(
+      gw_name, [](const msg::Health& m) { return counter_or(m, "samples", 0) > 60; },
+      milliseconds(15000)));
   const int64_t t0 = mono_now_ns();
   gw.signal(SIGTERM);
   const auto code = gw.wait(milliseconds(1000));
   ASSERT_TRUE(code.has_value()) << "no exit within 1 s of SIGTERM";
   EXPECT_EQ(*code, 0);
   RecordProperty("sigterm_exit_ms", std::to_string((mono_now_ns() - t0) / 1'000'000));
-  EXPECT_TRUE(probe.wait_health(gw_name, [](const msg::Health& m) { return m.state() == msg::LIFECYCLE_FINALIZED; },
-                                milliseconds(2000)))
+  EXPECT_TRUE(probe.wait_health(
+      gw_name, [](const msg::Health& m) { return m.state() == msg::LIFECYCLE_FINALIZED; },
+      milliseconds(2000)))
       << "no final health";
   replay.signal(SIGTERM);
-  EXPECT_EQ(replay.wait(milliseconds(1000)), std::optional<int>(0)) << "the replay also stops cleanly";
+  EXPECT_EQ(replay.wait(milliseconds(1000)), std::optional<int>(0))
+      << "the replay also stops cleanly";
 }
 
 INSTANTIATE_TEST_SUITE_P(Vendors, MvnVendorTest, testing::Values("fast", "cyclone"));
@@ -323,7 +362,8 @@ TEST(MvnGatewayProcessTest, MalformedDatagramsAreCountedByReasonAndTheGatewayKee
     ++sent;
   }
   auto h = probe.wait_health(
-      gw_name, [&](const msg::Health& m) { return counter_or(m, "datagrams", 0) >= sent; }, milliseconds(10000));
+      gw_name, [&](const msg::Health& m) { return counter_or(m, "datagrams", 0) >= sent; },
+      milliseconds(10000));
   ASSERT_TRUE(h) << "the gateway did not account for every datagram";
   EXPECT_EQ(counter_or(*h, "datagrams"), sent);
   EXPECT_EQ(counter_or(*h, "samples"), kValid);
@@ -353,19 +393,23 @@ TEST_P(MvnMultiCharacterTest, TwoSuitsNeverOverwriteEachOther) {
   ASSERT_TRUE(probe.ok());
   auto body = probe.participant->reader<msg::BodyPose>("operator/body_pose", deep_best_effort());
   const std::string gw_name = "gw_multi_" + kPid;
-  test::Process gw(gateway_args(domain, gw_name, {"--set", "character_id=" + std::to_string(filter)}));
+  test::Process gw(
+      gateway_args(domain, gw_name, {"--set", "character_id=" + std::to_string(filter)}));
   const uint16_t port = active_port(probe, gw_name);
   ASSERT_NE(port, 0);
-  const size_t primes = prime_until_received(port, *body, filter < 0 ? 0 : static_cast<uint8_t>(filter), milliseconds(20000));
+  const size_t primes = prime_until_received(
+      port, *body, filter < 0 ? 0 : static_cast<uint8_t>(filter), milliseconds(20000));
   ASSERT_GT(primes, 0u) << "no BodyPose reached the probe";
   constexpr int kFrames = 240;
   // suit 0 plays frames 0..239, suit 3 frames 1000..1239 split in 3 datagrams, both at 2x
   auto suit = [&](int character, int first, const char* max_bytes) {
-    return std::make_unique<test::Process>(node_args(
-        MVN_REPLAY_EXE, domain, "suit" + std::to_string(character) + "_" + kPid,
-        {"--set", "destination_port=" + std::to_string(port), "--set", "character_id=" + std::to_string(character),
-         "--set", "start_frame=" + std::to_string(first), "--set", "end_frame=" + std::to_string(first + kFrames - 1),
-         "--set", "speed=2", "--set", std::string("max_datagram_bytes=") + max_bytes}));
+    return std::make_unique<test::Process>(
+        node_args(MVN_REPLAY_EXE, domain, "suit" + std::to_string(character) + "_" + kPid,
+                  {"--set", "destination_port=" + std::to_string(port), "--set",
+                   "character_id=" + std::to_string(character), "--set",
+                   "start_frame=" + std::to_string(first), "--set",
+                   "end_frame=" + std::to_string(first + kFrames - 1), "--set", "speed=2", "--set",
+                   std::string("max_datagram_bytes=") + max_bytes}));
   };
   auto a = suit(0, 0, "1472");
   auto b = suit(3, 1000, "300");
@@ -375,7 +419,8 @@ TEST_P(MvnMultiCharacterTest, TwoSuitsNeverOverwriteEachOther) {
   const size_t want = filter < 0 ? 2 * kFrames : kFrames;
 
   auto h = probe.wait_health(
-      gw_name, [&](const msg::Health& m) { return counter_or(m, "samples", 0) >= primes + 2u * kFrames; },
+      gw_name,
+      [&](const msg::Health& m) { return counter_or(m, "samples", 0) >= primes + 2u * kFrames; },
       milliseconds(10000));
   ASSERT_TRUE(h);
   EXPECT_EQ(counter_or(*h, "published"), primes + want);
@@ -383,14 +428,18 @@ TEST_P(MvnMultiCharacterTest, TwoSuitsNeverOverwriteEachOther) {
   EXPECT_EQ(counter_or(*h, "dropped"), 0u);
   EXPECT_EQ(counter_or(*h, "gaps"), 0u) << "each suit's counter is tracked on its own";
   // best effort: nearly every published pose, each in its suit's order
-  test::eventually([&] {
-    collect(*body, got, milliseconds(0));
-    return static_cast<size_t>(std::count_if(got.begin(), got.end(), [](const msg::BodyPose& m) {
-             return m.sample_counter() < kPrimeCounter;
-           })) >= want;
-  }, milliseconds(3000));
+  test::eventually(
+      [&] {
+        collect(*body, got, milliseconds(0));
+        return static_cast<size_t>(
+                   std::count_if(got.begin(), got.end(), [](const msg::BodyPose& m) {
+                     return m.sample_counter() < kPrimeCounter;
+                   })) >= want;
+      },
+      milliseconds(3000));
   drop_primes(got);
-  ASSERT_GE(got.size(), want - want / 50) << "more than 2 % of the BodyPose samples lost on loopback";
+  ASSERT_GE(got.size(), want - want / 50)
+      << "more than 2 % of the BodyPose samples lost on loopback";
 
   auto bvh = motion::Bvh::load(kBvh);
   ASSERT_TRUE(bvh);
@@ -400,7 +449,8 @@ TEST_P(MvnMultiCharacterTest, TwoSuitsNeverOverwriteEachOther) {
     if (filter >= 0) {
       ASSERT_EQ(m.character_id(), static_cast<uint32_t>(filter));
     }
-    EXPECT_GE(m.sample_counter(), next[m.character_id()]) << "character " << m.character_id() << ": in order";
+    EXPECT_GE(m.sample_counter(), next[m.character_id()])
+        << "character " << m.character_id() << ": in order";
     EXPECT_LT(m.sample_counter(), (m.character_id() == 0 ? 0u : 1000u) + kFrames);
     next[m.character_id()] = m.sample_counter() + 1;
     auto expected = motion::mvn_segments(*bvh, bvh->pose(m.sample_counter()));
@@ -418,9 +468,13 @@ TEST_P(MvnMultiCharacterTest, TwoSuitsNeverOverwriteEachOther) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Filters, MvnMultiCharacterTest, testing::Values(-1, 3),
-                         [](const testing::TestParamInfo<int>& i) { return i.param < 0 ? std::string("All") : "Only" + std::to_string(i.param); });
+                         [](const testing::TestParamInfo<int>& i) {
+                           return i.param < 0 ? std::string("All")
+                                              : "Only" + std::to_string(i.param);
+                         });
 
-// Reads a capture file straight from its documented format (tools/replay/include/mimic/replay/capture.hpp).
+// Reads a capture file straight from its documented format
+// (tools/replay/include/mimic/replay/capture.hpp).
 struct CaptureFile {
   bool ok = false;
   uint16_t version = 0, header_size = 0;
@@ -447,7 +501,8 @@ CaptureFile read_capture(const std::string& path) {
     const uint64_t t = le(&all[pos], 8);
     const auto n = static_cast<size_t>(le(&all[pos + 8], 4));
     if (pos + 16 + n > all.size()) return c;
-    c.records.emplace_back(t, Bytes(all.begin() + static_cast<long>(pos + 16), all.begin() + static_cast<long>(pos + 16 + n)));
+    c.records.emplace_back(t, Bytes(all.begin() + static_cast<long>(pos + 16),
+                                    all.begin() + static_cast<long>(pos + 16 + n)));
     pos += 16 + n;
   }
   c.ok = pos == all.size();
@@ -461,9 +516,10 @@ TEST(MvnReplayProcessTest, RecordedCaptureReplaysBitExactWithItsTiming) {
   const std::string path = testing::TempDir() + "/mvn_capture_" + kPid + ".mvncap";
   constexpr size_t kCount = 240;
   const std::string rec_name = "rec_" + kPid;
-  test::Process rec(node_args(MVN_REPLAY_EXE, domain, rec_name,
-                              {"--set", "mode=record", "--set", "record_port=0", "--set", "capture_file=" + path,
-                               "--set", "record_count=" + std::to_string(kCount)}));
+  test::Process rec(
+      node_args(MVN_REPLAY_EXE, domain, rec_name,
+                {"--set", "mode=record", "--set", "record_port=0", "--set", "capture_file=" + path,
+                 "--set", "record_count=" + std::to_string(kCount)}));
   const uint16_t port = active_port(probe, rec_name);
   ASSERT_NE(port, 0) << "recorder not active";
 
@@ -480,17 +536,20 @@ TEST(MvnReplayProcessTest, RecordedCaptureReplaysBitExactWithItsTiming) {
     }
     if (i == 5) b.clear();        // an empty datagram is a datagram too
     if (i == 7) b.resize(60000);  // and so is a huge one
-    for (size_t k = (i % 4 == 0 ? b.size() : 0); k < b.size(); ++k) b[k] = static_cast<uint8_t>(rng());
+    for (size_t k = (i % 4 == 0 ? b.size() : 0); k < b.size(); ++k)
+      b[k] = static_cast<uint8_t>(rng());
     sent.push_back(std::move(b));
   }
   TestSocket tx;
   const int64_t send_t0 = mono_now_ns();
   for (size_t i = 0; i < kCount; ++i) {
     ASSERT_TRUE(tx.send_to(port, sent[i])) << i;
-    std::this_thread::sleep_for(std::chrono::microseconds(rng() % 8000));  // irregular pacing to reproduce
+    std::this_thread::sleep_for(
+        std::chrono::microseconds(rng() % 8000));  // irregular pacing to reproduce
   }
   const double send_span_s = static_cast<double>(mono_now_ns() - send_t0) / 1e9;
-  ASSERT_EQ(rec.wait(milliseconds(10000)), std::optional<int>(0)) << "the recorder stops after record_count";
+  ASSERT_EQ(rec.wait(milliseconds(10000)), std::optional<int>(0))
+      << "the recorder stops after record_count";
 
   const CaptureFile cap = read_capture(path);
   ASSERT_TRUE(cap.ok) << "capture file does not follow its format";
@@ -505,15 +564,18 @@ TEST(MvnReplayProcessTest, RecordedCaptureReplaysBitExactWithItsTiming) {
       EXPECT_GE(cap.records[i].first, cap.records[i - 1].first);
     }
   }
-  const double rec_span_s = static_cast<double>(cap.records.back().first - cap.records.front().first) / 1e9;
-  EXPECT_NEAR(rec_span_s, send_span_s, 0.25 * send_span_s) << "recorded timing follows the arrivals";
+  const double rec_span_s =
+      static_cast<double>(cap.records.back().first - cap.records.front().first) / 1e9;
+  EXPECT_NEAR(rec_span_s, send_span_s, 0.25 * send_span_s)
+      << "recorded timing follows the arrivals";
 
   // replay at 2x into a socket of ours: every datagram, in order, bit-exact
   TestSocket rx;
   ASSERT_TRUE(rx.bound());
-  test::Process play(node_args(MVN_REPLAY_EXE, domain, "play_" + kPid,
-                               {"--set", "capture_file=" + path, "--set", "destination_port=" + std::to_string(rx.port()),
-                                "--set", "speed=2"}));
+  test::Process play(
+      node_args(MVN_REPLAY_EXE, domain, "play_" + kPid,
+                {"--set", "capture_file=" + path, "--set",
+                 "destination_port=" + std::to_string(rx.port()), "--set", "speed=2"}));
   int64_t first_ns = 0, last_ns = 0;
   for (size_t i = 0; i < kCount; ++i) {
     auto got = rx.receive(milliseconds(10000));
@@ -524,9 +586,11 @@ TEST(MvnReplayProcessTest, RecordedCaptureReplaysBitExactWithItsTiming) {
   }
   EXPECT_EQ(play.wait(milliseconds(10000)), std::optional<int>(0));
   const double play_span_s = static_cast<double>(last_ns - first_ns) / 1e9;
-  EXPECT_GE(play_span_s, 0.95 * rec_span_s / 2) << "speed 2 replays no faster than half the recorded time";
-  std::printf("capture: %zu datagrams, sent over %.3f s, recorded span %.3f s, replayed at 2x in %.3f s\n", kCount,
-              send_span_s, rec_span_s, play_span_s);
+  EXPECT_GE(play_span_s, 0.95 * rec_span_s / 2)
+      << "speed 2 replays no faster than half the recorded time";
+  std::printf(
+      "capture: %zu datagrams, sent over %.3f s, recorded span %.3f s, replayed at 2x in %.3f s\n",
+      kCount, send_span_s, rec_span_s, play_span_s);
   std::remove(path.c_str());
 }
 
@@ -536,9 +600,10 @@ TEST(MvnReplayProcessTest, SkeletonSourcePublishesTheMvn23JointsOfEachFrame) {
   ASSERT_TRUE(probe.ok());
   auto skel = probe.participant->reader<msg::Skeleton>("operator/skeleton", deep_best_effort());
   constexpr size_t kFrames = 240;
-  test::Process play(node_args(MVN_REPLAY_EXE, domain, "skel_" + kPid,
-                               {"--set", "sources=[skeleton]", "--set", "end_frame=" + std::to_string(kFrames - 1),
-                                "--set", "speed=4", "--set", "wait_for_readers_s=10"}));
+  test::Process play(
+      node_args(MVN_REPLAY_EXE, domain, "skel_" + kPid,
+                {"--set", "sources=[skeleton]", "--set", "end_frame=" + std::to_string(kFrames - 1),
+                 "--set", "speed=4", "--set", "wait_for_readers_s=10"}));
   std::vector<msg::Skeleton> got;
   EXPECT_EQ(collect_until_exit(play, *skel, got, milliseconds(30000)), std::optional<int>(0));
   const int64_t deadline = mono_now_ns() + 2'000'000'000LL;
@@ -568,17 +633,21 @@ TEST(MvnReplayProcessTest, SkeletonSourcePublishesTheMvn23JointsOfEachFrame) {
 
 // ---- configuration and start-up -----------------------------------------------------------------
 
-// The shipped config files are checked against --print-config by tests/integration/shipped_config_test.
+// The shipped config files are checked against --print-config by
+// tests/integration/shipped_config_test.
 
 TEST(MvnConfigTest, BadValuesExitWithTheBadConfigCodeAndNameTheKey) {
   const std::vector<std::pair<std::vector<std::string>, std::string>> cases = {
       {{MVN_GATEWAY_EXE, "--set", "port=70000"}, "port"},
       {{MVN_GATEWAY_EXE, "--set", "position_unit=inch"}, "position_unit"},
-      {{MVN_GATEWAY_EXE, "--set", "bind_address=localhost", "--set", "dds.domain_id=" + std::to_string(test::domain_for(0))},
+      {{MVN_GATEWAY_EXE, "--set", "bind_address=localhost", "--set",
+        "dds.domain_id=" + std::to_string(test::domain_for(0))},
        "bind_address"},
-      {{MVN_REPLAY_EXE, "--set", "sources=[rgbd_camera]", "--set", "dds.domain_id=" + std::to_string(test::domain_for(0))},
+      {{MVN_REPLAY_EXE, "--set", "sources=[rgbd_camera]", "--set",
+        "dds.domain_id=" + std::to_string(test::domain_for(0))},
        "pose_estimator"},
-      {{MVN_REPLAY_EXE, "--set", "end_frame=99999", "--set", "dds.domain_id=" + std::to_string(test::domain_for(0))},
+      {{MVN_REPLAY_EXE, "--set", "end_frame=99999", "--set",
+        "dds.domain_id=" + std::to_string(test::domain_for(0))},
        "end_frame"},
   };
   for (const auto& [argv, key] : cases) {
@@ -591,8 +660,9 @@ TEST(MvnConfigTest, BadValuesExitWithTheBadConfigCodeAndNameTheKey) {
 TEST(MvnConfigTest, PortAlreadyInUseIsAStartFailure) {
   TestSocket busy;
   ASSERT_TRUE(busy.bound());
-  test::Process p({MVN_GATEWAY_EXE, "--set", "bind_address=127.0.0.1", "--set", "port=" + std::to_string(busy.port()),
-                   "--set", "dds.domain_id=" + std::to_string(test::domain_for(1))},
+  test::Process p({MVN_GATEWAY_EXE, "--set", "bind_address=127.0.0.1", "--set",
+                   "port=" + std::to_string(busy.port()), "--set",
+                   "dds.domain_id=" + std::to_string(test::domain_for(1))},
                   {}, true);
   EXPECT_EQ(p.wait(milliseconds(15000)), std::optional<int>(3));
 }

@@ -168,7 +168,9 @@ inline std::vector<Malformed> malformed_cases() {
   add("quaternion_inf", with_float(good, 10, 6, mvn_test::kInf).bytes(), DropReason::non_finite);
   add("position_absurd", with_float(good, 2, 0, 1e9f).bytes(), DropReason::out_of_range);
   add("quaternion_zero",
-      with_float(with_float(with_float(with_float(good, 7, 3, 0.f), 7, 4, 0.f), 7, 5, 0.f), 7, 6, 0.f).bytes(),
+      with_float(with_float(with_float(with_float(good, 7, 3, 0.f), 7, 4, 0.f), 7, 5, 0.f), 7, 6,
+                 0.f)
+          .bytes(),
       DropReason::out_of_range);
   add("quaternion_not_unit", with_float(good, 7, 3, 1.5f).bytes(), DropReason::out_of_range);
   {
@@ -202,7 +204,8 @@ inline std::vector<Malformed> malformed_cases() {
     bef(p.payload, 0.f);
     add("point_id_negative", p.bytes(), DropReason::bad_segment_id);
   }
-  add("meta_line_without_colon", typed("MXTP12", text("name:x\nbroken line\n")).bytes(), DropReason::bad_payload);
+  add("meta_line_without_colon", typed("MXTP12", text("name:x\nbroken line\n")).bytes(),
+      DropReason::bad_payload);
   add("meta_empty_key", typed("MXTP12", text(":value\n")).bytes(), DropReason::bad_payload);
   add("meta_nul_byte", typed("MXTP12", Bytes{'n', ':', 0, '\n'}).bytes(), DropReason::bad_payload);
   {

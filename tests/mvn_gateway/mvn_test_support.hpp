@@ -15,10 +15,10 @@
 #include <string>
 #include <vector>
 
-#include "mimic/core/dds.hpp"
-#include "mimic/msg/all.hpp"
 #include "domain.hpp"
 #include "health_probe.hpp"
+#include "mimic/core/dds.hpp"
+#include "mimic/msg/all.hpp"
 #include "process.hpp"
 
 namespace mimic::mvn_test {
@@ -39,13 +39,18 @@ class Probe : public test::HealthProbe {
 };
 
 // Common arguments of a process under test on the probe's domain.
-inline std::vector<std::string> node_args(const std::string& exe, int domain, const std::string& name,
+inline std::vector<std::string> node_args(const std::string& exe, int domain,
+                                          const std::string& name,
                                           std::vector<std::string> extra = {}) {
   std::vector<std::string> a{exe,
-                             "--set", "dds.domain_id=" + std::to_string(domain),
-                             "--set", "dds.topic_namespace=" + unique_namespace(),
-                             "--set", "health_period_s=0.1",
-                             "--set", "name=" + name};
+                             "--set",
+                             "dds.domain_id=" + std::to_string(domain),
+                             "--set",
+                             "dds.topic_namespace=" + unique_namespace(),
+                             "--set",
+                             "health_period_s=0.1",
+                             "--set",
+                             "name=" + name};
   a.insert(a.end(), extra.begin(), extra.end());
   return a;
 }

@@ -6,9 +6,9 @@
 
 #include <cmath>
 
+#include "malformed_cases.hpp"
 #include "mimic/mvn_gateway/body_pose.hpp"
 #include "mimic/mvn_gateway/decoder.hpp"
-#include "malformed_cases.hpp"
 #include "spec_encoder.hpp"
 
 namespace mimic::mvn_gateway {
@@ -46,8 +46,10 @@ Fed feed_one(const Bytes& b, DecoderConfig cfg = {}) {
 void expect_same(const SegmentQuat& s, int id, uint32_t k, int c = 0) {
   const auto v = seg_values(id, k, c);
   EXPECT_EQ(s.id, id);
-  for (int i = 0; i < 3; ++i) EXPECT_EQ(s.position[static_cast<size_t>(i)], v.pos[i]) << "id " << id;
-  for (int i = 0; i < 4; ++i) EXPECT_EQ(s.orientation[static_cast<size_t>(i)], v.quat[i]) << "id " << id;
+  for (int i = 0; i < 3; ++i)
+    EXPECT_EQ(s.position[static_cast<size_t>(i)], v.pos[i]) << "id " << id;
+  for (int i = 0; i < 4; ++i)
+    EXPECT_EQ(s.orientation[static_cast<size_t>(i)], v.quat[i]) << "id " << id;
 }
 
 // ---- every message type ---------------------------------------------------------------------
@@ -68,7 +70,8 @@ TEST(MvnProtocolTest, DecodesQuaternionPoseHeaderAndAll23Segments) {
   EXPECT_EQ(sut.header.body_segment_count, 23);
   EXPECT_EQ(sut.header.payload_size, 23 * 32);
   ASSERT_EQ(sut.payload.quaternion.size(), 23u);
-  for (int id = 1; id <= 23; ++id) expect_same(sut.payload.quaternion[static_cast<size_t>(id - 1)], id, 4242, 3);
+  for (int id = 1; id <= 23; ++id)
+    expect_same(sut.payload.quaternion[static_cast<size_t>(id - 1)], id, 4242, 3);
   EXPECT_EQ(d.bytes().size(), 760u) << "23 segments = 760-byte datagram (DESIGN.md)";
 }
 
@@ -123,7 +126,8 @@ TEST(MvnProtocolTest, DecodesMetaDataTagsInBothStringForms) {
   EXPECT_EQ(*sut.payload.meta_data.find("name"), "Operator One");
   EXPECT_EQ(*sut.payload.meta_data.find("xmid"), "11AB23");
   EXPECT_EQ(*sut.payload.meta_data.find("color"), "FF8000");
-  EXPECT_EQ(*sut.payload.meta_data.find("future_tag"), "x:y") << "unknown tags are kept, value after the first ':'";
+  EXPECT_EQ(*sut.payload.meta_data.find("future_tag"), "x:y")
+      << "unknown tags are kept, value after the first ':'";
 
   SpecDatagram prefixed = d;  // the protocol's string form: int32 length first
   prefixed.payload.clear();
@@ -270,7 +274,7 @@ TEST(MvnDecoderTest, PropsAndFingersAreSeparatedFromTheBody) {
   expect_same(p.segments[22], 23, 1);
   expect_same(p.props[0], 24, 1);
   expect_same(p.props[1], 25, 1);
-  expect_same(p.fingers[0], 26, 1);   // left carpus = 23 + prop count + 1
+  expect_same(p.fingers[0], 26, 1);  // left carpus = 23 + prop count + 1
   expect_same(p.fingers[39], 65, 1);
 }
 
@@ -298,7 +302,9 @@ TEST_P(MvnMalformedTest, IsDroppedWithItsReasonAndNothingElse) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Variants, MvnMalformedTest, testing::ValuesIn(malformed_cases()),
-                         [](const testing::TestParamInfo<Malformed>& i) { return std::string(i.param.name); });
+                         [](const testing::TestParamInfo<Malformed>& i) {
+                           return std::string(i.param.name);
+                         });
 
 TEST(MvnDecoderTest, AfterADroppedDatagramTheNextValidOneStillDecodes) {
   Decoder sut;
@@ -325,7 +331,9 @@ std::vector<Bytes> split(uint32_t k, std::vector<int> sizes, uint8_t c = 0, uint
   return out;
 }
 
-Outcome feed(Decoder& sut, const Bytes& b, int64_t mono_ns = 1) { return sut.feed(b.data(), b.size(), 100, mono_ns).outcome; }
+Outcome feed(Decoder& sut, const Bytes& b, int64_t mono_ns = 1) {
+  return sut.feed(b.data(), b.size(), 100, mono_ns).outcome;
+}
 
 TEST(MvnReassemblyTest, ThreePartsInOrder) {
   Decoder sut;
@@ -334,7 +342,8 @@ TEST(MvnReassemblyTest, ThreePartsInOrder) {
   EXPECT_EQ(feed(sut, parts[1]), Outcome::partial);
   ASSERT_EQ(feed(sut, parts[2]), Outcome::pose);
   ASSERT_EQ(sut.pose().segments.size(), 23u);
-  for (int id = 1; id <= 23; ++id) expect_same(sut.pose().segments[static_cast<size_t>(id - 1)], id, 5);
+  for (int id = 1; id <= 23; ++id)
+    expect_same(sut.pose().segments[static_cast<size_t>(id - 1)], id, 5);
   EXPECT_EQ(sut.pose().datagrams, 3);
   EXPECT_EQ(sut.counters().split_samples, 1u);
   EXPECT_EQ(sut.pending(), 0u);
@@ -347,7 +356,8 @@ TEST(MvnReassemblyTest, PartsOutOfOrderIncludingTheLastOneFirst) {
     EXPECT_EQ(feed(sut, parts[order[0]]), Outcome::partial);
     EXPECT_EQ(feed(sut, parts[order[1]]), Outcome::partial);
     ASSERT_EQ(feed(sut, parts[order[2]]), Outcome::pose) << order[0] << order[1] << order[2];
-    for (int id = 1; id <= 23; ++id) expect_same(sut.pose().segments[static_cast<size_t>(id - 1)], id, 9);
+    for (int id = 1; id <= 23; ++id)
+      expect_same(sut.pose().segments[static_cast<size_t>(id - 1)], id, 9);
   }
 }
 
@@ -390,7 +400,8 @@ TEST(MvnReassemblyTest, MissingPartTimesOutAsIncomplete) {
   sut.expire(101 * kMs);
   EXPECT_EQ(sut.pending(), 0u);
   EXPECT_EQ(sut.counters().dropped_of(DropReason::incomplete), 1u);
-  EXPECT_EQ(feed(sut, parts[1], 102 * kMs), Outcome::partial) << "a straggler starts over, never completes a stale sample";
+  EXPECT_EQ(feed(sut, parts[1], 102 * kMs), Outcome::partial)
+      << "a straggler starts over, never completes a stale sample";
 }
 
 TEST(MvnReassemblyTest, PartsDisagreeingOnTimeCodeAreInconsistent) {
@@ -446,7 +457,8 @@ TEST(MvnReassemblyTest, PendingTableIsBoundedAndEvictsTheOldest) {
   EXPECT_EQ(sut.pending(), 4u);
   EXPECT_EQ(sut.counters().dropped_of(DropReason::too_many_pending), 2u);
   EXPECT_EQ(feed(sut, split(5, {12, 11})[1], 7 * kMs), Outcome::pose) << "the newest survive";
-  EXPECT_EQ(feed(sut, split(0, {12, 11})[1], 8 * kMs), Outcome::partial) << "the oldest was evicted";
+  EXPECT_EQ(feed(sut, split(0, {12, 11})[1], 8 * kMs), Outcome::partial)
+      << "the oldest was evicted";
 }
 
 // ---- sample counters ----------------------------------------------------------------------------
@@ -485,7 +497,8 @@ TEST(MvnSequenceTest, LargeJumpBackIsASenderRestart) {
 
 TEST(MvnSequenceTest, CounterWrapAroundIsContinuous) {
   Decoder sut;
-  for (uint32_t k : {0xFFFFFFFEu, 0xFFFFFFFFu, 0u, 1u}) EXPECT_EQ(feed(sut, quat_pose(k).bytes()), Outcome::pose);
+  for (uint32_t k : {0xFFFFFFFEu, 0xFFFFFFFFu, 0u, 1u})
+    EXPECT_EQ(feed(sut, quat_pose(k).bytes()), Outcome::pose);
   EXPECT_EQ(sut.counters().gaps, 0u);
   EXPECT_EQ(sut.counters().restarts, 0u);
 }
@@ -495,7 +508,8 @@ TEST(MvnSequenceTest, EachCharacterHasItsOwnCounter) {
   for (uint32_t k = 0; k < 10; ++k) {
     EXPECT_EQ(feed(sut, quat_pose(100 + k, 0).bytes()), Outcome::pose);
     EXPECT_EQ(feed(sut, quat_pose(7 + k, 1).bytes()), Outcome::pose);
-    EXPECT_EQ(feed(sut, quat_pose(100 + k, 2).bytes()), Outcome::pose) << "same counter, other suit: not a duplicate";
+    EXPECT_EQ(feed(sut, quat_pose(100 + k, 2).bytes()), Outcome::pose)
+        << "same counter, other suit: not a duplicate";
   }
   EXPECT_EQ(sut.counters().gaps + sut.counters().duplicates + sut.counters().out_of_order, 0u);
   EXPECT_EQ(sut.characters(), (std::vector<uint8_t>{0, 1, 2}));
@@ -518,7 +532,8 @@ TEST(MvnCharacterTest, TwoAvatarsInterleavedSplitSamplesStayApart) {
     EXPECT_EQ(p.character_id, 1);
     ASSERT_EQ(p.segments.size(), 23u);
     EXPECT_TRUE(p.props.empty()) << "character 0's props never land on character 1";
-    for (int id = 1; id <= 23; ++id) expect_same(p.segments[static_cast<size_t>(id - 1)], id, 77, 1);
+    for (int id = 1; id <= 23; ++id)
+      expect_same(p.segments[static_cast<size_t>(id - 1)], id, 77, 1);
   }
   ASSERT_EQ(feed(sut, a[1]), Outcome::pose);
   {
@@ -526,7 +541,8 @@ TEST(MvnCharacterTest, TwoAvatarsInterleavedSplitSamplesStayApart) {
     EXPECT_EQ(p.character_id, 0);
     ASSERT_EQ(p.segments.size(), 23u);
     ASSERT_EQ(p.props.size(), 2u);
-    for (int id = 1; id <= 23; ++id) expect_same(p.segments[static_cast<size_t>(id - 1)], id, 77, 0);
+    for (int id = 1; id <= 23; ++id)
+      expect_same(p.segments[static_cast<size_t>(id - 1)], id, 77, 0);
     expect_same(p.props[1], 25, 77, 0);
   }
   EXPECT_EQ(sut.character(0)->samples, 1u);
@@ -538,7 +554,8 @@ TEST(MvnCharacterTest, AnotherSuitsDatagramNeverCompletesThisSuitsSample) {
   const auto a = split(3, {12, 11}, 0);
   const auto b = split(3, {12, 11}, 1);
   EXPECT_EQ(feed(sut, a[0]), Outcome::partial);
-  EXPECT_EQ(feed(sut, b[1]), Outcome::partial) << "character 1's last part does not finish character 0's sample";
+  EXPECT_EQ(feed(sut, b[1]), Outcome::partial)
+      << "character 1's last part does not finish character 0's sample";
   EXPECT_EQ(sut.pending(), 2u);
   EXPECT_EQ(sut.counters().samples, 0u);
 }
@@ -563,8 +580,9 @@ TEST(MvnBodyPoseTest, ConvertsUnitsFrameAndStamps) {
   const auto& s = m.segments()[4];
   EXPECT_EQ(s.id(), 5u);
   EXPECT_NEAR(s.position().z(), 0.01 * v.pos[2], 1e-12);
-  const double n = std::sqrt(s.orientation().w() * s.orientation().w() + s.orientation().x() * s.orientation().x() +
-                             s.orientation().y() * s.orientation().y() + s.orientation().z() * s.orientation().z());
+  const double n = std::sqrt(
+      s.orientation().w() * s.orientation().w() + s.orientation().x() * s.orientation().x() +
+      s.orientation().y() * s.orientation().y() + s.orientation().z() * s.orientation().z());
   EXPECT_NEAR(n, 1.0, 1e-15);
   EXPECT_NEAR(s.orientation().w(), v.quat[0], 1e-6);
   EXPECT_NEAR(s.orientation().x(), v.quat[1], 1e-6);

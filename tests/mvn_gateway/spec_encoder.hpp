@@ -35,18 +35,18 @@ inline void bestr(Bytes& b, const std::string& s) {
 }
 
 struct SpecDatagram {
-  std::string id = "MXTP02";   // 6 ASCII bytes
+  std::string id = "MXTP02";  // 6 ASCII bytes
   uint32_t sample_counter = 0;
   uint8_t datagram_counter = 0x80;
-  int item_count = -1;          // -1: computed from the payload and item_size
-  size_t item_size = 32;        // for the automatic item count
+  int item_count = -1;    // -1: computed from the payload and item_size
+  size_t item_size = 32;  // for the automatic item count
   uint32_t time_code = 0;
   uint8_t character = 0;
   uint8_t body = 23;
   uint8_t props = 0;
   uint8_t fingers = 0;
   uint16_t reserved = 0;
-  int payload_size = -1;        // -1: the real payload size
+  int payload_size = -1;  // -1: the real payload size
   Bytes payload;
 
   Bytes bytes() const {
@@ -54,14 +54,16 @@ struct SpecDatagram {
     b.resize(6, 0);
     be32(b, sample_counter);
     b.push_back(datagram_counter);
-    b.push_back(static_cast<uint8_t>(item_count >= 0 ? item_count : (item_size ? payload.size() / item_size : 0)));
+    b.push_back(static_cast<uint8_t>(
+        item_count >= 0 ? item_count : (item_size ? payload.size() / item_size : 0)));
     be32(b, time_code);
     b.push_back(character);
     b.push_back(body);
     b.push_back(props);
     b.push_back(fingers);
     be16(b, reserved);
-    be16(b, static_cast<uint16_t>(payload_size >= 0 ? payload_size : static_cast<int>(payload.size())));
+    be16(b, static_cast<uint16_t>(payload_size >= 0 ? payload_size
+                                                    : static_cast<int>(payload.size())));
     b.insert(b.end(), payload.begin(), payload.end());
     return b;
   }
@@ -98,7 +100,8 @@ inline Bytes quat_items(int first, int last, uint32_t k = 0, int c = 0) {
 }
 
 // A complete single-datagram quaternion pose: 23 body segments (+ props, fingers).
-inline SpecDatagram quat_pose(uint32_t k, uint8_t character = 0, uint8_t props = 0, uint8_t fingers = 0) {
+inline SpecDatagram quat_pose(uint32_t k, uint8_t character = 0, uint8_t props = 0,
+                              uint8_t fingers = 0) {
   SpecDatagram d;
   d.sample_counter = k;
   d.time_code = 1000 + k * 8;

@@ -26,7 +26,8 @@ namespace {
 
 using std::chrono::milliseconds;
 
-std::vector<std::string> args(const std::string& exe, const std::string& name, std::vector<std::string> extra = {}) {
+std::vector<std::string> args(const std::string& exe, const std::string& name,
+                              std::vector<std::string> extra = {}) {
   return test::named_node_args(exe, name, test::domain_for(), std::move(extra));
 }
 
@@ -40,10 +41,13 @@ std::string read_file(const std::string& path) {
 class Operator {
  public:
   Operator() : probe(test::domain_for(), test::topic_namespace()) {
-    targets = probe.participant->writer<msg::JointTarget>("robot/joint_target", dds::Qos::sensor_stream());
+    targets = probe.participant->writer<msg::JointTarget>("robot/joint_target",
+                                                          dds::Qos::sensor_stream());
     states = probe.participant->reader<msg::JointState>(
-        "robot/joint_state", dds::Qos{"probe", dds::Qos::Reliability::best_effort, dds::Qos::Durability::volatile_, 1024});
-    status = probe.participant->reader<msg::SafetyStatus>("safety/status", dds::Qos::state_latched());
+        "robot/joint_state", dds::Qos{"probe", dds::Qos::Reliability::best_effort,
+                                      dds::Qos::Durability::volatile_, 1024});
+    status =
+        probe.participant->reader<msg::SafetyStatus>("safety/status", dds::Qos::state_latched());
     t.robot("nao_v5");
     t.names({"LShoulderPitch", "RShoulderPitch"});
     t.tracking_confidence(1.0f);
@@ -87,7 +91,9 @@ class Operator {
     }
     return false;
   }
-  bool active(const std::string& instance) { return probe.wait_active(instance, milliseconds(30000)); }
+  bool active(const std::string& instance) {
+    return probe.wait_active(instance, milliseconds(30000));
+  }
   test::HealthProbe probe;
   std::unique_ptr<dds::Writer<msg::JointTarget>> targets;
   std::unique_ptr<dds::Reader<msg::JointState>> states;
@@ -96,11 +102,13 @@ class Operator {
   int64_t start = 0;
 };
 
-TEST(EStopRestart, AnEngagedEStopSurvivesKill9OfTheFilterAndTheAdapterAndNothingMovesUntilResetAndEnable) {
+TEST(EStopRestart,
+     AnEngagedEStopSurvivesKill9OfTheFilterAndTheAdapterAndNothingMovesUntilResetAndEnable) {
   Operator op;
   ASSERT_TRUE(op.probe.ok());
-  const auto adapter_args = args(ROBOT_ADAPTER_EXE, "adapter", {"--set", "backend=kinematic", "--set", "robot=nao_v5",
-                                                                "--set", "speech.output=off"});
+  const auto adapter_args =
+      args(ROBOT_ADAPTER_EXE, "adapter",
+           {"--set", "backend=kinematic", "--set", "robot=nao_v5", "--set", "speech.output=off"});
   const auto safety_args = args(SAFETY_FILTER_EXE, "safety", {"--set", "robot=nao_v5"});
   auto adapter = std::make_unique<test::Process>(adapter_args, std::vector<std::string>{}, true);
   auto safety = std::make_unique<test::Process>(safety_args, std::vector<std::string>{}, true);
@@ -117,12 +125,15 @@ TEST(EStopRestart, AnEngagedEStopSurvivesKill9OfTheFilterAndTheAdapterAndNothing
   ASSERT_TRUE(op.follows()) << "the robot did not follow after the enable";
   r = test::estop_tool(SAFETY_ESTOP_EXE, test::domain_for(), "engage");
   ASSERT_TRUE(r.ok()) << r.output;
-  ASSERT_TRUE(op.probe.wait_health("adapter", [](const msg::Health& h) { return test::counter_or(h, "estop_latched") == 1; },
-                                   milliseconds(10000)));
+  ASSERT_TRUE(op.probe.wait_health(
+      "adapter", [](const msg::Health& h) { return test::counter_or(h, "estop_latched") == 1; },
+      milliseconds(10000)));
   const std::string dir = test::Process::state_dir();
   const std::string ns = test::topic_namespace();
-  EXPECT_NE(read_file(dir + "/" + ns + "safety.estop.yaml").find("latched: true"), std::string::npos);
-  EXPECT_NE(read_file(dir + "/" + ns + "adapter.estop.yaml").find("latched: true"), std::string::npos);
+  EXPECT_NE(read_file(dir + "/" + ns + "safety.estop.yaml").find("latched: true"),
+            std::string::npos);
+  EXPECT_NE(read_file(dir + "/" + ns + "adapter.estop.yaml").find("latched: true"),
+            std::string::npos);
 
   // 3. kill -9 both, start them again (as `restart: unless-stopped` would)
   safety->signal(SIGKILL);
@@ -131,32 +142,37 @@ TEST(EStopRestart, AnEngagedEStopSurvivesKill9OfTheFilterAndTheAdapterAndNothing
   ASSERT_TRUE(adapter->wait(milliseconds(5000)).has_value());
   adapter = std::make_unique<test::Process>(adapter_args, std::vector<std::string>{}, true);
   safety = std::make_unique<test::Process>(safety_args, std::vector<std::string>{}, true);
-  auto h = op.probe.wait_health("adapter",
-                                [](const msg::Health& x) {
-                                  return x.state() == msg::LIFECYCLE_ACTIVE && test::counter_or(x, "estop_latched") == 1;
-                                },
-                                milliseconds(30000));
+  auto h = op.probe.wait_health(
+      "adapter",
+      [](const msg::Health& x) {
+        return x.state() == msg::LIFECYCLE_ACTIVE && test::counter_or(x, "estop_latched") == 1;
+      },
+      milliseconds(30000));
   ASSERT_TRUE(h) << "the restarted adapter forgot the e-stop\n" << adapter->output();
-  auto hs = op.probe.wait_health("safety",
-                                 [](const msg::Health& x) {
-                                   return x.state() == msg::LIFECYCLE_ACTIVE && test::counter_or(x, "estop_latched") == 1;
-                                 },
-                                 milliseconds(30000));
+  auto hs = op.probe.wait_health(
+      "safety",
+      [](const msg::Health& x) {
+        return x.state() == msg::LIFECYCLE_ACTIVE && test::counter_or(x, "estop_latched") == 1;
+      },
+      milliseconds(30000));
   ASSERT_TRUE(hs) << "the restarted safety filter forgot the e-stop\n" << safety->output();
   const double latched = op.swing(2500);
   ASSERT_FALSE(std::isnan(latched));
   EXPECT_LT(latched, 0.002) << "the robot moved after the restart although the e-stop was engaged";
   safety->drain();
-  EXPECT_NE(safety->output().find("E-STOP latched before this start"), std::string::npos) << safety->output();
+  EXPECT_NE(safety->output().find("E-STOP latched before this start"), std::string::npos)
+      << safety->output();
 
   // 4. reset: still nothing moves
   r = test::estop_tool(SAFETY_ESTOP_EXE, test::domain_for(), "reset");
   ASSERT_TRUE(r.ok()) << r.output;
-  ASSERT_TRUE(op.probe.wait_health("adapter", [](const msg::Health& x) { return test::counter_or(x, "estop_latched") == 0; },
-                                   milliseconds(10000)));
+  ASSERT_TRUE(op.probe.wait_health(
+      "adapter", [](const msg::Health& x) { return test::counter_or(x, "estop_latched") == 0; },
+      milliseconds(10000)));
   const double after_reset = op.swing(2000);
   EXPECT_LT(after_reset, 0.002) << "the robot moved after a reset, before an enable";
-  EXPECT_NE(read_file(dir + "/" + ns + "adapter.estop.yaml").find("latched: false"), std::string::npos);
+  EXPECT_NE(read_file(dir + "/" + ns + "adapter.estop.yaml").find("latched: false"),
+            std::string::npos);
 
   // 5. enable: it follows again
   r = test::estop_tool(SAFETY_ESTOP_EXE, test::domain_for(), "enable");

@@ -19,7 +19,8 @@ namespace {
 
 using std::chrono::milliseconds;
 
-std::vector<std::string> args(const std::string& exe, const std::string& name, std::vector<std::string> extra = {}) {
+std::vector<std::string> args(const std::string& exe, const std::string& name,
+                              std::vector<std::string> extra = {}) {
   return test::named_node_args(exe, name, test::domain_for(), std::move(extra));
 }
 
@@ -27,10 +28,13 @@ TEST(PipelineTest, KillingTheSafetyFilterMidRunMakesTheAdapterHoldAndReportIt) {
   test::HealthProbe probe(test::domain_for(), test::topic_namespace());
   ASSERT_TRUE(probe.ok());
   auto profile = *robot_model::RobotProfile::load_by_id("nao_v5");
-  auto targets = probe.participant->writer<msg::JointTarget>("robot/joint_target", dds::Qos::sensor_stream());
+  auto targets =
+      probe.participant->writer<msg::JointTarget>("robot/joint_target", dds::Qos::sensor_stream());
   auto states = probe.participant->reader<msg::JointState>(
-      "robot/joint_state", dds::Qos{"probe", dds::Qos::Reliability::best_effort, dds::Qos::Durability::volatile_, 1024});
-  test::Process adapter(args(ROBOT_ADAPTER_EXE, "adapter", {"--set", "backend=kinematic", "--set", "robot=nao_v5"}));
+      "robot/joint_state",
+      dds::Qos{"probe", dds::Qos::Reliability::best_effort, dds::Qos::Durability::volatile_, 1024});
+  test::Process adapter(
+      args(ROBOT_ADAPTER_EXE, "adapter", {"--set", "backend=kinematic", "--set", "robot=nao_v5"}));
   test::Process safety(args(SAFETY_FILTER_EXE, "safety", {"--set", "robot=nao_v5"}));
   ASSERT_TRUE(probe.wait_active("safety", milliseconds(20000)));
   ASSERT_TRUE(probe.wait_active("adapter", milliseconds(20000)));
@@ -56,7 +60,8 @@ TEST(PipelineTest, KillingTheSafetyFilterMidRunMakesTheAdapterHoldAndReportIt) {
   double q = NAN, q_min = 10, q_max = -10;
   bool following = false;
   const int64_t start = mono_now_ns();
-  while (mono_now_ns() - start < 4'000'000'000LL || (q_max - q_min <= 0.2 && mono_now_ns() - start < 30'000'000'000LL)) {
+  while (mono_now_ns() - start < 4'000'000'000LL ||
+         (q_max - q_min <= 0.2 && mono_now_ns() - start < 30'000'000'000LL)) {
     const double s = static_cast<double>(mono_now_ns() - start) * 1e-9;
     const double v = 1.0 + 0.5 * std::sin(2 * M_PI * 0.5 * s);
     t.positions({v, v});
@@ -75,13 +80,15 @@ TEST(PipelineTest, KillingTheSafetyFilterMidRunMakesTheAdapterHoldAndReportIt) {
   auto stale = probe.wait_health(
       "adapter",
       [](const msg::Health& h) {
-        return h.status() == msg::STATUS_STALE && h.last_error().find("command source lost") != std::string::npos;
+        return h.status() == msg::STATUS_STALE &&
+               h.last_error().find("command source lost") != std::string::npos;
       },
       milliseconds(3000));
   ASSERT_TRUE(stale) << adapter.output();
   const double after_ms = static_cast<double>(mono_now_ns() - killed) * 1e-6;
   RecordProperty("stale_after_kill_ms", std::to_string(after_ms));
-  std::printf("adapter reported 'command source lost' %.0f ms after the safety filter was killed\n", after_ms);
+  std::printf("adapter reported 'command source lost' %.0f ms after the safety filter was killed\n",
+              after_ms);
   // the robot holds: over the next second LShoulderPitch moves less than 2 mrad, although this
   // test still sends swinging targets (they have no path to the robot any more)
   states->take_all();

@@ -1,12 +1,12 @@
 // safety_soak: an adversarial operator for the safety chain's soak (docs/safety.md, "Proof at
 // scale"). It plays the retargeter, the operator's e-stop tool and a gamepad at once, on the real
-// topics of a running safety_filter + robot_adapter: robot/joint_target at `rate_hz` (smooth motion,
-// fast reversals, goals beyond the position limits, sustained steps, random jumps, stale gaps, and
-// per target at random: NaN/inf, one-frame spikes, wrong sizes, unknown joints, another robot, low
-// confidence, two persons, duplicate / old / future source stamps, NaN velocities), safety/estop
-// (engage -> reset -> enable every cycle) and operator/gamepad (deadman toggles in gamepad mode, pad
-// disconnects). `mimic monitor` is the oracle (finite differences of robot/joint_command and
-// robot/joint_state); this program only says what it sent, by kind.
+// topics of a running safety_filter + robot_adapter: robot/joint_target at `rate_hz` (smooth
+// motion, fast reversals, goals beyond the position limits, sustained steps, random jumps, stale
+// gaps, and per target at random: NaN/inf, one-frame spikes, wrong sizes, unknown joints, another
+// robot, low confidence, two persons, duplicate / old / future source stamps, NaN velocities),
+// safety/estop (engage -> reset -> enable every cycle) and operator/gamepad (deadman toggles in
+// gamepad mode, pad disconnects). `mimic monitor` is the oracle (finite differences of
+// robot/joint_command and robot/joint_state); this program only says what it sent, by kind.
 //
 // Every `cycle_s` (10 s of wall time) the stream runs the same schedule (fractions of the cycle):
 //   0.00-0.20 smooth, with a stale gap (no targets for gap_s) at 0.10   0.20-0.30 reversals
@@ -48,22 +48,30 @@ struct SoakConfig {
   void visit(V& v) {
     v("robot", robot, "robot profile the targets are for");
     v("targets", targets, "stop after publishing this many joint targets", config::Range{1, 1e9});
-    v("rate_hz", rate_hz, "joint targets per second (outside the stale gaps)", config::Range{1, 50000});
-    v("cycle_s", cycle_s, "length of one pass through the schedule (smooth, reversals, beyond limits, step, gamepad, "
-                          "gap, random, smooth + e-stop)", config::Range{1, 600});
-    v("gap_s", gap_s, "the stale gap of each cycle (no targets; the filter holds after its watchdog.hold_after_s)",
+    v("rate_hz", rate_hz, "joint targets per second (outside the stale gaps)",
+      config::Range{1, 50000});
+    v("cycle_s", cycle_s,
+      "length of one pass through the schedule (smooth, reversals, beyond limits, step, gamepad, "
+      "gap, random, smooth + e-stop)",
+      config::Range{1, 600});
+    v("gap_s", gap_s,
+      "the stale gap of each cycle (no targets; the filter holds after its watchdog.hold_after_s)",
       config::Range{0, 60});
-    v("estop_reset_after_s", estop_reset_after_s, "the reset follows each engage this long after it",
-      config::Range{0.01, 60});
-    v("estop_enable_after_s", estop_enable_after_s, "the enable follows each engage this long after it",
-      config::Range{0.02, 60});
+    v("estop_reset_after_s", estop_reset_after_s,
+      "the reset follows each engage this long after it", config::Range{0.01, 60});
+    v("estop_enable_after_s", estop_enable_after_s,
+      "the enable follows each engage this long after it", config::Range{0.02, 60});
     v("seed", seed, "random seed (the same seed, the same stream)");
     v("injection_probability", injection_probability,
-      "probability per target of one random fault (NaN, spike, wrong size, unknown joint, other robot, low "
-      "confidence, two persons, duplicate/old/future stamp, NaN velocity)", config::Range{0, 1});
-    v("deadman_button", deadman_button, "the safety filter's deadman button (toggled in the gamepad phase)",
+      "probability per target of one random fault (NaN, spike, wrong size, unknown joint, other "
+      "robot, low "
+      "confidence, two persons, duplicate/old/future stamp, NaN velocity)",
+      config::Range{0, 1});
+    v("deadman_button", deadman_button,
+      "the safety filter's deadman button (toggled in the gamepad phase)",
       config::OneOf{msg::button_names(false)});
-    v("wait_s", wait_s, "wait this long for the safety filter and the robot adapter to match", config::Range{0, 600});
+    v("wait_s", wait_s, "wait this long for the safety filter and the robot adapter to match",
+      config::Range{0, 600});
     v("summary_json", summary_json, "write what was sent, by kind, here (\"\" = no file)");
   }
 };
@@ -72,7 +80,8 @@ class SoakNode {
  public:
   static constexpr const char* kName = "safety_soak";
   static constexpr const char* kDescription =
-      "safety_soak: an adversarial operator (joint targets, e-stops, gamepad deadman) for a running safety_filter + "
+      "safety_soak: an adversarial operator (joint targets, e-stops, gamepad deadman) for a "
+      "running safety_filter + "
       "robot_adapter; mimic monitor is the oracle.";
   using Config = SoakConfig;
 
@@ -83,7 +92,8 @@ class SoakNode {
     if (!(cfg.estop_enable_after_s > cfg.estop_reset_after_s))
       throw config::ConfigError("estop_enable_after_s must be larger than estop_reset_after_s");
     if (0.85 * cfg.cycle_s + cfg.estop_enable_after_s >= cfg.cycle_s)
-      throw config::ConfigError("estop_enable_after_s: the enable must come within the cycle (engage at 0.85 cycle_s)");
+      throw config::ConfigError(
+          "estop_enable_after_s: the enable must come within the cycle (engage at 0.85 cycle_s)");
     auto p = robot_model::RobotProfile::load_by_id(cfg.robot);
     if (!p) throw config::ConfigError("robot: " + p.error().message);
     profile_ = std::make_unique<robot_model::RobotProfile>(std::move(*p));
@@ -112,8 +122,9 @@ class SoakNode {
     t0_wall_ = wall_now_ns();
     next_ns_ = t0_;
     send_estop(false, false, true, "soak start");  // the operator enables
-    std::printf("soak: %llu targets at %.0f Hz, cycle %.1f s, seed %u\n", static_cast<unsigned long long>(cfg_.targets),
-                cfg_.rate_hz, cfg_.cycle_s, cfg_.seed);
+    std::printf("soak: %llu targets at %.0f Hz, cycle %.1f s, seed %u\n",
+                static_cast<unsigned long long>(cfg_.targets), cfg_.rate_hz, cfg_.cycle_s,
+                cfg_.seed);
     std::fflush(stdout);
   }
 
@@ -133,13 +144,15 @@ class SoakNode {
       return StepResult::kContinue;
     }
     const auto period = static_cast<int64_t>(1e9 / cfg_.rate_hz);
-    for (int n = 0; n < 64 && next_ns_ <= now && sent_ < cfg_.targets; ++n, next_ns_ += period) publish(t, cycle, u);
+    for (int n = 0; n < 64 && next_ns_ <= now && sent_ < cfg_.targets; ++n, next_ns_ += period)
+      publish(t, cycle, u);
     if (next_ns_ < now - 100'000'000) next_ns_ = now;  // fell far behind (a stall): do not burst
     ctx.set_counter("targets_sent", sent_);
     if (sent_ >= cfg_.targets) return finish();
     if (progress_ns_ <= now) {
       progress_ns_ = now + 5'000'000'000;
-      std::fprintf(stderr, "soak: %6.1f s  %llu targets sent\n", t, static_cast<unsigned long long>(sent_));
+      std::fprintf(stderr, "soak: %6.1f s  %llu targets sent\n", t,
+                   static_cast<unsigned long long>(sent_));
     }
     sleep_until(std::min(next_ns_, now + 2'000'000));
     return StepResult::kContinue;
@@ -194,12 +207,16 @@ class SoakNode {
     g.name("soak pad");
     g.kind("pro");
     const bool phase = u >= 0.50 && u < 0.65;
-    const bool held = phase && (static_cast<int64_t>(static_cast<double>(now - t0_) * 1e-9 / 0.35) % 2 == 0);
+    const bool held =
+        phase && (static_cast<int64_t>(static_cast<double>(now - t0_) * 1e-9 / 0.35) % 2 == 0);
     const bool disconnected = phase && std::uniform_real_distribution<double>(0, 1)(rng_) < 0.02;
     g.connected(!disconnected);
     g.buttons(held ? (1u << deadman_bit_) : 0u);
     pad_->write(g);
-    ++counts_[!phase ? "pad_idle" : disconnected ? "pad_disconnected" : held ? "pad_deadman_held" : "pad_deadman_released"];
+    ++counts_[!phase         ? "pad_idle"
+              : disconnected ? "pad_disconnected"
+              : held         ? "pad_deadman_held"
+                             : "pad_deadman_released"];
   }
 
   void publish(double t, uint64_t cycle, double u) {
@@ -210,7 +227,8 @@ class SoakNode {
     for (size_t i = 0; i < n; ++i) {
       const auto& j = profile_->joints()[i];
       const double w = 2 * M_PI * freq_[i];
-      double a = 0.3 * j.range(), x = std::sin(w * t + phase_[i]), dx = w * std::cos(w * t + phase_[i]);
+      double a = 0.3 * j.range(), x = std::sin(w * t + phase_[i]),
+             dx = w * std::cos(w * t + phase_[i]);
       if (u >= 0.20 && u < 0.30) {  // triangle wave at 3 Hz: reversals at ~3.6 rad/s
         kind = "reversal";
         a = std::min(0.3, 0.3 * j.range());
@@ -225,7 +243,8 @@ class SoakNode {
       q[i] = beyond ? mid + a * x : j.clamp(q0_[i] + a * x);
       v[i] = a * dx;
     }
-    if (u >= 0.40 && u < 0.50) {  // a sustained step of 0.7 rad on one joint (more than the jump threshold)
+    if (u >= 0.40 &&
+        u < 0.50) {  // a sustained step of 0.7 rad on one joint (more than the jump threshold)
       kind = "sustained_step";
       const size_t i = cycle % n;
       const auto& j = profile_->joints()[i];
@@ -248,18 +267,54 @@ class SoakNode {
     if (uni(rng_) < cfg_.injection_probability) {
       const size_t i = std::uniform_int_distribution<size_t>(0, n - 1)(rng_);
       switch (std::uniform_int_distribution<int>(0, 11)(rng_)) {
-        case 0: q[i] = NAN; kind = "nan"; break;
-        case 1: q[i] = (uni(rng_) < 0.5 ? 1 : -1) * INFINITY; kind = "inf"; break;
-        case 2: q[i] += 0.8; kind = "spike"; break;
-        case 3: q.resize(n - 1); kind = "wrong_size"; break;
-        case 4: m.names()[i] = "NoSuchJoint"; kind = "unknown_joint"; break;
-        case 5: m.robot("another_robot"); kind = "other_robot"; break;
-        case 6: m.tracking_confidence(0.2f); kind = "low_confidence"; break;
-        case 7: m.persons_in_view(2); kind = "two_persons"; break;
-        case 8: stamp = last_stamp_; kind = "duplicate_stamp"; break;
-        case 9: stamp -= 200'000'000; kind = "old_stamp"; break;
-        case 10: stamp += 5'000'000'000; kind = "future_stamp"; break;
-        default: v[i] = NAN; kind = "nan_velocity"; break;
+        case 0:
+          q[i] = NAN;
+          kind = "nan";
+          break;
+        case 1:
+          q[i] = (uni(rng_) < 0.5 ? 1 : -1) * INFINITY;
+          kind = "inf";
+          break;
+        case 2:
+          q[i] += 0.8;
+          kind = "spike";
+          break;
+        case 3:
+          q.resize(n - 1);
+          kind = "wrong_size";
+          break;
+        case 4:
+          m.names()[i] = "NoSuchJoint";
+          kind = "unknown_joint";
+          break;
+        case 5:
+          m.robot("another_robot");
+          kind = "other_robot";
+          break;
+        case 6:
+          m.tracking_confidence(0.2f);
+          kind = "low_confidence";
+          break;
+        case 7:
+          m.persons_in_view(2);
+          kind = "two_persons";
+          break;
+        case 8:
+          stamp = last_stamp_;
+          kind = "duplicate_stamp";
+          break;
+        case 9:
+          stamp -= 200'000'000;
+          kind = "old_stamp";
+          break;
+        case 10:
+          stamp += 5'000'000'000;
+          kind = "future_stamp";
+          break;
+        default:
+          v[i] = NAN;
+          kind = "nan_velocity";
+          break;
       }
     }
     m.positions(q);
@@ -273,13 +328,15 @@ class SoakNode {
 
   StepResult finish() {
     const double s = static_cast<double>(mono_now_ns() - t0_) * 1e-9;
-    std::printf("soak: %llu targets in %.1f s (%.0f per second)\n", static_cast<unsigned long long>(sent_), s,
-                static_cast<double>(sent_) / s);
-    for (const auto& [k, n] : counts_) std::printf("  %-28s %llu\n", k.c_str(), static_cast<unsigned long long>(n));
+    std::printf("soak: %llu targets in %.1f s (%.0f per second)\n",
+                static_cast<unsigned long long>(sent_), s, static_cast<double>(sent_) / s);
+    for (const auto& [k, n] : counts_)
+      std::printf("  %-28s %llu\n", k.c_str(), static_cast<unsigned long long>(n));
     if (!cfg_.summary_json.empty()) {
       std::ofstream o(cfg_.summary_json);
-      o << "{\"targets\": " << sent_ << ", \"seconds\": " << s << ", \"start_wall_ns\": " << t0_wall_
-        << ", \"cycle_s\": " << cfg_.cycle_s << ", \"sent\": {";
+      o << "{\"targets\": " << sent_ << ", \"seconds\": " << s
+        << ", \"start_wall_ns\": " << t0_wall_ << ", \"cycle_s\": " << cfg_.cycle_s
+        << ", \"sent\": {";
       bool first = true;
       for (const auto& [k, n] : counts_) {
         o << (first ? "" : ", ") << "\"" << k << "\": " << n;

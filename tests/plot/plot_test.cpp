@@ -19,7 +19,8 @@ int count_colour(const cv::Mat& img, Color c, int tol = 30) {
   for (int y = 0; y < img.rows; ++y)
     for (int x = 0; x < img.cols; ++x) {
       const auto p = img.at<cv::Vec3b>(y, x);
-      if (std::abs(p[2] - c.r) < tol && std::abs(p[1] - c.g) < tol && std::abs(p[0] - c.b) < tol) ++n;
+      if (std::abs(p[2] - c.r) < tol && std::abs(p[1] - c.g) < tol && std::abs(p[0] - c.b) < tol)
+        ++n;
     }
   return n;
 }

@@ -29,8 +29,12 @@ struct Stats {
     std::sort(v.begin(), v.end());
     return v[std::min(v.size() - 1, static_cast<size_t>(0.95 * static_cast<double>(v.size())))];
   }
-  double body_rate() const { return body_visible ? static_cast<double>(body_present) / static_cast<double>(body_visible) : 0; }
-  double hand_rate() const { return hand_visible ? static_cast<double>(hand_present) / static_cast<double>(hand_visible) : 0; }
+  double body_rate() const {
+    return body_visible ? static_cast<double>(body_present) / static_cast<double>(body_visible) : 0;
+  }
+  double hand_rate() const {
+    return hand_visible ? static_cast<double>(hand_present) / static_cast<double>(hand_visible) : 0;
+  }
 };
 
 struct Variant {
@@ -47,14 +51,14 @@ VirtualCameraConfig realistic_camera() {
   VirtualCameraConfig c;
   c.camera_in_operator = *look_at(Eigen::Vector3d(2.5, 0, 1.0), Eigen::Vector3d(0, 0, 1.0));
   c.keypoint_noise_px = 1.0;
-  c.depth_noise = true;               // sigma 1.2 mm + 1.9 mm/m^2 (z - 0.4)^2: ~10 mm at 2.5 m
+  c.depth_noise = true;  // sigma 1.2 mm + 1.9 mm/m^2 (z - 0.4)^2: ~10 mm at 2.5 m
   c.dropout_probability = 0.02;
   c.hole_patches = 30;
-  c.keypoint_hole_probability = 0.25; // a zero disc near a quarter of the keypoints
+  c.keypoint_hole_probability = 0.25;  // a zero disc near a quarter of the keypoints
   c.hole_radius_px = 3;
-  c.edge_dropout_probability = 0.5;   // structured-light shadow band at silhouettes
+  c.edge_dropout_probability = 0.5;  // structured-light shadow band at silhouettes
   c.occlusion = true;
-  c.occluded_confidence = 0.1f;       // OpenPose still reports occluded parts, with low confidence
+  c.occluded_confidence = 0.1f;  // OpenPose still reports occluded parts, with low confidence
   c.seed = 42;
   return c;
 }
@@ -72,11 +76,13 @@ TEST(PoseEstimatorAccuracyTest, VirtualRgbdCameraWithRealCmuMotionNoiseAndHoles)
   std::vector<Variant> variants;
   // the default (cluster median, body window r=3, hands r=2), then the alternatives
   variants.push_back({"cluster_median", SamplerMode::cluster_median, true, 2, 1.0, nullptr, {}});
-  variants.push_back({"cluster_repair_only", SamplerMode::cluster_median, false, 2, 1.0, nullptr, {}});
+  variants.push_back(
+      {"cluster_repair_only", SamplerMode::cluster_median, false, 2, 1.0, nullptr, {}});
   variants.push_back({"median", SamplerMode::median, true, 2, 1.0, nullptr, {}});
   // seed 003: average the neighbours of an invalid pixel, read valid pixels as they are
   variants.push_back({"seed003_mean_repair", SamplerMode::mean, false, 2, 1.0, nullptr, {}});
-  variants.push_back({"pixel", SamplerMode::pixel, false, 2, 1.0, nullptr, {}});  // the naive lookup
+  variants.push_back(
+      {"pixel", SamplerMode::pixel, false, 2, 1.0, nullptr, {}});  // the naive lookup
   variants.push_back({"no_surface_offset", SamplerMode::cluster_median, true, 2, 0.0, nullptr, {}});
   for (auto& v : variants) {
     EstimatorConfig e;
@@ -104,7 +110,8 @@ TEST(PoseEstimatorAccuracyTest, VirtualRgbdCameraWithRealCmuMotionNoiseAndHoles)
   for (size_t f = 0; f < bvh->frame_count(); f += step, ++frames) {
     auto body = body_keypoints(*bvh, bvh->pose(f), true);
     ASSERT_TRUE(body) << body.error().message;
-    const int64_t stamp = static_cast<int64_t>(static_cast<double>(f) * bvh->frame_time_s() * 1e9);  // motion time
+    const int64_t stamp =
+        static_cast<int64_t>(static_cast<double>(f) * bvh->frame_time_s() * 1e9);  // motion time
     camera.render({*body}, stamp, frame);
     const BodyKeypoints& truth = frame.truth_operator;
     for (const auto* vis : {&frame.left_hand_visible, &frame.right_hand_visible}) {
@@ -117,8 +124,8 @@ TEST(PoseEstimatorAccuracyTest, VirtualRgbdCameraWithRealCmuMotionNoiseAndHoles)
       ASSERT_EQ(out.joints().size(), 67u);
       ASSERT_EQ(out.header().source_stamp_ns(), stamp);
       Stats& s = v.stats;
-      auto check = [&](size_t joint, bool visible, const Eigen::Vector3d& t, std::vector<double>& err,
-                       size_t& n_visible, size_t& n_present) {
+      auto check = [&](size_t joint, bool visible, const Eigen::Vector3d& t,
+                       std::vector<double>& err, size_t& n_visible, size_t& n_present) {
         const auto& j = out.joints()[joint];
         if (visible) ++n_visible;
         if (!j.present()) return;
@@ -127,18 +134,23 @@ TEST(PoseEstimatorAccuracyTest, VirtualRgbdCameraWithRealCmuMotionNoiseAndHoles)
           return;
         }
         ++n_present;
-        err.push_back(1000.0 * (Eigen::Vector3d(j.position().x(), j.position().y(), j.position().z()) - t).norm());
+        err.push_back(
+            1000.0 *
+            (Eigen::Vector3d(j.position().x(), j.position().y(), j.position().z()) - t).norm());
       };
-      for (size_t i = 0; i < 25; ++i) check(i, frame.body_visible[i], truth.body[i], s.body_mm, s.body_visible, s.body_present);
+      for (size_t i = 0; i < 25; ++i)
+        check(i, frame.body_visible[i], truth.body[i], s.body_mm, s.body_visible, s.body_present);
       for (size_t i = 0; i < 21; ++i) {
-        check(kLeftHandJointBase + i, frame.left_hand_visible[i], truth.left_hand[i], s.hand_mm, s.hand_visible, s.hand_present);
-        check(kRightHandJointBase + i, frame.right_hand_visible[i], truth.right_hand[i], s.hand_mm, s.hand_visible,
-              s.hand_present);
+        check(kLeftHandJointBase + i, frame.left_hand_visible[i], truth.left_hand[i], s.hand_mm,
+              s.hand_visible, s.hand_present);
+        check(kRightHandJointBase + i, frame.right_hand_visible[i], truth.right_hand[i], s.hand_mm,
+              s.hand_visible, s.hand_present);
       }
       auto palm = [&](bool valid, const msg::Pose& p, const Eigen::Matrix3d& t) {
         if (!valid) return;
         const auto& o = p.orientation();
-        s.palm_deg.push_back(angle_deg(Eigen::Quaterniond(o.w(), o.x(), o.y(), o.z()).toRotationMatrix(), t));
+        s.palm_deg.push_back(
+            angle_deg(Eigen::Quaterniond(o.w(), o.x(), o.y(), o.z()).toRotationMatrix(), t));
       };
       palm(out.left_hand_valid(), out.left_hand(), truth.left_palm);
       palm(out.right_hand_valid(), out.right_hand(), truth.right_palm);
@@ -148,10 +160,13 @@ TEST(PoseEstimatorAccuracyTest, VirtualRgbdCameraWithRealCmuMotionNoiseAndHoles)
   for (const auto& v : variants) {
     const Stats& s = v.stats;
     std::printf(
-        "[accuracy] %-18s frames %zu | body: mean %.1f mm p95 %.1f mm, present %.1f%% of visible | hands: mean %.1f mm "
-        "p95 %.1f mm, present %.1f%% | palm frames %zu, mean %.1f deg p95 %.1f deg | occluded published as present: %zu\n",
-        v.name, frames, s.mean(s.body_mm), s.p95(s.body_mm), 100 * s.body_rate(), s.mean(s.hand_mm), s.p95(s.hand_mm),
-        100 * s.hand_rate(), s.palm_deg.size(), s.mean(s.palm_deg), s.p95(s.palm_deg), s.false_present);
+        "[accuracy] %-18s frames %zu | body: mean %.1f mm p95 %.1f mm, present %.1f%% of visible | "
+        "hands: mean %.1f mm "
+        "p95 %.1f mm, present %.1f%% | palm frames %zu, mean %.1f deg p95 %.1f deg | occluded "
+        "published as present: %zu\n",
+        v.name, frames, s.mean(s.body_mm), s.p95(s.body_mm), 100 * s.body_rate(), s.mean(s.hand_mm),
+        s.p95(s.hand_mm), 100 * s.hand_rate(), s.palm_deg.size(), s.mean(s.palm_deg),
+        s.p95(s.palm_deg), s.false_present);
     const std::string k = v.name;
     RecordProperty(k + "_body_mean_mm", std::to_string(s.mean(s.body_mm)));
     RecordProperty(k + "_body_p95_mm", std::to_string(s.p95(s.body_mm)));
@@ -160,7 +175,8 @@ TEST(PoseEstimatorAccuracyTest, VirtualRgbdCameraWithRealCmuMotionNoiseAndHoles)
     RecordProperty(k + "_hand_p95_mm", std::to_string(s.p95(s.hand_mm)));
     RecordProperty(k + "_palm_mean_deg", std::to_string(s.mean(s.palm_deg)));
   }
-  std::printf("[accuracy] palm keypoints visible in %zu of %zu hand views\n", palm_possible, 2 * frames);
+  std::printf("[accuracy] palm keypoints visible in %zu of %zu hand views\n", palm_possible,
+              2 * frames);
   RecordProperty("palm_visible_hand_views", std::to_string(palm_possible));
   std::fflush(stdout);
 
@@ -197,7 +213,8 @@ TEST(PoseEstimatorAccuracyTest, VirtualRgbdCameraWithRealCmuMotionNoiseAndHoles)
   EXPECT_LT(best.mean(best.body_mm), no_offset.mean(no_offset.body_mm));
 }
 
-TEST(VirtualCameraTest, CleanDepthAtAVisibleKeypointIsItsSurfaceAndTheTruthProjectsOntoTheKeypoints) {
+TEST(VirtualCameraTest,
+     CleanDepthAtAVisibleKeypointIsItsSurfaceAndTheTruthProjectsOntoTheKeypoints) {
   auto bvh = motion::Bvh::load(MIMIC_CMU_0101);
   ASSERT_TRUE(bvh) << bvh.error().message;
   VirtualCameraConfig cfg;
@@ -219,20 +236,24 @@ TEST(VirtualCameraTest, CleanDepthAtAVisibleKeypointIsItsSurfaceAndTheTruthProje
     const auto uv = project(cfg.intrinsics, f.truth_camera.body[i]);
     ASSERT_TRUE(uv);
     EXPECT_NEAR(p.body()[i].x(), uv->x(), 1e-3);
-    const size_t idx = static_cast<size_t>(std::lround(uv->y())) * 640 + static_cast<size_t>(std::lround(uv->x()));
+    const size_t idx =
+        static_cast<size_t>(std::lround(uv->y())) * 640 + static_cast<size_t>(std::lround(uv->x()));
     const double z = sut.clean_depth_m()[idx];
-    EXPECT_LT(z, f.truth_camera.body[i].z() + 0.02) << "joint " << i << " is behind its own surface";
+    EXPECT_LT(z, f.truth_camera.body[i].z() + 0.02)
+        << "joint " << i << " is behind its own surface";
     EXPECT_GT(z, f.truth_camera.body[i].z() - 0.15) << "joint " << i << " is near the surface";
   }
   EXPECT_GE(visible, 15u) << "the performer faces the camera at the start";
   // the hands are BVH wrist frames + the template: wrist = BODY_25 wrist, palm 9-10 cm long
   EXPECT_TRUE(f.truth_operator.left_hand[0].isApprox(f.truth_operator.body[7], 1e-9));
-  EXPECT_NEAR((f.truth_operator.left_hand[9] - f.truth_operator.left_hand[0]).norm(), hand_template()[9].norm(), 1e-9);
+  EXPECT_NEAR((f.truth_operator.left_hand[9] - f.truth_operator.left_hand[0]).norm(),
+              hand_template()[9].norm(), 1e-9);
   EXPECT_NEAR(hand_template()[9].norm(), 0.095, 0.005);
   EXPECT_NEAR(f.truth_operator.left_palm.determinant(), 1.0, 1e-9);
   // the wall and the floor are rendered: a corner pixel has depth, none is beyond the wall
   EXPECT_GT(sut.clean_depth_m()[0], 0.5f);
-  EXPECT_LE(*std::max_element(sut.clean_depth_m().begin(), sut.clean_depth_m().end()), 4.5f + 1e-4f);
+  EXPECT_LE(*std::max_element(sut.clean_depth_m().begin(), sut.clean_depth_m().end()),
+            4.5f + 1e-4f);
 }
 
 TEST(VirtualCameraTest, APersonInFrontOccludesTheOneBehind) {
@@ -254,7 +275,8 @@ TEST(VirtualCameraTest, APersonInFrontOccludesTheOneBehind) {
     EXPECT_FALSE(behind.body_visible[i]) << i;
     EXPECT_EQ(behind.keypoints.people()[0].body()[i].confidence(), 0.0f);
     EXPECT_EQ(behind.keypoints.people()[0].body()[i].x(), 0.0f) << "not detected: 0,0,0";
-    EXPECT_GT(behind.keypoints.people()[1].body()[i].confidence(), 0.5f) << "the one in front is seen";
+    EXPECT_GT(behind.keypoints.people()[1].body()[i].confidence(), 0.5f)
+        << "the one in front is seen";
   }
 }
 
@@ -281,7 +303,8 @@ TEST(VirtualCameraTest, DepthNoiseGrowsWithDistanceSquaredAndDropoutsMakeZeroPix
       sum2 += e * e;
       ++n;
     }
-    return std::make_pair(std::sqrt(sum2 / static_cast<double>(n)), static_cast<double>(zeros) / (640.0 * 480.0));
+    return std::make_pair(std::sqrt(sum2 / static_cast<double>(n)),
+                          static_cast<double>(zeros) / (640.0 * 480.0));
   };
   const auto near = measure(2.0, 0.0), far = measure(4.0, 0.05);
   EXPECT_NEAR(near.first, 0.0012 + 0.0019 * 1.6 * 1.6, 0.0005);  // 6.1 mm at 2 m

@@ -125,14 +125,16 @@ void BM_OpenPoseJsonParse(benchmark::State& s) {
   auto flat = [](const std::vector<msg::Keypoint2D>& k) {
     std::string t = "[";
     for (size_t i = 0; i < k.size(); ++i) {
-      t += (i ? "," : "") + std::to_string(k[i].x()) + "," + std::to_string(k[i].y()) + "," + std::to_string(k[i].confidence());
+      t += (i ? "," : "") + std::to_string(k[i].x()) + "," + std::to_string(k[i].y()) + "," +
+           std::to_string(k[i].confidence());
     }
     return t + "]";
   };
   const auto& p = frame().keypoints.people()[0];
-  const std::string text = "{\"version\":1.3,\"people\":[{\"person_id\":[-1],\"pose_keypoints_2d\":" + flat(p.body()) +
-                           ",\"hand_left_keypoints_2d\":" + flat(p.left_hand()) +
-                           ",\"hand_right_keypoints_2d\":" + flat(p.right_hand()) + "}]}";
+  const std::string text =
+      "{\"version\":1.3,\"people\":[{\"person_id\":[-1],\"pose_keypoints_2d\":" + flat(p.body()) +
+      ",\"hand_left_keypoints_2d\":" + flat(p.left_hand()) +
+      ",\"hand_right_keypoints_2d\":" + flat(p.right_hand()) + "}]}";
   for (auto _ : s) {
     auto r = rgbd_gateway::parse_openpose_json(text);
     benchmark::DoNotOptimize(r);
@@ -145,7 +147,12 @@ BENCHMARK(BM_Estimate_DefaultWithHandJointsOut)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_Estimate_PlainMedian)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_Estimate_Mean)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_Estimate_SinglePixel)->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_Estimate_ClusterMedianRadius)->Arg(1)->Arg(3)->Arg(5)->Arg(8)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_Estimate_ClusterMedianRadius)
+    ->Arg(1)
+    ->Arg(3)
+    ->Arg(5)
+    ->Arg(8)
+    ->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_Estimate_TwoPeople)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_VirtualCameraRender)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_OpenPoseJsonParse)->Unit(benchmark::kMicrosecond);

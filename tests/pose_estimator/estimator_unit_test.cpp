@@ -75,7 +75,8 @@ TEST(DeprojectTest, LookAtGivesAnOpticalFrameWithImageDownAlongMinusZ) {
   auto sut = look_at(Eigen::Vector3d(2.5, 0, 1), Eigen::Vector3d(0, 0, 1));
   ASSERT_TRUE(sut);
   EXPECT_TRUE(sut->linear().col(2).isApprox(Eigen::Vector3d(-1, 0, 0)));  // optical axis
-  EXPECT_TRUE(sut->linear().col(0).isApprox(Eigen::Vector3d(0, 1, 0)));   // image right = operator left
+  EXPECT_TRUE(
+      sut->linear().col(0).isApprox(Eigen::Vector3d(0, 1, 0)));  // image right = operator left
   EXPECT_TRUE(sut->linear().col(1).isApprox(Eigen::Vector3d(0, 0, -1)));  // image down
   EXPECT_NEAR(sut->linear().determinant(), 1.0, 1e-12);
   EXPECT_FALSE(look_at(Eigen::Vector3d(0, 0, 1), Eigen::Vector3d(0, 0, 3)));  // along "up"
@@ -114,7 +115,8 @@ TEST_F(DepthEdgeTest, MedianRepairsAHoleNextToAnEdgeWithTheLimbDepthAndMeanDoesN
   ASSERT_TRUE(median && mean);
   EXPECT_TRUE(median->repaired);
   EXPECT_NEAR(median->z_m, 1.0, 1e-3);
-  EXPECT_GT(std::abs(mean->z_m - 1.0), 0.3) << "mean lands in mid-air between limb and wall: " << mean->z_m;
+  EXPECT_GT(std::abs(mean->z_m - 1.0), 0.3)
+      << "mean lands in mid-air between limb and wall: " << mean->z_m;
   RecordProperty("edge_median_m", std::to_string(median->z_m));
   RecordProperty("edge_mean_m", std::to_string(mean->z_m));
 }
@@ -139,12 +141,14 @@ TEST_F(DepthEdgeTest, PixelLookupOfAHoleIsAbsentAndValidPixelsAreReadExactly) {
 
 TEST(DepthViewTest, MalformedImagesAreClearErrors) {
   Intrinsics k;
-  auto img = depth_image(8, 4, [](int, int) { return 1.0; }, k);
+  auto img = depth_image(
+      8, 4, [](int, int) { return 1.0; }, k);
   img.data().resize(10);
   auto r = view_of(img);
   ASSERT_FALSE(r);
   EXPECT_NE(r.error().message.find("bytes"), std::string::npos) << r.error().message;
-  img = depth_image(8, 4, [](int, int) { return 1.0; }, k);
+  img = depth_image(
+      8, 4, [](int, int) { return 1.0; }, k);
   img.encoding("rgb8");
   EXPECT_FALSE(view_of(img));
   img.encoding("16UC1");
@@ -166,7 +170,8 @@ HandPoints planar_left_hand() {
   p[17] = {0.080, -0.030, 0};
   for (int f = 0; f < 4; ++f) {
     const size_t base = static_cast<size_t>(5 + 4 * f);
-    for (size_t j = 1; j < 4; ++j) p[base + j] = p[base] + Eigen::Vector3d(0.03 * static_cast<double>(j), 0, 0);
+    for (size_t j = 1; j < 4; ++j)
+      p[base + j] = p[base] + Eigen::Vector3d(0.03 * static_cast<double>(j), 0, 0);
   }
   return p;
 }
@@ -178,7 +183,8 @@ HandPresent all_present() {
 }
 
 TEST(PalmFrameTest, PlanarLeftHandGivesFingersXPalmNormalZThumbY) {
-  // hand-computed: all triangles lie in z = 0; (1,17,5): (0.055,-0.055,0) x (0.065,0.005,0) = (0,0,+0.00385)
+  // hand-computed: all triangles lie in z = 0; (1,17,5): (0.055,-0.055,0) x (0.065,0.005,0) =
+  // (0,0,+0.00385)
   const auto sut = palm_frame(planar_left_hand(), all_present(), Hand::left);
   ASSERT_TRUE(sut);
   EXPECT_TRUE(sut->isApprox(Eigen::Matrix3d::Identity(), 1e-12)) << *sut;
@@ -189,7 +195,8 @@ TEST(PalmFrameTest, MirroredRightHandKeepsZOutOfThePalmAndIsStillARotation) {
   for (auto& p : right) p.y() = -p.y();  // mirror image: thumb towards -y, palm still facing +z
   const auto sut = palm_frame(right, all_present(), Hand::right);
   ASSERT_TRUE(sut);
-  EXPECT_TRUE(sut->isApprox(Eigen::Matrix3d::Identity(), 1e-12)) << *sut;  // Y towards the little finger
+  EXPECT_TRUE(sut->isApprox(Eigen::Matrix3d::Identity(), 1e-12))
+      << *sut;  // Y towards the little finger
   EXPECT_NEAR(sut->determinant(), 1.0, 1e-12);
   // the same points read as a left hand: the palm normal flips (the paper's sign ambiguity)
   const auto wrong = palm_frame(right, all_present(), Hand::left);
@@ -204,7 +211,8 @@ TEST(PalmFrameTest, RotatedNonPlanarHandGivesAnOrthonormalRightHandedFrameThatRo
   p[13].z() = 0.004;
   const auto base = palm_frame(p, all_present(), Hand::left);
   ASSERT_TRUE(base);
-  const Eigen::Matrix3d r = (Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized())).toRotationMatrix();
+  const Eigen::Matrix3d r =
+      (Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized())).toRotationMatrix();
   HandPoints q;
   for (size_t i = 0; i < 21; ++i) q[i] = r * p[i] + Eigen::Vector3d(0.3, -0.2, 2.0);
   const auto sut = palm_frame(q, all_present(), Hand::left);
@@ -332,7 +340,8 @@ struct Scene {
     k.fx = k.fy = 500;
     k.cx = 319.5;
     k.cy = 239.5;
-    depth = depth_image(640, 480, [z](int, int) { return z; }, k);
+    depth = depth_image(
+        640, 480, [z](int, int) { return z; }, k);
   }
 };
 
@@ -340,11 +349,13 @@ msg::Person2D person_at(float x0, float conf) {
   msg::Person2D p;
   p.person_id(-1);
   p.body().resize(25);
-  for (size_t i = 0; i < 25; ++i) p.body()[i] = kp(x0 + static_cast<float>(i % 5) * 8, 100 + static_cast<float>(i) * 10, conf);
+  for (size_t i = 0; i < 25; ++i)
+    p.body()[i] = kp(x0 + static_cast<float>(i % 5) * 8, 100 + static_cast<float>(i) * 10, conf);
   return p;
 }
 
-msg::Keypoints2D keypoints(std::vector<msg::Person2D> people, int64_t stamp, const char* model = "BODY_25") {
+msg::Keypoints2D keypoints(std::vector<msg::Person2D> people, int64_t stamp,
+                           const char* model = "BODY_25") {
   msg::Keypoints2D m;
   m.header().source_stamp_ns(stamp);
   m.image_width(640);
@@ -424,18 +435,21 @@ TEST(PoseEstimatorTest, Coco18IsConvertedToBody25WithMidHipFromTheHips) {
   PoseEstimator sut(exact_config());
   msg::Person2D p;
   p.body().resize(18);
-  for (size_t i = 0; i < 18; ++i) p.body()[i] = kp(300 + static_cast<float>(i), 100 + 10 * static_cast<float>(i), 0.7f);
+  for (size_t i = 0; i < 18; ++i)
+    p.body()[i] = kp(300 + static_cast<float>(i), 100 + 10 * static_cast<float>(i), 0.7f);
   msg::Skeleton out;
   ASSERT_TRUE(sut.estimate(keypoints({p}, 1, "COCO_18"), scene.depth, out));
   ASSERT_EQ(out.joints().size(), 25u);
   EXPECT_EQ(out.joint_set(), "BODY_25");
   // COCO 8 (RHip) -> BODY_25 9, COCO 11 (LHip) -> 12, MidHip = their mean
-  const Eigen::Vector3d rhip = deproject(scene.k, 308, 180, 2.0), lhip = deproject(scene.k, 311, 210, 2.0);
+  const Eigen::Vector3d rhip = deproject(scene.k, 308, 180, 2.0),
+                        lhip = deproject(scene.k, 311, 210, 2.0);
   EXPECT_NEAR(out.joints()[9].position().y(), rhip.y(), 1e-9);
   EXPECT_NEAR(out.joints()[12].position().y(), lhip.y(), 1e-9);
   ASSERT_TRUE(out.joints()[8].present());
   EXPECT_NEAR(out.joints()[8].position().y(), 0.5 * (rhip.y() + lhip.y()), 1e-9);
-  for (size_t i = 19; i < 25; ++i) EXPECT_FALSE(out.joints()[i].present()) << "COCO has no feet: " << i;
+  for (size_t i = 19; i < 25; ++i)
+    EXPECT_FALSE(out.joints()[i].present()) << "COCO has no feet: " << i;
   EXPECT_FALSE(sut.estimate(keypoints({p}, 2, "MPI_15"), scene.depth, out));
 }
 
@@ -443,16 +457,18 @@ TEST(PoseEstimatorTest, TwoPeopleSwappingPlacesInTheArrayKeepOneTrackedPerson) {
   Scene scene;
   PoseEstimator sut(exact_config());
   msg::Skeleton out;
-  ASSERT_TRUE(sut.estimate(keypoints({person_at(100, 0.9f), person_at(450, 0.6f)}, 1'000'000), scene.depth, out));
+  ASSERT_TRUE(sut.estimate(keypoints({person_at(100, 0.9f), person_at(450, 0.6f)}, 1'000'000),
+                           scene.depth, out));
   const uint32_t id = out.person_id();
   EXPECT_EQ(out.persons_in_view(), 2u);
   const double x_tracked = out.joints()[1].position().x();
   EXPECT_LT(x_tracked, 0) << "started on the most confident (left) person";
   for (int f = 1; f < 6; ++f) {
     // order swapped and the other person now more confident: still the same one
-    ASSERT_TRUE(sut.estimate(keypoints({person_at(450, 0.95f), person_at(100 + 2.0f * static_cast<float>(f), 0.6f)},
-                                       1'000'000 + f * 33'000'000),
-                             scene.depth, out));
+    ASSERT_TRUE(sut.estimate(
+        keypoints({person_at(450, 0.95f), person_at(100 + 2.0f * static_cast<float>(f), 0.6f)},
+                  1'000'000 + f * 33'000'000),
+        scene.depth, out));
     EXPECT_EQ(out.person_id(), id);
     EXPECT_LT(out.joints()[1].position().x(), 0) << "frame " << f;
     EXPECT_EQ(out.persons_in_view(), 2u);
@@ -486,7 +502,8 @@ TEST(PoseEstimatorTest, AKeypointOnTheBackgroundIsGatedNotPublished) {
   Intrinsics k;
   k.fx = k.fy = 500;
   // the person at 2 m in the left half, the wall at 4.5 m on the right
-  auto depth = depth_image(640, 480, [](int x, int) { return x < 500 ? 2.0 : 4.5; }, k);
+  auto depth = depth_image(
+      640, 480, [](int x, int) { return x < 500 ? 2.0 : 4.5; }, k);
   PoseEstimator sut(exact_config());
   auto p = person_at(300, 0.9f);
   p.body()[7] = kp(560, 200, 0.9f);  // a misdetected wrist on the wall
@@ -506,7 +523,8 @@ TEST(PoseEstimatorTest, HandKeypointsGiveAPalmFrameAtTheWrist) {
   p.left_hand().resize(21);
   for (size_t i = 0; i < 21; ++i) {
     // hand x (fingers) -> image up, hand y (thumb) -> image right, 0.1 m = 33 px at 1.5 m
-    p.left_hand()[i] = kp(static_cast<float>(400 + h[i].y() * 333), static_cast<float>(300 - h[i].x() * 333), 0.8f);
+    p.left_hand()[i] = kp(static_cast<float>(400 + h[i].y() * 333),
+                          static_cast<float>(300 - h[i].x() * 333), 0.8f);
   }
   msg::Skeleton out;
   ASSERT_TRUE(sut.estimate(keypoints({p}, 1), scene.depth, out));
@@ -517,7 +535,8 @@ TEST(PoseEstimatorTest, HandKeypointsGiveAPalmFrameAtTheWrist) {
   EXPECT_GT(r.col(0).dot(Eigen::Vector3d(0, -1, 0)), 0.999) << "X: fingers, image up";
   EXPECT_GT(r.col(1).dot(Eigen::Vector3d(1, 0, 0)), 0.999) << "Y: thumb side";
   // a left palm facing the camera would have its thumb on the image left: this palm faces away
-  EXPECT_GT(r.col(2).dot(Eigen::Vector3d(0, 0, 1)), 0.999) << "Z: out of the palm, away from the camera";
+  EXPECT_GT(r.col(2).dot(Eigen::Vector3d(0, 0, 1)), 0.999)
+      << "Z: out of the palm, away from the camera";
   const Eigen::Vector3d wrist = deproject(scene.k, 400, 300, 1.5);
   EXPECT_NEAR(out.left_hand().position().x(), wrist.x(), 1e-6);
   EXPECT_NEAR(out.left_hand().position().z(), 1.5, 1e-6);

@@ -10,12 +10,12 @@
 #include <map>
 #include <set>
 
+#include "domain.hpp"
 #include "mimic/core/dds.hpp"
 #include "mimic/motion/bvh.hpp"
 #include "mimic/msg/all.hpp"
 #include "mimic/pose_estimator/virtual_camera.hpp"
 #include "mimic/rgbd_gateway/frame_files.hpp"
-#include "domain.hpp"
 #include "process.hpp"
 #include "test_env.hpp"
 
@@ -32,8 +32,9 @@ dds::Qos deep(dds::Qos q) {
 }
 
 std::vector<std::string> common_args() {
-  return {"--set", "dds.domain_id=" + std::to_string(test::domain_for()), "--set", test::namespace_arg(), "--set",
-          "health_period_s=0.2"};
+  return {"--set", "dds.domain_id=" + std::to_string(test::domain_for()),
+          "--set", test::namespace_arg(),
+          "--set", "health_period_s=0.2"};
 }
 
 std::vector<std::string> with(std::vector<std::string> a, const std::vector<std::string>& extra) {
@@ -43,7 +44,9 @@ std::vector<std::string> with(std::vector<std::string> a, const std::vector<std:
   return a;
 }
 
-Eigen::Vector3d pos(const msg::Joint3D& j) { return {j.position().x(), j.position().y(), j.position().z()}; }
+Eigen::Vector3d pos(const msg::Joint3D& j) {
+  return {j.position().x(), j.position().y(), j.position().z()};
+}
 
 class PoseProcessTest : public testing::Test {
  protected:
@@ -55,8 +58,10 @@ class PoseProcessTest : public testing::Test {
     ASSERT_TRUE(p) << p.error().message;
     probe_ = *p;
     skeleton_ = probe_->reader<msg::Skeleton>("operator/skeleton", deep(dds::Qos::sensor_stream()));
-    truth_ = probe_->reader<msg::Skeleton>("operator/skeleton_truth", deep(dds::Qos::sensor_stream()));
-    keypoints_ = probe_->reader<msg::Keypoints2D>("operator/keypoints_2d", deep(dds::Qos::sensor_stream()));
+    truth_ =
+        probe_->reader<msg::Skeleton>("operator/skeleton_truth", deep(dds::Qos::sensor_stream()));
+    keypoints_ =
+        probe_->reader<msg::Keypoints2D>("operator/keypoints_2d", deep(dds::Qos::sensor_stream()));
   }
   template <class Pred>
   bool collect_until(Pred pred, milliseconds timeout) {
@@ -66,7 +71,8 @@ class PoseProcessTest : public testing::Test {
       skeleton_->wait(milliseconds(20));
       for (auto& s : skeleton_->take_all()) skeletons_.push_back(std::move(s));
       for (auto& t : truth_->take_all()) truths_[t.header().source_stamp_ns()] = std::move(t);
-      for (auto& k : keypoints_->take_all()) keypoint_stamps_[k.header().source_stamp_ns()] = std::move(k);
+      for (auto& k : keypoints_->take_all())
+        keypoint_stamps_[k.header().source_stamp_ns()] = std::move(k);
       if (depth_) depth_->take_all();
     }
     return true;
@@ -74,7 +80,8 @@ class PoseProcessTest : public testing::Test {
   std::shared_ptr<dds::Participant> probe_;
   std::unique_ptr<dds::Reader<msg::Skeleton>> skeleton_, truth_;
   std::unique_ptr<dds::Reader<msg::Keypoints2D>> keypoints_;
-  std::unique_ptr<dds::Reader<msg::DepthImage>> depth_;  // only where a test needs a second depth reader
+  std::unique_ptr<dds::Reader<msg::DepthImage>>
+      depth_;  // only where a test needs a second depth reader
   std::vector<msg::Skeleton> skeletons_;
   std::map<int64_t, msg::Skeleton> truths_;
   std::map<int64_t, msg::Keypoints2D> keypoint_stamps_;
@@ -85,17 +92,23 @@ TEST_F(PoseProcessTest, VirtualRgbdThroughPoseEstimatorTracksTheOperatorWithTheF
   // frame (640x480, best effort, newest wins) still there when the estimator takes the keypoints:
   // the camera runs at 5 Hz, which a slowed machine (sanitizers, a parallel test) keeps up with,
   // and the probe does not read depth (it would double the camera's largest writes)
-  test::Process estimator(with({POSE_ESTIMATOR_EXE}, {"--set", "output_frame=operator", "--set", "track_acquire=nearest"}),
+  test::Process estimator(with({POSE_ESTIMATOR_EXE}, {"--set", "output_frame=operator", "--set",
+                                                      "track_acquire=nearest"}),
                           {}, true);
-  test::Process camera(with({VIRTUAL_RGBD_EXE}, {"--set", "rate_hz=5", "--set", "bystander=true", "--set",
-                                                 "noise.depth=true", "--set", "noise.keypoint_hole_probability=0.2",
-                                                 "--set", "noise.dropout_probability=0.02", "--set", "noise.keypoint_px=1"}),
-                       {}, true);
+  test::Process camera(
+      with({VIRTUAL_RGBD_EXE},
+           {"--set", "rate_hz=5", "--set", "bystander=true", "--set", "noise.depth=true", "--set",
+            "noise.keypoint_hole_probability=0.2", "--set", "noise.dropout_probability=0.02",
+            "--set", "noise.keypoint_px=1"}),
+      {}, true);
   ASSERT_TRUE(estimator.started() && camera.started());
   ASSERT_TRUE(collect_until([&] { return skeletons_.size() >= 30; }, milliseconds(60000)))
-      << skeletons_.size() << " skeletons\n--- estimator\n" << estimator.output() << "\n--- camera\n" << camera.output();
+      << skeletons_.size() << " skeletons\n--- estimator\n"
+      << estimator.output() << "\n--- camera\n"
+      << camera.output();
   // the truth of the newest skeleton (written by the camera before its frame was estimated)
-  collect_until([&] { return truths_.count(skeletons_.back().header().source_stamp_ns()) > 0; }, milliseconds(3000));
+  collect_until([&] { return truths_.count(skeletons_.back().header().source_stamp_ns()) > 0; },
+                milliseconds(3000));
 
   std::set<uint32_t> ids;
   size_t matched = 0, checked_joints = 0;
@@ -110,7 +123,8 @@ TEST_F(PoseProcessTest, VirtualRgbdThroughPoseEstimatorTracksTheOperatorWithTheF
     ++matched;
     for (size_t i = 0; i < 25; ++i) {
       if (!s.joints()[i].present()) continue;
-      EXPECT_GT(t->second.joints()[i].confidence(), 0.5f) << "joint " << i << " present but the camera cannot see it";
+      EXPECT_GT(t->second.joints()[i].confidence(), 0.5f)
+          << "joint " << i << " present but the camera cannot see it";
       err_sum += (pos(s.joints()[i]) - pos(t->second.joints()[i])).norm();
       ++checked_joints;
     }
@@ -131,7 +145,8 @@ TEST_F(PoseProcessTest, VirtualRgbdThroughPoseEstimatorTracksTheOperatorWithTheF
 std::string flat(const std::vector<msg::Keypoint2D>& k) {
   std::string s = "[";
   for (size_t i = 0; i < k.size(); ++i) {
-    s += (i ? "," : "") + std::to_string(k[i].x()) + "," + std::to_string(k[i].y()) + "," + std::to_string(k[i].confidence());
+    s += (i ? "," : "") + std::to_string(k[i].x()) + "," + std::to_string(k[i].y()) + "," +
+         std::to_string(k[i].confidence());
   }
   return s + "]";
 }
@@ -145,7 +160,8 @@ TEST_F(PoseProcessTest, RgbdGatewayReplayThroughPoseEstimatorPropagatesTheStamps
   auto bvh = motion::Bvh::load("/usr/share/assimp/models/BVH/01_01.bvh");
   ASSERT_TRUE(bvh) << bvh.error().message;
   pose_estimator::VirtualCameraConfig vc;
-  vc.camera_in_operator = *pose_estimator::look_at(Eigen::Vector3d(2.5, 0, 1), Eigen::Vector3d(0, 0, 1));
+  vc.camera_in_operator =
+      *pose_estimator::look_at(Eigen::Vector3d(2.5, 0, 1), Eigen::Vector3d(0, 0, 1));
   vc.depth_noise = true;
   pose_estimator::VirtualCamera cam(vc);
   const int n = 24;
@@ -159,24 +175,31 @@ TEST_F(PoseProcessTest, RgbdGatewayReplayThroughPoseEstimatorPropagatesTheStamps
     char name[64];
     std::snprintf(name, sizeof name, "/json/cam_%012d_keypoints.json", i);
     const auto& p = f.keypoints.people()[0];
-    std::ofstream(dir + name) << "{\"version\":1.3,\"people\":[{\"person_id\":[-1],\"pose_keypoints_2d\":" << flat(p.body())
-                              << ",\"face_keypoints_2d\":[],\"hand_left_keypoints_2d\":" << flat(p.left_hand())
-                              << ",\"hand_right_keypoints_2d\":" << flat(p.right_hand()) << "}]}";
+    std::ofstream(dir + name)
+        << "{\"version\":1.3,\"people\":[{\"person_id\":[-1],\"pose_keypoints_2d\":"
+        << flat(p.body())
+        << ",\"face_keypoints_2d\":[],\"hand_left_keypoints_2d\":" << flat(p.left_hand())
+        << ",\"hand_right_keypoints_2d\":" << flat(p.right_hand()) << "}]}";
     std::snprintf(name, sizeof name, "/depth/depth_%06d.png", i);
     ASSERT_TRUE(rgbd_gateway::write_depth_png(dir + name, f.depth));
   }
 
   // 5 Hz: depth is newest-wins, and a sanitizer-slowed estimator that took 15 Hz frames lost most
   // of them before their keypoints arrived (3 of 24 skeletons in 60 s under ASan)
-  depth_ = probe_->reader<msg::DepthImage>("operator/depth", deep(dds::Qos::video()));  // wait_readers=2 counts it
+  depth_ = probe_->reader<msg::DepthImage>("operator/depth",
+                                           deep(dds::Qos::video()));  // wait_readers=2 counts it
   test::Process estimator(with({POSE_ESTIMATOR_EXE}, {}), {}, true);
-  test::Process gateway(with({RGBD_GATEWAY_EXE}, {"--set", "openpose_dir=" + dir + "/json", "--set", "depth_dir=" + dir + "/depth",
-                                                  "--set", "intrinsics.fx=525", "--set", "intrinsics.fy=525", "--set",
-                                                  "rate_hz=5", "--set", "wait_readers=2"}),
+  test::Process gateway(with({RGBD_GATEWAY_EXE}, {"--set", "openpose_dir=" + dir + "/json", "--set",
+                                                  "depth_dir=" + dir + "/depth", "--set",
+                                                  "intrinsics.fx=525", "--set", "intrinsics.fy=525",
+                                                  "--set", "rate_hz=5", "--set", "wait_readers=2"}),
                         {}, true);
   ASSERT_TRUE(estimator.started() && gateway.started());
-  ASSERT_TRUE(collect_until([&] { return skeletons_.size() >= static_cast<size_t>(n) * 8 / 10; }, milliseconds(60000)))
-      << skeletons_.size() << " skeletons\n--- estimator\n" << estimator.output() << "\n--- gateway\n" << gateway.output();
+  ASSERT_TRUE(collect_until([&] { return skeletons_.size() >= static_cast<size_t>(n) * 8 / 10; },
+                            milliseconds(60000)))
+      << skeletons_.size() << " skeletons\n--- estimator\n"
+      << estimator.output() << "\n--- gateway\n"
+      << gateway.output();
   EXPECT_EQ(gateway.wait(milliseconds(10000)), std::optional<int>(0)) << gateway.output();
   collect_until([] { return false; }, milliseconds(300));
 
@@ -197,7 +220,8 @@ TEST_F(PoseProcessTest, RgbdGatewayReplayThroughPoseEstimatorPropagatesTheStamps
       for (size_t j = 0; j < 25 && all; ++j) {
         const auto& q = k->second.people()[0].body()[j];
         if (q.confidence() <= 0) continue;
-        const auto uv = pose_estimator::project(vc.intrinsics, truth_camera[static_cast<size_t>(i)].body[j]);
+        const auto uv =
+            pose_estimator::project(vc.intrinsics, truth_camera[static_cast<size_t>(i)].body[j]);
         all = uv && std::abs(uv->x() - q.x()) < 0.01 && std::abs(uv->y() - q.y()) < 0.01;
       }
       if (all) frame = i;
@@ -209,7 +233,8 @@ TEST_F(PoseProcessTest, RgbdGatewayReplayThroughPoseEstimatorPropagatesTheStamps
       ++checked;
     }
   }
-  EXPECT_GE(with_keypoints, skeletons_.size() * 9 / 10) << "skeleton stamps are the keypoints frames' stamps";
+  EXPECT_GE(with_keypoints, skeletons_.size() * 9 / 10)
+      << "skeleton stamps are the keypoints frames' stamps";
   EXPECT_EQ(ids.size(), 1u);
   ASSERT_GT(checked, 200u);
   EXPECT_LT(1000 * err_sum / static_cast<double>(checked), 50.0);

@@ -18,11 +18,11 @@
 #include <thread>
 #include <tuple>
 
+#include "health_probe.hpp"
 #include "mimic/core/dds.hpp"
 #include "mimic/msg/introspect.hpp"
 #include "mimic/record/cdr.hpp"
 #include "mimic/record/mcap.hpp"
-#include "health_probe.hpp"
 #include "process.hpp"
 #include "test_env.hpp"
 
@@ -128,10 +128,13 @@ void make_recording(int domain, int n, bool explicit_topics, Recording& r) {
   });
   std::vector<std::string> extra{"--set", "output=" + r.path, "--set", "discovery_s=1"};
   if (explicit_topics) extra.insert(extra.end(), {"--set", "topics=[" + topics + "]"});
-  test::Process rec(test::node_args(MIMIC_RECORD_EXE, vendor(), domain, test::topic_namespace(), extra), {}, true);
+  test::Process rec(
+      test::node_args(MIMIC_RECORD_EXE, vendor(), domain, test::topic_namespace(), extra), {},
+      true);
   ASSERT_TRUE(rec.started());
   ASSERT_TRUE(rec.wait_for_line("mimic_record: recording", milliseconds(20000))) << rec.output();
-  for (auto& m : matched) ASSERT_TRUE(m()) << "recorder did not subscribe to every topic\n" << rec.output();
+  for (auto& m : matched)
+    ASSERT_TRUE(m()) << "recorder did not subscribe to every topic\n" << rec.output();
   // discovery is two one-way matches: the writers saw the recorder's readers, now wait until the
   // readers have matched the writers too (its health), or the first samples would be lost. Found
   // by discovery, the recorder also records its own health (one more writer, more messages).
@@ -140,24 +143,29 @@ void make_recording(int domain, int n, bool explicit_topics, Recording& r) {
   const auto types = static_cast<uint64_t>(writes.size());
   const uint64_t writers = types + (explicit_topics ? 0 : 1);
   const auto before = probe.wait_health(
-      "mimic_record", [&](const msg::Health& h) { return test::counter_or(h, "matched_writers", 0) >= writers; },
+      "mimic_record",
+      [&](const msg::Health& h) { return test::counter_or(h, "matched_writers", 0) >= writers; },
       milliseconds(20000));
-  ASSERT_TRUE(before) << "the recorder's readers did not match the " << writers << " writers\n" << rec.output();
+  ASSERT_TRUE(before) << "the recorder's readers did not match the " << writers << " writers\n"
+                      << rec.output();
   for (int i = 0; i < n; ++i) {
     for (auto& w : writes) w(i);
     std::this_thread::sleep_for(5ms);
   }
   // every sample is recorded before the recorder is stopped: messages since `before`, less the
   // recorder's own health messages published since (at most one per health seq)
-  const uint64_t total = types * static_cast<uint64_t>(n), m0 = test::counter_or(*before, "messages", 0);
+  const uint64_t total = types * static_cast<uint64_t>(n),
+                 m0 = test::counter_or(*before, "messages", 0);
   const uint64_t seq0 = before->header().seq();
-  EXPECT_TRUE(probe.wait_health("mimic_record",
-                                [&](const msg::Health& h) {
-                                  const uint64_t own = explicit_topics ? 0 : h.header().seq() - seq0;
-                                  return test::counter_or(h, "messages", 0) >= m0 + total + own;
-                                },
-                                milliseconds(20000)))
-      << "the recorder did not record the " << total << " messages\n" << rec.output();
+  EXPECT_TRUE(probe.wait_health(
+      "mimic_record",
+      [&](const msg::Health& h) {
+        const uint64_t own = explicit_topics ? 0 : h.header().seq() - seq0;
+        return test::counter_or(h, "messages", 0) >= m0 + total + own;
+      },
+      milliseconds(20000)))
+      << "the recorder did not record the " << total << " messages\n"
+      << rec.output();
   rec.signal(SIGTERM);
   const auto code = rec.wait(milliseconds(15000));
   ASSERT_TRUE(code.has_value()) << rec.output();
@@ -216,7 +224,8 @@ struct AllReaders {
   std::vector<std::shared_ptr<void>> keep;
   Samples got;
   explicit AllReaders(int domain) : p(participant(domain, "readers")) {
-    const dds::Qos q{"test", dds::Qos::Reliability::reliable, dds::Qos::Durability::volatile_, 1000};
+    const dds::Qos q{"test", dds::Qos::Reliability::reliable, dds::Qos::Durability::volatile_,
+                     1000};
     for_each_type(msg::AllMessages{}, [&](auto tag) {
       using T = typename decltype(tag)::type;
       std::shared_ptr<dds::Reader<T>> rd = p->reader<T>(topic_of<T>(), q);
@@ -236,7 +245,8 @@ std::pair<int, std::string> play(int domain, const std::vector<std::string>& ext
                                  const std::function<void()>& drain = {}) {
   // node_args puts its --set options first: the recording is a positional after them, as in
   // `mimic_play --set dds.domain_id=3 run.mcap` (each --set takes exactly one value)
-  test::Process pl(test::node_args(MIMIC_PLAY_EXE, vendor(), domain, test::topic_namespace(), extra), {}, true);
+  test::Process pl(
+      test::node_args(MIMIC_PLAY_EXE, vendor(), domain, test::topic_namespace(), extra), {}, true);
   if (!pl.started()) return {-1, "not started"};
   std::optional<int> code;
   const int64_t deadline = mono_now_ns() + 60'000'000'000LL;
@@ -284,7 +294,8 @@ std::string timing_file(std::vector<msg::JointCommand>& sent) {
   McapWriter w;
   w.open(path, "", "test");
   const uint16_t s = w.add_schema("mimic::msg::JointCommand", "omgidl", idl_schema_text());
-  const uint16_t c = w.add_channel(s, "elsewhere/play/timing", "cdr", {{"mimic.topic", "play/timing"}});
+  const uint16_t c =
+      w.add_channel(s, "elsewhere/play/timing", "cdr", {{"mimic.topic", "play/timing"}});
   const uint64_t t0 = 1'700'000'000'000'000'000ULL;
   for (int i = 0; i < 26; ++i) {
     msg::JointCommand m;
@@ -292,8 +303,8 @@ std::string timing_file(std::vector<msg::JointCommand>& sent) {
     m.header().seq(static_cast<uint64_t>(i + 1));
     std::vector<uint8_t> cdr;
     serialize_cdr(m, cdr);
-    w.write_message(c, static_cast<uint32_t>(i + 1), t0 + static_cast<uint64_t>(i) * 40'000'000ULL, t0, cdr.data(),
-                    cdr.size());
+    w.write_message(c, static_cast<uint32_t>(i + 1), t0 + static_cast<uint64_t>(i) * 40'000'000ULL,
+                    t0, cdr.data(), cdr.size());
     sent.push_back(m);
   }
   w.close();
@@ -308,12 +319,12 @@ TEST(RecordProcess, PlaysWithOriginalTimingFasterAndAsFastAsPossible) {
   auto reader = p->reader<msg::JointCommand>("play/timing", q);
   for (const double speed : {1.0, 4.0, 0.0}) {
     std::vector<std::pair<msg::JointCommand, int64_t>> got;
-    const auto [code, out] = play(111, {path, "--set", "speed=" + std::to_string(speed), "--set",
-                                        "wait_for_readers_s=15"},
-                                  [&] {
-                                    msg::JointCommand m;
-                                    while (reader->take_next(m)) got.emplace_back(m, mono_now_ns());
-                                  });
+    const auto [code, out] = play(
+        111, {path, "--set", "speed=" + std::to_string(speed), "--set", "wait_for_readers_s=15"},
+        [&] {
+          msg::JointCommand m;
+          while (reader->take_next(m)) got.emplace_back(m, mono_now_ns());
+        });
     ASSERT_EQ(code, 0) << out;
     ASSERT_EQ(got.size(), sent.size()) << "speed " << speed << "\n" << out;
     for (size_t i = 0; i < got.size(); ++i) {
@@ -324,8 +335,10 @@ TEST(RecordProcess, PlaysWithOriginalTimingFasterAndAsFastAsPossible) {
     // protocol (the writer saw the reader before the reader saw the writer).
     const double span = static_cast<double>(got.back().second - got[10].second) / 1e9;
     const double expected = speed > 0 ? 15 * 0.040 / speed : 0.0;
-    std::printf("speed %.0f: messages 10..25 recorded 0.600 s apart, played %.3f s apart (expected %.3f s)\n",
-                speed, span, expected);
+    std::printf(
+        "speed %.0f: messages 10..25 recorded 0.600 s apart, played %.3f s apart (expected %.3f "
+        "s)\n",
+        speed, span, expected);
     if (speed > 0) {
       EXPECT_GE(span, 0.8 * expected);  // messages are never published before their time
       EXPECT_LE(span, expected + 1.5);  // generous
@@ -346,8 +359,9 @@ TEST(RecordProcess, SteppedPlaybackPublishesOneMessagePerLine) {
   const dds::Qos q{"test", dds::Qos::Reliability::reliable, dds::Qos::Durability::volatile_, 1000};
   auto reader = p->reader<msg::JointCommand>("play/timing", q);
   std::string cmd = "exec";
-  for (const auto& a : test::node_args(MIMIC_PLAY_EXE, vendor(), 113, test::topic_namespace(),
-                                       {"--set", "input=" + path, "--set", "step=true", "--set", "wait_for_readers_s=15"})) {
+  for (const auto& a : test::node_args(
+           MIMIC_PLAY_EXE, vendor(), 113, test::topic_namespace(),
+           {"--set", "input=" + path, "--set", "step=true", "--set", "wait_for_readers_s=15"})) {
     cmd += " '" + a + "'";
   }
   cmd += " < '" + fifo + "'";
@@ -367,13 +381,15 @@ TEST(RecordProcess, SteppedPlaybackPublishesOneMessagePerLine) {
     auto m = reader->take_all();
     ASSERT_EQ(m.size(), 1u) << "one message per Enter";
     EXPECT_TRUE(msg::diff(sent[static_cast<size_t>(i)], m[0]).empty());
-    EXPECT_TRUE(pl.wait_for_line("mimic_play: step " + std::to_string(i + 1) + "/26", milliseconds(3000)));
+    EXPECT_TRUE(
+        pl.wait_for_line("mimic_play: step " + std::to_string(i + 1) + "/26", milliseconds(3000)));
   }
   close(fd);  // EOF on stdin ends the playback
   const auto code = pl.wait(milliseconds(10000));
   ASSERT_TRUE(code.has_value());
   EXPECT_EQ(*code, 0) << pl.output();
-  EXPECT_NE(pl.output().find("stdin closed, stopping after 3 of 26"), std::string::npos) << pl.output();
+  EXPECT_NE(pl.output().find("stdin closed, stopping after 3 of 26"), std::string::npos)
+      << pl.output();
   std::remove(fifo.c_str());
   std::remove(path.c_str());
 }
@@ -399,9 +415,11 @@ TEST(RecordProcess, BadFilesEndInClearErrors) {
     EXPECT_EQ(code, 3) << out;
     EXPECT_NE(out.find("not a valid MCAP file"), std::string::npos) << out;
     EXPECT_NE(out.find("truncated"), std::string::npos) << out;
-    if (cut > 100) {  // a file cut short (recorder killed) plays up to its last complete record on request
+    if (cut > 100) {  // a file cut short (recorder killed) plays up to its last complete record on
+                      // request
       EXPECT_NE(out.find("allow_truncated=true"), std::string::npos) << out;
-      const auto [code2, out2] = play(112, {p, "--set", "allow_truncated=true", "--set", "speed=0"});
+      const auto [code2, out2] =
+          play(112, {p, "--set", "allow_truncated=true", "--set", "speed=0"});
       EXPECT_EQ(code2, 0) << out2;
       EXPECT_NE(out2.find("complete message(s) before that"), std::string::npos) << out2;
       EXPECT_NE(out2.find("mimic_play: done: "), std::string::npos) << out2;
@@ -426,21 +444,25 @@ TEST(RecordProcess, BadFilesEndInClearErrors) {
   {
     McapWriter w;
     w.open(mixed, "", "test");
-    const uint16_t foreign = w.add_schema("foo::Bar", "omgidl", "module foo { struct Bar { int32 a; }; };");
+    const uint16_t foreign =
+        w.add_schema("foo::Bar", "omgidl", "module foo { struct Bar { int32 a; }; };");
     const uint16_t cf = w.add_channel(foreign, "foo", "cdr", {});
     const uint16_t s = w.add_schema("mimic::msg::JointTarget", "omgidl", idl_schema_text());
-    const uint16_t c = w.add_channel(s, "x/robot/joint_target", "cdr", {{"mimic.topic", "robot/joint_target"}});
+    const uint16_t c =
+        w.add_channel(s, "x/robot/joint_target", "cdr", {{"mimic.topic", "robot/joint_target"}});
     const uint8_t bar[8] = {0, 1, 0, 0, 7, 0, 0, 0};
     for (int i = 0; i < 5; ++i) {
       msg::JointTarget m;
       msg::fill_nondefault(m, static_cast<uint64_t>(i), 3);
       std::vector<uint8_t> cdr;
       serialize_cdr(m, cdr);
-      if (i == 1) cdr.resize(cdr.size() / 2);                 // cut short
+      if (i == 1) cdr.resize(cdr.size() / 2);                      // cut short
       if (i == 3) cdr[4 + 24] = cdr[4 + 25] = cdr[4 + 26] = 0xee;  // frame_id length garbage
       if (i != 1 && i != 3) good_targets.push_back(m);
-      w.write_message(c, static_cast<uint32_t>(i + 1), 1000 + static_cast<uint64_t>(i), 0, cdr.data(), cdr.size());
-      w.write_message(cf, static_cast<uint32_t>(i + 1), 1000 + static_cast<uint64_t>(i), 0, bar, sizeof bar);
+      w.write_message(c, static_cast<uint32_t>(i + 1), 1000 + static_cast<uint64_t>(i), 0,
+                      cdr.data(), cdr.size());
+      w.write_message(cf, static_cast<uint32_t>(i + 1), 1000 + static_cast<uint64_t>(i), 0, bar,
+                      sizeof bar);
     }
     w.close();
   }
@@ -449,9 +471,10 @@ TEST(RecordProcess, BadFilesEndInClearErrors) {
   auto reader = p->reader<msg::JointTarget>("robot/joint_target", q);
   std::vector<msg::JointTarget> got;
   {
-    const auto [code, out] = play(112, {mixed, "--set", "speed=0", "--set", "wait_for_readers_s=15"}, [&] {
-      for (auto& m : reader->take_all()) got.push_back(m);
-    });
+    const auto [code, out] =
+        play(112, {mixed, "--set", "speed=0", "--set", "wait_for_readers_s=15"}, [&] {
+          for (auto& m : reader->take_all()) got.push_back(m);
+        });
     EXPECT_EQ(code, 0) << out;
     EXPECT_NE(out.find("unknown schema 'foo::Bar'"), std::string::npos) << out;
     EXPECT_NE(out.find("done: 3 published, 2 undecodable, 5 skipped"), std::string::npos) << out;
@@ -481,15 +504,17 @@ TEST(RecordProcess, RecordsTheRealReplayToolAndPlaysItBack) {
   const std::string path = test_file("skeleton.mcap");
   std::remove(path.c_str());
   const int domain = 114;
-  test::Process rec(test::node_args(MIMIC_RECORD_EXE, vendor(), domain, test::topic_namespace(),
-                                    {"--set", "output=" + path, "--set", "topics=[operator/skeleton]", "--set",
-                                     "duration_s=60", "--set", "discovery_s=0", "--set", "summary_json=" + path + ".json"}),
-                    {}, true);
+  test::Process rec(
+      test::node_args(
+          MIMIC_RECORD_EXE, vendor(), domain, test::topic_namespace(),
+          {"--set", "output=" + path, "--set", "topics=[operator/skeleton]", "--set",
+           "duration_s=60", "--set", "discovery_s=0", "--set", "summary_json=" + path + ".json"}),
+      {}, true);
   ASSERT_TRUE(rec.wait_for_line("mimic_record: recording", milliseconds(20000))) << rec.output();
   // 241 BVH frames at 120 fps once the recorder's reader matched
   test::Process rep(test::node_args(MIMIC_REPLAY_EXE, vendor(), domain, test::topic_namespace(),
-                                    {"--set", "sources=[skeleton]", "--set", "end_frame=240", "--set",
-                                     "wait_for_readers_s=20"}),
+                                    {"--set", "sources=[skeleton]", "--set", "end_frame=240",
+                                     "--set", "wait_for_readers_s=20"}),
                     {}, true);
   ASSERT_TRUE(rep.started());
   const auto rep_code = rep.wait(milliseconds(40000));
@@ -506,15 +531,18 @@ TEST(RecordProcess, RecordsTheRealReplayToolAndPlaysItBack) {
   EXPECT_EQ(row[1], "Skeleton");
   const int messages = std::stoi(row[2]), gaps = std::stoi(row[5]);
   EXPECT_LE(messages + gaps, 241) << rec.output();
-  EXPECT_GE(messages, 200) << rec.output();  // the first frame can be sent before both sides matched
+  EXPECT_GE(messages, 200)
+      << rec.output();  // the first frame can be sent before both sides matched
   EXPECT_NEAR(std::stod(row[3]), 120.0, 30.0) << "rate column";
   {  // the same table as JSON
     std::ifstream jf(path + ".json");
     const std::string json((std::istreambuf_iterator<char>(jf)), {});
-    EXPECT_NE(json.find("{\"topic\": \"operator/skeleton\", \"dds_topic\": \"" + test::topic_namespace() +
-                        "/operator/skeleton\", \"type\": \"mimic::msg::Skeleton\", \"recorded\": true, \"messages\": " +
-                        std::to_string(messages) + ","),
-              std::string::npos)
+    EXPECT_NE(
+        json.find("{\"topic\": \"operator/skeleton\", \"dds_topic\": \"" + test::topic_namespace() +
+                  "/operator/skeleton\", \"type\": \"mimic::msg::Skeleton\", \"recorded\": true, "
+                  "\"messages\": " +
+                  std::to_string(messages) + ","),
+        std::string::npos)
         << json;
     EXPECT_NE(json.find("\"gaps\": " + std::to_string(gaps) + ","), std::string::npos) << json;
     std::remove((path + ".json").c_str());
@@ -522,7 +550,8 @@ TEST(RecordProcess, RecordsTheRealReplayToolAndPlaysItBack) {
 
   McapReader reader(path);
   ASSERT_EQ(reader.channels().size(), 1u);
-  EXPECT_EQ(reader.channels().begin()->second.topic, test::topic_namespace() + "/operator/skeleton");
+  EXPECT_EQ(reader.channels().begin()->second.topic,
+            test::topic_namespace() + "/operator/skeleton");
   EXPECT_EQ(reader.schemas().begin()->second.name, "mimic::msg::Skeleton");
   ASSERT_EQ(reader.messages().size(), static_cast<size_t>(messages));
   std::vector<msg::Skeleton> recorded;
@@ -545,9 +574,10 @@ TEST(RecordProcess, RecordsTheRealReplayToolAndPlaysItBack) {
   const dds::Qos q{"test", dds::Qos::Reliability::reliable, dds::Qos::Durability::volatile_, 1000};
   auto sk = p->reader<msg::Skeleton>("operator/skeleton", q);
   std::vector<msg::Skeleton> got;
-  const auto [pcode, out] = play(domain, {path, "--set", "speed=4", "--set", "wait_for_readers_s=15"}, [&] {
-    for (auto& m : sk->take_all()) got.push_back(m);
-  });
+  const auto [pcode, out] =
+      play(domain, {path, "--set", "speed=4", "--set", "wait_for_readers_s=15"}, [&] {
+        for (auto& m : sk->take_all()) got.push_back(m);
+      });
   ASSERT_EQ(pcode, 0) << out;
   ASSERT_EQ(got.size(), recorded.size()) << out;
   for (size_t i = 0; i < got.size(); ++i) {
@@ -563,8 +593,8 @@ TEST(RecordProcess, AKilledRecorderLeavesAFilePlayableUpToItsLastFlush) {
   auto p = participant(116, "killed_publisher");
   auto w = p->writer<msg::JointCommand>("robot/joint_command", dds::Qos::command());
   test::Process rec(test::node_args(MIMIC_RECORD_EXE, vendor(), 116, test::topic_namespace(),
-                                    {"--set", "output=" + path, "--set", "topics=[robot/joint_command]", "--set",
-                                     "discovery_s=0"}),
+                                    {"--set", "output=" + path, "--set",
+                                     "topics=[robot/joint_command]", "--set", "discovery_s=0"}),
                     {}, true);
   ASSERT_TRUE(rec.wait_for_line("mimic_record: subscribed", milliseconds(20000))) << rec.output();
   ASSERT_TRUE(w->wait_for_readers(1, milliseconds(15000)));
@@ -586,12 +616,14 @@ TEST(RecordProcess, AKilledRecorderLeavesAFilePlayableUpToItsLastFlush) {
   EXPECT_FALSE(lenient.truncated().empty());
   EXPECT_GE(lenient.messages().size(), 50u) << "at least the first second was flushed";
   auto reader = p->reader<msg::JointCommand>(
-      "robot/joint_command", dds::Qos{"test", dds::Qos::Reliability::reliable, dds::Qos::Durability::volatile_, 1000});
+      "robot/joint_command",
+      dds::Qos{"test", dds::Qos::Reliability::reliable, dds::Qos::Durability::volatile_, 1000});
   size_t got = 0;
   w.reset();  // only mimic_play writes now
-  const auto [code, out] = play(116, {path, "--set", "allow_truncated=true", "--set", "speed=0", "--set",
-                                      "wait_for_readers_s=15"},
-                                [&] { got += reader->take_all().size(); });
+  const auto [code, out] = play(
+      116,
+      {path, "--set", "allow_truncated=true", "--set", "speed=0", "--set", "wait_for_readers_s=15"},
+      [&] { got += reader->take_all().size(); });
   EXPECT_EQ(code, 0) << out;
   EXPECT_EQ(got, lenient.messages().size()) << out;
   std::remove(path.c_str());
@@ -626,7 +658,8 @@ std::vector<double> json_numbers(const std::string& s) {
 }
 
 TEST(RecordProcess, FoxgloveLibrariesDecodeEveryRecordedMessageType) {
-  if (std::string(NODE_EXE).empty() || std::string(NODE_EXE).find("NOTFOUND") != std::string::npos) {
+  if (std::string(NODE_EXE).empty() ||
+      std::string(NODE_EXE).find("NOTFOUND") != std::string::npos) {
     GTEST_SKIP() << "node not found at configure time";
   }
   // tests/record/foxglove/package-lock.json (copied here by CMake) pins every package: `npm ci`
@@ -640,9 +673,9 @@ TEST(RecordProcess, FoxgloveLibrariesDecodeEveryRecordedMessageType) {
   ASSERT_FALSE(lock.empty()) << modules << "/package-lock.json missing (configure copies it)";
   if (slurp(modules + "/installed-package-lock.json") != lock) {
     int code = 0;
-    const std::string log = run_capture(std::string("cd '") + modules + "' && '" + NPM_EXE +
-                                            "' ci --no-audit --no-fund 2>&1",
-                                        code);
+    const std::string log = run_capture(
+        std::string("cd '") + modules + "' && '" + NPM_EXE + "' ci --no-audit --no-fund 2>&1",
+        code);
     if (code != 0) GTEST_SKIP() << "npm ci of the pinned Foxglove libraries failed:\n" << log;
     std::ofstream(modules + "/installed-package-lock.json") << lock;
   }
@@ -650,17 +683,19 @@ TEST(RecordProcess, FoxgloveLibrariesDecodeEveryRecordedMessageType) {
   make_recording(115, 2, /*explicit_topics=*/true, r);
   if (HasFatalFailure()) return;
   int code = 0;
-  const std::string out =
-      run_capture(std::string("'") + NODE_EXE + "' '" + FOXGLOVE_SCRIPT + "' '" + modules + "' '" + r.path + "' 2>&1", code);
+  const std::string out = run_capture(std::string("'") + NODE_EXE + "' '" + FOXGLOVE_SCRIPT +
+                                          "' '" + modules + "' '" + r.path + "' 2>&1",
+                                      code);
   std::printf("%s", out.substr(0, out.find("field ")).c_str());
   ASSERT_EQ(code, 0) << out;
   EXPECT_NE(out.find("decoded 42 messages, 21 types, 0 errors"), std::string::npos) << out;
   for_each_type(msg::AllMessages{}, [&](auto tag) {
     using T = typename decltype(tag)::type;
-    EXPECT_NE(out.find(std::string("type ") + msg::TypeName<T>::value + " 2 " + test::topic_namespace() + "/" +
-                       topic_of<T>() + "\n"),
+    EXPECT_NE(out.find(std::string("type ") + msg::TypeName<T>::value + " 2 " +
+                       test::topic_namespace() + "/" + topic_of<T>() + "\n"),
               std::string::npos)
-        << msg::TypeName<T>::value << "\n" << out;
+        << msg::TypeName<T>::value << "\n"
+        << out;
   });
   auto field = [&](const std::string& type, const std::string& path) {
     const std::string key = "field mimic::msg::" + type + " " + path + " ";
@@ -669,10 +704,11 @@ TEST(RecordProcess, FoxgloveLibrariesDecodeEveryRecordedMessageType) {
     return out.substr(at + key.size(), out.find('\n', at) - at - key.size());
   };
   const auto& jt = r.samples.get<msg::JointTarget>()[0];
-  EXPECT_EQ(field("JointTarget", "robot"), "\"" + jt.robot() + "\"");                         // string
-  EXPECT_EQ(json_numbers(field("JointTarget", "positions")), jt.positions());                 // sequence<double>
-  EXPECT_EQ(field("JointTarget", "header.seq"), "\"1\"");                                     // uint64
-  EXPECT_EQ(field("JointTarget", "header.frame_id"), "\"" + jt.header().frame_id() + "\"");  // nested string
+  EXPECT_EQ(field("JointTarget", "robot"), "\"" + jt.robot() + "\"");          // string
+  EXPECT_EQ(json_numbers(field("JointTarget", "positions")), jt.positions());  // sequence<double>
+  EXPECT_EQ(field("JointTarget", "header.seq"), "\"1\"");                      // uint64
+  EXPECT_EQ(field("JointTarget", "header.frame_id"),
+            "\"" + jt.header().frame_id() + "\"");  // nested string
   const auto& hs = r.samples.get<msg::Health>()[0];
   EXPECT_EQ(field("Health", "node_name"), "\"" + hs.node_name() + "\"");
   const auto& ci = r.samples.get<msg::CompressedImage>()[0];

@@ -37,7 +37,8 @@ void BM_Record(benchmark::State& state) {
   const T m = sample<T>(state);
   McapWriter w;
   w.open(bench_path(), "", "bench");
-  const uint16_t c = w.add_channel(w.add_schema(msg::TypeName<T>::value, "omgidl", idl_schema_text()), "t", "cdr", {});
+  const uint16_t c = w.add_channel(
+      w.add_schema(msg::TypeName<T>::value, "omgidl", idl_schema_text()), "t", "cdr", {});
   std::vector<uint8_t> cdr;
   uint32_t seq = 0;
   for (auto _ : state) {
@@ -59,7 +60,8 @@ void BM_Play(benchmark::State& state) {
   {
     McapWriter w;
     w.open(bench_path(), "", "bench");
-    const uint16_t c = w.add_channel(w.add_schema(msg::TypeName<T>::value, "omgidl", idl_schema_text()), "t", "cdr", {});
+    const uint16_t c = w.add_channel(
+        w.add_schema(msg::TypeName<T>::value, "omgidl", idl_schema_text()), "t", "cdr", {});
     std::vector<uint8_t> cdr;
     serialize_cdr(m, cdr);
     for (uint32_t i = 0; i < 1000; ++i) w.write_message(c, i + 1, i, i, cdr.data(), cdr.size());

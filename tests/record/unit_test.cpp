@@ -46,8 +46,10 @@ TEST(RecordCdr, EveryMessageTypeRoundTripsFieldByField) {
     EXPECT_EQ(cdr[1], 0x01) << "little-endian plain CDR encapsulation";
     T out;
     std::string err;
-    ASSERT_TRUE(deserialize_cdr(cdr.data(), cdr.size(), out, err)) << msg::TypeName<T>::value << ": " << err;
-    EXPECT_TRUE(msg::diff(in, out).empty()) << msg::TypeName<T>::value << ": " << msg::diff(in, out).front();
+    ASSERT_TRUE(deserialize_cdr(cdr.data(), cdr.size(), out, err))
+        << msg::TypeName<T>::value << ": " << err;
+    EXPECT_TRUE(msg::diff(in, out).empty())
+        << msg::TypeName<T>::value << ": " << msg::diff(in, out).front();
     ++types;
   });
   EXPECT_EQ(types, 21u);
@@ -64,13 +66,15 @@ TEST(RecordCdr, TruncatedOrCorruptPayloadsAreRejectedWithoutCrashing) {
     std::string err;
     // every strict prefix that cuts into the last field must fail cleanly
     for (size_t n = 0; n + 4 < cdr.size(); n += std::max<size_t>(1, cdr.size() / 37)) {
-      EXPECT_FALSE(deserialize_cdr(cdr.data(), n, out, err)) << msg::TypeName<T>::value << " prefix " << n;
+      EXPECT_FALSE(deserialize_cdr(cdr.data(), n, out, err))
+          << msg::TypeName<T>::value << " prefix " << n;
     }
     // a huge sequence / string length anywhere must not allocate or crash
     for (size_t at = 4; at + 4 <= cdr.size(); at += 4) {
       auto bad = cdr;
       bad[at] = bad[at + 1] = bad[at + 2] = bad[at + 3] = 0xff;
-      (void)deserialize_cdr(bad.data(), bad.size(), out, err);  // result depends on the field; must return
+      (void)deserialize_cdr(bad.data(), bad.size(), out,
+                            err);  // result depends on the field; must return
     }
     auto bad = cdr;
     bad[1] = 0x07;  // not plain CDR
@@ -93,19 +97,21 @@ TEST(RecordCdr, SchemaTextHasEveryTypeAndNoPreprocessorLines) {
 }
 
 // schema_text: the real IDL by default; the truncation / corruption sweeps use a short one
-std::string sample_file(const std::string& name, int messages, const std::string& schema_text = idl_schema_text()) {
+std::string sample_file(const std::string& name, int messages,
+                        const std::string& schema_text = idl_schema_text()) {
   const std::string p = temp_path(name);
   McapWriter w;
   w.open(p, "", "unit");
   const uint16_t s = w.add_schema("mimic::msg::JointCommand", "omgidl", schema_text);
-  const uint16_t c = w.add_channel(s, "ns/robot/joint_command", "cdr", {{"mimic.topic", "robot/joint_command"}});
+  const uint16_t c =
+      w.add_channel(s, "ns/robot/joint_command", "cdr", {{"mimic.topic", "robot/joint_command"}});
   for (int i = 0; i < messages; ++i) {
     msg::JointCommand m;
     msg::fill_nondefault(m, static_cast<uint64_t>(i), 2);
     std::vector<uint8_t> cdr;
     serialize_cdr(m, cdr);
-    w.write_message(c, static_cast<uint32_t>(i + 1), 1000 + static_cast<uint64_t>(i), 500 + static_cast<uint64_t>(i),
-                    cdr.data(), cdr.size());
+    w.write_message(c, static_cast<uint32_t>(i + 1), 1000 + static_cast<uint64_t>(i),
+                    500 + static_cast<uint64_t>(i), cdr.data(), cdr.size());
   }
   w.close();
   return p;
@@ -178,7 +184,8 @@ TEST(RecordMcap, AllowTruncatedReadsUpToTheLastCompleteRecord) {
       }
     } catch (const McapError& e) {
       // only a file without a complete Header (or with a Footer but a broken closing magic) fails
-      EXPECT_TRUE(n < 8 + 9 + 8 + 4 || n >= full.size() - 8) << n << " of " << full.size() << ": " << e.what();
+      EXPECT_TRUE(n < 8 + 9 + 8 + 4 || n >= full.size() - 8)
+          << n << " of " << full.size() << ": " << e.what();
     }
   }
   EXPECT_EQ(last, 5u);

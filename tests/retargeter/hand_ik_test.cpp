@@ -14,7 +14,8 @@ robot_model::RobotProfile profile(const std::string& id) {
   return std::move(*p);
 }
 
-std::vector<double> random_q(const robot_model::RobotProfile& p, const ChainIk& ik, std::mt19937& rng, double margin) {
+std::vector<double> random_q(const robot_model::RobotProfile& p, const ChainIk& ik,
+                             std::mt19937& rng, double margin) {
   std::uniform_real_distribution<double> u(margin, 1.0 - margin);
   std::vector<double> q(ik.size());
   for (size_t k = 0; k < q.size(); ++k) {

@@ -31,10 +31,13 @@ robot_model::RobotProfile profile(const std::string& id) {
 }
 
 // NAO's left arm chain, R = Ry(pitch) Rz(roll) Rx(yaw) Rz(elbow roll), upper arm along x.
-void nao_left_arm(double p, double r, double y, double er, Vector3d& elbow, Vector3d& hand, double upper = 0.105,
-                  double fore = 0.11) {
-  const Eigen::Matrix3d rs = (AngleAxisd(p, Vector3d::UnitY()) * AngleAxisd(r, Vector3d::UnitZ())).toRotationMatrix();
-  const Eigen::Matrix3d re = rs * (AngleAxisd(y, Vector3d::UnitX()) * AngleAxisd(er, Vector3d::UnitZ())).toRotationMatrix();
+void nao_left_arm(double p, double r, double y, double er, Vector3d& elbow, Vector3d& hand,
+                  double upper = 0.105, double fore = 0.11) {
+  const Eigen::Matrix3d rs =
+      (AngleAxisd(p, Vector3d::UnitY()) * AngleAxisd(r, Vector3d::UnitZ())).toRotationMatrix();
+  const Eigen::Matrix3d re =
+      rs *
+      (AngleAxisd(y, Vector3d::UnitX()) * AngleAxisd(er, Vector3d::UnitZ())).toRotationMatrix();
   elbow = rs * Vector3d(upper, 0, 0);
   hand = elbow + re * Vector3d(fore, 0, 0);
 }
@@ -81,7 +84,8 @@ TEST(ArmGeometryTest, RecoversRandomNaoArmAnglesFromPositions) {
   for (int i = 0; i < 2000; ++i) {
     const double pi = p(rng), ri = r(rng), yi = y(rng), eri = er(rng);
     Vector3d e, h;
-    nao_left_arm(pi, ri, yi, eri, e, h, 0.09 + 0.03 * (i % 3), 0.1);  // any segment lengths: a different body
+    nao_left_arm(pi, ri, yi, eri, e, h, 0.09 + 0.03 * (i % 3),
+                 0.1);  // any segment lengths: a different body
     auto a = arm_angles(Side::left, Vector3d::Zero(), e, h);
     ASSERT_TRUE(a);
     EXPECT_NEAR(a->shoulder_pitch, pi, 1e-9);
@@ -93,9 +97,12 @@ TEST(ArmGeometryTest, RecoversRandomNaoArmAnglesFromPositions) {
 
 TEST(ArmGeometryTest, DegenerateInputIsRefused) {
   EXPECT_FALSE(arm_angles(Side::left, Vector3d::Zero(), Vector3d::Zero(), Vector3d(1, 0, 0)));
-  EXPECT_FALSE(arm_angles(Side::left, Vector3d::Zero(), Vector3d(std::nan(""), 0, 0), Vector3d(1, 0, 0)));
-  EXPECT_FALSE(torso_frame(Vector3d::Zero(), Vector3d::Zero(), Vector3d(0, 0, 1), Vector3d::Zero()));
-  auto t = torso_frame(Vector3d(0, 0.2, 0.5), Vector3d(0, -0.2, 0.5), Vector3d(0, 0, 0.55), Vector3d::Zero());
+  EXPECT_FALSE(
+      arm_angles(Side::left, Vector3d::Zero(), Vector3d(std::nan(""), 0, 0), Vector3d(1, 0, 0)));
+  EXPECT_FALSE(
+      torso_frame(Vector3d::Zero(), Vector3d::Zero(), Vector3d(0, 0, 1), Vector3d::Zero()));
+  auto t = torso_frame(Vector3d(0, 0.2, 0.5), Vector3d(0, -0.2, 0.5), Vector3d(0, 0, 0.55),
+                       Vector3d::Zero());
   ASSERT_TRUE(t);
   EXPECT_TRUE(t->isApprox(Eigen::Matrix3d::Identity(), 1e-12));
 }
@@ -119,7 +126,8 @@ TEST(ArmGeometryTest, AgreesWithTheNaoUrdfKinematics) {
     // elbow position: FK of the chain with the forearm removed is not exposed; use the geometric
     // model with the URDF's lengths instead and compare the wrist position KDL reports
     Vector3d e, h;
-    nao_left_arm(q[0], q[1], q[2], q[3], e, h, 0.105, 0.05595 + 0.0);  // l_wrist is 55.95 mm past the elbow
+    nao_left_arm(q[0], q[1], q[2], q[3], e, h, 0.105,
+                 0.05595 + 0.0);  // l_wrist is 55.95 mm past the elbow
     const Eigen::Isometry3d wrist = ik.forward(q);
     const Vector3d shoulder(0, 0.098, 0.1);  // LShoulderPitch origin in the torso frame (URDF)
     EXPECT_LT(((wrist.translation() - shoulder) - h).norm(), 0.03) << i;
@@ -135,14 +143,15 @@ TEST(JointMapTest, NaoElbowRollLimitsExcludeZeroAndDeadbandHolds) {
   JointMap m({1.0, 0.0, 0.02, j.lower_rad, j.upper_rad});
   EXPECT_DOUBLE_EQ(*m.apply(0.0), j.upper_rad);  // a straight human arm maps to the limit, not 0
   EXPECT_DOUBLE_EQ(*m.apply(-1.0), -1.0);
-  EXPECT_DOUBLE_EQ(*m.apply(-1.015), -1.0);       // within the deadband: held
-  EXPECT_DOUBLE_EQ(*m.apply(-1.03), -1.03);       // beyond: follows
+  EXPECT_DOUBLE_EQ(*m.apply(-1.015), -1.0);  // within the deadband: held
+  EXPECT_DOUBLE_EQ(*m.apply(-1.03), -1.03);  // beyond: follows
   EXPECT_DOUBLE_EQ(*m.apply(std::nan("")), -1.03);
 }
 
 std::string write_temp(const std::string& text) {
   static int n = 0;
-  const auto p = std::filesystem::temp_directory_path() / ("mimic_map_" + std::to_string(getpid()) + "_" + std::to_string(n++) + ".yaml");
+  const auto p = std::filesystem::temp_directory_path() /
+                 ("mimic_map_" + std::to_string(getpid()) + "_" + std::to_string(n++) + ".yaml");
   std::ofstream(p) << text;
   return p.string();
 }
@@ -171,11 +180,20 @@ TEST(MappingFileTest, ErrorsNameTheKey) {
   const Case cases[] = {
       {"robot: nao_v5\nbogus: 1\n", "mapping.bogus"},
       {"robot: head_2dof\n", "profile is 'nao_v5'"},
-      {"robot: nao_v5\nbody_pose:\n  NoSuchJoint: {source: rotation, parent: T8, child: Head, axis: z}\n", "NoSuchJoint"},
-      {"robot: nao_v5\nbody_pose:\n  HeadYaw: {source: rotation, parent: T9, child: Head, axis: z}\n", "unknown MVN segment 'T9'"},
-      {"robot: nao_v5\nbody_pose:\n  HeadYaw: {source: rotation, parent: T8, child: Head, axis: w}\n", "body_pose.HeadYaw.axis"},
-      {"robot: nao_v5\nbody_pose:\n  HeadYaw: {source: rotation, parent: T8, child: Head, axis: z, scal: 2}\n", "body_pose.HeadYaw.scal"},
-      {"robot: nao_v5\nheadset:\n  HeadYaw: {source: rotation, parent: T8, child: Head, axis: z}\n", "does not belong in headset"},
+      {"robot: nao_v5\nbody_pose:\n  NoSuchJoint: {source: rotation, parent: T8, child: Head, "
+       "axis: z}\n",
+       "NoSuchJoint"},
+      {"robot: nao_v5\nbody_pose:\n  HeadYaw: {source: rotation, parent: T9, child: Head, axis: "
+       "z}\n",
+       "unknown MVN segment 'T9'"},
+      {"robot: nao_v5\nbody_pose:\n  HeadYaw: {source: rotation, parent: T8, child: Head, axis: "
+       "w}\n",
+       "body_pose.HeadYaw.axis"},
+      {"robot: nao_v5\nbody_pose:\n  HeadYaw: {source: rotation, parent: T8, child: Head, axis: z, "
+       "scal: 2}\n",
+       "body_pose.HeadYaw.scal"},
+      {"robot: nao_v5\nheadset:\n  HeadYaw: {source: rotation, parent: T8, child: Head, axis: z}\n",
+       "does not belong in headset"},
       {"robot: nao_v5\nwalk: {velocity_scale: -1}\n", "walk.velocity_scale"},
       {"robot: nao_v5\nbody_pose:\n  HeadYaw: {source: learned}\n", "no 'model' file"},
       {"robot: nao_v5\nposture_buttons: {a: dance}\n", "no posture 'dance'"},
@@ -216,12 +234,14 @@ TEST(RetargeterTest, RecordedMotionGivesTargetsWithinTheUrdfLimits) {
       hi[i] = std::max(hi[i], t.q[i]);
     }
     // feet parallel (seed 000): ankle pitch = -(hip pitch + knee pitch) unless clipped
-    const size_t hp = *nao.index("LHipPitch"), kp = *nao.index("LKneePitch"), ap = *nao.index("LAnklePitch");
+    const size_t hp = *nao.index("LHipPitch"), kp = *nao.index("LKneePitch"),
+                 ap = *nao.index("LAnklePitch");
     const auto& aj = nao.joints()[ap];
     EXPECT_NEAR(t.q[ap], aj.clamp(-(t.q[hp] + t.q[kp])), 1e-9);
   }
   // the motion moves the arms through a real range
-  for (const char* j : {"LShoulderPitch", "RShoulderPitch", "LElbowRoll", "RElbowRoll", "LKneePitch"}) {
+  for (const char* j :
+       {"LShoulderPitch", "RShoulderPitch", "LElbowRoll", "RElbowRoll", "LKneePitch"}) {
     const size_t i = *nao.index(j);
     EXPECT_GT(hi[i] - lo[i], 0.3) << j;
   }
@@ -235,7 +255,8 @@ TEST(RetargeterTest, MissingSegmentsLeaveTheirJointsUnset) {
   auto bvh = motion::Bvh::load(kCmuBvh);
   ASSERT_TRUE(bvh);
   auto pose = body_pose_of(*bvh, 100);
-  pose.segments()[kHead - 1].orientation().w(std::nan(""));  // a NaN quaternion: the head is invalid
+  pose.segments()[kHead - 1].orientation().w(
+      std::nan(""));  // a NaN quaternion: the head is invalid
   pose.segments()[kLeftForearm - 1].position().x(INFINITY);
   BodyInput in;
   decode(pose, in);
@@ -257,11 +278,15 @@ TEST(RetargeterTest, HeadsetClampsToTheHeadRange) {
   t.reset(2);
   const size_t yaw = *head.index("HeadYaw"), pitch = *head.index("HeadPitch");
   // 10 deg left, 5 deg down: inside the 68 / 28 deg ranges of seed 004
-  rt.map_headset(Quaterniond(AngleAxisd(0.1745, Vector3d::UnitZ()) * AngleAxisd(0.0873, Vector3d::UnitY())), t);
+  rt.map_headset(
+      Quaterniond(AngleAxisd(0.1745, Vector3d::UnitZ()) * AngleAxisd(0.0873, Vector3d::UnitY())),
+      t);
   EXPECT_NEAR(t.q[yaw], 0.1745, 1e-4);
   EXPECT_NEAR(t.q[pitch], 0.0873, 1e-4);
   // 80 deg left, 40 deg up (seed 002's experiment): clamped to the robot's range
-  rt.map_headset(Quaterniond(AngleAxisd(80 * M_PI / 180, Vector3d::UnitZ()) * AngleAxisd(-40 * M_PI / 180, Vector3d::UnitY())), t);
+  rt.map_headset(Quaterniond(AngleAxisd(80 * M_PI / 180, Vector3d::UnitZ()) *
+                             AngleAxisd(-40 * M_PI / 180, Vector3d::UnitY())),
+                 t);
   EXPECT_DOUBLE_EQ(t.q[yaw], head.joints()[yaw].upper_rad);
   EXPECT_DOUBLE_EQ(t.q[pitch], head.joints()[pitch].lower_rad);
   EXPECT_NEAR(head.joints()[yaw].range(), 68 * M_PI / 180, 1e-3);
@@ -282,7 +307,8 @@ TEST(RetargeterTest, GamepadWristRateAndHandTrigger) {
   EXPECT_NEAR(t.q[wrist], 0.15, 1e-9);
   EXPECT_DOUBLE_EQ(t.q[hand], nao.joints()[hand].lower_rad);
   for (int i = 0; i < 1000; ++i) rt.map_gamepad(pad, 0.05, t);
-  EXPECT_DOUBLE_EQ(t.q[wrist], nao.joints()[wrist].upper_rad);  // integrates up to the limit, never past
+  EXPECT_DOUBLE_EQ(t.q[wrist],
+                   nao.joints()[wrist].upper_rad);  // integrates up to the limit, never past
   pad.left_x = std::nanf("");
   pad.left_trigger = 0.0f;
   rt.map_gamepad(pad, 0.01, t);
@@ -296,17 +322,20 @@ TEST(WalkingTest, ForwardStepInTheDirectionTheBodyFaces) {
   // operator faces +y (heading 90 deg) and moves along +y at 5 mm/s: forward 0.2 normalised
   const Quaterniond facing(AngleAxisd(M_PI / 2, Vector3d::UnitZ()));
   Walk out;
-  for (int i = 0; i <= 100; ++i) out = w.update(i * 10'000'000LL, Vector3d(1.0, 0.005 * i * 0.01, 0.9), facing);
+  for (int i = 0; i <= 100; ++i)
+    out = w.update(i * 10'000'000LL, Vector3d(1.0, 0.005 * i * 0.01, 0.9), facing);
   EXPECT_NEAR(out.forward_mps, 40 * 0.005 * p.max_forward_mps, 1e-6);
   EXPECT_NEAR(out.side_mps, 0, 1e-9);
   EXPECT_NEAR(out.turn_radps, 0, 1e-9);
   // breathing-sized motion (1 mm/s) is under the minimum-movement threshold
   WalkFromBody still(p);
-  for (int i = 0; i <= 100; ++i) out = still.update(i * 10'000'000LL, Vector3d(0.001 * i * 0.01, 0, 0.9), facing);
+  for (int i = 0; i <= 100; ++i)
+    out = still.update(i * 10'000'000LL, Vector3d(0.001 * i * 0.01, 0, 0.9), facing);
   EXPECT_FALSE(out.moving());
   // a fast step saturates at the robot's top speed; sideways to the left is +side
   WalkFromBody fast(p);
-  for (int i = 0; i <= 100; ++i) out = fast.update(i * 10'000'000LL, Vector3d(-0.5 * i * 0.01, 0, 0.9), facing);
+  for (int i = 0; i <= 100; ++i)
+    out = fast.update(i * 10'000'000LL, Vector3d(-0.5 * i * 0.01, 0, 0.9), facing);
   EXPECT_NEAR(out.side_mps, p.max_side_mps, 1e-9);  // facing +y, moving -x = to the operator's left
   EXPECT_NEAR(out.forward_mps, 0, 1e-9);
 }
@@ -317,7 +346,8 @@ TEST(WalkingTest, TurningAndArea) {
   Walk out;
   // turning at 1 rad/s: seed 001's bodyRot = 20 x 0.01 rad per 10 ms = 0.2 normalised
   for (int i = 0; i <= 50; ++i)
-    out = w.update(i * 10'000'000LL, Vector3d::Zero(), Quaterniond(AngleAxisd(0.01 * i, Vector3d::UnitZ())));
+    out = w.update(i * 10'000'000LL, Vector3d::Zero(),
+                   Quaterniond(AngleAxisd(0.01 * i, Vector3d::UnitZ())));
   EXPECT_NEAR(out.turn_radps, 0.2 * p.max_turn_radps, 1e-6);
   // the area limit drops the outward velocity once the robot reached the radius
   WalkFromBody a(p);

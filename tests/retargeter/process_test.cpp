@@ -19,10 +19,12 @@ namespace {
 using std::chrono::milliseconds;
 
 dds::Qos deep_best_effort() {
-  return dds::Qos{"probe_stream", dds::Qos::Reliability::best_effort, dds::Qos::Durability::volatile_, 8192};
+  return dds::Qos{"probe_stream", dds::Qos::Reliability::best_effort,
+                  dds::Qos::Durability::volatile_, 8192};
 }
 
-std::vector<std::string> args(const std::string& exe, const std::string& name, std::vector<std::string> extra = {}) {
+std::vector<std::string> args(const std::string& exe, const std::string& name,
+                              std::vector<std::string> extra = {}) {
   return test::named_node_args(exe, name, test::domain_for(), std::move(extra));
 }
 
@@ -32,7 +34,8 @@ robot_model::RobotProfile nao() {
   return std::move(*p);
 }
 
-void check_within_limits(const robot_model::RobotProfile& p, const msg::JointTarget& t, uint64_t& violations) {
+void check_within_limits(const robot_model::RobotProfile& p, const msg::JointTarget& t,
+                         uint64_t& violations) {
   for (size_t k = 0; k < t.names().size(); ++k) {
     const auto idx = p.index(t.names()[k]);
     if (!idx || !std::isfinite(t.positions()[k]) || t.positions()[k] < p.joints()[*idx].lower_rad ||
@@ -45,19 +48,25 @@ TEST(RetargeterProcessTest, RecordedMotionThroughMvnGatewayStaysWithinUrdfLimits
   test::HealthProbe probe(test::domain_for(), test::topic_namespace());
   ASSERT_TRUE(probe.ok());
   auto body = probe.participant->reader<msg::BodyPose>("operator/body_pose", deep_best_effort());
-  auto targets = probe.participant->reader<msg::JointTarget>("robot/joint_target", deep_best_effort());
+  auto targets =
+      probe.participant->reader<msg::JointTarget>("robot/joint_target", deep_best_effort());
   auto walk = probe.participant->reader<msg::WalkCommand>("robot/walk_target", deep_best_effort());
-  test::Process gateway(args(MVN_GATEWAY_EXE, "gw", {"--set", "bind_address=127.0.0.1", "--set", "port=0"}));
-  test::Process retargeter(args(RETARGETER_EXE, "rt", {"--set", "gamepad.enabled=false", "--set", "headset.enabled=false"}));
-  auto gw = probe.wait_health("gw", [](const msg::Health& h) { return test::counter(h, "port").has_value(); },
-                              milliseconds(20000));
+  test::Process gateway(
+      args(MVN_GATEWAY_EXE, "gw", {"--set", "bind_address=127.0.0.1", "--set", "port=0"}));
+  test::Process retargeter(args(
+      RETARGETER_EXE, "rt", {"--set", "gamepad.enabled=false", "--set", "headset.enabled=false"}));
+  auto gw = probe.wait_health(
+      "gw", [](const msg::Health& h) { return test::counter(h, "port").has_value(); },
+      milliseconds(20000));
   ASSERT_TRUE(gw);
-  ASSERT_TRUE(probe.wait_health("rt", [](const msg::Health& h) { return h.state() == msg::LIFECYCLE_ACTIVE; },
-                                milliseconds(20000)));
+  ASSERT_TRUE(probe.wait_health(
+      "rt", [](const msg::Health& h) { return h.state() == msg::LIFECYCLE_ACTIVE; },
+      milliseconds(20000)));
   const auto port = std::to_string(test::counter_or(*gw, "port", 0));
   // frames 0..1199 of CMU 01_01 (10 s at 120 Hz) played at 2x: 240 samples/s into the gateway
-  test::Process replay(args(MIMIC_REPLAY_EXE, "replay",
-                            {"--set", "destination_port=" + port, "--set", "end_frame=1199", "--set", "speed=2"}));
+  test::Process replay(
+      args(MIMIC_REPLAY_EXE, "replay",
+           {"--set", "destination_port=" + port, "--set", "end_frame=1199", "--set", "speed=2"}));
   const auto profile = nao();
   uint64_t n_body = 0, n_target = 0, violations = 0, n_walk = 0;
   int64_t first = 0, last = 0;
@@ -90,12 +99,15 @@ TEST(RetargeterProcessTest, RecordedMotionThroughMvnGatewayStaysWithinUrdfLimits
   EXPECT_EQ(violations, 0u);
   EXPECT_GE(n_body, 1140u);  // >= 95 % of the 1200 samples reached DDS
   // the retargeter's account once drained: one target per body sample it took (its reader keeps
-  // the newest 4, so a starved retargeter takes fewer than the probe saw), and those reach the probe
+  // the newest 4, so a starved retargeter takes fewer than the probe saw), and those reach the
+  // probe
   const int64_t drained = wall_now_ns();
-  auto h = probe.wait_health("rt", [&](const msg::Health& m) { return m.header().publish_stamp_ns() > drained; },
-                             milliseconds(3000));
+  auto h = probe.wait_health(
+      "rt", [&](const msg::Health& m) { return m.header().publish_stamp_ns() > drained; },
+      milliseconds(3000));
   ASSERT_TRUE(h);
-  const uint64_t taken = test::counter_or(*h, "body_samples", 0), published = test::counter_or(*h, "targets_published", 0);
+  const uint64_t taken = test::counter_or(*h, "body_samples", 0),
+                 published = test::counter_or(*h, "targets_published", 0);
   EXPECT_GE(taken, n_body * 80 / 100) << "body samples the retargeter took";
   EXPECT_GE(published, taken * 95 / 100) << "one target per body sample: the input rate";
   EXPECT_GE(n_target, published * 95 / 100) << "targets that reached the probe";
@@ -119,12 +131,16 @@ msg::GamepadState pad(uint32_t buttons) {
 TEST(RetargeterProcessTest, GamepadSelectsModesAndPosturesWithoutJumps) {
   test::HealthProbe probe(test::domain_for(), test::topic_namespace());
   ASSERT_TRUE(probe.ok());
-  auto targets = probe.participant->reader<msg::JointTarget>("robot/joint_target", deep_best_effort());
-  auto pads = probe.participant->writer<msg::GamepadState>("operator/gamepad", dds::Qos::sensor_stream());
-  test::Process rt(args(RETARGETER_EXE, "rt_pad", {"--set", "initial_mode=idle", "--set", "blend_time_s=0.5",
-                                                   "--set", "input=none", "--set", "rate_hz=100"}));
-  ASSERT_TRUE(probe.wait_health("rt_pad", [](const msg::Health& h) { return h.state() == msg::LIFECYCLE_ACTIVE; },
-                                milliseconds(20000)));
+  auto targets =
+      probe.participant->reader<msg::JointTarget>("robot/joint_target", deep_best_effort());
+  auto pads =
+      probe.participant->writer<msg::GamepadState>("operator/gamepad", dds::Qos::sensor_stream());
+  test::Process rt(args(RETARGETER_EXE, "rt_pad",
+                        {"--set", "initial_mode=idle", "--set", "blend_time_s=0.5", "--set",
+                         "input=none", "--set", "rate_hz=100"}));
+  ASSERT_TRUE(probe.wait_health(
+      "rt_pad", [](const msg::Health& h) { return h.state() == msg::LIFECYCLE_ACTIVE; },
+      milliseconds(20000)));
   constexpr uint64_t kIdleMode = 0;  // health counter "mode": retargeter::Mode::idle
   ASSERT_TRUE(pads->wait_for_readers(1, milliseconds(20000)));
   const auto profile = nao();
@@ -152,11 +168,13 @@ TEST(RetargeterProcessTest, GamepadSelectsModesAndPosturesWithoutJumps) {
   // targets until more than 50 arrived and the newest has the posture's knee (the blend is over)
   auto collect_until_at = [&](double knee) {
     std::vector<msg::JointTarget> out;
-    test::eventually([&] {
-      targets->wait(milliseconds(10));
-      for (auto& t : targets->take_all()) out.push_back(std::move(t));
-      return out.size() > 50 && std::abs(value(out.back(), "LKneePitch") - knee) < 1e-9;
-    }, milliseconds(10000), milliseconds(0));
+    test::eventually(
+        [&] {
+          targets->wait(milliseconds(10));
+          for (auto& t : targets->take_all()) out.push_back(std::move(t));
+          return out.size() > 50 && std::abs(value(out.back(), "LKneePitch") - knee) < 1e-9;
+        },
+        milliseconds(10000), milliseconds(0));
     return out;
   };
   const auto want_stand = *profile.posture("stand");
@@ -190,32 +208,42 @@ TEST(RetargeterProcessTest, GamepadSelectsModesAndPosturesWithoutJumps) {
   all.insert(all.end(), sit.begin(), sit.end());
   double max_step = 0;
   for (size_t i = 1; i < all.size(); ++i) {
-    const double dt = static_cast<double>(all[i].header().publish_stamp_ns() - all[i - 1].header().publish_stamp_ns());
+    const double dt = static_cast<double>(all[i].header().publish_stamp_ns() -
+                                          all[i - 1].header().publish_stamp_ns());
     const double periods = std::max(1.0, dt / 10e6);
     for (const auto& j : profile.joint_names()) {
       const double a = value(all[i - 1], j), b = value(all[i], j);
-      if (std::isfinite(a) && std::isfinite(b)) max_step = std::max(max_step, std::abs(b - a) / periods);
+      if (std::isfinite(a) && std::isfinite(b))
+        max_step = std::max(max_step, std::abs(b - a) / periods);
     }
   }
   EXPECT_LT(max_step, 0.25) << "rad per 10 ms";
   send(1u << msg::BUTTON_B, 3);  // B: back to idle, targets stop
   send(0, 3);
   // idle again after having published (older idle health samples may still be queued)
-  const auto idle = probe.wait_health("rt_pad", [](const msg::Health& h) {
-    return test::counter_or(h, "mode") == kIdleMode && test::counter_or(h, "targets_published", 0) > 0;
-  }, milliseconds(10000));
+  const auto idle = probe.wait_health(
+      "rt_pad",
+      [](const msg::Health& h) {
+        return test::counter_or(h, "mode") == kIdleMode &&
+               test::counter_or(h, "targets_published", 0) > 0;
+      },
+      milliseconds(10000));
   ASSERT_TRUE(idle) << "back to idle";
   collect(200);  // what was in flight when it switched
   EXPECT_TRUE(collect(300).empty());
-  const auto later = probe.wait_health("rt_pad", [](const msg::Health&) { return true; }, milliseconds(3000));
+  const auto later = probe.wait_health(
+      "rt_pad", [](const msg::Health&) { return true; }, milliseconds(3000));
   ASSERT_TRUE(later);
-  EXPECT_EQ(test::counter_or(*later, "targets_published"), test::counter_or(*idle, "targets_published"))
+  EXPECT_EQ(test::counter_or(*later, "targets_published"),
+            test::counter_or(*idle, "targets_published"))
       << "no target published once idle";
 }
 
 TEST(RetargeterProcessTest, BadMappingFileExitsTwoNamingTheKey) {
-  const auto path = std::filesystem::temp_directory_path() / ("mimic_bad_map_" + std::to_string(getpid()) + ".yaml");
-  std::ofstream(path) << "robot: nao_v5\nbody_pose:\n  HeadYaw: {source: rotation, parent: T8, child: Head, axis: q}\n";
+  const auto path = std::filesystem::temp_directory_path() /
+                    ("mimic_bad_map_" + std::to_string(getpid()) + ".yaml");
+  std::ofstream(path) << "robot: nao_v5\nbody_pose:\n  HeadYaw: {source: rotation, parent: T8, "
+                         "child: Head, axis: q}\n";
   test::Process rt(args(RETARGETER_EXE, "rt_bad", {"--set", "mapping_file=" + path.string()}));
   const auto code = rt.wait(milliseconds(15000));
   ASSERT_TRUE(code);

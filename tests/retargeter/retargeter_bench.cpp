@@ -63,7 +63,8 @@ void ik_bench(benchmark::State& state, const char* robot, bool orientation) {
   for (auto _ : state) {
     state.PauseTiming();
     auto next = q;
-    for (size_t k = 0; k < next.size(); ++k) next[k] = p.joints()[ik.joints()[k]].clamp(next[k] + d(rng));
+    for (size_t k = 0; k < next.size(); ++k)
+      next[k] = p.joints()[ik.joints()[k]].clamp(next[k] + d(rng));
     const Eigen::Isometry3d goal = ik.forward(next);
     state.ResumeTiming();
     const IkResult r = ik.solve(goal, q, orientation);
@@ -72,7 +73,8 @@ void ik_bench(benchmark::State& state, const char* robot, bool orientation) {
     ++n;
     q = r.q;
   }
-  state.counters["reached_1mm"] = static_cast<double>(converged) / static_cast<double>(std::max<size_t>(n, 1));
+  state.counters["reached_1mm"] =
+      static_cast<double>(converged) / static_cast<double>(std::max<size_t>(n, 1));
 }
 void BM_IkBimanualPose(benchmark::State& s) { ik_bench(s, "bimanual", true); }
 void BM_IkNaoPosition(benchmark::State& s) { ik_bench(s, "nao_v5", false); }

@@ -15,7 +15,8 @@ using Eigen::Vector3d;
 constexpr double kDeg = M_PI / 180.0;
 
 Quaterniond zyx(double z, double y, double x) {
-  return Quaterniond(AngleAxisd(z, Vector3d::UnitZ()) * AngleAxisd(y, Vector3d::UnitY()) * AngleAxisd(x, Vector3d::UnitX()));
+  return Quaterniond(AngleAxisd(z, Vector3d::UnitZ()) * AngleAxisd(y, Vector3d::UnitY()) *
+                     AngleAxisd(x, Vector3d::UnitX()));
 }
 
 TEST(RotationsTest, RelativeRotationIgnoresWhereTheOperatorFaces) {
@@ -66,13 +67,14 @@ TEST(RotationsTest, GimbalLockGivesFiniteAnglesThatStillReproduceTheRotation) {
 
 TEST(RotationsTest, HeadingChangeIsTheYawBetweenTwoChestOrientations) {
   EXPECT_NEAR(heading_change(zyx(10 * kDeg, 0, 0), zyx(35 * kDeg, 0, 0)), 25 * kDeg, 1e-12);
-  EXPECT_NEAR(heading_change(zyx(170 * kDeg, 0, 0), zyx(-170 * kDeg, 0, 0)), 20 * kDeg, 1e-12) << "wraps";
+  EXPECT_NEAR(heading_change(zyx(170 * kDeg, 0, 0), zyx(-170 * kDeg, 0, 0)), 20 * kDeg, 1e-12)
+      << "wraps";
 }
 
 TEST(JointMapTest, ScalesOffsetsClipsAndHoldsSmallChanges) {
   JointMap sut({1.5, 0.1, 0.02, -0.5, 0.4});  // seed 001: head pitch x1.5, clipped
-  EXPECT_NEAR(*sut.apply(0.2), 0.4, 1e-12);     // 1.5*0.2+0.1 = 0.4 (at the upper limit)
-  EXPECT_NEAR(*sut.apply(1.0), 0.4, 1e-12);     // clipped
+  EXPECT_NEAR(*sut.apply(0.2), 0.4, 1e-12);   // 1.5*0.2+0.1 = 0.4 (at the upper limit)
+  EXPECT_NEAR(*sut.apply(1.0), 0.4, 1e-12);   // clipped
   EXPECT_NEAR(*sut.apply(-0.1), -0.05, 1e-12);
   EXPECT_NEAR(*sut.apply(-0.09), -0.05, 1e-12) << "0.015 change is inside the 0.02 deadband";
   EXPECT_NEAR(*sut.apply(-0.08), -0.02, 1e-12) << "0.03 change passes";
@@ -83,7 +85,8 @@ TEST(JointMapTest, ScalesOffsetsClipsAndHoldsSmallChanges) {
 
 TEST(JointMapTest, NaoElbowRollRangeExcludesZero) {
   JointMap sut({1.0, 0.0, 0.0, -1.54462, -0.0349066});  // LElbowRoll limits from the URDF
-  EXPECT_NEAR(*sut.apply(0.0), -0.0349066, 1e-12) << "a straight human elbow maps to the nearest reachable angle";
+  EXPECT_NEAR(*sut.apply(0.0), -0.0349066, 1e-12)
+      << "a straight human elbow maps to the nearest reachable angle";
   EXPECT_NEAR(*sut.apply(0.3), -0.0349066, 1e-12);
   EXPECT_NEAR(*sut.apply(-1.0), -1.0, 1e-12);
 }

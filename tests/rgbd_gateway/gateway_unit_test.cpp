@@ -15,7 +15,8 @@
 namespace mimic::rgbd_gateway {
 namespace {
 
-// n keypoints as an OpenPose flat array: x = base + i, y = 2 * (base + i), c = conf (0,0,0 for `missing`)
+// n keypoints as an OpenPose flat array: x = base + i, y = 2 * (base + i), c = conf (0,0,0 for
+// `missing`)
 std::string triples(int n, double base, double conf, int missing = -1) {
   std::string s = "[";
   for (int i = 0; i < n; ++i) {
@@ -23,7 +24,8 @@ std::string triples(int n, double base, double conf, int missing = -1) {
     if (i == missing) {
       s += "0,0,0";
     } else {
-      s += std::to_string(base + i) + "," + std::to_string(2 * (base + i)) + "," + std::to_string(conf);
+      s += std::to_string(base + i) + "," + std::to_string(2 * (base + i)) + "," +
+           std::to_string(conf);
     }
   }
   return s + "]";
@@ -31,9 +33,11 @@ std::string triples(int n, double base, double conf, int missing = -1) {
 
 std::string person(int body_n, double base, const std::string& extra = "") {
   return "{\"person_id\":[-1],\"pose_keypoints_2d\":" + triples(body_n, base, 0.8, 4) +
-         ",\"face_keypoints_2d\":" + triples(70, 0, 0.5) + ",\"hand_left_keypoints_2d\":" + triples(21, base + 100, 0.6) +
+         ",\"face_keypoints_2d\":" + triples(70, 0, 0.5) +
+         ",\"hand_left_keypoints_2d\":" + triples(21, base + 100, 0.6) +
          ",\"hand_right_keypoints_2d\":" + triples(21, base + 200, 0.7) +
-         ",\"pose_keypoints_3d\":[],\"face_keypoints_3d\":[],\"hand_left_keypoints_3d\":[],\"hand_right_keypoints_3d\":[]" +
+         ",\"pose_keypoints_3d\":[],\"face_keypoints_3d\":[],\"hand_left_keypoints_3d\":[],\"hand_"
+         "right_keypoints_3d\":[]" +
          extra + "}";
 }
 
@@ -84,7 +88,8 @@ TEST(OpenPoseJsonTest, NoPeopleIsAValidEmptyFrame) {
 
 TEST(OpenPoseJsonTest, HandsOnlyOrMissingArraysAndNumericIdsAreAccepted) {
   auto sut = parse_openpose_json(
-      "{\"people\":[{\"person_id\":7,\"pose_keypoints_2d\":[],\"hand_left_keypoints_2d\":" + triples(21, 0, 0.9) + "}]}");
+      "{\"people\":[{\"person_id\":7,\"pose_keypoints_2d\":[],\"hand_left_keypoints_2d\":" +
+      triples(21, 0, 0.9) + "}]}");
   ASSERT_TRUE(sut) << sut.error().message;
   ASSERT_EQ(sut->people.size(), 1u);
   EXPECT_EQ(sut->people[0].person_id(), 7);
@@ -106,8 +111,10 @@ TEST(OpenPoseJsonTest, BrokenFilesAreClearErrors) {
       {"{\"people\":{}}", "not an array"},
       {"{\"people\":[3]}", "people[0] is not an object"},
       {"{\"people\":[{\"pose_keypoints_2d\":[1,2]}]}", "not x,y,c triples"},
-      {"{\"people\":[{\"pose_keypoints_2d\":" + triples(19, 0, 1) + "}]}", "not BODY_25 (25) or COCO-18 (18)"},
-      {"{\"people\":[{\"pose_keypoints_2d\":[1,\"2\",3]}]}", "pose_keypoints_2d[1] is not a number"},
+      {"{\"people\":[{\"pose_keypoints_2d\":" + triples(19, 0, 1) + "}]}",
+       "not BODY_25 (25) or COCO-18 (18)"},
+      {"{\"people\":[{\"pose_keypoints_2d\":[1,\"2\",3]}]}",
+       "pose_keypoints_2d[1] is not a number"},
       {"{\"people\":[{\"pose_keypoints_2d\":[1,null,3]}]}", "is not a number"},
       {"{\"people\":[{\"pose_keypoints_2d\":[1,2,-0.5]}]}", "negative confidence"},
       {"{\"people\":[{\"pose_keypoints_2d\":[1e300,2,0.5]}]}", "out of range"},
@@ -117,7 +124,8 @@ TEST(OpenPoseJsonTest, BrokenFilesAreClearErrors) {
   for (const auto& c : cases) {
     auto r = parse_openpose_json(c.text);
     ASSERT_FALSE(r) << c.text;
-    EXPECT_NE(r.error().message.find(c.says), std::string::npos) << "'" << r.error().message << "' for " << c.text;
+    EXPECT_NE(r.error().message.find(c.says), std::string::npos)
+        << "'" << r.error().message << "' for " << c.text;
   }
 }
 
@@ -139,7 +147,9 @@ class TempDir : public testing::Test {
     std::filesystem::create_directories(dir_);
   }
   void TearDown() override { std::filesystem::remove_all(dir_); }
-  void write(const std::string& name, const std::string& text) { std::ofstream(dir_ + "/" + name, std::ios::binary) << text; }
+  void write(const std::string& name, const std::string& text) {
+    std::ofstream(dir_ + "/" + name, std::ios::binary) << text;
+  }
   std::string dir_;
 };
 
@@ -148,7 +158,8 @@ using DepthPngTest = TempDir;
 TEST_F(DepthPngTest, SixteenBitPngRoundTripsIntoA16UC1ImageWithTheIntrinsics) {
   cv::Mat m(48, 64, CV_16UC1);
   for (int y = 0; y < m.rows; ++y) {
-    for (int x = 0; x < m.cols; ++x) m.at<uint16_t>(y, x) = static_cast<uint16_t>(x < 5 ? 0 : 1000 + 100 * y + x);
+    for (int x = 0; x < m.cols; ++x)
+      m.at<uint16_t>(y, x) = static_cast<uint16_t>(x < 5 ? 0 : 1000 + 100 * y + x);
   }
   ASSERT_TRUE(cv::imwrite(dir_ + "/depth_000003.png", m));
   auto bytes = read_file(dir_ + "/depth_000003.png", 1 << 20);

@@ -44,7 +44,8 @@ void loop_run(const char* label, Backend& b, const robot_model::RobotProfile& p,
   const auto q0 = *p.posture();
   Ticker ticker(10'000'000);
   Samples period(100000), jitter(100000), work(100000);
-  if (auto* mb = dynamic_cast<MujocoBackend*>(&b); mb && mb->camera()) mb->camera()->wait_started(10000);
+  if (auto* mb = dynamic_cast<MujocoBackend*>(&b); mb && mb->camera())
+    mb->camera()->wait_started(10000);
   ticker.start();
   const int64_t t_start = mono_now_ns();
   const double c_start = cpu_s();
@@ -61,7 +62,8 @@ void loop_run(const char* label, Backend& b, const robot_model::RobotProfile& p,
     auto q = q0;
     for (size_t i = 0; i < q.size(); ++i) {
       const auto& j = p.joints()[i];
-      q[i] = j.clamp(q0[i] + 0.2 * j.range() * std::sin(2.0 * M_PI * 0.5 * k * 0.01 + static_cast<double>(i)));
+      q[i] = j.clamp(q0[i] + 0.2 * j.range() *
+                                 std::sin(2.0 * M_PI * 0.5 * k * 0.01 + static_cast<double>(i)));
     }
     c.positions(q);
     const int64_t wall = wall_now_ns();
@@ -74,16 +76,20 @@ void loop_run(const char* label, Backend& b, const robot_model::RobotProfile& p,
   }
   const double wall = static_cast<double>(mono_now_ns() - t_start) / 1e9;
   const double cpu = cpu_s() - c_start;
-  std::printf("%-34s period p50 %7.3f ms | jitter p50 %6.1f us p99 %7.1f us max %7.1f us | cycle work p50 %6.1f us p99 %7.1f us | overruns %llu | CPU %5.1f %%\n",
-              label, ms(period.percentile(0.5)), us(jitter.percentile(0.5)), us(jitter.percentile(0.99)),
-              us(jitter.max()), us(work.percentile(0.5)), us(work.percentile(0.99)),
-              static_cast<unsigned long long>(ticker.overruns()), 100.0 * cpu / wall);
+  std::printf(
+      "%-34s period p50 %7.3f ms | jitter p50 %6.1f us p99 %7.1f us max %7.1f us | cycle work p50 "
+      "%6.1f us p99 %7.1f us | overruns %llu | CPU %5.1f %%\n",
+      label, ms(period.percentile(0.5)), us(jitter.percentile(0.5)), us(jitter.percentile(0.99)),
+      us(jitter.max()), us(work.percentile(0.5)), us(work.percentile(0.99)),
+      static_cast<unsigned long long>(ticker.overruns()), 100.0 * cpu / wall);
   if (auto* mb = dynamic_cast<MujocoBackend*>(&b); mb && mb->camera()) {
     const auto s = mb->camera()->stats();
-    std::printf("%-34s camera %s via %s: %llu frames in %.1f s (%.1f fps), %llu superseded, render mean %.1f ms max %.1f ms\n",
-                "", s.state.c_str(), s.gl_api.c_str(), static_cast<unsigned long long>(s.frames), wall,
-                static_cast<double>(s.frames) / wall, static_cast<unsigned long long>(s.replaced), s.render_ms_mean,
-                s.render_ms_max);
+    std::printf(
+        "%-34s camera %s via %s: %llu frames in %.1f s (%.1f fps), %llu superseded, render mean "
+        "%.1f ms max %.1f ms\n",
+        "", s.state.c_str(), s.gl_api.c_str(), static_cast<unsigned long long>(s.frames), wall,
+        static_cast<double>(s.frames) / wall, static_cast<unsigned long long>(s.replaced),
+        s.render_ms_mean, s.render_ms_max);
     if (!s.error.empty()) std::printf("%-34s camera error: %s\n", "", s.error.c_str());
   }
   b.deactivate();
@@ -99,8 +105,8 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "%s\n", p.error().message.c_str());
     return 2;
   }
-  std::printf("robot %s, %zu joints, 100 Hz loop, %.0f s per run, %ld CPUs\n", robot.c_str(), p->joints().size(),
-              seconds, sysconf(_SC_NPROCESSORS_ONLN));
+  std::printf("robot %s, %zu joints, 100 Hz loop, %.0f s per run, %ld CPUs\n", robot.c_str(),
+              p->joints().size(), seconds, sysconf(_SC_NPROCESSORS_ONLN));
   {
     KinematicBackend b;
     loop_run("kinematic", b, *p, seconds);
@@ -118,7 +124,8 @@ int main(int argc, char** argv) {
     o.camera_sink = [&delivered](const CameraFrame&) { ++delivered; };
     MujocoBackend b(o);
     char label[64];
-    std::snprintf(label, sizeof label, "mujoco, camera %dx%d @ %.0f Hz", p->camera().width, p->camera().height, rate);
+    std::snprintf(label, sizeof label, "mujoco, camera %dx%d @ %.0f Hz", p->camera().width,
+                  p->camera().height, rate);
     loop_run(label, b, *p, seconds);
   }
   // MuJoCo step and render times
@@ -134,9 +141,11 @@ int main(int argc, char** argv) {
       b.advance(0.01);
       adv.add(mono_now_ns() - t0);
     }
-    std::printf("MuJoCo advance(10 ms) = %d substeps of %.1f ms: p50 %.1f us p99 %.1f us (%.1f us per mj_step)\n",
-                b.substeps_last(), b.model()->opt.timestep * 1e3, us(adv.percentile(0.5)), us(adv.percentile(0.99)),
-                us(adv.percentile(0.5)) / b.substeps_last());
+    std::printf(
+        "MuJoCo advance(10 ms) = %d substeps of %.1f ms: p50 %.1f us p99 %.1f us (%.1f us per "
+        "mj_step)\n",
+        b.substeps_last(), b.model()->opt.timestep * 1e3, us(adv.percentile(0.5)),
+        us(adv.percentile(0.99)), us(adv.percentile(0.5)) / b.substeps_last());
   }
   for (auto [w, h] : {std::pair{p->camera().width, p->camera().height}, std::pair{320, 240}}) {
     // the model with its camera, no camera thread: render synchronously on this thread
@@ -162,8 +171,10 @@ int main(int argc, char** argv) {
       if (k >= 5) t.add(static_cast<int64_t>(f.render_ms * 1e6));
     }
     const double wall = static_cast<double>(mono_now_ns() - w0) / 1e9;
-    std::printf("render %dx%d via %s: p50 %.1f ms p99 %.1f ms per frame; %.2f CPU-s per wall-s while rendering back to back\n",
-                w, h, (*r)->gl_api(), ms(t.percentile(0.5)), ms(t.percentile(0.99)), (cpu_s() - c0) / wall);
+    std::printf(
+        "render %dx%d via %s: p50 %.1f ms p99 %.1f ms per frame; %.2f CPU-s per wall-s while "
+        "rendering back to back\n",
+        w, h, (*r)->gl_api(), ms(t.percentile(0.5)), ms(t.percentile(0.99)), (cpu_s() - c0) / wall);
   }
   return 0;
 }

@@ -2,7 +2,8 @@
 // (the profile's neutral posture with a sine on one joint, within its limits) until it is stopped
 // or killed. Prints "writer ready" once the adapter's reader has matched.
 //
-//   robot_adapter_command_writer <vendor> <domain> <namespace> <robot> <joint> <amplitude> [rate_hz]
+//   robot_adapter_command_writer <vendor> <domain> <namespace> <robot> <joint> <amplitude>
+//   [rate_hz]
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -17,7 +18,8 @@
 int main(int argc, char** argv) {
   using namespace mimic;
   if (argc < 7) {
-    std::fprintf(stderr, "usage: %s vendor domain namespace robot joint amplitude [rate_hz]\n", argv[0]);
+    std::fprintf(stderr, "usage: %s vendor domain namespace robot joint amplitude [rate_hz]\n",
+                 argv[0]);
     return 2;
   }
   auto profile = robot_model::RobotProfile::load_by_id(argv[4]);

@@ -22,7 +22,8 @@ robot_model::RobotProfile load(const std::string& id) {
   return *p;
 }
 
-msg::JointCommand command(const robot_model::RobotProfile& p, const std::vector<double>& q, int64_t stamp = 1) {
+msg::JointCommand command(const robot_model::RobotProfile& p, const std::vector<double>& q,
+                          int64_t stamp = 1) {
   msg::JointCommand c;
   c.robot(p.id());
   c.names(p.joint_names());
@@ -65,7 +66,9 @@ struct Rig {
     backend.write_command(logic.tick(now, kDt));
     backend.advance(kDt);
   }
-  void send(const std::vector<double>& q, int64_t stamp = 1) { feed(logic, command(profile, q, stamp), now); }
+  void send(const std::vector<double>& q, int64_t stamp = 1) {
+    feed(logic, command(profile, q, stamp), now);
+  }
   const std::vector<double>& q() const { return backend.read_state().positions; }
   robot_model::RobotProfile profile;
   AdapterLogic logic;
@@ -93,7 +96,8 @@ TEST(Logic, KinematicBackendTracksCommandsOnEveryRobot) {
       r.send(target, 1000 + i);
       r.cycle();
     }
-    for (size_t j = 0; j < target.size(); ++j) EXPECT_NEAR(r.q()[j], target[j], 1e-3) << id << " joint " << j;
+    for (size_t j = 0; j < target.size(); ++j)
+      EXPECT_NEAR(r.q()[j], target[j], 1e-3) << id << " joint " << j;
     EXPECT_EQ(r.logic.applied_source_stamp_ns(), 1299);
     EXPECT_EQ(r.logic.counters().applied, 300u);
   }
@@ -217,7 +221,8 @@ TEST(Logic, TheSetpointBrakesInsteadOfRunningAheadOfABlockedJoint) {
     logic.tick(t0 + i * kDtNs, kDt, blocked);
     furthest = std::max(furthest, logic.setpoint()[yaw] - q0[yaw]);
   }
-  const double bound = 0.2 + j.velocity_radps * kDt + j.velocity_radps * j.velocity_radps / (2 * j.acceleration_radps2);
+  const double bound = 0.2 + j.velocity_radps * kDt +
+                       j.velocity_radps * j.velocity_radps / (2 * j.acceleration_radps2);
   ASSERT_LT(bound, goal[yaw] - q0[yaw]) << "the test needs a goal beyond window + braking distance";
   EXPECT_GT(furthest, 0.2);
   EXPECT_LE(furthest, bound + 1e-9) << "window + one step + braking distance";
@@ -256,8 +261,9 @@ TEST(Logic, NonFiniteCommandsAreIgnoredAndTheRobotHolds) {
     r.cycle();
   }
   const auto held = r.q();
-  for (double bad : {std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::infinity(),
-                     -std::numeric_limits<double>::infinity()}) {
+  for (double bad :
+       {std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::infinity(),
+        -std::numeric_limits<double>::infinity()}) {
     auto t = target;
     t[0] = -0.5;
     t[5] = bad;
@@ -276,7 +282,8 @@ TEST(Logic, NonFiniteCommandsAreIgnoredAndTheRobotHolds) {
   }
   for (size_t j = 0; j < held.size(); ++j) EXPECT_NEAR(r.q()[j], held[j], 1e-9) << j;
   EXPECT_EQ(r.logic.counters().rejected_nonfinite, 80u);
-  EXPECT_EQ(r.logic.applied_source_stamp_ns(), 7) << "the stamp is that of the last applied command";
+  EXPECT_EQ(r.logic.applied_source_stamp_ns(), 7)
+      << "the stamp is that of the last applied command";
   for (double x : r.logic.setpoint()) EXPECT_TRUE(std::isfinite(x));
 }
 
@@ -379,7 +386,8 @@ TEST(Logic, LostCommandSourceHoldsThenRecoversWithoutAJump) {
   const auto held = r.q();
   for (int i = 0; i < 100; ++i) r.cycle();
   EXPECT_NEAR(r.q()[0], held[0], 1e-12) << "holds still";
-  EXPECT_NEAR(held[0], before[0], 0.1) << "where the last command left it (plus its braking distance)";
+  EXPECT_NEAR(held[0], before[0], 0.1)
+      << "where the last command left it (plus its braking distance)";
   // commands return far away: followed again at no more than v_max
   const double vmax = r.profile.joints()[0].velocity_radps;
   auto prev = r.q();
@@ -422,7 +430,8 @@ TEST(Logic, EStopLatchesHoldsTheMeasuredPositionAndIgnoresCommandsUntilReset) {
   p.posture("center");
   r.logic.on_posture_request(p, r.now + 10 * 1'000'000'000LL);
   EXPECT_EQ(r.logic.counters().postures_refused, 1u);
-  EXPECT_EQ(r.logic.on_estop(enable_msg(), r.q()), EStopLatch::Change::enable_refused) << "no enable while latched";
+  EXPECT_EQ(r.logic.on_estop(enable_msg(), r.q()), EStopLatch::Change::enable_refused)
+      << "no enable while latched";
   // reset: does not restart (ISO 13850): commands stay ignored until an enable, then are followed
   EXPECT_EQ(r.logic.on_estop(estop(false, true), r.q()), EStopLatch::Change::reset);
   EXPECT_FALSE(r.logic.estopped());
@@ -450,18 +459,24 @@ TEST(Logic, StartsDisabledAndOnlyAnEnablePublishedAfterTheStartArmsIt) {
   logic.reset({0.0, 0.0}, t0, start_wall);
   const int64_t t = t0 + 2'000'000'000;  // after the start-up hold
   feed(logic, command(profile, {0.3, 0.0}), t);
-  EXPECT_EQ(logic.counters().ignored_disabled, 1u) << "no motion at start without an operator's enable";
+  EXPECT_EQ(logic.counters().ignored_disabled, 1u)
+      << "no motion at start without an operator's enable";
   logic.tick(t + 10'000'000, kDt);
   EXPECT_DOUBLE_EQ(logic.setpoint()[0], 0.0);
   // the history a restarted process is handed (published before it started) arms nothing
-  EXPECT_EQ(logic.on_estop(estop(false, true, true, start_wall - 1), {0.0, 0.0}), EStopLatch::Change::history_ignored);
-  EXPECT_EQ(logic.on_estop(estop(false, false, true, 0), {0.0, 0.0}), EStopLatch::Change::history_ignored)
+  EXPECT_EQ(logic.on_estop(estop(false, true, true, start_wall - 1), {0.0, 0.0}),
+            EStopLatch::Change::history_ignored);
+  EXPECT_EQ(logic.on_estop(estop(false, false, true, 0), {0.0, 0.0}),
+            EStopLatch::Change::history_ignored)
       << "an unstamped enable has no age: refused";
   EXPECT_FALSE(logic.enabled());
   // ... but an engage from the history is obeyed
-  EXPECT_EQ(logic.on_estop(estop(true, false, false, start_wall - 1), {0.0, 0.0}), EStopLatch::Change::engaged);
-  EXPECT_EQ(logic.on_estop(estop(false, true, false, start_wall + 1), {0.0, 0.0}), EStopLatch::Change::reset);
-  EXPECT_EQ(logic.on_estop(estop(false, false, true, start_wall + 2), {0.0, 0.0}), EStopLatch::Change::enabled);
+  EXPECT_EQ(logic.on_estop(estop(true, false, false, start_wall - 1), {0.0, 0.0}),
+            EStopLatch::Change::engaged);
+  EXPECT_EQ(logic.on_estop(estop(false, true, false, start_wall + 1), {0.0, 0.0}),
+            EStopLatch::Change::reset);
+  EXPECT_EQ(logic.on_estop(estop(false, false, true, start_wall + 2), {0.0, 0.0}),
+            EStopLatch::Change::enabled);
   feed(logic, command(profile, {0.3, 0.0}), t + 20'000'000);
   EXPECT_EQ(logic.counters().applied, 1u);
 }
@@ -474,7 +489,8 @@ TEST(Logic, ALatchRestoredAtStartHoldsUntilResetAndEnable) {
   logic.restore_estop(true, "gamepad_gateway", "Home pressed");
   EXPECT_TRUE(logic.estopped());
   EXPECT_NE(logic.estop_reason().find("gamepad_gateway"), std::string::npos);
-  EXPECT_EQ(logic.on_estop(estop(false, false, true, 200), {0.0, 0.0}), EStopLatch::Change::enable_refused);
+  EXPECT_EQ(logic.on_estop(estop(false, false, true, 200), {0.0, 0.0}),
+            EStopLatch::Change::enable_refused);
   feed(logic, command(profile, {0.3, 0.0}), t0 + 2'000'000'000);
   EXPECT_EQ(logic.counters().ignored_estop, 1u);
   EXPECT_EQ(logic.on_estop(estop(false, true, true, 300), {0.0, 0.0}), EStopLatch::Change::enabled)
@@ -604,14 +620,15 @@ TEST(KinematicBackend, FirstOrderLagWithTheConfiguredTimeConstant) {
   BackendCommand c;
   c.positions = q0;
   const size_t j = *profile.index("LeftShoulderYaw");
-  c.positions[j] = q0[j] + 0.1;  // small step: never velocity-limited (2 rad/s * 0.01 s > 0.1 / 0.1 * 0.01)
+  c.positions[j] =
+      q0[j] + 0.1;  // small step: never velocity-limited (2 rad/s * 0.01 s > 0.1 / 0.1 * 0.01)
   b.write_command(c);
   for (int i = 0; i < 10; ++i) b.advance(0.01);  // one time constant
   // the setpoint ramps to its new value over the first cycle (h), then stays: the lag's exact
   // response at t = tau is 0.1 (1 - (tau / h) (e^(-(tau - h) / tau) - e^(-1)))
   const double tau = 0.1, h = 0.01;
-  EXPECT_NEAR(b.read_state().positions[j] - q0[j], 0.1 * (1.0 - tau / h * (std::exp(-(tau - h) / tau) - std::exp(-1.0))),
-              1e-12);
+  EXPECT_NEAR(b.read_state().positions[j] - q0[j],
+              0.1 * (1.0 - tau / h * (std::exp(-(tau - h) / tau) - std::exp(-1.0))), 1e-12);
 }
 
 // The trajectory does not depend on how time is cut into cycles: a late cycle and the early one

@@ -65,7 +65,8 @@ TEST_P(PerRobot, GeneratedModelHasTheProfileJointsRangesAndActuators) {
   ASSERT_TRUE(with_cam.has_value());
   EXPECT_EQ(with_cam->camera, kCameraName);
   EXPECT_NEAR(with_cam->camera_fovy_deg,
-              vertical_fov_deg(profile.camera().horizontal_fov_deg, profile.camera().width, profile.camera().height),
+              vertical_fov_deg(profile.camera().horizontal_fov_deg, profile.camera().width,
+                               profile.camera().height),
               1e-9);
   EXPECT_LT(with_cam->camera_fovy_deg, profile.camera().horizontal_fov_deg);
 }
@@ -143,7 +144,8 @@ TEST_P(PerRobot, TracksCommandsWithinTheLimitsWithTheAdapterLogicInTheLoop) {
     for (size_t i = 0; i < target.size(); ++i) {
       // finite differences of the simulated positions, as `mimic monitor` sees robot/joint_state
       const double v_fd = (s.positions[i] - prev_q[i]) / kDt;
-      const double a_ratio = std::abs(v_fd - prev_v[i]) / kDt / profile.joints()[i].acceleration_radps2;
+      const double a_ratio =
+          std::abs(v_fd - prev_v[i]) / kDt / profile.joints()[i].acceleration_radps2;
       if (a_ratio > max_accel_ratio) {
         max_accel_ratio = a_ratio;
         hardest = profile.joints()[i].name + " at step " + std::to_string(k);
@@ -159,7 +161,8 @@ TEST_P(PerRobot, TracksCommandsWithinTheLimitsWithTheAdapterLogicInTheLoop) {
     }
   }
   const auto& s = b.read_state();
-  for (size_t i = 0; i < target.size(); ++i) EXPECT_NEAR(s.positions[i], target[i], 0.02) << profile.joints()[i].name;
+  for (size_t i = 0; i < target.size(); ++i)
+    EXPECT_NEAR(s.positions[i], target[i], 0.02) << profile.joints()[i].name;
   // The setpoint moves within v_max and a_max (the adapter's last line of defence); the simulated
   // joints follow it with their servos (interpolated setpoint, velocity feed-forward): within
   // v_max, and by finite differences of their positions within 2 a_max (the servo overshoots a
@@ -388,7 +391,8 @@ TEST(Camera, CameraThreadDeliversFramesAtTheConfiguredRateWithoutBlockingTheLoop
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
   const auto s = b.camera()->stats();
-  EXPECT_NEAR(static_cast<double>(s.frames + s.replaced), 20.0, 1.0) << "one snapshot per 1/20 s of robot time";
+  EXPECT_NEAR(static_cast<double>(s.frames + s.replaced), 20.0, 1.0)
+      << "one snapshot per 1/20 s of robot time";
   EXPECT_GE(s.frames, 5u);
   std::lock_guard<std::mutex> l(mu);
   ASSERT_FALSE(frames.empty());

@@ -13,12 +13,12 @@
 #include <limits>
 #include <thread>
 
-#include "mimic/core/dds.hpp"
-#include "mimic/msg/all.hpp"
-#include "mimic/robot_model/profile.hpp"
 #include "domain.hpp"
 #include "eventually.hpp"
 #include "json_file.hpp"
+#include "mimic/core/dds.hpp"
+#include "mimic/msg/all.hpp"
+#include "mimic/robot_model/profile.hpp"
 #include "process.hpp"
 #include "test_env.hpp"
 
@@ -57,16 +57,20 @@ struct Probe {
     participant = *p;
     states = participant->reader<msg::JointState>("robot/joint_state", dds::Qos::sensor_stream());
     health = participant->reader<msg::Health>("mimic/health", dds::Qos::state_latched());
-    commands = participant->writer<msg::JointCommand>("robot/joint_command", dds::Qos::sensor_stream());
+    commands =
+        participant->writer<msg::JointCommand>("robot/joint_command", dds::Qos::sensor_stream());
     walk = participant->writer<msg::WalkCommand>("robot/walk_command", dds::Qos::sensor_stream());
     estop = participant->writer<msg::EStop>("safety/estop", dds::Qos::event_latched());
-    posture = participant->writer<msg::PostureRequest>("robot/posture_request", dds::Qos::command());
+    posture =
+        participant->writer<msg::PostureRequest>("robot/posture_request", dds::Qos::command());
     speech = participant->writer<msg::Speech>("robot/speech", dds::Qos::command());
   }
   std::vector<std::string> args(const std::string& vendor, std::vector<std::string> extra) const {
-    return test::node_args(ROBOT_ADAPTER_EXE, vendor, cfg.domain_id, cfg.topic_namespace, std::move(extra));
+    return test::node_args(ROBOT_ADAPTER_EXE, vendor, cfg.domain_id, cfg.topic_namespace,
+                           std::move(extra));
   }
-  std::optional<msg::Health> wait_health(const std::function<bool(const msg::Health&)>& pred, milliseconds timeout,
+  std::optional<msg::Health> wait_health(const std::function<bool(const msg::Health&)>& pred,
+                                         milliseconds timeout,
                                          const std::function<void()>& tick = {}) {
     const int64_t deadline = mono_now_ns() + timeout.count() * 1'000'000LL;
     while (mono_now_ns() < deadline) {
@@ -81,7 +85,8 @@ struct Probe {
   }
   // The newest joint_state that satisfies pred, running tick (e.g. publishing) at ~100 Hz.
   std::optional<msg::JointState> wait_state(const std::function<bool(const msg::JointState&)>& pred,
-                                            milliseconds timeout, const std::function<void()>& tick = {}) {
+                                            milliseconds timeout,
+                                            const std::function<void()>& tick = {}) {
     const int64_t deadline = mono_now_ns() + timeout.count() * 1'000'000LL;
     while (mono_now_ns() < deadline) {
       if (tick) tick();
@@ -105,7 +110,8 @@ struct Probe {
   bool enable(const std::function<void()>& tick = {}) {
     if (!estop->wait_for_readers(1, milliseconds(20000))) return false;
     send_estop(false, false, true);
-    return wait_health([](const msg::Health& h) { return counter(h, "enabled") == 1; }, milliseconds(10000), tick)
+    return wait_health([](const msg::Health& h) { return counter(h, "enabled") == 1; },
+                       milliseconds(10000), tick)
         .has_value();
   }
   void send_estop(bool engage, bool reset, bool enable = false) {
@@ -150,8 +156,8 @@ TEST_P(Follow, JointStateFollowsCommandsAndCarriesTheirSourceStamp) {
   const auto profile = load(robot);
   Probe probe;
   test::Process sut(probe.args("fast", {"--set", std::string("backend=") + backend, "--set",
-                                        std::string("robot=") + robot, "--set", "camera_rate_hz=0", "--set",
-                                        "speech.output=off"}),
+                                        std::string("robot=") + robot, "--set", "camera_rate_hz=0",
+                                        "--set", "speech.output=off"}),
                     {}, true);
   ASSERT_TRUE(probe.enable()) << sut.output();
   const auto q0 = *profile.posture();
@@ -170,7 +176,8 @@ TEST_P(Follow, JointStateFollowsCommandsAndCarriesTheirSourceStamp) {
   for (size_t i = 0; i < target.size(); i += 2) {  // every other joint half way to mid-range
     const auto& j = profile.joints()[i];
     target[i] = q0[i] + 0.5 * (0.5 * (j.lower_rad + j.upper_rad) - q0[i]);
-    if (std::abs(target[i] - q0[i]) < 0.05) {  // starts near mid-range: a move toward the middle side
+    if (std::abs(target[i] - q0[i]) <
+        0.05) {  // starts near mid-range: a move toward the middle side
       target[i] = j.clamp(q0[i] + (target[i] < q0[i] ? -0.15 : 0.15) * j.range());
     }
   }
@@ -190,19 +197,22 @@ TEST_P(Follow, JointStateFollowsCommandsAndCarriesTheirSourceStamp) {
         for (size_t i = 0; i < target.size() && i < m.positions().size(); ++i) {
           if (std::abs(m.positions()[i] - target[i]) > e) {
             e = std::abs(m.positions()[i] - target[i]);
-            worst = m.names()[i] + ": " + std::to_string(m.positions()[i]) + " for " + std::to_string(target[i]);
+            worst = m.names()[i] + ": " + std::to_string(m.positions()[i]) + " for " +
+                    std::to_string(target[i]);
           }
         }
         return m.header().source_stamp_ns() != 0 && max_abs_diff(m.positions(), target) < 0.03;
       },
       milliseconds(10000), tick);
-  ASSERT_TRUE(s.has_value()) << "joint_state never reached the commanded posture; worst " << worst << "\n"
+  ASSERT_TRUE(s.has_value()) << "joint_state never reached the commanded posture; worst " << worst
+                             << "\n"
                              << sut.output();
   EXPECT_GE(s->header().source_stamp_ns(), first_stamp);
   EXPECT_LE(s->header().source_stamp_ns(), last_stamp);
   EXPECT_TRUE(profile.within_limits(s->positions(), 0.02));
-  auto h = probe.wait_health([](const msg::Health& x) { return counter(x, "commands_applied") > 10; },
-                             milliseconds(5000), tick);
+  auto h =
+      probe.wait_health([](const msg::Health& x) { return counter(x, "commands_applied") > 10; },
+                        milliseconds(5000), tick);
   ASSERT_TRUE(h.has_value());
   EXPECT_EQ(h->status(), msg::STATUS_OK) << h->last_error();
   EXPECT_EQ(h->state(), msg::LIFECYCLE_ACTIVE);
@@ -212,7 +222,8 @@ TEST_P(Follow, JointStateFollowsCommandsAndCarriesTheirSourceStamp) {
 }
 
 INSTANTIATE_TEST_SUITE_P(BackendsAndRobots, Follow,
-                         testing::Values(std::make_tuple("kinematic", "nao_v5"), std::make_tuple("mujoco", "nao_v5"),
+                         testing::Values(std::make_tuple("kinematic", "nao_v5"),
+                                         std::make_tuple("mujoco", "nao_v5"),
                                          std::make_tuple("kinematic", "head_2dof"),
                                          std::make_tuple("mujoco", "head_2dof"),
                                          std::make_tuple("kinematic", "bimanual"),
@@ -242,26 +253,29 @@ TEST_P(LastLine, RawStepCommandsMoveTheRobotWithinItsVelocityAndAccelerationLimi
   const bool servo = backend == "mujoco";
   const auto profile = load("nao_v5");
   Probe probe;
-  const std::string summary =
-      std::string(ROBOT_ADAPTER_TEST_DIR) + "/" + probe.cfg.topic_namespace + "_last_line_" + backend + ".json";
+  const std::string summary = std::string(ROBOT_ADAPTER_TEST_DIR) + "/" +
+                              probe.cfg.topic_namespace + "_last_line_" + backend + ".json";
   std::remove(summary.c_str());
-  auto margs = test::node_args(MIMIC_CLI_EXE, "fast", probe.cfg.domain_id, probe.cfg.topic_namespace,
-                               {"--set", "summary_json=" + summary, "--set", "robot=nao_v5", "--set",
-                                std::string("velocity_tolerance=") + (servo ? "0.15" : "0.01"), "--set",
-                                std::string("acceleration_tolerance=") + (servo ? "2.0" : "0.05")});
+  auto margs =
+      test::node_args(MIMIC_CLI_EXE, "fast", probe.cfg.domain_id, probe.cfg.topic_namespace,
+                      {"--set", "summary_json=" + summary, "--set", "robot=nao_v5", "--set",
+                       std::string("velocity_tolerance=") + (servo ? "0.15" : "0.01"), "--set",
+                       std::string("acceleration_tolerance=") + (servo ? "2.0" : "0.05")});
   margs.insert(margs.begin() + 1, "monitor");
   test::Process monitor(margs, {}, true);
-  test::Process sut(probe.args("fast", {"--set", "backend=" + backend, "--set", "camera_rate_hz=0", "--set",
-                                        "speech.output=off"}),
+  test::Process sut(probe.args("fast", {"--set", "backend=" + backend, "--set", "camera_rate_hz=0",
+                                        "--set", "speech.output=off"}),
                     {}, true);
-  ASSERT_TRUE(probe.wait_state([](const msg::JointState&) { return true; }, milliseconds(20000))) << sut.output();
+  ASSERT_TRUE(probe.wait_state([](const msg::JointState&) { return true; }, milliseconds(20000)))
+      << sut.output();
   ASSERT_TRUE(probe.enable()) << sut.output();
 
   const auto q0 = *profile.posture();
   std::vector<double> low = q0, high = q0;
   for (size_t i = 0; i < q0.size(); ++i) {
     const auto& j = profile.joints()[i];
-    const bool leg = j.name.find("Hip") != std::string::npos || j.name.find("Knee") != std::string::npos ||
+    const bool leg = j.name.find("Hip") != std::string::npos ||
+                     j.name.find("Knee") != std::string::npos ||
                      j.name.find("Ankle") != std::string::npos;
     if (leg) continue;
     low[i] = j.lower_rad + 0.1 * j.range();
@@ -275,8 +289,9 @@ TEST_P(LastLine, RawStepCommandsMoveTheRobotWithinItsVelocityAndAccelerationLimi
     probe.send(profile, (sent++ / 30) % 2 == 0 ? high : low, wall_now_ns());
   };
   // 3 s of steps the adapter applied (after its startup hold), seen in its own counters
-  auto h = probe.wait_health([](const msg::Health& x) { return counter(x, "commands_applied") >= 300; },
-                             milliseconds(60000), tick);
+  auto h =
+      probe.wait_health([](const msg::Health& x) { return counter(x, "commands_applied") >= 300; },
+                        milliseconds(60000), tick);
   ASSERT_TRUE(h.has_value()) << sut.output();
   EXPECT_GT(counter(*h, "acceleration_clips"), 0u);
   EXPECT_GT(counter(*h, "velocity_clips"), 0u);
@@ -294,14 +309,17 @@ TEST_P(LastLine, RawStepCommandsMoveTheRobotWithinItsVelocityAndAccelerationLimi
   EXPECT_EQ(v["state_velocity"].get<uint64_t>(), 0u) << fd.dump();
   EXPECT_EQ(v["state_acceleration"].get<uint64_t>(), 0u) << fd.dump();
   EXPECT_EQ(v["robot_state"].get<uint64_t>(), 0u) << v.dump();
-  EXPECT_GT(v["command_acceleration"].get<uint64_t>(), 0u) << "the commands themselves were raw steps";
+  EXPECT_GT(v["command_acceleration"].get<uint64_t>(), 0u)
+      << "the commands themselves were raw steps";
   EXPECT_GT(j["robot_motion_rad"]["HeadYaw"].get<double>(), 1.0) << "the robot followed the steps";
-  std::printf("%s: worst state velocity %.3f (%s), acceleration %.3f (%s) of the limits; HeadYaw moved %.2f rad\n",
-              backend.c_str(), fd["state_worst_velocity_ratio"].get<double>(),
-              fd["state_worst_velocity_joint"].get<std::string>().c_str(),
-              fd["state_worst_acceleration_ratio"].get<double>(),
-              fd["state_worst_acceleration_joint"].get<std::string>().c_str(),
-              j["robot_motion_rad"]["HeadYaw"].get<double>());
+  std::printf(
+      "%s: worst state velocity %.3f (%s), acceleration %.3f (%s) of the limits; HeadYaw moved "
+      "%.2f rad\n",
+      backend.c_str(), fd["state_worst_velocity_ratio"].get<double>(),
+      fd["state_worst_velocity_joint"].get<std::string>().c_str(),
+      fd["state_worst_acceleration_ratio"].get<double>(),
+      fd["state_worst_acceleration_joint"].get<std::string>().c_str(),
+      j["robot_motion_rad"]["HeadYaw"].get<double>());
   if (!HasFailure()) std::remove(summary.c_str());  // kept as evidence when the test fails
 }
 
@@ -312,10 +330,11 @@ INSTANTIATE_TEST_SUITE_P(Backends, LastLine, testing::Values("kinematic", "mujoc
 TEST(EStop, LatchesAndHoldsWithNoSafetyFilterUntilReset) {
   const auto profile = load("nao_v5");
   Probe probe;
-  test::Process sut(probe.args("fast", {"--set", "backend=mujoco", "--set", "camera_rate_hz=0", "--set",
-                                        "speech.output=off"}),
+  test::Process sut(probe.args("fast", {"--set", "backend=mujoco", "--set", "camera_rate_hz=0",
+                                        "--set", "speech.output=off"}),
                     {}, true);
-  ASSERT_TRUE(probe.wait_state([](const msg::JointState&) { return true; }, milliseconds(20000))) << sut.output();
+  ASSERT_TRUE(probe.wait_state([](const msg::JointState&) { return true; }, milliseconds(20000)))
+      << sut.output();
   ASSERT_TRUE(probe.enable()) << sut.output();
   const auto q0 = *profile.posture();
   const size_t yaw = *profile.index("HeadYaw");
@@ -329,8 +348,9 @@ TEST(EStop, LatchesAndHoldsWithNoSafetyFilterUntilReset) {
     next_send = mono_now_ns() + 10'000'000;
     probe.send(profile, target, wall_now_ns());
   };
-  ASSERT_TRUE(probe.wait_state([&](const msg::JointState& m) { return std::abs(m.positions()[yaw] - 0.8) < 0.03; },
-                               milliseconds(10000), tick));
+  ASSERT_TRUE(probe.wait_state(
+      [&](const msg::JointState& m) { return std::abs(m.positions()[yaw] - 0.8) < 0.03; },
+      milliseconds(10000), tick));
   ASSERT_TRUE(probe.estop->wait_for_readers(1, milliseconds(10000)));
   probe.send_estop(true, false);
   target = b;  // commands keep coming, toward the other side
@@ -341,11 +361,14 @@ TEST(EStop, LatchesAndHoldsWithNoSafetyFilterUntilReset) {
   EXPECT_NE(h->last_error().find("e-stop"), std::string::npos) << h->last_error();
   // The head was still moving when the e-stop came: the servo brakes from its speed (a few
   // hundredths of a rad), then holds. From then on 1 s of commands toward -0.8 changes nothing.
-  auto engaged = probe.wait_state([](const msg::JointState&) { return true; }, milliseconds(2000), tick);
+  auto engaged =
+      probe.wait_state([](const msg::JointState&) { return true; }, milliseconds(2000), tick);
   ASSERT_TRUE(engaged.has_value());
   const int64_t settle = mono_now_ns() + 300'000'000;
-  while (mono_now_ns() < settle) probe.wait_state([](const msg::JointState&) { return false; }, milliseconds(20), tick);
-  auto held = probe.wait_state([](const msg::JointState&) { return true; }, milliseconds(2000), tick);
+  while (mono_now_ns() < settle)
+    probe.wait_state([](const msg::JointState&) { return false; }, milliseconds(20), tick);
+  auto held =
+      probe.wait_state([](const msg::JointState&) { return true; }, milliseconds(2000), tick);
   ASSERT_TRUE(held.has_value());
   EXPECT_LT(max_abs_diff(held->positions(), engaged->positions()), 0.1) << "braking distance";
   double drift = 0;
@@ -364,26 +387,33 @@ TEST(EStop, LatchesAndHoldsWithNoSafetyFilterUntilReset) {
   }
   EXPECT_LT(drift, 0.002) << "moved while e-stopped: " << drifted;
   EXPECT_GT(std::abs(held->positions()[yaw] - (-0.8)), 1.0);
-  h = probe.wait_health([](const msg::Health& x) { return counter(x, "ignored_estop") > 50; }, milliseconds(3000), tick);
+  h = probe.wait_health([](const msg::Health& x) { return counter(x, "ignored_estop") > 50; },
+                        milliseconds(3000), tick);
   ASSERT_TRUE(h.has_value()) << "commands during e-stop are counted as ignored";
   // reset: still held (a reset does not restart, ISO 13850) ...
   probe.send_estop(false, true);
-  h = probe.wait_health([](const msg::Health& x) { return counter(x, "estop_latched") == 0; }, milliseconds(3000), tick);
+  h = probe.wait_health([](const msg::Health& x) { return counter(x, "estop_latched") == 0; },
+                        milliseconds(3000), tick);
   ASSERT_TRUE(h.has_value());
   EXPECT_EQ(counter(*h, "enabled"), 0u);
   const uint64_t disabled_before = counter(*h, "ignored_disabled");
-  h = probe.wait_health([&](const msg::Health& x) { return counter(x, "ignored_disabled") > disabled_before + 30; },
-                        milliseconds(3000), tick);
+  h = probe.wait_health(
+      [&](const msg::Health& x) { return counter(x, "ignored_disabled") > disabled_before + 30; },
+      milliseconds(3000), tick);
   ASSERT_TRUE(h.has_value()) << "commands after a reset are ignored until an enable";
-  auto still = probe.wait_state([](const msg::JointState&) { return true; }, milliseconds(2000), tick);
+  auto still =
+      probe.wait_state([](const msg::JointState&) { return true; }, milliseconds(2000), tick);
   ASSERT_TRUE(still.has_value());
-  EXPECT_LT(max_abs_diff(still->positions(), held->positions()), 0.002) << "moved after a reset without an enable";
+  EXPECT_LT(max_abs_diff(still->positions(), held->positions()), 0.002)
+      << "moved after a reset without an enable";
   // ... and follows after an enable
   ASSERT_TRUE(probe.enable(tick));
-  auto s = probe.wait_state([&](const msg::JointState& m) { return std::abs(m.positions()[yaw] + 0.8) < 0.03; },
-                            milliseconds(10000), tick);
+  auto s = probe.wait_state(
+      [&](const msg::JointState& m) { return std::abs(m.positions()[yaw] + 0.8) < 0.03; },
+      milliseconds(10000), tick);
   ASSERT_TRUE(s.has_value()) << "did not follow after the reset and the enable";
-  h = probe.wait_health([](const msg::Health& x) { return counter(x, "estop_latched") == 0; }, milliseconds(3000), tick);
+  h = probe.wait_health([](const msg::Health& x) { return counter(x, "estop_latched") == 0; },
+                        milliseconds(3000), tick);
   ASSERT_TRUE(h.has_value());
   EXPECT_EQ(h->status(), msg::STATUS_OK) << h->last_error();
   EXPECT_EQ(counter(*h, "estop_resets"), 1u);
@@ -397,8 +427,10 @@ TEST(EStop, LatchesAndHoldsWithNoSafetyFilterUntilReset) {
 TEST(EStop, EngageAndResetFromTwoWritersWithinOneCycleAreBothSeenInOrder) {
   Probe probe;
   auto other = probe.participant->writer<msg::EStop>("safety/estop", dds::Qos::event_latched());
-  test::Process sut(probe.args("fast", {"--set", "backend=kinematic", "--set", "speech.output=off"}), {}, true);
-  ASSERT_TRUE(probe.wait_state([](const msg::JointState&) { return true; }, milliseconds(20000))) << sut.output();
+  test::Process sut(
+      probe.args("fast", {"--set", "backend=kinematic", "--set", "speech.output=off"}), {}, true);
+  ASSERT_TRUE(probe.wait_state([](const msg::JointState&) { return true; }, milliseconds(20000)))
+      << sut.output();
   ASSERT_TRUE(probe.estop->wait_for_readers(1, milliseconds(10000)));
   ASSERT_TRUE(other->wait_for_readers(1, milliseconds(10000)));
   auto from_other = [&](bool engage) {
@@ -419,17 +451,22 @@ TEST(EStop, EngageAndResetFromTwoWritersWithinOneCycleAreBothSeenInOrder) {
                  counter(x, "estop_resets") == static_cast<uint64_t>(i + 1);
         },
         milliseconds(5000));
-    ASSERT_TRUE(h.has_value()) << "pair " << i << ": the engage or the reset was lost\n" << sut.output();
+    ASSERT_TRUE(h.has_value()) << "pair " << i << ": the engage or the reset was lost\n"
+                               << sut.output();
     EXPECT_EQ(counter(*h, "estop_latched"), 0u) << "pair " << i << ": seen out of order";
   }
-  probe.send_estop(false, true);  // a reset (nothing to clear), and at once an engage from another writer: latched
+  probe.send_estop(
+      false,
+      true);  // a reset (nothing to clear), and at once an engage from another writer: latched
   from_other(true);
-  auto h = probe.wait_health([&](const msg::Health& x) { return counter(x, "estops") == kPairs + 1; },
-                             milliseconds(5000));
+  auto h = probe.wait_health(
+      [&](const msg::Health& x) { return counter(x, "estops") == kPairs + 1; }, milliseconds(5000));
   ASSERT_TRUE(h.has_value()) << sut.output();
   EXPECT_EQ(counter(*h, "estop_latched"), 1u);
-  EXPECT_EQ(counter(*h, "estop_resets"), static_cast<uint64_t>(kPairs)) << "only resets that cleared a latch count";
-  EXPECT_TRUE(sut.wait_for_line("E-STOP engage from 'second_writer'", milliseconds(2000))) << "logged with its source";
+  EXPECT_EQ(counter(*h, "estop_resets"), static_cast<uint64_t>(kPairs))
+      << "only resets that cleared a latch count";
+  EXPECT_TRUE(sut.wait_for_line("E-STOP engage from 'second_writer'", milliseconds(2000)))
+      << "logged with its source";
   expect_clean_sigterm(sut);
 }
 
@@ -437,8 +474,8 @@ TEST(EStop, AnAdapterStartedAfterTheEStopObeysTheLatchedMessage) {
   const auto profile = load("head_2dof");
   Probe probe;
   probe.send_estop(true, false);  // transient local: kept for late joiners
-  test::Process sut(probe.args("fast", {"--set", "backend=kinematic", "--set", "robot=head_2dof", "--set",
-                                        "speech.output=off"}),
+  test::Process sut(probe.args("fast", {"--set", "backend=kinematic", "--set", "robot=head_2dof",
+                                        "--set", "speech.output=off"}),
                     {}, true);
   int64_t next_send = 0;
   auto tick = [&] {
@@ -461,30 +498,36 @@ TEST(EStop, AnAdapterStartedAfterTheEStopObeysTheLatchedMessage) {
 TEST(LostSource, KilledCommandWriterProcessMakesTheAdapterHoldAndReportIt) {
   const auto profile = load("nao_v5");
   Probe probe;
-  test::Process sut(probe.args("fast", {"--set", "backend=mujoco", "--set", "camera_rate_hz=0", "--set",
-                                        "speech.output=off", "--set", "command_timeout_s=0.2"}),
-                    {}, true);
-  ASSERT_TRUE(probe.wait_state([](const msg::JointState&) { return true; }, milliseconds(20000))) << sut.output();
+  test::Process sut(
+      probe.args("fast", {"--set", "backend=mujoco", "--set", "camera_rate_hz=0", "--set",
+                          "speech.output=off", "--set", "command_timeout_s=0.2"}),
+      {}, true);
+  ASSERT_TRUE(probe.wait_state([](const msg::JointState&) { return true; }, milliseconds(20000)))
+      << sut.output();
   ASSERT_TRUE(probe.enable()) << sut.output();
   // the writer is its own process (on the other DDS vendor), like a safety filter would be
-  test::Process writer({COMMAND_WRITER_EXE, "cyclone", std::to_string(probe.cfg.domain_id), probe.cfg.topic_namespace,
-                        "nao_v5", "HeadYaw", "1.0", "100"},
+  test::Process writer({COMMAND_WRITER_EXE, "cyclone", std::to_string(probe.cfg.domain_id),
+                        probe.cfg.topic_namespace, "nao_v5", "HeadYaw", "1.0", "100"},
                        {}, true);
   ASSERT_TRUE(writer.wait_for_line("writer ready", milliseconds(20000))) << writer.output();
   const size_t yaw = *profile.index("HeadYaw");
-  ASSERT_TRUE(probe.wait_state([&](const msg::JointState& m) { return std::abs(m.positions()[yaw]) > 0.3; },
-                               milliseconds(10000)))
-      << "the adapter did not follow the writer\n" << sut.output();
-  auto ok = probe.wait_health([](const msg::Health& x) { return counter(x, "commands_applied") > 10; },
-                              milliseconds(5000));
+  ASSERT_TRUE(
+      probe.wait_state([&](const msg::JointState& m) { return std::abs(m.positions()[yaw]) > 0.3; },
+                       milliseconds(10000)))
+      << "the adapter did not follow the writer\n"
+      << sut.output();
+  auto ok = probe.wait_health(
+      [](const msg::Health& x) { return counter(x, "commands_applied") > 10; }, milliseconds(5000));
   ASSERT_TRUE(ok.has_value());
   EXPECT_EQ(ok->status(), msg::STATUS_OK) << ok->last_error();
 
   writer.signal(SIGKILL);
   ASSERT_TRUE(writer.wait(milliseconds(5000)).has_value());
   const int64_t killed = mono_now_ns();
-  auto h = probe.wait_health([](const msg::Health& x) { return x.status() == msg::STATUS_STALE; }, milliseconds(2000));
-  ASSERT_TRUE(h.has_value()) << "no STALE status within 2 s of killing the command source\n" << sut.output();
+  auto h = probe.wait_health([](const msg::Health& x) { return x.status() == msg::STATUS_STALE; },
+                             milliseconds(2000));
+  ASSERT_TRUE(h.has_value()) << "no STALE status within 2 s of killing the command source\n"
+                             << sut.output();
   RecordProperty("stale_after_kill_ms", std::to_string((mono_now_ns() - killed) / 1'000'000));
   EXPECT_NE(h->last_error().find("command source lost"), std::string::npos) << h->last_error();
   EXPECT_EQ(counter(*h, "source_lost"), 1u);
@@ -519,7 +562,9 @@ TEST(LostSource, KilledCommandWriterProcessMakesTheAdapterHoldAndReportIt) {
       [&](const msg::JointState& m) {
         const int64_t now = mono_now_ns();
         // samples are 10 ms apart at the source; measured here with the probe's jitter
-        worst_speed = std::max(worst_speed, std::abs(m.positions()[yaw] - prev) / std::max(0.01, static_cast<double>(now - prev_ns) / 1e9));
+        worst_speed =
+            std::max(worst_speed, std::abs(m.positions()[yaw] - prev) /
+                                      std::max(0.01, static_cast<double>(now - prev_ns) / 1e9));
         prev = m.positions()[yaw];
         prev_ns = now;
         return std::abs(m.positions()[yaw]) < 0.02;
@@ -527,7 +572,8 @@ TEST(LostSource, KilledCommandWriterProcessMakesTheAdapterHoldAndReportIt) {
       milliseconds(10000), tick);
   ASSERT_TRUE(back.has_value());
   EXPECT_LT(worst_speed, 1.5 * vmax) << "jumped on recovery";
-  h = probe.wait_health([](const msg::Health& x) { return x.status() == msg::STATUS_OK; }, milliseconds(3000), tick);
+  h = probe.wait_health([](const msg::Health& x) { return x.status() == msg::STATUS_OK; },
+                        milliseconds(3000), tick);
   ASSERT_TRUE(h.has_value());
   expect_clean_sigterm(sut);
 }
@@ -538,8 +584,8 @@ TEST(Speech, SpeechBecomesAWavFileWhenThereIsNoAudioDevice) {
   Probe probe;
   const fs::path dir = fs::temp_directory_path() / ("mimic_ra_speech_" + std::to_string(getpid()));
   fs::remove_all(dir);
-  test::Process sut(probe.args("fast", {"--set", "backend=kinematic", "--set", "speech.output=wav", "--set",
-                                        "speech_dir=" + dir.string()}),
+  test::Process sut(probe.args("fast", {"--set", "backend=kinematic", "--set", "speech.output=wav",
+                                        "--set", "speech_dir=" + dir.string()}),
                     {}, true);
   ASSERT_TRUE(probe.speech->wait_for_readers(1, milliseconds(20000))) << sut.output();
   msg::Speech m;
@@ -553,13 +599,17 @@ TEST(Speech, SpeechBecomesAWavFileWhenThereIsNoAudioDevice) {
     next_send = mono_now_ns() + 1'000'000'000;
     probe.speech->write(m);
   };
-  auto h = probe.wait_health([](const msg::Health& x) { return counter(x, "speech_requests") >= 1; },
-                             milliseconds(20000), tick);
+  auto h =
+      probe.wait_health([](const msg::Health& x) { return counter(x, "speech_requests") >= 1; },
+                        milliseconds(20000), tick);
   ASSERT_TRUE(h.has_value()) << sut.output();
   const uint64_t requests = counter(*h, "speech_requests");
-  h = probe.wait_health([&](const msg::Health& x) {
-    return counter(x, "speech_files") >= 1 && counter(x, "speech_files") + counter(x, "speech_dropped") >= requests;
-  }, milliseconds(30000));
+  h = probe.wait_health(
+      [&](const msg::Health& x) {
+        return counter(x, "speech_files") >= 1 &&
+               counter(x, "speech_files") + counter(x, "speech_dropped") >= requests;
+      },
+      milliseconds(30000));
   ASSERT_TRUE(h.has_value()) << "a wav file per request\n" << sut.output();
   EXPECT_EQ(counter(*h, "speech_errors"), 0u);
   size_t files = 0;
@@ -579,13 +629,13 @@ TEST(Speech, SpeechBecomesAWavFileWhenThereIsNoAudioDevice) {
 TEST(Camera, HeadCameraFramesArePublishedOnRobotCamera) {
   Probe probe;
   auto images = probe.participant->reader<msg::ColorImage>("robot/camera", dds::Qos::video());
-  test::Process sut(probe.args("fast", {"--set", "backend=mujoco", "--set", "robot=head_2dof", "--set",
-                                        "camera_rate_hz=10", "--set", "camera.width=160", "--set",
-                                        "camera.height=120", "--set", "camera.encoding=bgr8", "--set",
-                                        "speech.output=off"}),
+  test::Process sut(probe.args("fast", {"--set", "backend=mujoco", "--set", "robot=head_2dof",
+                                        "--set", "camera_rate_hz=10", "--set", "camera.width=160",
+                                        "--set", "camera.height=120", "--set",
+                                        "camera.encoding=bgr8", "--set", "speech.output=off"}),
                     {}, true);
-  auto h = probe.wait_health([](const msg::Health& x) { return x.state() == msg::LIFECYCLE_ACTIVE; },
-                             milliseconds(20000));
+  auto h = probe.wait_health(
+      [](const msg::Health& x) { return x.state() == msg::LIFECYCLE_ACTIVE; }, milliseconds(20000));
   ASSERT_TRUE(h.has_value()) << sut.output();
   if (h->last_error().find("no camera") != std::string::npos) {
     GTEST_SKIP() << "the adapter runs without a camera here: " << h->last_error();
@@ -606,7 +656,8 @@ TEST(Camera, HeadCameraFramesArePublishedOnRobotCamera) {
   EXPECT_EQ(img->intrinsics().width(), 160u);
   EXPECT_NEAR(img->intrinsics().fx(), 80.0 / std::tan(35.0 * M_PI / 180.0), 0.5);
   EXPECT_DOUBLE_EQ(img->intrinsics().cx(), 80.0);
-  h = probe.wait_health([](const msg::Health& x) { return counter(x, "camera_frames") >= 5; }, milliseconds(5000));
+  h = probe.wait_health([](const msg::Health& x) { return counter(x, "camera_frames") >= 5; },
+                        milliseconds(5000));
   ASSERT_TRUE(h.has_value());
   EXPECT_EQ(counter(*h, "camera_running"), 1u);
   EXPECT_EQ(h->status(), msg::STATUS_OK) << h->last_error();
@@ -617,15 +668,18 @@ TEST(Camera, NoGlContextMeansAWarningAndStatusDegradedNeverACrash) {
   // A library path where "libOSMesa" is not a library: the context cannot be made.
   const fs::path fake = fs::temp_directory_path() / ("mimic_ra_nogl_" + std::to_string(getpid()));
   fs::create_directories(fake);
-  for (const char* n : {"libOSMesa.so.8", "libOSMesa.so"}) std::ofstream(fake / n) << "not a library";
+  for (const char* n : {"libOSMesa.so.8", "libOSMesa.so"})
+    std::ofstream(fake / n) << "not a library";
   Probe probe;
   auto images = probe.participant->reader<msg::ColorImage>("robot/camera", dds::Qos::video());
-  test::Process sut(probe.args("fast", {"--set", "backend=mujoco", "--set", "robot=head_2dof", "--set",
-                                        "camera.gl=osmesa", "--set", "speech.output=off"}),
+  test::Process sut(probe.args("fast", {"--set", "backend=mujoco", "--set", "robot=head_2dof",
+                                        "--set", "camera.gl=osmesa", "--set", "speech.output=off"}),
                     {"LD_LIBRARY_PATH=" + fake.string()}, true);
-  auto h = probe.wait_health([](const msg::Health& x) { return x.state() == msg::LIFECYCLE_ACTIVE &&
-                                                               x.status() == msg::STATUS_DEGRADED; },
-                             milliseconds(20000));
+  auto h = probe.wait_health(
+      [](const msg::Health& x) {
+        return x.state() == msg::LIFECYCLE_ACTIVE && x.status() == msg::STATUS_DEGRADED;
+      },
+      milliseconds(20000));
   ASSERT_TRUE(h.has_value()) << sut.output();
   EXPECT_NE(h->last_error().find("no camera"), std::string::npos) << h->last_error();
   EXPECT_NE(h->last_error().find("OSMesa"), std::string::npos) << h->last_error();
@@ -639,8 +693,9 @@ TEST(Camera, NoGlContextMeansAWarningAndStatusDegradedNeverACrash) {
     next_send = mono_now_ns() + 10'000'000;
     probe.send(profile, {0.3, 0.1}, wall_now_ns());
   };
-  ASSERT_TRUE(probe.wait_state([](const msg::JointState& m) { return std::abs(m.positions()[0] - 0.3) < 0.02; },
-                               milliseconds(10000), tick));
+  ASSERT_TRUE(probe.wait_state(
+      [](const msg::JointState& m) { return std::abs(m.positions()[0] - 0.3) < 0.02; },
+      milliseconds(10000), tick));
   EXPECT_FALSE(images->take_latest().has_value());
   expect_clean_sigterm(sut);
   fs::remove_all(fake);
@@ -651,8 +706,10 @@ TEST(Camera, NoGlContextMeansAWarningAndStatusDegradedNeverACrash) {
 TEST(BadInput, WrongRobotNaNWrongNamesAndLateCommandsAreRejectedAndTheRobotHolds) {
   const auto profile = load("nao_v5");
   Probe probe;
-  test::Process sut(probe.args("fast", {"--set", "backend=kinematic", "--set", "speech.output=off"}), {}, true);
-  ASSERT_TRUE(probe.wait_state([](const msg::JointState&) { return true; }, milliseconds(20000))) << sut.output();
+  test::Process sut(
+      probe.args("fast", {"--set", "backend=kinematic", "--set", "speech.output=off"}), {}, true);
+  ASSERT_TRUE(probe.wait_state([](const msg::JointState&) { return true; }, milliseconds(20000)))
+      << sut.output();
   ASSERT_TRUE(probe.enable()) << sut.output();
   const auto q0 = *profile.posture();
   int64_t next_send = 0;
@@ -685,7 +742,8 @@ TEST(BadInput, WrongRobotNaNWrongNamesAndLateCommandsAreRejectedAndTheRobotHolds
   auto h = probe.wait_health(
       [](const msg::Health& x) {
         return counter(x, "rejected_robot") > 5 && counter(x, "rejected_nonfinite") > 5 &&
-               counter(x, "rejected_names") > 5 && counter(x, "rejected_size") > 5 && counter(x, "rejected_late") > 10;
+               counter(x, "rejected_names") > 5 && counter(x, "rejected_size") > 5 &&
+               counter(x, "rejected_late") > 10;
       },
       milliseconds(10000), tick);
   ASSERT_TRUE(h.has_value()) << sut.output();
@@ -694,14 +752,16 @@ TEST(BadInput, WrongRobotNaNWrongNamesAndLateCommandsAreRejectedAndTheRobotHolds
   ASSERT_TRUE(s.has_value());
   EXPECT_LT(max_abs_diff(s->positions(), q0), 1e-9) << "moved on rejected commands";
   for (double v : s->positions()) EXPECT_TRUE(std::isfinite(v));
-  EXPECT_TRUE(sut.wait_for_line("joint_command ignored", milliseconds(2000))) << "a (rate-limited) log line says why";
+  EXPECT_TRUE(sut.wait_for_line("joint_command ignored", milliseconds(2000)))
+      << "a (rate-limited) log line says why";
   expect_clean_sigterm(sut);
 }
 
 TEST(Posture, HonouredWhenIdleRefusedWhileCommandsFlow) {
   const auto profile = load("nao_v5");
   Probe probe;
-  test::Process sut(probe.args("fast", {"--set", "backend=kinematic", "--set", "speech.output=off"}), {}, true);
+  test::Process sut(
+      probe.args("fast", {"--set", "backend=kinematic", "--set", "speech.output=off"}), {}, true);
   ASSERT_TRUE(probe.posture->wait_for_readers(1, milliseconds(20000))) << sut.output();
   ASSERT_TRUE(probe.enable()) << sut.output();
   msg::PostureRequest p;
@@ -716,12 +776,14 @@ TEST(Posture, HonouredWhenIdleRefusedWhileCommandsFlow) {
     next_request = mono_now_ns() + 1'000'000'000;
     probe.posture->write(p);
   };
-  auto honoured = probe.wait_health([](const msg::Health& x) { return counter(x, "postures") >= 1; },
-                                    milliseconds(20000), request);
+  auto honoured =
+      probe.wait_health([](const msg::Health& x) { return counter(x, "postures") >= 1; },
+                        milliseconds(20000), request);
   ASSERT_TRUE(honoured.has_value()) << sut.output();
   const auto crouch = *profile.posture("crouch");
-  ASSERT_TRUE(probe.wait_state([&](const msg::JointState& m) { return max_abs_diff(m.positions(), crouch) < 1e-3; },
-                               milliseconds(10000)))
+  ASSERT_TRUE(probe.wait_state(
+      [&](const msg::JointState& m) { return max_abs_diff(m.positions(), crouch) < 1e-3; },
+      milliseconds(10000)))
       << sut.output();
   auto idle = probe.wait_health([](const msg::Health&) { return true; }, milliseconds(3000));
   ASSERT_TRUE(idle.has_value());
@@ -734,12 +796,14 @@ TEST(Posture, HonouredWhenIdleRefusedWhileCommandsFlow) {
     next_send = mono_now_ns() + 10'000'000;
     probe.send(profile, crouch, wall_now_ns());
   };
-  ASSERT_TRUE(probe.wait_health([](const msg::Health& x) { return counter(x, "commands_applied") > 5; },
-                                milliseconds(5000), tick));
+  ASSERT_TRUE(
+      probe.wait_health([](const msg::Health& x) { return counter(x, "commands_applied") > 5; },
+                        milliseconds(5000), tick));
   p.posture("sit");
   probe.posture->write(p);
-  auto h = probe.wait_health([](const msg::Health& x) { return counter(x, "postures_refused") == 1; },
-                             milliseconds(5000), tick);
+  auto h =
+      probe.wait_health([](const msg::Health& x) { return counter(x, "postures_refused") == 1; },
+                        milliseconds(5000), tick);
   ASSERT_TRUE(h.has_value());
   EXPECT_EQ(counter(*h, "postures"), postures);
   expect_clean_sigterm(sut);
@@ -747,8 +811,10 @@ TEST(Posture, HonouredWhenIdleRefusedWhileCommandsFlow) {
 
 TEST(Walk, WalkCommandMovesTheBaseAndStopsWhenCommandsStop) {
   Probe probe;
-  test::Process sut(probe.args("fast", {"--set", "backend=kinematic", "--set", "speech.output=off"}), {}, true);
-  ASSERT_TRUE(probe.wait_state([](const msg::JointState&) { return true; }, milliseconds(20000))) << sut.output();
+  test::Process sut(
+      probe.args("fast", {"--set", "backend=kinematic", "--set", "speech.output=off"}), {}, true);
+  ASSERT_TRUE(probe.wait_state([](const msg::JointState&) { return true; }, milliseconds(20000)))
+      << sut.output();
   ASSERT_TRUE(probe.enable()) << sut.output();
   int64_t next_send = 0;
   auto tick = [&] {
@@ -759,10 +825,12 @@ TEST(Walk, WalkCommandMovesTheBaseAndStopsWhenCommandsStop) {
     w.forward_mps(0.2);
     probe.walk->write(w);
   };
-  auto h = probe.wait_health([](const msg::Health& x) { return counter(x, "base_distance_mm") >= 100; },
-                             milliseconds(10000), tick);
+  auto h =
+      probe.wait_health([](const msg::Health& x) { return counter(x, "base_distance_mm") >= 100; },
+                        milliseconds(10000), tick);
   ASSERT_TRUE(h.has_value()) << sut.output();
-  h = probe.wait_health([](const msg::Health& x) { return counter(x, "walk_timeouts") == 1; }, milliseconds(3000));
+  h = probe.wait_health([](const msg::Health& x) { return counter(x, "walk_timeouts") == 1; },
+                        milliseconds(3000));
   ASSERT_TRUE(h.has_value()) << "the base stops when walk commands stop";
   const uint64_t stopped_at = counter(*h, "base_distance_mm");
   std::this_thread::sleep_for(milliseconds(500));
@@ -775,7 +843,8 @@ TEST(Walk, WalkCommandMovesTheBaseAndStopsWhenCommandsStop) {
 // ---- configuration ----
 
 TEST(Config, BadValuesExitWithCode2) {
-  for (const char* bad : {"robot=atlas", "backend=gazebo", "rate_hz=0", "camera.gl=vulkan", "command_timeout_s=-1"}) {
+  for (const char* bad :
+       {"robot=atlas", "backend=gazebo", "rate_hz=0", "camera.gl=vulkan", "command_timeout_s=-1"}) {
     test::Process p({ROBOT_ADAPTER_EXE, "--set", bad}, {}, true);
     const auto code = p.wait(milliseconds(10000));
     ASSERT_TRUE(code.has_value()) << bad;

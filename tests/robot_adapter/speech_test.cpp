@@ -15,7 +15,8 @@ namespace {
 namespace fs = std::filesystem;
 
 fs::path temp_dir(const std::string& tag) {
-  const fs::path d = fs::temp_directory_path() / ("mimic_speech_test_" + std::to_string(getpid()) + "_" + tag);
+  const fs::path d =
+      fs::temp_directory_path() / ("mimic_speech_test_" + std::to_string(getpid()) + "_" + tag);
   fs::remove_all(d);
   return d;
 }
@@ -26,7 +27,8 @@ std::string read_all(const fs::path& p) {
 }
 
 uint32_t u32(const std::string& s, size_t at) {
-  return static_cast<uint32_t>(static_cast<uint8_t>(s[at])) | static_cast<uint32_t>(static_cast<uint8_t>(s[at + 1])) << 8 |
+  return static_cast<uint32_t>(static_cast<uint8_t>(s[at])) |
+         static_cast<uint32_t>(static_cast<uint8_t>(s[at + 1])) << 8 |
          static_cast<uint32_t>(static_cast<uint8_t>(s[at + 2])) << 16 |
          static_cast<uint32_t>(static_cast<uint8_t>(s[at + 3])) << 24;
 }
@@ -60,7 +62,8 @@ TEST(Speech, WritesOneWavFilePerRequestNamedBySequence) {
     // not silence
     int peak = 0;
     for (size_t i = 44; i + 1 < b.size(); i += 2) {
-      const int v = static_cast<int16_t>(static_cast<uint8_t>(b[i]) | static_cast<uint8_t>(b[i + 1]) << 8);
+      const int v =
+          static_cast<int16_t>(static_cast<uint8_t>(b[i]) | static_cast<uint8_t>(b[i + 1]) << 8);
       peak = std::max(peak, std::abs(v));
     }
     EXPECT_GT(peak, 1000);
@@ -77,7 +80,8 @@ TEST(Speech, AFullQueueDropsRequestsAndNeverBlocks) {
   o.queue_size = 2;
   SpeechEngine e(o);
   int accepted = 0;
-  for (int i = 0; i < 50; ++i) accepted += e.say("This is a rather long sentence to keep the engine busy.", "", 0, i) ? 1 : 0;
+  for (int i = 0; i < 50; ++i)
+    accepted += e.say("This is a rather long sentence to keep the engine busy.", "", 0, i) ? 1 : 0;
   EXPECT_LE(accepted, 4);
   EXPECT_GE(e.stats().dropped, 46u);
   EXPECT_FALSE(e.say("", "", 0, 99)) << "empty text";

@@ -43,14 +43,15 @@ TEST(RobotProfileTest, NaoArmChainHasTheUrdfLinkLengths) {
   std::vector<KDL::Vector> joint_origins;
   for (size_t s = 0; s < arm->kdl.getNrOfSegments(); ++s) {
     if (arm->kdl.getSegment(static_cast<unsigned>(s)).getJoint().getType() != KDL::Joint::Fixed) {
-      joint_origins.push_back((s == 0 ? KDL::Frame::Identity() : frames[s - 1]) *
-                              arm->kdl.getSegment(static_cast<unsigned>(s)).getJoint().JointOrigin());
+      joint_origins.push_back(
+          (s == 0 ? KDL::Frame::Identity() : frames[s - 1]) *
+          arm->kdl.getSegment(static_cast<unsigned>(s)).getJoint().JointOrigin());
     }
   }
   ASSERT_EQ(joint_origins.size(), 5u);
   // at zero angles the arm points forward (+x): upper arm and forearm lengths are x offsets
-  EXPECT_NEAR((joint_origins[2] - joint_origins[1]).x(), 0.105, 1e-9);      // shoulder -> elbow
-  EXPECT_NEAR((joint_origins[4] - joint_origins[3]).x(), 0.05595, 1e-9);    // elbow -> wrist
+  EXPECT_NEAR((joint_origins[2] - joint_origins[1]).x(), 0.105, 1e-9);    // shoulder -> elbow
+  EXPECT_NEAR((joint_origins[4] - joint_origins[3]).x(), 0.05595, 1e-9);  // elbow -> wrist
 }
 
 TEST(RobotProfileTest, ShippedPosturesAreWithinLimits) {
@@ -58,7 +59,8 @@ TEST(RobotProfileTest, ShippedPosturesAreWithinLimits) {
     auto sut = RobotProfile::load_by_id(id);
     ASSERT_TRUE(sut) << id << ": " << sut.error().message;
     EXPECT_FALSE(sut->postures().empty()) << id;
-    for (const auto& [name, q] : sut->postures()) EXPECT_TRUE(sut->within_limits(q)) << id << "/" << name;
+    for (const auto& [name, q] : sut->postures())
+      EXPECT_TRUE(sut->within_limits(q)) << id << "/" << name;
     EXPECT_TRUE(sut->posture());  // the neutral one
   }
 }
@@ -80,19 +82,25 @@ TEST(RobotProfileTest, BimanualArmsAreSixDofChains) {
 
 std::string write_profile(const std::string& name, const std::string& body) {
   const std::string path = testing::TempDir() + "/" + name + ".yaml";
-  std::ofstream(path) << "id: broken\nurdf: " << PROJECT_ROBOTS_DIR << "/head_2dof/head_2dof.urdf\n"
-                      << "base_link: base\njoints: [HeadYaw, HeadPitch]\nacceleration_limit_radps2: 5\n" << body;
+  std::ofstream(path)
+      << "id: broken\nurdf: " << PROJECT_ROBOTS_DIR << "/head_2dof/head_2dof.urdf\n"
+      << "base_link: base\njoints: [HeadYaw, HeadPitch]\nacceleration_limit_radps2: 5\n"
+      << body;
   return path;
 }
 
 TEST(RobotProfileTest, BadProfilesAreErrorsThatSayWhat) {
   auto unknown = RobotProfile::load(write_profile("unknown_key", "speed: 3\n"));
   ASSERT_FALSE(unknown);
-  EXPECT_NE(unknown.error().message.find("unknown key 'speed'"), std::string::npos) << unknown.error().message;
-  auto bad_joint = RobotProfile::load(write_profile("bad_posture", "postures: {up: {HeadPitch: 1.0}}\n"));
+  EXPECT_NE(unknown.error().message.find("unknown key 'speed'"), std::string::npos)
+      << unknown.error().message;
+  auto bad_joint =
+      RobotProfile::load(write_profile("bad_posture", "postures: {up: {HeadPitch: 1.0}}\n"));
   ASSERT_FALSE(bad_joint);
-  EXPECT_NE(bad_joint.error().message.find("postures.up.HeadPitch"), std::string::npos) << bad_joint.error().message;
-  auto no_chain = RobotProfile::load(write_profile("bad_chain", "chains: {arm: {base: base, tip: hand}}\n"));
+  EXPECT_NE(bad_joint.error().message.find("postures.up.HeadPitch"), std::string::npos)
+      << bad_joint.error().message;
+  auto no_chain =
+      RobotProfile::load(write_profile("bad_chain", "chains: {arm: {base: base, tip: hand}}\n"));
   ASSERT_FALSE(no_chain);
   EXPECT_NE(no_chain.error().message.find("no chain"), std::string::npos);
   EXPECT_FALSE(RobotProfile::load_by_id("no_such_robot"));
@@ -102,18 +110,22 @@ TEST(RobotProfileTest, BadProfilesAreErrorsThatSayWhat) {
 // each is an error that names its key.
 TEST(RobotProfileTest, AccelerationLimitsThatAreNotFiniteAndPositiveAreErrorsNamingTheKey) {
   for (const std::string v : {".inf", "-.inf", ".nan", "0", "-3"}) {
-    auto per_joint = RobotProfile::load(write_profile("acc_joint", "acceleration_limits: {HeadPitch: " + v + "}\n"));
+    auto per_joint = RobotProfile::load(
+        write_profile("acc_joint", "acceleration_limits: {HeadPitch: " + v + "}\n"));
     ASSERT_FALSE(per_joint) << v;
     EXPECT_NE(per_joint.error().message.find("acceleration_limits.HeadPitch"), std::string::npos)
         << v << ": " << per_joint.error().message;
   }
   const std::string path = testing::TempDir() + "/acc_default.yaml";
-  std::ofstream(path) << "id: broken\nurdf: " << PROJECT_ROBOTS_DIR << "/head_2dof/head_2dof.urdf\n"
-                      << "base_link: base\njoints: [HeadYaw, HeadPitch]\nacceleration_limit_radps2: .inf\n";
+  std::ofstream(path)
+      << "id: broken\nurdf: " << PROJECT_ROBOTS_DIR << "/head_2dof/head_2dof.urdf\n"
+      << "base_link: base\njoints: [HeadYaw, HeadPitch]\nacceleration_limit_radps2: .inf\n";
   auto global = RobotProfile::load(path);
   ASSERT_FALSE(global);
-  EXPECT_NE(global.error().message.find("acceleration_limit_radps2"), std::string::npos) << global.error().message;
-  auto fine = RobotProfile::load(write_profile("acc_ok", "acceleration_limits: {HeadPitch: 7.5}\n"));
+  EXPECT_NE(global.error().message.find("acceleration_limit_radps2"), std::string::npos)
+      << global.error().message;
+  auto fine =
+      RobotProfile::load(write_profile("acc_ok", "acceleration_limits: {HeadPitch: 7.5}\n"));
   ASSERT_TRUE(fine) << fine.error().message;
   EXPECT_DOUBLE_EQ(fine->joints()[*fine->index("HeadPitch")].acceleration_radps2, 7.5);
 }

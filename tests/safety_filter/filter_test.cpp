@@ -16,9 +16,9 @@
 namespace mimic::safety_filter {
 namespace {
 
+using test::estop_msg;
 using test::kMs;
 using test::Sim;
-using test::estop_msg;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
@@ -29,7 +29,8 @@ TEST(MovingAverageTest, WindowFromTheCutoffFormulaIsThreeAt30HzAnd5Hz) {
   EXPECT_EQ(moving_average_window(5, 30), 3);
   EXPECT_EQ(moving_average_window(5, 120), 11);
   EXPECT_EQ(moving_average_window(5, 60), 5);
-  EXPECT_EQ(moving_average_window(100, 30), 1) << "a cut-off above the rate leaves the signal alone";
+  EXPECT_EQ(moving_average_window(100, 30), 1)
+      << "a cut-off above the rate leaves the signal alone";
 }
 
 TEST(MovingAverageTest, AveragesTheLastNSamplesPerChannelAndStartsAtTheFirst) {
@@ -57,7 +58,8 @@ TEST(LimiterTest, AFeasibleTrajectoryPassesUnchanged) {
     in.v_des = 1.0 * std::cos(2 * t);
     in.q_meas = s.q;
     const uint8_t f = limit_step(l, in, s);
-    // the first steps ask for an instant 1 rad/s (v_des from rest): they are shaped, then it follows
+    // the first steps ask for an instant 1 rad/s (v_des from rest): they are shaped, then it
+    // follows
     if (k > 10) {
       EXPECT_NEAR(s.q, in.p_des, 1e-6) << k;
       EXPECT_EQ(f & (kLimitPosition | kLimitVelocity), 0) << k;
@@ -191,8 +193,8 @@ TEST(SafetyFilterTest, ActivationBlendsFromTheMeasuredStateWithoutAJump) {
   sim.start();
   const size_t hy = sim.index("HeadYaw"), lsp = sim.index("LShoulderPitch");
   auto target = sim.robot.q;
-  target[hy] = 1.2;   // far from the start (0)
-  target[lsp] = -0.5; // start 1.4
+  target[hy] = 1.2;    // far from the start (0)
+  target[lsp] = -0.5;  // start 1.4
   std::vector<double> first;
   for (int k = 0; k < 150; ++k) {  // 30 Hz targets for 5 s
     sim.target_and_command(target);
@@ -234,7 +236,8 @@ TEST(SafetyFilterTest, RefusesTargetsForAnotherRobotUnknownJointsBadSizesAndNonF
   static const std::vector<double> none;
   const auto& n = sim.names;
   std::vector<double> q = sim.robot.q;
-  EXPECT_EQ(sim.sut->on_target({"head_2dof", n, q, none, 1.0, 1, 1}, sim.now), Verdict::wrong_robot);
+  EXPECT_EQ(sim.sut->on_target({"head_2dof", n, q, none, 1.0, 1, 1}, sim.now),
+            Verdict::wrong_robot);
   EXPECT_EQ(sim.target({"HeadYaw", "Tail"}, {0.1, 0.2}), Verdict::unknown_joint);
   EXPECT_NE(sim.sut->last_rejection().find("Tail"), std::string::npos);
   EXPECT_EQ(sim.target({"HeadYaw", "HeadYaw"}, {0.1, 0.2}), Verdict::malformed);
@@ -246,7 +249,8 @@ TEST(SafetyFilterTest, RefusesTargetsForAnotherRobotUnknownJointsBadSizesAndNonF
   EXPECT_EQ(sim.target({"HeadYaw"}, {1e300}), Verdict::non_finite) << "absurd";
   EXPECT_EQ(sim.target({"HeadYaw"}, {0.1}, kNaN), Verdict::non_finite);
   const std::vector<double> bad_v{kNaN};
-  EXPECT_EQ(sim.sut->on_target({"nao_v5", {"HeadYaw"}, {0.1}, bad_v, 1.0, 1, 1}, sim.now), Verdict::non_finite);
+  EXPECT_EQ(sim.sut->on_target({"nao_v5", {"HeadYaw"}, {0.1}, bad_v, 1.0, 1, 1}, sim.now),
+            Verdict::non_finite);
   sim.command();
   EXPECT_EQ(sim.latest, before) << "nothing moved";
   EXPECT_EQ(sim.sut->counter(Kind::robot_rejected), 1u);
@@ -273,7 +277,8 @@ TEST(SafetyFilterTest, UntrustworthyTrackingStopsTheRobotUntilGoodTrackingReturn
   follow(30, 1.0, 2);  // a second person walks in (seed 002)
   EXPECT_EQ(sim.sut->mode(), Mode::holding);
   EXPECT_EQ(sim.sut->code(), kHolding);
-  EXPECT_NE(sim.sut->reason(sim.now).find("2 persons"), std::string::npos) << sim.sut->reason(sim.now);
+  EXPECT_NE(sim.sut->reason(sim.now).find("2 persons"), std::string::npos)
+      << sim.sut->reason(sim.now);
   const double held = sim.latest[hy];
   follow(30, 0.2, 1);  // low confidence
   EXPECT_NE(sim.sut->reason(sim.now).find("confidence"), std::string::npos);
@@ -293,7 +298,8 @@ TEST(SafetyFilterTest, ASpikeIsRejectedAndFollowingContinues) {
   sim.stream(q, 60);
   EXPECT_EQ(sim.target_and_command(with(q, hy, 1.5)), Verdict::joint_jump);
   EXPECT_EQ(sim.sut->mode(), Mode::following) << "one frame is a spike: following continues";
-  EXPECT_EQ(sim.target_and_command(q), Verdict::accepted) << "the reference is the last accepted target";
+  EXPECT_EQ(sim.target_and_command(q), Verdict::accepted)
+      << "the reference is the last accepted target";
   EXPECT_EQ(sim.sut->counter(Kind::jump_rejected), 1u);
   EXPECT_EQ(sim.sut->code(), kRejected);
   EXPECT_LT(std::fabs(sim.latest[hy]), 1e-6) << "the spike never reached the command";
@@ -316,7 +322,8 @@ TEST(SafetyFilterTest, ASustainedStepIsHeldThenReengagedThroughTheRamp) {
   sim.advance(33 * kMs);
   EXPECT_EQ(sim.target_and_command(step), Verdict::joint_jump) << "not accepted after one frame";
   EXPECT_EQ(sim.sut->mode(), Mode::holding);
-  EXPECT_NE(sim.sut->reason(sim.now).find("holding until the new level has lasted"), std::string::npos)
+  EXPECT_NE(sim.sut->reason(sim.now).find("holding until the new level has lasted"),
+            std::string::npos)
       << sim.sut->reason(sim.now);
   const int settle = SafetyFilterConfig{}.jump.settle_frames;
   for (int k = 3; k <= settle; ++k) {  // the step's k-th target
@@ -325,7 +332,8 @@ TEST(SafetyFilterTest, ASustainedStepIsHeldThenReengagedThroughTheRamp) {
     EXPECT_LT(std::fabs(sim.latest[hy]), 1e-9) << "held while the step is not settled";
   }
   sim.advance(33 * kMs);
-  EXPECT_EQ(sim.target_and_command(step), Verdict::accepted) << "the new level lasted settle_frames more: accepted";
+  EXPECT_EQ(sim.target_and_command(step), Verdict::accepted)
+      << "the new level lasted settle_frames more: accepted";
   EXPECT_EQ(sim.sut->counter(Kind::step_reengaged), 1u);
   EXPECT_TRUE(sim.sut->ramping(sim.now)) << "through the activation ramp";
   for (int k = 0; k < 60; ++k) {
@@ -337,8 +345,8 @@ TEST(SafetyFilterTest, ASustainedStepIsHeldThenReengagedThroughTheRamp) {
   // a step that flickers (never the same level twice) is never accepted
   for (int k = 0; k < 20; ++k) {
     sim.advance(33 * kMs);
-    EXPECT_EQ(sim.target_and_command(with(q, hy, k % 2 == 0 ? -0.5 : 1.2)), k % 2 == 0 ? Verdict::joint_jump
-                                                                                       : Verdict::accepted)
+    EXPECT_EQ(sim.target_and_command(with(q, hy, k % 2 == 0 ? -0.5 : 1.2)),
+              k % 2 == 0 ? Verdict::joint_jump : Verdict::accepted)
         << k;
   }
 }
@@ -357,7 +365,8 @@ TEST(SafetyFilterTest, AWristJumpOfMoreThan10CmIsRejectedBySeed003sRule) {
   // 0.2 rad of shoulder pitch moves the wrist ~3 cm: accepted; 0.9 rad ~14 cm: rejected
   EXPECT_EQ(sim.target_and_command(with(q, lsp, q[lsp] - 0.2)), Verdict::accepted);
   EXPECT_EQ(sim.target_and_command(with(q, lsp, q[lsp] - 1.1)), Verdict::cartesian_jump);
-  EXPECT_NE(sim.sut->last_rejection().find("left_arm"), std::string::npos) << sim.sut->last_rejection();
+  EXPECT_NE(sim.sut->last_rejection().find("left_arm"), std::string::npos)
+      << sim.sut->last_rejection();
   EXPECT_EQ(sim.sut->counter(Kind::cartesian_jump_rejected), 1u);
   EXPECT_TRUE(sim.sut->missing_chains().empty());
   Sim head(cfg, "head_2dof");
@@ -419,11 +428,13 @@ TEST(SafetyFilterTest, EstopLatchesUntilAnExplicitResetAndWinsOverEverything) {
     }
   };
   follow(60);
-  EXPECT_EQ(sim.sut->on_estop(estop_msg(true, false, false, "test", "button"), sim.now), EStopLatch::Change::engaged);
+  EXPECT_EQ(sim.sut->on_estop(estop_msg(true, false, false, "test", "button"), sim.now),
+            EStopLatch::Change::engaged);
   sim.command();
   EXPECT_EQ(sim.sut->code(), kEstopped);
   EXPECT_NE(sim.sut->reason(sim.now).find("test"), std::string::npos);
-  for (size_t i = 0; i < sim.n(); ++i) EXPECT_DOUBLE_EQ(sim.latest[i], sim.robot.q[i]) << "holds the measured position";
+  for (size_t i = 0; i < sim.n(); ++i)
+    EXPECT_DOUBLE_EQ(sim.latest[i], sim.robot.q[i]) << "holds the measured position";
   const double held = sim.latest[hy];
   follow(30);
   EXPECT_DOUBLE_EQ(sim.latest[hy], held) << "targets do not move it";
@@ -431,7 +442,8 @@ TEST(SafetyFilterTest, EstopLatchesUntilAnExplicitResetAndWinsOverEverything) {
       << "engage=false alone is no reset";
   EXPECT_EQ(sim.sut->on_estop(estop_msg(true, true), sim.now), EStopLatch::Change::none)
       << "engage wins over reset in one message";
-  EXPECT_EQ(sim.sut->on_estop(estop_msg(false, false, true), sim.now), EStopLatch::Change::enable_refused)
+  EXPECT_EQ(sim.sut->on_estop(estop_msg(false, false, true), sim.now),
+            EStopLatch::Change::enable_refused)
       << "no enable while latched";
   follow(30);
   EXPECT_TRUE(sim.sut->estop_latched());
@@ -566,8 +578,9 @@ TEST(SafetyFilterTest, CommandsCarryTheSourceStampOfTheirTarget) {
   sim.start();
   EXPECT_EQ(sim.latest.size(), 26u);
   static const std::vector<double> none;
-  EXPECT_EQ(sim.sut->on_target({"nao_v5", sim.names, sim.robot.q, none, 1.0, 1, 123456789}, sim.now),
-            Verdict::accepted);
+  EXPECT_EQ(
+      sim.sut->on_target({"nao_v5", sim.names, sim.robot.q, none, 1.0, 1, 123456789}, sim.now),
+      Verdict::accepted);
   EXPECT_EQ(sim.command()->source_stamp_ns, 123456789);
   sim.advance(50 * kMs);
   EXPECT_EQ(sim.command()->source_stamp_ns, 123456789) << "ticks carry the newest target's stamp";
@@ -619,7 +632,8 @@ TEST(SafetyFilterTest, ClippedCommandsAreReportedAsLimited) {
   EXPECT_EQ(sim.sut->code(), kLimited);
   EXPECT_GE(sim.sut->counter(Kind::clip_position), 1u);
   EXPECT_GE(sim.sut->counter(Kind::clip_velocity), 1u);
-  EXPECT_NE(sim.sut->reason(sim.now).find("HeadYaw"), std::string::npos) << sim.sut->reason(sim.now);
+  EXPECT_NE(sim.sut->reason(sim.now).find("HeadYaw"), std::string::npos)
+      << sim.sut->reason(sim.now);
   for (int k = 0; k < 100; ++k) {
     sim.target_and_command(with(sim.robot.q, hy, 5.0));
     sim.advance(10 * kMs);
@@ -697,12 +711,14 @@ void smooth_motion_is_not_limited(SafetyFilterConfig cfg, bool bound) {
   for (size_t i = 0; i < kKindCount; ++i) {
     const Kind kind = static_cast<Kind>(i);
     if (bound && kind == Kind::goal_braked) {
-      EXPECT_GT(sim.sut->counters()[i] - before[i], 0u) << "the bound brakes near the turning points";
+      EXPECT_GT(sim.sut->counters()[i] - before[i], 0u)
+          << "the bound brakes near the turning points";
       continue;
     }
     // ... and catching up after it, at the velocity and acceleration limits
     if (bound && (kind == Kind::clip_velocity || kind == Kind::clip_acceleration)) continue;
-    EXPECT_EQ(sim.sut->counters()[i] - before[i], 0u) << kind_name(static_cast<Kind>(i)) << ": " << first;
+    EXPECT_EQ(sim.sut->counters()[i] - before[i], 0u)
+        << kind_name(static_cast<Kind>(i)) << ": " << first;
   }
 }
 

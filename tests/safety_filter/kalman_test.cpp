@@ -1,6 +1,7 @@
 // The constrained-state Kalman filter (seed 004, eqs. 2-5) against a literal implementation of the
 // paper's equations over the stacked state of all joints, on real recorded motion (CMU 01_01 as NAO
-// joint angles at 30 Hz); and the lag it adds versus the moving average alone, by cross-correlation.
+// joint angles at 30 Hz); and the lag it adds versus the moving average alone, by
+// cross-correlation.
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
@@ -35,7 +36,9 @@ struct Recorded {
     traj = std::move(*t);
   }
   size_t joints() const { return traj.names.size(); }
-  const robot_model::JointInfo& info(size_t j) const { return profile.joints()[*profile.index(traj.names[j])]; }
+  const robot_model::JointInfo& info(size_t j) const {
+    return profile.joints()[*profile.index(traj.names[j])];
+  }
 };
 
 // Moving average (N = 3) of every joint: the Kalman filter's input in the chain.
@@ -160,13 +163,16 @@ TEST(KalmanTest, UnconstrainedFilterMatchesTheLiteralEq3OnRecordedMotion) {
       for (int a = 0; a < 3; ++a) {
         for (int b = 0; b < 3; ++b) {
           const double ref = S(static_cast<int>(a * n + j), static_cast<int>(b * n + j));
-          worst_cov = std::max(worst_cov, std::fabs(Pp(a, b) - ref) / std::max(1.0, std::fabs(ref)));
+          worst_cov =
+              std::max(worst_cov, std::fabs(Pp(a, b) - ref) / std::max(1.0, std::fabs(ref)));
         }
       }
     }
   }
-  std::printf("[kalman] %zu samples x %zu joints: largest relative difference to eq. 3: state %.2e, covariance %.2e\n",
-              ys.size(), n, worst, worst_cov);
+  std::printf(
+      "[kalman] %zu samples x %zu joints: largest relative difference to eq. 3: state %.2e, "
+      "covariance %.2e\n",
+      ys.size(), n, worst, worst_cov);
   EXPECT_LT(worst, 1e-9);
   EXPECT_LT(worst_cov, 1e-9);
 }
@@ -183,7 +189,8 @@ TEST(KalmanTest, TheFilterInsideTheChainIsTheSameFilter) {
   const auto ys = prefiltered(rec, 3);
   const size_t n = rec.joints();
   const double dt = 1.0 / rec.traj.rate_hz;
-  const Stacked m(n, dt, cfg.kalman.process_noise, cfg.kalman.measurement_noise_rad * cfg.kalman.measurement_noise_rad);
+  const Stacked m(n, dt, cfg.kalman.process_noise,
+                  cfg.kalman.measurement_noise_rad * cfg.kalman.measurement_noise_rad);
   VectorXd x;
   MatrixXd P;
   m.initial(ys[0], x, P);
@@ -194,9 +201,11 @@ TEST(KalmanTest, TheFilterInsideTheChainIsTheSameFilter) {
   double worst = 0;
   const int64_t t0 = 1'700'000'000'000'000'000;
   for (size_t k = 0; k < rec.traj.samples.size(); ++k) {
-    const int64_t stamp = t0 + static_cast<int64_t>(std::llround(static_cast<double>(k) * dt * 1e9));
-    const auto v = (*sut)->on_target({"nao_v5", rec.traj.names, rec.traj.samples[k], zero, 1.0, 1, stamp},
-                                     1'000'000'000 + stamp - t0);
+    const int64_t stamp =
+        t0 + static_cast<int64_t>(std::llround(static_cast<double>(k) * dt * 1e9));
+    const auto v =
+        (*sut)->on_target({"nao_v5", rec.traj.names, rec.traj.samples[k], zero, 1.0, 1, stamp},
+                          1'000'000'000 + stamp - t0);
     ASSERT_EQ(v, Verdict::accepted) << k;
     if (k == 0) continue;
     eq3(m, xp, S, Eigen::Map<const VectorXd>(ys[k].data(), static_cast<int>(n)));
@@ -238,7 +247,8 @@ TEST(KalmanTest, ConstrainedFilterKeepsTheBoundsAndMatchesEq5OnRecordedMotion) {
     sut.emplace_back(kp, b);
     sut.back().reset(ys[0][j]);
   }
-  // Reference: textbook predict/update on the stacked state, then eq. 5 on the a-posteriori estimate.
+  // Reference: textbook predict/update on the stacked state, then eq. 5 on the a-posteriori
+  // estimate.
   const Stacked m(n, dt, q, r);
   VectorXd x;
   MatrixXd P;
@@ -264,9 +274,10 @@ TEST(KalmanTest, ConstrainedFilterKeepsTheBoundsAndMatchesEq5OnRecordedMotion) {
       }
     }
   }
-  std::printf("[kalman] constrained: projection active in %zu of %zu joint updates; bound violations %zu; "
-              "largest relative difference to the stacked eq. 5 reference %.2e\n",
-              projected, (ys.size() - 1) * n, violations, worst);
+  std::printf(
+      "[kalman] constrained: projection active in %zu of %zu joint updates; bound violations %zu; "
+      "largest relative difference to the stacked eq. 5 reference %.2e\n",
+      projected, (ys.size() - 1) * n, violations, worst);
   EXPECT_GT(projected, 50u) << "the bounds must actually be exercised";
   EXPECT_EQ(violations, 0u);
   EXPECT_LT(worst, 1e-6);
@@ -294,10 +305,13 @@ TEST(KalmanTest, ProjectionOntoTheBoxIsTheCovarianceWeightedClosestPoint) {
 // ---- lag ----
 
 // Lag of b behind a (seconds) from the peak of their cross-correlation, refined by a parabola.
-double lag_s(const std::vector<double>& a, const std::vector<double>& b, double rate_hz, int max_lag = 30) {
+double lag_s(const std::vector<double>& a, const std::vector<double>& b, double rate_hz,
+             int max_lag = 30) {
   const size_t n = std::min(a.size(), b.size());
-  const double ma = std::accumulate(a.begin(), a.begin() + static_cast<long>(n), 0.0) / static_cast<double>(n);
-  const double mb = std::accumulate(b.begin(), b.begin() + static_cast<long>(n), 0.0) / static_cast<double>(n);
+  const double ma =
+      std::accumulate(a.begin(), a.begin() + static_cast<long>(n), 0.0) / static_cast<double>(n);
+  const double mb =
+      std::accumulate(b.begin(), b.begin() + static_cast<long>(n), 0.0) / static_cast<double>(n);
   std::vector<double> c(2 * static_cast<size_t>(max_lag) + 1, 0.0);
   for (int L = -max_lag; L <= max_lag; ++L) {
     double s = 0;
@@ -320,10 +334,12 @@ TEST(KalmanTest, ReportsTheLagTheKalmanFilterAddsToTheMovingAverage) {
   const size_t n = rec.joints();
   const double dt = 1.0 / rec.traj.rate_hz;
   SafetyFilterConfig defaults;
-  const int window = moving_average_window(defaults.moving_average.cutoff_hz, defaults.moving_average.input_rate_hz);
+  const int window = moving_average_window(defaults.moving_average.cutoff_hz,
+                                           defaults.moving_average.input_rate_hz);
   const auto ys = prefiltered(rec, window);
   KalmanParams kp;
-  kp.measurement_var = defaults.kalman.measurement_noise_rad * defaults.kalman.measurement_noise_rad;
+  kp.measurement_var =
+      defaults.kalman.measurement_noise_rad * defaults.kalman.measurement_noise_rad;
   kp.process_noise = defaults.kalman.process_noise;
   std::vector<MinJerkKalman> kf;
   for (size_t j = 0; j < n; ++j) {
@@ -336,8 +352,10 @@ TEST(KalmanTest, ReportsTheLagTheKalmanFilterAddsToTheMovingAverage) {
   std::vector<std::vector<double>> filt(n), pred(n), ma(n), raw(n);
   for (size_t k = 0; k < ys.size(); ++k) {
     for (size_t j = 0; j < n; ++j) {
-      if (k == 0) kf[j].reset(ys[k][j]);
-      else kf[j].step(ys[k][j], dt);
+      if (k == 0)
+        kf[j].reset(ys[k][j]);
+      else
+        kf[j].step(ys[k][j], dt);
       raw[j].push_back(rec.traj.samples[k][j]);
       ma[j].push_back(ys[k][j]);
       filt[j].push_back(kf[j].state()[0]);
@@ -360,7 +378,8 @@ TEST(KalmanTest, ReportsTheLagTheKalmanFilterAddsToTheMovingAverage) {
   int64_t now = 1'000'000'000;
   (*chain)->on_joint_state({"nao_v5", names, robot, zero}, now);
   // the operator enables motion (every safety filter starts disabled)
-  ASSERT_EQ((*chain)->on_estop(EStopEvent{false, false, true, "operator", "", 1}, now), EStopLatch::Change::enabled);
+  ASSERT_EQ((*chain)->on_estop(EStopEvent{false, false, true, "operator", "", 1}, now),
+            EStopLatch::Change::enabled);
   const int64_t period = 10'000'000;
   int64_t next_tick = now;
   const int64_t target_period = static_cast<int64_t>(std::llround(dt * 1e9));
@@ -369,12 +388,14 @@ TEST(KalmanTest, ReportsTheLagTheKalmanFilterAddsToTheMovingAverage) {
   // oracle, on real motion through the whole chain, Kalman filter included).
   std::vector<size_t> recorded;
   for (const auto& jn : rec.traj.names) recorded.push_back(*rec.profile.index(jn));
-  test::OvershootOracle oracle(recorded, 2 * cfg.limits.goal_window_s, cfg.limits.goal_overshoot_rad);
+  test::OvershootOracle oracle(recorded, 2 * cfg.limits.goal_window_s,
+                               cfg.limits.goal_overshoot_rad);
   std::vector<double> goal = robot;
   double worst_overshoot = 0;
   auto check = [&](const Command& c, int64_t t) {
     const bool following = (*chain)->mode() == Mode::following && !(*chain)->ramping(t);
-    worst_overshoot = std::max(worst_overshoot, oracle.command(c, following, (*chain)->limits(), t));
+    worst_overshoot =
+        std::max(worst_overshoot, oracle.command(c, following, (*chain)->limits(), t));
   };
   for (size_t k = 0; k < rec.traj.samples.size(); ++k) {
     const int64_t t_target = 1'000'000'000 + static_cast<int64_t>(k) * target_period;
@@ -393,41 +414,52 @@ TEST(KalmanTest, ReportsTheLagTheKalmanFilterAddsToTheMovingAverage) {
     ASSERT_NE(c, nullptr);
     check(*c, t_target);
     robot = c->positions;
-    for (size_t j = 0; j < n; ++j) cmd[j].push_back(c->positions[*rec.profile.index(rec.traj.names[j])]);
+    for (size_t j = 0; j < n; ++j)
+      cmd[j].push_back(c->positions[*rec.profile.index(rec.traj.names[j])]);
   }
   std::printf("[lag] the chain's interventions over the recording:");
   for (size_t i = 0; i < kKindCount; ++i) {
     if ((*chain)->counters()[i] != 0) {
-      std::printf(" %s=%llu", kind_name(static_cast<Kind>(i)), static_cast<unsigned long long>((*chain)->counters()[i]));
+      std::printf(" %s=%llu", kind_name(static_cast<Kind>(i)),
+                  static_cast<unsigned long long>((*chain)->counters()[i]));
     }
   }
   std::printf(" (of %zu targets)\n", rec.traj.samples.size());
-  std::printf("[overshoot] CMU 01_01 through the chain: %zu joint-commands checked; largest excess beyond the recent "
-              "targets' range + %.3f rad: %.2e rad\n",
-              oracle.checked(), cfg.limits.goal_overshoot_rad, worst_overshoot);
+  std::printf(
+      "[overshoot] CMU 01_01 through the chain: %zu joint-commands checked; largest excess beyond "
+      "the recent "
+      "targets' range + %.3f rad: %.2e rad\n",
+      oracle.checked(), cfg.limits.goal_overshoot_rad, worst_overshoot);
   EXPECT_LE(worst_overshoot, 1e-9) << oracle.first_failure();
   EXPECT_GT(oracle.checked(), 10000u);
-  const size_t skip = 30;  // the first second: filters settle (and the chain starts from the posture)
-  auto tail = [&](const std::vector<double>& v) { return std::vector<double>(v.begin() + skip, v.end()); };
+  const size_t skip =
+      30;  // the first second: filters settle (and the chain starts from the posture)
+  auto tail = [&](const std::vector<double>& v) {
+    return std::vector<double>(v.begin() + skip, v.end());
+  };
   double sum_ma = 0, sum_kf = 0, sum_pred = 0, sum_cmd = 0;
-  std::printf("[lag] CMU 01_01 at %.0f Hz, moving average N=%d, Kalman q=%g r=(%.3g rad)^2; lag behind the raw "
-              "target, ms (cross-correlation peak)\n",
-              rec.traj.rate_hz, window, kp.process_noise, defaults.kalman.measurement_noise_rad);
-  std::printf("[lag] %-15s %8s %8s %8s %8s %8s\n", "joint", "MA", "MA+KF", "KF adds", "eq.3 out", "commands");
+  std::printf(
+      "[lag] CMU 01_01 at %.0f Hz, moving average N=%d, Kalman q=%g r=(%.3g rad)^2; lag behind the "
+      "raw "
+      "target, ms (cross-correlation peak)\n",
+      rec.traj.rate_hz, window, kp.process_noise, defaults.kalman.measurement_noise_rad);
+  std::printf("[lag] %-15s %8s %8s %8s %8s %8s\n", "joint", "MA", "MA+KF", "KF adds", "eq.3 out",
+              "commands");
   for (size_t j = 0; j < n; ++j) {
     const double l_ma = lag_s(tail(raw[j]), tail(ma[j]), rec.traj.rate_hz);
     const double l_kf = lag_s(tail(raw[j]), tail(filt[j]), rec.traj.rate_hz);
     const double l_pred = lag_s(tail(raw[j]), tail(pred[j]), rec.traj.rate_hz);
     const double l_cmd = lag_s(tail(raw[j]), tail(cmd[j]), rec.traj.rate_hz);
     sum_ma += l_ma, sum_kf += l_kf, sum_pred += l_pred, sum_cmd += l_cmd;
-    std::printf("[lag] %-15s %8.1f %8.1f %8.1f %8.1f %8.1f\n", rec.traj.names[j].c_str(), l_ma * 1e3, l_kf * 1e3,
-                (l_kf - l_ma) * 1e3, l_pred * 1e3, l_cmd * 1e3);
+    std::printf("[lag] %-15s %8.1f %8.1f %8.1f %8.1f %8.1f\n", rec.traj.names[j].c_str(),
+                l_ma * 1e3, l_kf * 1e3, (l_kf - l_ma) * 1e3, l_pred * 1e3, l_cmd * 1e3);
   }
   const double N = static_cast<double>(n);
-  std::printf("[lag] %-15s %8.1f %8.1f %8.1f %8.1f %8.1f\n", "mean", sum_ma / N * 1e3, sum_kf / N * 1e3,
-              (sum_kf - sum_ma) / N * 1e3, sum_pred / N * 1e3, sum_cmd / N * 1e3);
+  std::printf("[lag] %-15s %8.1f %8.1f %8.1f %8.1f %8.1f\n", "mean", sum_ma / N * 1e3,
+              sum_kf / N * 1e3, (sum_kf - sum_ma) / N * 1e3, sum_pred / N * 1e3, sum_cmd / N * 1e3);
   // The tuning trade-off, on the recording plus white noise of 0.01 rad (a camera-based tracker's
-  // jitter): lag the Kalman filter adds, and the RMS error to the clean recording, MA alone vs MA+KF.
+  // jitter): lag the Kalman filter adds, and the RMS error to the clean recording, MA alone vs
+  // MA+KF.
   std::mt19937_64 rng(4);
   std::normal_distribution<double> noise(0.0, 0.01);
   std::vector<std::vector<double>> noisy = rec.traj.samples;
@@ -446,7 +478,9 @@ TEST(KalmanTest, ReportsTheLagTheKalmanFilterAddsToTheMovingAverage) {
   };
   double ma_err = 0;
   for (size_t j = 0; j < n; ++j) ma_err += rms(ma_noisy[j], raw[j]);
-  std::printf("[lag] tuning, recording + 0.01 rad noise: moving average alone: RMS error %.4f rad\n", ma_err / N);
+  std::printf(
+      "[lag] tuning, recording + 0.01 rad noise: moving average alone: RMS error %.4f rad\n",
+      ma_err / N);
   std::printf("[lag] %10s %14s %16s\n", "q", "KF adds (ms)", "RMS error (rad)");
   for (double qq : {1e1, 1e2, 1e3, 1e4, 1e5, 1e6}) {
     KalmanParams kq = kp;
@@ -456,11 +490,14 @@ TEST(KalmanTest, ReportsTheLagTheKalmanFilterAddsToTheMovingAverage) {
       MinJerkKalman f(kq, KalmanBounds{});
       std::vector<double> out;
       for (size_t k = 0; k < ys.size(); ++k) {
-        if (k == 0) f.reset(ma_noisy[j][k]);
-        else f.step(ma_noisy[j][k], dt);
+        if (k == 0)
+          f.reset(ma_noisy[j][k]);
+        else
+          f.step(ma_noisy[j][k], dt);
         out.push_back(f.state()[0]);
       }
-      lag_sum += lag_s(tail(raw[j]), tail(out), rec.traj.rate_hz) - lag_s(tail(raw[j]), tail(ma_noisy[j]), rec.traj.rate_hz);
+      lag_sum += lag_s(tail(raw[j]), tail(out), rec.traj.rate_hz) -
+                 lag_s(tail(raw[j]), tail(ma_noisy[j]), rec.traj.rate_hz);
       err_sum += rms(out, raw[j]);
     }
     std::printf("[lag] %10g %14.1f %16.4f%s\n", qq, lag_sum / N * 1e3, err_sum / N,

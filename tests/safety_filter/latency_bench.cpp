@@ -13,10 +13,10 @@
 #include <thread>
 #include <vector>
 
+#include "domain.hpp"
 #include "mimic/core/dds.hpp"
 #include "mimic/msg/all.hpp"
 #include "mimic/robot_model/profile.hpp"
-#include "domain.hpp"
 #include "process.hpp"
 #include "test_env.hpp"
 
@@ -29,9 +29,12 @@ static int run(const std::string& vendor, int samples, double rate_hz) {
   cfg.domain_id = test::domain_for();
   cfg.topic_namespace = "sflat" + std::to_string(getpid()) + vendor;
   auto participant = dds::Participant::create(cfg, "latency_probe").value();
-  auto state_out = participant->writer<msg::JointState>("robot/joint_state", dds::Qos::sensor_stream());
-  auto target_out = participant->writer<msg::JointTarget>("robot/joint_target", dds::Qos::sensor_stream());
-  auto command_in = participant->reader<msg::JointCommand>("robot/joint_command", dds::Qos::sensor_stream());
+  auto state_out =
+      participant->writer<msg::JointState>("robot/joint_state", dds::Qos::sensor_stream());
+  auto target_out =
+      participant->writer<msg::JointTarget>("robot/joint_target", dds::Qos::sensor_stream());
+  auto command_in =
+      participant->reader<msg::JointCommand>("robot/joint_command", dds::Qos::sensor_stream());
   test::Process sut(test::node_args(SAFETY_FILTER_EXE, vendor, cfg.domain_id, cfg.topic_namespace,
                                     {"--set", "ramp.enabled=false", "--set", "log_level=warn"}),
                     {}, true);
@@ -96,10 +99,16 @@ static int run(const std::string& vendor, int samples, double rate_hz) {
     return 1;
   }
   std::sort(lat_us.begin(), lat_us.end());
-  auto pct = [&](double p) { return lat_us[std::min(lat_us.size() - 1, static_cast<size_t>(p * static_cast<double>(lat_us.size())))]; };
-  std::printf("safety_filter on %-7s target -> command, %zu/%d samples at %.0f Hz: p50 %.0f us, p90 %.0f us, "
-              "p99 %.0f us, max %.0f us\n",
-              vendor.c_str(), lat_us.size(), samples, rate_hz, pct(0.5), pct(0.9), pct(0.99), lat_us.back());
+  auto pct = [&](double p) {
+    return lat_us[std::min(lat_us.size() - 1,
+                           static_cast<size_t>(p * static_cast<double>(lat_us.size())))];
+  };
+  std::printf(
+      "safety_filter on %-7s target -> command, %zu/%d samples at %.0f Hz: p50 %.0f us, p90 %.0f "
+      "us, "
+      "p99 %.0f us, max %.0f us\n",
+      vendor.c_str(), lat_us.size(), samples, rate_hz, pct(0.5), pct(0.9), pct(0.99),
+      lat_us.back());
   return 0;
 }
 

@@ -1,9 +1,9 @@
 #pragma once
 // The no-overshoot oracle (docs/safety.md, "No overshoot on reversals"): while the filter follows
 // (not ramping), once a command of a joint is inside the range of that joint's targets of the last
-// `window_s` (widened by `tol`) and can stop inside it (v^2 / (2 a_max) to the edge ahead), no later
-// command leaves it. A ramp or a mode change may hand over a command moving faster than that; it
-// is checked again from the moment it can stop inside. Used by the property test over random
+// `window_s` (widened by `tol`) and can stop inside it (v^2 / (2 a_max) to the edge ahead), no
+// later command leaves it. A ramp or a mode change may hand over a command moving faster than that;
+// it is checked again from the moment it can stop inside. Used by the property test over random
 // reversing streams and by the reference test on the CMU recording.
 #include <algorithm>
 #include <cmath>
@@ -22,8 +22,11 @@ class OvershootOracle {
   // joints: profile indices checked; window_s: how far back the targets reach (the test uses twice
   // the filter's goal_window_s: a turning point stays in it long after the command came back)
   OvershootOracle(std::vector<size_t> joints, double window_s, double tol)
-      : joints_(std::move(joints)), window_ns_(static_cast<int64_t>(window_s * 1e9)), tol_(tol),
-        recent_(joints_.size()), inside_(joints_.size(), 0) {}
+      : joints_(std::move(joints)),
+        window_ns_(static_cast<int64_t>(window_s * 1e9)),
+        tol_(tol),
+        recent_(joints_.size()),
+        inside_(joints_.size(), 0) {}
 
   // A target (full vector, profile order) at time t, clamped to the position limits.
   void target(int64_t t, const std::vector<double>& q,
@@ -31,7 +34,8 @@ class OvershootOracle {
     for (size_t k = 0; k < joints_.size(); ++k) {
       const size_t i = joints_[k];
       recent_[k].emplace_back(t, std::clamp(q[i], lim[i].lower, lim[i].upper));
-      while (recent_[k].size() > 1 && recent_[k].front().first < t - window_ns_) recent_[k].pop_front();
+      while (recent_[k].size() > 1 && recent_[k].front().first < t - window_ns_)
+        recent_[k].pop_front();
     }
   }
 
@@ -56,8 +60,9 @@ class OvershootOracle {
         worst_now = std::max(worst_now, excess);
         if (excess > worst_) worst_ = excess;
         if (excess > 1e-9 && first_failure_.empty()) {
-          first_failure_ = "joint " + std::to_string(i) + " q " + std::to_string(q) + " range [" + std::to_string(lo) +
-                           ", " + std::to_string(hi) + "] at " + std::to_string(now);
+          first_failure_ = "joint " + std::to_string(i) + " q " + std::to_string(q) + " range [" +
+                           std::to_string(lo) + ", " + std::to_string(hi) + "] at " +
+                           std::to_string(now);
         }
       }
       const double v = c.velocities[i], a = lim[i].a_max;
@@ -67,8 +72,8 @@ class OvershootOracle {
     return worst_now;
   }
 
-  double worst() const { return worst_; }           // largest excess beyond range + tol, rad
-  size_t checked() const { return checked_; }       // joint-commands checked
+  double worst() const { return worst_; }      // largest excess beyond range + tol, rad
+  size_t checked() const { return checked_; }  // joint-commands checked
   const std::string& first_failure() const { return first_failure_; }
 
  private:

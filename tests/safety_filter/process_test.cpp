@@ -1,7 +1,8 @@
 // safety_filter as a real process over DDS. The test plays the other processes through a probe
 // participant: a fake robot (robot/joint_state at 100 Hz, executing every robot/joint_command it
 // receives), the retargeter (robot/joint_target, robot/walk_target), the operator (safety/estop,
-// operator/gamepad); it observes robot/joint_command, robot/walk_command, safety/status, mimic/health.
+// operator/gamepad); it observes robot/joint_command, robot/walk_command, safety/status,
+// mimic/health.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -13,11 +14,11 @@
 #include <mutex>
 #include <thread>
 
+#include "domain.hpp"
+#include "eventually.hpp"
 #include "mimic/core/dds.hpp"
 #include "mimic/msg/all.hpp"
 #include "mimic/robot_model/profile.hpp"
-#include "domain.hpp"
-#include "eventually.hpp"
 #include "process.hpp"
 #include "test_env.hpp"
 
@@ -53,13 +54,18 @@ class Rig {
     auto p = dds::Participant::create(cfg, "rig");
     if (!p) throw std::runtime_error(p.error().message);
     participant = *p;
-    state_out = participant->writer<msg::JointState>("robot/joint_state", dds::Qos::sensor_stream());
-    target_out = participant->writer<msg::JointTarget>("robot/joint_target", dds::Qos::sensor_stream());
-    walk_out = participant->writer<msg::WalkCommand>("robot/walk_target", dds::Qos::sensor_stream());
+    state_out =
+        participant->writer<msg::JointState>("robot/joint_state", dds::Qos::sensor_stream());
+    target_out =
+        participant->writer<msg::JointTarget>("robot/joint_target", dds::Qos::sensor_stream());
+    walk_out =
+        participant->writer<msg::WalkCommand>("robot/walk_target", dds::Qos::sensor_stream());
     estop_out = participant->writer<msg::EStop>("safety/estop", dds::Qos::event_latched());
     pad_out = participant->writer<msg::GamepadState>("operator/gamepad", dds::Qos::sensor_stream());
-    command_in = participant->reader<msg::JointCommand>("robot/joint_command", dds::Qos::sensor_stream());
-    walk_in = participant->reader<msg::WalkCommand>("robot/walk_command", dds::Qos::sensor_stream());
+    command_in =
+        participant->reader<msg::JointCommand>("robot/joint_command", dds::Qos::sensor_stream());
+    walk_in =
+        participant->reader<msg::WalkCommand>("robot/walk_command", dds::Qos::sensor_stream());
     status_in = participant->reader<msg::SafetyStatus>("safety/status", dds::Qos::state_latched());
     health_in = participant->reader<msg::Health>("mimic/health", dds::Qos::state_latched());
     names = profile.joint_names();
@@ -67,8 +73,10 @@ class Rig {
   }
   ~Rig() { stop_robot(); }
 
-  std::vector<std::string> args(std::vector<std::string> extra, const std::string& vendor = "fast") const {
-    return test::node_args(SAFETY_FILTER_EXE, vendor, cfg.domain_id, cfg.topic_namespace, std::move(extra));
+  std::vector<std::string> args(std::vector<std::string> extra,
+                                const std::string& vendor = "fast") const {
+    return test::node_args(SAFETY_FILTER_EXE, vendor, cfg.domain_id, cfg.topic_namespace,
+                           std::move(extra));
   }
 
   // The fake robot: every 10 ms it executes the newest command and reports its state.
@@ -93,7 +101,8 @@ class Rig {
         state_out->write(s);
         next += 10 * kMs;
         const int64_t wait = next - mono_now_ns();
-        if (wait > 0) std::this_thread::sleep_for(std::chrono::nanoseconds(wait));  // the robot's own cycle
+        if (wait > 0)
+          std::this_thread::sleep_for(std::chrono::nanoseconds(wait));  // the robot's own cycle
       }
     });
   }
@@ -103,7 +112,8 @@ class Rig {
   }
   std::vector<Received> commands_since(size_t from) {
     std::lock_guard<std::mutex> lock(mutex);
-    return std::vector<Received>(received.begin() + static_cast<long>(std::min(from, received.size())), received.end());
+    return std::vector<Received>(
+        received.begin() + static_cast<long>(std::min(from, received.size())), received.end());
   }
   size_t command_count() {
     std::lock_guard<std::mutex> lock(mutex);
@@ -116,8 +126,9 @@ class Rig {
   // Commands drained by the test itself (when the robot thread is not running).
   std::vector<msg::JointCommand> take_commands() { return command_in->take_all(); }
 
-  void send_target(const std::vector<std::string>& tn, const std::vector<double>& tq, float conf = 1.0f,
-                   uint32_t persons = 1, const std::string& robot_id = "nao_v5", int64_t stamp = 0) {
+  void send_target(const std::vector<std::string>& tn, const std::vector<double>& tq,
+                   float conf = 1.0f, uint32_t persons = 1, const std::string& robot_id = "nao_v5",
+                   int64_t stamp = 0) {
     msg::JointTarget t;
     t.header().source_stamp_ns(stamp == 0 ? wall_now_ns() : stamp);
     t.robot(robot_id);
@@ -147,8 +158,9 @@ class Rig {
   }
 
   // Waits for a status satisfying pred; between polls runs tick (e.g. keep streaming targets).
-  std::optional<msg::SafetyStatus> wait_status(const std::function<bool(const msg::SafetyStatus&)>& pred,
-                                               milliseconds timeout, const std::function<void()>& tick = {}) {
+  std::optional<msg::SafetyStatus> wait_status(
+      const std::function<bool(const msg::SafetyStatus&)>& pred, milliseconds timeout,
+      const std::function<void()>& tick = {}) {
     const int64_t deadline = mono_now_ns() + timeout.count() * kMs;
     while (mono_now_ns() < deadline) {
       if (tick) tick();
@@ -167,9 +179,12 @@ class Rig {
   bool enable(const std::function<void()>& tick = {}) {
     if (!estop_out->wait_for_readers(1, milliseconds(20000))) return false;
     send_estop(false, false, true);
-    return wait_status([](const msg::SafetyStatus& s) { return s.enabled(); }, milliseconds(10000), tick).has_value();
+    return wait_status([](const msg::SafetyStatus& s) { return s.enabled(); }, milliseconds(10000),
+                       tick)
+        .has_value();
   }
-  std::optional<msg::Health> wait_health(const std::function<bool(const msg::Health&)>& pred, milliseconds timeout) {
+  std::optional<msg::Health> wait_health(const std::function<bool(const msg::Health&)>& pred,
+                                         milliseconds timeout) {
     const int64_t deadline = mono_now_ns() + timeout.count() * kMs;
     while (mono_now_ns() < deadline) {
       if (health_in->wait(milliseconds(20))) {
@@ -247,8 +262,9 @@ TEST(SafetyFilterProcessTest, WaitsForTheRobotAndNeverCommandsBlind) {
   Rig rig;
   test::Process sut(rig.args({}), {}, true);
   // targets, but no robot: no command, status "waiting for the robot"
-  const auto st = rig.wait_status([](const msg::SafetyStatus& s) { return s.code() == msg::SAFETY_STALE; },
-                                  milliseconds(20000), [&] { rig.send_target({"HeadYaw"}, {0.2}); });
+  const auto st =
+      rig.wait_status([](const msg::SafetyStatus& s) { return s.code() == msg::SAFETY_STALE; },
+                      milliseconds(20000), [&] { rig.send_target({"HeadYaw"}, {0.2}); });
   ASSERT_TRUE(st) << sut.output();
   EXPECT_NE(st->reason().find("joint_state"), std::string::npos) << st->reason();
   EXPECT_EQ(st->robot(), "nao_v5");
@@ -260,11 +276,13 @@ TEST(SafetyFilterProcessTest, WaitsForTheRobotAndNeverCommandsBlind) {
   EXPECT_TRUE(rig.take_commands().empty()) << "commanded without knowing where the robot is";
   // the robot appears: commands start, from where it is, for all 26 joints in profile order
   rig.start_robot();
-  const auto ok = rig.wait_status([](const msg::SafetyStatus& s) { return s.code() != msg::SAFETY_STALE; },
-                                  milliseconds(10000));
+  const auto ok =
+      rig.wait_status([](const msg::SafetyStatus& s) { return s.code() != msg::SAFETY_STALE; },
+                      milliseconds(10000));
   ASSERT_TRUE(ok) << sut.output();
   const int64_t deadline = mono_now_ns() + 5000 * kMs;
-  while (rig.command_count() == 0 && mono_now_ns() < deadline) std::this_thread::sleep_for(milliseconds(10));
+  while (rig.command_count() == 0 && mono_now_ns() < deadline)
+    std::this_thread::sleep_for(milliseconds(10));
   const auto cmds = rig.commands_since(0);
   ASSERT_FALSE(cmds.empty());
   const auto& c = cmds.front().cmd;
@@ -279,14 +297,16 @@ TEST(SafetyFilterProcessTest, WaitsForTheRobotAndNeverCommandsBlind) {
 TEST(SafetyFilterProcessTest, StaleInputHoldsWithinTheConfiguredTimeThenGoesToTheSafePosture) {
   Rig rig;
   rig.start_robot();
-  test::Process sut(rig.args({"--set", "watchdog.hold_after_s=0.2", "--set", "watchdog.safe_after_s=1.5",
-                              "--set", "watchdog.safe_posture=crouch", "--set", "ramp.ramp_time_s=0.3"}),
-                    {}, true);
+  test::Process sut(
+      rig.args({"--set", "watchdog.hold_after_s=0.2", "--set", "watchdog.safe_after_s=1.5", "--set",
+                "watchdog.safe_posture=crouch", "--set", "ramp.ramp_time_s=0.3"}),
+      {}, true);
   const size_t hy = *rig.profile.index("HeadYaw");
   Streamer stream{rig, hy};
   ASSERT_TRUE(rig.enable(std::ref(stream))) << sut.output();
-  const auto following = rig.wait_status([](const msg::SafetyStatus& s) { return s.code() <= msg::SAFETY_LIMITED; },
-                                         milliseconds(20000), std::ref(stream));
+  const auto following =
+      rig.wait_status([](const msg::SafetyStatus& s) { return s.code() <= msg::SAFETY_LIMITED; },
+                      milliseconds(20000), std::ref(stream));
   ASSERT_TRUE(following) << rig.last_status.reason() << "\n" << sut.output();
   // follow for a second, then the retargeter goes silent
   const int64_t until = mono_now_ns() + 1000 * kMs;
@@ -296,13 +316,16 @@ TEST(SafetyFilterProcessTest, StaleInputHoldsWithinTheConfiguredTimeThenGoesToTh
   }
   const int64_t silent_at = stream.last;  // time of the last target
   const size_t from = rig.command_count();
-  const auto holding = rig.wait_status([](const msg::SafetyStatus& s) { return s.code() == msg::SAFETY_HOLDING; },
-                                       milliseconds(5000));
+  const auto holding =
+      rig.wait_status([](const msg::SafetyStatus& s) { return s.code() == msg::SAFETY_HOLDING; },
+                      milliseconds(5000));
   const int64_t hold_seen = mono_now_ns();
   ASSERT_TRUE(holding) << rig.last_status.reason();
-  EXPECT_NE(holding->reason().find("no fresh joint_target"), std::string::npos) << holding->reason();
+  EXPECT_NE(holding->reason().find("no fresh joint_target"), std::string::npos)
+      << holding->reason();
   const double hold_s = static_cast<double>(hold_seen - silent_at) * 1e-9;
-  std::printf("[stale] last target -> status HOLDING seen: %.1f ms (hold_after_s = 200 ms)\n", hold_s * 1e3);
+  std::printf("[stale] last target -> status HOLDING seen: %.1f ms (hold_after_s = 200 ms)\n",
+              hold_s * 1e3);
   RecordProperty("stale_hold_ms", std::to_string(hold_s * 1e3));
   EXPECT_LT(hold_s, 0.2 + 0.5) << "generous bound: within the configured time plus scheduling";
   EXPECT_GE(hold_s, 0.2 - 0.01);
@@ -317,12 +340,15 @@ TEST(SafetyFilterProcessTest, StaleInputHoldsWithinTheConfiguredTimeThenGoesToTh
   const auto cmds = rig.commands_since(from);
   int64_t moving_until = 0;
   for (size_t k = 1; k < cmds.size(); ++k) {
-    if (std::fabs(cmds[k].cmd.positions()[hy] - cmds[k - 1].cmd.positions()[hy]) > 1e-9) moving_until = cmds[k].at_mono;
+    if (std::fabs(cmds[k].cmd.positions()[hy] - cmds[k - 1].cmd.positions()[hy]) > 1e-9)
+      moving_until = cmds[k].at_mono;
   }
   const double stop_s = static_cast<double>(moving_until - silent_at) * 1e-9;
-  std::printf("[stale] last target -> last commanded motion: %.1f ms (the estimate is extrapolated 50 ms at most, "
-              "then the command brakes)\n",
-              stop_s * 1e3);
+  std::printf(
+      "[stale] last target -> last commanded motion: %.1f ms (the estimate is extrapolated 50 ms "
+      "at most, "
+      "then the command brakes)\n",
+      stop_s * 1e3);
   RecordProperty("stale_stop_ms", std::to_string(stop_s * 1e3));
   EXPECT_LT(stop_s, 0.2 + 0.21 + 0.5) << "hold_after_s + v_max/a_max + generous scheduling";
   // Once holding (the filter has long taken the last target; `from` may precede its last few
@@ -333,12 +359,13 @@ TEST(SafetyFilterProcessTest, StaleInputHoldsWithinTheConfiguredTimeThenGoesToTh
   for (const auto& c : cmds) {
     if (c.at_mono < hold_seen) continue;
     ++ticks;
-    EXPECT_EQ(c.cmd.header().source_stamp_ns(), newest) << "ticks carry the newest target's source stamp";
+    EXPECT_EQ(c.cmd.header().source_stamp_ns(), newest)
+        << "ticks carry the newest target's source stamp";
   }
   EXPECT_GT(ticks, 30u) << "commands while holding";
   // later: the safe posture
-  const auto stale = rig.wait_status([](const msg::SafetyStatus& s) { return s.code() == msg::SAFETY_STALE; },
-                                     milliseconds(5000));
+  const auto stale = rig.wait_status(
+      [](const msg::SafetyStatus& s) { return s.code() == msg::SAFETY_STALE; }, milliseconds(5000));
   ASSERT_TRUE(stale);
   EXPECT_NE(stale->reason().find("crouch"), std::string::npos) << stale->reason();
   const auto crouch = rig.profile.posture("crouch").value();
@@ -363,8 +390,9 @@ TEST(SafetyFilterProcessTest, EstopLatchesUntilAnExplicitResetEvenIfSentBeforeTh
   test::Process sut(rig.args({"--set", "ramp.ramp_time_s=0.3"}), {}, true);
   const size_t hy = *rig.profile.index("HeadYaw");
   Streamer stream{rig, hy};
-  auto st = rig.wait_status([](const msg::SafetyStatus& s) { return s.code() == msg::SAFETY_ESTOPPED; },
-                            milliseconds(20000), std::ref(stream));
+  auto st =
+      rig.wait_status([](const msg::SafetyStatus& s) { return s.code() == msg::SAFETY_ESTOPPED; },
+                      milliseconds(20000), std::ref(stream));
   ASSERT_TRUE(st) << rig.last_status.reason() << "\n" << sut.output();
   EXPECT_TRUE(st->estop_latched());
   EXPECT_NE(st->reason().find("process_test"), std::string::npos) << st->reason();
@@ -389,12 +417,12 @@ TEST(SafetyFilterProcessTest, EstopLatchesUntilAnExplicitResetEvenIfSentBeforeTh
   EXPECT_TRUE(st->estop_latched());
   // an enable while latched is refused
   rig.send_estop(false, false, true);
-  ASSERT_TRUE(rig.wait_health([](const msg::Health& h) { return counter(h, "enables_refused") == 1; },
-                              milliseconds(5000)));
+  ASSERT_TRUE(rig.wait_health(
+      [](const msg::Health& h) { return counter(h, "enables_refused") == 1; }, milliseconds(5000)));
   // the reset: no motion yet (a reset does not restart, ISO 13850) ...
   rig.send_estop(false, true);
-  st = rig.wait_status([](const msg::SafetyStatus& s) { return !s.estop_latched(); }, milliseconds(5000),
-                       std::ref(stream));
+  st = rig.wait_status([](const msg::SafetyStatus& s) { return !s.estop_latched(); },
+                       milliseconds(5000), std::ref(stream));
   ASSERT_TRUE(st) << rig.last_status.reason();
   EXPECT_EQ(st->code(), msg::SAFETY_HOLDING);
   EXPECT_FALSE(st->enabled());
@@ -410,8 +438,11 @@ TEST(SafetyFilterProcessTest, EstopLatchesUntilAnExplicitResetEvenIfSentBeforeTh
   }
   // ... until the enable: motion resumes (blended)
   ASSERT_TRUE(rig.enable(std::ref(stream)));
-  st = rig.wait_status([](const msg::SafetyStatus& s) { return !s.estop_latched() && s.code() <= msg::SAFETY_LIMITED; },
-                       milliseconds(5000), std::ref(stream));
+  st = rig.wait_status(
+      [](const msg::SafetyStatus& s) {
+        return !s.estop_latched() && s.code() <= msg::SAFETY_LIMITED;
+      },
+      milliseconds(5000), std::ref(stream));
   ASSERT_TRUE(st) << rig.last_status.reason();
   const size_t after = rig.command_count();
   const int64_t until2 = mono_now_ns() + 1500 * kMs;
@@ -430,16 +461,17 @@ TEST(SafetyFilterProcessTest, EstopLatchesUntilAnExplicitResetEvenIfSentBeforeTh
 TEST(SafetyFilterProcessTest, ReleasingTheDeadmanStopsMotion) {
   Rig rig;
   rig.start_robot();
-  test::Process sut(rig.args({"--set", "deadman.button=right_shoulder", "--set", "deadman.modes=[]", "--set",
-                              "ramp.ramp_time_s=0.3"}),
+  test::Process sut(rig.args({"--set", "deadman.button=right_shoulder", "--set", "deadman.modes=[]",
+                              "--set", "ramp.ramp_time_s=0.3"}),
                     {}, true);
   const size_t hy = *rig.profile.index("HeadYaw");
   Streamer stream{rig, hy};
   const uint32_t held = 1u << msg::BUTTON_RIGHT_SHOULDER;
   ASSERT_TRUE(rig.enable(std::ref(stream))) << sut.output();
   // no gamepad: deadman
-  auto st = rig.wait_status([](const msg::SafetyStatus& s) { return s.code() == msg::SAFETY_DEADMAN; },
-                            milliseconds(20000), std::ref(stream));
+  auto st =
+      rig.wait_status([](const msg::SafetyStatus& s) { return s.code() == msg::SAFETY_DEADMAN; },
+                      milliseconds(20000), std::ref(stream));
   ASSERT_TRUE(st) << rig.last_status.reason() << "\n" << sut.output();
   // held: following
   auto with_pad = [&](uint32_t buttons) {
@@ -452,12 +484,12 @@ TEST(SafetyFilterProcessTest, ReleasingTheDeadmanStopsMotion) {
       }
     };
   };
-  st = rig.wait_status([](const msg::SafetyStatus& s) { return s.code() <= msg::SAFETY_LIMITED; }, milliseconds(10000),
-                       with_pad(held));
+  st = rig.wait_status([](const msg::SafetyStatus& s) { return s.code() <= msg::SAFETY_LIMITED; },
+                       milliseconds(10000), with_pad(held));
   ASSERT_TRUE(st) << rig.last_status.reason();
   // released: deadman, and the commands come to rest
-  st = rig.wait_status([](const msg::SafetyStatus& s) { return s.code() == msg::SAFETY_DEADMAN; }, milliseconds(5000),
-                       with_pad(0));
+  st = rig.wait_status([](const msg::SafetyStatus& s) { return s.code() == msg::SAFETY_DEADMAN; },
+                       milliseconds(5000), with_pad(0));
   ASSERT_TRUE(st);
   EXPECT_NE(st->reason().find("right_shoulder"), std::string::npos) << st->reason();
   const auto tick = with_pad(0);
@@ -468,7 +500,8 @@ TEST(SafetyFilterProcessTest, ReleasingTheDeadmanStopsMotion) {
   while (mono_now_ns() < until) tick(), std::this_thread::sleep_for(milliseconds(2));
   const auto cmds = rig.commands_since(from);
   ASSERT_GT(cmds.size(), 50u);
-  for (const auto& c : cmds) EXPECT_DOUBLE_EQ(c.cmd.positions()[hy], cmds.front().cmd.positions()[hy]);
+  for (const auto& c : cmds)
+    EXPECT_DOUBLE_EQ(c.cmd.positions()[hy], cmds.front().cmd.positions()[hy]);
   EXPECT_GE(counter(*st, "deadman"), 2u);
   expect_clean_sigterm(sut);
 }
@@ -482,7 +515,8 @@ TEST(SafetyFilterProcessTest, ActivationBlendsFromTheMeasuredStateWithoutAJump) 
   // the robot is at rest at HeadYaw 0 and commanded there; then the target asks for 1.5 rad
   const auto waiting = rig.wait_status(
       [](const msg::SafetyStatus& s) {
-        return s.code() == msg::SAFETY_HOLDING && s.reason().find("first joint_target") != std::string::npos;
+        return s.code() == msg::SAFETY_HOLDING &&
+               s.reason().find("first joint_target") != std::string::npos;
       },
       milliseconds(20000));
   ASSERT_TRUE(waiting) << sut.output();
@@ -507,16 +541,21 @@ TEST(SafetyFilterProcessTest, ActivationBlendsFromTheMeasuredStateWithoutAJump) 
     const double step = std::fabs(cmds[k].cmd.positions()[hy] - cmds[k - 1].cmd.positions()[hy]);
     biggest_step = std::max(biggest_step, step);
     const double dt = static_cast<double>(cmds[k].cmd.header().publish_stamp_ns() -
-                                          cmds[anchor].cmd.header().publish_stamp_ns()) * 1e-9;
+                                          cmds[anchor].cmd.header().publish_stamp_ns()) *
+                      1e-9;
     if (dt >= 0.008) {
-      const double v = std::fabs(cmds[k].cmd.positions()[hy] - cmds[anchor].cmd.positions()[hy]) / dt;
+      const double v =
+          std::fabs(cmds[k].cmd.positions()[hy] - cmds[anchor].cmd.positions()[hy]) / dt;
       fastest = std::max(fastest, v);
       anchor = k;
     }
   }
-  std::printf("[activation] largest step between consecutive commands: %.4f rad, fastest %.2f rad/s (v_max %.2f)\n",
-              biggest_step, fastest, vmax);
-  EXPECT_LE(biggest_step, vmax * 0.03 + 1e-9) << "no jump: never more than the robot can move in three periods";
+  std::printf(
+      "[activation] largest step between consecutive commands: %.4f rad, fastest %.2f rad/s (v_max "
+      "%.2f)\n",
+      biggest_step, fastest, vmax);
+  EXPECT_LE(biggest_step, vmax * 0.03 + 1e-9)
+      << "no jump: never more than the robot can move in three periods";
   // a 1 s smoothstep blend of 1.5 rad peaks at 2.25 rad/s; around it a ripple: each target updates
   // the Kalman estimate the blend heads for, and the follower closes that change in the (short)
   // step the target arrives in (seen up to 2.56 rad/s over 8 ms)
@@ -529,14 +568,16 @@ TEST(SafetyFilterProcessTest, RefusedTargetsAreCountedAndNeverMoveTheRobot) {
   Rig rig;
   rig.start_robot();
   test::Process sut(rig.args({}), {}, true);
-  const auto waiting = rig.wait_status([](const msg::SafetyStatus& s) { return s.code() == msg::SAFETY_HOLDING; },
-                                       milliseconds(20000));
+  const auto waiting =
+      rig.wait_status([](const msg::SafetyStatus& s) { return s.code() == msg::SAFETY_HOLDING; },
+                      milliseconds(20000));
   ASSERT_TRUE(waiting) << sut.output();
   const size_t from = rig.command_count();
   const auto st = rig.wait_status(
       [](const msg::SafetyStatus& s) {
-        return counter(s, "name_rejected") > 0 && counter(s, "robot_rejected") > 0 && counter(s, "nan_rejected") > 0 &&
-               counter(s, "gate_rejected") > 0 && counter(s, "malformed_rejected") > 0;
+        return counter(s, "name_rejected") > 0 && counter(s, "robot_rejected") > 0 &&
+               counter(s, "nan_rejected") > 0 && counter(s, "gate_rejected") > 0 &&
+               counter(s, "malformed_rejected") > 0;
       },
       milliseconds(10000),
       [&] {
@@ -551,7 +592,8 @@ TEST(SafetyFilterProcessTest, RefusedTargetsAreCountedAndNeverMoveTheRobot) {
   EXPECT_EQ(st->code(), msg::SAFETY_HOLDING) << "nothing acceptable arrived: still waiting";
   EXPECT_GT(st->interventions(), 4u);
   for (const auto& c : rig.commands_since(from)) EXPECT_DOUBLE_EQ(c.cmd.positions()[0], 0.0);
-  const auto h = rig.wait_health([](const msg::Health& x) { return counter(x, "name_rejected") > 0; }, milliseconds(5000));
+  const auto h = rig.wait_health(
+      [](const msg::Health& x) { return counter(x, "name_rejected") > 0; }, milliseconds(5000));
   ASSERT_TRUE(h) << "counters are mirrored into mimic/health";
   EXPECT_GT(counter(*h, "targets_received"), counter(*h, "targets_accepted"));
   EXPECT_EQ(h->status(), msg::STATUS_DEGRADED) << h->last_error();
@@ -566,8 +608,9 @@ TEST(SafetyFilterProcessTest, ATargetIsCommandedPromptlyWithItsSourceStampOnCycl
   const size_t hy = *rig.profile.index("HeadYaw");
   Streamer stream{rig, hy};
   ASSERT_TRUE(rig.enable(std::ref(stream))) << sut.output();
-  const auto ok = rig.wait_status([](const msg::SafetyStatus& s) { return s.code() <= msg::SAFETY_LIMITED; },
-                                  milliseconds(30000), std::ref(stream));
+  const auto ok =
+      rig.wait_status([](const msg::SafetyStatus& s) { return s.code() <= msg::SAFETY_LIMITED; },
+                      milliseconds(30000), std::ref(stream));
   ASSERT_TRUE(ok) << rig.last_status.reason() << "\n" << sut.output();
   // stamped targets at 60 Hz: each comes back as a command carrying its stamp
   std::vector<int64_t> sent;
@@ -582,16 +625,20 @@ TEST(SafetyFilterProcessTest, ATargetIsCommandedPromptlyWithItsSourceStampOnCycl
     std::this_thread::sleep_for(milliseconds(16));
   }
   // every command carries the newest target's stamp until the next: the last one's comes eventually
-  EXPECT_TRUE(test::eventually([&] {
-    for (const auto& c : rig.commands_since(from)) {
-      if (c.cmd.header().source_stamp_ns() == sent.back()) return true;
-    }
-    return false;
-  }, milliseconds(10000))) << "no command carries the last target's stamp";
+  EXPECT_TRUE(test::eventually(
+      [&] {
+        for (const auto& c : rig.commands_since(from)) {
+          if (c.cmd.header().source_stamp_ns() == sent.back()) return true;
+        }
+        return false;
+      },
+      milliseconds(10000)))
+      << "no command carries the last target's stamp";
   size_t seen = 0;
   for (const auto& c : rig.commands_since(from)) {
     const int64_t s = c.cmd.header().source_stamp_ns();
-    if (s > 1'000'000'000'000'000'000 && std::find(sent.begin(), sent.end(), s) != sent.end()) ++seen;
+    if (s > 1'000'000'000'000'000'000 && std::find(sent.begin(), sent.end(), s) != sent.end())
+      ++seen;
   }
   EXPECT_GT(seen, sent.size() * 8 / 10) << "commands carry their target's source stamp";
   // walking: clipped to the configured limits
@@ -620,20 +667,22 @@ TEST(SafetyFilterProcessTest, TheEstopToolEngagesAndResetsAndWaitsForTheConfirma
   Rig rig;
   // no safety filter: the tool says so (exit 4) instead of pretending
   {
-    test::Process tool(
-        test::node_args(SAFETY_ESTOP_EXE, "fast", rig.cfg.domain_id, rig.cfg.topic_namespace, {"--set", "wait_s=1"}), {},
-        true);
+    test::Process tool(test::node_args(SAFETY_ESTOP_EXE, "fast", rig.cfg.domain_id,
+                                       rig.cfg.topic_namespace, {"--set", "wait_s=1"}),
+                       {}, true);
     const auto code = tool.wait(milliseconds(10000));
     ASSERT_TRUE(code.has_value());
     EXPECT_EQ(*code, 4) << tool.output();
   }
   rig.start_robot();
   test::Process sut(rig.args({}), {}, true);
-  ASSERT_TRUE(rig.wait_status([](const msg::SafetyStatus& s) { return s.code() == msg::SAFETY_HOLDING; },
-                              milliseconds(20000)))
+  ASSERT_TRUE(
+      rig.wait_status([](const msg::SafetyStatus& s) { return s.code() == msg::SAFETY_HOLDING; },
+                      milliseconds(20000)))
       << sut.output();
   auto tool_args = [&](std::vector<std::string> extra) {
-    return test::node_args(SAFETY_ESTOP_EXE, "cyclone", rig.cfg.domain_id, rig.cfg.topic_namespace, std::move(extra));
+    return test::node_args(SAFETY_ESTOP_EXE, "cyclone", rig.cfg.domain_id, rig.cfg.topic_namespace,
+                           std::move(extra));
   };
   {
     test::Process engage(tool_args({"--set", "reason=test"}), {}, true);
@@ -641,8 +690,9 @@ TEST(SafetyFilterProcessTest, TheEstopToolEngagesAndResetsAndWaitsForTheConfirma
     ASSERT_TRUE(code.has_value());
     EXPECT_EQ(*code, 0) << engage.output();
   }
-  auto st = rig.wait_status([](const msg::SafetyStatus& s) { return s.code() == msg::SAFETY_ESTOPPED; },
-                            milliseconds(5000));
+  auto st =
+      rig.wait_status([](const msg::SafetyStatus& s) { return s.code() == msg::SAFETY_ESTOPPED; },
+                      milliseconds(5000));
   ASSERT_TRUE(st);
   EXPECT_NE(st->reason().find("safety_estop: test"), std::string::npos) << st->reason();
   std::this_thread::sleep_for(milliseconds(300));
@@ -655,7 +705,8 @@ TEST(SafetyFilterProcessTest, TheEstopToolEngagesAndResetsAndWaitsForTheConfirma
     ASSERT_TRUE(code.has_value());
     EXPECT_EQ(*code, 0) << reset.output();
   }
-  st = rig.wait_status([](const msg::SafetyStatus& s) { return !s.estop_latched(); }, milliseconds(5000));
+  st = rig.wait_status([](const msg::SafetyStatus& s) { return !s.estop_latched(); },
+                       milliseconds(5000));
   ASSERT_TRUE(st);
   EXPECT_NE(st->code(), msg::SAFETY_ESTOPPED);
   EXPECT_FALSE(st->enabled()) << "a reset does not enable";
@@ -669,7 +720,8 @@ TEST(SafetyFilterProcessTest, TheEstopToolEngagesAndResetsAndWaitsForTheConfirma
   ASSERT_TRUE(st) << rig.last_status.reason();
   // an enable while latched: the tool says it was refused (exit 4), and nothing is enabled
   rig.send_estop(true, false);
-  ASSERT_TRUE(rig.wait_status([](const msg::SafetyStatus& s) { return s.estop_latched(); }, milliseconds(5000)));
+  ASSERT_TRUE(rig.wait_status([](const msg::SafetyStatus& s) { return s.estop_latched(); },
+                              milliseconds(5000)));
   {
     test::Process enable(tool_args({"--set", "action=enable", "--set", "wait_s=3"}), {}, true);
     const auto code = enable.wait(milliseconds(20000));
@@ -686,11 +738,12 @@ TEST(SafetyFilterProcessTest, TheEstopToolEngagesAndResetsAndWaitsForTheConfirma
 
 TEST(SafetyFilterProcessTest, BadConfigurationExitsWithCode2) {
   Rig rig;
-  for (const auto& bad : std::vector<std::vector<std::string>>{{"--set", "robot=r2d2"},
-                                                               {"--set", "watchdog.safe_posture=dance"},
-                                                               {"--set", "deadman.button=trigger"},
-                                                               {"--set", "jump.joint_overrides=[Tail=1]"},
-                                                               {"--set", "kalman.process_noise=-1"}}) {
+  for (const auto& bad :
+       std::vector<std::vector<std::string>>{{"--set", "robot=r2d2"},
+                                             {"--set", "watchdog.safe_posture=dance"},
+                                             {"--set", "deadman.button=trigger"},
+                                             {"--set", "jump.joint_overrides=[Tail=1]"},
+                                             {"--set", "kalman.process_noise=-1"}}) {
     test::Process sut(rig.args(bad), {}, true);
     const auto code = sut.wait(milliseconds(10000));
     ASSERT_TRUE(code.has_value());

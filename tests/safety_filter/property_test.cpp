@@ -16,10 +16,10 @@
 namespace mimic::safety_filter {
 namespace {
 
-using test::kMs;
-using test::FakeRobot;
-using test::Sim;
 using test::estop_msg;
+using test::FakeRobot;
+using test::kMs;
+using test::Sim;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
@@ -79,12 +79,15 @@ void run_case(uint64_t seed, FakeRobot::Model model, size_t n, StreamStats& stat
     const double r = u(rng);
     // time to the next target: regular with jitter, sometimes a burst, sometimes a stale gap
     double gap_ms = interval_ms * (0.5 + u(rng));
-    if (r < 0.03) gap_ms = 100 + 3000 * u(rng);
-    else if (r < 0.08) gap_ms = 0.2 * u(rng);
+    if (r < 0.03)
+      gap_ms = 100 + 3000 * u(rng);
+    else if (r < 0.08)
+      gap_ms = 0.2 * u(rng);
     sim.advance(static_cast<int64_t>(gap_ms * 1e6));
     if (model == FakeRobot::Model::frozen && u(rng) < 0.01) sim.report_state = !sim.report_state;
     if (u(rng) < 0.01) sim.sut->on_estop(estop_msg(true, false), sim.now);
-    if (u(rng) < 0.02) sim.sut->on_estop(estop_msg(false, true, u(rng) < 0.8), sim.now);  // reset (+ enable)
+    if (u(rng) < 0.02)
+      sim.sut->on_estop(estop_msg(false, true, u(rng) < 0.8), sim.now);  // reset (+ enable)
     if (!cfg.deadman.button.empty()) {
       if (u(rng) < 0.03) deadman_held = !deadman_held;
       if (u(rng) < 0.9) sim.sut->on_gamepad(1, true, deadman_held ? 1u << 10 : 0u, sim.now);
@@ -107,7 +110,8 @@ void run_case(uint64_t seed, FakeRobot::Model model, size_t n, StreamStats& stat
       const size_t i = static_cast<size_t>(u(rng) * static_cast<double>(joints));
       t[i] = lim[i].lower - 1 + (lim[i].upper - lim[i].lower + 2) * u(rng);
     } else if (kind < 0.18) {  // random everything
-      for (size_t i = 0; i < joints; ++i) t[i] = lim[i].lower - 1 + (lim[i].upper - lim[i].lower + 2) * u(rng);
+      for (size_t i = 0; i < joints; ++i)
+        t[i] = lim[i].lower - 1 + (lim[i].upper - lim[i].lower + 2) * u(rng);
     } else if (kind < 0.20) {
       names[static_cast<size_t>(u(rng) * static_cast<double>(joints))] = "NoSuchJoint";
     } else if (kind < 0.23) {
@@ -115,7 +119,8 @@ void run_case(uint64_t seed, FakeRobot::Model model, size_t n, StreamStats& stat
     } else if (kind < 0.25) {
       persons = 2 + static_cast<uint32_t>(u(rng) * 3);
     } else if (kind < 0.30) {  // huge values
-      t[static_cast<size_t>(u(rng) * static_cast<double>(joints))] = (u(rng) < 0.5 ? -1 : 1) * 1e300;
+      t[static_cast<size_t>(u(rng) * static_cast<double>(joints))] =
+          (u(rng) < 0.5 ? -1 : 1) * 1e300;
     }
     if (u(rng) < 0.2) {  // a subset of the joints (e.g. only the head)
       const size_t m = 1 + static_cast<size_t>(u(rng) * static_cast<double>(joints - 1));
@@ -139,8 +144,9 @@ void run_case(uint64_t seed, FakeRobot::Model model, size_t n, StreamStats& stat
     const auto held = sim.latest;
     sim.advance(500 * kMs);
     for (size_t i = 0; i < joints; ++i) {
-      EXPECT_NEAR(sim.latest[i], held[i], 1e-12) << "seed " << seed << ": holding means not moving, " << sim.names[i]
-                                                 << " " << sim.sut->reason(sim.now);
+      EXPECT_NEAR(sim.latest[i], held[i], 1e-12)
+          << "seed " << seed << ": holding means not moving, " << sim.names[i] << " "
+          << sim.sut->reason(sim.now);
     }
   }
   stats.targets += n;
@@ -164,22 +170,29 @@ TEST(SafetyFilterPropertyTest, RandomStreamsWithARobotThatExecutesEveryCommandSt
     run_case(seed, FakeRobot::Model::exact, 150, stats);
     if (HasFailure()) break;
   }
-  std::printf("[property] exact robot: %zu streams, %zu targets (%zu accepted, %zu rejected), %zu commands; "
-              "largest |dv/dt| / a_max = %.6f\n",
-              stats.cases, stats.targets, stats.accepted, stats.rejected, stats.commands, stats.worst_accel);
+  std::printf(
+      "[property] exact robot: %zu streams, %zu targets (%zu accepted, %zu rejected), %zu "
+      "commands; "
+      "largest |dv/dt| / a_max = %.6f\n",
+      stats.cases, stats.targets, stats.accepted, stats.rejected, stats.commands,
+      stats.worst_accel);
   EXPECT_EQ(stats.cases, 1500u / kDivisor);
   EXPECT_LE(stats.worst_accel, 1.0 + 1e-6);
 }
 
-TEST(SafetyFilterPropertyTest, RandomStreamsWithALaggingOrSilentRobotStayWithinPositionAndMeasuredWindow) {
+TEST(SafetyFilterPropertyTest,
+     RandomStreamsWithALaggingOrSilentRobotStayWithinPositionAndMeasuredWindow) {
   StreamStats stats;
   for (uint64_t seed = 10001; seed <= 10000 + 800 / kDivisor; ++seed) {
-    run_case(seed, seed % 4 == 0 ? FakeRobot::Model::frozen : FakeRobot::Model::lagging, 150, stats);
+    run_case(seed, seed % 4 == 0 ? FakeRobot::Model::frozen : FakeRobot::Model::lagging, 150,
+             stats);
     if (HasFailure()) break;
   }
-  std::printf("[property] lagging / frozen robot: %zu streams, %zu targets, %zu commands; largest |dv/dt| / a_max = "
-              "%.6f; largest excess beyond the measured window = %.3f of the stop allowance\n",
-              stats.cases, stats.targets, stats.commands, stats.worst_accel, stats.worst_window);
+  std::printf(
+      "[property] lagging / frozen robot: %zu streams, %zu targets, %zu commands; largest |dv/dt| "
+      "/ a_max = "
+      "%.6f; largest excess beyond the measured window = %.3f of the stop allowance\n",
+      stats.cases, stats.targets, stats.commands, stats.worst_accel, stats.worst_window);
   EXPECT_EQ(stats.cases, 800u / kDivisor);
   EXPECT_LE(stats.worst_accel, 1.0 + 1e-6) << "the measured window never makes the command snap";
 }
@@ -191,8 +204,8 @@ TEST(SafetyFilterPropertyTest, RandomStreamsOnTheHeadAndBimanualProfilesStayWith
              seed % 2 == 0 ? "head_2dof" : "bimanual");
     if (HasFailure()) break;
   }
-  std::printf("[property] head_2dof + bimanual: %zu streams, %zu targets, %zu commands\n", stats.cases, stats.targets,
-              stats.commands);
+  std::printf("[property] head_2dof + bimanual: %zu streams, %zu targets, %zu commands\n",
+              stats.cases, stats.targets, stats.commands);
   EXPECT_EQ(stats.cases, 400u / kDivisor);
 }
 
@@ -200,9 +213,11 @@ TEST(SafetyFilterPropertyTest, RandomStreamsOnTheHeadAndBimanualProfilesStayWith
 // at up to v_max and reverse abruptly (triangle waves with random early reversals), on several
 // joints, through random chain configurations. While following (not ramping), once a command is
 // inside the range of the targets of the last 2 x goal_window_s (widened by goal_overshoot_rad) and
-// can stop inside it, no later command leaves it. Without the bound the follower overshot such reversals by up to ~0.35 rad.
+// can stop inside it, no later command leaves it. Without the bound the follower overshot such
+// reversals by up to ~0.35 rad.
 TEST(SafetyFilterPropertyTest, ReversingGoalsAreNeverOvershotByMoreThanTheTolerance) {
-  const char* const kJoints[] = {"HeadYaw", "HeadPitch", "LShoulderPitch", "RShoulderRoll", "LElbowRoll", "RElbowYaw"};
+  const char* const kJoints[] = {"HeadYaw",       "HeadPitch",  "LShoulderPitch",
+                                 "RShoulderRoll", "LElbowRoll", "RElbowYaw"};
   double worst = 0;  // largest excess beyond the range, rad
   size_t checked = 0, streams = 0;
   for (uint64_t seed = 30001; seed <= 30000 + 300 / kDivisor; ++seed) {
@@ -213,18 +228,22 @@ TEST(SafetyFilterPropertyTest, ReversingGoalsAreNeverOvershotByMoreThanTheTolera
     cfg.moving_average.enabled = u(rng) < 0.7;
     cfg.moving_average.input_rate_hz = u(rng) < 0.5 ? 30 : 120;
     cfg.ramp.ramp_time_s = 0.2;
-    cfg.jump.joint_enabled = cfg.jump.cartesian_enabled = false;  // fast reversals are not jumps here
+    cfg.jump.joint_enabled = cfg.jump.cartesian_enabled =
+        false;  // fast reversals are not jumps here
     Sim sim(cfg);
     sim.start();
     const auto& lim = sim.sut->limits();
     std::vector<size_t> idx;
     for (const char* j : kJoints) idx.push_back(sim.index(j));
-    // the test's range: targets of twice the filter's window (a turning point stays in it long after
-    // the command has come back; the filter's own range may shrink under a command that is braking)
-    mimic::test::OvershootOracle oracle(idx, 2 * cfg.limits.goal_window_s, cfg.limits.goal_overshoot_rad);
+    // the test's range: targets of twice the filter's window (a turning point stays in it long
+    // after the command has come back; the filter's own range may shrink under a command that is
+    // braking)
+    mimic::test::OvershootOracle oracle(idx, 2 * cfg.limits.goal_window_s,
+                                        cfg.limits.goal_overshoot_rad);
     sim.on_command = [&](const Command& c) {
       const bool following = sim.sut->mode() == Mode::following && !sim.sut->ramping(sim.now);
-      EXPECT_LE(oracle.command(c, following, lim, sim.now), 1e-9) << "seed " << seed << " " << oracle.first_failure();
+      EXPECT_LE(oracle.command(c, following, lim, sim.now), 1e-9)
+          << "seed " << seed << " " << oracle.first_failure();
     };
     auto q = sim.robot.q;
     std::vector<double> dir(idx.size()), speed(idx.size()), centre(idx.size()), amp(idx.size());
@@ -241,7 +260,8 @@ TEST(SafetyFilterPropertyTest, ReversingGoalsAreNeverOvershotByMoreThanTheTolera
       for (size_t k = 0; k < idx.size(); ++k) {
         double& x = q[idx[k]];
         x += dir[k] * speed[k] * dt_s;
-        if (x > centre[k] + amp[k] || x < centre[k] - amp[k] || u(rng) < 0.05) dir[k] = -dir[k];  // reversals
+        if (x > centre[k] + amp[k] || x < centre[k] - amp[k] || u(rng) < 0.05)
+          dir[k] = -dir[k];  // reversals
         x = std::clamp(x, centre[k] - amp[k], centre[k] + amp[k]);
       }
       oracle.target(sim.now, q, lim);
@@ -253,9 +273,11 @@ TEST(SafetyFilterPropertyTest, ReversingGoalsAreNeverOvershotByMoreThanTheTolera
     checked += oracle.checked();
     ++streams;
   }
-  std::printf("[property] reversing goals: %zu streams, %zu joint-commands checked; largest overshoot beyond "
-              "the recent targets' range + %.3f rad: %.2e rad\n",
-              streams, checked, SafetyFilterConfig{}.limits.goal_overshoot_rad, worst);
+  std::printf(
+      "[property] reversing goals: %zu streams, %zu joint-commands checked; largest overshoot "
+      "beyond "
+      "the recent targets' range + %.3f rad: %.2e rad\n",
+      streams, checked, SafetyFilterConfig{}.limits.goal_overshoot_rad, worst);
   EXPECT_EQ(streams, 300u / kDivisor);
   EXPECT_GT(checked, 1000u);
 }

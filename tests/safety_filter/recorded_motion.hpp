@@ -32,10 +32,12 @@ struct JointTrajectory {
 };
 
 // Every `decimate`-th frame of the 120 fps recording (4 -> 30 Hz, seed 004's Kinect rate).
-inline Expected<JointTrajectory> recorded_nao_trajectory(const robot_model::RobotProfile& nao, int decimate = 4) {
+inline Expected<JointTrajectory> recorded_nao_trajectory(const robot_model::RobotProfile& nao,
+                                                         int decimate = 4) {
   auto bvh = motion::Bvh::load(kCmuBvh);
   if (!bvh) return fail(bvh.error().message);
-  const char* needed[] = {"Spine1", "Head", "LeftArm", "LeftForeArm", "LeftHand", "RightArm", "RightForeArm", "RightHand"};
+  const char* needed[] = {"Spine1",   "Head",     "LeftArm",      "LeftForeArm",
+                          "LeftHand", "RightArm", "RightForeArm", "RightHand"};
   int id[8];
   for (int k = 0; k < 8; ++k) {
     id[k] = bvh->index(needed[k]);
@@ -43,8 +45,8 @@ inline Expected<JointTrajectory> recorded_nao_trajectory(const robot_model::Robo
   }
   JointTrajectory t;
   t.rate_hz = 1.0 / (bvh->frame_time_s() * decimate);
-  t.names = {"HeadYaw", "HeadPitch", "LShoulderPitch", "LShoulderRoll", "LElbowRoll",
-             "RShoulderPitch", "RShoulderRoll", "RElbowRoll"};
+  t.names = {"HeadYaw",    "HeadPitch",      "LShoulderPitch", "LShoulderRoll",
+             "LElbowRoll", "RShoulderPitch", "RShoulderRoll",  "RElbowRoll"};
   std::vector<double> prev;
   for (size_t f = 0; f < bvh->frame_count(); f += static_cast<size_t>(decimate)) {
     const auto pose = bvh->pose(f);

@@ -25,7 +25,8 @@ struct Rig {
   std::vector<double> state, zero, none;
   int64_t now = 1'000'000'000;
 
-  explicit Rig(SafetyFilterConfig cfg) : profile(robot_model::RobotProfile::load_by_id("nao_v5").value()) {
+  explicit Rig(SafetyFilterConfig cfg)
+      : profile(robot_model::RobotProfile::load_by_id("nao_v5").value()) {
     cfg.watchdog.startup_hold_s = 0;
     cfg.ramp.enabled = false;
     sut = std::move(SafetyFilter::create(profile, cfg).value());
@@ -65,10 +66,13 @@ void run(benchmark::State& st, const SafetyFilterConfig& cfg) {
   st.counters["interventions"] = static_cast<double>(rig.sut->interventions());
   if (getenv("BENCH_KINDS")) {
     for (size_t i = 0; i < kKindCount; ++i) {
-      if (rig.sut->counters()[i]) std::fprintf(stderr, "  %s=%llu\n", kind_name(static_cast<Kind>(i)), static_cast<unsigned long long>(rig.sut->counters()[i]));
+      if (rig.sut->counters()[i])
+        std::fprintf(stderr, "  %s=%llu\n", kind_name(static_cast<Kind>(i)),
+                     static_cast<unsigned long long>(rig.sut->counters()[i]));
     }
   }
-  if (rig.sut->mode() != Mode::following) st.SkipWithError("not following: the benchmark measured the wrong path");
+  if (rig.sut->mode() != Mode::following)
+    st.SkipWithError("not following: the benchmark measured the wrong path");
 }
 
 void BM_FilterStep26_FullChain(benchmark::State& st) { run(st, SafetyFilterConfig{}); }

@@ -23,8 +23,8 @@ inline robot_model::RobotProfile load_profile(const std::string& id = "nao_v5") 
 constexpr int64_t kMs = 1'000'000;
 
 // A message on safety/estop (stamped 1: after the filter's start, whose wall time is 0 here).
-inline EStopEvent estop_msg(bool engage, bool reset, bool enable = false, std::string_view source = "test",
-                            std::string_view reason = "") {
+inline EStopEvent estop_msg(bool engage, bool reset, bool enable = false,
+                            std::string_view source = "test", std::string_view reason = "") {
   return EStopEvent{engage, reset, enable, source, reason, 1};
 }
 constexpr double kEps = 1e-9;
@@ -100,10 +100,11 @@ class Sim {
     return c;
   }
 
-  Verdict target(const std::vector<std::string>& tn, const std::vector<double>& tq, double conf = 1.0,
-                 uint32_t persons = 1, int64_t stamp = 0) {
+  Verdict target(const std::vector<std::string>& tn, const std::vector<double>& tq,
+                 double conf = 1.0, uint32_t persons = 1, int64_t stamp = 0) {
     static const std::vector<double> none;
-    return sut->on_target({profile_.id(), tn, tq, none, conf, persons, stamp == 0 ? now : stamp, target_mode}, now);
+    return sut->on_target(
+        {profile_.id(), tn, tq, none, conf, persons, stamp == 0 ? now : stamp, target_mode}, now);
   }
   // n targets of q (each followed by its command), one every period_ns
   void stream(const std::vector<double>& q, int n, int64_t period_ns = 33 * kMs) {
@@ -112,10 +113,11 @@ class Sim {
       advance(period_ns);
     }
   }
-  uint8_t target_mode = 0;  // JointTarget.mode of the targets sent (MODE_*)
+  uint8_t target_mode = 0;                         // JointTarget.mode of the targets sent (MODE_*)
   std::function<void(const Command&)> on_command;  // called with every command, after the checks
   // A full-vector target followed by the command it triggers.
-  Verdict target_and_command(const std::vector<double>& tq, double conf = 1.0, uint32_t persons = 1) {
+  Verdict target_and_command(const std::vector<double>& tq, double conf = 1.0,
+                             uint32_t persons = 1) {
     const Verdict v = target(names, tq, conf, persons);
     command();
     return v;
@@ -132,7 +134,8 @@ class Sim {
             robot.q[i] = latest[i];
             break;
           case FakeRobot::Model::lagging: {
-            const double step = l.v_max * robot.lag_speed_fraction * static_cast<double>(robot_period) * 1e-9;
+            const double step =
+                l.v_max * robot.lag_speed_fraction * static_cast<double>(robot_period) * 1e-9;
             const double d = std::clamp(latest[i] - robot.q[i], -step, step);
             robot.q[i] += d;
             robot.v[i] = d / (static_cast<double>(robot_period) * 1e-9);
@@ -162,23 +165,29 @@ class Sim {
       EXPECT_LE(q, l.upper + kEps) << names[i];
       EXPECT_LE(std::fabs(v), l.v_max + kEps) << names[i];
       // never further from the (latest) measured position than the largest measured window
-      // (v_max (T + age) + v_max loop_delay, age <= T) plus the distance to stop at a_max from v_max
-      // relative to the robot (the window is soft: the command brakes toward it, it never snaps)
-      const double w_max = l.v_max * (T + std::min(meas_age, T)) + l.v_max * cfg_.limits.loop_delay_s;
+      // (v_max (T + age) + v_max loop_delay, age <= T) plus the distance to stop at a_max from
+      // v_max relative to the robot (the window is soft: the command brakes toward it, it never
+      // snaps)
+      const double w_max =
+          l.v_max * (T + std::min(meas_age, T)) + l.v_max * cfg_.limits.loop_delay_s;
       const double stop = l.v_max * l.v_max / (2 * l.a_max) + l.v_max * T;
       EXPECT_LE(std::fabs(q - meas[i]), w_max + stop + kEps)
           << names[i] << " measured " << meas[i] << " age " << meas_age;
-      worst_window = std::max(worst_window, (std::fabs(q - meas[i]) - std::min(std::fabs(q - meas[i]), w_max)) / stop);
-      if (strict_dynamics && !prev_.empty() && !estop && !prev_estop_ && dt > 0 && dt <= 3 * T + 1e-12) {
+      worst_window = std::max(
+          worst_window, (std::fabs(q - meas[i]) - std::min(std::fabs(q - meas[i]), w_max)) / stop);
+      if (strict_dynamics && !prev_.empty() && !estop && !prev_estop_ && dt > 0 &&
+          dt <= 3 * T + 1e-12) {
         const double vel = (q - prev_[i]) / dt;
         EXPECT_LE(std::fabs(vel), l.v_max + kEps / dt) << names[i] << " at " << now;
         // each interval's velocity belongs to its midpoint: two are (dt_prev + dt) / 2 apart (as
         // finite differences over the stamps see them: mimic monitor)
         const double span = prev_dt_ > 0 ? 0.5 * (prev_dt_ + dt) : dt;
         EXPECT_LE(std::fabs(vel - prev_v_[i]), l.a_max * span + 1e-7)
-            << names[i] << " at " << now << " dt " << dt << " mode " << mode_name(sut->mode()) << " overrides "
-            << sut->counter(Kind::limit_override) << " q " << q << " prev " << prev_[i] << " meas " << meas[i];
-        if (dt >= 1e-4) worst_accel = std::max(worst_accel, std::fabs(vel - prev_v_[i]) / span / l.a_max);
+            << names[i] << " at " << now << " dt " << dt << " mode " << mode_name(sut->mode())
+            << " overrides " << sut->counter(Kind::limit_override) << " q " << q << " prev "
+            << prev_[i] << " meas " << meas[i];
+        if (dt >= 1e-4)
+          worst_accel = std::max(worst_accel, std::fabs(vel - prev_v_[i]) / span / l.a_max);
       }
     }
     if (!prev_.empty() && dt > 0) {

@@ -44,7 +44,8 @@ class HealthProbe {
   bool ok() const { return participant != nullptr; }
 
   // The newest health sample of `instance` that satisfies pred, waiting up to timeout.
-  std::optional<msg::Health> wait_health(const std::string& instance, const std::function<bool(const msg::Health&)>& pred,
+  std::optional<msg::Health> wait_health(const std::string& instance,
+                                         const std::function<bool(const msg::Health&)>& pred,
                                          std::chrono::milliseconds timeout) {
     const int64_t deadline = mono_now_ns() + timeout.count() * 1'000'000LL;
     while (true) {
@@ -63,7 +64,9 @@ class HealthProbe {
   }
   // Waits until `instance` reports LIFECYCLE_ACTIVE (it configured and activated).
   bool wait_active(const std::string& instance, std::chrono::milliseconds timeout) {
-    return wait_health(instance, [](const msg::Health& h) { return h.state() == msg::LIFECYCLE_ACTIVE; }, timeout)
+    return wait_health(
+               instance, [](const msg::Health& h) { return h.state() == msg::LIFECYCLE_ACTIVE; },
+               timeout)
         .has_value();
   }
   // The newest health of instance seen so far by wait_health.

@@ -23,8 +23,8 @@ inline ToolResult estop_tool(const std::string& tool_exe, int domain, const std:
                              const std::string& confirm = "[safety_filter,robot_adapter]",
                              const std::string& ns = topic_namespace()) {
   Process tool(node_args(tool_exe, "auto", domain, ns,
-                         {"--set", "action=" + action, "--set", "confirm=" + confirm, "--set", "source=test_operator",
-                          "--set", "wait_s=30"}),
+                         {"--set", "action=" + action, "--set", "confirm=" + confirm, "--set",
+                          "source=test_operator", "--set", "wait_s=30"}),
                {}, true);
   ToolResult r;
   const auto code = tool.wait(std::chrono::milliseconds(60000));

@@ -80,7 +80,8 @@ class Process {
   // The state directory children of this test process get by default.
   static std::string state_dir() {
     const char* t = std::getenv("TMPDIR");
-    return std::string(t != nullptr && *t != '\0' ? t : "/tmp") + "/mimic-test-state-" + std::to_string(getpid());
+    return std::string(t != nullptr && *t != '\0' ? t : "/tmp") + "/mimic-test-state-" +
+           std::to_string(getpid());
   }
 
   bool started() const { return pid_ > 0; }

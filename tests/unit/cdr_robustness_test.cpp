@@ -33,8 +33,8 @@ struct Tally {
 };
 
 // Decodes a copy of bytes[0, n) held in a heap block of exactly n bytes. When accepted, the
-// message's encoding must be a fixpoint: e1 = encode(decoded) decodes, and encode(decode(e1)) == e1.
-// (decode(e1) may differ from the decoded message: Fast CDR accepts a string with a NUL inside,
+// message's encoding must be a fixpoint: e1 = encode(decoded) decodes, and encode(decode(e1)) ==
+// e1. (decode(e1) may differ from the decoded message: Fast CDR accepts a string with a NUL inside,
 // and encodes it up to that NUL.)
 template <class T>
 bool decode_exact(const dds::TypeSupport& ts, Decode decode, const uint8_t* bytes, size_t n, T& out,
@@ -49,7 +49,8 @@ bool decode_exact(const dds::TypeSupport& ts, Decode decode, const uint8_t* byte
   std::vector<uint8_t> once, twice;
   EXPECT_TRUE(ts.serialize(&out, once)) << ts.name;
   T back;
-  EXPECT_TRUE(decode(once.data(), once.size(), &back)) << ts.name << ": its own encoding does not decode";
+  EXPECT_TRUE(decode(once.data(), once.size(), &back))
+      << ts.name << ": its own encoding does not decode";
   if (!msg::diff(out, back).empty()) ++tally.reencoded_differently;
   EXPECT_TRUE(ts.serialize(&back, twice)) << ts.name;
   EXPECT_EQ(once, twice) << ts.name << ": encode(decode(e1)) != e1";
@@ -130,8 +131,8 @@ TEST(CdrRobustnessTest, CorruptOrTruncatedSamplesOfEveryTypeAreRejectedOrRoundTr
   RecordProperty("rejected", tally.rejected);
   RecordProperty("accepted", tally.accepted);
   RecordProperty("reencoded_differently", tally.reencoded_differently);
-  std::printf("rejected %d, accepted %d (of which %d re-encode to another message)\n", tally.rejected,
-              tally.accepted, tally.reencoded_differently);
+  std::printf("rejected %d, accepted %d (of which %d re-encode to another message)\n",
+              tally.rejected, tally.accepted, tally.reencoded_differently);
 }
 
 TEST(CdrRobustnessTest, TooShortForAnEncapsulationHeaderIsRejected) {
@@ -169,7 +170,8 @@ TEST(CdrRobustnessTest, BadEncapsulationKindOrBooleanByteIsRejectedOnBothPaths) 
     EXPECT_TRUE(decode_exact(ts, path.of(ts), bytes.data(), bytes.size(), out, tally)) << path.name;
     EXPECT_TRUE(out.engage()) << path.name;
     EXPECT_FALSE(decode_exact(ts, path.of(ts), kind.data(), kind.size(), out, tally)) << path.name;
-    EXPECT_FALSE(decode_exact(ts, path.of(ts), boolean.data(), boolean.size(), out, tally)) << path.name;
+    EXPECT_FALSE(decode_exact(ts, path.of(ts), boolean.data(), boolean.size(), out, tally))
+        << path.name;
   }
 }
 

@@ -26,7 +26,9 @@ TEST(BvhTest, BoneLengthsStayConstantOverTheWholeRecording) {
   EXPECT_GT(rest, 0.1);
   for (size_t f = 0; f < sut->frame_count(); f += 97) {
     const auto p = sut->pose(f);
-    const double len = (p.world[static_cast<size_t>(wrist)].translation() - p.world[static_cast<size_t>(elbow)].translation()).norm();
+    const double len = (p.world[static_cast<size_t>(wrist)].translation() -
+                        p.world[static_cast<size_t>(elbow)].translation())
+                           .norm();
     EXPECT_NEAR(len, rest, 1e-9) << "frame " << f;
   }
 }
@@ -52,16 +54,18 @@ TEST(BodyModelTest, Body25PointsAreAnatomicallyOrdered) {
   auto sut = body25_points(*bvh, bvh->pose(600));
   ASSERT_TRUE(sut) << sut.error().message;
   const auto& k = *sut;
-  EXPECT_GT(k[0].z(), k[8].z());   // nose above mid hip
-  EXPECT_GT(k[1].z(), k[10].z());  // neck above right knee
-  EXPECT_GT(k[10].z(), k[11].z()); // knee above ankle
+  EXPECT_GT(k[0].z(), k[8].z());                  // nose above mid hip
+  EXPECT_GT(k[1].z(), k[10].z());                 // neck above right knee
+  EXPECT_GT(k[10].z(), k[11].z());                // knee above ankle
   EXPECT_NEAR((k[2] - k[5]).norm(), 0.35, 0.15);  // shoulder width
 }
 
 TEST(BvhTest, MalformedFilesAreClearErrors) {
   EXPECT_FALSE(Bvh::parse("HIERARCHY\nROOT Hips\n{\nOFFSET 0 0\n"));
   EXPECT_FALSE(Bvh::parse("HIERARCHY\nROOT Hips\n{\nOFFSET 0 0 0\nCHANNELS 1 Wrotation\n}\n"));
-  auto nan = Bvh::parse("HIERARCHY\nROOT Hips\n{\nOFFSET 0 0 0\nCHANNELS 1 Xrotation\n}\nMOTION\nFrames: 1\nFrame Time: 0.01\nnan\n");
+  auto nan = Bvh::parse(
+      "HIERARCHY\nROOT Hips\n{\nOFFSET 0 0 0\nCHANNELS 1 Xrotation\n}\nMOTION\nFrames: 1\nFrame "
+      "Time: 0.01\nnan\n");
   ASSERT_FALSE(nan);
   EXPECT_NE(nan.error().message.find("bad number"), std::string::npos) << nan.error().message;
   EXPECT_FALSE(Bvh::load("/nonexistent.bvh"));

@@ -22,8 +22,9 @@ std::vector<uint8_t> random_bytes(size_t n, uint32_t seed) {
 }
 
 cv::Mat opencv_decode(const std::vector<uint8_t>& png) {
-  return cv::imdecode(cv::Mat(1, static_cast<int>(png.size()), CV_8UC1, const_cast<uint8_t*>(png.data())),
-                      cv::IMREAD_UNCHANGED);
+  return cv::imdecode(
+      cv::Mat(1, static_cast<int>(png.size()), CV_8UC1, const_cast<uint8_t*>(png.data())),
+      cv::IMREAD_UNCHANGED);
 }
 
 TEST(PngTest, RgbWithRowPaddingRoundTripsAndOpenCvReadsTheSamePixels) {
@@ -112,7 +113,8 @@ TEST(PngTest, NonPngTruncatedCorruptAndForgedFilesAreErrorsNotCrashes) {
   ASSERT_FALSE(r);
   EXPECT_NE(r.error().message.find("not a PNG"), std::string::npos) << r.error().message;
   EXPECT_FALSE(png::decode(nullptr, 0));
-  for (size_t n = 0; n < good->size(); n += 7) EXPECT_FALSE(png::decode(good->data(), n)) << "truncated to " << n;
+  for (size_t n = 0; n < good->size(); n += 7)
+    EXPECT_FALSE(png::decode(good->data(), n)) << "truncated to " << n;
   auto flipped = *good;
   flipped[flipped.size() / 2] ^= 0x5a;  // inside the image data: CRC / zlib error
   r = png::decode(flipped.data(), flipped.size());
@@ -141,8 +143,10 @@ TEST(PngTest, EncodeRejectsLayoutsItCannotWriteAndWriteFileNamesThePath) {
   EXPECT_FALSE(png::encode({px.data(), 10, 10, 30, 3, 8}, 10)) << "compression 10";
   const auto bad = png::write_file("/nonexistent-dir/x.png", {px.data(), 10, 10, 30, 3, 8});
   ASSERT_FALSE(bad);
-  EXPECT_NE(bad.error().message.find("/nonexistent-dir/x.png"), std::string::npos) << bad.error().message;
-  const auto dir = std::filesystem::temp_directory_path() / ("mimic_png_" + std::to_string(getpid()));
+  EXPECT_NE(bad.error().message.find("/nonexistent-dir/x.png"), std::string::npos)
+      << bad.error().message;
+  const auto dir =
+      std::filesystem::temp_directory_path() / ("mimic_png_" + std::to_string(getpid()));
   std::filesystem::create_directories(dir);
   ASSERT_TRUE(png::write_file(dir / "ok.png", {px.data(), 10, 10, 30, 3, 8}));
   auto back = png::read_file(dir / "ok.png");

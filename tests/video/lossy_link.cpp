@@ -57,7 +57,8 @@ int open_tun_in(const std::string& ns, const std::string& dev) {
   ifr.ifr_flags = IFF_TUN | IFF_NO_PI;
   std::strncpy(ifr.ifr_name, dev.c_str(), IFNAMSIZ - 1);
   if (ioctl(fd, TUNSETIFF, &ifr) != 0) {
-    std::fprintf(stderr, "lossy_link: TUNSETIFF %s in %s: %s\n", dev.c_str(), ns.c_str(), std::strerror(errno));
+    std::fprintf(stderr, "lossy_link: TUNSETIFF %s in %s: %s\n", dev.c_str(), ns.c_str(),
+                 std::strerror(errno));
     close(fd);
     return -1;
   }
@@ -72,7 +73,8 @@ struct Direction {
 };
 
 int64_t now_ms() {
-  return std::chrono::duration_cast<std::chrono::milliseconds>(std::chrono::steady_clock::now().time_since_epoch())
+  return std::chrono::duration_cast<std::chrono::milliseconds>(
+             std::chrono::steady_clock::now().time_since_epoch())
       .count();
 }
 
@@ -106,7 +108,8 @@ bool decide(Direction& d, const uint8_t* p, ssize_t n, bool per_datagram, std::m
     }
     if (d.fate.size() > 4096) {  // forget datagrams older than 2 s
       const int64_t t = now_ms();
-      for (auto i = d.fate.begin(); i != d.fate.end();) i = t - i->second.second > 2000 ? d.fate.erase(i) : std::next(i);
+      for (auto i = d.fate.begin(); i != d.fate.end();)
+        i = t - i->second.second > 2000 ? d.fate.erase(i) : std::next(i);
     }
   } else {
     drop = u(rng) < d.loss;
@@ -120,10 +123,12 @@ bool decide(Direction& d, const uint8_t* p, ssize_t n, bool per_datagram, std::m
 }
 
 void print_dir(const char* name, const Direction& d, bool comma) {
-  std::printf("\"%s\":{\"loss\":%g,\"packets\":%llu,\"dropped\":%llu,\"datagrams\":%llu,\"datagrams_dropped\":%llu}%s",
-              name, d.loss, static_cast<unsigned long long>(d.packets), static_cast<unsigned long long>(d.dropped),
-              static_cast<unsigned long long>(d.datagrams), static_cast<unsigned long long>(d.datagrams_dropped),
-              comma ? "," : "");
+  std::printf(
+      "\"%s\":{\"loss\":%g,\"packets\":%llu,\"dropped\":%llu,\"datagrams\":%llu,\"datagrams_"
+      "dropped\":%llu}%s",
+      name, d.loss, static_cast<unsigned long long>(d.packets),
+      static_cast<unsigned long long>(d.dropped), static_cast<unsigned long long>(d.datagrams),
+      static_cast<unsigned long long>(d.datagrams_dropped), comma ? "," : "");
 }
 
 }  // namespace
@@ -131,35 +136,47 @@ void print_dir(const char* name, const Direction& d, bool comma) {
 int main(int argc, char** argv) {
   std::string ns_a, ns_b, dev_a = "mvid_a", dev_b = "mvid_b", unit = "datagram";
   Direction ab, ba;
-  uint64_t seed = static_cast<uint64_t>(std::chrono::steady_clock::now().time_since_epoch().count());
+  uint64_t seed =
+      static_cast<uint64_t>(std::chrono::steady_clock::now().time_since_epoch().count());
   double max_seconds = 3600;
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string k = argv[i], v = argv[i + 1];
-    if (k == "--ns-a") ns_a = v;
-    else if (k == "--ns-b") ns_b = v;
-    else if (k == "--dev-a") dev_a = v;
-    else if (k == "--dev-b") dev_b = v;
-    else if (k == "--loss-ab") ab.loss = std::atof(v.c_str());
-    else if (k == "--loss-ba") ba.loss = std::atof(v.c_str());
-    else if (k == "--unit") unit = v;
-    else if (k == "--seed") seed = std::strtoull(v.c_str(), nullptr, 10);
-    else if (k == "--max-seconds") max_seconds = std::atof(v.c_str());
+    if (k == "--ns-a")
+      ns_a = v;
+    else if (k == "--ns-b")
+      ns_b = v;
+    else if (k == "--dev-a")
+      dev_a = v;
+    else if (k == "--dev-b")
+      dev_b = v;
+    else if (k == "--loss-ab")
+      ab.loss = std::atof(v.c_str());
+    else if (k == "--loss-ba")
+      ba.loss = std::atof(v.c_str());
+    else if (k == "--unit")
+      unit = v;
+    else if (k == "--seed")
+      seed = std::strtoull(v.c_str(), nullptr, 10);
+    else if (k == "--max-seconds")
+      max_seconds = std::atof(v.c_str());
     else {
       std::fprintf(stderr, "lossy_link: unknown option %s\n", k.c_str());
       return 2;
     }
   }
-  if (ns_a.empty() || ns_b.empty() || (unit != "datagram" && unit != "packet") || !(ab.loss >= 0 && ab.loss <= 1) ||
-      !(ba.loss >= 0 && ba.loss <= 1) || !(max_seconds > 0)) {
-    std::fprintf(stderr, "usage: lossy_link --ns-a A --ns-b B [--dev-a D] [--dev-b D] [--loss-ab P] [--loss-ba P] "
-                         "[--unit datagram|packet] [--seed N] [--max-seconds S]\n");
+  if (ns_a.empty() || ns_b.empty() || (unit != "datagram" && unit != "packet") ||
+      !(ab.loss >= 0 && ab.loss <= 1) || !(ba.loss >= 0 && ba.loss <= 1) || !(max_seconds > 0)) {
+    std::fprintf(
+        stderr,
+        "usage: lossy_link --ns-a A --ns-b B [--dev-a D] [--dev-b D] [--loss-ab P] [--loss-ba P] "
+        "[--unit datagram|packet] [--seed N] [--max-seconds S]\n");
     return 2;
   }
   const int fa = open_tun_in(ns_a, dev_a);
   if (fa < 0) return 3;
   const int fb = open_tun_in(ns_b, dev_b);
   if (fb < 0) return 3;
-  struct sigaction sa{};
+  struct sigaction sa {};
   sa.sa_handler = on_signal;
   sigaction(SIGINT, &sa, nullptr);
   sigaction(SIGTERM, &sa, nullptr);

@@ -23,7 +23,9 @@ namespace {
 constexpr const char* kVtest = "/usr/share/doc/opencv-doc/examples/data/vtest.avi";
 
 std::string temp_path(const std::string& name) {
-  return (std::filesystem::temp_directory_path() / ("mimic_video_" + std::to_string(getpid()) + "_" + name)).string();
+  return (std::filesystem::temp_directory_path() /
+          ("mimic_video_" + std::to_string(getpid()) + "_" + name))
+      .string();
 }
 
 std::optional<nlohmann::json> read_json(const std::string& path) {
@@ -44,16 +46,18 @@ DecodedStereo decode_stereo(const msg::CompressedImage& m) {
   DecodedStereo out;
   video::JpegDecoder dec;
   std::vector<uint8_t> rgb(static_cast<size_t>(m.width()) * m.height() * 3);
-  if (!dec.decode(m.data(), rgb.data(), static_cast<int>(m.width()), static_cast<int>(m.height()), m.width() * 3u,
-                  video::PixelOrder::rgb)) {
+  if (!dec.decode(m.data(), rgb.data(), static_cast<int>(m.width()), static_cast<int>(m.height()),
+                  m.width() * 3u, video::PixelOrder::rgb)) {
     return out;
   }
-  const camera_gateway::ImageRef img{rgb.data(), static_cast<int>(m.width()), static_cast<int>(m.height()),
-                                     m.width() * 3u, 3, camera_gateway::ChannelOrder::rgb};
+  const camera_gateway::ImageRef img{
+      rgb.data(), static_cast<int>(m.width()),      static_cast<int>(m.height()), m.width() * 3u,
+      3,          camera_gateway::ChannelOrder::rgb};
   for (bool right : {false, true}) {
     auto b = camera_gateway::marker_box_in_eye(0.8, right);
     const double off = right ? 0.5 : 0.0;
-    (right ? out.right : out.left) = camera_gateway::decode_marker(img, {off + b.x0 / 2, off + b.x1 / 2, b.y0, b.y1});
+    (right ? out.right : out.left) =
+        camera_gateway::decode_marker(img, {off + b.x0 / 2, off + b.x1 / 2, b.y0, b.y1});
   }
   return out;
 }
@@ -74,7 +78,8 @@ msg::CompressedImage pattern_jpeg(int w, int h, uint32_t frame, int64_t stamp) {
   return c;
 }
 
-msg::ColorImage color_image(uint32_t w, uint32_t h, uint32_t step, const std::string& enc, size_t bytes) {
+msg::ColorImage color_image(uint32_t w, uint32_t h, uint32_t step, const std::string& enc,
+                            size_t bytes) {
   msg::ColorImage c;
   c.width(w);
   c.height(h);
@@ -99,20 +104,24 @@ bool running(test::Process& p) { return !p.wait(milliseconds(0)).has_value(); }
 TEST(VideoPipelineTest, PatternFlowsCameraToSplitterToViewerWithStampsAndIntrinsics) {
   Probe probe(test::domain_for(), unique_namespace("pipe"));
   auto camera_in = probe.participant->reader<msg::ColorImage>("robot/camera", dds::Qos::video());
-  auto stereo_in = probe.participant->reader<msg::CompressedImage>("operator/stereo_view", dds::Qos::video());
+  auto stereo_in =
+      probe.participant->reader<msg::CompressedImage>("operator/stereo_view", dds::Qos::video());
   const std::string stats = temp_path("pipeline.json");
   std::filesystem::remove(stats);
 
-  test::Process viewer(probe.args(VIEWER_EXE, {"--set", "display.mode=headless", "--set", "stats_file=" + stats,
-                                               "--set", "stats_skip_s=0.3", "--set", "duration_s=1.5"}),
-                       {}, true);
+  test::Process viewer(
+      probe.args(VIEWER_EXE, {"--set", "display.mode=headless", "--set", "stats_file=" + stats,
+                              "--set", "stats_skip_s=0.3", "--set", "duration_s=1.5"}),
+      {}, true);
   // The splitter on the other vendor: the pipeline does not care which DDS each stage uses.
   test::Process splitter(probe.args(VIDEO_SPLITTER_EXE, {}, "cyclone"), {}, true);
-  test::Process camera(probe.args(CAMERA_GATEWAY_EXE, {"--set", "width=640", "--set", "height=480"}), {}, true);
+  test::Process camera(
+      probe.args(CAMERA_GATEWAY_EXE, {"--set", "width=640", "--set", "height=480"}), {}, true);
 
   // robot/camera: bgr8 640x480 with intrinsics from the 60.97 degree default field of view, and
   // the capture stamp in the header equal to the one in the pixels.
-  const auto cam = wait_sample<msg::ColorImage>(*camera_in, [](const auto&) { return true; }, milliseconds(10000));
+  const auto cam = wait_sample<msg::ColorImage>(
+      *camera_in, [](const auto&) { return true; }, milliseconds(10000));
   ASSERT_TRUE(cam.has_value()) << camera.output();
   EXPECT_EQ(cam->width(), 640u);
   EXPECT_EQ(cam->height(), 480u);
@@ -133,7 +142,8 @@ TEST(VideoPipelineTest, PatternFlowsCameraToSplitterToViewerWithStampsAndIntrins
 
   // operator/stereo_view: side by side 2 x 640x720 JPEG, source stamp copied through, and both
   // eyes show the marker of that very capture.
-  const auto st = wait_sample<msg::CompressedImage>(*stereo_in, [](const auto&) { return true; }, milliseconds(10000));
+  const auto st = wait_sample<msg::CompressedImage>(
+      *stereo_in, [](const auto&) { return true; }, milliseconds(10000));
   ASSERT_TRUE(st.has_value()) << splitter.output();
   EXPECT_EQ(st->width(), 1280u);
   EXPECT_EQ(st->height(), 720u);
@@ -163,8 +173,9 @@ TEST(VideoPipelineTest, PatternFlowsCameraToSplitterToViewerWithStampsAndIntrins
   EXPECT_EQ((*j)["last_frame"]["width"].get<int>(), 1280);
   std::filesystem::remove(stats);
 
-  const auto sh = probe.wait_health("video_splitter", [](const msg::Health& h) { return counter0(h, "frames_out") > 10; },
-                                    milliseconds(5000));
+  const auto sh = probe.wait_health(
+      "video_splitter", [](const msg::Health& h) { return counter0(h, "frames_out") > 10; },
+      milliseconds(5000));
   ASSERT_TRUE(sh.has_value()) << probe.last_of("video_splitter");
   EXPECT_EQ(sh->status(), msg::STATUS_OK) << sh->last_error();
   expect_clean_exit(splitter, "video_splitter");
@@ -177,20 +188,24 @@ TEST(CameraGatewayTest, PlaysAVideoFileResizedAndLooping) {
   if (access(kVtest, R_OK) != 0) GTEST_SKIP() << kVtest << " missing (Debian package opencv-doc)";
   Probe probe(test::domain_for(), unique_namespace("file"));
   auto camera_in = probe.participant->reader<msg::ColorImage>("robot/camera", dds::Qos::video());
-  test::Process camera(probe.args(CAMERA_GATEWAY_EXE, {"--set", "source=file", "--set", std::string("file.path=") + kVtest,
-                                                       "--set", "width=320", "--set", "height=240", "--set",
+  test::Process camera(probe.args(CAMERA_GATEWAY_EXE, {"--set", "source=file", "--set",
+                                                       std::string("file.path=") + kVtest, "--set",
+                                                       "width=320", "--set", "height=240", "--set",
                                                        "rate_hz=60", "--set", "fov_deg=90"}),
                        {}, true);
-  const auto m = wait_sample<msg::ColorImage>(*camera_in, [](const auto&) { return true; }, milliseconds(10000));
+  const auto m = wait_sample<msg::ColorImage>(
+      *camera_in, [](const auto&) { return true; }, milliseconds(10000));
   ASSERT_TRUE(m.has_value()) << camera.output();
   EXPECT_EQ(m->width(), 320u);
   EXPECT_EQ(m->height(), 240u);
   EXPECT_EQ(m->data().size(), 320u * 240u * 3u);
   EXPECT_NEAR(m->intrinsics().fx(), 160.0, 1e-6) << "90 degrees: fx = half the width";
   // Not the test pattern: a real scene.
-  EXPECT_FALSE(camera_gateway::decode_marker({m->data().data(), 320, 240, 960, 3, camera_gateway::ChannelOrder::bgr}));
-  const auto h = probe.wait_health("camera_gateway", [](const msg::Health& x) { return counter0(x, "published") >= 20; },
-                                   milliseconds(10000));
+  EXPECT_FALSE(camera_gateway::decode_marker(
+      {m->data().data(), 320, 240, 960, 3, camera_gateway::ChannelOrder::bgr}));
+  const auto h = probe.wait_health(
+      "camera_gateway", [](const msg::Health& x) { return counter0(x, "published") >= 20; },
+      milliseconds(10000));
   ASSERT_TRUE(h.has_value()) << probe.last_of("camera_gateway");
   EXPECT_EQ(h->status(), msg::STATUS_OK) << h->last_error();
   expect_clean_exit(camera, "camera_gateway");
@@ -205,28 +220,34 @@ TEST(CameraGatewayTest, CameraThatStopsDeliveringIsReportedAsAnErrorAndReopened)
     ASSERT_TRUE(w.isOpened()) << "cannot write " << clip;
     // long enough that the node takes some of each opening's frames: the device thread reads a file
     // as fast as it decodes (a real camera paces it) and keeps only the newest frame
-    for (int i = 0; i < 300; ++i) w.write(cv::Mat(48, 64, CV_8UC3, cv::Scalar(i % 13 * 20, 100, 200)));
+    for (int i = 0; i < 300; ++i)
+      w.write(cv::Mat(48, 64, CV_8UC3, cv::Scalar(i % 13 * 20, 100, 200)));
   }
   Probe probe(test::domain_for(), unique_namespace("unplug"));
   auto camera_in = probe.participant->reader<msg::ColorImage>("robot/camera", dds::Qos::video());
-  test::Process camera(probe.args(CAMERA_GATEWAY_EXE, {"--set", "source=device", "--set", "device.target=" + clip,
-                                                       "--set", "device.reopen_period_s=1"}),
-                       {}, true);
-  auto h = probe.wait_health("camera_gateway", [](const msg::Health& x) { return x.status() == msg::STATUS_ERROR; },
-                             milliseconds(10000));
+  test::Process camera(
+      probe.args(CAMERA_GATEWAY_EXE, {"--set", "source=device", "--set", "device.target=" + clip,
+                                      "--set", "device.reopen_period_s=1"}),
+      {}, true);
+  auto h = probe.wait_health(
+      "camera_gateway", [](const msg::Health& x) { return x.status() == msg::STATUS_ERROR; },
+      milliseconds(10000));
   ASSERT_TRUE(h.has_value()) << probe.last_of("camera_gateway") << "\n" << camera.output();
-  EXPECT_NE(h->last_error().find("stopped delivering frames"), std::string::npos) << h->last_error();
+  EXPECT_NE(h->last_error().find("stopped delivering frames"), std::string::npos)
+      << h->last_error();
   EXPECT_TRUE(running(camera));
   // Reopened: frames again, and the counters tell the story.
   const uint64_t published_at_error = counter0(*h, "published");
-  h = probe.wait_health("camera_gateway",
-                        [&](const msg::Health& x) {
-                          return counter0(x, "reopen_attempts") >= 1 && counter0(x, "read_errors") >= 2 &&
-                                 counter0(x, "published") > published_at_error;
-                        },
-                        milliseconds(10000));
+  h = probe.wait_health(
+      "camera_gateway",
+      [&](const msg::Health& x) {
+        return counter0(x, "reopen_attempts") >= 1 && counter0(x, "read_errors") >= 2 &&
+               counter0(x, "published") > published_at_error;
+      },
+      milliseconds(10000));
   ASSERT_TRUE(h.has_value()) << probe.last_of("camera_gateway");
-  const auto m = wait_sample<msg::ColorImage>(*camera_in, [](const auto&) { return true; }, milliseconds(5000));
+  const auto m = wait_sample<msg::ColorImage>(
+      *camera_in, [](const auto&) { return true; }, milliseconds(5000));
   ASSERT_TRUE(m.has_value());
   EXPECT_EQ(m->width(), 64u);
   expect_clean_exit(camera, "camera_gateway");
@@ -237,20 +258,25 @@ TEST(CameraGatewayTest, MissingCameraOrFileFailsAtStartWithAClearMessage) {
   Probe probe(test::domain_for(), unique_namespace("missing"));
   {
     test::Process camera(probe.args(CAMERA_GATEWAY_EXE, {"--set", "source=device", "--set",
-                                                         "device.target=/dev/video_mimic_missing", "--set", "device.api=v4l2"}),
+                                                         "device.target=/dev/video_mimic_missing",
+                                                         "--set", "device.api=v4l2"}),
                          {}, true);
     const auto code = camera.wait(milliseconds(10000));
     ASSERT_TRUE(code.has_value());
     EXPECT_EQ(*code, 3) << camera.output();
-    EXPECT_NE(camera.output().find("cannot open camera '/dev/video_mimic_missing'"), std::string::npos) << camera.output();
+    EXPECT_NE(camera.output().find("cannot open camera '/dev/video_mimic_missing'"),
+              std::string::npos)
+        << camera.output();
   }
   {
-    test::Process camera(probe.args(CAMERA_GATEWAY_EXE, {"--set", "source=file", "--set", "file.path=/nonexistent.avi"}),
+    test::Process camera(probe.args(CAMERA_GATEWAY_EXE, {"--set", "source=file", "--set",
+                                                         "file.path=/nonexistent.avi"}),
                          {}, true);
     const auto code = camera.wait(milliseconds(10000));
     ASSERT_TRUE(code.has_value());
     EXPECT_EQ(*code, 3) << camera.output();
-    EXPECT_NE(camera.output().find("cannot open video file '/nonexistent.avi'"), std::string::npos) << camera.output();
+    EXPECT_NE(camera.output().find("cannot open video file '/nonexistent.avi'"), std::string::npos)
+        << camera.output();
   }
 }
 
@@ -266,7 +292,10 @@ TEST(VideoConfigTest, BadValuesAreRejectedNamingTheKey) {
       {CAMERA_GATEWAY_EXE, {"--set", "source=webcam"}, 2, "source"},
       {VIDEO_SPLITTER_EXE, {"--set", "eye_fraction=0.3"}, 2, "eye_fraction"},
       {VIDEO_SPLITTER_EXE, {"--set", "jpeg.quality=0"}, 2, "jpeg.quality"},
-      {VIDEO_SPLITTER_EXE, {"--set", "adaptive.loss_low=0.5", "--set", "adaptive.loss_high=0.1"}, 2, "loss_low"},
+      {VIDEO_SPLITTER_EXE,
+       {"--set", "adaptive.loss_low=0.5", "--set", "adaptive.loss_high=0.1"},
+       2,
+       "loss_low"},
       {VIEWER_EXE, {"--set", "display.mode=3d"}, 2, "display.mode"},
   };
   for (const auto& c : cases) {
@@ -283,7 +312,8 @@ TEST(VideoConfigTest, BadValuesAreRejectedNamingTheKey) {
 
 TEST(ViewerTest, WindowWithoutADisplayFailsAtStartAndSaysSo) {
   Probe probe(test::domain_for(), unique_namespace("nodisplay"));
-  test::Process viewer(probe.args(VIEWER_EXE, {"--set", "display.mode=window"}), {"DISPLAY=", "WAYLAND_DISPLAY="}, true);
+  test::Process viewer(probe.args(VIEWER_EXE, {"--set", "display.mode=window"}),
+                       {"DISPLAY=", "WAYLAND_DISPLAY="}, true);
   const auto code = viewer.wait(milliseconds(10000));
   ASSERT_TRUE(code.has_value());
   EXPECT_EQ(*code, 3) << viewer.output();
@@ -295,12 +325,15 @@ TEST(ViewerTest, WindowWithoutADisplayFailsAtStartAndSaysSo) {
 TEST(SplitterBadInputTest, RejectsInconsistentFramesCountsThemAndKeepsWorking) {
   Probe probe(test::domain_for(), unique_namespace("splitbad"));
   auto camera_out = probe.participant->writer<msg::ColorImage>("robot/camera", dds::Qos::video());
-  auto stereo_in = probe.participant->reader<msg::CompressedImage>("operator/stereo_view", dds::Qos::video());
-  test::Process splitter(probe.args(VIDEO_SPLITTER_EXE, {"--set", "stale_timeout_s=0.5"}), {}, true);
+  auto stereo_in =
+      probe.participant->reader<msg::CompressedImage>("operator/stereo_view", dds::Qos::video());
+  test::Process splitter(probe.args(VIDEO_SPLITTER_EXE, {"--set", "stale_timeout_s=0.5"}), {},
+                         true);
 
   // Before any frame: stale, saying why.
-  auto h = probe.wait_health("video_splitter", [](const msg::Health& x) { return x.state() == msg::LIFECYCLE_ACTIVE; },
-                             milliseconds(10000));
+  auto h = probe.wait_health(
+      "video_splitter", [](const msg::Health& x) { return x.state() == msg::LIFECYCLE_ACTIVE; },
+      milliseconds(10000));
   ASSERT_TRUE(h.has_value()) << splitter.output();
   EXPECT_EQ(h->status(), msg::STATUS_STALE);
   EXPECT_NE(h->last_error().find("no camera frame yet"), std::string::npos) << h->last_error();
@@ -315,8 +348,11 @@ TEST(SplitterBadInputTest, RejectsInconsistentFramesCountsThemAndKeepsWorking) {
   size_t i = 0;
   h = probe.wait_health(
       "video_splitter",
-      [](const msg::Health& x) { return counter0(x, "bad_size") >= 4 && counter0(x, "bad_encoding") >= 1; },
-      milliseconds(10000), [&] {
+      [](const msg::Health& x) {
+        return counter0(x, "bad_size") >= 4 && counter0(x, "bad_encoding") >= 1;
+      },
+      milliseconds(10000),
+      [&] {
         auto m = bad[i++ % bad.size()];
         camera_out->write(m);
         std::this_thread::sleep_for(milliseconds(15));
@@ -325,12 +361,15 @@ TEST(SplitterBadInputTest, RejectsInconsistentFramesCountsThemAndKeepsWorking) {
   EXPECT_EQ(counter0(*h, "frames_out"), 0u);
   EXPECT_TRUE(running(splitter)) << splitter.output();
   // Only bad frames so far: still stale, and the reason names the rejection.
-  h = probe.wait_health("video_splitter", [](const msg::Health& x) { return x.last_error().find("rejected") != std::string::npos; },
-                        milliseconds(5000), [&] {
-                          auto m = bad[0];
-                          camera_out->write(m);
-                          std::this_thread::sleep_for(milliseconds(15));
-                        });
+  h = probe.wait_health(
+      "video_splitter",
+      [](const msg::Health& x) { return x.last_error().find("rejected") != std::string::npos; },
+      milliseconds(5000),
+      [&] {
+        auto m = bad[0];
+        camera_out->write(m);
+        std::this_thread::sleep_for(milliseconds(15));
+      });
   ASSERT_TRUE(h.has_value()) << probe.last_of("video_splitter");
   EXPECT_NE(h->last_error().find("data length"), std::string::npos) << h->last_error();
 
@@ -344,21 +383,25 @@ TEST(SplitterBadInputTest, RejectsInconsistentFramesCountsThemAndKeepsWorking) {
   while (!got && mono_now_ns() < deadline) {
     auto m = good[g++ % good.size()];
     camera_out->write(m);
-    got = wait_sample<msg::CompressedImage>(*stereo_in, [](const auto&) { return true; }, milliseconds(30));
+    got = wait_sample<msg::CompressedImage>(
+        *stereo_in, [](const auto&) { return true; }, milliseconds(30));
   }
   ASSERT_TRUE(got.has_value()) << probe.last_of("video_splitter");
   EXPECT_EQ(got->width(), 1280u);
-  h = probe.wait_health("video_splitter", [](const msg::Health& x) { return counter0(x, "frames_out") >= 3; },
-                        milliseconds(5000), [&] {
-                          auto m = good[g++ % good.size()];
-                          camera_out->write(m);
-                          std::this_thread::sleep_for(milliseconds(15));
-                        });
+  h = probe.wait_health(
+      "video_splitter", [](const msg::Health& x) { return counter0(x, "frames_out") >= 3; },
+      milliseconds(5000),
+      [&] {
+        auto m = good[g++ % good.size()];
+        camera_out->write(m);
+        std::this_thread::sleep_for(milliseconds(15));
+      });
   ASSERT_TRUE(h.has_value()) << probe.last_of("video_splitter");
 
   // The camera goes quiet: stale again.
-  h = probe.wait_health("video_splitter", [](const msg::Health& x) { return x.status() == msg::STATUS_STALE; },
-                        milliseconds(5000));
+  h = probe.wait_health(
+      "video_splitter", [](const msg::Health& x) { return x.status() == msg::STATUS_STALE; },
+      milliseconds(5000));
   ASSERT_TRUE(h.has_value()) << probe.last_of("video_splitter");
   EXPECT_NE(h->last_error().find("no valid camera frame"), std::string::npos) << h->last_error();
   EXPECT_GE(counter0(*h, "stale_events"), 1u);
@@ -369,12 +412,15 @@ TEST(SplitterBadInputTest, RejectsInconsistentFramesCountsThemAndKeepsWorking) {
 // `mimic latency`); presented_topic "" publishes nothing.
 TEST(ViewerPresentedTest, EveryGoodFrameIsReportedWithItsStampsAndTheTopicCanBeOff) {
   Probe probe(test::domain_for(), unique_namespace("presented"));
-  auto stereo_out = probe.participant->writer<msg::CompressedImage>("operator/stereo_view", dds::Qos::video());
-  const dds::Qos deep{"presented_test", dds::Qos::Reliability::best_effort, dds::Qos::Durability::volatile_, 64};
-  auto presented_in = probe.participant->reader<msg::FramePresented>("operator/view_presented", deep);
+  auto stereo_out =
+      probe.participant->writer<msg::CompressedImage>("operator/stereo_view", dds::Qos::video());
+  const dds::Qos deep{"presented_test", dds::Qos::Reliability::best_effort,
+                      dds::Qos::Durability::volatile_, 64};
+  auto presented_in =
+      probe.participant->reader<msg::FramePresented>("operator/view_presented", deep);
   test::Process viewer(probe.args(VIEWER_EXE, {"--set", "display.mode=headless"}), {}, true);
-  test::Process viewer_off(probe.args(VIEWER_EXE, {"--set", "display.mode=headless", "--set", "name=viewer_off",
-                                                   "--set", "presented_topic="}),
+  test::Process viewer_off(probe.args(VIEWER_EXE, {"--set", "display.mode=headless", "--set",
+                                                   "name=viewer_off", "--set", "presented_topic="}),
                            {}, true);
   std::map<int64_t, std::pair<int64_t, uint64_t>> sent;  // source stamp -> (publish stamp, seq)
   std::optional<msg::FramePresented> got;
@@ -385,7 +431,8 @@ TEST(ViewerPresentedTest, EveryGoodFrameIsReportedWithItsStampsAndTheTopicCanBeO
     auto m = pattern_jpeg(320, 240, n++, stamp);
     stereo_out->write(m);
     sent[stamp] = {m.header().publish_stamp_ns(), m.header().seq()};
-    got = wait_sample<msg::FramePresented>(*presented_in, [](const auto&) { return true; }, milliseconds(40));
+    got = wait_sample<msg::FramePresented>(
+        *presented_in, [](const auto&) { return true; }, milliseconds(40));
   }
   ASSERT_TRUE(got.has_value()) << viewer.output();
   const auto it = sent.find(got->header().source_stamp_ns());
@@ -403,12 +450,17 @@ TEST(ViewerPresentedTest, EveryGoodFrameIsReportedWithItsStampsAndTheTopicCanBeO
   const int64_t bad_stamp = bad.header().source_stamp_ns();
   stereo_out->write(bad);
   const auto after = wait_sample<msg::FramePresented>(
-      *presented_in, [&](const auto& f) { return f.header().source_stamp_ns() == bad_stamp; }, milliseconds(500));
+      *presented_in, [&](const auto& f) { return f.header().source_stamp_ns() == bad_stamp; },
+      milliseconds(500));
   EXPECT_FALSE(after.has_value());
   // the second viewer decodes the same frames but has no writer on the topic
   const auto off_health = probe.wait_health(
-      "viewer", [](const msg::Health& h) { return h.instance() == "viewer_off" && counter0(h, "frames_decoded") > 0; },
-      milliseconds(10000), [&] {
+      "viewer",
+      [](const msg::Health& h) {
+        return h.instance() == "viewer_off" && counter0(h, "frames_decoded") > 0;
+      },
+      milliseconds(10000),
+      [&] {
         auto m = pattern_jpeg(320, 240, n++, wall_now_ns());
         stereo_out->write(m);
         std::this_thread::sleep_for(milliseconds(20));
@@ -419,23 +471,29 @@ TEST(ViewerPresentedTest, EveryGoodFrameIsReportedWithItsStampsAndTheTopicCanBeO
   expect_clean_exit(viewer_off, "viewer");
 }
 
-TEST(ViewerBadInputTest, CorruptAndMissizedFramesAreCountedTheLastGoodFrameStaysAndTheStreamGoesStale) {
+TEST(ViewerBadInputTest,
+     CorruptAndMissizedFramesAreCountedTheLastGoodFrameStaysAndTheStreamGoesStale) {
   Probe probe(test::domain_for(), unique_namespace("viewbad"));
-  auto stereo_out = probe.participant->writer<msg::CompressedImage>("operator/stereo_view", dds::Qos::video());
+  auto stereo_out =
+      probe.participant->writer<msg::CompressedImage>("operator/stereo_view", dds::Qos::video());
   const std::string stats = temp_path("viewbad.json");
   std::filesystem::remove(stats);
-  test::Process viewer(probe.args(VIEWER_EXE, {"--set", "display.mode=headless", "--set", "stale_timeout_s=0.5",
-                                               "--set", "stats_file=" + stats}),
-                       {}, true);
+  test::Process viewer(
+      probe.args(VIEWER_EXE, {"--set", "display.mode=headless", "--set", "stale_timeout_s=0.5",
+                              "--set", "stats_file=" + stats}),
+      {}, true);
   uint32_t n = 0;
   auto send_good = [&] {
     auto m = pattern_jpeg(320, 240, n++, wall_now_ns());
     stereo_out->write(m);
     std::this_thread::sleep_for(milliseconds(15));
   };
-  auto h = probe.wait_health("viewer",
-                             [](const msg::Health& x) { return counter0(x, "frames_decoded") >= 3 && x.status() == msg::STATUS_OK; },
-                             milliseconds(10000), send_good);
+  auto h = probe.wait_health(
+      "viewer",
+      [](const msg::Health& x) {
+        return counter0(x, "frames_decoded") >= 3 && x.status() == msg::STATUS_OK;
+      },
+      milliseconds(10000), send_good);
   ASSERT_TRUE(h.has_value()) << probe.last_of("viewer") << "\n" << viewer.output();
   EXPECT_EQ(counter0(*h, "width"), 320u);
 
@@ -480,29 +538,34 @@ TEST(ViewerBadInputTest, CorruptAndMissizedFramesAreCountedTheLastGoodFrameStays
         return counter0(x, "frames_corrupt") >= 3 && counter0(x, "frames_bad_size") >= 2 &&
                counter0(x, "frames_bad_format") >= 1;
       },
-      milliseconds(10000), [&] {
+      milliseconds(10000),
+      [&] {
         auto m = bad[i++ % bad.size()];
         stereo_out->write(m);
         std::this_thread::sleep_for(milliseconds(15));
       });
   ASSERT_TRUE(h.has_value()) << probe.last_of("viewer");
   EXPECT_TRUE(running(viewer)) << viewer.output();
-  EXPECT_EQ(counter0(*h, "width"), 320u) << "the last good frame (320x240) is kept, not the 640x480 damaged ones";
+  EXPECT_EQ(counter0(*h, "width"), 320u)
+      << "the last good frame (320x240) is kept, not the 640x480 damaged ones";
   // Only damaged frames: the stream is stale and says why.
-  h = probe.wait_health("viewer", [](const msg::Health& x) { return x.status() == msg::STATUS_STALE; }, milliseconds(5000),
-                        [&] {
-                          auto m = bad[0];
-                          stereo_out->write(m);
-                          std::this_thread::sleep_for(milliseconds(15));
-                        });
+  h = probe.wait_health(
+      "viewer", [](const msg::Health& x) { return x.status() == msg::STATUS_STALE; },
+      milliseconds(5000),
+      [&] {
+        auto m = bad[0];
+        stereo_out->write(m);
+        std::this_thread::sleep_for(milliseconds(15));
+      });
   ASSERT_TRUE(h.has_value()) << probe.last_of("viewer");
   EXPECT_NE(h->last_error().find("stream stale"), std::string::npos) << h->last_error();
   EXPECT_NE(h->last_error().find("corrupt JPEG"), std::string::npos) << h->last_error();
   EXPECT_GE(counter0(*h, "stale_events"), 1u);
 
   // Good frames again: fresh.
-  h = probe.wait_health("viewer", [](const msg::Health& x) { return x.status() == msg::STATUS_OK; }, milliseconds(5000),
-                        send_good);
+  h = probe.wait_health(
+      "viewer", [](const msg::Health& x) { return x.status() == msg::STATUS_OK; },
+      milliseconds(5000), send_good);
   ASSERT_TRUE(h.has_value()) << probe.last_of("viewer");
   expect_clean_exit(viewer, "viewer");
   const auto j = read_json(stats);
@@ -518,40 +581,52 @@ TEST(ViewerBadInputTest, CorruptAndMissizedFramesAreCountedTheLastGoodFrameStays
 
 TEST(CameraVanishesTest, SplitterAndViewerReportStaleKeepRunningAndRecover) {
   Probe probe(test::domain_for(), unique_namespace("vanish"));
-  test::Process viewer(probe.args(VIEWER_EXE, {"--set", "display.mode=headless", "--set", "stale_timeout_s=0.5"}), {}, true);
-  test::Process splitter(probe.args(VIDEO_SPLITTER_EXE, {"--set", "stale_timeout_s=0.5"}), {}, true);
+  test::Process viewer(
+      probe.args(VIEWER_EXE, {"--set", "display.mode=headless", "--set", "stale_timeout_s=0.5"}),
+      {}, true);
+  test::Process splitter(probe.args(VIDEO_SPLITTER_EXE, {"--set", "stale_timeout_s=0.5"}), {},
+                         true);
   // Cyclone for the camera: SIGKILL leaves no shared-memory segments behind.
   auto camera = std::make_unique<test::Process>(
       probe.args(CAMERA_GATEWAY_EXE, {"--set", "width=320", "--set", "height=240"}, "cyclone"),
       std::vector<std::string>{}, true);
-  auto h = probe.wait_health("viewer",
-                             [](const msg::Health& x) { return x.status() == msg::STATUS_OK && counter0(x, "frames_decoded") > 5; },
-                             milliseconds(15000));
+  auto h = probe.wait_health(
+      "viewer",
+      [](const msg::Health& x) {
+        return x.status() == msg::STATUS_OK && counter0(x, "frames_decoded") > 5;
+      },
+      milliseconds(15000));
   ASSERT_TRUE(h.has_value()) << probe.last_of("viewer") << "\n" << camera->output();
   const uint64_t decoded_before = counter0(*h, "frames_decoded");
 
   camera->signal(SIGKILL);
   ASSERT_TRUE(camera->wait(milliseconds(3000)).has_value());
-  h = probe.wait_health("viewer", [](const msg::Health& x) { return x.status() == msg::STATUS_STALE; }, milliseconds(5000));
+  h = probe.wait_health(
+      "viewer", [](const msg::Health& x) { return x.status() == msg::STATUS_STALE; },
+      milliseconds(5000));
   ASSERT_TRUE(h.has_value()) << probe.last_of("viewer");
   EXPECT_NE(h->last_error().find("stream stale"), std::string::npos) << h->last_error();
-  EXPECT_NE(h->last_error().find("showing the last good frame"), std::string::npos) << h->last_error();
+  EXPECT_NE(h->last_error().find("showing the last good frame"), std::string::npos)
+      << h->last_error();
   EXPECT_EQ(counter0(*h, "width"), 1280u);
-  const auto s = probe.wait_health("video_splitter", [](const msg::Health& x) { return x.status() == msg::STATUS_STALE; },
-                                   milliseconds(5000));
+  const auto s = probe.wait_health(
+      "video_splitter", [](const msg::Health& x) { return x.status() == msg::STATUS_STALE; },
+      milliseconds(5000));
   ASSERT_TRUE(s.has_value()) << probe.last_of("video_splitter");
   EXPECT_NE(s->last_error().find("no valid camera frame"), std::string::npos) << s->last_error();
   EXPECT_TRUE(running(viewer));
   EXPECT_TRUE(running(splitter));
 
   // The camera comes back: frames flow again.
-  camera = std::make_unique<test::Process>(probe.args(CAMERA_GATEWAY_EXE, {"--set", "width=320", "--set", "height=240"}, "cyclone"),
-                                           std::vector<std::string>{}, true);
-  h = probe.wait_health("viewer",
-                        [&](const msg::Health& x) {
-                          return x.status() == msg::STATUS_OK && counter0(x, "frames_decoded") > decoded_before + 5;
-                        },
-                        milliseconds(15000));
+  camera = std::make_unique<test::Process>(
+      probe.args(CAMERA_GATEWAY_EXE, {"--set", "width=320", "--set", "height=240"}, "cyclone"),
+      std::vector<std::string>{}, true);
+  h = probe.wait_health(
+      "viewer",
+      [&](const msg::Health& x) {
+        return x.status() == msg::STATUS_OK && counter0(x, "frames_decoded") > decoded_before + 5;
+      },
+      milliseconds(15000));
   ASSERT_TRUE(h.has_value()) << probe.last_of("viewer");
   expect_clean_exit(*camera, "camera_gateway");
   expect_clean_exit(splitter, "video_splitter");
@@ -562,17 +637,23 @@ TEST(CameraVanishesTest, SplitterAndViewerReportStaleKeepRunningAndRecover) {
 
 TEST(AdaptationTest, SplitterLowersQualityWhenAViewerReportsLossAndRecoversWhenItStops) {
   Probe probe(test::domain_for(), unique_namespace("adapt"));
-  auto stereo_in = probe.participant->reader<msg::CompressedImage>("operator/stereo_view", dds::Qos::video());
-  auto health_out = probe.participant->writer<msg::Health>("mimic/health", dds::Qos::state_latched());
-  test::Process splitter(probe.args(VIDEO_SPLITTER_EXE, {"--set", "adaptive.hold_s=0.2", "--set", "adaptive.recover_s=0.5", "--set", "adaptive.retry_s=60",
-                                                    "--set", "adaptive.min_frames=30"}),
-                         {}, true);
-  test::Process camera(probe.args(CAMERA_GATEWAY_EXE, {"--set", "width=320", "--set", "height=240"}), {}, true);
-  ASSERT_TRUE(wait_sample<msg::CompressedImage>(*stereo_in, [](const auto& m) { return m.quality() == 80; },
-                                                milliseconds(10000)))
+  auto stereo_in =
+      probe.participant->reader<msg::CompressedImage>("operator/stereo_view", dds::Qos::video());
+  auto health_out =
+      probe.participant->writer<msg::Health>("mimic/health", dds::Qos::state_latched());
+  test::Process splitter(
+      probe.args(VIDEO_SPLITTER_EXE,
+                 {"--set", "adaptive.hold_s=0.2", "--set", "adaptive.recover_s=0.5", "--set",
+                  "adaptive.retry_s=60", "--set", "adaptive.min_frames=30"}),
+      {}, true);
+  test::Process camera(
+      probe.args(CAMERA_GATEWAY_EXE, {"--set", "width=320", "--set", "height=240"}), {}, true);
+  ASSERT_TRUE(wait_sample<msg::CompressedImage>(
+      *stereo_in, [](const auto& m) { return m.quality() == 80; }, milliseconds(10000)))
       << splitter.output();
 
-  // A "viewer" whose loss falls as the splitter steps down (size-dependent loss), 30 frames per report.
+  // A "viewer" whose loss falls as the splitter steps down (size-dependent loss), 30 frames per
+  // report.
   msg::Health fake;
   fake.node_name("viewer");
   fake.instance("fake_viewer");
@@ -595,25 +676,29 @@ TEST(AdaptationTest, SplitterLowersQualityWhenAViewerReportsLossAndRecoversWhenI
     std::this_thread::sleep_for(milliseconds(100));
   };
   uint64_t pct = 60;
-  auto h = probe.wait_health("video_splitter", [](const msg::Health& x) { return counter0(x, "adapt_level") >= 2; },
-                             milliseconds(10000), [&] {
-                               report(100 - pct, pct);
-                               pct = std::max<uint64_t>(pct - 3, 20);
-                             });
+  auto h = probe.wait_health(
+      "video_splitter", [](const msg::Health& x) { return counter0(x, "adapt_level") >= 2; },
+      milliseconds(10000),
+      [&] {
+        report(100 - pct, pct);
+        pct = std::max<uint64_t>(pct - 3, 20);
+      });
   ASSERT_TRUE(h.has_value()) << probe.last_of("video_splitter");
   EXPECT_LT(counter0(*h, "quality"), 80u);
   EXPECT_GE(counter0(*h, "viewer_loss_permille"), 150u);
-  h = probe.wait_health("video_splitter", [](const msg::Health& x) { return x.status() == msg::STATUS_DEGRADED; },
-                        milliseconds(5000), [&] { report(19, 1); });  // 5 %: between the thresholds
+  h = probe.wait_health(
+      "video_splitter", [](const msg::Health& x) { return x.status() == msg::STATUS_DEGRADED; },
+      milliseconds(5000), [&] { report(19, 1); });  // 5 %: between the thresholds
   ASSERT_TRUE(h.has_value()) << probe.last_of("video_splitter");
   EXPECT_NE(h->last_error().find("adapted to viewer loss"), std::string::npos) << h->last_error();
   // The published frames say which quality they were encoded with.
-  ASSERT_TRUE(wait_sample<msg::CompressedImage>(*stereo_in, [](const auto& m) { return m.quality() < 80; },
-                                                milliseconds(5000)));
+  ASSERT_TRUE(wait_sample<msg::CompressedImage>(
+      *stereo_in, [](const auto& m) { return m.quality() < 80; }, milliseconds(5000)));
 
   // No more loss: back to the configured quality.
-  h = probe.wait_health("video_splitter", [](const msg::Health& x) { return counter0(x, "adapt_level") == 0; },
-                        milliseconds(15000), [&] { report(30, 0); });
+  h = probe.wait_health(
+      "video_splitter", [](const msg::Health& x) { return counter0(x, "adapt_level") == 0; },
+      milliseconds(15000), [&] { report(30, 0); });
   ASSERT_TRUE(h.has_value()) << probe.last_of("video_splitter");
   EXPECT_EQ(counter0(*h, "quality"), 80u);
   EXPECT_GE(counter0(*h, "adapt_steps_up"), 2u);

@@ -30,7 +30,8 @@ cv::Mat pattern(int w, int h, MarkerPayload p) {
   return m;
 }
 
-camera_gateway::ImageRef ref(const cv::Mat& m, camera_gateway::ChannelOrder o = camera_gateway::ChannelOrder::bgr) {
+camera_gateway::ImageRef ref(const cv::Mat& m,
+                             camera_gateway::ChannelOrder o = camera_gateway::ChannelOrder::bgr) {
   return {m.data, m.cols, m.rows, m.step, m.channels(), o};
 }
 
@@ -63,10 +64,15 @@ TEST(PatternTest, MarkerRoundTripsAtSeveralSizes) {
 
 TEST(PatternTest, ZonesHaveTheirColours) {
   const cv::Mat m = pattern(640, 480, {1, 2});
-  auto px = [&](double fx, double fy) { return m.at<cv::Vec3b>(static_cast<int>(fy * 480), static_cast<int>(fx * 640)); };
-  EXPECT_EQ(px(0.1, 0.5), cv::Vec3b(camera_gateway::kLeftColor.b, camera_gateway::kLeftColor.g, camera_gateway::kLeftColor.r));
-  EXPECT_EQ(px(0.9, 0.5), cv::Vec3b(camera_gateway::kRightColor.b, camera_gateway::kRightColor.g, camera_gateway::kRightColor.r));
-  EXPECT_EQ(px(0.5, 0.05), cv::Vec3b(camera_gateway::kMiddleColor.b, camera_gateway::kMiddleColor.g, camera_gateway::kMiddleColor.r));
+  auto px = [&](double fx, double fy) {
+    return m.at<cv::Vec3b>(static_cast<int>(fy * 480), static_cast<int>(fx * 640));
+  };
+  EXPECT_EQ(px(0.1, 0.5), cv::Vec3b(camera_gateway::kLeftColor.b, camera_gateway::kLeftColor.g,
+                                    camera_gateway::kLeftColor.r));
+  EXPECT_EQ(px(0.9, 0.5), cv::Vec3b(camera_gateway::kRightColor.b, camera_gateway::kRightColor.g,
+                                    camera_gateway::kRightColor.r));
+  EXPECT_EQ(px(0.5, 0.05), cv::Vec3b(camera_gateway::kMiddleColor.b, camera_gateway::kMiddleColor.g,
+                                     camera_gateway::kMiddleColor.r));
 }
 
 TEST(PatternTest, DamagedOrMissingMarkerIsNotDecoded) {
@@ -86,7 +92,8 @@ TEST(PatternTest, DamagedOrMissingMarkerIsNotDecoded) {
 }
 
 TEST(PatternTest, MarkerLiesInsideBothEyes) {
-  const auto l = camera_gateway::marker_box_in_eye(0.8, false), r = camera_gateway::marker_box_in_eye(0.8, true);
+  const auto l = camera_gateway::marker_box_in_eye(0.8, false),
+             r = camera_gateway::marker_box_in_eye(0.8, true);
   EXPECT_NEAR(l.x0, 0.3125, 1e-12);
   EXPECT_NEAR(l.x1, 0.9375, 1e-12);
   EXPECT_NEAR(r.x0, 0.0625, 1e-12);
@@ -104,7 +111,9 @@ TEST(PatternTest, Crc16MatchesTheCcittFalseCheckValue) {
 cv::Mat column_coded(int w, int h) {
   cv::Mat m(h, w, CV_8UC3);
   for (int y = 0; y < h; ++y) {
-    for (int x = 0; x < w; ++x) m.at<cv::Vec3b>(y, x) = cv::Vec3b(static_cast<uint8_t>(x & 0xff), static_cast<uint8_t>(x >> 8), 0);
+    for (int x = 0; x < w; ++x)
+      m.at<cv::Vec3b>(y, x) =
+          cv::Vec3b(static_cast<uint8_t>(x & 0xff), static_cast<uint8_t>(x >> 8), 0);
   }
   return m;
 }
@@ -196,7 +205,7 @@ TEST(StereoTest, BarrelPredistortionKeepsTheCentreAndBlanksTheCorners) {
   sut.compose(src, 1.0, out);
   ASSERT_EQ(out.size(), cv::Size(640, 360));
   EXPECT_EQ(out.at<cv::Vec3b>(180, 160), cv::Vec3b(200, 200, 200));  // left eye centre
-  EXPECT_EQ(out.at<cv::Vec3b>(0, 0), cv::Vec3b(0, 0, 0));            // corner samples outside the frame
+  EXPECT_EQ(out.at<cv::Vec3b>(0, 0), cv::Vec3b(0, 0, 0));  // corner samples outside the frame
   EXPECT_EQ(out.at<cv::Vec3b>(359, 639), cv::Vec3b(0, 0, 0));
   // Changing the frame size rebuilds the maps (no stale table).
   cv::Mat src2(720, 1280, CV_8UC3, cv::Scalar(10, 20, 30));
@@ -247,9 +256,11 @@ TEST(JpegTest, MarkerSurvivesLowQualityAndHalfSize) {
   const auto jpeg = jpeg_of(stereo, 30);
   video::JpegDecoder dec;
   cv::Mat rgb(stereo.rows, stereo.cols, CV_8UC3);
-  ASSERT_TRUE(dec.decode(jpeg, rgb.data, rgb.cols, rgb.rows, rgb.step, video::PixelOrder::rgb).has_value());
+  ASSERT_TRUE(
+      dec.decode(jpeg, rgb.data, rgb.cols, rgb.rows, rgb.step, video::PixelOrder::rgb).has_value());
   for (bool right : {false, true}) {
-    const auto got = camera_gateway::decode_marker(ref(rgb, camera_gateway::ChannelOrder::rgb), stereo_box(0.8, right));
+    const auto got = camera_gateway::decode_marker(ref(rgb, camera_gateway::ChannelOrder::rgb),
+                                                   stereo_box(0.8, right));
     ASSERT_TRUE(got.has_value());
     EXPECT_EQ(got->stamp_ns, 1'700'000'000'000'000'000LL);
     EXPECT_EQ(got->frame, 4242u);
@@ -261,11 +272,13 @@ TEST(JpegTest, EncoderRejectsBadArguments) {
   std::vector<uint8_t> out;
   const cv::Mat src(16, 16, CV_8UC3, cv::Scalar(1, 2, 3));
   EXPECT_FALSE(enc.encode(src.data, 16, 16, src.step, video::PixelOrder::bgr, 0, out).has_value());
-  EXPECT_FALSE(enc.encode(src.data, 16, 16, src.step, video::PixelOrder::bgr, 101, out).has_value());
+  EXPECT_FALSE(
+      enc.encode(src.data, 16, 16, src.step, video::PixelOrder::bgr, 101, out).has_value());
   EXPECT_FALSE(enc.encode(nullptr, 16, 16, 48, video::PixelOrder::bgr, 80, out).has_value());
   EXPECT_FALSE(enc.encode(src.data, 0, 16, src.step, video::PixelOrder::bgr, 80, out).has_value());
   const cv::Mat grey(16, 16, CV_8UC1, cv::Scalar(9));
-  EXPECT_TRUE(enc.encode(grey.data, 16, 16, grey.step, video::PixelOrder::gray, 80, out).has_value());
+  EXPECT_TRUE(
+      enc.encode(grey.data, 16, 16, grey.step, video::PixelOrder::gray, 80, out).has_value());
 }
 
 TEST(JpegTest, DecoderRejectsGarbageAndTruncatedData) {
@@ -293,12 +306,16 @@ TEST(ImageCheckTest, AcceptsConsistentImagesAndNamesWhatIsWrong) {
   auto c = video::check_raw_image(640, 480, 1920, "bgr8", 1920 * 480 - 1);
   EXPECT_EQ(c.fault, video::ImageFault::bad_size);
   EXPECT_NE(c.reason.find("data length"), std::string::npos) << c.reason;
-  EXPECT_EQ(video::check_raw_image(640, 480, 1000, "bgr8", 1000 * 480).fault, video::ImageFault::bad_size);
+  EXPECT_EQ(video::check_raw_image(640, 480, 1000, "bgr8", 1000 * 480).fault,
+            video::ImageFault::bad_size);
   EXPECT_EQ(video::check_raw_image(0, 480, 0, "bgr8", 0).fault, video::ImageFault::bad_size);
-  EXPECT_EQ(video::check_raw_image(9000, 10, 27000, "bgr8", 270000).fault, video::ImageFault::bad_size);
-  EXPECT_EQ(video::check_raw_image(640, 480, 1920, "yuv422", 1920 * 480).fault, video::ImageFault::bad_encoding);
+  EXPECT_EQ(video::check_raw_image(9000, 10, 27000, "bgr8", 270000).fault,
+            video::ImageFault::bad_size);
+  EXPECT_EQ(video::check_raw_image(640, 480, 1920, "yuv422", 1920 * 480).fault,
+            video::ImageFault::bad_encoding);
   // step * height does not overflow
-  EXPECT_EQ(video::check_raw_image(8000, 8000, 0xFFFFFFFFu, "bgr8", 100).fault, video::ImageFault::bad_size);
+  EXPECT_EQ(video::check_raw_image(8000, 8000, 0xFFFFFFFFu, "bgr8", 100).fault,
+            video::ImageFault::bad_size);
 }
 
 // ---- adaptation ----
@@ -340,9 +357,9 @@ TEST(AdaptiveTest, StepsDownWhileStepsHelpOncePerHoldAndBackUpAfterRecovery) {
   EXPECT_NEAR(sut.last_loss(), 0.4, 1e-9);
   report(20, 10);  // 1 s later: held
   EXPECT_EQ(sut.level(), 1);
-  report(21, 9);   // 2 s after the step, 30 %: the step helped, still too high: down again
+  report(21, 9);  // 2 s after the step, 30 %: the step helped, still too high: down again
   EXPECT_EQ(sut.level(), 2);
-  report(29, 1);   // 3.3 %: the step helped; between the thresholds: hold
+  report(29, 1);  // 3.3 %: the step helped; between the thresholds: hold
   EXPECT_EQ(sut.level(), 2);
   for (int i = 0; i < 5; ++i) report(30, 0);  // 5 reports of no loss = 4 s: not yet
   EXPECT_EQ(sut.level(), 2);
@@ -392,8 +409,8 @@ TEST(AdaptiveTest, IgnoresThinEvidenceAndRestartsAndTakesTheWorstViewer) {
   sut.on_report("a", 10, 0, 3 * kS);  // counters went back: the viewer restarted, new baseline
   EXPECT_EQ(sut.level(), 0);
   sut.on_report("b", 0, 0, 3 * kS);
-  sut.on_report("a", 40, 0, 4 * kS);   // a: no loss
-  sut.on_report("b", 25, 5, 4 * kS);   // b: 16.7 %
+  sut.on_report("a", 40, 0, 4 * kS);  // a: no loss
+  sut.on_report("b", 25, 5, 4 * kS);  // b: 16.7 %
   EXPECT_EQ(sut.level(), 1);
   EXPECT_NEAR(sut.last_loss(), 5.0 / 30.0, 1e-9);
   sut.expire(20 * kS);  // both silent for > 5 s: forgotten
@@ -439,17 +456,24 @@ TEST(ViewerFrameTest, DecodesGoodFramesAndClassifiesBadOnes) {
   auto r = viewer::decode_frame("jpeg", 640, 360, jpeg, dec, scratch);
   ASSERT_TRUE(r) << r.reason;
   EXPECT_EQ(scratch.size(), 640u * 360u * 3u);
-  EXPECT_EQ(viewer::decode_frame("png", 640, 360, jpeg, dec, scratch).fault, viewer::FrameFault::bad_format);
-  EXPECT_EQ(viewer::decode_frame("jpeg", 641, 360, jpeg, dec, scratch).fault, viewer::FrameFault::bad_size);
-  EXPECT_EQ(viewer::decode_frame("jpeg", 0, 360, jpeg, dec, scratch).fault, viewer::FrameFault::bad_size);
-  EXPECT_EQ(viewer::decode_frame("jpeg", 100000, 360, jpeg, dec, scratch).fault, viewer::FrameFault::bad_size);
-  EXPECT_EQ(viewer::decode_frame("jpeg", 640, 360, {}, dec, scratch).fault, viewer::FrameFault::bad_size);
+  EXPECT_EQ(viewer::decode_frame("png", 640, 360, jpeg, dec, scratch).fault,
+            viewer::FrameFault::bad_format);
+  EXPECT_EQ(viewer::decode_frame("jpeg", 641, 360, jpeg, dec, scratch).fault,
+            viewer::FrameFault::bad_size);
+  EXPECT_EQ(viewer::decode_frame("jpeg", 0, 360, jpeg, dec, scratch).fault,
+            viewer::FrameFault::bad_size);
+  EXPECT_EQ(viewer::decode_frame("jpeg", 100000, 360, jpeg, dec, scratch).fault,
+            viewer::FrameFault::bad_size);
+  EXPECT_EQ(viewer::decode_frame("jpeg", 640, 360, {}, dec, scratch).fault,
+            viewer::FrameFault::bad_size);
   std::vector<uint8_t> junk(jpeg.size());
   std::mt19937 rng(11);
   for (auto& b : junk) b = static_cast<uint8_t>(rng());
-  EXPECT_EQ(viewer::decode_frame("jpeg", 640, 360, junk, dec, scratch).fault, viewer::FrameFault::corrupt);
+  EXPECT_EQ(viewer::decode_frame("jpeg", 640, 360, junk, dec, scratch).fault,
+            viewer::FrameFault::corrupt);
   std::vector<uint8_t> cut(jpeg.begin(), jpeg.begin() + static_cast<long>(jpeg.size() * 2 / 3));
-  EXPECT_EQ(viewer::decode_frame("jpeg", 640, 360, cut, dec, scratch).fault, viewer::FrameFault::corrupt);
+  EXPECT_EQ(viewer::decode_frame("jpeg", 640, 360, cut, dec, scratch).fault,
+            viewer::FrameFault::corrupt);
   // Damage in the entropy-coded data (header intact).
   std::vector<uint8_t> hit = jpeg;
   for (size_t i = hit.size() / 2; i < hit.size() / 2 + 64; ++i) hit[i] = 0xFF;
@@ -489,9 +513,31 @@ std::vector<uint8_t> make_xwd(int w, int h, uint32_t version = 7) {
   };
   const std::string name = "xwdump";
   const uint32_t header = 100 + static_cast<uint32_t>(name.size()) + 1;
-  const uint32_t f[25] = {header, version, 2, 24, static_cast<uint32_t>(w), static_cast<uint32_t>(h), 0, 0, 32, 0, 32, 32,
-                          static_cast<uint32_t>(w * 4), 4, 0xff0000, 0xff00, 0xff, 8, 256, 1,
-                          static_cast<uint32_t>(w), static_cast<uint32_t>(h), 0, 0, 0};
+  const uint32_t f[25] = {header,
+                          version,
+                          2,
+                          24,
+                          static_cast<uint32_t>(w),
+                          static_cast<uint32_t>(h),
+                          0,
+                          0,
+                          32,
+                          0,
+                          32,
+                          32,
+                          static_cast<uint32_t>(w * 4),
+                          4,
+                          0xff0000,
+                          0xff00,
+                          0xff,
+                          8,
+                          256,
+                          1,
+                          static_cast<uint32_t>(w),
+                          static_cast<uint32_t>(h),
+                          0,
+                          0,
+                          0};
   for (uint32_t v : f) put32(v);
   d.insert(d.end(), name.begin(), name.end());
   d.push_back(0);

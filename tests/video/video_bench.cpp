@@ -25,8 +25,8 @@ cv::Mat camera_frame(int w, int h) {
   return m;
 }
 
-void split_resize_encode(benchmark::State& state, int src_w, int src_h, int eye_w, int eye_h, int quality,
-                         bool predistort) {
+void split_resize_encode(benchmark::State& state, int src_w, int src_h, int eye_w, int eye_h,
+                         int quality, bool predistort) {
   cv::setNumThreads(0);  // one core: everything on this thread
   const cv::Mat src = camera_frame(src_w, src_h);
   video::StereoOptions o;
@@ -40,7 +40,8 @@ void split_resize_encode(benchmark::State& state, int src_w, int src_h, int eye_
   size_t bytes = 0;
   for (auto _ : state) {
     composer.compose(src, 1.0, stereo);
-    auto r = enc.encode(stereo.data, stereo.cols, stereo.rows, stereo.step, video::PixelOrder::bgr, quality, jpeg);
+    auto r = enc.encode(stereo.data, stereo.cols, stereo.rows, stereo.step, video::PixelOrder::bgr,
+                        quality, jpeg);
     bytes = r.value_or(0);
     benchmark::DoNotOptimize(jpeg.data());
   }
@@ -48,13 +49,21 @@ void split_resize_encode(benchmark::State& state, int src_w, int src_h, int eye_
   state.counters["out_px"] = static_cast<double>(stereo.cols * stereo.rows);
 }
 
-void BM_SplitResizeEncode_720p(benchmark::State& s) { split_resize_encode(s, 1280, 720, 640, 720, 80, false); }
-void BM_SplitResizeEncode_720p_q60(benchmark::State& s) { split_resize_encode(s, 1280, 720, 640, 720, 60, false); }
-void BM_SplitResizeEncode_720p_predistort(benchmark::State& s) { split_resize_encode(s, 1280, 720, 640, 720, 80, true); }
+void BM_SplitResizeEncode_720p(benchmark::State& s) {
+  split_resize_encode(s, 1280, 720, 640, 720, 80, false);
+}
+void BM_SplitResizeEncode_720p_q60(benchmark::State& s) {
+  split_resize_encode(s, 1280, 720, 640, 720, 60, false);
+}
+void BM_SplitResizeEncode_720p_predistort(benchmark::State& s) {
+  split_resize_encode(s, 1280, 720, 640, 720, 80, true);
+}
 void BM_SplitResizeEncode_720p_eyes960x1080(benchmark::State& s) {
   split_resize_encode(s, 1280, 720, 960, 1080, 80, false);
 }
-void BM_SplitResizeEncode_480p(benchmark::State& s) { split_resize_encode(s, 640, 480, 640, 720, 80, false); }
+void BM_SplitResizeEncode_480p(benchmark::State& s) {
+  split_resize_encode(s, 640, 480, 640, 720, 80, false);
+}
 BENCHMARK(BM_SplitResizeEncode_720p)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_SplitResizeEncode_720p_q60)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_SplitResizeEncode_720p_predistort)->Unit(benchmark::kMillisecond);
@@ -93,7 +102,8 @@ BENCHMARK(BM_Decode_1920x1080)->Unit(benchmark::kMillisecond);
 
 void BM_MarkerDecode_720p(benchmark::State& state) {
   const cv::Mat src = camera_frame(1280, 720);
-  const camera_gateway::ImageRef img{src.data, src.cols, src.rows, src.step, 3, camera_gateway::ChannelOrder::bgr};
+  const camera_gateway::ImageRef img{src.data, src.cols, src.rows,
+                                     src.step, 3,        camera_gateway::ChannelOrder::bgr};
   for (auto _ : state) benchmark::DoNotOptimize(camera_gateway::decode_marker(img));
 }
 BENCHMARK(BM_MarkerDecode_720p)->Unit(benchmark::kMicrosecond);

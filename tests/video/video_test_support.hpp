@@ -16,10 +16,10 @@
 #include <thread>
 #include <vector>
 
+#include "domain.hpp"
 #include "mimic/core/dds.hpp"
 #include "mimic/core/exec_path.hpp"
 #include "mimic/msg/all.hpp"
-#include "domain.hpp"
 #include "process.hpp"
 #include "test_env.hpp"
 
@@ -40,7 +40,9 @@ inline std::optional<uint64_t> counter(const msg::Health& h, const std::string& 
   }
   return std::nullopt;
 }
-inline uint64_t counter0(const msg::Health& h, const std::string& name) { return counter(h, name).value_or(0); }
+inline uint64_t counter0(const msg::Health& h, const std::string& name) {
+  return counter(h, name).value_or(0);
+}
 
 struct Probe {
   Probe(int domain, const std::string& ns, const std::string& vendor = "fast") {
@@ -50,7 +52,8 @@ struct Probe {
     auto p = dds::Participant::create(cfg, "video_probe");
     if (!p) throw std::runtime_error(p.error().message);
     participant = *p;
-    dds::Qos hq{"health_monitor", dds::Qos::Reliability::reliable, dds::Qos::Durability::transient_local, 256};
+    dds::Qos hq{"health_monitor", dds::Qos::Reliability::reliable,
+                dds::Qos::Durability::transient_local, 256};
     health = participant->reader<msg::Health>("mimic/health", hq);
   }
   std::vector<std::string> args(const std::string& exe, std::vector<std::string> extra,
@@ -58,8 +61,10 @@ struct Probe {
     return test::node_args(exe, vendor, cfg.domain_id, cfg.topic_namespace, std::move(extra));
   }
   // Waits for a health message of `node` satisfying pred; runs tick between polls.
-  std::optional<msg::Health> wait_health(const std::string& node, const std::function<bool(const msg::Health&)>& pred,
-                                         milliseconds timeout, const std::function<void()>& tick = {}) {
+  std::optional<msg::Health> wait_health(const std::string& node,
+                                         const std::function<bool(const msg::Health&)>& pred,
+                                         milliseconds timeout,
+                                         const std::function<void()>& tick = {}) {
     const int64_t deadline = mono_now_ns() + timeout.count() * 1'000'000LL;
     while (mono_now_ns() < deadline) {
       if (tick) tick();
@@ -76,8 +81,8 @@ struct Probe {
     auto it = last.find(node);
     if (it == last.end()) return "(no health from " + node + ")";
     std::ostringstream s;
-    s << node << ": state " << int(it->second.state()) << " status " << int(it->second.status()) << " '"
-      << it->second.last_error() << "'";
+    s << node << ": state " << int(it->second.state()) << " status " << int(it->second.status())
+      << " '" << it->second.last_error() << "'";
     for (const auto& c : it->second.counters()) s << " " << c.name() << "=" << c.value();
     return s.str();
   }
@@ -88,7 +93,8 @@ struct Probe {
 };
 
 template <class T>
-std::optional<T> wait_sample(dds::Reader<T>& r, const std::function<bool(const T&)>& pred, milliseconds timeout) {
+std::optional<T> wait_sample(dds::Reader<T>& r, const std::function<bool(const T&)>& pred,
+                             milliseconds timeout) {
   const int64_t deadline = mono_now_ns() + timeout.count() * 1'000'000LL;
   while (mono_now_ns() < deadline) {
     if (r.wait(milliseconds(20))) {
@@ -101,7 +107,9 @@ std::optional<T> wait_sample(dds::Reader<T>& r, const std::function<bool(const T
 }
 
 // The first `name` on PATH (posix_spawn does not search it), or "".
-inline std::string find_on_path(const std::string& name) { return mimic::find_on_path(name).value_or(""); }
+inline std::string find_on_path(const std::string& name) {
+  return mimic::find_on_path(name).value_or("");
+}
 
 // An Xvfb server on a free display number, owned (started and killed by PID) by the test.
 class Xvfb {
@@ -117,8 +125,8 @@ class Xvfb {
       if (access(lock.c_str(), F_OK) == 0 || access(sock.c_str(), F_OK) == 0) continue;
       auto p = std::make_unique<test::Process>(
           std::vector<std::string>{exe, ":" + std::to_string(n), "-screen", "0",
-                                   std::to_string(width) + "x" + std::to_string(height) + "x24", "-nolisten", "tcp",
-                                   "-noreset"},
+                                   std::to_string(width) + "x" + std::to_string(height) + "x24",
+                                   "-nolisten", "tcp", "-noreset"},
           std::vector<std::string>{}, true);
       if (!p->started()) continue;
       const int64_t deadline = mono_now_ns() + 5'000'000'000LL;

@@ -11,9 +11,9 @@
 #include <functional>
 #include <random>
 
-#include "mimic/camera_gateway/pattern.hpp"
 #include "domain.hpp"
 #include "eventually.hpp"
+#include "mimic/camera_gateway/pattern.hpp"
 #include "video_test_support.hpp"
 #include "xwd.hpp"
 
@@ -31,7 +31,8 @@ bool is_grey(const test::Rgb8& p) {
 std::optional<test::Screenshot> screenshot(const std::string& display, std::string* err) {
   const std::string xwd = find_on_path("xwd");
   const std::string file = (std::filesystem::temp_directory_path() /
-                            ("mimic_video_shot_" + std::to_string(getpid()) + ".xwd")).string();
+                            ("mimic_video_shot_" + std::to_string(getpid()) + ".xwd"))
+                               .string();
   test::Process p({xwd, "-root", "-display", display, "-silent", "-out", file}, {}, true);
   const auto code = p.wait(milliseconds(10000));
   if (!code || *code != 0) {
@@ -45,18 +46,25 @@ std::optional<test::Screenshot> screenshot(const std::string& display, std::stri
 
 // Screenshots until `ready` holds for one (the viewer draws asynchronously to the X server);
 // returns the last screenshot taken, nullopt only if xwd failed.
-std::optional<test::Screenshot> screenshot_when(const std::string& display, const std::function<bool(const test::Screenshot&)>& ready,
-                                               milliseconds timeout, std::string* err) {
+std::optional<test::Screenshot> screenshot_when(
+    const std::string& display, const std::function<bool(const test::Screenshot&)>& ready,
+    milliseconds timeout, std::string* err) {
   std::optional<test::Screenshot> shot;
-  test::eventually([&] {
-    shot = screenshot(display, err);
-    return !shot || ready(*shot);
-  }, timeout, milliseconds(50));
+  test::eventually(
+      [&] {
+        shot = screenshot(display, err);
+        return !shot || ready(*shot);
+      },
+      timeout, milliseconds(50));
   return shot;
 }
 
 std::optional<camera_gateway::MarkerPayload> eye_marker(const test::Screenshot& s, bool right) {
-  const camera_gateway::ImageRef img{s.rgb.data(), s.width, s.height, static_cast<size_t>(s.width) * 3, 3,
+  const camera_gateway::ImageRef img{s.rgb.data(),
+                                     s.width,
+                                     s.height,
+                                     static_cast<size_t>(s.width) * 3,
+                                     3,
                                      camera_gateway::ChannelOrder::rgb};
   const auto b = camera_gateway::marker_box_in_eye(0.8, right);
   const double off = right ? 0.5 : 0.0;
@@ -80,13 +88,17 @@ std::optional<camera_gateway::MarkerPayload> check_eyes(const test::Screenshot& 
   for (int y : {static_cast<int>(0.92 * kH), static_cast<int>(0.97 * kH)}) {
     // Left eye = source x 0..80 %: the red zone (source 0..20 %) is its first quarter.
     const int red_end = first_not(s, y, 0, eye, is_red);
-    EXPECT_NEAR(red_end, eye / 4, 4) << "left eye: red zone should end at 25 % of the eye (row " << y << ")";
+    EXPECT_NEAR(red_end, eye / 4, 4)
+        << "left eye: red zone should end at 25 % of the eye (row " << y << ")";
     const int grey_end = first_not(s, y, red_end + 3, eye, is_grey);
     EXPECT_EQ(grey_end, eye) << "left eye: grey after the red zone up to its right edge, no blue";
-    // Right eye = source x 20..100 %: grey, then the blue zone (source 80..100 %) as its last quarter.
+    // Right eye = source x 20..100 %: grey, then the blue zone (source 80..100 %) as its last
+    // quarter.
     const int right_grey_end = first_not(s, y, eye, kW, is_grey);
-    EXPECT_NEAR(right_grey_end, eye + 3 * eye / 4, 4) << "right eye: blue zone should start at 75 % of the eye";
-    EXPECT_EQ(first_not(s, y, right_grey_end + 3, kW, is_blue), kW) << "right eye: blue up to its right edge";
+    EXPECT_NEAR(right_grey_end, eye + 3 * eye / 4, 4)
+        << "right eye: blue zone should start at 75 % of the eye";
+    EXPECT_EQ(first_not(s, y, right_grey_end + 3, kW, is_blue), kW)
+        << "right eye: blue up to its right edge";
     int red_in_right = 0, blue_in_left = 0;
     for (int x = 0; x < eye; ++x) blue_in_left += is_blue(s.at(x, y)) ? 1 : 0;
     for (int x = eye; x < kW; ++x) red_in_right += is_red(s.at(x, y)) ? 1 : 0;
@@ -108,45 +120,60 @@ int overlay_pixels(const test::Screenshot& s, bool red_text) {
   for (int y = 10; y < 32; ++y) {
     for (int x = 10; x < 150; ++x) {
       const auto p = s.at(x, y);
-      n += red_text ? (p.r > 200 && p.g > 40 && p.g < 140 && p.b > 40 && p.b < 140) : (p.r > 180 && p.g > 180 && p.b > 180);
+      n += red_text ? (p.r > 200 && p.g > 40 && p.g < 140 && p.b > 40 && p.b < 140)
+                    : (p.r > 180 && p.g > 180 && p.b > 180);
     }
   }
   return n;
 }
 
 TEST(VideoXvfbTest, EachEyeShowsItsPartOfThePatternAndTheLastGoodFrameStaysWhenTheCameraDies) {
-  if (Xvfb::binary().empty()) GTEST_SKIP() << "Xvfb not installed (Debian package xvfb): no screenshot test";
+  if (Xvfb::binary().empty())
+    GTEST_SKIP() << "Xvfb not installed (Debian package xvfb): no screenshot test";
   if (find_on_path("xwd").empty()) GTEST_SKIP() << "xwd not installed (Debian package x11-apps)";
   Xvfb x(kW, kH);
   ASSERT_TRUE(x.started()) << "Xvfb did not start: " << x.log();
 
   Probe probe(test::domain_for(), unique_namespace("xvfb"));
-  auto stereo_out = probe.participant->writer<msg::CompressedImage>("operator/stereo_view", dds::Qos::video());
-  test::Process viewer(probe.args(VIEWER_EXE, {"--set", "display.mode=window", "--set", "display.fullscreen=true",
-                                               "--set", "display.index=0", "--set", "display.renderer=software",
-                                               "--set", "overlay=true", "--set", "stale_timeout_s=0.5"}),
-                       {"DISPLAY=" + x.display()}, true);
-  test::Process splitter(probe.args(VIDEO_SPLITTER_EXE, {"--set", "eye_width=640", "--set", "eye_height=720"}), {}, true);
+  auto stereo_out =
+      probe.participant->writer<msg::CompressedImage>("operator/stereo_view", dds::Qos::video());
+  test::Process viewer(
+      probe.args(VIEWER_EXE, {"--set", "display.mode=window", "--set", "display.fullscreen=true",
+                              "--set", "display.index=0", "--set", "display.renderer=software",
+                              "--set", "overlay=true", "--set", "stale_timeout_s=0.5"}),
+      {"DISPLAY=" + x.display()}, true);
+  test::Process splitter(
+      probe.args(VIDEO_SPLITTER_EXE, {"--set", "eye_width=640", "--set", "eye_height=720"}), {},
+      true);
   auto camera = std::make_unique<test::Process>(
-      probe.args(CAMERA_GATEWAY_EXE, {"--set", "width=1280", "--set", "height=720", "--set", "rate_hz=15"}),
+      probe.args(CAMERA_GATEWAY_EXE,
+                 {"--set", "width=1280", "--set", "height=720", "--set", "rate_hz=15"}),
       std::vector<std::string>{}, true);
 
-  auto h = probe.wait_health("viewer",
-                             [](const msg::Health& v) { return counter0(v, "frames_presented") >= 10 && v.status() == msg::STATUS_OK; },
-                             milliseconds(15000));
+  auto h = probe.wait_health(
+      "viewer",
+      [](const msg::Health& v) {
+        return counter0(v, "frames_presented") >= 10 && v.status() == msg::STATUS_OK;
+      },
+      milliseconds(15000));
   ASSERT_TRUE(h.has_value()) << probe.last_of("viewer") << "\n" << viewer.output();
   EXPECT_EQ(counter0(*h, "width"), static_cast<uint64_t>(kW));
 
   // presented is not yet on the X server's screen, and the overlay is drawn at 4 Hz: both eyes'
   // markers and the overlay text are waited for, then the whole picture is checked
   std::string err;
-  auto shot = screenshot_when(x.display(), [](const test::Screenshot& s) {
-    return s.width == kW && s.height == kH && eye_marker(s, false) && eye_marker(s, true) && overlay_pixels(s, false) > 20;
-  }, milliseconds(15000), &err);
+  auto shot = screenshot_when(
+      x.display(),
+      [](const test::Screenshot& s) {
+        return s.width == kW && s.height == kH && eye_marker(s, false) && eye_marker(s, true) &&
+               overlay_pixels(s, false) > 20;
+      },
+      milliseconds(15000), &err);
   ASSERT_TRUE(shot.has_value()) << err;
   const auto m1 = check_eyes(*shot);
   ASSERT_TRUE(m1.has_value());
-  EXPECT_LT(std::llabs(m1->stamp_ns - wall_now_ns()), 10'000'000'000LL) << "a capture of the last seconds";
+  EXPECT_LT(std::llabs(m1->stamp_ns - wall_now_ns()), 10'000'000'000LL)
+      << "a capture of the last seconds";
   EXPECT_GT(overlay_pixels(*shot, false), 20) << "the latency / fps overlay is drawn";
 
   // The camera dies; damaged frames arrive: the last good frame stays, under a stale banner.
@@ -160,17 +187,25 @@ TEST(VideoXvfbTest, EachEyeShowsItsPartOfThePatternAndTheLastGoodFrameStaysWhenT
   junk.data().resize(20000);
   std::mt19937 rng(1);
   for (auto& b : junk.data()) b = static_cast<uint8_t>(rng());
-  h = probe.wait_health("viewer",
-                        [](const msg::Health& v) { return v.status() == msg::STATUS_STALE && counter0(v, "frames_corrupt") >= 3; },
-                        milliseconds(10000), [&] {
-                          stereo_out->write(junk);
-                          std::this_thread::sleep_for(milliseconds(30));
-                        });
+  h = probe.wait_health(
+      "viewer",
+      [](const msg::Health& v) {
+        return v.status() == msg::STATUS_STALE && counter0(v, "frames_corrupt") >= 3;
+      },
+      milliseconds(10000),
+      [&] {
+        stereo_out->write(junk);
+        std::this_thread::sleep_for(milliseconds(30));
+      });
   ASSERT_TRUE(h.has_value()) << probe.last_of("viewer");
-  // drawn with the stale transition, on screen once the X server has it: screenshots until the banner
-  shot = screenshot_when(x.display(), [](const test::Screenshot& s) {
-    return s.width == kW && s.height == kH && overlay_pixels(s, true) > 20;
-  }, milliseconds(15000), &err);
+  // drawn with the stale transition, on screen once the X server has it: screenshots until the
+  // banner
+  shot = screenshot_when(
+      x.display(),
+      [](const test::Screenshot& s) {
+        return s.width == kW && s.height == kH && overlay_pixels(s, true) > 20;
+      },
+      milliseconds(15000), &err);
   ASSERT_TRUE(shot.has_value()) << err;
   const auto m2 = check_eyes(*shot);
   ASSERT_TRUE(m2.has_value());

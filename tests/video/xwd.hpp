@@ -21,7 +21,8 @@ struct Screenshot {
   int height = 0;
   std::vector<uint8_t> rgb;  // width * 3 bytes per row
   Rgb8 at(int x, int y) const {
-    const size_t i = (static_cast<size_t>(y) * static_cast<size_t>(width) + static_cast<size_t>(x)) * 3;
+    const size_t i =
+        (static_cast<size_t>(y) * static_cast<size_t>(width) + static_cast<size_t>(x)) * 3;
     return {rgb[i], rgb[i + 1], rgb[i + 2]};
   }
 };
@@ -41,7 +42,8 @@ inline int shift_of(uint32_t mask) {
 }  // namespace detail
 
 // Parses XWD bytes; nullopt (with *error set) when the file is not a supported XWD.
-inline std::optional<Screenshot> parse_xwd(const std::vector<uint8_t>& d, std::string* error = nullptr) {
+inline std::optional<Screenshot> parse_xwd(const std::vector<uint8_t>& d,
+                                           std::string* error = nullptr) {
   auto bad = [&](const std::string& e) -> std::optional<Screenshot> {
     if (error != nullptr) *error = e;
     return std::nullopt;
@@ -64,7 +66,8 @@ inline std::optional<Screenshot> parse_xwd(const std::vector<uint8_t>& d, std::s
   s.width = static_cast<int>(width);
   s.height = static_cast<int>(height);
   s.rgb.resize(static_cast<size_t>(width) * height * 3);
-  const int rs = detail::shift_of(rmask), gs = detail::shift_of(gmask), bs = detail::shift_of(bmask);
+  const int rs = detail::shift_of(rmask), gs = detail::shift_of(gmask),
+            bs = detail::shift_of(bmask);
   const uint32_t bytes = bpp / 8;
   for (uint32_t y = 0; y < height; ++y) {
     const uint8_t* row = d.data() + offset + uint64_t{bpl} * y;

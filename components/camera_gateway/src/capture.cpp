@@ -27,7 +27,8 @@ bool all_digits(const std::string& s) {
 
 }  // namespace
 
-Capture::Capture(CaptureRequest req) : req_(std::move(req)), cap_(std::make_unique<cv::VideoCapture>()) {}
+Capture::Capture(CaptureRequest req)
+    : req_(std::move(req)), cap_(std::make_unique<cv::VideoCapture>()) {}
 Capture::~Capture() = default;
 
 Expected<std::unique_ptr<Capture>> Capture::open(const CaptureRequest& req) {
@@ -40,11 +41,12 @@ Expected<std::unique_ptr<Capture>> Capture::open(const CaptureRequest& req) {
       ok = c->cap_->open(req.target, api_id(req.api));
     }
   } catch (const cv::Exception& e) {
-    return fail(std::string(req.is_file ? "video file '" : "camera '") + req.target + "': " + e.what());
+    return fail(std::string(req.is_file ? "video file '" : "camera '") + req.target +
+                "': " + e.what());
   }
   if (!ok || !c->cap_->isOpened()) {
-    return fail(std::string(req.is_file ? "cannot open video file '" : "cannot open camera '") + req.target +
-                "' (OpenCV backend " + req.api + ")");
+    return fail(std::string(req.is_file ? "cannot open video file '" : "cannot open camera '") +
+                req.target + "' (OpenCV backend " + req.api + ")");
   }
   if (!req.is_file) {
     if (req.width > 0) c->cap_->set(cv::CAP_PROP_FRAME_WIDTH, req.width);
@@ -95,8 +97,8 @@ std::string Capture::describe() const {
   } catch (const cv::Exception&) {
     backend = "?";
   }
-  return (req_.is_file ? "file " : "camera ") + req_.target + " (" + backend + ", " + std::to_string(width()) + "x" +
-         std::to_string(height()) + ")";
+  return (req_.is_file ? "file " : "camera ") + req_.target + " (" + backend + ", " +
+         std::to_string(width()) + "x" + std::to_string(height()) + ")";
 }
 
 PinholeIntrinsics intrinsics_from_hfov(int width, int height, double hfov_deg) {

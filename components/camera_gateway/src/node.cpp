@@ -28,7 +28,8 @@ void sleep_ns(int64_t ns) {
 
 // ---- DeviceReader ----
 
-DeviceReader::DeviceReader(CaptureRequest req, double reopen_period_s, std::unique_ptr<Capture> first)
+DeviceReader::DeviceReader(CaptureRequest req, double reopen_period_s,
+                           std::unique_ptr<Capture> first)
     : req_(std::move(req)),
       reopen_period_ns_(static_cast<int64_t>(reopen_period_s * 1e9)),
       cap_(std::move(first)) {
@@ -108,7 +109,8 @@ void CameraGatewayNode::configure(const Config& cfg, Context& ctx) {
     if (cfg.rate_hz <= 0) throw config::ConfigError("rate_hz: the pattern needs a rate > 0");
     const int w = cfg.width > 0 ? cfg.width : kDefaultPatternWidth;
     const int h = cfg.height > 0 ? cfg.height : kDefaultPatternHeight;
-    if (w < 64 || h < 48) throw config::ConfigError("width/height: the pattern needs at least 64 x 48 pixels");
+    if (w < 64 || h < 48)
+      throw config::ConfigError("width/height: the pattern needs at least 64 x 48 pixels");
     period_ns_ = static_cast<int64_t>(1e9 / cfg.rate_hz);
     msg_.width(static_cast<uint32_t>(w));
     msg_.height(static_cast<uint32_t>(h));
@@ -123,9 +125,11 @@ void CameraGatewayNode::configure(const Config& cfg, Context& ctx) {
     file_ = std::move(*c);
     const double rate = cfg.rate_hz > 0 ? cfg.rate_hz : (file_->fps() > 0 ? file_->fps() : 30.0);
     period_ns_ = static_cast<int64_t>(1e9 / rate);
-    log().info("playing {} at {:g} Hz{}", file_->describe(), rate, cfg.file.loop ? ", looping" : "");
+    log().info("playing {} at {:g} Hz{}", file_->describe(), rate,
+               cfg.file.loop ? ", looping" : "");
   } else {
-    CaptureRequest req{cfg.device.target, false, cfg.width, cfg.height, cfg.rate_hz, cfg.device.api};
+    CaptureRequest req{cfg.device.target, false,       cfg.width,
+                       cfg.height,        cfg.rate_hz, cfg.device.api};
     auto c = Capture::open(req);
     if (!c) throw StartError(c.error().message);
     log().info("capturing from {}", (*c)->describe());
@@ -150,7 +154,8 @@ StepResult CameraGatewayNode::step(Context& ctx) {
   } else {
     r = step_device(ctx);
   }
-  if (cfg_.max_frames > 0 && published_ >= static_cast<uint64_t>(cfg_.max_frames)) r = StepResult::kDone;
+  if (cfg_.max_frames > 0 && published_ >= static_cast<uint64_t>(cfg_.max_frames))
+    r = StepResult::kDone;
   report(ctx, r == StepResult::kDone);
   return r;
 }
@@ -164,7 +169,8 @@ bool CameraGatewayNode::wait_tick() {
     if (mono_now_ns() < next_tick_ns_) return false;
   }
   next_tick_ns_ += period_ns_;
-  if (next_tick_ns_ < mono_now_ns()) next_tick_ns_ = mono_now_ns() + period_ns_;  // after a stall: no burst
+  if (next_tick_ns_ < mono_now_ns())
+    next_tick_ns_ = mono_now_ns() + period_ns_;  // after a stall: no burst
   return true;
 }
 
@@ -206,7 +212,8 @@ void CameraGatewayNode::publish_mat(const cv::Mat& bgr, int64_t stamp_ns) {
   msg_.height(static_cast<uint32_t>(h));
   msg_.step(static_cast<uint32_t>(row));
   msg_.data().resize(row * static_cast<size_t>(h));
-  for (int y = 0; y < h; ++y) std::memcpy(msg_.data().data() + row * static_cast<size_t>(y), src->ptr(y), row);
+  for (int y = 0; y < h; ++y)
+    std::memcpy(msg_.data().data() + row * static_cast<size_t>(y), src->ptr(y), row);
   set_intrinsics(w, h);
   msg_.header().source_stamp_ns(stamp_ns);
   publish();
@@ -226,10 +233,11 @@ StepResult CameraGatewayNode::step_pattern(Context& ctx) {
     tm t{};
     gmtime_r(&secs, &t);
     char text[64];
-    std::snprintf(text, sizeof text, "#%u %02d:%02d:%02d.%03d", p.frame, t.tm_hour, t.tm_min, t.tm_sec,
-                  static_cast<int>((stamp / 1'000'000) % 1000));
-    cv::putText(m, text, cv::Point(static_cast<int>(0.27 * w), static_cast<int>(0.22 * h)), cv::FONT_HERSHEY_SIMPLEX,
-                0.8 * scale, cv::Scalar(255, 255, 255), std::max(1, static_cast<int>(2 * scale)), cv::LINE_AA);
+    std::snprintf(text, sizeof text, "#%u %02d:%02d:%02d.%03d", p.frame, t.tm_hour, t.tm_min,
+                  t.tm_sec, static_cast<int>((stamp / 1'000'000) % 1000));
+    cv::putText(m, text, cv::Point(static_cast<int>(0.27 * w), static_cast<int>(0.22 * h)),
+                cv::FONT_HERSHEY_SIMPLEX, 0.8 * scale, cv::Scalar(255, 255, 255),
+                std::max(1, static_cast<int>(2 * scale)), cv::LINE_AA);
   }
   msg_.header().source_stamp_ns(stamp);
   publish();
@@ -239,7 +247,8 @@ StepResult CameraGatewayNode::step_pattern(Context& ctx) {
 StepResult CameraGatewayNode::step_file(Context& ctx) {
   if (file_ended_) {
     sleep_ns(50'000'000);
-    if (ctx.status() != msg::STATUS_STALE) ctx.set_status(msg::STATUS_STALE, "end of video file (loop off)");
+    if (ctx.status() != msg::STATUS_STALE)
+      ctx.set_status(msg::STATUS_STALE, "end of video file (loop off)");
     return StepResult::kContinue;
   }
   if (!wait_tick()) return StepResult::kContinue;
@@ -252,7 +261,8 @@ StepResult CameraGatewayNode::step_file(Context& ctx) {
     ++file_loops_;
     if (!file_->rewind() || !file_->read(frame_)) {
       ++read_errors_;
-      ctx.set_status(msg::STATUS_ERROR, "cannot read video file '" + cfg_.file.path + "' after rewinding");
+      ctx.set_status(msg::STATUS_ERROR,
+                     "cannot read video file '" + cfg_.file.path + "' after rewinding");
       return StepResult::kContinue;
     }
   }
@@ -274,7 +284,8 @@ StepResult CameraGatewayNode::step_device(Context& ctx) {
   const int64_t silent = mono_now_ns() - last_frame_mono_ns_;
   if (!device_->connected()) {
     if (ctx.status() != msg::STATUS_ERROR) ctx.set_status(msg::STATUS_ERROR, device_->last_error());
-  } else if (silent > static_cast<int64_t>(cfg_.stale_timeout_s * 1e9) && ctx.status() == msg::STATUS_OK) {
+  } else if (silent > static_cast<int64_t>(cfg_.stale_timeout_s * 1e9) &&
+             ctx.status() == msg::STATUS_OK) {
     ctx.set_status(msg::STATUS_STALE, "no frame from camera '" + cfg_.device.target + "' for " +
                                           std::to_string(silent / 1'000'000) + " ms");
     log().warn("camera '{}' delivers no frames", cfg_.device.target);

@@ -35,8 +35,8 @@ struct DeviceConfig {
   void visit(V& v) {
     v("target", target, "camera index (\"0\"), device path (/dev/video0) or URL");
     v("api", api, "OpenCV capture backend", config::OneOf{{"any", "v4l2", "ffmpeg", "gstreamer"}});
-    v("reopen_period_s", reopen_period_s, "after the camera disappears, try to reopen it this often",
-      config::Range{0.1, 60});
+    v("reopen_period_s", reopen_period_s,
+      "after the camera disappears, try to reopen it this often", config::Range{0.1, 60});
   }
 };
 
@@ -57,21 +57,31 @@ struct CameraGatewayConfig {
   void visit(V& v) {
     v("source", source, "pattern (time-stamped test pattern) | file (video file) | device (camera)",
       config::OneOf{{"pattern", "file", "device"}});
-    v("rate_hz", rate_hz, "pattern: frame rate; file: playback rate (0 = the file's own); device: requested rate (0 = default)",
+    v("rate_hz", rate_hz,
+      "pattern: frame rate; file: playback rate (0 = the file's own); device: requested rate (0 = "
+      "default)",
       config::Range{0, 240});
-    v("width", width, "pattern: frame width (0 = 640); file/device: output width (0 = native; device: also requested)",
+    v("width", width,
+      "pattern: frame width (0 = 640); file/device: output width (0 = native; device: also "
+      "requested)",
       config::Range{0, 7680});
-    v("height", height, "pattern: frame height (0 = 480); file/device: output height (0 = native)", config::Range{0, 4320});
+    v("height", height, "pattern: frame height (0 = 480); file/device: output height (0 = native)",
+      config::Range{0, 4320});
     v("frame_id", frame_id, "header.frame_id of the frames");
-    v("fov_deg", fov_deg, "horizontal field of view for the intrinsics when fx is 0 (NAO V5 head camera: 60.97)",
+    v("fov_deg", fov_deg,
+      "horizontal field of view for the intrinsics when fx is 0 (NAO V5 head camera: 60.97)",
       config::Range{1, 179});
-    v("fx", fx, "focal length x in pixels of the published size (0 = from fov_deg)", config::Range{0, 1e6});
+    v("fx", fx, "focal length x in pixels of the published size (0 = from fov_deg)",
+      config::Range{0, 1e6});
     v("fy", fy, "focal length y in pixels (0 = fx)", config::Range{0, 1e6});
     v("cx", cx, "principal point x (0 = width / 2)", config::Range{0, 1e5});
     v("cy", cy, "principal point y (0 = height / 2)", config::Range{0, 1e5});
-    v("stale_timeout_s", stale_timeout_s, "device/file: no frame for this long = status STALE", config::Range{0.05, 60});
-    v("max_frames", max_frames, "stop after publishing this many frames (0 = never)", config::Range{0, 1e9});
-    v("pattern_text", pattern_text, "pattern: also print the frame number and time as text (for people)");
+    v("stale_timeout_s", stale_timeout_s, "device/file: no frame for this long = status STALE",
+      config::Range{0.05, 60});
+    v("max_frames", max_frames, "stop after publishing this many frames (0 = never)",
+      config::Range{0, 1e9});
+    v("pattern_text", pattern_text,
+      "pattern: also print the frame number and time as text (for people)");
     v.section("file", file, "source file");
     v.section("device", device, "source device");
   }
@@ -111,7 +121,8 @@ class CameraGatewayNode {
  public:
   static constexpr const char* kName = "camera_gateway";
   static constexpr const char* kDescription =
-      "camera_gateway: publishes colour frames (bgr8, intrinsics, capture stamps) on robot/camera from a "
+      "camera_gateway: publishes colour frames (bgr8, intrinsics, capture stamps) on robot/camera "
+      "from a "
       "camera, a video file or the time-stamped test pattern (docs/video.md).";
   using Config = CameraGatewayConfig;
 

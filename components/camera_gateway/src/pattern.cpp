@@ -14,7 +14,8 @@ std::array<uint8_t, kMarkerBits / 8> pack(const MarkerPayload& p) {
   std::array<uint8_t, kMarkerBits / 8> b{};
   const auto s = static_cast<uint64_t>(p.stamp_ns);
   for (int i = 0; i < 8; ++i) b[static_cast<size_t>(i)] = static_cast<uint8_t>(s >> (56 - 8 * i));
-  for (int i = 0; i < 4; ++i) b[static_cast<size_t>(8 + i)] = static_cast<uint8_t>(p.frame >> (24 - 8 * i));
+  for (int i = 0; i < 4; ++i)
+    b[static_cast<size_t>(8 + i)] = static_cast<uint8_t>(p.frame >> (24 - 8 * i));
   const uint16_t crc = crc16(b.data(), kPayloadBytes);
   b[12] = static_cast<uint8_t>(crc >> 8);
   b[13] = static_cast<uint8_t>(crc & 0xff);
@@ -40,13 +41,15 @@ uint16_t crc16(const uint8_t* data, size_t n) {
   for (size_t i = 0; i < n; ++i) {
     crc = static_cast<uint16_t>(crc ^ (data[i] << 8));
     for (int b = 0; b < 8; ++b) {
-      crc = (crc & 0x8000) != 0 ? static_cast<uint16_t>((crc << 1) ^ 0x1021) : static_cast<uint16_t>(crc << 1);
+      crc = (crc & 0x8000) != 0 ? static_cast<uint16_t>((crc << 1) ^ 0x1021)
+                                : static_cast<uint16_t>(crc << 1);
     }
   }
   return crc;
 }
 
-void draw_test_pattern(uint8_t* bgr, int width, int height, size_t step, const MarkerPayload& payload) {
+void draw_test_pattern(uint8_t* bgr, int width, int height, size_t step,
+                       const MarkerPayload& payload) {
   if (bgr == nullptr || width <= 0 || height <= 0) return;
   const int left_end = to_px(kLeftZoneEnd, width);
   const int right_start = to_px(kRightZoneStart, width);
@@ -54,7 +57,8 @@ void draw_test_pattern(uint8_t* bgr, int width, int height, size_t step, const M
   fill_row(bgr, 0, left_end, kLeftColor);
   fill_row(bgr, left_end, right_start, kMiddleColor);
   fill_row(bgr, right_start, width, kRightColor);
-  for (int y = 1; y < height; ++y) std::memcpy(bgr + static_cast<size_t>(y) * step, bgr, static_cast<size_t>(width) * 3);
+  for (int y = 1; y < height; ++y)
+    std::memcpy(bgr + static_cast<size_t>(y) * step, bgr, static_cast<size_t>(width) * 3);
 
   // Marker cells.
   const auto bytes = pack(payload);
@@ -80,9 +84,11 @@ void draw_test_pattern(uint8_t* bgr, int width, int height, size_t step, const M
   const int by0 = to_px(0.80, height), by1 = to_px(0.88, height);
   const int span = right_start - left_end;
   const int bw = std::max(1, span / 10);
-  const int bx0 = left_end + static_cast<int>(static_cast<int64_t>(payload.frame % 30) * (span - bw) / 29);
+  const int bx0 =
+      left_end + static_cast<int>(static_cast<int64_t>(payload.frame % 30) * (span - bw) / 29);
   for (int y = by0; y < by1; ++y) {
-    std::memset(bgr + static_cast<size_t>(y) * step + static_cast<size_t>(bx0) * 3, 235, static_cast<size_t>(bw) * 3);
+    std::memset(bgr + static_cast<size_t>(y) * step + static_cast<size_t>(bx0) * 3, 235,
+                static_cast<size_t>(bw) * 3);
   }
 }
 
@@ -95,7 +101,8 @@ std::optional<MarkerPayload> decode_marker(const ImageRef& img, const Box& box) 
   if (cw < 2.0 || ch < 2.0) return std::nullopt;  // cells too small to read reliably
   const int ri = img.order == ChannelOrder::bgr ? 2 : 0, bi = 2 - ri;
   auto luma = [&](int x, int y) -> int {
-    const uint8_t* p = img.data + static_cast<size_t>(y) * img.step + static_cast<size_t>(x) * img.channels;
+    const uint8_t* p =
+        img.data + static_cast<size_t>(y) * img.step + static_cast<size_t>(x) * img.channels;
     if (img.channels == 1) return p[0];
     return (p[ri] * 77 + p[1] * 150 + p[bi] * 29) >> 8;
   };
@@ -115,7 +122,8 @@ std::optional<MarkerPayload> decode_marker(const ImageRef& img, const Box& box) 
       }
       if (sum / 9 >= 128) {
         const int bit = r * kMarkerCols + c;
-        bytes[static_cast<size_t>(bit / 8)] = static_cast<uint8_t>(bytes[static_cast<size_t>(bit / 8)] | (1 << (7 - bit % 8)));
+        bytes[static_cast<size_t>(bit / 8)] =
+            static_cast<uint8_t>(bytes[static_cast<size_t>(bit / 8)] | (1 << (7 - bit % 8)));
       }
     }
   }

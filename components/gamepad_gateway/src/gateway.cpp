@@ -9,7 +9,8 @@ bool PublishSchedule::due(const PadState& s, int64_t now_mono_ns) {
     return true;
   }
   Last& l = it->second;
-  if (now_mono_ns - l.at_ns < opt_.period_ns && !input_changed(s, l.state, opt_.change_threshold)) return false;
+  if (now_mono_ns - l.at_ns < opt_.period_ns && !input_changed(s, l.state, opt_.change_threshold))
+    return false;
   l.state = s;
   l.at_ns = now_mono_ns;
   return true;

@@ -87,7 +87,9 @@ float stick_axis(int16_t raw, bool invert) {
   return invert ? -v : v;
 }
 
-float trigger_axis(int16_t raw) { return std::clamp(static_cast<float>(raw) / 32767.0f, 0.0f, 1.0f); }
+float trigger_axis(int16_t raw) {
+  return std::clamp(static_cast<float>(raw) / 32767.0f, 0.0f, 1.0f);
+}
 
 Stick radial_deadzone(Stick s, double deadzone) {
   const double m = std::hypot(static_cast<double>(s.x), static_cast<double>(s.y));

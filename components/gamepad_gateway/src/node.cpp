@@ -17,8 +17,8 @@ constexpr int64_t kReportPeriodNs = 100'000'000;
 void GamepadGatewayNode::configure(const Config& cfg, Context& ctx) {
   cfg_ = cfg;
   if (cfg.rate_hz > cfg.poll_hz) {
-    throw config::ConfigError("rate_hz: " + fmt::format("{:g}", cfg.rate_hz) + " is above poll_hz (" +
-                              fmt::format("{:g}", cfg.poll_hz) + ")");
+    throw config::ConfigError("rate_hz: " + fmt::format("{:g}", cfg.rate_hz) +
+                              " is above poll_hz (" + fmt::format("{:g}", cfg.poll_hz) + ")");
   }
   poll_period_ns_ = static_cast<int64_t>(1e9 / cfg.poll_hz);
 
@@ -32,7 +32,8 @@ void GamepadGatewayNode::configure(const Config& cfg, Context& ctx) {
   o.pair_imu_right = cfg.joycon_pair_imu == "right";
   auto pads = SdlGamepads::open(o);
   if (!pads) {
-    if (!cfg.mappings_file.empty() && pads.error().message.find(cfg.mappings_file) != std::string::npos) {
+    if (!cfg.mappings_file.empty() &&
+        pads.error().message.find(cfg.mappings_file) != std::string::npos) {
       throw config::ConfigError("mappings_file: " + pads.error().message);
     }
     throw StartError(pads.error().message);
@@ -61,13 +62,14 @@ void GamepadGatewayNode::configure(const Config& cfg, Context& ctx) {
     auto v = VirtualPad::attach(kind, std::string("mimic virtual ") + to_string(kind));
     if (!v) throw StartError(v.error().message);
     simulator_.emplace(std::move(*v));
-    log().warn("virtual_test_device: attached a SIMULATED {} pad (not a real gamepad)", to_string(kind));
+    log().warn("virtual_test_device: attached a SIMULATED {} pad (not a real gamepad)",
+               to_string(kind));
   }
   if (!cfg.virtual_test_press.empty()) {
     if (!simulator_) throw config::ConfigError("virtual_test_press: needs a virtual_test_device");
     press_bit_ = msg::button_bit(cfg.virtual_test_press);
-    log().warn("virtual_test_press: the simulated pad presses '{}' every {:g} s", cfg.virtual_test_press,
-               cfg.virtual_test_press_period_s);
+    log().warn("virtual_test_press: the simulated pad presses '{}' every {:g} s",
+               cfg.virtual_test_press, cfg.virtual_test_press_period_s);
   }
 }
 
@@ -80,7 +82,8 @@ void GamepadGatewayNode::activate(Context&) {
 StepResult GamepadGatewayNode::step(Context& ctx) {
   int64_t now = mono_now_ns();
   if (now < next_poll_ns_) {
-    std::this_thread::sleep_for(std::chrono::nanoseconds(std::min<int64_t>(next_poll_ns_ - now, 50'000'000)));
+    std::this_thread::sleep_for(
+        std::chrono::nanoseconds(std::min<int64_t>(next_poll_ns_ - now, 50'000'000)));
     now = mono_now_ns();
     if (now < next_poll_ns_) return StepResult::kContinue;
   }
@@ -96,7 +99,8 @@ StepResult GamepadGatewayNode::step(Context& ctx) {
       if (engaged_ && e.reset() && !e.engage()) {
         engaged_ = false;
         estop_out_ = ctx.participant().writer<msg::EStop>(kEStopTopic, dds::Qos::event_latched());
-        log().info("e-stop reset by '{}': this gateway's engage is withdrawn for late joiners", e.source());
+        log().info("e-stop reset by '{}': this gateway's engage is withdrawn for late joiners",
+                   e.source());
       }
     }
   }
@@ -150,10 +154,12 @@ void GamepadGatewayNode::report(Context& ctx) {
   ctx.set_counter("published", gateway_ ? gateway_->published() : 0);
   ctx.set_counter("estop_presses", estop_button_ ? estop_button_->presses() : 0);
   const uint8_t status = n < cfg_.expected_pads ? msg::STATUS_DEGRADED : msg::STATUS_OK;
-  if (status != ctx.status() || (status == msg::STATUS_DEGRADED && c.unmapped_joysticks > reported_unmapped_)) {
+  if (status != ctx.status() ||
+      (status == msg::STATUS_DEGRADED && c.unmapped_joysticks > reported_unmapped_)) {
     if (status == msg::STATUS_DEGRADED) {
       std::string why = fmt::format("{} of {} expected gamepads connected", n, cfg_.expected_pads);
-      if (!pads_->last_unmapped().empty()) why += "; joystick " + pads_->last_unmapped() + " has no mapping";
+      if (!pads_->last_unmapped().empty())
+        why += "; joystick " + pads_->last_unmapped() + " has no mapping";
       ctx.set_status(status, why);
       log().warn("{}", why);
     } else {

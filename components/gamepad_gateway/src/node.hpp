@@ -38,9 +38,10 @@ struct GamepadGatewayConfig {
     v("poll_hz", poll_hz, "SDL polling rate: the latency of on-change messages (>= rate_hz)",
       config::Range{10, 1000});
     v("stick_deadzone", stick_deadzone, "radial stick dead zone (0 = none)", config::Range{0, 0.9});
-    v("change_threshold", change_threshold, "stick/trigger movement that triggers an immediate message",
-      config::Range{0, 1});
-    v("expected_pads", expected_pads, "fewer connected pads = health DEGRADED", config::Range{0, 16});
+    v("change_threshold", change_threshold,
+      "stick/trigger movement that triggers an immediate message", config::Range{0, 1});
+    v("expected_pads", expected_pads, "fewer connected pads = health DEGRADED",
+      config::Range{0, 16});
     v("imu", imu, "enable accelerometer and gyroscope on pads that have them");
     v("joycons_combined", joycons_combined,
       "SDL HIDAPI: a left + right Joy-Con pair is one pad (joycon_pair) instead of two");
@@ -50,16 +51,19 @@ struct GamepadGatewayConfig {
       "Nintendo face buttons by label (A = the button printed A) instead of by position");
     v("joycon_pair_imu", joycon_pair_imu, "combined Joy-Cons: whose IMU is published",
       config::OneOf{{"left", "right"}});
-    v("mappings_file", mappings_file, "extra SDL game-controller mappings (gamecontrollerdb.txt format)");
+    v("mappings_file", mappings_file,
+      "extra SDL game-controller mappings (gamecontrollerdb.txt format)");
     v("estop_button", estop_button,
-      "a press of this button on any pad engages the latching e-stop on safety/estop (\"\" = none); only "
+      "a press of this button on any pad engages the latching e-stop on safety/estop (\"\" = "
+      "none); only "
       "safety_estop action=reset clears it. Joy-Con / Pro controller: guide = Home",
       config::OneOf{msg::button_names(true)});
     v("virtual_test_device", virtual_test_device,
       "DEVICE SIMULATOR for tests/demos: attach one SDL virtual pad of this kind (none = off)",
       config::OneOf{{"none", "generic", "pro", "joycon_left", "joycon_right", "joycon_pair"}});
     v("virtual_test_press", virtual_test_press,
-      "DEVICE SIMULATOR: the simulated pad presses this button for 0.2 s every virtual_test_press_period_s, "
+      "DEVICE SIMULATOR: the simulated pad presses this button for 0.2 s every "
+      "virtual_test_press_period_s, "
       "first after one period (\"\" = never; needs virtual_test_device)",
       config::OneOf{msg::button_names(true)});
     v("virtual_test_press_period_s", virtual_test_press_period_s, "period of virtual_test_press",

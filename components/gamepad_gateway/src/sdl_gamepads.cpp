@@ -34,7 +34,7 @@ const char* str_or(const char* s, const char* fallback) { return s != nullptr ? 
 
 struct SdlGamepads::Impl {
   SdlOptions opt;
-  std::vector<Pad> pads;          // same order as states
+  std::vector<Pad> pads;  // same order as states
   std::vector<PadState> states;
   std::set<SDL_JoystickID> unmapped;  // joysticks already reported as unmapped
   SdlCounters counters;
@@ -61,7 +61,8 @@ struct SdlGamepads::Impl {
       // Combined Joy-Cons carry one IMU per Joy-Con.
       a = opt.pair_imu_right ? SDL_SENSOR_ACCEL_R : SDL_SENSOR_ACCEL_L;
       g = opt.pair_imu_right ? SDL_SENSOR_GYRO_R : SDL_SENSOR_GYRO_L;
-      if (!SDL_GameControllerHasSensor(pad.gc, a) || !SDL_GameControllerHasSensor(pad.gc, g)) return;
+      if (!SDL_GameControllerHasSensor(pad.gc, a) || !SDL_GameControllerHasSensor(pad.gc, g))
+        return;
     }
     if (SDL_GameControllerSetSensorEnabled(pad.gc, a, SDL_TRUE) != 0 ||
         SDL_GameControllerSetSensorEnabled(pad.gc, g, SDL_TRUE) != 0) {
@@ -83,8 +84,11 @@ struct SdlGamepads::Impl {
       if (!SDL_IsGameController(i)) {
         unmapped.insert(id);
         ++counters.unmapped_joysticks;
-        last_unmapped = std::string("'") + str_or(SDL_JoystickNameForIndex(i), "?") + "' (GUID " + guid_string(i) + ")";
-        log().warn("joystick {} has no game-controller mapping: ignored (add one with mappings_file)", last_unmapped);
+        last_unmapped = std::string("'") + str_or(SDL_JoystickNameForIndex(i), "?") + "' (GUID " +
+                        guid_string(i) + ")";
+        log().warn(
+            "joystick {} has no game-controller mapping: ignored (add one with mappings_file)",
+            last_unmapped);
         continue;
       }
       SDL_GameController* gc = SDL_GameControllerOpen(i);
@@ -159,7 +163,8 @@ SdlGamepads::SdlGamepads(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 SdlGamepads::~SdlGamepads() = default;
 
 Expected<std::unique_ptr<SdlGamepads>> SdlGamepads::open(const SdlOptions& options) {
-  if (g_instance_alive.exchange(true)) return fail("SdlGamepads: one instance per process (SDL is global)");
+  if (g_instance_alive.exchange(true))
+    return fail("SdlGamepads: one instance per process (SDL is global)");
   // Headless: only the game-controller subsystem (joystick + events), never video. mimic's
   // runtime owns SIGINT/SIGTERM, so SDL must not install handlers. Background events: a
   // gateway has no window and never has focus.
@@ -175,7 +180,8 @@ Expected<std::unique_ptr<SdlGamepads>> SdlGamepads::open(const SdlOptions& optio
   auto impl = std::make_unique<Impl>();  // from here on, ~Impl undoes the initialisation
   impl->opt = options;
   if (!options.mappings_file.empty()) {
-    if (!std::ifstream(options.mappings_file)) return fail("cannot read '" + options.mappings_file + "'");
+    if (!std::ifstream(options.mappings_file))
+      return fail("cannot read '" + options.mappings_file + "'");
     const int n = SDL_GameControllerAddMappingsFromFile(options.mappings_file.c_str());
     if (n < 0) return fail("'" + options.mappings_file + "': " + SDL_GetError());
     log().info("{} game-controller mappings from {}", n, options.mappings_file);
@@ -195,12 +201,11 @@ void SdlGamepads::poll(int64_t wall_ns, std::vector<PadState>& removed) {
   while (SDL_PollEvent(&e) != 0) {
     switch (e.type) {
       case SDL_CONTROLLERDEVICEADDED:
-      case SDL_JOYDEVICEADDED:
-        rescan = true;
-        break;
+      case SDL_JOYDEVICEADDED: rescan = true; break;
       case SDL_CONTROLLERDEVICEREMOVED:
       case SDL_JOYDEVICEREMOVED: {
-        const SDL_JoystickID id = e.type == SDL_JOYDEVICEREMOVED ? e.jdevice.which : e.cdevice.which;
+        const SDL_JoystickID id =
+            e.type == SDL_JOYDEVICEREMOVED ? e.jdevice.which : e.cdevice.which;
         m.unmapped.erase(id);
         const size_t i = m.find(id);
         if (i != SIZE_MAX) m.remove(i, removed, wall_ns);
@@ -212,8 +217,7 @@ void SdlGamepads::poll(int64_t wall_ns, std::vector<PadState>& removed) {
         if (i != SIZE_MAX && bit) m.pads[i].tapped |= 1u << *bit;
         break;
       }
-      default:
-        break;
+      default: break;
     }
   }
   // A pad can vanish without its event having been seen yet.

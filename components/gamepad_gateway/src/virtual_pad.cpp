@@ -30,7 +30,8 @@ SDL_Joystick* as_joystick(void* p) { return static_cast<SDL_Joystick*>(p); }
 }  // namespace
 
 Expected<VirtualPad> VirtualPad::attach(PadKind kind, const std::string& name) {
-  if (SDL_WasInit(SDL_INIT_JOYSTICK) == 0) return fail("VirtualPad: SDL's joystick subsystem is not initialised");
+  if (SDL_WasInit(SDL_INIT_JOYSTICK) == 0)
+    return fail("VirtualPad: SDL's joystick subsystem is not initialised");
   SDL_VirtualJoystickDesc d;
   SDL_zero(d);
   d.version = SDL_VIRTUAL_JOYSTICK_DESC_VERSION;
@@ -68,7 +69,8 @@ VirtualPad::~VirtualPad() { detach(); }
 
 bool VirtualPad::set_button(uint32_t bit, bool down) {
   const auto b = sdl_button_for_bit(bit);
-  return joystick_ != nullptr && b && SDL_JoystickSetVirtualButton(as_joystick(joystick_), *b, down ? 1 : 0) == 0;
+  return joystick_ != nullptr && b &&
+         SDL_JoystickSetVirtualButton(as_joystick(joystick_), *b, down ? 1 : 0) == 0;
 }
 
 bool VirtualPad::set_axis(PadAxis axis, int16_t raw) {
@@ -78,7 +80,8 @@ bool VirtualPad::set_axis(PadAxis axis, int16_t raw) {
     // SDL maps the virtual joystick's full axis range onto the trigger's 0..32767.
     v = std::clamp(static_cast<int>(std::lround(raw * 65535.0 / 32767.0)) - 32768, -32768, 32767);
   }
-  return SDL_JoystickSetVirtualAxis(as_joystick(joystick_), static_cast<int>(axis), static_cast<Sint16>(v)) == 0;
+  return SDL_JoystickSetVirtualAxis(as_joystick(joystick_), static_cast<int>(axis),
+                                    static_cast<Sint16>(v)) == 0;
 }
 
 void VirtualPad::detach() {

@@ -1,3 +1,5 @@
 #include "node.hpp"
 
-int main(int argc, char** argv) { return mimic::run<mimic::headset_gateway::HeadsetGatewayNode>(argc, argv); }
+int main(int argc, char** argv) {
+  return mimic::run<mimic::headset_gateway::HeadsetGatewayNode>(argc, argv);
+}

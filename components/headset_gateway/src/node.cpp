@@ -9,7 +9,7 @@ namespace mimic::headset_gateway {
 namespace {
 
 constexpr const char* kTopic = "operator/headset";
-constexpr const char* kFrameId = "operator";  // x forward, y left, z up (docs/devices.md)
+constexpr const char* kFrameId = "operator";          // x forward, y left, z up (docs/devices.md)
 constexpr int64_t kReportPeriodNs = 100'000'000;      // counters to the health message
 constexpr int64_t kDegradedWindowNs = 1'000'000'000;  // a rejected datagram degrades for 1 s
 constexpr int kMaxDatagramsPerStep = 256;
@@ -23,7 +23,8 @@ void HeadsetGatewayNode::configure(const Config& cfg, Context& ctx) {
 
   // Checked whatever the source: a configuration is valid or not, independent of the mode.
   if (!parse_ipv4(cfg.udp.bind_address)) {
-    throw config::ConfigError("udp.bind_address: '" + cfg.udp.bind_address + "' is not an IPv4 address");
+    throw config::ConfigError("udp.bind_address: '" + cfg.udp.bind_address +
+                              "' is not an IPv4 address");
   }
   for (const auto& a : cfg.udp.allowed_sources) {
     const auto addr = parse_ipv4(a);
@@ -91,7 +92,8 @@ void HeadsetGatewayNode::publish(const HeadSample& s) {
 StepResult HeadsetGatewayNode::step_openhmd(Context& ctx) {
   int64_t now = mono_now_ns();
   if (now < next_tick_ns_) {
-    std::this_thread::sleep_for(std::chrono::nanoseconds(std::min<int64_t>(next_tick_ns_ - now, 50'000'000)));
+    std::this_thread::sleep_for(
+        std::chrono::nanoseconds(std::min<int64_t>(next_tick_ns_ - now, 50'000'000)));
     now = mono_now_ns();
     if (now < next_tick_ns_) return StepResult::kContinue;
   }
@@ -110,8 +112,10 @@ StepResult HeadsetGatewayNode::step_openhmd(Context& ctx) {
   if (frozen) {
     if (!was_frozen_) {
       ++frozen_events_;
-      log().warn("OpenHMD pose unchanged for {} s: not publishing until it moves", cfg_.openhmd.frozen_timeout_s);
-      ctx.set_status(msg::STATUS_STALE, "OpenHMD pose frozen (device disconnected or tracking lost?)");
+      log().warn("OpenHMD pose unchanged for {} s: not publishing until it moves",
+                 cfg_.openhmd.frozen_timeout_s);
+      ctx.set_status(msg::STATUS_STALE,
+                     "OpenHMD pose frozen (device disconnected or tracking lost?)");
     }
     was_frozen_ = true;
     return StepResult::kContinue;
@@ -132,8 +136,8 @@ void HeadsetGatewayNode::drain_udp() {
     const auto d = udp_->receive(buffer_);
     if (!d) return;
     const int64_t mono = mono_now_ns();
-    if (!allowed_sources_.empty() &&
-        std::find(allowed_sources_.begin(), allowed_sources_.end(), d->source_be) == allowed_sources_.end()) {
+    if (!allowed_sources_.empty() && std::find(allowed_sources_.begin(), allowed_sources_.end(),
+                                               d->source_be) == allowed_sources_.end()) {
       stream_->count_bad_source(mono);
       continue;
     }
@@ -151,7 +155,8 @@ void HeadsetGatewayNode::drain_udp() {
 StepResult HeadsetGatewayNode::step_udp(Context& ctx) {
   int64_t now = mono_now_ns();
   int timeout_ms = 50;
-  if (pending_) timeout_ms = static_cast<int>(std::clamp<int64_t>((next_publish_ns_ - now) / 1'000'000, 0, 50));
+  if (pending_)
+    timeout_ms = static_cast<int>(std::clamp<int64_t>((next_publish_ns_ - now) / 1'000'000, 0, 50));
   if (udp_->wait(timeout_ms)) drain_udp();
   now = mono_now_ns();
   if (pending_ && now >= next_publish_ns_) {
@@ -164,7 +169,8 @@ StepResult HeadsetGatewayNode::step_udp(Context& ctx) {
   uint8_t status = msg::STATUS_OK;
   if (stream_->stale(now)) {
     status = msg::STATUS_STALE;
-  } else if (stream_->last_rejected_mono_ns() != 0 && now - stream_->last_rejected_mono_ns() < kDegradedWindowNs) {
+  } else if (stream_->last_rejected_mono_ns() != 0 &&
+             now - stream_->last_rejected_mono_ns() < kDegradedWindowNs) {
     status = msg::STATUS_DEGRADED;
   }
   if (status != ctx.status()) {

@@ -23,9 +23,11 @@ struct OpenHmdConfig {
     v("device", device,
       "product name (case-insensitive substring) of the OpenHMD device; \"\" = first real headset; "
       "\"HMD Null Device\" = OpenHMD's simulated headset");
-    v("device_index", device_index, "OpenHMD list index to open (-1 = select by device)", config::Range{-1, 255});
+    v("device_index", device_index, "OpenHMD list index to open (-1 = select by device)",
+      config::Range{-1, 255});
     v("frozen_timeout_s", frozen_timeout_s,
-      "a real device whose pose is bit-identical this long is reported stale (0 = never)", config::Range{0, 600});
+      "a real device whose pose is bit-identical this long is reported stale (0 = never)",
+      config::Range{0, 600});
   }
 };
 
@@ -43,7 +45,9 @@ struct UdpConfig {
     v("unit_tolerance", unit_tolerance,
       "quaternions with |norm - 1| up to this are normalised, further off they are dropped",
       config::Range{0, 0.5});
-    v("stamp", stamp, "source stamp: receive (time of arrival) | sender (packet timestamp; needs synchronised clocks)",
+    v("stamp", stamp,
+      "source stamp: receive (time of arrival) | sender (packet timestamp; needs synchronised "
+      "clocks)",
       config::OneOf{{"receive", "sender"}});
     v("allowed_sources", allowed_sources, "sender IPv4 addresses accepted; empty = any");
   }
@@ -58,13 +62,16 @@ struct HeadsetGatewayConfig {
   UdpConfig udp;
   template <class V>
   void visit(V& v) {
-    v("source", source, "openhmd (a headset on this machine) | udp (pose datagrams, docs/devices.md)",
+    v("source", source,
+      "openhmd (a headset on this machine) | udp (pose datagrams, docs/devices.md)",
       config::OneOf{{"openhmd", "udp"}});
-    v("rate_hz", rate_hz, "openhmd: polling and publishing rate; udp: the most samples published per second",
+    v("rate_hz", rate_hz,
+      "openhmd: polling and publishing rate; udp: the most samples published per second",
       config::Range{1, 1000});
     v("stale_timeout_s", stale_timeout_s, "udp: no valid datagram for this long = status STALE",
       config::Range{0.01, 60});
-    v("device_name", device_name, "HeadsetPose.device (\"\" = the OpenHMD product, or udp:<sender address>)");
+    v("device_name", device_name,
+      "HeadsetPose.device (\"\" = the OpenHMD product, or udp:<sender address>)");
     v.section("openhmd", openhmd, "source openhmd");
     v.section("udp", udp, "source udp");
   }

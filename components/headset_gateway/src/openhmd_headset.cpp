@@ -10,7 +10,8 @@ namespace mimic::headset_gateway {
 namespace {
 
 std::string lower(std::string s) {
-  std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  std::transform(s.begin(), s.end(), s.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
   return s;
 }
 
@@ -40,21 +41,25 @@ Expected<size_t> select_device(const std::vector<OhmdDeviceInfo>& devices, int i
     for (size_t i = 0; i < devices.size(); ++i) {
       if (devices[i].index == index) return i;
     }
-    return fail("openhmd.device_index " + std::to_string(index) + " does not exist; " + device_list(devices));
+    return fail("openhmd.device_index " + std::to_string(index) + " does not exist; " +
+                device_list(devices));
   }
   if (!product.empty()) {
     const std::string want = lower(product);
     for (size_t i = 0; i < devices.size(); ++i) {
       if (lower(devices[i].product).find(want) != std::string::npos) return i;
     }
-    return fail("no OpenHMD device matches openhmd.device '" + product + "'; " + device_list(devices));
+    return fail("no OpenHMD device matches openhmd.device '" + product + "'; " +
+                device_list(devices));
   }
   for (size_t i = 0; i < devices.size(); ++i) {
     const auto& d = devices[i];
     if (d.is_hmd() && !d.is_null() && !d.is_external()) return i;
   }
-  return fail("no OpenHMD headset found (simulated devices are used only when named, e.g. "
-              "openhmd.device=\"HMD Null Device\"); " + device_list(devices));
+  return fail(
+      "no OpenHMD headset found (simulated devices are used only when named, e.g. "
+      "openhmd.device=\"HMD Null Device\"); " +
+      device_list(devices));
 }
 
 struct OpenHmdHeadset::Handles {
@@ -68,12 +73,14 @@ struct OpenHmdHeadset::Handles {
 OpenHmdHeadset::OpenHmdHeadset(std::unique_ptr<Handles> h) : h_(std::move(h)) {}
 OpenHmdHeadset::~OpenHmdHeadset() = default;
 
-Expected<std::unique_ptr<OpenHmdHeadset>> OpenHmdHeadset::open(int index, const std::string& product) {
+Expected<std::unique_ptr<OpenHmdHeadset>> OpenHmdHeadset::open(int index,
+                                                               const std::string& product) {
   auto h = std::make_unique<Handles>();
   h->ctx = ohmd_ctx_create();
   if (h->ctx == nullptr) return fail("ohmd_ctx_create failed");
   const int n = ohmd_ctx_probe(h->ctx);
-  if (n < 0) return fail(std::string("ohmd_ctx_probe: ") + str_or_empty(ohmd_ctx_get_error(h->ctx)));
+  if (n < 0)
+    return fail(std::string("ohmd_ctx_probe: ") + str_or_empty(ohmd_ctx_get_error(h->ctx)));
   std::vector<OhmdDeviceInfo> devices;
   for (int i = 0; i < n; ++i) {
     OhmdDeviceInfo d;
@@ -119,8 +126,16 @@ Expected<HeadReading> OpenHmdHeadset::read() {
 bool OpenHmdHeadset::feed_external_imu(float dt_s, const std::array<float, 3>& gyro_radps,
                                        const std::array<float, 3>& accel_mps2) {
   // dt, gyro xyz, accel xyz, magnetometer xyz (unused: zero)
-  const float in[10] = {dt_s, gyro_radps[0], gyro_radps[1], gyro_radps[2],
-                        accel_mps2[0], accel_mps2[1], accel_mps2[2], 0, 0, 0};
+  const float in[10] = {dt_s,
+                        gyro_radps[0],
+                        gyro_radps[1],
+                        gyro_radps[2],
+                        accel_mps2[0],
+                        accel_mps2[1],
+                        accel_mps2[2],
+                        0,
+                        0,
+                        0};
   return ohmd_device_setf(h_->dev, OHMD_EXTERNAL_SENSOR_FUSION, in) == 0;
 }
 

@@ -81,7 +81,8 @@ std::optional<HeadSample> PoseStream::on_datagram(std::span<const uint8_t> datag
 }
 
 bool PoseStream::stale(int64_t now_mono_ns) const {
-  return last_accepted_mono_ns_ == 0 || now_mono_ns - last_accepted_mono_ns_ > opt_.stale_timeout_ns;
+  return last_accepted_mono_ns_ == 0 ||
+         now_mono_ns - last_accepted_mono_ns_ > opt_.stale_timeout_ns;
 }
 
 void PoseStream::update(int64_t now_mono_ns) {

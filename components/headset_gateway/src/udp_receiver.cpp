@@ -38,7 +38,8 @@ Expected<UdpReceiver> UdpReceiver::bind(const std::string& address, uint16_t por
   if (::bind(fd, reinterpret_cast<const sockaddr*>(&sa), sizeof sa) != 0) {
     const int e = errno;
     close(fd);
-    return fail("cannot bind UDP " + address + ":" + std::to_string(port) + ": " + std::strerror(e));
+    return fail("cannot bind UDP " + address + ":" + std::to_string(port) + ": " +
+                std::strerror(e));
   }
   socklen_t len = sizeof sa;
   getsockname(fd, reinterpret_cast<sockaddr*>(&sa), &len);

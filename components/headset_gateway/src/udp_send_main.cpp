@@ -31,10 +31,12 @@ constexpr double kDegToRad = 3.14159265358979323846 / 180.0;
 
 int usage(const char* why) {
   if (why != nullptr) std::fprintf(stderr, "headset_udp_send: %s\n", why);
-  std::fprintf(stderr,
-               "usage: headset_udp_send [--host IP] [--port N] [--rate-hz HZ] [--count N (0 = forever)]\n"
-               "         [--yaw-deg D] [--pitch-deg D] [--roll-deg D] [--yaw-rate-dps D]\n"
-               "         [--frame operator|openxr|unity] [--position X,Y,Z] [--start-seq N (default: from the clock)]\n");
+  std::fprintf(
+      stderr,
+      "usage: headset_udp_send [--host IP] [--port N] [--rate-hz HZ] [--count N (0 = forever)]\n"
+      "         [--yaw-deg D] [--pitch-deg D] [--roll-deg D] [--yaw-rate-dps D]\n"
+      "         [--frame operator|openxr|unity] [--position X,Y,Z] [--start-seq N (default: from "
+      "the clock)]\n");
   return 2;
 }
 
@@ -60,21 +62,34 @@ int main(int argc, char** argv) {
     if (i + 1 >= argc) return usage(("missing value for " + a).c_str());
     const char* v = argv[++i];
     bool ok = true;
-    if (a == "--host") host = v;
-    else if (a == "--port") ok = parse_double(v, port) && port >= 1 && port <= 65535;
-    else if (a == "--rate-hz") ok = parse_double(v, rate_hz) && rate_hz > 0 && rate_hz <= 10000;
-    else if (a == "--count") ok = parse_double(v, count) && count >= 0;
-    else if (a == "--yaw-deg") ok = parse_double(v, yaw);
-    else if (a == "--pitch-deg") ok = parse_double(v, pitch);
-    else if (a == "--roll-deg") ok = parse_double(v, roll);
-    else if (a == "--yaw-rate-dps") ok = parse_double(v, yaw_rate);
-    else if (a == "--start-seq") ok = parse_double(v, start_seq) && start_seq >= 0 && start_seq <= 4294967295.0;
+    if (a == "--host")
+      host = v;
+    else if (a == "--port")
+      ok = parse_double(v, port) && port >= 1 && port <= 65535;
+    else if (a == "--rate-hz")
+      ok = parse_double(v, rate_hz) && rate_hz > 0 && rate_hz <= 10000;
+    else if (a == "--count")
+      ok = parse_double(v, count) && count >= 0;
+    else if (a == "--yaw-deg")
+      ok = parse_double(v, yaw);
+    else if (a == "--pitch-deg")
+      ok = parse_double(v, pitch);
+    else if (a == "--roll-deg")
+      ok = parse_double(v, roll);
+    else if (a == "--yaw-rate-dps")
+      ok = parse_double(v, yaw_rate);
+    else if (a == "--start-seq")
+      ok = parse_double(v, start_seq) && start_seq >= 0 && start_seq <= 4294967295.0;
     else if (a == "--frame") {
       const std::string f = v;
-      if (f == "operator") frame = SourceFrame::kOperator;
-      else if (f == "openxr") frame = SourceFrame::kOpenXr;
-      else if (f == "unity") frame = SourceFrame::kUnity;
-      else ok = false;
+      if (f == "operator")
+        frame = SourceFrame::kOperator;
+      else if (f == "openxr")
+        frame = SourceFrame::kOpenXr;
+      else if (f == "unity")
+        frame = SourceFrame::kUnity;
+      else
+        ok = false;
     } else if (a == "--position") {
       has_position = std::sscanf(v, "%lf,%lf,%lf", &pos[0], &pos[1], &pos[2]) == 3;
       ok = has_position;
@@ -87,7 +102,8 @@ int main(int argc, char** argv) {
   sockaddr_in to{};
   to.sin_family = AF_INET;
   to.sin_port = htons(static_cast<uint16_t>(port));
-  if (inet_pton(AF_INET, host.c_str(), &to.sin_addr) != 1) return usage("--host must be an IPv4 address");
+  if (inet_pton(AF_INET, host.c_str(), &to.sin_addr) != 1)
+    return usage("--host must be an IPv4 address");
   const int fd = socket(AF_INET, SOCK_DGRAM | SOCK_CLOEXEC, 0);
   if (fd < 0) {
     std::perror("socket");
@@ -101,11 +117,13 @@ int main(int argc, char** argv) {
   p.has_position = has_position;
   const Vec3 pos_op{pos[0], pos[1], pos[2]};
   const Vec3 pos_frame = from_operator(pos_op, frame);
-  p.position_xyz = {static_cast<float>(pos_frame.x), static_cast<float>(pos_frame.y), static_cast<float>(pos_frame.z)};
+  p.position_xyz = {static_cast<float>(pos_frame.x), static_cast<float>(pos_frame.y),
+                    static_cast<float>(pos_frame.z)};
   uint64_t sent = 0;
   for (uint64_t i = 0; count == 0 || i < static_cast<uint64_t>(count); ++i) {
     const double t = static_cast<double>(i) / rate_hz;
-    // operator frame: yaw about z (left +), pitch about y (up = -y), roll about x (right ear down +)
+    // operator frame: yaw about z (left +), pitch about y (up = -y), roll about x (right ear down
+    // +)
     const Quat q_op = multiply(multiply(axis_angle(0, 0, 1, (yaw + yaw_rate * t) * kDegToRad),
                                         axis_angle(0, 1, 0, -pitch * kDegToRad)),
                                axis_angle(1, 0, 0, roll * kDegToRad));
@@ -115,15 +133,15 @@ int main(int argc, char** argv) {
     p.sequence = static_cast<uint32_t>(static_cast<uint64_t>(start_seq) + i);
     p.timestamp_ns = mimic::wall_now_ns();
     const auto bytes = encode_packet(p);
-    if (sendto(fd, bytes.data(), bytes.size(), 0, reinterpret_cast<const sockaddr*>(&to), sizeof to) ==
-        static_cast<ssize_t>(bytes.size())) {
+    if (sendto(fd, bytes.data(), bytes.size(), 0, reinterpret_cast<const sockaddr*>(&to),
+               sizeof to) == static_cast<ssize_t>(bytes.size())) {
       ++sent;
     }
     next += period;
     std::this_thread::sleep_until(next);
   }
   close(fd);
-  std::fprintf(stderr, "headset_udp_send: sent %llu datagrams to %s:%d\n", static_cast<unsigned long long>(sent),
-               host.c_str(), static_cast<int>(port));
+  std::fprintf(stderr, "headset_udp_send: sent %llu datagrams to %s:%d\n",
+               static_cast<unsigned long long>(sent), host.c_str(), static_cast<int>(port));
   return 0;
 }

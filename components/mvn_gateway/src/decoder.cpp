@@ -112,7 +112,8 @@ std::vector<uint8_t> Decoder::characters() const {
 }
 
 size_t Decoder::pending() const {
-  return static_cast<size_t>(std::count_if(pending_.begin(), pending_.end(), [](const Pending& p) { return p.active; }));
+  return static_cast<size_t>(
+      std::count_if(pending_.begin(), pending_.end(), [](const Pending& p) { return p.active; }));
 }
 
 CharacterState& Decoder::state(uint8_t id) {
@@ -138,11 +139,14 @@ Decoder::Result Decoder::feed(const uint8_t* data, size_t size, int64_t wall_ns,
     return {Outcome::skipped, DropReason::too_short};
   }
   const uint8_t* payload = data + kHeaderSize;
-  if (h->datagram_counter == kLastDatagramBit) {  // the usual case: the whole sample in one datagram
-    if (auto r = parse_payload(*h, h->item_count, payload, h->payload_size, cfg_.limits, scratch_); !r) {
+  if (h->datagram_counter ==
+      kLastDatagramBit) {  // the usual case: the whole sample in one datagram
+    if (auto r = parse_payload(*h, h->item_count, payload, h->payload_size, cfg_.limits, scratch_);
+        !r) {
       return drop(r.error());
     }
-    if (is_pose(h->type) && h->item_count != h->pose_items()) return drop(DropReason::item_count_mismatch);
+    if (is_pose(h->type) && h->item_count != h->pose_items())
+      return drop(DropReason::item_count_mismatch);
     return complete(*h, scratch_, wall_ns, mono_ns, 1);
   }
   return add_part(*h, payload, wall_ns, mono_ns);
@@ -186,9 +190,9 @@ Decoder::Pending* Decoder::new_pending(const Header& h, int64_t mono_ns) {
     }
   }
   if (slot == nullptr) {  // table full: the oldest unfinished sample goes
-    slot = &*std::min_element(pending_.begin(), pending_.end(), [](const Pending& a, const Pending& b) {
-      return a.first_mono_ns < b.first_mono_ns;
-    });
+    slot = &*std::min_element(
+        pending_.begin(), pending_.end(),
+        [](const Pending& a, const Pending& b) { return a.first_mono_ns < b.first_mono_ns; });
     ++counters_.dropped[static_cast<size_t>(DropReason::too_many_pending)];
     release(*slot);
   }
@@ -198,20 +202,25 @@ Decoder::Pending* Decoder::new_pending(const Header& h, int64_t mono_ns) {
   return slot;
 }
 
-Decoder::Result Decoder::add_part(const Header& h, const uint8_t* payload, int64_t wall_ns, int64_t mono_ns) {
+Decoder::Result Decoder::add_part(const Header& h, const uint8_t* payload, int64_t wall_ns,
+                                  int64_t mono_ns) {
   // A part of a sample that already completed: a duplicate, never a new sample.
-  if (sequence(h.character_id, h.type).seen(h.sample_counter)) return drop(DropReason::duplicate_datagram);
+  if (sequence(h.character_id, h.type).seen(h.sample_counter))
+    return drop(DropReason::duplicate_datagram);
   // Itemised parts are validated on their own before they are kept.
   if (item_size(h.type) != 0) {
-    if (auto r = parse_payload(h, h.item_count, payload, h.payload_size, cfg_.limits, scratch_); !r) {
+    if (auto r = parse_payload(h, h.item_count, payload, h.payload_size, cfg_.limits, scratch_);
+        !r) {
       return drop(r.error());
     }
   }
   Pending* p = find_pending(h);
   if (p == nullptr) {
     p = new_pending(h, mono_ns);
-  } else if (p->first.time_code_ms != h.time_code_ms || p->first.body_segment_count != h.body_segment_count ||
-             p->first.prop_count != h.prop_count || p->first.finger_segment_count != h.finger_segment_count) {
+  } else if (p->first.time_code_ms != h.time_code_ms ||
+             p->first.body_segment_count != h.body_segment_count ||
+             p->first.prop_count != h.prop_count ||
+             p->first.finger_segment_count != h.finger_segment_count) {
     release(*p);
     return drop(DropReason::inconsistent_parts);
   }
@@ -233,7 +242,8 @@ Decoder::Result Decoder::add_part(const Header& h, const uint8_t* payload, int64
   while (pending_bytes_ + h.payload_size > cfg_.max_pending_bytes) {
     Pending* oldest = nullptr;
     for (auto& q : pending_) {
-      if (q.active && &q != p && (oldest == nullptr || q.first_mono_ns < oldest->first_mono_ns)) oldest = &q;
+      if (q.active && &q != p && (oldest == nullptr || q.first_mono_ns < oldest->first_mono_ns))
+        oldest = &q;
     }
     if (oldest == nullptr) break;
     ++counters_.dropped[static_cast<size_t>(DropReason::too_many_pending)];
@@ -248,10 +258,12 @@ Decoder::Result Decoder::add_part(const Header& h, const uint8_t* payload, int64
   ++p->count;
   p->bytes += h.payload_size;
   pending_bytes_ += h.payload_size;
-  if (p->last_index < 0 || p->count != static_cast<size_t>(p->last_index) + 1) return {Outcome::partial, DropReason::too_short};
+  if (p->last_index < 0 || p->count != static_cast<size_t>(p->last_index) + 1)
+    return {Outcome::partial, DropReason::too_short};
 
   // All parts are here: join them in index order and validate the whole sample.
-  std::sort(p->parts.begin(), p->parts.end(), [](const Part& a, const Part& b) { return a.index < b.index; });
+  std::sort(p->parts.begin(), p->parts.end(),
+            [](const Part& a, const Part& b) { return a.index < b.index; });
   joined_.clear();
   size_t items = 0;
   for (const auto& q : p->parts) {
@@ -262,16 +274,19 @@ Decoder::Result Decoder::add_part(const Header& h, const uint8_t* payload, int64
   whole.datagram_counter = kLastDatagramBit;
   const auto datagrams = static_cast<uint8_t>(p->count);
   release(*p);
-  if (auto r = parse_payload(whole, items, joined_.data(), joined_.size(), cfg_.limits, scratch_); !r) {
+  if (auto r = parse_payload(whole, items, joined_.data(), joined_.size(), cfg_.limits, scratch_);
+      !r) {
     return drop(r.error());
   }
-  if (is_pose(whole.type) && items != whole.pose_items()) return drop(DropReason::item_count_mismatch);
+  if (is_pose(whole.type) && items != whole.pose_items())
+    return drop(DropReason::item_count_mismatch);
   return complete(whole, scratch_, wall_ns, mono_ns, datagrams);
 }
 
-Decoder::Result Decoder::complete(const Header& h, const Payload& payload, int64_t wall_ns, int64_t mono_ns,
-                                  uint8_t datagrams) {
-  const auto verdict = sequence(h.character_id, h.type).observe(h.sample_counter, cfg_.restart_threshold, counters_);
+Decoder::Result Decoder::complete(const Header& h, const Payload& payload, int64_t wall_ns,
+                                  int64_t mono_ns, uint8_t datagrams) {
+  const auto verdict =
+      sequence(h.character_id, h.type).observe(h.sample_counter, cfg_.restart_threshold, counters_);
   if (verdict == Sequence::Verdict::duplicate) return {Outcome::duplicate, DropReason::too_short};
   if (verdict == Sequence::Verdict::late) return {Outcome::late, DropReason::too_short};
   if (datagrams > 1) ++counters_.split_samples;

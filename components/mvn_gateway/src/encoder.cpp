@@ -10,8 +10,8 @@ constexpr size_t kMaxUdpPayload = 65507;
 constexpr size_t kQuatItem = 32;
 }  // namespace
 
-void encode_header(uint8_t type, const SampleHeader& h, uint8_t datagram_counter, uint8_t item_count,
-                   uint16_t payload_size, uint8_t* out) {
+void encode_header(uint8_t type, const SampleHeader& h, uint8_t datagram_counter,
+                   uint8_t item_count, uint16_t payload_size, uint8_t* out) {
   static constexpr char kHex[] = "0123456789ABCDEF";
   std::memcpy(out, "MXTP", 4);
   out[4] = static_cast<uint8_t>(kHex[type >> 4]);
@@ -42,8 +42,9 @@ bool encode_quaternion_pose(const SampleHeader& h, const std::vector<SegmentQuat
     auto& buf = out[d];
     buf.resize(kHeaderSize + count * kQuatItem);
     const auto counter = static_cast<uint8_t>(d | (d + 1 == n ? kLastDatagramBit : 0));
-    encode_header(static_cast<uint8_t>(MessageType::quaternion_pose), h, counter, static_cast<uint8_t>(count),
-                  static_cast<uint16_t>(count * kQuatItem), buf.data());
+    encode_header(static_cast<uint8_t>(MessageType::quaternion_pose), h, counter,
+                  static_cast<uint8_t>(count), static_cast<uint16_t>(count * kQuatItem),
+                  buf.data());
     uint8_t* p = buf.data() + kHeaderSize;
     for (size_t i = first; i < first + count; ++i, p += kQuatItem) {
       const auto& s = items[i];

@@ -9,7 +9,7 @@
 namespace mimic::mvn_gateway {
 
 namespace {
-constexpr int kPollMs = 50;              // a step blocks at most this long
+constexpr int kPollMs = 50;                // a step blocks at most this long
 constexpr size_t kMaxBatchesPerStep = 64;  // then return, so health keeps flowing under load
 constexpr int64_t kDegradedAfterDropNs = 2'000'000'000;
 
@@ -40,13 +40,14 @@ void GatewayNode::configure(const Config& cfg, Context& ctx) {
   const int effective = socket_->receive_buffer_bytes();
   // Linux reports twice the requested size (bookkeeping overhead) when it is granted.
   if (effective / 2 < cfg.receive_buffer_bytes) {
-    log().warn("UDP receive buffer is {} bytes, {} requested: raise net.core.rmem_max", effective / 2,
-               cfg.receive_buffer_bytes);
+    log().warn("UDP receive buffer is {} bytes, {} requested: raise net.core.rmem_max",
+               effective / 2, cfg.receive_buffer_bytes);
   }
   ctx.set_counter("port", socket_->port());
   ctx.set_counter("receive_buffer_bytes", static_cast<uint64_t>(effective));
   log().info("listening for MVN datagrams on UDP {} (characters: {}), publishing {}", endpoint_,
-             cfg.character_id < 0 ? std::string("all") : std::to_string(cfg.character_id), writer_->topic());
+             cfg.character_id < 0 ? std::string("all") : std::to_string(cfg.character_id),
+             writer_->topic());
 }
 
 void GatewayNode::activate(Context& ctx) {
@@ -84,7 +85,8 @@ StepResult GatewayNode::step(Context& ctx) {
           ++truncated_;
           continue;
         }
-        handle(batch_->data(i), batch_->size[i], batch_->stamp_ns[i] != 0 ? batch_->stamp_ns[i] : wall, mono);
+        handle(batch_->data(i), batch_->size[i],
+               batch_->stamp_ns[i] != 0 ? batch_->stamp_ns[i] : wall, mono);
       }
     }
   }
@@ -142,11 +144,13 @@ void GatewayNode::update_health(Context& ctx, int64_t now) {
   if (live == 0 && stale == 0) {
     if (now - active_since_mono_ns_ > timeout_ns) {
       status = msg::STATUS_STALE;
-      reason = "no MVN pose sample received on UDP " + endpoint_ + " for " + seconds(now - active_since_mono_ns_) + " s";
+      reason = "no MVN pose sample received on UDP " + endpoint_ + " for " +
+               seconds(now - active_since_mono_ns_) + " s";
     }
   } else if (live == 0) {
     status = msg::STATUS_STALE;
-    reason = "MVN stream stopped: last pose sample " + seconds(now - newest) + " s ago (character " + stale_list + ")";
+    reason = "MVN stream stopped: last pose sample " + seconds(now - newest) +
+             " s ago (character " + stale_list + ")";
   } else if (stale > 0) {
     status = msg::STATUS_DEGRADED;
     reason = "character " + stale_list + " stopped streaming";

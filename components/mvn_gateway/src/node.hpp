@@ -15,7 +15,8 @@ class GatewayNode {
  public:
   static constexpr const char* kName = "mvn_gateway";
   static constexpr const char* kDescription =
-      "mvn_gateway: receives the Xsens MVN network stream (UDP, quaternion datagrams) and publishes "
+      "mvn_gateway: receives the Xsens MVN network stream (UDP, quaternion datagrams) and "
+      "publishes "
       "each character's body pose on operator/body_pose.";
 
   struct Config {
@@ -31,23 +32,30 @@ class GatewayNode {
     std::string topic = "operator/body_pose";
     template <class V>
     void visit(V& v) {
-      v("bind_address", bind_address, "IPv4 address the UDP socket binds to (0.0.0.0 = every interface)");
-      v("port", port, "UDP port of the MVN network streamer (0 = any free port, reported as counter 'port')",
+      v("bind_address", bind_address,
+        "IPv4 address the UDP socket binds to (0.0.0.0 = every interface)");
+      v("port", port,
+        "UDP port of the MVN network streamer (0 = any free port, reported as counter 'port')",
         config::Range{0, 65535});
-      v("character_id", character_id, "publish only this MVN character (avatar) id; -1 = every character",
+      v("character_id", character_id,
+        "publish only this MVN character (avatar) id; -1 = every character",
         config::Range{-1, 255});
       v("stale_timeout_s", stale_timeout_s, "no pose sample for this long -> health STATUS_STALE",
         config::Range{0.01, 3600});
-      v("receive_buffer_bytes", receive_buffer_bytes, "UDP receive buffer (SO_RCVBUF; capped by net.core.rmem_max)",
+      v("receive_buffer_bytes", receive_buffer_bytes,
+        "UDP receive buffer (SO_RCVBUF; capped by net.core.rmem_max)",
         config::Range{4096, 1 << 30});
-      v("position_unit", position_unit, "unit of the streamed positions: m (what MVN sends in practice) or cm (the spec text)",
+      v("position_unit", position_unit,
+        "unit of the streamed positions: m (what MVN sends in practice) or cm (the spec text)",
         config::OneOf{{"m", "cm"}});
-      v("max_character_id", max_character_id, "datagrams of a character id above this are dropped (bad_character)",
+      v("max_character_id", max_character_id,
+        "datagrams of a character id above this are dropped (bad_character)",
         config::Range{0, 255});
-      v("reassembly_timeout_s", reassembly_timeout_s, "a sample split over several datagrams must complete within this",
+      v("reassembly_timeout_s", reassembly_timeout_s,
+        "a sample split over several datagrams must complete within this",
         config::Range{0.001, 10});
-      v("quaternion_norm_tolerance", quaternion_norm_tolerance, "| |q| - 1 | above this drops the datagram (out_of_range)",
-        config::Range{1e-6, 0.5});
+      v("quaternion_norm_tolerance", quaternion_norm_tolerance,
+        "| |q| - 1 | above this drops the datagram (out_of_range)", config::Range{1e-6, 0.5});
       v("topic", topic, "output topic (BodyPose, QoS sensor_stream)");
     }
   };

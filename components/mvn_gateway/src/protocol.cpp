@@ -40,8 +40,7 @@ bool is_supported(uint8_t type) {
     case MessageType::scaling:
     case MessageType::joint_angles:
     case MessageType::center_of_mass:
-    case MessageType::time_code:
-      return true;
+    case MessageType::time_code: return true;
   }
   return false;
 }
@@ -164,7 +163,8 @@ Result itemised(const Header& h, size_t items, const uint8_t* p, size_t size, co
   const size_t isz = item_size(h.type);
   if (items == 0 || size != items * isz) return drop(DropReason::item_count_mismatch);
   const auto type = static_cast<MessageType>(h.type);
-  if ((type == MessageType::quaternion_pose || type == MessageType::euler_pose) && items > h.pose_items()) {
+  if ((type == MessageType::quaternion_pose || type == MessageType::euler_pose) &&
+      items > h.pose_items()) {
     return drop(DropReason::item_count_mismatch);
   }
   SegmentIds ids(h);
@@ -175,10 +175,12 @@ Result itemised(const Header& h, size_t items, const uint8_t* p, size_t size, co
         s.id = be::i32(p);
         if (auto r = ids.take(s.id); !r) return r;
         if (auto r = floats(p + 4, lim.max_abs_position, s.position); !r) return r;
-        if (auto r = floats(p + 16, 1.0 + lim.quaternion_norm_tolerance, s.orientation); !r) return r;
+        if (auto r = floats(p + 16, 1.0 + lim.quaternion_norm_tolerance, s.orientation); !r)
+          return r;
         double n2 = 0;
         for (float c : s.orientation) n2 += static_cast<double>(c) * static_cast<double>(c);
-        if (std::fabs(std::sqrt(n2) - 1.0) > lim.quaternion_norm_tolerance) return drop(DropReason::out_of_range);
+        if (std::fabs(std::sqrt(n2) - 1.0) > lim.quaternion_norm_tolerance)
+          return drop(DropReason::out_of_range);
         out.quaternion.push_back(s);
         break;
       }
@@ -209,8 +211,7 @@ Result itemised(const Header& h, size_t items, const uint8_t* p, size_t size, co
         out.joint_angles.push_back(j);
         break;
       }
-      default:
-        return drop(DropReason::bad_payload);
+      default: return drop(DropReason::bad_payload);
     }
   }
   return {};
@@ -242,7 +243,9 @@ class Cursor {
   // A protocol string: int32 byte length, then UTF-8 bytes, not terminated.
   bool str(std::string& s, size_t max_len) {
     int32_t len = 0;
-    if (!i32(len) || len < 0 || static_cast<size_t>(len) > max_len || static_cast<size_t>(len) > left()) return false;
+    if (!i32(len) || len < 0 || static_cast<size_t>(len) > max_len ||
+        static_cast<size_t>(len) > left())
+      return false;
     s.assign(reinterpret_cast<const char*>(p_ + pos_), static_cast<size_t>(len));
     pos_ += static_cast<size_t>(len);
     return s.find('\0') == std::string::npos;
@@ -305,7 +308,8 @@ Result meta_data(const uint8_t* p, size_t size, MetaData& out) {
     if (line.empty()) continue;
     const size_t colon = line.find(':');
     if (colon == 0 || colon == std::string_view::npos) return drop(DropReason::bad_payload);
-    out.entries.emplace_back(std::string(line.substr(0, colon)), std::string(line.substr(colon + 1)));
+    out.entries.emplace_back(std::string(line.substr(0, colon)),
+                             std::string(line.substr(colon + 1)));
   }
   return {};
 }
@@ -374,33 +378,29 @@ Parsed<Header> parse_header(const uint8_t* d, size_t size, const Limits& limits)
       (legacy && (h.prop_count != 0 || h.finger_segment_count != 0))) {
     return drop(DropReason::bad_header_counts);
   }
-  if (static_cast<int>(h.character_id) > limits.max_character_id) return drop(DropReason::bad_character);
+  if (static_cast<int>(h.character_id) > limits.max_character_id)
+    return drop(DropReason::bad_character);
   return h;
 }
 
-tl::expected<void, DropReason> parse_payload(const Header& h, size_t items, const uint8_t* p, size_t size,
-                                             const Limits& limits, Payload& out) {
+tl::expected<void, DropReason> parse_payload(const Header& h, size_t items, const uint8_t* p,
+                                             size_t size, const Limits& limits, Payload& out) {
   out.clear();
   switch (static_cast<MessageType>(h.type)) {
     case MessageType::euler_pose:
     case MessageType::quaternion_pose:
     case MessageType::points:
-    case MessageType::joint_angles:
-      return itemised(h, items, p, size, limits, out);
-    case MessageType::meta_data:
-      return meta_data(p, size, out.meta_data);
-    case MessageType::scaling:
-      return scaling(p, size, limits, out.scaling);
-    case MessageType::center_of_mass:
-      return center_of_mass(p, size, limits, out.center_of_mass);
-    case MessageType::time_code:
-      return time_code(p, size, out.time_code);
+    case MessageType::joint_angles: return itemised(h, items, p, size, limits, out);
+    case MessageType::meta_data: return meta_data(p, size, out.meta_data);
+    case MessageType::scaling: return scaling(p, size, limits, out.scaling);
+    case MessageType::center_of_mass: return center_of_mass(p, size, limits, out.center_of_mass);
+    case MessageType::time_code: return time_code(p, size, out.time_code);
   }
   return drop(DropReason::bad_payload);
 }
 
-tl::expected<void, DropReason> parse_datagram(const uint8_t* data, size_t size, const Limits& limits,
-                                              Datagram& out) {
+tl::expected<void, DropReason> parse_datagram(const uint8_t* data, size_t size,
+                                              const Limits& limits, Datagram& out) {
   auto h = parse_header(data, size, limits);
   if (!h) return drop(h.error());
   out.header = *h;

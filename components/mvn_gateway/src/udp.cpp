@@ -11,7 +11,8 @@
 namespace mimic::mvn_gateway {
 
 Expected<sockaddr_in> ipv4_endpoint(const std::string& address, int port) {
-  if (port < 0 || port > 65535) return fail("port " + std::to_string(port) + " is outside 0..65535");
+  if (port < 0 || port > 65535)
+    return fail("port " + std::to_string(port) + " is outside 0..65535");
   sockaddr_in a{};
   a.sin_family = AF_INET;
   a.sin_port = htons(static_cast<uint16_t>(port));
@@ -27,7 +28,8 @@ std::string to_string(const sockaddr_in& a) {
   return std::string(buf) + ":" + std::to_string(ntohs(a.sin_port));
 }
 
-Expected<UdpSocket> UdpSocket::bind(const std::string& address, int port, int receive_buffer_bytes) {
+Expected<UdpSocket> UdpSocket::bind(const std::string& address, int port,
+                                    int receive_buffer_bytes) {
   auto ep = ipv4_endpoint(address, port);
   if (!ep) return fail(ep.error().message);
   const int fd = ::socket(AF_INET, SOCK_DGRAM | SOCK_NONBLOCK | SOCK_CLOEXEC, 0);
@@ -47,7 +49,8 @@ Expected<UdpSocket> UdpSocket::bind(const std::string& address, int port, int re
 Expected<UdpSocket> UdpSocket::sender(int send_buffer_bytes) {
   const int fd = ::socket(AF_INET, SOCK_DGRAM | SOCK_CLOEXEC, 0);
   if (fd < 0) return fail(std::string("socket: ") + std::strerror(errno));
-  if (send_buffer_bytes > 0) ::setsockopt(fd, SOL_SOCKET, SO_SNDBUF, &send_buffer_bytes, sizeof send_buffer_bytes);
+  if (send_buffer_bytes > 0)
+    ::setsockopt(fd, SOL_SOCKET, SO_SNDBUF, &send_buffer_bytes, sizeof send_buffer_bytes);
   return UdpSocket(fd);
 }
 
@@ -102,7 +105,8 @@ size_t UdpSocket::receive_batch(ReceiveBatch& b) {
     b.size[i] = msgs[i].msg_len;
     b.truncated[i] = (msgs[i].msg_hdr.msg_flags & MSG_TRUNC) != 0;
     b.stamp_ns[i] = 0;
-    for (cmsghdr* c = CMSG_FIRSTHDR(&msgs[i].msg_hdr); c != nullptr; c = CMSG_NXTHDR(&msgs[i].msg_hdr, c)) {
+    for (cmsghdr* c = CMSG_FIRSTHDR(&msgs[i].msg_hdr); c != nullptr;
+         c = CMSG_NXTHDR(&msgs[i].msg_hdr, c)) {
       if (c->cmsg_level == SOL_SOCKET && c->cmsg_type == SCM_TIMESTAMPNS) {
         timespec ts{};
         std::memcpy(&ts, CMSG_DATA(c), sizeof ts);

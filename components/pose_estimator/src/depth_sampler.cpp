@@ -21,9 +21,11 @@ Expected<DepthView> view_of(const msg::DepthImage& img) {
     return fail("depth encoding '" + enc + "' is not 16UC1 or 32FC1");
   }
   if (img.width() == 0 || img.height() == 0 || img.width() > 16384 || img.height() > 16384) {
-    return fail("depth size " + std::to_string(img.width()) + "x" + std::to_string(img.height()) + " is invalid");
+    return fail("depth size " + std::to_string(img.width()) + "x" + std::to_string(img.height()) +
+                " is invalid");
   }
-  if (img.step() < img.width() * bpp) return fail("depth step " + std::to_string(img.step()) + " is shorter than a row");
+  if (img.step() < img.width() * bpp)
+    return fail("depth step " + std::to_string(img.step()) + " is shorter than a row");
   if (img.data().size() < static_cast<size_t>(img.step()) * img.height()) {
     return fail("depth data has " + std::to_string(img.data().size()) + " bytes, needs " +
                 std::to_string(static_cast<size_t>(img.step()) * img.height()));
@@ -57,7 +59,8 @@ const char* to_string(SamplerMode m) {
   return "?";
 }
 
-std::optional<DepthSample> sample_depth(const DepthView& d, double u, double v, const SamplerConfig& cfg) {
+std::optional<DepthSample> sample_depth(const DepthView& d, double u, double v,
+                                        const SamplerConfig& cfg) {
   if (!std::isfinite(u) || !std::isfinite(v)) return std::nullopt;
   const double ur = std::floor(u + 0.5), vr = std::floor(v + 0.5);
   if (ur < 0 || vr < 0 || ur >= d.width || vr >= d.height) return std::nullopt;

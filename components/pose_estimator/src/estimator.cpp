@@ -9,16 +9,16 @@ namespace mimic::pose_estimator {
 
 // Nose/eyes are skin points; ears a little inside; the rest are limb/trunk radii.
 const std::array<double, kBody25> kBody25SurfaceOffsetM = {
-    0.00,                    // 0 Nose
-    0.05,                    // 1 Neck
-    0.05, 0.04, 0.03,        // 2-4 RShoulder RElbow RWrist
-    0.05, 0.04, 0.03,        // 5-7 LShoulder LElbow LWrist
-    0.09,                    // 8 MidHip
-    0.08, 0.05, 0.04,        // 9-11 RHip RKnee RAnkle
-    0.08, 0.05, 0.04,        // 12-14 LHip LKnee LAnkle
-    0.00, 0.00, 0.01, 0.01,  // 15-18 eyes, ears
-    0.025, 0.025, 0.03,      // 19-21 LBigToe LSmallToe LHeel
-    0.025, 0.025, 0.03,      // 22-24 RBigToe RSmallToe RHeel
+    0.00,                      // 0 Nose
+    0.05,                      // 1 Neck
+    0.05,  0.04,  0.03,        // 2-4 RShoulder RElbow RWrist
+    0.05,  0.04,  0.03,        // 5-7 LShoulder LElbow LWrist
+    0.09,                      // 8 MidHip
+    0.08,  0.05,  0.04,        // 9-11 RHip RKnee RAnkle
+    0.08,  0.05,  0.04,        // 12-14 LHip LKnee LAnkle
+    0.00,  0.00,  0.01, 0.01,  // 15-18 eyes, ears
+    0.025, 0.025, 0.03,        // 19-21 LBigToe LSmallToe LHeel
+    0.025, 0.025, 0.03,        // 22-24 RBigToe RSmallToe RHeel
 };
 const std::array<double, kHandPoints> kHandSurfaceOffsetM = {
     0.020,                       // 0 wrist
@@ -31,7 +31,8 @@ const std::array<double, kHandPoints> kHandSurfaceOffsetM = {
 
 namespace {
 
-constexpr std::array<size_t, 18> kCocoToBody25 = {0, 1, 2, 3, 4, 5, 6, 7, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18};
+constexpr std::array<size_t, 18> kCocoToBody25 = {0,  1,  2,  3,  4,  5,  6,  7,  9,
+                                                  10, 11, 12, 13, 14, 15, 16, 17, 18};
 constexpr std::array<size_t, 6> kTorso = {1, 2, 5, 8, 9, 12};
 
 double median_of(double* v, size_t n) {
@@ -52,11 +53,13 @@ void PoseEstimator::reset() {
   hand_hist_ = {};
 }
 
-bool PoseEstimator::measure(const DepthView& d, const Intrinsics& k, double sx, double sy, float x, float y,
-                            float c, double offset_m, const SamplerConfig& sampler, Point& out) {
+bool PoseEstimator::measure(const DepthView& d, const Intrinsics& k, double sx, double sy, float x,
+                            float y, float c, double offset_m, const SamplerConfig& sampler,
+                            Point& out) {
   out = Point{};
   out.confidence = c;
-  if (!(c >= cfg_.min_confidence) || !std::isfinite(x) || !std::isfinite(y) || (x == 0 && y == 0 && c == 0)) {
+  if (!(c >= cfg_.min_confidence) || !std::isfinite(x) || !std::isfinite(y) ||
+      (x == 0 && y == 0 && c == 0)) {
     ++stats_.low_confidence;
     return false;
   }
@@ -99,7 +102,8 @@ void PoseEstimator::gate_jumps(Point* pts, JointState* hist, size_t n, int64_t s
       const double dt = static_cast<double>(stamp_ns - h.stamp_ns) * 1e-9;
       if (dt >= 0 && dt <= cfg_.jump_memory_s) {
         const double allowed = cfg_.max_joint_speed_m_s * dt + cfg_.jump_margin_m;
-        if ((pts[i].p - h.position).norm() > allowed && h.rejected + 1 < cfg_.jump_reacquire_frames) {
+        if ((pts[i].p - h.position).norm() > allowed &&
+            h.rejected + 1 < cfg_.jump_reacquire_frames) {
           ++h.rejected;
           pts[i].present = false;
           ++stats_.jumps_rejected;
@@ -114,7 +118,8 @@ void PoseEstimator::gate_jumps(Point* pts, JointState* hist, size_t n, int64_t s
   }
 }
 
-Expected<void> PoseEstimator::estimate(const msg::Keypoints2D& kp, const msg::DepthImage& depth, msg::Skeleton& out) {
+Expected<void> PoseEstimator::estimate(const msg::Keypoints2D& kp, const msg::DepthImage& depth,
+                                       msg::Skeleton& out) {
   auto view = view_of(depth);
   if (!view) return fail(view.error().message);
   const DepthView& d = *view;
@@ -130,7 +135,8 @@ Expected<void> PoseEstimator::estimate(const msg::Keypoints2D& kp, const msg::De
         std::isfinite(k.cy))) {
     return fail("depth intrinsics are not set (fx, fy must be positive)");
   }
-  if (ki.width() > 0 && ki.height() > 0 && (ki.width() != depth.width() || ki.height() != depth.height())) {
+  if (ki.width() > 0 && ki.height() > 0 &&
+      (ki.width() != depth.width() || ki.height() != depth.height())) {
     // intrinsics given for another resolution of the same sensor: rescale
     const double ax = static_cast<double>(depth.width()) / ki.width();
     const double ay = static_cast<double>(depth.height()) / ki.height();
@@ -169,7 +175,9 @@ Expected<void> PoseEstimator::estimate(const msg::Keypoints2D& kp, const msg::De
     size_t n3 = 0;
     for (size_t i = 0; i < n_model; ++i) {
       const auto& q = body[i];
-      if (!(q.confidence() >= cfg_.min_confidence) || !std::isfinite(q.x()) || !std::isfinite(q.y())) continue;
+      if (!(q.confidence() >= cfg_.min_confidence) || !std::isfinite(q.x()) ||
+          !std::isfinite(q.y()))
+        continue;
       ++confident;
       c.score += q.confidence();
       all_sum += Eigen::Vector2d(q.x(), q.y());
@@ -187,17 +195,20 @@ Expected<void> PoseEstimator::estimate(const msg::Keypoints2D& kp, const msg::De
       }
     }
     if (confident < cfg_.min_person_keypoints) continue;
-    c.centroid_px = torso_n > 0 ? Eigen::Vector2d(torso_sum / torso_n) : Eigen::Vector2d(all_sum / confident);
+    c.centroid_px =
+        torso_n > 0 ? Eigen::Vector2d(torso_sum / torso_n) : Eigen::Vector2d(all_sum / confident);
     if (n3 > 0) {
-      c.anchor_m = Eigen::Vector3d(median_of(xyz.data(), n3), median_of(xyz.data() + kTorso.size(), n3),
-                                   median_of(xyz.data() + 2 * kTorso.size(), n3));
+      c.anchor_m =
+          Eigen::Vector3d(median_of(xyz.data(), n3), median_of(xyz.data() + kTorso.size(), n3),
+                          median_of(xyz.data() + 2 * kTorso.size(), n3));
     }
     candidates_.push_back(c);
     candidate_person_.push_back(pi);
   }
   stats_.persons_in_view = static_cast<uint32_t>(candidates_.size());
-  selector_.set_image_centre(Eigen::Vector2d((kp.image_width() > 0 ? kp.image_width() : depth.width()) / 2.0 - 0.5,
-                                             (kp.image_height() > 0 ? kp.image_height() : depth.height()) / 2.0 - 0.5));
+  selector_.set_image_centre(
+      Eigen::Vector2d((kp.image_width() > 0 ? kp.image_width() : depth.width()) / 2.0 - 0.5,
+                      (kp.image_height() > 0 ? kp.image_height() : depth.height()) / 2.0 - 0.5));
   const Selection sel = selector_.select(candidates_);
   if (sel.acquired) {
     ++stats_.acquisitions;
@@ -236,7 +247,8 @@ Expected<void> PoseEstimator::estimate(const msg::Keypoints2D& kp, const msg::De
   for (size_t i = 0; i < n_model; ++i) {
     const size_t b = body25_of(i);
     const auto& q = person.body()[i];
-    measure(d, k, sx, sy, q.x(), q.y(), q.confidence(), kBody25SurfaceOffsetM[b], cfg_.sampler, body[b]);
+    measure(d, k, sx, sy, q.x(), q.y(), q.confidence(), kBody25SurfaceOffsetM[b], cfg_.sampler,
+            body[b]);
   }
   if (coco) {
     body[8] = Point{};
@@ -259,14 +271,17 @@ Expected<void> PoseEstimator::estimate(const msg::Keypoints2D& kp, const msg::De
     auto& pts = hands[static_cast<size_t>(h)];
     if (src.size() != kHandPoints) continue;
     for (size_t i = 0; i < kHandPoints; ++i) {
-      measure(d, k, sx, sy, src[i].x(), src[i].y(), src[i].confidence(), kHandSurfaceOffsetM[i], hand_sampler, pts[i]);
+      measure(d, k, sx, sy, src[i].x(), src[i].y(), src[i].confidence(), kHandSurfaceOffsetM[i],
+              hand_sampler, pts[i]);
     }
     gate_depth(pts.data(), kHandPoints, cfg_.hand_depth_gate_m);
-    gate_jumps(pts.data(), hand_hist_.data() + static_cast<size_t>(h) * kHandPoints, kHandPoints, stamp);
+    gate_jumps(pts.data(), hand_hist_.data() + static_cast<size_t>(h) * kHandPoints, kHandPoints,
+               stamp);
   }
 
   // output frame
-  const Eigen::Isometry3d t = cfg_.output_operator_frame ? cfg_.camera_in_operator : Eigen::Isometry3d::Identity();
+  const Eigen::Isometry3d t =
+      cfg_.output_operator_frame ? cfg_.camera_in_operator : Eigen::Isometry3d::Identity();
   auto put = [&](size_t idx, const Point& p) {
     if (!p.present) return;
     auto& j = out.joints()[idx];

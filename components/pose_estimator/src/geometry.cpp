@@ -28,10 +28,12 @@ Expected<Eigen::Isometry3d> camera_pose(const CameraPoseConfig& cfg) {
     }
     return true;
   };
-  if (cfg.position_m.size() != 3 || !finite(cfg.position_m)) return fail("position_m: needs 3 finite values");
+  if (cfg.position_m.size() != 3 || !finite(cfg.position_m))
+    return fail("position_m: needs 3 finite values");
   const Eigen::Vector3d p(cfg.position_m[0], cfg.position_m[1], cfg.position_m[2]);
   if (!cfg.look_at_m.empty()) {
-    if (cfg.look_at_m.size() != 3 || !finite(cfg.look_at_m)) return fail("look_at_m: needs 3 finite values (or none)");
+    if (cfg.look_at_m.size() != 3 || !finite(cfg.look_at_m))
+      return fail("look_at_m: needs 3 finite values (or none)");
     auto t = look_at(p, Eigen::Vector3d(cfg.look_at_m[0], cfg.look_at_m[1], cfg.look_at_m[2]));
     if (!t) return fail("look_at_m: " + t.error().message);
     return t;

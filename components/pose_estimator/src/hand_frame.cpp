@@ -2,7 +2,8 @@
 
 namespace mimic::pose_estimator {
 
-std::optional<Eigen::Matrix3d> palm_frame(const HandPoints& p, const HandPresent& present, Hand hand) {
+std::optional<Eigen::Matrix3d> palm_frame(const HandPoints& p, const HandPresent& present,
+                                          Hand hand) {
   for (int i : {0, 5, 9, 13, 17}) {
     if (!present[static_cast<size_t>(i)]) return std::nullopt;
   }
@@ -10,7 +11,8 @@ std::optional<Eigen::Matrix3d> palm_frame(const HandPoints& p, const HandPresent
   Eigen::Vector3d k_sum = Eigen::Vector3d::Zero();
   int used = 0;
   for (const auto& t : kTriangles) {
-    const auto i = static_cast<size_t>(t[0]), j = static_cast<size_t>(t[1]), k = static_cast<size_t>(t[2]);
+    const auto i = static_cast<size_t>(t[0]), j = static_cast<size_t>(t[1]),
+               k = static_cast<size_t>(t[2]);
     if (!present[i] || !present[j] || !present[k]) continue;
     k_sum += (p[j] - p[i]).cross(p[k] - p[i]);
     ++used;
@@ -20,7 +22,8 @@ std::optional<Eigen::Matrix3d> palm_frame(const HandPoints& p, const HandPresent
   Eigen::Vector3d x = mcp_mean - p[0];
   Eigen::Vector3d z = k_sum / used;
   // degenerate: a palm shorter than 5 mm, or a normal from (near) collinear points
-  if (!(x.norm() > 5e-3) || !(z.norm() > 1e-6) || !x.allFinite() || !z.allFinite()) return std::nullopt;
+  if (!(x.norm() > 5e-3) || !(z.norm() > 1e-6) || !x.allFinite() || !z.allFinite())
+    return std::nullopt;
   z.normalize();
   if (hand == Hand::right) z = -z;
   Eigen::Vector3d y = z.cross(x);

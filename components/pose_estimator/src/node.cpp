@@ -15,9 +15,10 @@ void Node::configure(const Config& cfg, Context& ctx) {
   depth_in_ = p.reader<msg::DepthImage>(cfg.depth_topic, dds::Qos::video());
   skeleton_out_ = p.writer<msg::Skeleton>(cfg.skeleton_topic, dds::Qos::sensor_stream());
   wakeup_.attach(*keypoints_in_, *depth_in_);
-  log().info("pose_estimator: {} + {} -> {} ({} frame, depth sampler {} r={}, match tolerance {} ms)",
-             keypoints_in_->topic(), depth_in_->topic(), skeleton_out_->topic(), cfg.output_frame,
-             cfg.depth_sampler, cfg.depth_window_radius_px, cfg.match_tolerance_ms);
+  log().info(
+      "pose_estimator: {} + {} -> {} ({} frame, depth sampler {} r={}, match tolerance {} ms)",
+      keypoints_in_->topic(), depth_in_->topic(), skeleton_out_->topic(), cfg.output_frame,
+      cfg.depth_sampler, cfg.depth_window_radius_px, cfg.match_tolerance_ms);
 }
 
 void Node::activate(Context&) {}
@@ -29,7 +30,8 @@ StepResult Node::step(Context& ctx) {
   msg::DepthImage d;
   while (depth_in_->take_next(d)) matcher_->push_b(d.header().source_stamp_ns(), std::move(d), now);
   msg::Keypoints2D k;
-  while (keypoints_in_->take_next(k)) matcher_->push_a(k.header().source_stamp_ns(), std::move(k), now);
+  while (keypoints_in_->take_next(k))
+    matcher_->push_a(k.header().source_stamp_ns(), std::move(k), now);
   while (auto pair = matcher_->pop(now)) {
     auto r = estimator_->estimate(pair->first, pair->second, skeleton_);
     if (!r) {

@@ -16,7 +16,8 @@ class Node {
  public:
   static constexpr const char* kName = "pose_estimator";
   static constexpr const char* kDescription =
-      "pose_estimator: 2D keypoints (operator/keypoints_2d) + depth (operator/depth), matched by source "
+      "pose_estimator: 2D keypoints (operator/keypoints_2d) + depth (operator/depth), matched by "
+      "source "
       "stamp, -> 3D skeleton of one tracked person (operator/skeleton).";
   using Config = NodeConfig;
 

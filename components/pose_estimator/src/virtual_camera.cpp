@@ -12,12 +12,17 @@ namespace mimic::pose_estimator {
 const std::array<Eigen::Vector3d, 21>& hand_template() {
   // (a, t, n): along the hand to the fingers, towards the thumb side, out of the palm. Metres.
   static const std::array<Eigen::Vector3d, 21> k = {{
-      {0.000, 0.000, 0.000},                                                                 // 0 wrist
-      {0.025, 0.022, 0.010}, {0.048, 0.040, 0.018}, {0.072, 0.052, 0.022}, {0.095, 0.060, 0.024},  // thumb
-      {0.090, 0.028, 0.000}, {0.130, 0.030, 0.004}, {0.155, 0.031, 0.008}, {0.175, 0.032, 0.011},  // index
-      {0.095, 0.008, 0.000}, {0.140, 0.008, 0.004}, {0.168, 0.008, 0.008}, {0.190, 0.008, 0.011},  // middle
-      {0.090, -0.012, 0.000}, {0.132, -0.013, 0.004}, {0.158, -0.014, 0.008}, {0.178, -0.014, 0.011},  // ring
-      {0.080, -0.030, 0.000}, {0.112, -0.034, 0.004}, {0.132, -0.036, 0.007}, {0.150, -0.037, 0.010},  // pinky
+      {0.000, 0.000, 0.000},  // 0 wrist
+      {0.025, 0.022, 0.010},  {0.048, 0.040, 0.018},
+      {0.072, 0.052, 0.022},  {0.095, 0.060, 0.024},  // thumb
+      {0.090, 0.028, 0.000},  {0.130, 0.030, 0.004},
+      {0.155, 0.031, 0.008},  {0.175, 0.032, 0.011},  // index
+      {0.095, 0.008, 0.000},  {0.140, 0.008, 0.004},
+      {0.168, 0.008, 0.008},  {0.190, 0.008, 0.011},  // middle
+      {0.090, -0.012, 0.000}, {0.132, -0.013, 0.004},
+      {0.158, -0.014, 0.008}, {0.178, -0.014, 0.011},  // ring
+      {0.080, -0.030, 0.000}, {0.112, -0.034, 0.004},
+      {0.132, -0.036, 0.007}, {0.150, -0.037, 0.010},  // pinky
   }};
   return k;
 }
@@ -28,7 +33,8 @@ namespace {
 // with the palms down and the thumbs forward).
 Eigen::Matrix3d hand_axes(Hand h) {
   Eigen::Matrix3d m;
-  m.col(0) = h == Hand::left ? Eigen::Vector3d::UnitX() : Eigen::Vector3d(-Eigen::Vector3d::UnitX());
+  m.col(0) =
+      h == Hand::left ? Eigen::Vector3d::UnitX() : Eigen::Vector3d(-Eigen::Vector3d::UnitX());
   m.col(1) = Eigen::Vector3d::UnitZ();
   m.col(2) = -Eigen::Vector3d::UnitY();
   return m;
@@ -41,9 +47,9 @@ HandPresent all_present() {
 }
 
 // Radius within which a keypoint counts as "on its own surface" for the occlusion test.
-constexpr std::array<double, 25> kBodyVisRadiusM = {0.015, 0.06, 0.07, 0.05, 0.04, 0.07, 0.05, 0.04, 0.10,
-                                                    0.09,  0.07, 0.05, 0.09, 0.07, 0.05, 0.02, 0.02, 0.03,
-                                                    0.03,  0.04, 0.04, 0.04, 0.04, 0.04, 0.04};
+constexpr std::array<double, 25> kBodyVisRadiusM = {
+    0.015, 0.06, 0.07, 0.05, 0.04, 0.07, 0.05, 0.04, 0.10, 0.09, 0.07, 0.05, 0.09,
+    0.07,  0.05, 0.02, 0.02, 0.03, 0.03, 0.04, 0.04, 0.04, 0.04, 0.04, 0.04};
 constexpr double kHandVisRadiusM = 0.02;
 
 struct Capsule {
@@ -67,7 +73,8 @@ double hit(const Eigen::Vector3d& d, const Capsule& c) {
   const Eigen::Vector3d ba = c.b - c.a, oa = -c.a;
   const double baba = ba.dot(ba);
   if (baba < 1e-12) return t;
-  const double bard = ba.dot(d), baoa = ba.dot(oa), rdoa = d.dot(oa), oaoa = oa.dot(oa), dd = d.dot(d);
+  const double bard = ba.dot(d), baoa = ba.dot(oa), rdoa = d.dot(oa), oaoa = oa.dot(oa),
+               dd = d.dot(d);
   const double a = baba * dd - bard * bard;
   if (a < 1e-12) return t;  // ray along the axis: only the caps can be hit first
   const double b = baba * rdoa - baoa * bard;
@@ -82,7 +89,9 @@ double hit(const Eigen::Vector3d& d, const Capsule& c) {
 
 void body_capsules(const BodyKeypoints& p, std::vector<Capsule>& out) {
   const auto& k = p.body;
-  auto cap = [&](const Eigen::Vector3d& a, const Eigen::Vector3d& b, double r) { out.push_back({a, b, r}); };
+  auto cap = [&](const Eigen::Vector3d& a, const Eigen::Vector3d& b, double r) {
+    out.push_back({a, b, r});
+  };
   const Eigen::Vector3d head = 0.5 * (k[17] + k[18]);
   cap(head, head, 0.095);
   const Eigen::Vector3d nose_dir = (k[0] - head).normalized();
@@ -102,7 +111,8 @@ void body_capsules(const BodyKeypoints& p, std::vector<Capsule>& out) {
   cap(k[12], k[13], 0.07);
   cap(k[10], k[11], 0.05);
   cap(k[13], k[14], 0.05);
-  for (auto [ankle, big, small, heel] : {std::array<size_t, 4>{11, 22, 23, 24}, std::array<size_t, 4>{14, 19, 20, 21}}) {
+  for (auto [ankle, big, small, heel] :
+       {std::array<size_t, 4>{11, 22, 23, 24}, std::array<size_t, 4>{14, 19, 20, 21}}) {
     cap(k[ankle], k[big], 0.035);
     cap(k[ankle], k[small], 0.03);
     cap(k[ankle], k[heel], 0.035);
@@ -125,7 +135,8 @@ void body_capsules(const BodyKeypoints& p, std::vector<Capsule>& out) {
 
 }  // namespace
 
-Expected<BodyKeypoints> body_keypoints(const motion::Bvh& bvh, const motion::BvhPose& pose, bool center_root) {
+Expected<BodyKeypoints> body_keypoints(const motion::Bvh& bvh, const motion::BvhPose& pose,
+                                       bool center_root) {
   auto b25 = motion::body25_points(bvh, pose);
   if (!b25) return fail(b25.error().message);
   BodyKeypoints out;
@@ -180,7 +191,8 @@ msg::CameraIntrinsics to_msg(const Intrinsics& k) {
 VirtualCamera::VirtualCamera(VirtualCameraConfig cfg)
     : cfg_(std::move(cfg)), op_to_cam_(cfg_.camera_in_operator.inverse()), rng_(cfg_.seed) {}
 
-void VirtualCamera::render(const std::vector<BodyKeypoints>& people, int64_t stamp_ns, VirtualFrame& out) {
+void VirtualCamera::render(const std::vector<BodyKeypoints>& people, int64_t stamp_ns,
+                           VirtualFrame& out) {
   const Intrinsics& k = cfg_.intrinsics;
   const int w = k.width, h = k.height;
   const size_t npx = static_cast<size_t>(w) * static_cast<size_t>(h);
@@ -199,7 +211,8 @@ void VirtualCamera::render(const std::vector<BodyKeypoints>& people, int64_t sta
         const double den = up_in_cam.dot(d);
         if (den < -1e-9) z = std::min(z, -cam_height / den);
       }
-      zbuf_[static_cast<size_t>(y) * static_cast<size_t>(w) + static_cast<size_t>(x)] = static_cast<float>(z);
+      zbuf_[static_cast<size_t>(y) * static_cast<size_t>(w) + static_cast<size_t>(x)] =
+          static_cast<float>(z);
     }
   }
 
@@ -211,18 +224,23 @@ void VirtualCamera::render(const std::vector<BodyKeypoints>& people, int64_t sta
   caps.reserve(people.size() * 80);
   for (const auto& p : cam) body_capsules(p, caps);
   for (const Capsule& c : caps) {
-    const Eigen::Vector3d lo = c.a.cwiseMin(c.b).array() - c.r, hi = c.a.cwiseMax(c.b).array() + c.r;
+    const Eigen::Vector3d lo = c.a.cwiseMin(c.b).array() - c.r,
+                          hi = c.a.cwiseMax(c.b).array() + c.r;
     int x0 = 0, x1 = w - 1, y0 = 0, y1 = h - 1;
     if (lo.z() > 0.05) {
       double u0 = inf, u1 = -inf, v0 = inf, v1 = -inf;
       for (int i = 0; i < 8; ++i) {
-        const Eigen::Vector3d corner((i & 1) ? hi.x() : lo.x(), (i & 2) ? hi.y() : lo.y(), (i & 4) ? hi.z() : lo.z());
-        const double u = k.fx * corner.x() / corner.z() + k.cx, v = k.fy * corner.y() / corner.z() + k.cy;
+        const Eigen::Vector3d corner((i & 1) ? hi.x() : lo.x(), (i & 2) ? hi.y() : lo.y(),
+                                     (i & 4) ? hi.z() : lo.z());
+        const double u = k.fx * corner.x() / corner.z() + k.cx,
+                     v = k.fy * corner.y() / corner.z() + k.cy;
         u0 = std::min(u0, u), u1 = std::max(u1, u), v0 = std::min(v0, v), v1 = std::max(v1, v);
       }
       if (u1 < 0 || v1 < 0 || u0 > w - 1 || v0 > h - 1) continue;
-      x0 = std::max(0, static_cast<int>(std::floor(u0))), x1 = std::min(w - 1, static_cast<int>(std::ceil(u1)));
-      y0 = std::max(0, static_cast<int>(std::floor(v0))), y1 = std::min(h - 1, static_cast<int>(std::ceil(v1)));
+      x0 = std::max(0, static_cast<int>(std::floor(u0))),
+      x1 = std::min(w - 1, static_cast<int>(std::ceil(u1)));
+      y0 = std::max(0, static_cast<int>(std::floor(v0))),
+      y1 = std::min(h - 1, static_cast<int>(std::ceil(v1)));
     } else if (hi.z() <= 0) {
       continue;  // behind the camera
     }
@@ -257,7 +275,8 @@ void VirtualCamera::render(const std::vector<BodyKeypoints>& people, int64_t sta
     const double ur = std::floor(uv->x() + 0.5), vr = std::floor(uv->y() + 0.5);
     if (ur < 0 || vr < 0 || ur > w - 1 || vr > h - 1) return q;
     const size_t idx = static_cast<size_t>(vr) * static_cast<size_t>(w) + static_cast<size_t>(ur);
-    const bool occluded = cfg_.occlusion && static_cast<double>(zbuf_[idx]) < pc.z() - vis_radius - cfg_.occlusion_margin_m;
+    const bool occluded = cfg_.occlusion && static_cast<double>(zbuf_[idx]) <
+                                                pc.z() - vis_radius - cfg_.occlusion_margin_m;
     if (occluded && !(cfg_.occluded_confidence > 0)) return q;
     double x = uv->x(), y = uv->y();
     if (cfg_.keypoint_noise_px > 0) {
@@ -315,7 +334,8 @@ void VirtualCamera::render(const std::vector<BodyKeypoints>& people, int64_t sta
       for (int x = 0; x < w; ++x) {
         const size_t i = static_cast<size_t>(y) * static_cast<size_t>(w) + static_cast<size_t>(x);
         const bool jump_r = x + 1 < w && std::abs(clean_[i] - clean_[i + 1]) > cfg_.edge_jump_m;
-        const bool jump_d = y + 1 < h && std::abs(clean_[i] - clean_[i + static_cast<size_t>(w)]) > cfg_.edge_jump_m;
+        const bool jump_d = y + 1 < h && std::abs(clean_[i] - clean_[i + static_cast<size_t>(w)]) >
+                                             cfg_.edge_jump_m;
         if ((jump_r || jump_d) && u01(rng_) < cfg_.edge_dropout_probability) drop[i] = 1;
       }
     }

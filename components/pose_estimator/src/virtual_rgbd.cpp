@@ -57,13 +57,17 @@ struct NoiseConfig {
     using config::Range;
     v("keypoint_px", keypoint_px, "2D keypoint noise sigma (px)", Range{0, 100});
     v("depth", depth, "Kinect-like axial depth noise, sigma = 1.2 mm + 1.9 mm/m^2 (z - 0.4 m)^2");
-    v("dropout_probability", dropout_probability, "random invalid pixels (per pixel)", Range{0, 0.9});
+    v("dropout_probability", dropout_probability, "random invalid pixels (per pixel)",
+      Range{0, 0.9});
     v("hole_patches", hole_patches, "invalid discs at random places per frame", Range{0, 10000});
-    v("keypoint_hole_probability", keypoint_hole_probability, "per keypoint: an invalid disc near it", Range{0, 1});
+    v("keypoint_hole_probability", keypoint_hole_probability,
+      "per keypoint: an invalid disc near it", Range{0, 1});
     v("hole_radius_px", hole_radius_px, "radius of the invalid discs (1..r)", Range{1, 100});
-    v("edge_dropout_probability", edge_dropout_probability, "invalid pixels along depth discontinuities", Range{0, 1});
+    v("edge_dropout_probability", edge_dropout_probability,
+      "invalid pixels along depth discontinuities", Range{0, 1});
     v("occlusion", occlusion, "keypoints hidden behind the body are occluded");
-    v("occluded_confidence", occluded_confidence, "confidence of occluded keypoints (0: not detected, 0,0,0)", Range{0, 1});
+    v("occluded_confidence", occluded_confidence,
+      "confidence of occluded keypoints (0: not detected, 0,0,0)", Range{0, 1});
     v("seed", seed, "random seed", Range{0, 2147483647});
   }
 };
@@ -103,18 +107,24 @@ class VirtualRgbdNode {
       v("rate_hz", rate_hz, "camera frame rate", Range{0.1, 1000});
       v("speed", speed, "motion time per wall-clock time", Range{0.01, 100});
       v("start_s", start_s, "start time in the recording", Range{0, 1e6});
-      v("count", count, "frames to publish, then exit (0: until stopped or the end without loop)", Range{0, 1e9});
+      v("count", count, "frames to publish, then exit (0: until stopped or the end without loop)",
+        Range{0, 1e9});
       v("loop", loop, "restart at the end of the recording");
-      v("center_root", center_root, "keep the performer's hips horizontally at the operator-frame origin");
+      v("center_root", center_root,
+        "keep the performer's hips horizontally at the operator-frame origin");
       v.section("intrinsics", intrinsics, "pinhole intrinsics");
       v.section("camera_pose", camera_pose, "camera pose in the operator frame");
       v("depth_unit_m", depth_unit_m, "metres per depth unit (16UC1)", Range{1e-5, 1});
-      v("background_m", background_m, "wall distance along the optical axis (0: none)", Range{0, 100});
+      v("background_m", background_m, "wall distance along the optical axis (0: none)",
+        Range{0, 100});
       v("floor", floor, "render the floor (operator z = 0)");
       v.section("noise", noise, "sensor and detector imperfections");
-      v("bystander", bystander, "a second person (the same recording, another moment) beside the operator");
-      v("bystander_offset_m", bystander_offset_m, "bystander position offset in the operator frame [x, y, z]");
-      v("bystander_time_offset_s", bystander_time_offset_s, "bystander plays the recording this much later", Range{0, 1e6});
+      v("bystander", bystander,
+        "a second person (the same recording, another moment) beside the operator");
+      v("bystander_offset_m", bystander_offset_m,
+        "bystander position offset in the operator frame [x, y, z]");
+      v("bystander_time_offset_s", bystander_time_offset_s,
+        "bystander plays the recording this much later", Range{0, 1e6});
       v("truth_frame", truth_frame, "frame of the ground truth", OneOf{{"operator", "camera"}});
       v("keypoints_topic", keypoints_topic, "2D keypoints out (sensor_stream)");
       v("depth_topic", depth_topic, "depth out (video)");
@@ -128,7 +138,8 @@ class VirtualRgbdNode {
     if (!bvh) throw StartError("bvh: " + bvh.error().message);
     if (bvh->frame_count() == 0) throw StartError("bvh: " + cfg.bvh + " has no frames");
     bvh_ = std::make_unique<motion::Bvh>(std::move(*bvh));
-    if (cfg.bystander_offset_m.size() != 3) throw config::ConfigError("bystander_offset_m: needs 3 values");
+    if (cfg.bystander_offset_m.size() != 3)
+      throw config::ConfigError("bystander_offset_m: needs 3 values");
     VirtualCameraConfig vc;
     vc.intrinsics = cfg.intrinsics.get();
     auto pose = camera_pose(cfg.camera_pose);
@@ -152,15 +163,16 @@ class VirtualRgbdNode {
     keypoints_out_ = p.writer<msg::Keypoints2D>(cfg.keypoints_topic, dds::Qos::sensor_stream());
     depth_out_ = p.writer<msg::DepthImage>(cfg.depth_topic, dds::Qos::video());
     truth_out_ = p.writer<msg::Skeleton>(cfg.truth_topic, dds::Qos::sensor_stream());
-    log().info("virtual_rgbd: {} ({} frames at {:.1f} Hz) -> {}, {}, {} at {} Hz", cfg.bvh, bvh_->frame_count(),
-               1.0 / bvh_->frame_time_s(), keypoints_out_->topic(), depth_out_->topic(), truth_out_->topic(),
-               cfg.rate_hz);
+    log().info("virtual_rgbd: {} ({} frames at {:.1f} Hz) -> {}, {}, {} at {} Hz", cfg.bvh,
+               bvh_->frame_count(), 1.0 / bvh_->frame_time_s(), keypoints_out_->topic(),
+               depth_out_->topic(), truth_out_->topic(), cfg.rate_hz);
   }
   void activate(Context&) { next_ns_ = mono_now_ns(); }
 
   StepResult step(Context& ctx) {
     const int64_t wait = next_ns_ - mono_now_ns();
-    if (wait > 0) std::this_thread::sleep_for(std::chrono::nanoseconds(std::min<int64_t>(wait, 100'000'000)));
+    if (wait > 0)
+      std::this_thread::sleep_for(std::chrono::nanoseconds(std::min<int64_t>(wait, 100'000'000)));
     if (mono_now_ns() < next_ns_) return StepResult::kContinue;
     next_ns_ += static_cast<int64_t>(1e9 / cfg_.rate_hz);
 
@@ -175,7 +187,8 @@ class VirtualRgbdNode {
     if (!f) return StepResult::kDone;
     std::vector<BodyKeypoints> people;
     auto op = body_keypoints(*bvh_, bvh_->pose(*f), cfg_.center_root);
-    if (!op) throw std::runtime_error("bvh frame " + std::to_string(*f) + ": " + op.error().message);
+    if (!op)
+      throw std::runtime_error("bvh frame " + std::to_string(*f) + ": " + op.error().message);
     people.push_back(*op);
     if (cfg_.bystander) {
       const auto fb = frame_at(t + cfg_.bystander_time_offset_s);
@@ -183,8 +196,8 @@ class VirtualRgbdNode {
         auto b = body_keypoints(*bvh_, bvh_->pose(*fb), true);
         if (b) {
           Eigen::Isometry3d shift = Eigen::Isometry3d::Identity();
-          shift.translation() = Eigen::Vector3d(cfg_.bystander_offset_m[0], cfg_.bystander_offset_m[1],
-                                                cfg_.bystander_offset_m[2]);
+          shift.translation() = Eigen::Vector3d(
+              cfg_.bystander_offset_m[0], cfg_.bystander_offset_m[1], cfg_.bystander_offset_m[2]);
           people.push_back(transformed(*b, shift));
         }
       }
@@ -255,4 +268,6 @@ class VirtualRgbdNode {
 }  // namespace
 }  // namespace mimic::pose_estimator
 
-int main(int argc, char** argv) { return mimic::run<mimic::pose_estimator::VirtualRgbdNode>(argc, argv); }
+int main(int argc, char** argv) {
+  return mimic::run<mimic::pose_estimator::VirtualRgbdNode>(argc, argv);
+}

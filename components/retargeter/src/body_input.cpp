@@ -7,10 +7,30 @@
 
 namespace mimic::retargeter {
 namespace {
-constexpr const char* kNames[kMvnCount] = {
-    "", "Pelvis", "L5", "L3", "T12", "T8", "Neck", "Head", "RightShoulder", "RightUpperArm", "RightForearm",
-    "RightHand", "LeftShoulder", "LeftUpperArm", "LeftForearm", "LeftHand", "RightUpperLeg", "RightLowerLeg",
-    "RightFoot", "RightToe", "LeftUpperLeg", "LeftLowerLeg", "LeftFoot", "LeftToe"};
+constexpr const char* kNames[kMvnCount] = {"",
+                                           "Pelvis",
+                                           "L5",
+                                           "L3",
+                                           "T12",
+                                           "T8",
+                                           "Neck",
+                                           "Head",
+                                           "RightShoulder",
+                                           "RightUpperArm",
+                                           "RightForearm",
+                                           "RightHand",
+                                           "LeftShoulder",
+                                           "LeftUpperArm",
+                                           "LeftForearm",
+                                           "LeftHand",
+                                           "RightUpperLeg",
+                                           "RightLowerLeg",
+                                           "RightFoot",
+                                           "RightToe",
+                                           "LeftUpperLeg",
+                                           "LeftLowerLeg",
+                                           "LeftFoot",
+                                           "LeftToe"};
 
 Eigen::Vector3d vec(const msg::Vector3& v) { return {v.x(), v.y(), v.z()}; }
 
@@ -28,7 +48,8 @@ std::optional<Eigen::Isometry3d> pose_of(const msg::Pose& p) {
   const auto& q = p.orientation();
   Eigen::Quaterniond r(q.w(), q.x(), q.y(), q.z());
   const Eigen::Vector3d t = vec(p.position());
-  if (!t.allFinite() || !r.coeffs().allFinite() || std::abs(r.norm() - 1.0) > 0.01) return std::nullopt;
+  if (!t.allFinite() || !r.coeffs().allFinite() || std::abs(r.norm() - 1.0) > 0.01)
+    return std::nullopt;
   Eigen::Isometry3d out = Eigen::Isometry3d::Identity();
   out.linear() = r.normalized().toRotationMatrix();
   out.translation() = t;
@@ -89,10 +110,13 @@ void decode(const msg::Skeleton& in, BodyInput& out, float min_confidence) {
   };
   Ids ids{-1, -1, -1, -1, -1, -1, -1, -1};
   const std::string& set = in.joint_set();
-  if (set == "BODY_25" || set == "BODY_25_HANDS") ids = {5, 6, 7, 2, 3, 4, 1, 8};
-  else if (set == "MVN_23") ids = {kLeftUpperArm - 1, kLeftForearm - 1, kLeftHand - 1, kRightUpperArm - 1,
-                                  kRightForearm - 1, kRightHand - 1, kNeck - 1, kPelvis - 1};
-  else if (set == "COCO_18") ids = {5, 6, 7, 2, 3, 4, 1, -1};
+  if (set == "BODY_25" || set == "BODY_25_HANDS")
+    ids = {5, 6, 7, 2, 3, 4, 1, 8};
+  else if (set == "MVN_23")
+    ids = {kLeftUpperArm - 1, kLeftForearm - 1, kLeftHand - 1, kRightUpperArm - 1,
+           kRightForearm - 1, kRightHand - 1,   kNeck - 1,     kPelvis - 1};
+  else if (set == "COCO_18")
+    ids = {5, 6, 7, 2, 3, 4, 1, -1};
   float min_used = 1.0f;
   auto take = [&](Point pt, int id) {
     if (id < 0) return;
@@ -136,7 +160,8 @@ const std::array<std::string, kFeatureCount>& feature_names() {
   static const auto names = [] {
     std::array<std::string, kFeatureCount> n;
     for (size_t i = 0; i < kTable1Pairs.size(); ++i)
-      for (size_t a = 0; a < 3; ++a) n[i * 3 + a] = std::string(kTable1Pairs[i].name) + "." + "xyz"[a];
+      for (size_t a = 0; a < 3; ++a)
+        n[i * 3 + a] = std::string(kTable1Pairs[i].name) + "." + "xyz"[a];
     return n;
   }();
   return names;

@@ -12,7 +12,8 @@ namespace mimic::retargeter {
 namespace {
 KDL::Frame to_kdl(const Eigen::Isometry3d& t) {
   const Eigen::Matrix3d r = t.linear();
-  return KDL::Frame(KDL::Rotation(r(0, 0), r(0, 1), r(0, 2), r(1, 0), r(1, 1), r(1, 2), r(2, 0), r(2, 1), r(2, 2)),
+  return KDL::Frame(KDL::Rotation(r(0, 0), r(0, 1), r(0, 2), r(1, 0), r(1, 1), r(1, 2), r(2, 0),
+                                  r(2, 1), r(2, 2)),
                     KDL::Vector(t.translation().x(), t.translation().y(), t.translation().z()));
 }
 Eigen::Isometry3d from_kdl(const KDL::Frame& f) {
@@ -35,9 +36,11 @@ struct ChainIk::Impl {
   std::unique_ptr<KDL::ChainIkSolverPos_LMA> lma_pose, lma_position;
 };
 
-ChainIk::ChainIk(const robot_model::RobotProfile& profile, const std::string& name) : impl_(std::make_unique<Impl>()) {
+ChainIk::ChainIk(const robot_model::RobotProfile& profile, const std::string& name)
+    : impl_(std::make_unique<Impl>()) {
   const auto* c = profile.chain(name);
-  if (c == nullptr) throw std::invalid_argument("robot " + profile.id() + " has no chain '" + name + "'");
+  if (c == nullptr)
+    throw std::invalid_argument("robot " + profile.id() + " has no chain '" + name + "'");
   impl_->chain = c->kdl;
   impl_->joints = c->joints;
   const unsigned n = impl_->chain.getNrOfJoints();
@@ -49,8 +52,8 @@ ChainIk::ChainIk(const robot_model::RobotProfile& profile, const std::string& na
   }
   impl_->fk = std::make_unique<KDL::ChainFkSolverPos_recursive>(impl_->chain);
   impl_->vel = std::make_unique<KDL::ChainIkSolverVel_pinv>(impl_->chain);
-  impl_->nr = std::make_unique<KDL::ChainIkSolverPos_NR_JL>(impl_->chain, impl_->lower, impl_->upper, *impl_->fk,
-                                                            *impl_->vel, 200, 1e-5);
+  impl_->nr = std::make_unique<KDL::ChainIkSolverPos_NR_JL>(
+      impl_->chain, impl_->lower, impl_->upper, *impl_->fk, *impl_->vel, 200, 1e-5);
   Eigen::Matrix<double, 6, 1> pose_w, pos_w;
   pose_w << 1, 1, 1, 0.1, 0.1, 0.1;  // metres vs radians: 10 cm ~ 1 rad
   pos_w << 1, 1, 1, 0, 0, 0;
@@ -71,11 +74,13 @@ Eigen::Isometry3d ChainIk::forward(const std::vector<double>& q) const {
   return from_kdl(f);
 }
 
-IkResult ChainIk::solve(const Eigen::Isometry3d& target, const std::vector<double>& q0, bool use_orientation) const {
+IkResult ChainIk::solve(const Eigen::Isometry3d& target, const std::vector<double>& q0,
+                        bool use_orientation) const {
   const unsigned n = impl_->chain.getNrOfJoints();
   KDL::JntArray seed(n), out(n);
   for (unsigned i = 0; i < n; ++i) {
-    const double v = i < q0.size() && std::isfinite(q0[i]) ? q0[i] : 0.5 * (impl_->lower(i) + impl_->upper(i));
+    const double v =
+        i < q0.size() && std::isfinite(q0[i]) ? q0[i] : 0.5 * (impl_->lower(i) + impl_->upper(i));
     seed(i) = std::clamp(v, impl_->lower(i), impl_->upper(i));
   }
   const KDL::Frame goal = to_kdl(target);
@@ -98,17 +103,19 @@ IkResult ChainIk::solve(const Eigen::Isometry3d& target, const std::vector<doubl
   return r;
 }
 
-void HandFollower::start(const Eigen::Isometry3d& operator_hand, const Eigen::Isometry3d& robot_hand) {
+void HandFollower::start(const Eigen::Isometry3d& operator_hand,
+                         const Eigen::Isometry3d& robot_hand) {
   op0_ = operator_hand;
   robot0_ = robot_hand;
   tracking_ = true;
 }
 
-Eigen::Isometry3d HandFollower::target(const Eigen::Isometry3d& operator_hand, double position_scale,
-                                       bool orientation) const {
+Eigen::Isometry3d HandFollower::target(const Eigen::Isometry3d& operator_hand,
+                                       double position_scale, bool orientation) const {
   Eigen::Isometry3d t = robot0_;
   t.translation() += position_scale * (operator_hand.translation() - op0_.translation());
-  if (orientation) t.linear() = (operator_hand.linear() * op0_.linear().transpose()) * robot0_.linear();
+  if (orientation)
+    t.linear() = (operator_hand.linear() * op0_.linear().transpose()) * robot0_.linear();
   return t;
 }
 

@@ -9,5 +9,6 @@
 
 namespace mimic::retargeter {
 // Loads a model file made by `mimic calibrate` / `mimic_train` for robot `robot`.
-Expected<std::unique_ptr<LearnedJoints>> load_learned(const std::string& model_file, const std::string& robot);
+Expected<std::unique_ptr<LearnedJoints>> load_learned(const std::string& model_file,
+                                                      const std::string& robot);
 }  // namespace mimic::retargeter

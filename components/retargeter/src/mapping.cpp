@@ -17,7 +17,8 @@ struct MappingError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-void check_keys(const YAML::Node& n, const std::set<std::string>& allowed, const std::string& where) {
+void check_keys(const YAML::Node& n, const std::set<std::string>& allowed,
+                const std::string& where) {
   if (!n.IsMap()) throw MappingError(where + ": expected a map");
   for (const auto& kv : n) {
     const auto k = kv.first.as<std::string>();
@@ -66,10 +67,11 @@ uint32_t segment(const YAML::Node& n, const char* key, const std::string& where)
   return id;
 }
 
-const std::set<std::string> kAxes{"left_x", "left_y", "right_x", "right_y", "left_trigger", "right_trigger"};
+const std::set<std::string> kAxes{"left_x",  "left_y",       "right_x",
+                                  "right_y", "left_trigger", "right_trigger"};
 
-JointSource parse_source(const YAML::Node& n, const std::string& where, const robot_model::JointInfo& joint,
-                         const std::string& group) {
+JointSource parse_source(const YAML::Node& n, const std::string& where,
+                         const robot_model::JointInfo& joint, const std::string& group) {
   static const std::set<std::string> common{"source", "scale", "offset_rad", "deadband_rad"};
   const std::string kind = need(n, "source", where);
   std::set<std::string> allowed = common;
@@ -87,11 +89,17 @@ JointSource parse_source(const YAML::Node& n, const std::string& where, const ro
     check_keys(n, allowed, where);
     s.side = side_of(need(n, "side", where), where);
     const std::string a = need(n, "angle", where);
-    if (a == "shoulder_pitch") s.arm_angle = ArmAngle::shoulder_pitch;
-    else if (a == "shoulder_roll") s.arm_angle = ArmAngle::shoulder_roll;
-    else if (a == "elbow_yaw") s.arm_angle = ArmAngle::elbow_yaw;
-    else if (a == "elbow_roll") s.arm_angle = ArmAngle::elbow_roll;
-    else throw MappingError(where + ".angle: '" + a + "' is not shoulder_pitch | shoulder_roll | elbow_yaw | elbow_roll");
+    if (a == "shoulder_pitch")
+      s.arm_angle = ArmAngle::shoulder_pitch;
+    else if (a == "shoulder_roll")
+      s.arm_angle = ArmAngle::shoulder_roll;
+    else if (a == "elbow_yaw")
+      s.arm_angle = ArmAngle::elbow_yaw;
+    else if (a == "elbow_roll")
+      s.arm_angle = ArmAngle::elbow_roll;
+    else
+      throw MappingError(where + ".angle: '" + a +
+                         "' is not shoulder_pitch | shoulder_roll | elbow_yaw | elbow_roll");
   } else if (kind == "headset") {
     s.kind = SourceKind::headset;
     allowed.insert("axis");
@@ -102,7 +110,8 @@ JointSource parse_source(const YAML::Node& n, const std::string& where, const ro
     allowed.insert({"axis", "rate_radps", "invert"});
     check_keys(n, allowed, where);
     s.gamepad_axis = need(n, "axis", where);
-    if (kAxes.count(s.gamepad_axis) == 0) throw MappingError(where + ".axis: unknown gamepad axis '" + s.gamepad_axis + "'");
+    if (kAxes.count(s.gamepad_axis) == 0)
+      throw MappingError(where + ".axis: unknown gamepad axis '" + s.gamepad_axis + "'");
     s.rate_radps = get_or(n, "rate_radps", 1.0, where);
     s.invert = get_or(n, "invert", false, where);
   } else if (kind == "ankle_parallel") {
@@ -111,7 +120,8 @@ JointSource parse_source(const YAML::Node& n, const std::string& where, const ro
     check_keys(n, allowed, where);
     s.side = side_of(need(n, "side", where), where);
     const std::string a = need(n, "angle", where);
-    if (a != "pitch" && a != "roll") throw MappingError(where + ".angle: '" + a + "' is not pitch | roll");
+    if (a != "pitch" && a != "roll")
+      throw MappingError(where + ".angle: '" + a + "' is not pitch | roll");
     s.ankle_pitch = a == "pitch";
   } else if (kind == "copy") {
     s.kind = SourceKind::copy;
@@ -130,7 +140,8 @@ JointSource parse_source(const YAML::Node& n, const std::string& where, const ro
       {"headset", {SourceKind::headset}},
       {"gamepad", {SourceKind::stick_rate, SourceKind::trigger}},
       {"derived", {SourceKind::ankle_parallel, SourceKind::copy}}};
-  if (kGroups.at(group).count(s.kind) == 0) throw MappingError(where + ": source '" + kind + "' does not belong in " + group);
+  if (kGroups.at(group).count(s.kind) == 0)
+    throw MappingError(where + ": source '" + kind + "' does not belong in " + group);
   s.map.scale = get_or(n, "scale", 1.0, where);
   s.map.offset_rad = get_or(n, "offset_rad", 0.0, where);
   s.map.deadband_rad = get_or(n, "deadband_rad", 0.0, where);
@@ -142,11 +153,12 @@ JointSource parse_source(const YAML::Node& n, const std::string& where, const ro
 }
 
 template <class T>
-void num(const YAML::Node& n, const char* key, T& v, const std::string& where, double lo, double hi) {
+void num(const YAML::Node& n, const char* key, T& v, const std::string& where, double lo,
+         double hi) {
   v = get_or<T>(n, key, v, where);
   if (!(static_cast<double>(v) >= lo && static_cast<double>(v) <= hi))
-    throw MappingError(where + "." + key + ": " + std::to_string(v) + " outside [" + std::to_string(lo) + ", " +
-                       std::to_string(hi) + "]");
+    throw MappingError(where + "." + key + ": " + std::to_string(v) + " outside [" +
+                       std::to_string(lo) + ", " + std::to_string(hi) + "]");
 }
 }  // namespace
 
@@ -158,18 +170,21 @@ Expected<Mapping> load_mapping(const std::string& path, const robot_model::Robot
   Mapping m;
   try {
     const YAML::Node y = YAML::LoadFile(path);
-    check_keys(y, {"robot", "min_confidence", "body_pose", "skeleton", "headset", "gamepad", "derived", "walk", "hands",
-                   "posture_buttons", "model"},
+    check_keys(y,
+               {"robot", "min_confidence", "body_pose", "skeleton", "headset", "gamepad", "derived",
+                "walk", "hands", "posture_buttons", "model"},
                "mapping");
     m.robot = need(y, "robot", "mapping");
     if (m.robot != profile.id())
-      throw MappingError("mapping.robot: '" + m.robot + "' but the robot profile is '" + profile.id() + "'");
+      throw MappingError("mapping.robot: '" + m.robot + "' but the robot profile is '" +
+                         profile.id() + "'");
     num(y, "min_confidence", m.min_confidence, "mapping", 0, 1);
     for (const char* group : {"body_pose", "skeleton", "headset", "gamepad", "derived"}) {
       const YAML::Node g = y[group];
       if (!g) continue;
-      if (!g.IsMap()) throw MappingError(std::string(group) + ": expected a map of joint -> source");
-      auto& out = std::string(group) == "body_pose" ? m.body_pose
+      if (!g.IsMap())
+        throw MappingError(std::string(group) + ": expected a map of joint -> source");
+      auto& out = std::string(group) == "body_pose"  ? m.body_pose
                   : std::string(group) == "skeleton" ? m.skeleton
                   : std::string(group) == "headset"  ? m.headset
                   : std::string(group) == "gamepad"  ? m.gamepad
@@ -178,7 +193,8 @@ Expected<Mapping> load_mapping(const std::string& path, const robot_model::Robot
         const std::string joint = kv.first.as<std::string>();
         const std::string where = std::string(group) + "." + joint;
         const auto idx = profile.index(joint);
-        if (!idx) throw MappingError(where + ": robot " + profile.id() + " has no joint '" + joint + "'");
+        if (!idx)
+          throw MappingError(where + ": robot " + profile.id() + " has no joint '" + joint + "'");
         out[joint] = parse_source(kv.second, where, profile.joints()[*idx], group);
       }
     }
@@ -188,9 +204,11 @@ Expected<Mapping> load_mapping(const std::string& path, const robot_model::Robot
     }
     if (const YAML::Node w = y["walk"]) {
       const std::string where = "walk";
-      check_keys(w, {"from_body", "window_s", "velocity_scale", "turn_scale", "min_normalised", "max_forward_mps",
-                     "max_side_mps", "max_turn_radps", "area_radius_m", "stick_deadzone"},
-                 where);
+      check_keys(
+          w,
+          {"from_body", "window_s", "velocity_scale", "turn_scale", "min_normalised",
+           "max_forward_mps", "max_side_mps", "max_turn_radps", "area_radius_m", "stick_deadzone"},
+          where);
       m.walk.from_body = get_or(w, "from_body", m.walk.from_body, where);
       num(w, "window_s", m.walk.window_s, where, 0.001, 2);
       num(w, "velocity_scale", m.walk.velocity_scale, where, 0, 1000);
@@ -204,7 +222,10 @@ Expected<Mapping> load_mapping(const std::string& path, const robot_model::Robot
     }
     if (const YAML::Node h = y["hands"]) {
       const std::string where = "hands";
-      check_keys(h, {"enabled", "left_chain", "right_chain", "position_scale", "orientation", "max_position_error_m"}, where);
+      check_keys(h,
+                 {"enabled", "left_chain", "right_chain", "position_scale", "orientation",
+                  "max_position_error_m"},
+                 where);
       m.hands.enabled = get_or(h, "enabled", m.hands.enabled, where);
       m.hands.left_chain = get_or(h, "left_chain", m.hands.left_chain, where);
       m.hands.right_chain = get_or(h, "right_chain", m.hands.right_chain, where);
@@ -213,18 +234,32 @@ Expected<Mapping> load_mapping(const std::string& path, const robot_model::Robot
       num(h, "max_position_error_m", m.hands.max_position_error_m, where, 1e-5, 1);
       if (m.hands.enabled)
         for (const auto& c : {m.hands.left_chain, m.hands.right_chain})
-          if (!profile.chain(c)) throw MappingError("hands: robot " + profile.id() + " has no chain '" + c + "'");
+          if (!profile.chain(c))
+            throw MappingError("hands: robot " + profile.id() + " has no chain '" + c + "'");
     }
     if (const YAML::Node b = y["posture_buttons"]) {
-      static const std::set<std::string> buttons{"a", "b", "x", "y", "dpad_up", "dpad_down", "dpad_left", "dpad_right",
-                                                 "left_shoulder", "right_shoulder", "back", "guide"};
+      static const std::set<std::string> buttons{"a",
+                                                 "b",
+                                                 "x",
+                                                 "y",
+                                                 "dpad_up",
+                                                 "dpad_down",
+                                                 "dpad_left",
+                                                 "dpad_right",
+                                                 "left_shoulder",
+                                                 "right_shoulder",
+                                                 "back",
+                                                 "guide"};
       if (!b.IsMap()) throw MappingError("posture_buttons: expected a map button -> posture");
       m.posture_buttons.clear();
       for (const auto& kv : b) {
         const auto button = kv.first.as<std::string>();
         const auto posture = kv.second.as<std::string>();
-        if (buttons.count(button) == 0) throw MappingError("posture_buttons." + button + ": unknown button");
-        if (!profile.posture(posture)) throw MappingError("posture_buttons." + button + ": robot has no posture '" + posture + "'");
+        if (buttons.count(button) == 0)
+          throw MappingError("posture_buttons." + button + ": unknown button");
+        if (!profile.posture(posture))
+          throw MappingError("posture_buttons." + button + ": robot has no posture '" + posture +
+                             "'");
         m.posture_buttons[button] = posture;
       }
     }
@@ -235,7 +270,8 @@ Expected<Mapping> load_mapping(const std::string& path, const robot_model::Robot
     }
     bool any_learned = false;
     for (const auto& [j, s] : m.body_pose) any_learned |= s.kind == SourceKind::learned;
-    if (any_learned && m.model_file.empty()) throw MappingError("mapping: joints use source 'learned' but no 'model' file is given");
+    if (any_learned && m.model_file.empty())
+      throw MappingError("mapping: joints use source 'learned' but no 'model' file is given");
   } catch (const MappingError& e) {
     return fail("mapping " + path + ": " + e.what());
   } catch (const YAML::Exception& e) {

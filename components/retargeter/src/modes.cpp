@@ -24,7 +24,8 @@ std::optional<Mode> mode_from_name(const std::string& name) {
   return std::nullopt;
 }
 
-ModeMachine::Event ModeMachine::on_buttons(uint32_t buttons, const std::map<std::string, std::string>& posture_buttons) {
+ModeMachine::Event ModeMachine::on_buttons(
+    uint32_t buttons, const std::map<std::string, std::string>& posture_buttons) {
   const uint32_t pressed = buttons & ~last_buttons_;
   last_buttons_ = buttons;
   Event e;
@@ -71,7 +72,8 @@ void Blend::start(const std::vector<double>& from, int64_t now_ns, double durati
 
 void Blend::apply(std::vector<double>& q, const std::vector<uint8_t>& set, int64_t now_ns) const {
   if (!active(now_ns) || from_.size() != q.size()) return;
-  const double t = std::clamp(static_cast<double>(now_ns - start_ns_) / static_cast<double>(duration_ns_), 0.0, 1.0);
+  const double t = std::clamp(
+      static_cast<double>(now_ns - start_ns_) / static_cast<double>(duration_ns_), 0.0, 1.0);
   const double s = t * t * t * (10.0 - 15.0 * t + 6.0 * t * t);
   for (size_t i = 0; i < q.size(); ++i) {
     if (set[i] && std::isfinite(from_[i])) q[i] = from_[i] + s * (q[i] - from_[i]);

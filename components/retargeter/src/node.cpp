@@ -17,7 +17,8 @@ void RetargeterNode::configure(const Config& cfg, Context& ctx) {
   auto profile = robot_model::RobotProfile::load_by_id(cfg.robot);
   if (!profile) throw config::ConfigError("robot: " + profile.error().message);
   profile_ = std::move(*profile);
-  const std::string path = cfg.mapping_file.empty() ? default_mapping_path(*profile_) : cfg.mapping_file;
+  const std::string path =
+      cfg.mapping_file.empty() ? default_mapping_path(*profile_) : cfg.mapping_file;
   auto mapping = load_mapping(path, *profile_);
   if (!mapping) throw config::ConfigError("mapping_file: " + mapping.error().message);
   std::unique_ptr<LearnedJoints> learned;
@@ -25,7 +26,8 @@ void RetargeterNode::configure(const Config& cfg, Context& ctx) {
     auto l = load_learned(mapping->model_file, profile_->id());
     if (!l) throw config::ConfigError("mapping_file: " + l.error().message);
     learned = std::move(*l);
-    log().info("retargeter: learned mapping {} ({} joints)", mapping->model_file, learned->joints().size());
+    log().info("retargeter: learned mapping {} ({} joints)", mapping->model_file,
+               learned->joints().size());
   }
   try {
     retargeter_ = std::make_unique<Retargeter>(*profile_, std::move(*mapping), std::move(learned));
@@ -37,16 +39,21 @@ void RetargeterNode::configure(const Config& cfg, Context& ctx) {
   const size_t n = profile_->joints().size();
   targets_.reset(n);
   ever_set_.assign(n, 0);
-  auto neutral = profile_->posture();  // a profile without a neutral posture is a config error, not UB
+  auto neutral =
+      profile_->posture();  // a profile without a neutral posture is a config error, not UB
   if (!neutral) throw config::ConfigError("robot: " + neutral.error().message);
   last_out_ = std::move(*neutral);
   state_q_.assign(n, std::nan(""));
 
   auto& p = ctx.participant();
-  if (cfg.input == "body_pose") body_in_ = p.reader<msg::BodyPose>("operator/body_pose", dds::Qos::sensor_stream());
-  if (cfg.input == "skeleton") skeleton_in_ = p.reader<msg::Skeleton>("operator/skeleton", dds::Qos::sensor_stream());
-  if (cfg.headset.enabled) headset_in_ = p.reader<msg::HeadsetPose>("operator/headset", dds::Qos::sensor_stream());
-  if (cfg.gamepad.enabled) gamepad_in_ = p.reader<msg::GamepadState>("operator/gamepad", dds::Qos::sensor_stream());
+  if (cfg.input == "body_pose")
+    body_in_ = p.reader<msg::BodyPose>("operator/body_pose", dds::Qos::sensor_stream());
+  if (cfg.input == "skeleton")
+    skeleton_in_ = p.reader<msg::Skeleton>("operator/skeleton", dds::Qos::sensor_stream());
+  if (cfg.headset.enabled)
+    headset_in_ = p.reader<msg::HeadsetPose>("operator/headset", dds::Qos::sensor_stream());
+  if (cfg.gamepad.enabled)
+    gamepad_in_ = p.reader<msg::GamepadState>("operator/gamepad", dds::Qos::sensor_stream());
   state_in_ = p.reader<msg::JointState>("robot/joint_state", dds::Qos::sensor_stream());
   mode_in_ = p.reader<msg::ModeRequest>("robot/mode_request", dds::Qos::command());
   target_out_ = p.writer<msg::JointTarget>("robot/joint_target", dds::Qos::sensor_stream());
@@ -60,8 +67,8 @@ void RetargeterNode::configure(const Config& cfg, Context& ctx) {
   walk_msg_.robot(profile_->id());
   hand_msg_.robot(profile_->id());
   hand_msg_.header().frame_id(profile_->base_link());
-  log().info("retargeter: robot {} ({} joints), mapping {}, input {}, initial mode {}", profile_->id(), n, path, cfg.input,
-             cfg.initial_mode);
+  log().info("retargeter: robot {} ({} joints), mapping {}, input {}, initial mode {}",
+             profile_->id(), n, path, cfg.input, cfg.initial_mode);
 }
 
 void RetargeterNode::activate(Context&) {
@@ -170,7 +177,8 @@ StepResult RetargeterNode::step(Context& ctx) {
       continue;
     }
     if (modes_->request(static_cast<Mode>(req.mode())).mode_changed)
-      enter_mode(modes_->mode(), now, "request: " + (req.reason().empty() ? std::string("-") : req.reason()));
+      enter_mode(modes_->mode(), now,
+                 "request: " + (req.reason().empty() ? std::string("-") : req.reason()));
   }
   read_gamepad(now);
   if (headset_in_) {
@@ -195,7 +203,8 @@ StepResult RetargeterNode::step(Context& ctx) {
   if (skeleton_in_) {
     while (skeleton_in_->take_next(skeleton_msg_)) {
       decode(skeleton_msg_, body_, retargeter_->mapping().min_confidence);
-      if (mode == Mode::full_body) process_body(body_, skeleton_msg_.header().source_stamp_ns(), now);
+      if (mode == Mode::full_body)
+        process_body(body_, skeleton_msg_.header().source_stamp_ns(), now);
     }
   }
   // modes not driven by body samples publish at rate_hz
@@ -228,7 +237,9 @@ void RetargeterNode::process_body(const BodyInput& in, int64_t source_stamp, int
     retargeter_->map_headset(q, targets_);
   }
   if (pad_) {
-    retargeter_->map_gamepad(*pad_, last_pad_map_ == 0 ? 0.0 : static_cast<double>(now - last_pad_map_) * 1e-9, targets_);
+    retargeter_->map_gamepad(
+        *pad_, last_pad_map_ == 0 ? 0.0 : static_cast<double>(now - last_pad_map_) * 1e-9,
+        targets_);
     last_pad_map_ = now;
   }
   retargeter_->map_derived(targets_);
@@ -237,9 +248,11 @@ void RetargeterNode::process_body(const BodyInput& in, int64_t source_stamp, int
   // walking from the pelvis, within the area (seed 001 / seed 002)
   const auto& wp = retargeter_->mapping().walk;
   if (wp.from_body && in.has_orientations && in.segment_valid[kPelvis]) {
-    const Eigen::Quaterniond& chest = in.segment_valid[kT8] ? in.orientation[kT8] : in.orientation[kPelvis];
+    const Eigen::Quaterniond& chest =
+        in.segment_valid[kT8] ? in.orientation[kT8] : in.orientation[kPelvis];
     Walk w = walk_->update(source_stamp, in.position[kPelvis], chest);
-    const double dt = last_walk_at_ == 0 ? 0.0 : std::min(0.1, static_cast<double>(now - last_walk_at_) * 1e-9);
+    const double dt =
+        last_walk_at_ == 0 ? 0.0 : std::min(0.1, static_cast<double>(now - last_walk_at_) * 1e-9);
     last_walk_at_ = now;
     w = walk_->limit_to_area(w, dt);
     if (blend_.active(now)) w = {};
@@ -257,9 +270,12 @@ void RetargeterNode::tick(int64_t now) {
       targets_.set[i] = 1;
     }
   }
-  if (headset_q_ && now - headset_at_ < ns(cfg_.headset.stale_s)) retargeter_->map_headset(*headset_q_, targets_);
+  if (headset_q_ && now - headset_at_ < ns(cfg_.headset.stale_s))
+    retargeter_->map_headset(*headset_q_, targets_);
   if (pad_ && modes_->mode() == Mode::full_body) {
-    retargeter_->map_gamepad(*pad_, last_pad_map_ == 0 ? 0.0 : static_cast<double>(now - last_pad_map_) * 1e-9, targets_);
+    retargeter_->map_gamepad(
+        *pad_, last_pad_map_ == 0 ? 0.0 : static_cast<double>(now - last_pad_map_) * 1e-9,
+        targets_);
     last_pad_map_ = now;
   }
   retargeter_->map_derived(targets_);
@@ -268,7 +284,8 @@ void RetargeterNode::tick(int64_t now) {
   if (targets_.count() > 0) publish_joints(stamp, 1.0f, 1);
   if (modes_->mode() == Mode::gamepad) {
     Walk w;
-    if (pad_ && !blend_.active(now)) w = walk_from_sticks(retargeter_->mapping().walk, pad_->left_x, pad_->left_y, pad_->right_x);
+    if (pad_ && !blend_.active(now))
+      w = walk_from_sticks(retargeter_->mapping().walk, pad_->left_x, pad_->left_y, pad_->right_x);
     publish_walk(w, stamp);
   }
 }

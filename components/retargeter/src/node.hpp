@@ -23,9 +23,11 @@ struct HeadsetOptions {
   bool relative_yaw = true;
   template <class V>
   void visit(V& v) {
-    v("enabled", enabled, "drive the head joints from operator/headset when it is fresh (overrides body_pose)");
+    v("enabled", enabled,
+      "drive the head joints from operator/headset when it is fresh (overrides body_pose)");
     v("stale_s", stale_s, "a headset sample older than this is ignored", config::Range{0.01, 10});
-    v("relative_yaw", relative_yaw, "yaw relative to where the operator faced when the mode started");
+    v("relative_yaw", relative_yaw,
+      "yaw relative to where the operator faced when the mode started");
   }
 };
 
@@ -35,9 +37,12 @@ struct GamepadOptions {
   int pad_id = -1;
   template <class V>
   void visit(V& v) {
-    v("enabled", enabled, "read operator/gamepad: mode buttons, walking sticks, postures, wrists and hands");
-    v("stale_s", stale_s, "a pad silent this long is released (sticks 0, no buttons)", config::Range{0.01, 10});
-    v("pad_id", pad_id, "GamepadState.pad_id to follow (-1 = the most recently active connected pad)",
+    v("enabled", enabled,
+      "read operator/gamepad: mode buttons, walking sticks, postures, wrists and hands");
+    v("stale_s", stale_s, "a pad silent this long is released (sticks 0, no buttons)",
+      config::Range{0.01, 10});
+    v("pad_id", pad_id,
+      "GamepadState.pad_id to follow (-1 = the most recently active connected pad)",
       config::Range{-1, 1e9});
   }
 };
@@ -56,18 +61,24 @@ struct RetargeterConfig {
   template <class V>
   void visit(V& v) {
     v("robot", robot, "robot profile id (robots/<id>/<id>.yaml)");
-    v("mapping_file", mapping_file, "per-joint mapping file (\"\" = robots/<id>/retarget.yaml; docs/retargeting.md)");
-    v("input", input, "body input that drives full-body mode: body_pose (MVN) | skeleton (3D joints) | none",
+    v("mapping_file", mapping_file,
+      "per-joint mapping file (\"\" = robots/<id>/retarget.yaml; docs/retargeting.md)");
+    v("input", input,
+      "body input that drives full-body mode: body_pose (MVN) | skeleton (3D joints) | none",
       config::OneOf{{"body_pose", "skeleton", "none"}});
-    v("initial_mode", initial_mode, "mode at start: idle | gamepad | full_body (gamepad buttons switch later)",
+    v("initial_mode", initial_mode,
+      "mode at start: idle | gamepad | full_body (gamepad buttons switch later)",
       config::OneOf{{"idle", "gamepad", "full_body"}});
-    v("blend_time_s", blend_time_s, "entering a mode or a posture blends from the robot's state over this time",
+    v("blend_time_s", blend_time_s,
+      "entering a mode or a posture blends from the robot's state over this time",
       config::Range{0, 30});
-    v("rate_hz", rate_hz, "publishing rate when no body input drives it (gamepad mode, postures, headset only)",
+    v("rate_hz", rate_hz,
+      "publishing rate when no body input drives it (gamepad mode, postures, headset only)",
       config::Range{1, 1000});
-    v("state_stale_s", state_stale_s, "robot/joint_state older than this is not used as a blend start",
-      config::Range{0.01, 60});
-    v("input_gap_s", input_gap_s, "body input resuming after a gap this long blends again from the robot's state",
+    v("state_stale_s", state_stale_s,
+      "robot/joint_state older than this is not used as a blend start", config::Range{0.01, 60});
+    v("input_gap_s", input_gap_s,
+      "body input resuming after a gap this long blends again from the robot's state",
       config::Range{0.01, 60});
     v.section("headset", headset, "operator/headset");
     v.section("gamepad", gamepad, "operator/gamepad");
@@ -78,7 +89,8 @@ class RetargeterNode {
  public:
   static constexpr const char* kName = "retargeter";
   static constexpr const char* kDescription =
-      "retargeter: operator motion (MVN body pose or 3D skeleton, headset, gamepad) -> robot joint targets, "
+      "retargeter: operator motion (MVN body pose or 3D skeleton, headset, gamepad) -> robot joint "
+      "targets, "
       "walking and hand targets, by per-joint mappings (docs/retargeting.md).";
   using Config = RetargeterConfig;
 
@@ -145,7 +157,8 @@ class RetargeterNode {
   int64_t next_tick_ = 0;
   int64_t next_report_ = 0;
 
-  uint64_t published_ = 0, walk_published_ = 0, mode_changes_ = 0, bad_input_ = 0, state_mismatch_ = 0;
+  uint64_t published_ = 0, walk_published_ = 0, mode_changes_ = 0, bad_input_ = 0,
+           state_mismatch_ = 0;
   RateLimit bad_log_{2.0};
 };
 

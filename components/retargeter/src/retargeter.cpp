@@ -25,7 +25,8 @@ LegJoints leg_joints(const robot_model::RobotProfile& p, Side side) {
   return {p.index(s + "HipPitch"), p.index(s + "KneePitch"), p.index(s + "HipRoll")};
 }
 
-Retargeter::Retargeter(const robot_model::RobotProfile& profile, Mapping mapping, std::unique_ptr<LearnedJoints> learned)
+Retargeter::Retargeter(const robot_model::RobotProfile& profile, Mapping mapping,
+                       std::unique_ptr<LearnedJoints> learned)
     : profile_(profile), mapping_(std::move(mapping)), learned_(std::move(learned)) {
   body_ = compile(mapping_.body_pose);
   skeleton_ = compile(mapping_.skeleton);
@@ -37,7 +38,9 @@ Retargeter::Retargeter(const robot_model::RobotProfile& profile, Mapping mapping
   if (learned_) {
     for (const auto& name : learned_->joints()) {
       const auto idx = profile_.index(name);
-      if (!idx) throw std::invalid_argument("learned model predicts '" + name + "', which robot " + profile_.id() + " lacks");
+      if (!idx)
+        throw std::invalid_argument("learned model predicts '" + name + "', which robot " +
+                                    profile_.id() + " lacks");
       learned_index_.push_back(*idx);
     }
     learned_out_.assign(learned_index_.size(), 0.0);
@@ -45,7 +48,8 @@ Retargeter::Retargeter(const robot_model::RobotProfile& profile, Mapping mapping
   for (const auto& c : body_) {
     if (c.src.kind == SourceKind::learned &&
         std::find(learned_index_.begin(), learned_index_.end(), c.index) == learned_index_.end())
-      throw std::invalid_argument("joint " + profile_.joints()[c.index].name + " uses source 'learned' but the model has no network for it");
+      throw std::invalid_argument("joint " + profile_.joints()[c.index].name +
+                                  " uses source 'learned' but the model has no network for it");
   }
   if (mapping_.hands.enabled) {
     hands_[0].ik = std::make_unique<ChainIk>(profile_, mapping_.hands.left_chain);
@@ -55,7 +59,8 @@ Retargeter::Retargeter(const robot_model::RobotProfile& profile, Mapping mapping
 
 Retargeter::~Retargeter() = default;
 
-std::vector<Retargeter::Compiled> Retargeter::compile(const std::map<std::string, JointSource>& group) {
+std::vector<Retargeter::Compiled> Retargeter::compile(
+    const std::map<std::string, JointSource>& group) {
   std::vector<Compiled> out;
   for (const auto& [joint, src] : group) {
     Compiled c{*profile_.index(joint), src, JointMap(src.map), std::nullopt, std::nullopt};
@@ -64,7 +69,9 @@ std::vector<Retargeter::Compiled> Retargeter::compile(const std::map<std::string
       c.a = src.ankle_pitch ? l.hip_pitch : l.hip_roll;
       c.b = src.ankle_pitch ? l.knee_pitch : std::nullopt;
       if (!c.a || (src.ankle_pitch && !c.b))
-        throw std::invalid_argument("joint " + joint + ": ankle_parallel needs the leg's HipPitch/KneePitch/HipRoll joints");
+        throw std::invalid_argument(
+            "joint " + joint +
+            ": ankle_parallel needs the leg's HipPitch/KneePitch/HipRoll joints");
     } else if (src.kind == SourceKind::copy) {
       c.a = profile_.index(src.copy_of);
     }
@@ -102,10 +109,10 @@ void Retargeter::map_body(const BodyInput& in, Targets& out) {
   if (in.has_orientations && in.segment_valid[kT8]) {
     torso = in.orientation[kT8].toRotationMatrix();
     origin = in.position[kT8];
-  } else if (in.point(Point::left_shoulder) && in.point(Point::right_shoulder) && in.point(Point::neck) &&
-             in.point(Point::mid_hip)) {
-    torso = torso_frame(*in.point(Point::left_shoulder), *in.point(Point::right_shoulder), *in.point(Point::neck),
-                        *in.point(Point::mid_hip));
+  } else if (in.point(Point::left_shoulder) && in.point(Point::right_shoulder) &&
+             in.point(Point::neck) && in.point(Point::mid_hip)) {
+    torso = torso_frame(*in.point(Point::left_shoulder), *in.point(Point::right_shoulder),
+                        *in.point(Point::neck), *in.point(Point::mid_hip));
     origin = *in.point(Point::neck);
   }
   std::array<std::optional<ArmAngles>, 2> arms;
@@ -119,8 +126,8 @@ void Retargeter::map_body(const BodyInput& in, Targets& out) {
       const auto& el = in.point(pts[s][1]);
       const auto& wr = in.point(pts[s][2]);
       if (!sh || !el || !wr) continue;
-      arms[s] = arm_angles(s == 0 ? Side::left : Side::right, Eigen::Vector3d::Zero(), rt * (*el - *sh), rt * (*wr - *sh),
-                           last_elbow_yaw_[s]);
+      arms[s] = arm_angles(s == 0 ? Side::left : Side::right, Eigen::Vector3d::Zero(),
+                           rt * (*el - *sh), rt * (*wr - *sh), last_elbow_yaw_[s]);
       if (arms[s]) last_elbow_yaw_[s] = arms[s]->elbow_yaw;
     }
   }
@@ -136,7 +143,8 @@ void Retargeter::map_body(const BodyInput& in, Targets& out) {
           incomplete = true;
           break;
         }
-        const Euler e = euler_xyz(relative_rotation(in.orientation[c.src.parent], in.orientation[c.src.child]));
+        const Euler e =
+            euler_xyz(relative_rotation(in.orientation[c.src.parent], in.orientation[c.src.child]));
         set(c, c.src.axis == 0 ? e.x : (c.src.axis == 1 ? e.y : e.z), out);
         break;
       }
@@ -165,8 +173,7 @@ void Retargeter::map_body(const BodyInput& in, Targets& out) {
           if (learned_index_[k] == c.index) set(c, learned_out_[k], out);
         break;
       }
-      default:
-        break;
+      default: break;
     }
   }
   // hands (seed 003 method 3)
@@ -185,7 +192,8 @@ void Retargeter::map_body(const BodyInput& in, Targets& out) {
         h.follower.start(op, h.ik->forward(h.q));
         continue;
       }
-      const Eigen::Isometry3d goal = h.follower.target(op, mapping_.hands.position_scale, mapping_.hands.orientation);
+      const Eigen::Isometry3d goal =
+          h.follower.target(op, mapping_.hands.position_scale, mapping_.hands.orientation);
       hand_goal_[s] = goal;
       IkResult r = h.ik->solve(goal, h.q, mapping_.hands.orientation);
       ++stats_.ik_solves;
@@ -220,7 +228,9 @@ void Retargeter::stop_hands() {
   }
 }
 
-bool Retargeter::hands_tracking() const { return hands_[0].follower.tracking() || hands_[1].follower.tracking(); }
+bool Retargeter::hands_tracking() const {
+  return hands_[0].follower.tracking() || hands_[1].follower.tracking();
+}
 
 void Retargeter::map_headset(const Eigen::Quaterniond& q, Targets& out) {
   if (!q.coeffs().allFinite()) return;

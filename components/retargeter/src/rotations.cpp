@@ -14,7 +14,8 @@ Euler euler_xyz(const Eigen::Quaterniond& qin, double lock_tolerance) {
     e.gimbal_lock = true;
     e.y = std::copysign(M_PI / 2, s);
     e.x = 0.0;
-    // R = Rz(z) Ry(+-90) Rx(x): only z -+ x is observable, from R01 = -sin(z -+ x), R11 = cos(z -+ x)
+    // R = Rz(z) Ry(+-90) Rx(x): only z -+ x is observable, from R01 = -sin(z -+ x), R11 = cos(z -+
+    // x)
     const Eigen::Matrix3d r = q.toRotationMatrix();
     e.z = std::atan2(-r(0, 1), r(1, 1));
     return e;

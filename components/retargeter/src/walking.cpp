@@ -8,7 +8,9 @@
 namespace mimic::retargeter {
 namespace {
 constexpr double kPaperPeriodS = 0.010;  // seed 001: suit data every 10 ms
-double threshold(double v, double min) { return std::abs(v) < min ? 0.0 : std::clamp(v, -1.0, 1.0); }
+double threshold(double v, double min) {
+  return std::abs(v) < min ? 0.0 : std::clamp(v, -1.0, 1.0);
+}
 double heading(const Eigen::Quaterniond& q) {
   const double q0 = q.w(), q1 = q.x(), q2 = q.y(), q3 = q.z();
   return std::atan2(2.0 * (q0 * q3 + q1 * q2), 1.0 - 2.0 * (q2 * q2 + q3 * q3));  // seed 001 eq. 7
@@ -21,7 +23,8 @@ void WalkFromBody::reset() {
   odom_.setZero();
 }
 
-Walk WalkFromBody::update(int64_t stamp_ns, const Eigen::Vector3d& pelvis, const Eigen::Quaterniond& chest) {
+Walk WalkFromBody::update(int64_t stamp_ns, const Eigen::Vector3d& pelvis,
+                          const Eigen::Quaterniond& chest) {
   if (!pelvis.allFinite() || !chest.coeffs().allFinite()) return {};
   if (count_ > 0) {
     const Sample& last = ring_[(head_ + ring_.size() - 1) % ring_.size()];
@@ -50,7 +53,8 @@ Walk WalkFromBody::update(int64_t stamp_ns, const Eigen::Vector3d& pelvis, const
   const double n_fwd = threshold(p_.velocity_scale * fwd / t, p_.min_normalised);
   const double n_side = threshold(p_.velocity_scale * strafe / t, p_.min_normalised);
   const double dheading = heading_change(start->q, chest);
-  const double n_turn = threshold(p_.turn_scale * dheading * (kPaperPeriodS / t), p_.min_normalised);
+  const double n_turn =
+      threshold(p_.turn_scale * dheading * (kPaperPeriodS / t), p_.min_normalised);
   return {n_fwd * p_.max_forward_mps, n_side * p_.max_side_mps, n_turn * p_.max_turn_radps};
 }
 
@@ -63,7 +67,8 @@ Walk WalkFromBody::limit_to_area(const Walk& w, double dt_s) {
   const Eigen::Vector2d next = pos + v * dt_s;
   if (next.norm() > p_.area_radius_m && next.norm() > pos.norm()) {
     // drop the outward component
-    const Eigen::Vector2d radial = pos.norm() > 1e-9 ? Eigen::Vector2d(pos.normalized()) : Eigen::Vector2d(v.normalized());
+    const Eigen::Vector2d radial =
+        pos.norm() > 1e-9 ? Eigen::Vector2d(pos.normalized()) : Eigen::Vector2d(v.normalized());
     const double outward = v.dot(radial);
     if (outward > 0) v -= outward * radial;
     out.forward_mps = c * v.x() + s * v.y();
@@ -82,7 +87,8 @@ Walk walk_from_sticks(const WalkParams& p, float left_x, float left_y, float rig
     if (std::abs(a) < p.stick_deadzone) return 0.0;
     return std::copysign((std::abs(a) - p.stick_deadzone) / (1.0 - p.stick_deadzone), a);
   };
-  return {-dz(left_y) * p.max_forward_mps, -dz(left_x) * p.max_side_mps, -dz(right_x) * p.max_turn_radps};
+  return {-dz(left_y) * p.max_forward_mps, -dz(left_x) * p.max_side_mps,
+          -dz(right_x) * p.max_turn_radps};
 }
 
 }  // namespace mimic::retargeter

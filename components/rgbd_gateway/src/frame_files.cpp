@@ -13,13 +13,16 @@
 
 namespace mimic::rgbd_gateway {
 
-Expected<std::vector<FrameFile>> list_frame_files(const std::string& dir, const std::string& suffix) {
+Expected<std::vector<FrameFile>> list_frame_files(const std::string& dir,
+                                                  const std::string& suffix) {
   DIR* d = opendir(dir.c_str());
   if (d == nullptr) return fail("cannot read directory '" + dir + "': " + std::strerror(errno));
   std::vector<FrameFile> out;
   while (const dirent* e = readdir(d)) {
     const std::string name = e->d_name;
-    if (name.size() < suffix.size() || name.compare(name.size() - suffix.size(), suffix.size(), suffix) != 0) continue;
+    if (name.size() < suffix.size() ||
+        name.compare(name.size() - suffix.size(), suffix.size(), suffix) != 0)
+      continue;
     const auto index = frame_index(std::string_view(name).substr(0, name.size() - suffix.size()));
     if (!index) continue;
     FrameFile f;
@@ -45,7 +48,8 @@ Expected<std::string> read_file(const std::string& path, size_t max_bytes) {
   const auto size = static_cast<std::streamoff>(f.tellg());
   if (size < 0) return fail("cannot read '" + path + "'");
   if (static_cast<uint64_t>(size) > max_bytes) {
-    return fail("'" + path + "' has " + std::to_string(size) + " bytes (limit " + std::to_string(max_bytes) + ")");
+    return fail("'" + path + "' has " + std::to_string(size) + " bytes (limit " +
+                std::to_string(max_bytes) + ")");
   }
   f.seekg(0);
   std::string s(static_cast<size_t>(size), '\0');
@@ -53,7 +57,8 @@ Expected<std::string> read_file(const std::string& path, size_t max_bytes) {
   return s;
 }
 
-Expected<void> decode_depth_png(const std::string& bytes, const DepthFormat& fmt, msg::DepthImage& out) {
+Expected<void> decode_depth_png(const std::string& bytes, const DepthFormat& fmt,
+                                msg::DepthImage& out) {
   auto img = png::decode(reinterpret_cast<const uint8_t*>(bytes.data()), bytes.size());
   if (!img) return fail(img.error().message);
   if (img->channels != 1 || img->bit_depth != 16) {
@@ -84,7 +89,8 @@ Expected<void> decode_depth_png(const std::string& bytes, const DepthFormat& fmt
 }
 
 Expected<void> write_depth_png(const std::string& path, const msg::DepthImage& img) {
-  if (img.encoding() != "16UC1" || img.width() == 0 || img.height() == 0 || img.step() < img.width() * 2 ||
+  if (img.encoding() != "16UC1" || img.width() == 0 || img.height() == 0 ||
+      img.step() < img.width() * 2 ||
       img.data().size() < static_cast<size_t>(img.step()) * img.height()) {
     return fail("not a 16UC1 image");
   }
@@ -92,10 +98,15 @@ Expected<void> write_depth_png(const std::string& path, const msg::DepthImage& i
   for (uint32_t y = 0; y < img.height(); ++y) {
     const uint8_t* src = img.data().data() + static_cast<size_t>(y) * img.step();
     for (uint32_t x = 0; x < img.width(); ++x)
-      px[static_cast<size_t>(y) * img.width() + x] = static_cast<uint16_t>(src[2 * x] | (src[2 * x + 1] << 8));
+      px[static_cast<size_t>(y) * img.width() + x] =
+          static_cast<uint16_t>(src[2 * x] | (src[2 * x + 1] << 8));
   }
-  const png::ImageView v{reinterpret_cast<const uint8_t*>(px.data()), static_cast<int>(img.width()),
-                         static_cast<int>(img.height()), static_cast<size_t>(img.width()) * 2, 1, 16};
+  const png::ImageView v{reinterpret_cast<const uint8_t*>(px.data()),
+                         static_cast<int>(img.width()),
+                         static_cast<int>(img.height()),
+                         static_cast<size_t>(img.width()) * 2,
+                         1,
+                         16};
   return png::write_file(path, v);
 }
 

@@ -24,7 +24,8 @@ struct IntrinsicsConfig {
     using config::Range;
     v("width", width, "image width the intrinsics are for (px)", Range{1, 16384});
     v("height", height, "image height the intrinsics are for (px)", Range{1, 16384});
-    v("fx", fx, "focal length x (px); 0: unknown (OpenNI2 computes it from the field of view)", Range{0, 1e5});
+    v("fx", fx, "focal length x (px); 0: unknown (OpenNI2 computes it from the field of view)",
+      Range{0, 1e5});
     v("fy", fy, "focal length y (px)", Range{0, 1e5});
     v("cx", cx, "principal point x (px); -1: (width-1)/2", Range{-1, 1e5});
     v("cy", cy, "principal point y (px); -1: (height-1)/2", Range{-1, 1e5});
@@ -45,7 +46,8 @@ class Node {
  public:
   static constexpr const char* kName = "rgbd_gateway";
   static constexpr const char* kDescription =
-      "rgbd_gateway: OpenPose --write_json files (BODY_25 / COCO-18, hands) and depth frames (16-bit PNG "
+      "rgbd_gateway: OpenPose --write_json files (BODY_25 / COCO-18, hands) and depth frames "
+      "(16-bit PNG "
       "sequence or OpenNI2) -> operator/keypoints_2d + operator/depth, one source stamp per frame.";
   struct Config {
     std::string openpose_dir;
@@ -81,35 +83,50 @@ class Node {
       using config::OneOf;
       using config::Range;
       v("openpose_dir", openpose_dir, "directory OpenPose writes with --write_json (required)");
-      v("openpose_suffix", openpose_suffix, "keypoint file name ending (the frame number is the last digits before it)");
-      v("depth_source", depth_source, "png: a 16-bit PNG sequence; openni2: a device; none: keypoints only",
+      v("openpose_suffix", openpose_suffix,
+        "keypoint file name ending (the frame number is the last digits before it)");
+      v("depth_source", depth_source,
+        "png: a 16-bit PNG sequence; openni2: a device; none: keypoints only",
         OneOf{{"png", "openni2", "none"}});
       v("depth_dir", depth_dir, "directory of 16-bit depth PNGs (depth_source png)");
       v("depth_suffix", depth_suffix, "depth file name ending");
       v("openni2_uri", openni2_uri, "OpenNI2 device URI or .oni file ('' = any device)");
-      v("openni2_register", openni2_register, "register depth to the colour camera when the device can");
-      v("mode", mode, "replay: publish existing files at rate_hz; follow: publish new files as they appear",
+      v("openni2_register", openni2_register,
+        "register depth to the colour camera when the device can");
+      v("mode", mode,
+        "replay: publish existing files at rate_hz; follow: publish new files as they appear",
         OneOf{{"replay", "follow"}});
       v("rate_hz", rate_hz, "replay rate (frames per second)", Range{0.01, 10000});
       v("loop", loop, "replay: start again after the last frame");
-      v("exit_at_end", exit_at_end, "replay without loop: exit after the last frame (false: stay up, idle, until stopped)");
+      v("exit_at_end", exit_at_end,
+        "replay without loop: exit after the last frame (false: stay up, idle, until stopped)");
       v("count", count, "exit after this many frames (0: all / until stopped)", Range{0, 1e9});
-      v("stamp", stamp, "index: one stamp per frame number (keypoints and depth equal); mtime: file modification time",
+      v("stamp", stamp,
+        "index: one stamp per frame number (keypoints and depth equal); mtime: file modification "
+        "time",
         OneOf{{"index", "mtime"}});
-      v("keypoints_delay_ms", keypoints_delay_ms, "stamp mtime: subtracted from keypoint files' times (OpenPose's latency)",
-        Range{0, 10000});
-      v("depth_index_offset", depth_index_offset, "depth frame number = keypoints frame number + this", Range{-1e9, 1e9});
-      v("default_body_model", default_body_model, "body_model of frames without people", OneOf{{"BODY_25", "COCO_18"}});
+      v("keypoints_delay_ms", keypoints_delay_ms,
+        "stamp mtime: subtracted from keypoint files' times (OpenPose's latency)", Range{0, 10000});
+      v("depth_index_offset", depth_index_offset,
+        "depth frame number = keypoints frame number + this", Range{-1e9, 1e9});
+      v("default_body_model", default_body_model, "body_model of frames without people",
+        OneOf{{"BODY_25", "COCO_18"}});
       v("image_width", image_width, "keypoint image width (0: intrinsics.width)", Range{0, 16384});
-      v("image_height", image_height, "keypoint image height (0: intrinsics.height)", Range{0, 16384});
-      v.section("intrinsics", intrinsics, "depth camera intrinsics (depth registered to the colour image)");
+      v("image_height", image_height, "keypoint image height (0: intrinsics.height)",
+        Range{0, 16384});
+      v.section("intrinsics", intrinsics,
+                "depth camera intrinsics (depth registered to the colour image)");
       v("depth_unit_m", depth_unit_m, "metres per PNG unit (0.001: millimetres)", Range{1e-6, 1});
       v("frame_id", frame_id, "header.frame_id of both streams");
-      v("settle_ms", settle_ms, "follow: a file that does not parse is retried this long (still being written)", Range{0, 60000});
+      v("settle_ms", settle_ms,
+        "follow: a file that does not parse is retried this long (still being written)",
+        Range{0, 60000});
       v("poll_ms", poll_ms, "follow: directory poll period", Range{1, 10000});
       v("max_file_bytes", max_file_bytes, "larger files are rejected", Range{1024, 1 << 30});
-      v("wait_readers", wait_readers, "before publishing, wait for this many readers of each topic (replays)", Range{0, 1000});
-      v("wait_readers_timeout_s", wait_readers_timeout_s, "how long to wait for them, then start anyway", Range{0, 3600});
+      v("wait_readers", wait_readers,
+        "before publishing, wait for this many readers of each topic (replays)", Range{0, 1000});
+      v("wait_readers_timeout_s", wait_readers_timeout_s,
+        "how long to wait for them, then start anyway", Range{0, 3600});
       v("keypoints_topic", keypoints_topic, "2D keypoints out (sensor_stream)");
       v("depth_topic", depth_topic, "depth out (video)");
     }
@@ -117,10 +134,13 @@ class Node {
 
   void configure(const Config& cfg, Context& ctx) {
     cfg_ = cfg;
-    if (cfg.openpose_dir.empty()) throw config::ConfigError("openpose_dir: required (the --write_json directory)");
-    if (cfg.depth_source == "png" && cfg.depth_dir.empty()) throw config::ConfigError("depth_dir: required for depth_source png");
+    if (cfg.openpose_dir.empty())
+      throw config::ConfigError("openpose_dir: required (the --write_json directory)");
+    if (cfg.depth_source == "png" && cfg.depth_dir.empty())
+      throw config::ConfigError("depth_dir: required for depth_source png");
     if (cfg.depth_source == "png" && !(cfg.intrinsics.fx > 0)) {
-      throw config::ConfigError("intrinsics.fx: required for PNG depth (the pose estimator deprojects with it)");
+      throw config::ConfigError(
+          "intrinsics.fx: required for PNG depth (the pose estimator deprojects with it)");
     }
     parse_opt_.default_body_model = cfg.default_body_model;
     depth_fmt_.intrinsics = cfg.intrinsics.get();
@@ -129,21 +149,28 @@ class Node {
     if (cfg.mode == "replay") {
       auto k = list_frame_files(cfg.openpose_dir, cfg.openpose_suffix);
       if (!k) throw StartError("openpose_dir: " + k.error().message);
-      if (k->empty()) throw StartError("openpose_dir: no *" + cfg.openpose_suffix + " files in " + cfg.openpose_dir);
+      if (k->empty())
+        throw StartError("openpose_dir: no *" + cfg.openpose_suffix + " files in " +
+                         cfg.openpose_dir);
       for (auto& f : *k) frames_[f.index].keypoints = f;
       if (cfg.depth_source == "png") {
         auto d = list_frame_files(cfg.depth_dir, cfg.depth_suffix);
         if (!d) throw StartError("depth_dir: " + d.error().message);
-        if (d->empty()) throw StartError("depth_dir: no *" + cfg.depth_suffix + " files in " + cfg.depth_dir);
+        if (d->empty())
+          throw StartError("depth_dir: no *" + cfg.depth_suffix + " files in " + cfg.depth_dir);
         for (auto& f : *d) frames_[f.index - cfg.depth_index_offset].depth = f;
       }
       next_frame_ = frames_.begin();
     } else {
-      keypoints_follow_ = std::make_unique<DirectoryFollower>(cfg.openpose_dir, cfg.openpose_suffix, settle);
-      if (auto r = keypoints_follow_->skip_existing(); !r) throw StartError("openpose_dir: " + r.error().message);
+      keypoints_follow_ =
+          std::make_unique<DirectoryFollower>(cfg.openpose_dir, cfg.openpose_suffix, settle);
+      if (auto r = keypoints_follow_->skip_existing(); !r)
+        throw StartError("openpose_dir: " + r.error().message);
       if (cfg.depth_source == "png") {
-        depth_follow_ = std::make_unique<DirectoryFollower>(cfg.depth_dir, cfg.depth_suffix, settle);
-        if (auto r = depth_follow_->skip_existing(); !r) throw StartError("depth_dir: " + r.error().message);
+        depth_follow_ =
+            std::make_unique<DirectoryFollower>(cfg.depth_dir, cfg.depth_suffix, settle);
+        if (auto r = depth_follow_->skip_existing(); !r)
+          throw StartError("depth_dir: " + r.error().message);
       }
     }
     if (cfg.depth_source == "openni2") {
@@ -161,18 +188,22 @@ class Node {
     auto& p = ctx.participant();
     keypoints_out_ = p.writer<msg::Keypoints2D>(cfg.keypoints_topic, dds::Qos::sensor_stream());
     depth_out_ = p.writer<msg::DepthImage>(cfg.depth_topic, dds::Qos::video());
-    log().info("rgbd_gateway: {} {} (+ depth: {} {}) -> {}, {}; stamps by {}", cfg.mode, cfg.openpose_dir,
-               cfg.depth_source, cfg.depth_source == "png" ? cfg.depth_dir : cfg.openni2_uri, keypoints_out_->topic(),
+    log().info("rgbd_gateway: {} {} (+ depth: {} {}) -> {}, {}; stamps by {}", cfg.mode,
+               cfg.openpose_dir, cfg.depth_source,
+               cfg.depth_source == "png" ? cfg.depth_dir : cfg.openni2_uri, keypoints_out_->topic(),
                depth_out_->topic(), cfg.stamp);
   }
 
   void activate(Context&) {
     if (cfg_.wait_readers > 0) {
       const auto n = static_cast<size_t>(cfg_.wait_readers);
-      const auto t = std::chrono::milliseconds(static_cast<int64_t>(cfg_.wait_readers_timeout_s * 1000));
+      const auto t =
+          std::chrono::milliseconds(static_cast<int64_t>(cfg_.wait_readers_timeout_s * 1000));
       const bool k = keypoints_out_->wait_for_readers(n, t);
       const bool d = cfg_.depth_source == "none" || depth_out_->wait_for_readers(n, t);
-      if (!k || !d) log().warn("rgbd_gateway: fewer than {} readers after {} s; starting anyway", n, cfg_.wait_readers_timeout_s);
+      if (!k || !d)
+        log().warn("rgbd_gateway: fewer than {} readers after {} s; starting anyway", n,
+                   cfg_.wait_readers_timeout_s);
       // the readers' side of the match (they see our writers) completes a moment later
       std::this_thread::sleep_for(std::chrono::milliseconds(200));
     }
@@ -190,7 +221,8 @@ class Node {
     ctx.set_counter("depth_broken", depth_broken_);
     ctx.set_counter("files_retried", retried_);
     if (!last_error_.empty()) ctx.set_status(msg::STATUS_DEGRADED, last_error_);
-    if (cfg_.count > 0 && frames_done_ >= static_cast<uint64_t>(cfg_.count)) return StepResult::kDone;
+    if (cfg_.count > 0 && frames_done_ >= static_cast<uint64_t>(cfg_.count))
+      return StepResult::kDone;
     return r;
   }
 
@@ -204,7 +236,8 @@ class Node {
 
   void sleep_until(int64_t t) {
     const int64_t wait = t - mono_now_ns();
-    if (wait > 0) std::this_thread::sleep_for(std::chrono::nanoseconds(std::min<int64_t>(wait, 100'000'000)));
+    if (wait > 0)
+      std::this_thread::sleep_for(std::chrono::nanoseconds(std::min<int64_t>(wait, 100'000'000)));
   }
 
   StepResult replay_step() {
@@ -218,7 +251,9 @@ class Node {
     const int64_t now = wall_now_ns();
     const FramePair& f = next_frame_->second;
     if (f.depth) publish_depth(*f.depth, cfg_.stamp == "index" ? now : f.depth->mtime_ns);
-    if (f.keypoints) publish_keypoints(*f.keypoints, cfg_.stamp == "index" ? now : f.keypoints->mtime_ns - delay_ns());
+    if (f.keypoints)
+      publish_keypoints(*f.keypoints,
+                        cfg_.stamp == "index" ? now : f.keypoints->mtime_ns - delay_ns());
     ++next_frame_;
     ++frames_done_;
     return StepResult::kContinue;
@@ -301,8 +336,10 @@ class Node {
   void send_keypoints(int64_t stamp) {
     kp_.header().source_stamp_ns(stamp);
     kp_.header().frame_id(cfg_.frame_id);
-    kp_.image_width(static_cast<uint32_t>(cfg_.image_width > 0 ? cfg_.image_width : cfg_.intrinsics.width));
-    kp_.image_height(static_cast<uint32_t>(cfg_.image_height > 0 ? cfg_.image_height : cfg_.intrinsics.height));
+    kp_.image_width(
+        static_cast<uint32_t>(cfg_.image_width > 0 ? cfg_.image_width : cfg_.intrinsics.width));
+    kp_.image_height(
+        static_cast<uint32_t>(cfg_.image_height > 0 ? cfg_.image_height : cfg_.intrinsics.height));
     people_ += kp_.people().size();
     if (kp_.people().empty()) ++empty_frames_;
     keypoints_out_->write(kp_);

@@ -36,8 +36,8 @@ class Device final : public OpenNi2Depth {
     }
     const char* uri = opt.uri.empty() ? openni::ANY_DEVICE : opt.uri.c_str();
     if (device_.open(uri) != openni::STATUS_OK) {
-      return fail("OpenNI2: cannot open device '" + (opt.uri.empty() ? std::string("any") : opt.uri) +
-                  "': " + extended_error());
+      return fail("OpenNI2: cannot open device '" +
+                  (opt.uri.empty() ? std::string("any") : opt.uri) + "': " + extended_error());
     }
     if (stream_.create(device_, openni::SENSOR_DEPTH) != openni::STATUS_OK) {
       return fail(std::string("OpenNI2: no depth stream: ") + extended_error());
@@ -47,8 +47,8 @@ class Device final : public OpenNi2Depth {
     mode.setFps(opt.fps);
     mode.setPixelFormat(openni::PIXEL_FORMAT_DEPTH_1_MM);
     if (stream_.setVideoMode(mode) != openni::STATUS_OK) {
-      return fail("OpenNI2: the device has no " + std::to_string(opt.width) + "x" + std::to_string(opt.height) +
-                  "@" + std::to_string(opt.fps) + " 1 mm depth mode");
+      return fail("OpenNI2: the device has no " + std::to_string(opt.width) + "x" +
+                  std::to_string(opt.height) + "@" + std::to_string(opt.fps) + " 1 mm depth mode");
     }
     if (opt.register_to_color &&
         device_.isImageRegistrationModeSupported(openni::IMAGE_REGISTRATION_DEPTH_TO_COLOR)) {
@@ -57,13 +57,15 @@ class Device final : public OpenNi2Depth {
     if (stream_.start() != openni::STATUS_OK) {
       return fail(std::string("OpenNI2: depth stream does not start: ") + extended_error());
     }
-    desc_ = std::string(device_.getDeviceInfo().getVendor()) + " " + device_.getDeviceInfo().getName();
+    desc_ =
+        std::string(device_.getDeviceInfo().getVendor()) + " " + device_.getDeviceInfo().getName();
     return {};
   }
   Expected<bool> read(msg::DepthImage& out, int timeout_ms) override {
     openni::VideoStream* s = &stream_;
     int ready = -1;
-    if (openni::OpenNI::waitForAnyStream(&s, 1, &ready, timeout_ms) != openni::STATUS_OK) return false;
+    if (openni::OpenNI::waitForAnyStream(&s, 1, &ready, timeout_ms) != openni::STATUS_OK)
+      return false;
     openni::VideoFrameRef f;
     if (stream_.readFrame(&f) != openni::STATUS_OK || !f.isValid()) {
       return fail(std::string("OpenNI2: readFrame failed: ") + extended_error());
@@ -77,7 +79,8 @@ class Device final : public OpenNi2Depth {
     out.data().resize(static_cast<size_t>(2 * w * h));
     for (int y = 0; y < h; ++y) {
       std::memcpy(out.data().data() + static_cast<size_t>(y) * out.step(),
-                  static_cast<const uint8_t*>(f.getData()) + static_cast<size_t>(y) * static_cast<size_t>(f.getStrideInBytes()),
+                  static_cast<const uint8_t*>(f.getData()) +
+                      static_cast<size_t>(y) * static_cast<size_t>(f.getStrideInBytes()),
                   static_cast<size_t>(2 * w));
     }
     if (!(out.intrinsics().fx() > 0)) {

@@ -12,13 +12,15 @@ using json = nlohmann::json;
 // Reads a flat [x, y, c, ...] array into keypoints. `what` names the field in errors.
 Expected<std::vector<msg::Keypoint2D>> triples(const json& a, const std::string& what) {
   if (!a.is_array()) return fail(what + " is not an array");
-  if (a.size() % 3 != 0) return fail(what + " has " + std::to_string(a.size()) + " values, not x,y,c triples");
+  if (a.size() % 3 != 0)
+    return fail(what + " has " + std::to_string(a.size()) + " values, not x,y,c triples");
   std::vector<msg::Keypoint2D> out(a.size() / 3);
   for (size_t i = 0; i < a.size(); ++i) {
     const json& v = a[i];
     if (!v.is_number()) return fail(what + "[" + std::to_string(i) + "] is not a number");
     const double d = v.get<double>();
-    if (!std::isfinite(d) || std::abs(d) > 1e7) return fail(what + "[" + std::to_string(i) + "] is out of range");
+    if (!std::isfinite(d) || std::abs(d) > 1e7)
+      return fail(what + "[" + std::to_string(i) + "] is out of range");
     auto& k = out[i / 3];
     switch (i % 3) {
       case 0: k.x(static_cast<float>(d)); break;
@@ -41,7 +43,8 @@ Expected<OpenPoseFrame> parse_openpose_json(std::string_view text, const ParseOp
   if (people_it == doc.end()) return fail("no \"people\" array");
   if (!people_it->is_array()) return fail("\"people\" is not an array");
   if (people_it->size() > opt.max_people) {
-    return fail(std::to_string(people_it->size()) + " people (more than " + std::to_string(opt.max_people) + ")");
+    return fail(std::to_string(people_it->size()) + " people (more than " +
+                std::to_string(opt.max_people) + ")");
   }
   OpenPoseFrame frame;
   for (size_t p = 0; p < people_it->size(); ++p) {
@@ -73,7 +76,8 @@ Expected<OpenPoseFrame> parse_openpose_json(std::string_view text, const ParseOp
                       " keypoints: not BODY_25 (25) or COCO-18 (18)");
         }
         if (!frame.body_model.empty() && frame.body_model != model) {
-          return fail(where + "pose_keypoints_2d is " + model + " but an earlier person is " + frame.body_model);
+          return fail(where + "pose_keypoints_2d is " + model + " but an earlier person is " +
+                      frame.body_model);
         }
         frame.body_model = model;
         out.body(std::move(*k));

@@ -12,11 +12,14 @@
 
 namespace mimic::robot_adapter {
 
-Expected<std::unique_ptr<CameraRenderer>> CameraRenderer::create(const mjModel* m, int camera_id, int width,
-                                                                 int height, const std::string& gl_api) {
-  if (camera_id < 0 || camera_id >= m->ncam) return fail("the model has no camera " + std::to_string(camera_id));
+Expected<std::unique_ptr<CameraRenderer>> CameraRenderer::create(const mjModel* m, int camera_id,
+                                                                 int width, int height,
+                                                                 const std::string& gl_api) {
+  if (camera_id < 0 || camera_id >= m->ncam)
+    return fail("the model has no camera " + std::to_string(camera_id));
   if (width > m->vis.global.offwidth || height > m->vis.global.offheight) {
-    return fail("camera " + std::to_string(width) + "x" + std::to_string(height) + " exceeds the model's offscreen buffer");
+    return fail("camera " + std::to_string(width) + "x" + std::to_string(height) +
+                " exceeds the model's offscreen buffer");
   }
   auto gl = GlContext::create(gl_api, width, height);
   if (!gl) return fail(gl.error().message);
@@ -37,9 +40,11 @@ Expected<std::unique_ptr<CameraRenderer>> CameraRenderer::create(const mjModel* 
   } catch (const std::exception& e) {
     return fail(std::string("MuJoCo renderer: ") + e.what());
   }
-  if (r->con_.offWidth < width || r->con_.offHeight < height) return fail("MuJoCo offscreen buffer too small");
+  if (r->con_.offWidth < width || r->con_.offHeight < height)
+    return fail("MuJoCo offscreen buffer too small");
   mjr_setBuffer(mjFB_OFFSCREEN, &r->con_);
-  if (r->con_.currentBuffer != mjFB_OFFSCREEN) return fail("MuJoCo offscreen framebuffer not supported");
+  if (r->con_.currentBuffer != mjFB_OFFSCREEN)
+    return fail("MuJoCo offscreen framebuffer not supported");
   r->cam_.type = mjCAMERA_FIXED;
   r->cam_.fixedcamid = camera_id;
   // groups 0..2 are drawn; 3 (shapes rigidly attached to the camera) is not
@@ -77,8 +82,14 @@ void CameraRenderer::render(const mjData* d, CameraFrame& f) {
   f.render_ms = static_cast<double>(mono_now_ns() - t0) / 1e6;
 }
 
-CameraThread::CameraThread(const mjModel* m, int camera_id, int width, int height, std::string gl_api, Sink sink)
-    : m_(m), camera_id_(camera_id), width_(width), height_(height), gl_api_(std::move(gl_api)), sink_(std::move(sink)) {
+CameraThread::CameraThread(const mjModel* m, int camera_id, int width, int height,
+                           std::string gl_api, Sink sink)
+    : m_(m),
+      camera_id_(camera_id),
+      width_(width),
+      height_(height),
+      gl_api_(std::move(gl_api)),
+      sink_(std::move(sink)) {
   thread_ = std::thread([this] { run(); });
 }
 

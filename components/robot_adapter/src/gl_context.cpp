@@ -24,7 +24,8 @@ class EglContext final : public GlContext {
  public:
   const char* api() const override { return "egl"; }
   ~EglContext() override {
-    if (make_ && display_ != EGL_NO_DISPLAY) make_(display_, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT);
+    if (make_ && display_ != EGL_NO_DISPLAY)
+      make_(display_, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT);
     if (destroy_ && context_ != EGL_NO_CONTEXT) destroy_(display_, context_);
     if (terminate_ && display_ != EGL_NO_DISPLAY) terminate_(display_);
   }
@@ -44,7 +45,8 @@ class EglContext final : public GlContext {
     if (!gpa || !init || !choose || !bind || !create_ctx || !get_error || !c->make_) {
       return fail("EGL: libEGL lacks core entry points");
     }
-    auto get_display = reinterpret_cast<PFNEGLGETPLATFORMDISPLAYEXTPROC>(gpa("eglGetPlatformDisplayEXT"));
+    auto get_display =
+        reinterpret_cast<PFNEGLGETPLATFORMDISPLAYEXTPROC>(gpa("eglGetPlatformDisplayEXT"));
     if (!get_display) return fail("EGL: no eglGetPlatformDisplayEXT");
     c->display_ = get_display(EGL_PLATFORM_SURFACELESS_MESA, EGL_DEFAULT_DISPLAY, nullptr);
     if (c->display_ == EGL_NO_DISPLAY) return fail("EGL: no surfaceless display");
@@ -53,17 +55,31 @@ class EglContext final : public GlContext {
       c->display_ = EGL_NO_DISPLAY;
       return fail("EGL: eglInitialize failed (error 0x" + std::to_string(get_error()) + ")");
     }
-    const EGLint attr[] = {EGL_RED_SIZE, 8, EGL_GREEN_SIZE, 8, EGL_BLUE_SIZE, 8, EGL_DEPTH_SIZE, 24,
-                           EGL_SURFACE_TYPE, EGL_PBUFFER_BIT, EGL_RENDERABLE_TYPE, EGL_OPENGL_BIT, EGL_NONE};
+    const EGLint attr[] = {EGL_RED_SIZE,
+                           8,
+                           EGL_GREEN_SIZE,
+                           8,
+                           EGL_BLUE_SIZE,
+                           8,
+                           EGL_DEPTH_SIZE,
+                           24,
+                           EGL_SURFACE_TYPE,
+                           EGL_PBUFFER_BIT,
+                           EGL_RENDERABLE_TYPE,
+                           EGL_OPENGL_BIT,
+                           EGL_NONE};
     EGLConfig cfg{};
     EGLint n = 0;
-    if (!choose(c->display_, attr, &cfg, 1, &n) || n < 1) return fail("EGL: no RGB8 + depth24 OpenGL config");
+    if (!choose(c->display_, attr, &cfg, 1, &n) || n < 1)
+      return fail("EGL: no RGB8 + depth24 OpenGL config");
     if (!bind(EGL_OPENGL_API)) return fail("EGL: desktop OpenGL API not available");
     c->context_ = create_ctx(c->display_, cfg, EGL_NO_CONTEXT, nullptr);
     if (c->context_ == EGL_NO_CONTEXT) return fail("EGL: eglCreateContext failed");
-    if (!c->make_(c->display_, EGL_NO_SURFACE, EGL_NO_SURFACE, c->context_)) return fail("EGL: eglMakeCurrent failed");
+    if (!c->make_(c->display_, EGL_NO_SURFACE, EGL_NO_SURFACE, c->context_))
+      return fail("EGL: eglMakeCurrent failed");
     // MuJoCo's loader looks eglGetProcAddress up in the global namespace.
-    if (dlopen("libEGL.so.1", RTLD_NOW | RTLD_NOLOAD | RTLD_GLOBAL) == nullptr) return fail("EGL: cannot promote");
+    if (dlopen("libEGL.so.1", RTLD_NOW | RTLD_NOLOAD | RTLD_GLOBAL) == nullptr)
+      return fail("EGL: cannot promote");
     return std::unique_ptr<GlContext>(std::move(c));
   }
 
@@ -94,7 +110,8 @@ class OsMesaContext final : public GlContext {
     if (!c->ctx_) return fail("OSMesa: OSMesaCreateContextExt failed");
     // MuJoCo renders into its own framebuffer object; this buffer only backs the default one.
     c->buffer_.resize(static_cast<size_t>(width) * static_cast<size_t>(height) * 4);
-    if (!make(c->ctx_, c->buffer_.data(), GL_UNSIGNED_BYTE, width, height)) return fail("OSMesa: make current failed");
+    if (!make(c->ctx_, c->buffer_.data(), GL_UNSIGNED_BYTE, width, height))
+      return fail("OSMesa: make current failed");
     return std::unique_ptr<GlContext>(std::move(c));
   }
 
@@ -106,7 +123,8 @@ class OsMesaContext final : public GlContext {
 
 }  // namespace
 
-Expected<std::unique_ptr<GlContext>> GlContext::create(const std::string& api, int width, int height) {
+Expected<std::unique_ptr<GlContext>> GlContext::create(const std::string& api, int width,
+                                                       int height) {
   std::lock_guard<std::mutex> lock(g_mutex);
   if (api != "auto" && api != "egl" && api != "osmesa") return fail("unknown GL api '" + api + "'");
   std::string errors;
@@ -128,7 +146,8 @@ Expected<std::unique_ptr<GlContext>> GlContext::create(const std::string& api, i
     }
     errors += (errors.empty() ? "" : "; ") + c.error().message;
   }
-  if (errors.empty()) errors = "this process already uses " + g_global_api + " (one GL library per process)";
+  if (errors.empty())
+    errors = "this process already uses " + g_global_api + " (one GL library per process)";
   return fail("no OpenGL context: " + errors);
 }
 

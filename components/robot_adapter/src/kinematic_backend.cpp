@@ -28,7 +28,8 @@ void KinematicBackend::activate(const std::vector<double>& q0) {
 }
 
 void KinematicBackend::write_command(const BackendCommand& cmd) {
-  if (cmd.positions.size() != joints_.size()) throw std::invalid_argument("write_command: wrong joint count");
+  if (cmd.positions.size() != joints_.size())
+    throw std::invalid_argument("write_command: wrong joint count");
   for (double q : cmd.positions) {
     if (!std::isfinite(q)) throw std::invalid_argument("write_command: non-finite setpoint");
   }

@@ -47,7 +47,8 @@ void AdapterLogic::restore_estop(bool latched, std::string source, std::string r
 
 std::string AdapterLogic::estop_reason() const {
   if (!latch_.latched()) return "";
-  return "e-stop latched by '" + latch_.source() + "'" + (latch_.reason().empty() ? "" : ": " + latch_.reason());
+  return "e-stop latched by '" + latch_.source() + "'" +
+         (latch_.reason().empty() ? "" : ": " + latch_.reason());
 }
 
 bool AdapterLogic::map_names(const std::vector<std::string>& names) {
@@ -72,7 +73,8 @@ bool AdapterLogic::source_active(int64_t now_ns) const {
   return have_source_ && now_ns - last_valid_ns_ <= to_ns(opt_.command_timeout_s);
 }
 
-void AdapterLogic::on_joint_command(const msg::JointCommand& m, int64_t now_ns, int64_t wall_now_ns) {
+void AdapterLogic::on_joint_command(const msg::JointCommand& m, int64_t now_ns,
+                                    int64_t wall_now_ns) {
   ++c_.commands;
   auto reject = [&](uint64_t& counter, std::string why) {
     ++counter;
@@ -81,11 +83,13 @@ void AdapterLogic::on_joint_command(const msg::JointCommand& m, int64_t now_ns, 
     if (rl.ready()) log().warn("joint_command ignored: {}", last_rejection_);
   };
   if (m.robot() != profile_.id()) {
-    return reject(c_.rejected_robot, "robot '" + m.robot() + "', this adapter drives '" + profile_.id() + "'");
+    return reject(c_.rejected_robot,
+                  "robot '" + m.robot() + "', this adapter drives '" + profile_.id() + "'");
   }
   if (!map_names(m.names())) {
-    return reject(c_.rejected_names, std::to_string(m.names().size()) + " joint names that are not the " +
-                                         std::to_string(n_) + " joints of " + profile_.id());
+    return reject(c_.rejected_names, std::to_string(m.names().size()) +
+                                         " joint names that are not the " + std::to_string(n_) +
+                                         " joints of " + profile_.id());
   }
   if (m.positions().size() != n_ || (!m.velocities().empty() && m.velocities().size() != n_)) {
     return reject(c_.rejected_size, "positions/velocities of the wrong length");
@@ -99,12 +103,13 @@ void AdapterLogic::on_joint_command(const msg::JointCommand& m, int64_t now_ns, 
   if (opt_.max_command_age_s > 0) {
     const int64_t stamp = m.header().publish_stamp_ns();
     const double age_s = static_cast<double>(wall_now_ns - stamp) * 1e-9;
-    if (stamp == 0) return reject(c_.rejected_late, "no publish stamp: the command's age is unknown");
+    if (stamp == 0)
+      return reject(c_.rejected_late, "no publish stamp: the command's age is unknown");
     if (!(std::fabs(age_s) <= opt_.max_command_age_s)) {
       return reject(c_.rejected_late,
                     fmt::format("{} ms {} (max_command_age_s {:g}; are the clocks synchronised?)",
-                                std::lround(std::fabs(age_s) * 1e3), age_s >= 0 ? "old" : "in the future",
-                                opt_.max_command_age_s));
+                                std::lround(std::fabs(age_s) * 1e3),
+                                age_s >= 0 ? "old" : "in the future", opt_.max_command_age_s));
     }
   }
   if (now_ns < accept_after_ns_) {
@@ -141,18 +146,20 @@ void AdapterLogic::on_joint_command(const msg::JointCommand& m, int64_t now_ns, 
 
 void AdapterLogic::on_walk_command(const msg::WalkCommand& w, int64_t now_ns) {
   ++c_.walk_commands;
-  if (w.robot() != profile_.id() || !std::isfinite(w.forward_mps()) || !std::isfinite(w.side_mps()) ||
-      !std::isfinite(w.turn_radps())) {
+  if (w.robot() != profile_.id() || !std::isfinite(w.forward_mps()) ||
+      !std::isfinite(w.side_mps()) || !std::isfinite(w.turn_radps())) {
     ++c_.walk_rejected;
     static RateLimit rl(1.0);
-    if (rl.ready()) log().warn("walk_command ignored (robot '{}' or non-finite velocity)", w.robot());
+    if (rl.ready())
+      log().warn("walk_command ignored (robot '{}' or non-finite velocity)", w.robot());
     return;
   }
   if (latch_.latched() || !latch_.enabled()) return;
   BaseVelocity v{std::clamp(w.forward_mps(), -opt_.max_forward_mps, opt_.max_forward_mps),
                  std::clamp(w.side_mps(), -opt_.max_side_mps, opt_.max_side_mps),
                  std::clamp(w.turn_radps(), -opt_.max_turn_radps, opt_.max_turn_radps)};
-  if (v.forward_mps != w.forward_mps() || v.side_mps != w.side_mps() || v.turn_radps != w.turn_radps()) {
+  if (v.forward_mps != w.forward_mps() || v.side_mps != w.side_mps() ||
+      v.turn_radps != w.turn_radps()) {
     ++c_.walk_clips;
   }
   walk_ = v;
@@ -174,10 +181,13 @@ void AdapterLogic::on_posture_request(const msg::PostureRequest& p, int64_t now_
   if (latch_.latched() || !latch_.enabled() || source_active(now_ns)) {
     ++c_.postures_refused;
     log().warn("posture '{}' refused: {}", p.posture(),
-               latch_.latched() ? "e-stop latched" : !latch_.enabled() ? "not enabled" : "a command source is active");
+               latch_.latched()    ? "e-stop latched"
+               : !latch_.enabled() ? "not enabled"
+                                   : "a command source is active");
     return;
   }
-  const double blend = std::isfinite(p.blend_time_s()) && p.blend_time_s() > 0 ? p.blend_time_s() : 0.0;
+  const double blend =
+      std::isfinite(p.blend_time_s()) && p.blend_time_s() > 0 ? p.blend_time_s() : 0.0;
   for (size_t i = 0; i < n_; ++i) {
     const double dist = std::abs((*q)[i] - cmd_.positions[i]);
     posture_speed_[i] = blend > 0 ? std::min(vmax_[i], std::max(dist / blend, 1e-3)) : vmax_[i];
@@ -189,9 +199,11 @@ void AdapterLogic::on_posture_request(const msg::PostureRequest& p, int64_t now_
   log().info("moving to posture '{}'", posture_name_);
 }
 
-EStopLatch::Change AdapterLogic::on_estop(const msg::EStop& e, const std::vector<double>& q_measured) {
+EStopLatch::Change AdapterLogic::on_estop(const msg::EStop& e,
+                                          const std::vector<double>& q_measured) {
   using C = EStopLatch::Change;
-  const C c = latch_.on_event({e.engage(), e.reset(), e.enable(), e.source(), e.reason(), e.header().publish_stamp_ns()});
+  const C c = latch_.on_event(
+      {e.engage(), e.reset(), e.enable(), e.source(), e.reason(), e.header().publish_stamp_ns()});
   if (e.engage()) {
     ++c_.estops;
     log().warn("E-STOP engage from '{}': {}", e.source(), e.reason());
@@ -213,23 +225,26 @@ EStopLatch::Change AdapterLogic::on_estop(const msg::EStop& e, const std::vector
       log().warn("enable from '{}' refused: the e-stop is latched; reset it first", e.source());
       break;
     case C::history_ignored:
-      log().info("{} from '{}' ignored: published before this process started", e.reset() ? "reset" : "enable",
-                 e.source());
+      log().info("{} from '{}' ignored: published before this process started",
+                 e.reset() ? "reset" : "enable", e.source());
       break;
     default: break;
   }
   return c;
 }
 
-const BackendCommand& AdapterLogic::tick(int64_t now_ns, double dt, const std::vector<double>& q_measured) {
+const BackendCommand& AdapterLogic::tick(int64_t now_ns, double dt,
+                                         const std::vector<double>& q_measured) {
   if (have_source_ && !lost_ && !source_active(now_ns)) {
     lost_ = true;
     ++c_.source_lost;
-    log().warn("command source lost: no valid joint_command for {} s, holding position", opt_.command_timeout_s);
+    log().warn("command source lost: no valid joint_command for {} s, holding position",
+               opt_.command_timeout_s);
     if (goal_kind_ == Goal::command) {
       // hold where the setpoint stops when it brakes now (at a_max: no overshoot and return)
       for (size_t i = 0; i < n_; ++i) {
-        goal_[i] = profile_.joints()[i].clamp(cmd_.positions[i] + robot_model::stopping_offset(vel_[i], amax_[i]));
+        goal_[i] = profile_.joints()[i].clamp(cmd_.positions[i] +
+                                              robot_model::stopping_offset(vel_[i], amax_[i]));
       }
       goal_kind_ = Goal::hold;
     }
@@ -253,7 +268,8 @@ const BackendCommand& AdapterLogic::tick(int64_t now_ns, double dt, const std::v
       const double a = amax_[i];
       const double q = cmd_.positions[i];
       double& v = vel_[i];
-      const double v_goal = goal_kind_ == Goal::command ? std::clamp(goal_vel_[i], -vcap, vcap) : 0.0;
+      const double v_goal =
+          goal_kind_ == Goal::command ? std::clamp(goal_vel_[i], -vcap, vcap) : 0.0;
       const double wanted = robot_model::approach_velocity(q, goal_[i], v_goal, a, dt);
       double vn = std::clamp(wanted, -vcap, vcap);
       vclip = vclip || vn != wanted;

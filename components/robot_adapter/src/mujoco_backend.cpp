@@ -26,7 +26,8 @@ double geom_bottom(const mjModel* m, const mjData* d, int g) {
   switch (m->geom_type[g]) {
     case mjGEOM_SPHERE: return p[2] - s[0];
     case mjGEOM_CAPSULE: return p[2] - std::abs(R[8]) * s[1] - s[0];
-    case mjGEOM_BOX: return p[2] - std::abs(R[6]) * s[0] - std::abs(R[7]) * s[1] - std::abs(R[8]) * s[2];
+    case mjGEOM_BOX:
+      return p[2] - std::abs(R[6]) * s[0] - std::abs(R[7]) * s[1] - std::abs(R[8]) * s[2];
     default: return p[2] - m->geom_rbound[g];
   }
 }
@@ -59,7 +60,8 @@ void MujocoBackend::configure(const robot_model::RobotProfile& profile) {
   const char* fname = "robot.xml";
   char err[1024] = "";
   try {
-    if (mj_makeEmptyFileVFS(&vfs, fname, static_cast<int>(mjcf_.xml.size())) != 0) throw std::runtime_error("VFS full");
+    if (mj_makeEmptyFileVFS(&vfs, fname, static_cast<int>(mjcf_.xml.size())) != 0)
+      throw std::runtime_error("VFS full");
     const int i = mj_findFileVFS(&vfs, fname);
     std::memcpy(vfs.filedata[i], mjcf_.xml.data(), mjcf_.xml.size());
     m_ = mj_loadXML(fname, &vfs, err, sizeof err);
@@ -68,23 +70,28 @@ void MujocoBackend::configure(const robot_model::RobotProfile& profile) {
     throw;
   }
   mj_deleteVFS(&vfs);
-  if (!m_) throw std::runtime_error(std::string("MuJoCo could not load the generated model: ") + err);
+  if (!m_)
+    throw std::runtime_error(std::string("MuJoCo could not load the generated model: ") + err);
   d_ = mj_makeData(m_);
-  m_->vis.map.znear = static_cast<float>(0.005 / std::max(m_->stat.extent, 1e-3));  // 5 mm near plane
+  m_->vis.map.znear =
+      static_cast<float>(0.005 / std::max(m_->stat.extent, 1e-3));  // 5 mm near plane
 
   legged_ = false;
-  for (const auto& [name, chain] : profile.chains()) legged_ = legged_ || name.find("leg") != std::string::npos;
+  for (const auto& [name, chain] : profile.chains())
+    legged_ = legged_ || name.find("leg") != std::string::npos;
   const size_t n = profile.joints().size();
   for (const auto& j : profile.joints()) {
     const int jid = mj_name2id(m_, mjOBJ_JOINT, j.name.c_str());
     const int aid = mj_name2id(m_, mjOBJ_ACTUATOR, j.name.c_str());
-    if (jid < 0 || aid < 0) throw std::runtime_error("generated model lacks joint or actuator " + j.name);
+    if (jid < 0 || aid < 0)
+      throw std::runtime_error("generated model lacks joint or actuator " + j.name);
     qadr_.push_back(m_->jnt_qposadr[jid]);
     dadr_.push_back(m_->jnt_dofadr[jid]);
     act_.push_back(aid);
   }
   const int bid = mj_name2id(m_, mjOBJ_BODY, mjcf_.base_body.c_str());
-  if (bid < 0 || m_->body_mocapid[bid] < 0) throw std::runtime_error("generated model has no mocap base");
+  if (bid < 0 || m_->body_mocapid[bid] < 0)
+    throw std::runtime_error("generated model has no mocap base");
   mocap_ = m_->body_mocapid[bid];
   state_.positions.assign(n, 0.0);
   state_.velocities.assign(n, 0.0);
@@ -93,8 +100,8 @@ void MujocoBackend::configure(const robot_model::RobotProfile& profile) {
 
   if (!mjcf_.camera.empty() && opt_.camera_rate_hz > 0) {
     const int cid = mj_name2id(m_, mjOBJ_CAMERA, mjcf_.camera.c_str());
-    camera_ = std::make_unique<CameraThread>(m_, cid, mjcf_.camera_width, mjcf_.camera_height, opt_.gl_api,
-                                             opt_.camera_sink);
+    camera_ = std::make_unique<CameraThread>(m_, cid, mjcf_.camera_width, mjcf_.camera_height,
+                                             opt_.gl_api, opt_.camera_sink);
   }
 }
 
@@ -133,7 +140,8 @@ void MujocoBackend::activate(const std::vector<double>& q0) {
       bottom = std::min(bottom, geom_bottom(m_, d_, g));
     } else {
       double reach = mju_norm3(m_->geom_pos + 3 * g) + m_->geom_rbound[g];
-      for (int b = m_->geom_bodyid[g]; b > 0 && m_->body_parentid[b] > 0; b = m_->body_parentid[b]) {
+      for (int b = m_->geom_bodyid[g]; b > 0 && m_->body_parentid[b] > 0;
+           b = m_->body_parentid[b]) {
         reach += mju_norm3(m_->body_pos + 3 * b);
       }
       bottom = std::min(bottom, -reach);
@@ -162,7 +170,8 @@ void MujocoBackend::activate(const std::vector<double>& q0) {
 }
 
 void MujocoBackend::write_command(const BackendCommand& cmd) {
-  if (cmd.positions.size() != act_.size()) throw std::invalid_argument("write_command: wrong joint count");
+  if (cmd.positions.size() != act_.size())
+    throw std::invalid_argument("write_command: wrong joint count");
   for (double q : cmd.positions) {
     if (!std::isfinite(q)) throw std::invalid_argument("write_command: non-finite setpoint");
   }

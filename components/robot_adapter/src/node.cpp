@@ -24,7 +24,8 @@ constexpr int64_t kReportPeriodNs = 100'000'000;
 
 void RobotAdapterNode::configure(const Config& cfg, Context& ctx) {
   cfg_ = cfg;
-  start_wall_ns_ = wall_now_ns();  // before the e-stop reader exists: what it receives is newer or history
+  start_wall_ns_ =
+      wall_now_ns();  // before the e-stop reader exists: what it receives is newer or history
   auto p = robot_model::RobotProfile::load_by_id(cfg.robot);
   if (!p) throw StartError("robot profile: " + p.error().message);
   profile_.emplace(std::move(*p));
@@ -34,8 +35,8 @@ void RobotAdapterNode::configure(const Config& cfg, Context& ctx) {
   auto& dp = ctx.participant();
   // a command older than max_command_age_s also expires in DDS (lifespan; Fast DDS applies it on
   // the reader, Cyclone on the writer: the safety filter's command_lifespan_s)
-  joint_cmd_in_ =
-      dp.reader<msg::JointCommand>(kJointCommand, dds::Qos::sensor_stream().with_lifespan(cfg.max_command_age_s));
+  joint_cmd_in_ = dp.reader<msg::JointCommand>(
+      kJointCommand, dds::Qos::sensor_stream().with_lifespan(cfg.max_command_age_s));
   walk_in_ = dp.reader<msg::WalkCommand>(kWalkCommand, dds::Qos::sensor_stream());
   posture_in_ = dp.reader<msg::PostureRequest>(kPosture, dds::Qos::command());
   speech_in_ = dp.reader<msg::Speech>(kSpeech, dds::Qos::command());
@@ -54,7 +55,8 @@ void RobotAdapterNode::configure(const Config& cfg, Context& ctx) {
   lo.max_side_mps = cfg.walk.max_side_mps;
   lo.max_turn_radps = cfg.walk.max_turn_radps;
   logic_ = std::make_unique<AdapterLogic>(*profile_, lo);
-  // The e-stop latch survives restarts (unreadable state: start latched); either way we start disabled.
+  // The e-stop latch survives restarts (unreadable state: start latched); either way we start
+  // disabled.
   auto store = EStopStore::open(cfg.state_dir, dp.config().topic_namespace + ctx.instance());
   if (!store) throw config::ConfigError(store.error().message);
   store_ = std::move(*store);
@@ -64,7 +66,8 @@ void RobotAdapterNode::configure(const Config& cfg, Context& ctx) {
     ko.time_constant_s = cfg.kinematic.time_constant_s;
     ko.velocity_scale = cfg.velocity_scale;
     backend_ = std::make_unique<KinematicBackend>(ko);
-    if (cfg.camera_rate_hz > 0) log().info("backend kinematic: no camera (rendering needs the mujoco backend)");
+    if (cfg.camera_rate_hz > 0)
+      log().info("backend kinematic: no camera (rendering needs the mujoco backend)");
   } else {
     MujocoOptions mo;
     mo.mjcf.timestep_s = cfg.mujoco.timestep_s;
@@ -93,9 +96,12 @@ void RobotAdapterNode::configure(const Config& cfg, Context& ctx) {
   }
   if (auto* mb = dynamic_cast<MujocoBackend*>(backend_.get())) {
     camera_ = mb->camera();
-    log().info("MuJoCo model of {}: {} bodies, {} joints, {} actuators, timestep {} s ({} rigid URDF joints: {})",
-               profile_->id(), mb->model()->nbody, mb->model()->njnt, mb->model()->nu, mb->model()->opt.timestep,
-               mb->mjcf().frozen_joints.size(), fmt::join(mb->mjcf().frozen_joints, " "));
+    log().info(
+        "MuJoCo model of {}: {} bodies, {} joints, {} actuators, timestep {} s ({} rigid URDF "
+        "joints: {})",
+        profile_->id(), mb->model()->nbody, mb->model()->njnt, mb->model()->nu,
+        mb->model()->opt.timestep, mb->mjcf().frozen_joints.size(),
+        fmt::join(mb->mjcf().frozen_joints, " "));
   }
 
   SpeechOptions so;
@@ -110,8 +116,8 @@ void RobotAdapterNode::configure(const Config& cfg, Context& ctx) {
   state_msg_.names(profile_->joint_names());
   state_msg_.header().frame_id(profile_->id());
   ticker_ = std::make_unique<Ticker>(static_cast<int64_t>(1e9 / cfg.rate_hz));
-  log().info("robot_adapter: robot {} ({} joints), backend {}, {} Hz", profile_->id(), profile_->joints().size(),
-             cfg.backend, cfg.rate_hz);
+  log().info("robot_adapter: robot {} ({} joints), backend {}, {} Hz", profile_->id(),
+             profile_->joints().size(), cfg.backend, cfg.rate_hz);
   report(ctx, true);
 }
 
@@ -124,18 +130,19 @@ void RobotAdapterNode::activate(Context& ctx) {
   if (!err.empty()) log().error("e-stop state unreadable ({}): starting LATCHED", err);
   if (st.latched) {
     logic_->restore_estop(true, st.source, st.reason);
-    log().warn("E-STOP latched before this start (by '{}'{}; {}): holding until a reset and an enable", st.source,
-               st.reason.empty() ? "" : ": " + st.reason, store_->path());
+    log().warn(
+        "E-STOP latched before this start (by '{}'{}; {}): holding until a reset and an enable",
+        st.source, st.reason.empty() ? "" : ": " + st.reason, store_->path());
   }
-  log().info("e-stop state {} ({}); motion needs an operator's enable", st.latched ? "LATCHED" : "clear",
-             store_->path());
+  log().info("e-stop state {} ({}); motion needs an operator's enable",
+             st.latched ? "LATCHED" : "clear", store_->path());
   log().info("started in posture '{}'", profile_->neutral().empty() ? "zero" : profile_->neutral());
   if (camera_ != nullptr) {
     camera_->wait_started(10000);
     const auto s = camera_->stats();
     if (s.state == "running") {
-      log().info("head camera: {}x{} at {} Hz, OpenGL through {}", profile_->camera().width, profile_->camera().height,
-                 cfg_.camera_rate_hz, s.gl_api);
+      log().info("head camera: {}x{} at {} Hz, OpenGL through {}", profile_->camera().width,
+                 profile_->camera().height, cfg_.camera_rate_hz, s.gl_api);
     }
   }
   publish_state(wall_now_ns());
@@ -165,7 +172,8 @@ StepResult RobotAdapterNode::step(Context& ctx) {
   warn_if_commands_expire(t0);
   for (auto& w : walk_in_->take_all()) logic_->on_walk_command(w, t0);
   for (auto& p : posture_in_->take_all()) logic_->on_posture_request(p, t0);
-  for (auto& s : speech_in_->take_all()) speech_->say(s.text(), s.language(), s.rate_wpm(), s.header().seq());
+  for (auto& s : speech_in_->take_all())
+    speech_->say(s.text(), s.language(), s.rate_wpm(), s.header().seq());
 
   // The logic and the simulation advance by the time that really passed since the previous cycle
   // (a late cycle moves further, the early one after it less), so the simulated time stays the wall
@@ -183,8 +191,8 @@ StepResult RobotAdapterNode::step(Context& ctx) {
 }
 
 void RobotAdapterNode::deactivate(Context& ctx) {
-  report(ctx, true);     // the last counters, while the camera thread still exists
-  camera_ = nullptr;     // owned by the backend, destroyed by its deactivate()
+  report(ctx, true);                     // the last counters, while the camera thread still exists
+  camera_ = nullptr;                     // owned by the backend, destroyed by its deactivate()
   if (backend_) backend_->deactivate();  // holds still; stops the camera thread
   speech_.reset();
 }
@@ -232,8 +240,9 @@ void RobotAdapterNode::update_status(Context& ctx) {
     why.push_back(std::move(text));
   };
   if (logic_->source_lost()) {
-    raise(msg::STATUS_STALE, fmt::format("command source lost: no valid {} for {:g} s, holding position",
-                                         kJointCommand, cfg_.command_timeout_s));
+    raise(msg::STATUS_STALE,
+          fmt::format("command source lost: no valid {} for {:g} s, holding position",
+                      kJointCommand, cfg_.command_timeout_s));
   }
   if (logic_->estopped()) raise(msg::STATUS_DEGRADED, logic_->estop_reason());
   if (persist_failed_) raise(msg::STATUS_ERROR, "e-stop state not persisted to " + store_->path());
@@ -244,7 +253,8 @@ void RobotAdapterNode::update_status(Context& ctx) {
     }
     raise(msg::STATUS_DEGRADED, "no camera: " + camera_->stats().error);
   }
-  if (speech_ && speech_->stats().mode == "failed") raise(msg::STATUS_DEGRADED, "no speech: " + speech_->stats().error);
+  if (speech_ && speech_->stats().mode == "failed")
+    raise(msg::STATUS_DEGRADED, "no speech: " + speech_->stats().error);
   std::string text;
   for (const auto& w : why) text += (text.empty() ? "" : "; ") + w;
   if (status != ctx.status()) {
@@ -259,17 +269,21 @@ void RobotAdapterNode::update_status(Context& ctx) {
 // lifespan (max_command_age_s) DDS drops commands that are already that old when they arrive, so
 // clocks out of sync by more than that look like silence. Said once, with the likely cause.
 void RobotAdapterNode::warn_if_commands_expire(int64_t now) {
-  if (silent_writer_warned_ || logic_->counters().commands > 0 || joint_cmd_in_->matched_writers() == 0) {
+  if (silent_writer_warned_ || logic_->counters().commands > 0 ||
+      joint_cmd_in_->matched_writers() == 0) {
     writer_silent_since_ns_ = 0;
     return;
   }
   if (writer_silent_since_ns_ == 0) writer_silent_since_ns_ = now;
   if (now - writer_silent_since_ns_ > 3'000'000'000LL) {
     silent_writer_warned_ = true;
-    log().warn("a robot/joint_command writer is matched but no command arrived in 3 s; if it is sending, its "
-               "commands are older than max_command_age_s ({:g} s) on arrival and expire in DDS: are the clocks "
-               "of both machines in sync?",
-               cfg_.max_command_age_s);
+    log().warn(
+        "a robot/joint_command writer is matched but no command arrived in 3 s; if it is sending, "
+        "its "
+        "commands are older than max_command_age_s ({:g} s) on arrival and expire in DDS: are the "
+        "clocks "
+        "of both machines in sync?",
+        cfg_.max_command_age_s);
   }
 }
 
@@ -310,12 +324,17 @@ void RobotAdapterNode::report(Context& ctx, bool force) {
   ctx.set_counter("enables_refused", logic_->estop().refused());
   ctx.set_counter("estop_history_ignored", logic_->estop().history());
   const auto& base = backend_->read_state().base;
-  ctx.set_counter("base_distance_mm", static_cast<uint64_t>(std::lround(1000.0 * std::hypot(base.x, base.y))));
+  ctx.set_counter("base_distance_mm",
+                  static_cast<uint64_t>(std::lround(1000.0 * std::hypot(base.x, base.y))));
   if (ticker_) ctx.set_counter("loop_overruns", ticker_->overruns());
-  ctx.set_counter("loop_period_p50_us", static_cast<uint64_t>(std::max<int64_t>(0, periods_.percentile(0.5) / 1000)));
-  ctx.set_counter("loop_period_p99_us", static_cast<uint64_t>(std::max<int64_t>(0, periods_.percentile(0.99) / 1000)));
-  ctx.set_counter("loop_period_max_us", static_cast<uint64_t>(std::max<int64_t>(0, periods_.max() / 1000)));
-  ctx.set_counter("cycle_work_p99_us", static_cast<uint64_t>(std::max<int64_t>(0, work_.percentile(0.99) / 1000)));
+  ctx.set_counter("loop_period_p50_us",
+                  static_cast<uint64_t>(std::max<int64_t>(0, periods_.percentile(0.5) / 1000)));
+  ctx.set_counter("loop_period_p99_us",
+                  static_cast<uint64_t>(std::max<int64_t>(0, periods_.percentile(0.99) / 1000)));
+  ctx.set_counter("loop_period_max_us",
+                  static_cast<uint64_t>(std::max<int64_t>(0, periods_.max() / 1000)));
+  ctx.set_counter("cycle_work_p99_us",
+                  static_cast<uint64_t>(std::max<int64_t>(0, work_.percentile(0.99) / 1000)));
   if (camera_ != nullptr) {
     const auto s = camera_->stats();
     ctx.set_counter("camera_running", s.state == "running" ? 1 : 0);

@@ -25,7 +25,8 @@ struct WalkConfig {
   double max_turn_radps = 1.0;
   template <class V>
   void visit(V& v) {
-    v("timeout_s", timeout_s, "no walk_command for this long -> base velocity zero", config::Range{0.01, 10});
+    v("timeout_s", timeout_s, "no walk_command for this long -> base velocity zero",
+      config::Range{0.01, 10});
     v("max_forward_mps", max_forward_mps, "forward/backward speed limit", config::Range{0, 2});
     v("max_side_mps", max_side_mps, "sideways speed limit", config::Range{0, 2});
     v("max_turn_radps", max_turn_radps, "turn rate limit", config::Range{0, 5});
@@ -36,8 +37,8 @@ struct KinematicConfig {
   double time_constant_s = 0.02;
   template <class V>
   void visit(V& v) {
-    v("time_constant_s", time_constant_s, "first-order tracking time constant (0 = none; still velocity-limited)",
-      config::Range{0, 5});
+    v("time_constant_s", time_constant_s,
+      "first-order tracking time constant (0 = none; still velocity-limited)", config::Range{0, 5});
   }
 };
 
@@ -58,12 +59,17 @@ struct MujocoConfig {
     v("servo_bandwidth_hz", servo_bandwidth_hz,
       "joint position servos: bandwidth; gains from each joint's inertia in the start posture",
       config::Range{0.5, 50});
-    v("damping_ratio", damping_ratio, "joint position servos: damping ratio (1 = critical)", config::Range{0.1, 5});
-    v("armature", armature, "joint armature: reflected rotor inertia (kg m^2)", config::Range{0, 10});
-    v("gravity_compensation", gravity_compensation, "joints hold against gravity ideally (geared servos)");
+    v("damping_ratio", damping_ratio, "joint position servos: damping ratio (1 = critical)",
+      config::Range{0.1, 5});
+    v("armature", armature, "joint armature: reflected rotor inertia (kg m^2)",
+      config::Range{0, 10});
+    v("gravity_compensation", gravity_compensation,
+      "joints hold against gravity ideally (geared servos)");
     v("effort_limits", effort_limits, "actuator torque limited to the URDF effort");
-    v("floor_contact", floor_contact, "robot shapes collide with the floor (never with each other)");
-    v("base_clearance_m", base_clearance_m, "legged robot: lowest point above the floor in the start posture; legless: base mounted so "
+    v("floor_contact", floor_contact,
+      "robot shapes collide with the floor (never with each other)");
+    v("base_clearance_m", base_clearance_m,
+      "legged robot: lowest point above the floor in the start posture; legless: base mounted so "
       "that no posture reaches the floor, plus this",
       config::Range{0, 1});
     v("mjcf_dump", mjcf_dump, "write the generated MJCF model to this file (\"\" = don't)");
@@ -79,7 +85,8 @@ struct CameraConfig {
   void visit(V& v) {
     v("width", width, "image width (0 = the profile's camera mount)", config::Range{0, 4096});
     v("height", height, "image height (0 = the profile's camera mount)", config::Range{0, 4096});
-    v("gl", gl, "headless OpenGL: auto (EGL, then OSMesa) | egl | osmesa", config::OneOf{{"auto", "egl", "osmesa"}});
+    v("gl", gl, "headless OpenGL: auto (EGL, then OSMesa) | egl | osmesa",
+      config::OneOf{{"auto", "egl", "osmesa"}});
     v("encoding", encoding, "robot/camera pixel format", config::OneOf{{"rgb8", "bgr8"}});
   }
 };
@@ -94,7 +101,8 @@ struct SpeechConfig {
     v("output", output, "auto (audio device if present, else WAV files) | audio | wav | off",
       config::OneOf{{"auto", "audio", "wav", "off"}});
     v("voice", voice, "espeak-ng voice when a request names none");
-    v("queue_size", queue_size, "requests waiting to be spoken; more are dropped", config::Range{1, 1000});
+    v("queue_size", queue_size, "requests waiting to be spoken; more are dropped",
+      config::Range{1, 1000});
     v("max_chars", max_chars, "longer texts are cut", config::Range{1, 100000});
   }
 };
@@ -121,29 +129,36 @@ struct RobotAdapterConfig {
   void visit(V& v) {
     v("backend", backend, "mujoco (physics, camera) | kinematic (first-order tracking, no physics)",
       config::OneOf{{"mujoco", "kinematic"}});
-    v("robot", robot, "robot profile id (robots/<id>/)", config::OneOf{{"nao_v5", "head_2dof", "bimanual"}});
+    v("robot", robot, "robot profile id (robots/<id>/)",
+      config::OneOf{{"nao_v5", "head_2dof", "bimanual"}});
     v("rate_hz", rate_hz, "control loop and robot/joint_state rate", config::Range{10, 1000});
     v("command_timeout_s", command_timeout_s,
-      "no valid joint_command for this long (after one arrived) = command source lost: hold", config::Range{0.01, 60});
+      "no valid joint_command for this long (after one arrived) = command source lost: hold",
+      config::Range{0.01, 60});
     v("max_command_age_s", max_command_age_s,
-      "a joint_command whose publish stamp is older than this on receipt (or missing) is refused, not executed "
-      "(clocks of both machines synchronised; 0 = no age check, e.g. to drive the robot from an old recording)",
+      "a joint_command whose publish stamp is older than this on receipt (or missing) is refused, "
+      "not executed "
+      "(clocks of both machines synchronised; 0 = no age check, e.g. to drive the robot from an "
+      "old recording)",
       config::Range{0, 10});
     v("startup_hold_s", startup_hold_s,
-      "joint commands are ignored this long after start, so a latched e-stop arrives before any motion",
+      "joint commands are ignored this long after start, so a latched e-stop arrives before any "
+      "motion",
       config::Range{0, 10});
-    v("velocity_scale", velocity_scale, "fraction of the profile's velocity limits the adapter allows",
-      config::Range{0.01, 1});
-    v("acceleration_scale", acceleration_scale, "fraction of the profile's acceleration limits the adapter allows",
-      config::Range{0.01, 1});
+    v("velocity_scale", velocity_scale,
+      "fraction of the profile's velocity limits the adapter allows", config::Range{0.01, 1});
+    v("acceleration_scale", acceleration_scale,
+      "fraction of the profile's acceleration limits the adapter allows", config::Range{0.01, 1});
     v("tracking_window_rad", tracking_window_rad,
-      "the setpoint brakes instead of running further than this ahead of the measured position (a blocked or "
-      "lagging joint does not wind up a lurch)", config::Range{0.01, 10});
+      "the setpoint brakes instead of running further than this ahead of the measured position (a "
+      "blocked or "
+      "lagging joint does not wind up a lurch)",
+      config::Range{0.01, 10});
     v("state_dir", state_dir,
       "where the e-stop latch is persisted across restarts (\"\" = $MIMIC_STATE_DIR, else "
       "$XDG_STATE_HOME/mimic, else ~/.local/state/mimic)");
-    v("camera_rate_hz", camera_rate_hz, "head camera frames per second on robot/camera (mujoco; 0 = off)",
-      config::Range{0, 120});
+    v("camera_rate_hz", camera_rate_hz,
+      "head camera frames per second on robot/camera (mujoco; 0 = off)", config::Range{0, 120});
     v("speech_dir", speech_dir, "where speech WAV files go when there is no audio device");
     v.section("walk", walk, "base velocity from robot/walk_command");
     v.section("kinematic", kinematic, "backend kinematic");
@@ -157,7 +172,8 @@ class RobotAdapterNode {
  public:
   static constexpr const char* kName = "robot_adapter";
   static constexpr const char* kDescription =
-      "robot_adapter: drives a simulated robot (MuJoCo or kinematic) from robot/joint_command, publishes "
+      "robot_adapter: drives a simulated robot (MuJoCo or kinematic) from robot/joint_command, "
+      "publishes "
       "robot/joint_state and the head camera, speaks robot/speech, obeys safety/estop "
       "(components/robot_adapter/README.md).";
   using Config = RobotAdapterConfig;
@@ -204,7 +220,8 @@ class RobotAdapterNode {
   std::atomic<uint64_t> frames_published_{0};
   int64_t next_report_ns_ = 0;
   bool camera_warned_ = false;
-  int64_t writer_silent_since_ns_ = 0;  // a joint_command writer matched, nothing arrived since (0: no)
+  int64_t writer_silent_since_ns_ =
+      0;  // a joint_command writer matched, nothing arrived since (0: no)
   bool silent_writer_warned_ = false;
 };
 

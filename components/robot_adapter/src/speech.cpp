@@ -38,7 +38,8 @@ int synth_callback(short* wav, int n, espeak_EVENT* events) {
 }
 
 void put_u32(std::ofstream& f, uint32_t v) {
-  const char b[4] = {char(v & 0xff), char((v >> 8) & 0xff), char((v >> 16) & 0xff), char((v >> 24) & 0xff)};
+  const char b[4] = {char(v & 0xff), char((v >> 8) & 0xff), char((v >> 16) & 0xff),
+                     char((v >> 24) & 0xff)};
   f.write(b, 4);
 }
 void put_u16(std::ofstream& f, uint16_t v) {
@@ -83,7 +84,8 @@ bool SpeechEngine::audio_device_present() {
   if (fs::is_directory("/dev/snd", ec)) {
     for (const auto& e : fs::directory_iterator("/dev/snd", ec)) {
       const std::string n = e.path().filename().string();
-      if (n.rfind("pcmC", 0) == 0 && !n.empty() && n.back() == 'p') return true;  // a playback device
+      if (n.rfind("pcmC", 0) == 0 && !n.empty() && n.back() == 'p')
+        return true;  // a playback device
     }
   }
   return false;
@@ -103,10 +105,12 @@ SpeechEngine::~SpeechEngine() {
   if (thread_.joinable()) thread_.join();
 }
 
-bool SpeechEngine::say(const std::string& text, const std::string& voice, float rate_wpm, uint64_t seq) {
+bool SpeechEngine::say(const std::string& text, const std::string& voice, float rate_wpm,
+                       uint64_t seq) {
   std::lock_guard<std::mutex> l(mutex_);
   ++stats_.requested;
-  if (stats_.mode == "off" || stats_.mode == "failed" || text.empty() || queue_.size() >= opt_.queue_size) {
+  if (stats_.mode == "off" || stats_.mode == "failed" || text.empty() ||
+      queue_.size() >= opt_.queue_size) {
     ++stats_.dropped;
     return false;
   }
@@ -127,7 +131,8 @@ SpeechStats SpeechEngine::stats() const {
 
 bool SpeechEngine::wait_idle(int timeout_ms) const {
   std::unique_lock<std::mutex> l(mutex_);
-  return cv_.wait_for(l, std::chrono::milliseconds(timeout_ms), [this] { return queue_.empty() && !busy_; });
+  return cv_.wait_for(l, std::chrono::milliseconds(timeout_ms),
+                      [this] { return queue_.empty() && !busy_; });
 }
 
 bool SpeechEngine::init(const std::string& mode) {
@@ -153,7 +158,8 @@ void SpeechEngine::run() {
   if (mode == "wav") {
     std::error_code ec;
     fs::create_directories(opt_.dir, ec);
-    if (ec || access(opt_.dir.c_str(), W_OK) != 0) error = "speech_dir '" + opt_.dir + "' is not writable";
+    if (ec || access(opt_.dir.c_str(), W_OK) != 0)
+      error = "speech_dir '" + opt_.dir + "' is not writable";
   }
   if (error.empty() && !init(mode)) {
     if (mode == "audio" && opt_.output == "auto" && init("wav")) {
@@ -176,7 +182,8 @@ void SpeechEngine::run() {
     log().error("speech: {}", error);
     return;
   }
-  log().info("speech: espeak-ng ready, output {}{}", mode, mode == "wav" ? " (" + opt_.dir + ")" : "");
+  log().info("speech: espeak-ng ready, output {}{}", mode,
+             mode == "wav" ? " (" + opt_.dir + ")" : "");
   while (true) {
     Request r;
     {
@@ -202,12 +209,13 @@ void SpeechEngine::speak(const Request& r) {
   espeak_SetSynthCallback(synth_callback);
   bool voice_ok = espeak_SetVoiceByName(voice.c_str()) == EE_OK;
   if (!voice_ok) espeak_SetVoiceByName(opt_.voice.c_str());
-  const int rate = r.rate_wpm > 0 ? std::clamp(static_cast<int>(r.rate_wpm), espeakRATE_MINIMUM, espeakRATE_MAXIMUM)
+  const int rate = r.rate_wpm > 0 ? std::clamp(static_cast<int>(r.rate_wpm), espeakRATE_MINIMUM,
+                                               espeakRATE_MAXIMUM)
                                   : espeakRATE_NORMAL;
   espeak_SetParameter(espeakRATE, rate, 0);
   Collect c;
-  const espeak_ERROR e = espeak_Synth(r.text.c_str(), r.text.size() + 1, 0, POS_CHARACTER, 0, espeakCHARS_UTF8,
-                                      nullptr, &c);
+  const espeak_ERROR e = espeak_Synth(r.text.c_str(), r.text.size() + 1, 0, POS_CHARACTER, 0,
+                                      espeakCHARS_UTF8, nullptr, &c);
   engine.unlock();
   std::string file;
   bool ok = e == EE_OK;
@@ -226,7 +234,8 @@ void SpeechEngine::speak(const Request& r) {
   } else {
     ++stats_.errors;
     static RateLimit rl(2.0);
-    if (rl.ready()) log().warn("speech: espeak-ng failed to speak seq {} (error {})", r.seq, static_cast<int>(e));
+    if (rl.ready())
+      log().warn("speech: espeak-ng failed to speak seq {} (error {})", r.seq, static_cast<int>(e));
   }
   if (!voice_ok) {
     static RateLimit rl2(5.0);

@@ -2,7 +2,6 @@
 
 #include <utility>
 
-
 namespace mimic::safety_filter {
 
 void DeadmanTracker::on_gamepad(uint32_t pad_id, bool connected, uint32_t buttons, int64_t now_ns) {
@@ -18,7 +17,8 @@ void DeadmanTracker::on_gamepad(uint32_t pad_id, bool connected, uint32_t button
 bool DeadmanTracker::held(int64_t now_ns) const {
   if (bit_ < 0) return true;
   for (const auto& p : pads_) {
-    if (p.connected && now_ns - p.at_ns <= timeout_ns_ && ((p.buttons >> bit_) & 1u) != 0) return true;
+    if (p.connected && now_ns - p.at_ns <= timeout_ns_ && ((p.buttons >> bit_) & 1u) != 0)
+      return true;
   }
   return false;
 }

@@ -4,8 +4,10 @@
 //   safety_estop --set action=reset       reset the latch (motion stays disabled)
 //   safety_estop --set action=enable      enable motion (refused while latched)
 //   safety_estop --set hold=true          engage and keep the latched message alive until Ctrl-C
-//   --set confirm=[robot_adapter]         confirmed by the adapter's health (no safety filter running)
-//   --set confirm=[safety_filter,robot_adapter]   by both (what an operator's enable should wait for)
+//   --set confirm=[robot_adapter]         confirmed by the adapter's health (no safety filter
+//   running)
+//   --set confirm=[safety_filter,robot_adapter]   by both (what an operator's enable should wait
+//   for)
 // Exit codes: 0 confirmed, 2 bad configuration, 3 start-up failed, 4 not confirmed within wait_s.
 #include <chrono>
 #include <memory>
@@ -31,14 +33,18 @@ struct EstopToolConfig {
   std::vector<std::string> confirm{"safety_filter"};
   template <class V>
   void visit(V& v) {
-    v("action", action, "engage | reset (clears the latch; motion stays disabled) | enable (arms motion)",
+    v("action", action,
+      "engage | reset (clears the latch; motion stays disabled) | enable (arms motion)",
       config::OneOf{{"engage", "reset", "enable"}});
     v("source", source, "EStop.source: who engages or resets");
     v("reason", reason, "EStop.reason (free text)");
-    v("wait_s", wait_s, "give up (exit 4) if no safety filter confirms within this time", config::Range{0.1, 600});
-    v("hold", hold, "engage: keep running (the latched message stays available to late joiners) until stopped");
+    v("wait_s", wait_s, "give up (exit 4) if no safety filter confirms within this time",
+      config::Range{0.1, 600});
+    v("hold", hold,
+      "engage: keep running (the latched message stays available to late joiners) until stopped");
     v("confirm", confirm,
-      "who must confirm, all of: safety_filter (safety/status), robot_adapter (its mimic/health counters); "
+      "who must confirm, all of: safety_filter (safety/status), robot_adapter (its mimic/health "
+      "counters); "
       "[] = nobody (send and wait wait_s for late joiners)");
   }
 };
@@ -47,7 +53,8 @@ class EstopTool {
  public:
   static constexpr const char* kName = "safety_estop";
   static constexpr const char* kDescription =
-      "safety_estop: engages (default) or resets the latching e-stop on safety/estop, or enables motion, and "
+      "safety_estop: engages (default) or resets the latching e-stop on safety/estop, or enables "
+      "motion, and "
       "waits for the safety filter's (or the robot adapter's) confirmation.";
   using Config = EstopToolConfig;
 
@@ -57,7 +64,8 @@ class EstopTool {
     for (const auto& c : cfg.confirm) {
       if (c == "safety_filter") {
         filter_ok_ = false;
-        status_ = ctx.participant().reader<msg::SafetyStatus>("safety/status", dds::Qos::state_latched());
+        status_ =
+            ctx.participant().reader<msg::SafetyStatus>("safety/status", dds::Qos::state_latched());
       } else if (c == "robot_adapter") {
         adapter_ok_ = false;
         // every process publishes health on this one keyless topic: a depth-1 reader holds only the
@@ -66,7 +74,8 @@ class EstopTool {
             "mimic/health", dds::Qos{"estop_health", dds::Qos::Reliability::reliable,
                                      dds::Qos::Durability::transient_local, 64});
       } else {
-        throw config::ConfigError("confirm: '" + c + "' is neither safety_filter nor robot_adapter");
+        throw config::ConfigError("confirm: '" + c +
+                                  "' is neither safety_filter nor robot_adapter");
       }
     }
   }
@@ -87,7 +96,8 @@ class EstopTool {
     sent_wall_ns_ = msg_.header().publish_stamp_ns();
     sent_ = true;
     next_resend_ = mono_now_ns() + 200'000'000;
-    log().info("{} sent on safety/estop; waiting for: {}", cfg_.action, fmt::join(cfg_.confirm, ", "));
+    log().info("{} sent on safety/estop; waiting for: {}", cfg_.action,
+               fmt::join(cfg_.confirm, ", "));
   }
   // Does a state (latched, enabled) confirm the action?
   bool confirms(bool latched, bool enabled) const {
@@ -100,10 +110,12 @@ class EstopTool {
     if (!sent_) {
       // Everyone who must confirm is running (its status or active health heard): it started before
       // this message, so the message is not history to it, even if its reader matches only later.
-      if (status_ && !filter_up_ && status_->wait(std::chrono::milliseconds(20))) filter_up_ = !status_->take_all().empty();
+      if (status_ && !filter_up_ && status_->wait(std::chrono::milliseconds(20)))
+        filter_up_ = !status_->take_all().empty();
       if (health_ && !adapter_up_ && health_->wait(std::chrono::milliseconds(20))) {
         for (const auto& h : health_->take_all()) {
-          adapter_up_ = adapter_up_ || (h.node_name() == "robot_adapter" && h.state() == msg::LIFECYCLE_ACTIVE);
+          adapter_up_ = adapter_up_ ||
+                        (h.node_name() == "robot_adapter" && h.state() == msg::LIFECYCLE_ACTIVE);
         }
       }
       const bool up = (!status_ || filter_up_) && (!health_ || adapter_up_);
@@ -125,18 +137,22 @@ class EstopTool {
     }
     if (status_ && status_->wait(std::chrono::milliseconds(50))) {
       for (const auto& s : status_->take_all()) {
-        if (s.header().publish_stamp_ns() < sent_wall_ns_ || filter_ok_) continue;  // from before our message
+        if (s.header().publish_stamp_ns() < sent_wall_ns_ || filter_ok_)
+          continue;  // from before our message
         if (confirms(s.estop_latched(), s.enabled())) {
           filter_ok_ = true;
           log().info("confirmed by the safety filter for {}: {}", s.robot(), s.reason());
         } else if (cfg_.action == "enable" && s.estop_latched()) {
-          throw std::runtime_error("enable refused: the e-stop is latched (" + s.reason() + "); reset it first");
+          throw std::runtime_error("enable refused: the e-stop is latched (" + s.reason() +
+                                   "); reset it first");
         }
       }
     }
     if (health_ && health_->wait(std::chrono::milliseconds(status_ ? 1 : 50))) {
       for (const auto& h : health_->take_all()) {
-        if (h.node_name() != "robot_adapter" || h.header().publish_stamp_ns() < sent_wall_ns_ || adapter_ok_) continue;
+        if (h.node_name() != "robot_adapter" || h.header().publish_stamp_ns() < sent_wall_ns_ ||
+            adapter_ok_)
+          continue;
         int latched = -1, enabled = -1;
         for (const auto& c : h.counters()) {
           if (c.name() == "estop_latched") latched = static_cast<int>(c.value());
@@ -146,7 +162,8 @@ class EstopTool {
           adapter_ok_ = true;
           log().info("confirmed by robot_adapter '{}'", h.instance());
         } else if (cfg_.action == "enable" && latched == 1) {
-          throw std::runtime_error("enable refused by robot_adapter '" + h.instance() + "': its e-stop is latched");
+          throw std::runtime_error("enable refused by robot_adapter '" + h.instance() +
+                                   "': its e-stop is latched");
         }
       }
     }
@@ -179,7 +196,7 @@ class EstopTool {
   msg::EStop msg_;
   int64_t deadline_ = 0, next_resend_ = 0, sent_wall_ns_ = 0;
   bool sent_ = false;
-  bool filter_ok_ = true, adapter_ok_ = true;  // false while that confirmation is still needed
+  bool filter_ok_ = true, adapter_ok_ = true;    // false while that confirmation is still needed
   bool filter_up_ = false, adapter_up_ = false;  // heard from (before a reset / an enable is sent)
   bool confirmed_ = false;
 };

@@ -12,7 +12,8 @@ namespace {
 
 constexpr int64_t kRecentNs = 500'000'000;  // LIMITED / REJECTED stay reported this long
 
-constexpr double kAbsurd = 1000.0;  // |value| beyond this is garbage, not a joint angle (rad, m, rad/s)
+constexpr double kAbsurd =
+    1000.0;  // |value| beyond this is garbage, not a joint angle (rad, m, rad/s)
 
 int64_t ns(double s) { return static_cast<int64_t>(std::llround(s * 1e9)); }
 bool finite(double x) { return std::isfinite(x); }
@@ -78,8 +79,8 @@ const char* verdict_name(Verdict v) {
   return "?";
 }
 
-Expected<std::unique_ptr<SafetyFilter>> SafetyFilter::create(const robot_model::RobotProfile& profile,
-                                                             const SafetyFilterConfig& cfg) {
+Expected<std::unique_ptr<SafetyFilter>> SafetyFilter::create(
+    const robot_model::RobotProfile& profile, const SafetyFilterConfig& cfg) {
   std::unique_ptr<SafetyFilter> f(new SafetyFilter());
   f->cfg_ = cfg;
   f->robot_ = profile.id();
@@ -101,7 +102,8 @@ Expected<std::unique_ptr<SafetyFilter>> SafetyFilter::create(const robot_model::
   f->jump_thr_.assign(n, cfg.jump.joint_threshold_rad);
   for (const auto& o : cfg.jump.joint_overrides) {
     const auto eq = o.find('=');
-    if (eq == std::string::npos) return fail("jump.joint_overrides: '" + o + "' is not JointName=rad");
+    if (eq == std::string::npos)
+      return fail("jump.joint_overrides: '" + o + "' is not JointName=rad");
     const std::string jn = o.substr(0, eq);
     const auto idx = profile.index(jn);
     if (!idx) return fail("jump.joint_overrides: '" + jn + "' is not a joint of " + profile.id());
@@ -113,7 +115,8 @@ Expected<std::unique_ptr<SafetyFilter>> SafetyFilter::create(const robot_model::
     } catch (const std::exception&) {
       return fail("jump.joint_overrides: '" + o + "': cannot read the threshold");
     }
-    if (!(v > 0) || !finite(v)) return fail("jump.joint_overrides: '" + o + "': the threshold must be > 0");
+    if (!(v > 0) || !finite(v))
+      return fail("jump.joint_overrides: '" + o + "': the threshold must be > 0");
     f->jump_thr_[*idx] = v;
   }
 
@@ -121,7 +124,8 @@ Expected<std::unique_ptr<SafetyFilter>> SafetyFilter::create(const robot_model::
   if (!posture) return fail("watchdog.safe_posture: " + posture.error().message);
   f->safe_q_ = *posture;
   f->safe_name_ = cfg.watchdog.safe_posture.empty() ? profile.neutral() : cfg.watchdog.safe_posture;
-  for (size_t i = 0; i < n; ++i) f->safe_q_[i] = std::clamp(f->safe_q_[i], f->limits_[i].lower, f->limits_[i].upper);
+  for (size_t i = 0; i < n; ++i)
+    f->safe_q_[i] = std::clamp(f->safe_q_[i], f->limits_[i].lower, f->limits_[i].upper);
 
   if (cfg.watchdog.safe_after_s > 0 && cfg.watchdog.safe_after_s <= cfg.watchdog.hold_after_s) {
     return fail("watchdog.safe_after_s must be larger than watchdog.hold_after_s (or 0 = never)");
@@ -133,11 +137,13 @@ Expected<std::unique_ptr<SafetyFilter>> SafetyFilter::create(const robot_model::
     bit = static_cast<int>(*b);
   }
   f->deadman_ = DeadmanTracker(bit, ns(cfg.deadman.timeout_s));
-  static const char* const kModes[] = {"idle", "gamepad", "full_body", "calibration"};  // MODE_* (robot.idl)
+  static const char* const kModes[] = {"idle", "gamepad", "full_body",
+                                       "calibration"};  // MODE_* (robot.idl)
   for (const auto& m : cfg.deadman.modes) {
     const auto it = std::find(std::begin(kModes), std::end(kModes), m);
     if (it == std::end(kModes)) {
-      return fail("deadman.modes: unknown mode '" + m + "' (idle, gamepad, full_body, calibration)");
+      return fail("deadman.modes: unknown mode '" + m +
+                  "' (idle, gamepad, full_body, calibration)");
     }
     f->deadman_modes_ |= 1u << static_cast<unsigned>(it - std::begin(kModes));
   }
@@ -146,7 +152,8 @@ Expected<std::unique_ptr<SafetyFilter>> SafetyFilter::create(const robot_model::
   if (cfg.moving_average.enabled) {
     window = cfg.moving_average.window > 0
                  ? cfg.moving_average.window
-                 : safety_filter::moving_average_window(cfg.moving_average.cutoff_hz, cfg.moving_average.input_rate_hz);
+                 : safety_filter::moving_average_window(cfg.moving_average.cutoff_hz,
+                                                        cfg.moving_average.input_rate_hz);
   }
   f->ma_ = MovingAverage(n, window);
 
@@ -202,8 +209,9 @@ Expected<std::unique_ptr<SafetyFilter>> SafetyFilter::create(const robot_model::
   return f;
 }
 
-bool SafetyFilter::map_names(const std::vector<std::string>& names, std::vector<std::string>& cache_names,
-                             std::vector<size_t>& cache_idx, std::string* unknown) {
+bool SafetyFilter::map_names(const std::vector<std::string>& names,
+                             std::vector<std::string>& cache_names, std::vector<size_t>& cache_idx,
+                             std::string* unknown) {
   if (names == cache_names) return true;
   std::vector<size_t> idx(names.size());
   std::fill(seen_.begin(), seen_.end(), 0);
@@ -251,7 +259,8 @@ bool SafetyFilter::goal_range(size_t i, int64_t now, double& lo, double& hi) con
   lo = 1e300;
   hi = -1e300;
   for (size_t k = 0; k < goal_count_[i]; ++k) {
-    const size_t slot = i * kGoalRing + (goal_head_[i] + kGoalRing - 1 - k) % kGoalRing;  // newest first
+    const size_t slot =
+        i * kGoalRing + (goal_head_[i] + kGoalRing - 1 - k) % kGoalRing;  // newest first
     if (goal_t_[slot] < since && k > 0) break;  // the newest one always counts
     lo = std::min(lo, goal_val_[slot]);
     hi = std::max(hi, goal_val_[slot]);
@@ -272,14 +281,15 @@ Verdict SafetyFilter::on_target(const TargetView& t, int64_t now) {
   started(now);
   if (t.robot != robot_) {
     reject(Kind::robot_rejected, Verdict::wrong_robot,
-           fmt::format("joint_target for robot '{}', this filter drives '{}'", t.robot, robot_), now);
+           fmt::format("joint_target for robot '{}', this filter drives '{}'", t.robot, robot_),
+           now);
     return Verdict::wrong_robot;
   }
   const size_t m = t.names.size();
   if (m == 0 || t.positions.size() != m || (!t.velocities.empty() && t.velocities.size() != m)) {
     reject(Kind::malformed_rejected, Verdict::malformed,
-           fmt::format("joint_target with {} names, {} positions, {} velocities", m, t.positions.size(),
-                       t.velocities.size()),
+           fmt::format("joint_target with {} names, {} positions, {} velocities", m,
+                       t.positions.size(), t.velocities.size()),
            now);
     return Verdict::malformed;
   }
@@ -290,20 +300,23 @@ Verdict SafetyFilter::on_target(const TargetView& t, int64_t now) {
       return Verdict::malformed;
     }
     reject(Kind::name_rejected, Verdict::unknown_joint,
-           fmt::format("joint_target names '{}', which is not a joint of {}", unknown, robot_), now);
+           fmt::format("joint_target names '{}', which is not a joint of {}", unknown, robot_),
+           now);
     return Verdict::unknown_joint;
   }
   for (size_t k = 0; k < m; ++k) {
     const bool bad_v = !t.velocities.empty() && !(std::fabs(t.velocities[k]) <= kAbsurd);
     if (!(std::fabs(t.positions[k]) <= kAbsurd) || bad_v) {  // also false for NaN
       reject(Kind::nan_rejected, Verdict::non_finite,
-             fmt::format("joint_target with a non-finite or absurd (beyond {:g}) value for {}", kAbsurd, t.names[k]),
+             fmt::format("joint_target with a non-finite or absurd (beyond {:g}) value for {}",
+                         kAbsurd, t.names[k]),
              now);
       return Verdict::non_finite;
     }
   }
   if (!finite(t.tracking_confidence)) {
-    reject(Kind::nan_rejected, Verdict::non_finite, "joint_target with a non-finite tracking_confidence", now);
+    reject(Kind::nan_rejected, Verdict::non_finite,
+           "joint_target with a non-finite tracking_confidence", now);
     return Verdict::non_finite;
   }
   target_mode_ = t.mode;
@@ -312,10 +325,10 @@ Verdict SafetyFilter::on_target(const TargetView& t, int64_t now) {
     const bool many = t.persons_in_view > static_cast<uint32_t>(cfg_.gate.max_persons);
     if (low || many) {
       gate_hold_ = true;
-      gate_reason_ = many ? fmt::format("tracking untrustworthy: {} persons in view (max {})", t.persons_in_view,
-                                        cfg_.gate.max_persons)
-                          : fmt::format("tracking untrustworthy: confidence {:.2f} < {:.2f}", t.tracking_confidence,
-                                        cfg_.gate.min_confidence);
+      gate_reason_ = many ? fmt::format("tracking untrustworthy: {} persons in view (max {})",
+                                        t.persons_in_view, cfg_.gate.max_persons)
+                          : fmt::format("tracking untrustworthy: confidence {:.2f} < {:.2f}",
+                                        t.tracking_confidence, cfg_.gate.min_confidence);
       reject(Kind::gate_rejected, Verdict::gate, gate_reason_, now);
       return Verdict::gate;
     }
@@ -345,9 +358,11 @@ Verdict SafetyFilter::on_target(const TargetView& t, int64_t now) {
     const size_t i = target_idx_[k];
     const double q = t.positions[k];
     if (cfg_.jump.joint_enabled) {
-      if (acc_valid_[i] && verdict == Verdict::accepted && std::fabs(q - acc_q_[i]) > jump_thr_[i]) {
+      if (acc_valid_[i] && verdict == Verdict::accepted &&
+          std::fabs(q - acc_q_[i]) > jump_thr_[i]) {
         verdict = Verdict::joint_jump;
-        why = fmt::format("jump of {:.3f} rad on {} (threshold {:.3f})", q - acc_q_[i], names_[i], jump_thr_[i]);
+        why = fmt::format("jump of {:.3f} rad on {} (threshold {:.3f})", q - acc_q_[i], names_[i],
+                          jump_thr_[i]);
       }
       if (ref_valid_[i] && std::fabs(q - ref_q_[i]) > jump_thr_[i]) consistent = false;
     }
@@ -370,7 +385,8 @@ Verdict SafetyFilter::on_target(const TargetView& t, int64_t now) {
                               cfg_.jump.cartesian_threshold_m);
           }
         }
-        if (ref_tips_valid_ && (new_tips_[c] - ref_tips_[c]).norm() > cfg_.jump.cartesian_threshold_m) {
+        if (ref_tips_valid_ &&
+            (new_tips_[c] - ref_tips_[c]).norm() > cfg_.jump.cartesian_threshold_m) {
           consistent = false;
         }
       }
@@ -387,7 +403,8 @@ Verdict SafetyFilter::on_target(const TargetView& t, int64_t now) {
       if (step_frames_ > cfg_.jump.settle_frames) settled = true;
     }
     if (!settled) {
-      reject(verdict == Verdict::joint_jump ? Kind::jump_rejected : Kind::cartesian_jump_rejected, verdict,
+      reject(verdict == Verdict::joint_jump ? Kind::jump_rejected : Kind::cartesian_jump_rejected,
+             verdict,
              step_hold_ ? fmt::format("{}; holding until the new level has lasted {} targets", why,
                                       cfg_.jump.settle_frames)
                         : std::move(why),
@@ -426,7 +443,8 @@ Verdict SafetyFilter::on_target(const TargetView& t, int64_t now) {
     }
     const double y = cfg_.moving_average.enabled ? ma_.push(i, t.positions[k]) : t.positions[k];
     double dt;
-    const bool src_ok = upd_src_[i] > 0 && t.source_stamp_ns > upd_src_[i] && t.source_stamp_ns - upd_src_[i] < 1'000'000'000;
+    const bool src_ok = upd_src_[i] > 0 && t.source_stamp_ns > upd_src_[i] &&
+                        t.source_stamp_ns - upd_src_[i] < 1'000'000'000;
     if (src_ok) {
       dt = static_cast<double>(t.source_stamp_ns - upd_src_[i]) * 1e-9;
     } else if (upd_mono_[i] > 0) {
@@ -476,10 +494,11 @@ bool SafetyFilter::on_joint_state(const JointStateView& s, int64_t now) {
     reject_reason_ = why;
     return false;
   };
-  if (s.robot != robot_) return bad(fmt::format("joint_state for robot '{}', this filter drives '{}'", s.robot, robot_));
+  if (s.robot != robot_)
+    return bad(fmt::format("joint_state for robot '{}', this filter drives '{}'", s.robot, robot_));
   if (s.positions.size() != s.names.size() || s.names.size() < n_) {
-    return bad(fmt::format("joint_state with {} names and {} positions for {} joints", s.names.size(),
-                           s.positions.size(), n_));
+    return bad(fmt::format("joint_state with {} names and {} positions for {} joints",
+                           s.names.size(), s.positions.size(), n_));
   }
   // The robot may report more joints than the profile controls: map the profile's joints.
   if (s.names != state_names_) {
@@ -509,7 +528,8 @@ bool SafetyFilter::on_joint_state(const JointStateView& s, int64_t now) {
       const double q = std::clamp(q_meas_[i], limits_[i].lower, limits_[i].upper);
       ls_[i] = LimiterState{q, 0.0};
       goal_q_[i] = q;
-      if (!ref_valid_[i]) ref_full_[i] = q;  // joints no target has named yet are where the robot is
+      if (!ref_valid_[i])
+        ref_full_[i] = q;  // joints no target has named yet are where the robot is
     }
   }
   return true;
@@ -569,10 +589,13 @@ void SafetyFilter::start_ramp(int64_t now) {
   if (ramp_ns_ <= 0) return;
   ramp_active_ = true;
   ramp_t0_ns_ = now;
-  for (size_t i = 0; i < n_; ++i) ramp_from_[i] = std::clamp(q_meas_[i], limits_[i].lower, limits_[i].upper);
+  for (size_t i = 0; i < n_; ++i)
+    ramp_from_[i] = std::clamp(q_meas_[i], limits_[i].lower, limits_[i].upper);
 }
 
-bool SafetyFilter::ramping(int64_t now) const { return ramp_active_ && now - ramp_t0_ns_ < ramp_ns_; }
+bool SafetyFilter::ramping(int64_t now) const {
+  return ramp_active_ && now - ramp_t0_ns_ < ramp_ns_;
+}
 
 const Command* SafetyFilter::command(int64_t now) {
   started(now);
@@ -613,7 +636,8 @@ const Command* SafetyFilter::command(int64_t now) {
     if (following && !ramp) ramp_active_ = false;
     double s = 1, ds = 0;
     if (ramp) {
-      const double u = std::clamp(static_cast<double>(now - ramp_t0_ns_) / static_cast<double>(ramp_ns_), 0.0, 1.0);
+      const double u = std::clamp(
+          static_cast<double>(now - ramp_t0_ns_) / static_cast<double>(ramp_ns_), 0.0, 1.0);
       s = u * u * (3 - 2 * u);
       ds = 6 * u * (1 - u) / (static_cast<double>(ramp_ns_) * 1e-9);
     }
@@ -685,23 +709,27 @@ const Command* SafetyFilter::command(int64_t now) {
     if (flags_all & kLimitAcceleration) count(Kind::clip_acceleration);
     if (flags_all & kLimitOverride) count(Kind::limit_override);
     if (flags_all & kLimitGoal) count(Kind::goal_braked);
-    if ((flags_all & (kLimitPosition | kLimitVelocity | kLimitAcceleration | kLimitGoal)) != 0 && first_limited < n_) {
+    if ((flags_all & (kLimitPosition | kLimitVelocity | kLimitAcceleration | kLimitGoal)) != 0 &&
+        first_limited < n_) {
       last_limit_ns_ = now;
       limit_reason_ = fmt::format("{} {}", names_[first_limited],
-                                  (flags_all & kLimitPosition)       ? "position limited"
-                                  : (flags_all & kLimitVelocity)     ? "velocity limited"
-                                  : (flags_all & kLimitAcceleration) ? "acceleration limited"
-                                                                     : "braked not to overshoot the recent targets");
+                                  (flags_all & kLimitPosition)   ? "position limited"
+                                  : (flags_all & kLimitVelocity) ? "velocity limited"
+                                  : (flags_all & kLimitAcceleration)
+                                      ? "acceleration limited"
+                                      : "braked not to overshoot the recent targets");
     }
   }
   // Never publish a non-finite value (cannot happen; a fault if it does): hold the measured state.
   bool ok = true;
-  for (size_t i = 0; i < n_; ++i) ok = ok && finite(cmd_.positions[i]) && finite(cmd_.velocities[i]);
+  for (size_t i = 0; i < n_; ++i)
+    ok = ok && finite(cmd_.positions[i]) && finite(cmd_.velocities[i]);
   if (!ok) {
     count(Kind::fault);
     for (size_t i = 0; i < n_; ++i) {
-      const double q = std::clamp(finite(q_meas_[i]) ? q_meas_[i] : 0.5 * (limits_[i].lower + limits_[i].upper),
-                                  limits_[i].lower, limits_[i].upper);
+      const double q =
+          std::clamp(finite(q_meas_[i]) ? q_meas_[i] : 0.5 * (limits_[i].lower + limits_[i].upper),
+                     limits_[i].lower, limits_[i].upper);
       ls_[i] = LimiterState{q, 0.0};
       cmd_.positions[i] = q;
       cmd_.velocities[i] = 0.0;
@@ -741,7 +769,8 @@ std::string SafetyFilter::reason(int64_t now) const {
                          latch_.source().empty() ? "" : " by " + latch_.source(),
                          latch_.reason().empty() ? "" : ": " + latch_.reason());
     case Mode::disabled:
-      if (!reset_by_.empty()) return "e-stop reset by " + reset_by_ + ": holding until an operator's enable";
+      if (!reset_by_.empty())
+        return "e-stop reset by " + reset_by_ + ": holding until an operator's enable";
       return "not enabled: holding until an operator's enable (safety_estop --set action=enable)";
     case Mode::deadman:
       return fmt::format("deadman '{}' released{}: holding", cfg_.deadman.button,
@@ -750,7 +779,8 @@ std::string SafetyFilter::reason(int64_t now) const {
       return fmt::format("robot/joint_state stale for {:.2f} s: holding",
                          static_cast<double>(now - last_state_ns_) * 1e-9);
     case Mode::safe_posture:
-      return fmt::format("no fresh joint_target for {:.2f} s: moving to posture '{}'", age, safe_name_);
+      return fmt::format("no fresh joint_target for {:.2f} s: moving to posture '{}'", age,
+                         safe_name_);
     case Mode::holding:
       if (gate_hold_) return gate_reason_ + ": holding";
       if (step_hold_) return "rejected: " + reject_reason_;
@@ -760,9 +790,11 @@ std::string SafetyFilter::reason(int64_t now) const {
       return "waiting for the first joint_target: holding the start position";
     case Mode::following: break;
   }
-  if (last_reject_ns_ != 0 && now - last_reject_ns_ < kRecentNs) return "rejected: " + reject_reason_;
+  if (last_reject_ns_ != 0 && now - last_reject_ns_ < kRecentNs)
+    return "rejected: " + reject_reason_;
   if (ramping(now)) {
-    return fmt::format("activation ramp {:.2f}/{:.2f} s", static_cast<double>(now - ramp_t0_ns_) * 1e-9,
+    return fmt::format("activation ramp {:.2f}/{:.2f} s",
+                       static_cast<double>(now - ramp_t0_ns_) * 1e-9,
                        static_cast<double>(ramp_ns_) * 1e-9);
   }
   if (last_limit_ns_ != 0 && now - last_limit_ns_ < kRecentNs) return "limited: " + limit_reason_;
@@ -775,8 +807,8 @@ uint64_t SafetyFilter::interventions() const {
   return s;
 }
 
-bool SafetyFilter::on_walk_target(std::string_view robot, double fwd, double side, double turn, int64_t source_stamp_ns,
-                                  int64_t now) {
+bool SafetyFilter::on_walk_target(std::string_view robot, double fwd, double side, double turn,
+                                  int64_t source_stamp_ns, int64_t now) {
   if (robot != robot_ || !finite(fwd) || !finite(side) || !finite(turn)) {
     count(Kind::walk_rejected);
     last_reject_ns_ = now;
@@ -784,7 +816,8 @@ bool SafetyFilter::on_walk_target(std::string_view robot, double fwd, double sid
                                      : std::string("walk_target with a non-finite value");
     return false;
   }
-  const double lim[3] = {cfg_.walk.max_forward_mps, cfg_.walk.max_side_mps, cfg_.walk.max_turn_radps};
+  const double lim[3] = {cfg_.walk.max_forward_mps, cfg_.walk.max_side_mps,
+                         cfg_.walk.max_turn_radps};
   const double in[3] = {fwd, side, turn};
   bool clipped = false;
   for (int k = 0; k < 3; ++k) {
@@ -800,12 +833,16 @@ bool SafetyFilter::on_walk_target(std::string_view robot, double fwd, double sid
 std::optional<WalkOutput> SafetyFilter::walk(int64_t now) {
   if (!has_state_) return std::nullopt;
   // Zeroed on e-stop, deadman, a robot state that stopped, untrustworthy tracking, or a stale
-  // walk stream. (Stale joint targets alone do not stop walking: the gamepad mode walks without them.)
-  const bool allowed = !latch_.latched() && latch_.enabled() && !(deadman_applies() && !deadman_.held(now)) &&
-                       now - last_state_ns_ <= state_timeout_ns_ && !gate_hold_ && walk_.target_ns != 0 &&
-                       now - walk_.target_ns <= ns(cfg_.walk.timeout_s);
-  const double dt = walk_.last_step_ns == 0 ? period_s_
-                                            : std::clamp(static_cast<double>(now - walk_.last_step_ns) * 1e-9, 0.0, 0.1);
+  // walk stream. (Stale joint targets alone do not stop walking: the gamepad mode walks without
+  // them.)
+  const bool allowed = !latch_.latched() && latch_.enabled() &&
+                       !(deadman_applies() && !deadman_.held(now)) &&
+                       now - last_state_ns_ <= state_timeout_ns_ && !gate_hold_ &&
+                       walk_.target_ns != 0 && now - walk_.target_ns <= ns(cfg_.walk.timeout_s);
+  const double dt =
+      walk_.last_step_ns == 0
+          ? period_s_
+          : std::clamp(static_cast<double>(now - walk_.last_step_ns) * 1e-9, 0.0, 0.1);
   walk_.last_step_ns = now;
   if (!allowed) {
     walk_.out[0] = walk_.out[1] = walk_.out[2] = 0;
@@ -813,7 +850,8 @@ std::optional<WalkOutput> SafetyFilter::walk(int64_t now) {
     const double acc[3] = {cfg_.walk.max_linear_accel_mps2, cfg_.walk.max_linear_accel_mps2,
                            cfg_.walk.max_turn_accel_radps2};
     for (int k = 0; k < 3; ++k) {
-      walk_.out[k] = std::clamp(walk_.target[k], walk_.out[k] - acc[k] * dt, walk_.out[k] + acc[k] * dt);
+      walk_.out[k] =
+          std::clamp(walk_.target[k], walk_.out[k] - acc[k] * dt, walk_.out[k] + acc[k] * dt);
     }
   }
   WalkOutput o;

@@ -2,7 +2,8 @@
 
 namespace mimic::safety_filter {
 
-TipKinematics::TipKinematics(const robot_model::RobotProfile& profile, const std::vector<std::string>& chains) {
+TipKinematics::TipKinematics(const robot_model::RobotProfile& profile,
+                             const std::vector<std::string>& chains) {
   for (const auto& n : chains) {
     const robot_model::ChainInfo* c = profile.chain(n);
     if (c == nullptr) {

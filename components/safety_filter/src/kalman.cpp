@@ -17,8 +17,10 @@ int project_onto_box(Eigen::Vector3d& x, const Eigen::Matrix3d& P, const Eigen::
   int active[3] = {0, 0, 0};
   int n_active = 0;
   for (int i = 0; i < 3; ++i) {
-    if (x[i] < lo[i]) active[i] = -1, ++n_active;
-    else if (x[i] > hi[i]) active[i] = 1, ++n_active;
+    if (x[i] < lo[i])
+      active[i] = -1, ++n_active;
+    else if (x[i] > hi[i])
+      active[i] = 1, ++n_active;
   }
   if (n_active == 0) return 0;
   const Eigen::Vector3d x0 = x;
@@ -48,8 +50,10 @@ int project_onto_box(Eigen::Vector3d& x, const Eigen::Matrix3d& P, const Eigen::
     bool grew = false;
     for (int i = 0; i < 3; ++i) {
       if (active[i] != 0) continue;
-      if (x[i] < lo[i]) active[i] = -1, grew = true, ++n_active;
-      else if (x[i] > hi[i]) active[i] = 1, grew = true, ++n_active;
+      if (x[i] < lo[i])
+        active[i] = -1, grew = true, ++n_active;
+      else if (x[i] > hi[i])
+        active[i] = 1, grew = true, ++n_active;
     }
     if (!grew) break;
   }

@@ -46,7 +46,8 @@ uint8_t limit_step(const JointLimits& lim, const LimiterInput& in, LimiterState&
   const double vmax_soft = vmax * in.speed_scale;
   const double v_goal = std::clamp(in.v_des, -vmax_soft, vmax_soft);
   const double v_target =
-      std::clamp(robot_model::approach_velocity(s.q, in.p_des, v_goal, a, dt, in.speed_scale), -vmax_soft, vmax_soft);
+      std::clamp(robot_model::approach_velocity(s.q, in.p_des, v_goal, a, dt, in.speed_scale),
+                 -vmax_soft, vmax_soft);
   const double q_target = s.q + v_target * dt;
   const bool shaped = std::fabs(q_target - in.p_des) > 1e-9;
 
@@ -65,20 +66,27 @@ uint8_t limit_step(const JointLimits& lim, const LimiterInput& in, LimiterState&
   if (!override_ && !narrow(v, s.v - dv, s.v + dv)) override_ = true;
   // Braking toward the position limits: the bound assumes the next steps as long as this one; after
   // short steps a long one may not shed enough, so when the bound cannot be met the command brakes
-  // as hard as the acceleration limit allows (the position limit itself is constraint 1, never given up).
+  // as hard as the acceleration limit allows (the position limit itself is constraint 1, never
+  // given up).
   if (!override_) {
-    const double b_lo = -braking_speed(s.q - lim.lower, a, dt), b_hi = braking_speed(lim.upper - s.q, a, dt);
-    if (b_hi < v.lo) v.hi = v.lo;
-    else if (b_lo > v.hi) v.lo = v.hi;
-    else narrow(v, b_lo, b_hi);
+    const double b_lo = -braking_speed(s.q - lim.lower, a, dt),
+                 b_hi = braking_speed(lim.upper - s.q, a, dt);
+    if (b_hi < v.lo)
+      v.hi = v.lo;
+    else if (b_lo > v.hi)
+      v.lo = v.hi;
+    else
+      narrow(v, b_lo, b_hi);
   }
-  // 5. the measured window, soft: relative to the robot (moving at v_m), approach the window's edges
-  // no faster than the command can stop at them, and come back at most that fast from beyond them.
-  // When that conflicts with the hard constraints (the robot stopped short, or lags more than the
-  // window allows), the command brakes at a_max toward the window: it never snaps.
+  // 5. the measured window, soft: relative to the robot (moving at v_m), approach the window's
+  // edges no faster than the command can stop at them, and come back at most that fast from beyond
+  // them. When that conflicts with the hard constraints (the robot stopped short, or lags more than
+  // the window allows), the command brakes at a_max toward the window: it never snaps.
   const double vm = std::isfinite(in.v_meas) ? std::clamp(in.v_meas, -vmax, vmax) : 0.0;
   const double w = window(lim, in);
-  const auto toward = [&](double d) { return d >= 0 ? braking_speed(d, a, dt) : -braking_speed(-d, a, dt); };
+  const auto toward = [&](double d) {
+    return d >= 0 ? braking_speed(d, a, dt) : -braking_speed(-d, a, dt);
+  };
   const double w_hi = vm + toward(in.q_meas + w - s.q);
   const double w_lo = vm - toward(s.q - (in.q_meas - w));
   bool windowed = false;
@@ -96,7 +104,8 @@ uint8_t limit_step(const JointLimits& lim, const LimiterInput& in, LimiterState&
       v.hi = hi;
     }
   }
-  // 6. the goal range, soft, below 5: brake in time to stop within goal_tol of the recent targets' range
+  // 6. the goal range, soft, below 5: brake in time to stop within goal_tol of the recent targets'
+  // range
   if (!override_ && in.goal_hi >= in.goal_lo && in.goal_hi < 1e299) {
     const double g_hi = toward(in.goal_hi + in.goal_tol - s.q);
     const double g_lo = -toward(s.q - (in.goal_lo - in.goal_tol));

@@ -9,7 +9,7 @@
 namespace mimic::safety_filter {
 namespace {
 
-constexpr int64_t kMaxWaitNs = 50'000'000;      // step() returns at least this often
+constexpr int64_t kMaxWaitNs = 50'000'000;        // step() returns at least this often
 constexpr int64_t kReportPeriodNs = 100'000'000;  // counters to the health message
 constexpr size_t kMaxSamplesPerStep = 512;
 
@@ -27,7 +27,8 @@ uint8_t health_status(uint8_t code) {
 
 void SafetyFilterNode::configure(const Config& cfg, Context& ctx) {
   cfg_ = cfg;
-  start_wall_ns_ = wall_now_ns();  // before the e-stop reader exists: what it receives is newer or history
+  start_wall_ns_ =
+      wall_now_ns();  // before the e-stop reader exists: what it receives is newer or history
   auto profile = robot_model::RobotProfile::load_by_id(cfg.robot);
   if (!profile) throw config::ConfigError("robot: " + profile.error().message);
   profile_ = std::make_unique<robot_model::RobotProfile>(std::move(*profile));
@@ -35,19 +36,22 @@ void SafetyFilterNode::configure(const Config& cfg, Context& ctx) {
   if (!filter) throw config::ConfigError(filter.error().message);
   filter_ = std::move(*filter);
   for (const auto& c : filter_->missing_chains()) {
-    log().info("jump.chains: profile {} has no chain '{}': its tip is not checked", profile_->id(), c);
+    log().info("jump.chains: profile {} has no chain '{}': its tip is not checked", profile_->id(),
+               c);
   }
   // The e-stop latch survives restarts: a latched state file means we start latched; a file we
   // cannot read means we start latched too (fail safe); either way we start disabled.
-  auto store = EStopStore::open(cfg.state_dir, ctx.participant().config().topic_namespace + ctx.instance());
+  auto store =
+      EStopStore::open(cfg.state_dir, ctx.participant().config().topic_namespace + ctx.instance());
   if (!store) throw config::ConfigError(store.error().message);
   store_ = std::move(*store);
   std::string err;
   const auto st = store_->load_fail_safe(&err);
   if (!err.empty()) log().error("e-stop state unreadable ({}): starting LATCHED", err);
   if (st.latched) {
-    log().warn("E-STOP latched before this start (by '{}'{}; {}): holding until a reset and an enable", st.source,
-               st.reason.empty() ? "" : ": " + st.reason, store_->path());
+    log().warn(
+        "E-STOP latched before this start (by '{}'{}; {}): holding until a reset and an enable",
+        st.source, st.reason.empty() ? "" : ": " + st.reason, store_->path());
     filter_->restore_estop(true, st.source, st.reason);
   }
   period_ns_ = static_cast<int64_t>(1e9 / cfg.command_rate_hz);
@@ -59,8 +63,8 @@ void SafetyFilterNode::configure(const Config& cfg, Context& ctx) {
   state_in_ = p.reader<msg::JointState>("robot/joint_state", dds::Qos::sensor_stream());
   estop_in_ = p.reader<msg::EStop>("safety/estop", dds::Qos::event_latched());
   gamepad_in_ = p.reader<msg::GamepadState>("operator/gamepad", dds::Qos::sensor_stream());
-  command_out_ = p.writer<msg::JointCommand>("robot/joint_command",
-                                             dds::Qos::sensor_stream().with_lifespan(cfg.command_lifespan_s));
+  command_out_ = p.writer<msg::JointCommand>(
+      "robot/joint_command", dds::Qos::sensor_stream().with_lifespan(cfg.command_lifespan_s));
   walk_out_ = p.writer<msg::WalkCommand>("robot/walk_command", dds::Qos::sensor_stream());
   status_out_ = p.writer<msg::SafetyStatus>("safety/status", dds::Qos::state_latched());
   // Targets, e-stops, gamepads and walk targets wake the loop at once (the command latency path).
@@ -77,11 +81,14 @@ void SafetyFilterNode::configure(const Config& cfg, Context& ctx) {
   command_msg_.velocities().assign(filter_->joint_names().size(), 0.0);
   walk_msg_.robot(profile_->id());
   status_msg_.robot(profile_->id());
-  log().info("safety filter for {} ({} joints): moving average N={}, Kalman {}{}, command period {:.1f} ms, "
-             "deadman '{}'",
-             profile_->id(), filter_->joint_names().size(), filter_->moving_average_window(),
-             cfg.kalman.enabled ? "on" : "off", cfg.kalman.enabled && cfg.kalman.constrained ? " (constrained)" : "",
-             1e3 / cfg.command_rate_hz, cfg.deadman.button);
+  log().info(
+      "safety filter for {} ({} joints): moving average N={}, Kalman {}{}, command period {:.1f} "
+      "ms, "
+      "deadman '{}'",
+      profile_->id(), filter_->joint_names().size(), filter_->moving_average_window(),
+      cfg.kalman.enabled ? "on" : "off",
+      cfg.kalman.enabled && cfg.kalman.constrained ? " (constrained)" : "",
+      1e3 / cfg.command_rate_hz, cfg.deadman.button);
   report(ctx, mono_now_ns(), true);
 }
 
@@ -91,24 +98,26 @@ void SafetyFilterNode::activate(Context& ctx) {
   const bool latched = filter_->estop_latched();
   filter_->start(now, start_wall_ns_);
   ctx.set_status(msg::STATUS_STALE, "waiting for robot/joint_state");
-  log().info("e-stop state {} ({}); motion needs an operator's enable", latched ? "LATCHED" : "clear",
-             store_->path());
+  log().info("e-stop state {} ({}); motion needs an operator's enable",
+             latched ? "LATCHED" : "clear", store_->path());
 }
 
 void SafetyFilterNode::log_rejection(Verdict v) {
-  static std::array<RateLimit, 8> limits{RateLimit(2.0), RateLimit(2.0), RateLimit(2.0), RateLimit(2.0),
-                                         RateLimit(2.0), RateLimit(2.0), RateLimit(2.0), RateLimit(2.0)};
+  static std::array<RateLimit, 8> limits{RateLimit(2.0), RateLimit(2.0), RateLimit(2.0),
+                                         RateLimit(2.0), RateLimit(2.0), RateLimit(2.0),
+                                         RateLimit(2.0), RateLimit(2.0)};
   const size_t k = static_cast<size_t>(v);
   if (k < limits.size() && limits[k].ready()) {
-    log().warn("joint_target rejected ({}): {} [{} rejected so far]", verdict_name(v), filter_->last_rejection(),
-               targets_received_ - targets_accepted_);
+    log().warn("joint_target rejected ({}): {} [{} rejected so far]", verdict_name(v),
+               filter_->last_rejection(), targets_received_ - targets_accepted_);
   }
 }
 
-void SafetyFilterNode::on_estop_message(Context& ctx, int64_t now, bool& command_now, bool& walk_now) {
+void SafetyFilterNode::on_estop_message(Context& ctx, int64_t now, bool& command_now,
+                                        bool& walk_now) {
   ++estops_received_;
-  const EStopEvent e{estop_.engage(), estop_.reset(), estop_.enable(), estop_.source(), estop_.reason(),
-                     estop_.header().publish_stamp_ns()};
+  const EStopEvent e{estop_.engage(), estop_.reset(),  estop_.enable(),
+                     estop_.source(), estop_.reason(), estop_.header().publish_stamp_ns()};
   using C = EStopLatch::Change;
   const C c = filter_->on_estop(e, now);
   if (e.engage) log().warn("E-STOP engage from '{}': {}", estop_.source(), estop_.reason());
@@ -116,16 +125,19 @@ void SafetyFilterNode::on_estop_message(Context& ctx, int64_t now, bool& command
     case C::engaged:
     case C::reset:
       persist(ctx);
-      if (c == C::reset) log().warn("e-stop reset by '{}': holding until an operator's enable", estop_.source());
+      if (c == C::reset)
+        log().warn("e-stop reset by '{}': holding until an operator's enable", estop_.source());
       break;
-    case C::enabled: log().warn("enabled by '{}': following targets (activation ramp)", estop_.source()); break;
+    case C::enabled:
+      log().warn("enabled by '{}': following targets (activation ramp)", estop_.source());
+      break;
     case C::enable_refused:
-      log().warn("enable from '{}' refused: the e-stop is latched (by '{}'); reset it first", estop_.source(),
-                 filter_->estop().source());
+      log().warn("enable from '{}' refused: the e-stop is latched (by '{}'); reset it first",
+                 estop_.source(), filter_->estop().source());
       break;
     case C::history_ignored:
-      log().info("{} from '{}' ignored: published before this process started", e.reset ? "reset" : "enable",
-                 estop_.source());
+      log().info("{} from '{}' ignored: published before this process started",
+                 e.reset ? "reset" : "enable", estop_.source());
       break;
     case C::none: break;
   }
@@ -137,7 +149,8 @@ void SafetyFilterNode::on_estop_message(Context& ctx, int64_t now, bool& command
 
 void SafetyFilterNode::persist(Context& ctx) {
   persist_failed_ = !store_->persist(filter_->estop());
-  if (persist_failed_) ctx.set_status(msg::STATUS_ERROR, "e-stop state not persisted to " + store_->path());
+  if (persist_failed_)
+    ctx.set_status(msg::STATUS_ERROR, "e-stop state not persisted to " + store_->path());
 }
 
 void SafetyFilterNode::drain(Context& ctx, int64_t now, bool& command_now, bool& walk_now) {
@@ -151,7 +164,8 @@ void SafetyFilterNode::drain(Context& ctx, int64_t now, bool& command_now, bool&
   for (size_t i = 0; i < kMaxSamplesPerStep && state_in_->take_next(state_); ++i) {
     ++states_received_;
     const bool first = !filter_->has_robot_state();
-    if (!filter_->on_joint_state({state_.robot(), state_.names(), state_.positions(), state_.velocities()}, now)) {
+    if (!filter_->on_joint_state(
+            {state_.robot(), state_.names(), state_.positions(), state_.velocities()}, now)) {
       static RateLimit rl(2.0);
       if (rl.ready()) log().warn("joint_state rejected: {}", filter_->last_rejection());
     } else if (first) {
@@ -160,8 +174,9 @@ void SafetyFilterNode::drain(Context& ctx, int64_t now, bool& command_now, bool&
     }
   }
   for (size_t i = 0; i < kMaxSamplesPerStep && walk_in_->take_next(walk_target_); ++i) {
-    if (filter_->on_walk_target(walk_target_.robot(), walk_target_.forward_mps(), walk_target_.side_mps(),
-                                walk_target_.turn_radps(), walk_target_.header().source_stamp_ns(), now)) {
+    if (filter_->on_walk_target(walk_target_.robot(), walk_target_.forward_mps(),
+                                walk_target_.side_mps(), walk_target_.turn_radps(),
+                                walk_target_.header().source_stamp_ns(), now)) {
       walk_now = true;
     } else {
       static RateLimit rl(2.0);
@@ -170,10 +185,11 @@ void SafetyFilterNode::drain(Context& ctx, int64_t now, bool& command_now, bool&
   }
   for (size_t i = 0; i < kMaxSamplesPerStep && target_in_->take_next(target_); ++i) {
     ++targets_received_;
-    const Verdict v = filter_->on_target({target_.robot(), target_.names(), target_.positions(), target_.velocities(),
-                                          target_.tracking_confidence(), target_.persons_in_view(),
-                                          target_.header().source_stamp_ns(), target_.mode()},
-                                         now);
+    const Verdict v = filter_->on_target(
+        {target_.robot(), target_.names(), target_.positions(), target_.velocities(),
+         target_.tracking_confidence(), target_.persons_in_view(),
+         target_.header().source_stamp_ns(), target_.mode()},
+        now);
     if (v == Verdict::accepted) {
       ++targets_accepted_;
       command_now = true;
@@ -195,7 +211,8 @@ StepResult SafetyFilterNode::step(Context& ctx) {
     wake_->pending = false;
   }
   now = mono_now_ns();
-  const int64_t now_wall = wall_now_ns();  // the commands' publish stamp: the step they were computed in
+  const int64_t now_wall =
+      wall_now_ns();  // the commands' publish stamp: the step they were computed in
   bool command_now = false, walk_now = false;
   drain(ctx, now, command_now, walk_now);
 
@@ -211,7 +228,8 @@ StepResult SafetyFilterNode::step(Context& ctx) {
     }
   }
   if (filter_->mode() != last_mode_) {
-    log().info("mode {} -> {}: {}", mode_name(last_mode_), mode_name(filter_->mode()), filter_->reason(now));
+    log().info("mode {} -> {}: {}", mode_name(last_mode_), mode_name(filter_->mode()),
+               filter_->reason(now));
     last_mode_ = filter_->mode();
   }
   if (static_cast<int>(filter_->code()) != last_code_ || now >= next_status_ns_) {
@@ -219,7 +237,8 @@ StepResult SafetyFilterNode::step(Context& ctx) {
     if (static_cast<int>(filter_->code()) != last_code_) {
       last_code_ = filter_->code();
       if (!persist_failed_) {
-        ctx.set_status(health_status(filter_->code()), filter_->code() == kOk ? "" : filter_->reason(now));
+        ctx.set_status(health_status(filter_->code()),
+                       filter_->code() == kOk ? "" : filter_->reason(now));
       }
       report(ctx, now, true);
     }
@@ -268,7 +287,8 @@ void SafetyFilterNode::publish_status(int64_t now) {
 void SafetyFilterNode::report(Context& ctx, int64_t now, bool force) {
   if (!force && now < next_report_ns_) return;
   next_report_ns_ = now + kReportPeriodNs;
-  for (size_t k = 0; k < kKindCount; ++k) ctx.set_counter(kind_name(static_cast<Kind>(k)), filter_->counters()[k]);
+  for (size_t k = 0; k < kKindCount; ++k)
+    ctx.set_counter(kind_name(static_cast<Kind>(k)), filter_->counters()[k]);
   ctx.set_counter("interventions", filter_->interventions());
   ctx.set_counter("targets_received", targets_received_);
   ctx.set_counter("targets_accepted", targets_accepted_);

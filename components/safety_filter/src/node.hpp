@@ -1,6 +1,7 @@
 #pragma once
 // safety_filter: between the retargeter's targets and the robot's commands (docs/safety.md).
-//   in:  robot/joint_target, robot/walk_target, robot/joint_state, operator/gamepad (sensor_stream),
+//   in:  robot/joint_target, robot/walk_target, robot/joint_state, operator/gamepad
+//   (sensor_stream),
 //        safety/estop (event_latched)
 //   out: robot/joint_command, robot/walk_command (sensor_stream), safety/status (state_latched)
 #include <condition_variable>
@@ -34,7 +35,8 @@ class SafetyFilterNode {
  public:
   static constexpr const char* kName = "safety_filter";
   static constexpr const char* kDescription =
-      "safety_filter: joint targets -> limited, filtered joint commands; walking limits; e-stop, deadman, "
+      "safety_filter: joint targets -> limited, filtered joint commands; walking limits; e-stop, "
+      "deadman, "
       "stale-input watchdog and safety status (docs/safety.md).";
   using Config = SafetyFilterConfig;
 
@@ -87,8 +89,9 @@ class SafetyFilterNode {
   int64_t next_report_ns_ = 0;
   int last_code_ = -1;
   Mode last_mode_ = Mode::waiting_robot;
-  uint64_t targets_received_ = 0, targets_accepted_ = 0, states_received_ = 0, commands_published_ = 0,
-           walks_published_ = 0, statuses_published_ = 0, estops_received_ = 0, gamepads_received_ = 0;
+  uint64_t targets_received_ = 0, targets_accepted_ = 0, states_received_ = 0,
+           commands_published_ = 0, walks_published_ = 0, statuses_published_ = 0,
+           estops_received_ = 0, gamepads_received_ = 0;
 };
 
 }  // namespace mimic::safety_filter

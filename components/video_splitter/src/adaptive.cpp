@@ -27,10 +27,12 @@ AdaptiveController::AdaptiveController(const AdaptiveOptions& o, int base_qualit
   }
 }
 
-void AdaptiveController::on_report(const std::string& viewer, uint64_t received, uint64_t lost, int64_t now_ns) {
+void AdaptiveController::on_report(const std::string& viewer, uint64_t received, uint64_t lost,
+                                   int64_t now_ns) {
   auto [it, fresh] = viewers_.try_emplace(viewer);
   Viewer& v = it->second;
-  if (fresh || received < v.received || lost < v.lost) {  // new viewer, or it restarted: new baseline
+  if (fresh || received < v.received ||
+      lost < v.lost) {  // new viewer, or it restarted: new baseline
     v.received = received;
     v.lost = lost;
     v.last_ns = now_ns;
@@ -39,7 +41,8 @@ void AdaptiveController::on_report(const std::string& viewer, uint64_t received,
   }
   const uint64_t dr = received - v.received, dl = lost - v.lost;
   v.last_ns = now_ns;
-  if (dr + dl < static_cast<uint64_t>(std::max(1, o_.min_frames))) return;  // wait for more evidence
+  if (dr + dl < static_cast<uint64_t>(std::max(1, o_.min_frames)))
+    return;  // wait for more evidence
   v.received = received;
   v.lost = lost;
   v.loss = static_cast<double>(dl) / static_cast<double>(dr + dl);
@@ -89,7 +92,8 @@ void AdaptiveController::decide(int64_t now_ns) {
     }
   } else if (worst < o_.loss_low) {
     if (good_since_ns_ < 0) good_since_ns_ = now_ns;
-    if (level_ > 0 && may_change && now_ns - good_since_ns_ >= static_cast<int64_t>(o_.recover_s * 1e9)) {
+    if (level_ > 0 && may_change &&
+        now_ns - good_since_ns_ >= static_cast<int64_t>(o_.recover_s * 1e9)) {
       evaluating_ = false;
       --level_;
       ++steps_up_;

@@ -2,8 +2,8 @@
 
 namespace mimic::video {
 
-ImageCheck check_raw_image(uint32_t width, uint32_t height, uint32_t step, const std::string& encoding,
-                           size_t data_size) {
+ImageCheck check_raw_image(uint32_t width, uint32_t height, uint32_t step,
+                           const std::string& encoding, size_t data_size) {
   ImageCheck c;
   if (encoding == "bgr8") {
     c.channels = 3;
@@ -26,15 +26,17 @@ ImageCheck check_raw_image(uint32_t width, uint32_t height, uint32_t step, const
   const uint64_t min_step = static_cast<uint64_t>(width) * static_cast<uint64_t>(c.channels);
   if (step < min_step) {
     c.fault = ImageFault::bad_size;
-    c.reason = "step " + std::to_string(step) + " < width * channels = " + std::to_string(min_step) + " (" + dims + " " +
-               encoding + ")";
+    c.reason = "step " + std::to_string(step) +
+               " < width * channels = " + std::to_string(min_step) + " (" + dims + " " + encoding +
+               ")";
     return c;
   }
   const uint64_t need = static_cast<uint64_t>(step) * height;
   if (data_size != need) {
     c.fault = ImageFault::bad_size;
-    c.reason = "data length " + std::to_string(data_size) + " != step * height = " + std::to_string(need) + " (" + dims +
-               ", step " + std::to_string(step) + ")";
+    c.reason = "data length " + std::to_string(data_size) +
+               " != step * height = " + std::to_string(need) + " (" + dims + ", step " +
+               std::to_string(step) + ")";
     return c;
   }
   return c;

@@ -1,8 +1,8 @@
 #include "node.hpp"
 
+#include <spdlog/fmt/fmt.h>
 #include <opencv2/core/utility.hpp>
 #include <opencv2/imgproc.hpp>
-#include <spdlog/fmt/fmt.h>
 
 #include <algorithm>
 #include <cmath>
@@ -40,7 +40,8 @@ uint64_t counter(const msg::Health& h, const std::string& name, bool& found) {
 
 void VideoSplitterNode::configure(const Config& cfg, Context& ctx) {
   cfg_ = cfg;
-  cv::setNumThreads(cfg.threads <= 1 ? 0 : cfg.threads);  // 0: OpenCV runs everything on this thread
+  cv::setNumThreads(cfg.threads <= 1 ? 0
+                                     : cfg.threads);  // 0: OpenCV runs everything on this thread
   video::StereoOptions so;
   so.eye_width = cfg.eye_width;
   so.eye_height = cfg.eye_height;
@@ -55,8 +56,8 @@ void VideoSplitterNode::configure(const Config& cfg, Context& ctx) {
     throw config::ConfigError("adaptive.loss_low: must not exceed adaptive.loss_high");
   }
   if (cfg.adaptive.min_quality > cfg.jpeg.quality && cfg.adaptive.enabled) {
-    log().warn("adaptive.min_quality {} > jpeg.quality {}: quality is not adapted", cfg.adaptive.min_quality,
-               cfg.jpeg.quality);
+    log().warn("adaptive.min_quality {} > jpeg.quality {}: quality is not adapted",
+               cfg.adaptive.min_quality, cfg.jpeg.quality);
   }
   composer_.emplace(so);
 
@@ -85,8 +86,10 @@ void VideoSplitterNode::configure(const Config& cfg, Context& ctx) {
     out_qos.name = "video_reliable";
     out_qos.reliability = dds::Qos::Reliability::reliable;
   }
-  if (cfg.output_max_message_bytes > 0 && cfg.output_max_message_bytes != ctx.participant().config().max_message_bytes) {
-    if (cfg.output_max_message_bytes < 1024) throw config::ConfigError("output_max_message_bytes: 0 or 1024..65500");
+  if (cfg.output_max_message_bytes > 0 &&
+      cfg.output_max_message_bytes != ctx.participant().config().max_message_bytes) {
+    if (cfg.output_max_message_bytes < 1024)
+      throw config::ConfigError("output_max_message_bytes: 0 or 1024..65500");
     // Fast DDS receives no datagram larger than its own max_message_bytes: the camera hop and the
     // operator link each get the size their peers use.
     dds::DdsConfig oc = ctx.participant().config();
@@ -95,19 +98,22 @@ void VideoSplitterNode::configure(const Config& cfg, Context& ctx) {
     if (!p) throw StartError("DDS (output participant): " + p.error().message);
     out_participant_ = *p;
     out_ = out_participant_->writer<msg::CompressedImage>(kOutTopic, out_qos);
-    log().info("publishing {} with DDS messages of at most {} bytes", out_->topic(), cfg.output_max_message_bytes);
+    log().info("publishing {} with DDS messages of at most {} bytes", out_->topic(),
+               cfg.output_max_message_bytes);
   } else {
     out_ = ctx.participant().writer<msg::CompressedImage>(kOutTopic, out_qos);
   }
   if (cfg.adaptive.enabled) {
     // Deep enough that the viewers' reports are not overwritten by other nodes' health.
-    dds::Qos hq{"health_monitor", dds::Qos::Reliability::reliable, dds::Qos::Durability::volatile_, 64};
+    dds::Qos hq{"health_monitor", dds::Qos::Reliability::reliable, dds::Qos::Durability::volatile_,
+                64};
     health_in_ = ctx.participant().reader<msg::Health>(kHealthTopic, hq);
   }
   const cv::Size o = composer_->output_size(1.0);
-  log().info("{} {}x{} (eyes {}x{}, {:.0f} % of the frame each), JPEG q{}{}{}", cfg.layout, o.width, o.height,
-             cfg.eye_width, cfg.eye_height, cfg.eye_fraction * 100, cfg.jpeg.quality,
-             cfg.predistortion.enabled ? ", barrel pre-distortion" : "", cfg.reliable ? ", reliable" : "");
+  log().info("{} {}x{} (eyes {}x{}, {:.0f} % of the frame each), JPEG q{}{}{}", cfg.layout, o.width,
+             o.height, cfg.eye_width, cfg.eye_height, cfg.eye_fraction * 100, cfg.jpeg.quality,
+             cfg.predistortion.enabled ? ", barrel pre-distortion" : "",
+             cfg.reliable ? ", reliable" : "");
   report(ctx, true);
 }
 
@@ -136,7 +142,8 @@ void VideoSplitterNode::process(const msg::ColorImage& in, Context& ctx) {
   (void)ctx;
   ++frames_in_;
   const int64_t t0 = mono_now_ns();
-  const auto check = video::check_raw_image(in.width(), in.height(), in.step(), in.encoding(), in.data().size());
+  const auto check =
+      video::check_raw_image(in.width(), in.height(), in.step(), in.encoding(), in.data().size());
   if (!check) {
     (check.fault == video::ImageFault::bad_size ? bad_size_ : bad_encoding_)++;
     last_fault_ = "rejected camera frame: " + check.reason;
@@ -156,7 +163,8 @@ void VideoSplitterNode::process(const msg::ColorImage& in, Context& ctx) {
     ++skipped_adaptive_;
     return;
   }
-  if (min_period_ns_ > 0 && last_publish_mono_ns_ != 0 && t0 - last_publish_mono_ns_ < min_period_ns_ * 9 / 10) {
+  if (min_period_ns_ > 0 && last_publish_mono_ns_ != 0 &&
+      t0 - last_publish_mono_ns_ < min_period_ns_ * 9 / 10) {
     ++skipped_rate_;
     return;
   }
@@ -166,9 +174,10 @@ void VideoSplitterNode::process(const msg::ColorImage& in, Context& ctx) {
                     const_cast<uint8_t*>(in.data().data()), in.step());
   composer_->compose(src, s.scale, stereo_);
   const video::PixelOrder order =
-      check.channels == 1 ? video::PixelOrder::gray : (check.rgb ? video::PixelOrder::rgb : video::PixelOrder::bgr);
-  auto size = encoder_.encode(stereo_.data, stereo_.cols, stereo_.rows, stereo_.step, order, s.quality,
-                              out_msg_.data(), cfg_.jpeg.fast_dct);
+      check.channels == 1 ? video::PixelOrder::gray
+                          : (check.rgb ? video::PixelOrder::rgb : video::PixelOrder::bgr);
+  auto size = encoder_.encode(stereo_.data, stereo_.cols, stereo_.rows, stereo_.step, order,
+                              s.quality, out_msg_.data(), cfg_.jpeg.fast_dct);
   if (!size) {
     ++encode_errors_;
     last_fault_ = size.error().message;
@@ -208,9 +217,11 @@ void VideoSplitterNode::read_viewer_health() {
     const cv::Size e = composer_->eye_size(s.scale);
     const bool down = adapt_->level() > last_level_;
     const bool undone = adapt_->steps_undone() != last_undone_;
-    log().warn("viewer loss {:.1f} %: {} to quality {}, eyes {}x{}, every {} frame(s)", adapt_->last_loss() * 100,
-               down ? "stepping down" : (undone ? "undoing a step that did not help" : "stepping up"), s.quality,
-               e.width, e.height, s.rate_divisor);
+    log().warn(
+        "viewer loss {:.1f} %: {} to quality {}, eyes {}x{}, every {} frame(s)",
+        adapt_->last_loss() * 100,
+        down ? "stepping down" : (undone ? "undoing a step that did not help" : "stepping up"),
+        s.quality, e.width, e.height, s.rate_divisor);
     last_undone_ = adapt_->steps_undone();
     last_level_ = adapt_->level();
   }
@@ -229,8 +240,10 @@ void VideoSplitterNode::update_status(Context& ctx) {
   if (stale_) {
     status = msg::STATUS_STALE;
     why = frames_in_ == 0 ? "no camera frame yet on " + in_->topic()
-                          : fmt::format("no valid camera frame for {:g} s on {}", cfg_.stale_timeout_s, in_->topic());
-    if (last_fault_mono_ns_ != 0 && now - last_fault_mono_ns_ < kFaultWindowNs) why += " (" + last_fault_ + ")";
+                          : fmt::format("no valid camera frame for {:g} s on {}",
+                                        cfg_.stale_timeout_s, in_->topic());
+    if (last_fault_mono_ns_ != 0 && now - last_fault_mono_ns_ < kFaultWindowNs)
+      why += " (" + last_fault_ + ")";
   } else if (last_fault_mono_ns_ != 0 && now - last_fault_mono_ns_ < kFaultWindowNs) {
     status = msg::STATUS_DEGRADED;
     why = last_fault_;
@@ -261,7 +274,9 @@ void VideoSplitterNode::report(Context& ctx, bool force) {
   ctx.set_counter("jpeg_bytes", last_jpeg_bytes_);
   ctx.set_counter("process_us", last_process_us_);
   ctx.set_counter("process_us_avg",
-                  frames_out_ > 0 ? static_cast<uint64_t>(process_us_sum_ / static_cast<double>(frames_out_)) : 0);
+                  frames_out_ > 0
+                      ? static_cast<uint64_t>(process_us_sum_ / static_cast<double>(frames_out_))
+                      : 0);
   if (adapt_ && composer_) {
     const auto& s = adapt_->current();
     const cv::Size e = composer_->eye_size(s.scale);
@@ -273,7 +288,8 @@ void VideoSplitterNode::report(Context& ctx, bool force) {
     ctx.set_counter("adapt_steps_down", adapt_->steps_down());
     ctx.set_counter("adapt_steps_up", adapt_->steps_up());
     ctx.set_counter("adapt_steps_undone", adapt_->steps_undone());
-    ctx.set_counter("viewer_loss_permille", static_cast<uint64_t>(std::lround(adapt_->last_loss() * 1000)));
+    ctx.set_counter("viewer_loss_permille",
+                    static_cast<uint64_t>(std::lround(adapt_->last_loss() * 1000)));
   }
 }
 

@@ -22,8 +22,10 @@ struct PredistortionConfig {
   double k2 = 0.24;
   template <class V>
   void visit(V& v) {
-    v("enabled", enabled, "barrel pre-distortion of each eye (cancels a headset lens's pincushion)");
-    v("k1", k1, "r_src = r (1 + k1 r^2 + k2 r^4), r = distance from the eye centre / half eye width",
+    v("enabled", enabled,
+      "barrel pre-distortion of each eye (cancels a headset lens's pincushion)");
+    v("k1", k1,
+      "r_src = r (1 + k1 r^2 + k2 r^4), r = distance from the eye centre / half eye width",
       config::Range{-1, 2});
     v("k2", k2, "see k1", config::Range{-1, 2});
   }
@@ -55,20 +57,30 @@ struct AdaptiveConfig {
   int min_frames = 90;
   template <class V>
   void visit(V& v) {
-    v("enabled", enabled, "adapt quality, size and rate to the loss the viewers report (mimic/health)");
-    v("viewer_node", viewer_node, "Health.node_name of the viewers whose counters frames_received/frames_lost count");
-    v("loss_high", loss_high, "a viewer's loss fraction above this steps one rung down", config::Range{0, 1});
-    v("loss_low", loss_low, "loss below this for recover_s steps one rung back up", config::Range{0, 1});
+    v("enabled", enabled,
+      "adapt quality, size and rate to the loss the viewers report (mimic/health)");
+    v("viewer_node", viewer_node,
+      "Health.node_name of the viewers whose counters frames_received/frames_lost count");
+    v("loss_high", loss_high, "a viewer's loss fraction above this steps one rung down",
+      config::Range{0, 1});
+    v("loss_low", loss_low, "loss below this for recover_s steps one rung back up",
+      config::Range{0, 1});
     v("recover_s", recover_s, "time of low loss before stepping up", config::Range{0.1, 3600});
-    v("hold_s", hold_s, "least time between two steps (lets the effect of a step show first)", config::Range{0, 600});
+    v("hold_s", hold_s, "least time between two steps (lets the effect of a step show first)",
+      config::Range{0, 600});
     v("min_quality", min_quality, "lowest JPEG quality", config::Range{1, 100});
     v("quality_step", quality_step, "quality decrement per rung", config::Range{1, 99});
-    v("min_scale", min_scale, "smallest eye size, as a fraction of eye_width x eye_height", config::Range{0.05, 1});
-    v("scale_step", scale_step, "each size rung multiplies the eye size by this", config::Range{0.1, 0.95});
-    v("max_rate_divisor", max_rate_divisor, "lowest rate: every n-th input frame", config::Range{1, 30});
-    v("min_frames", min_frames, "decide on the loss over at least this many frames (evidence against noise)",
+    v("min_scale", min_scale, "smallest eye size, as a fraction of eye_width x eye_height",
+      config::Range{0.05, 1});
+    v("scale_step", scale_step, "each size rung multiplies the eye size by this",
+      config::Range{0.1, 0.95});
+    v("max_rate_divisor", max_rate_divisor, "lowest rate: every n-th input frame",
+      config::Range{1, 30});
+    v("min_frames", min_frames,
+      "decide on the loss over at least this many frames (evidence against noise)",
       config::Range{1, 100000});
-    v("retry_s", retry_s, "a step down that did not lower the loss is undone and not retried for this long",
+    v("retry_s", retry_s,
+      "a step down that did not lower the loss is undone and not retried for this long",
       config::Range{0, 3600});
   }
 };
@@ -89,20 +101,27 @@ struct VideoSplitterConfig {
   AdaptiveConfig adaptive;
   template <class V>
   void visit(V& v) {
-    v("eye_width", eye_width, "pixels per eye (side_by_side output: 2 x eye_width)", config::Range{16, 4096});
+    v("eye_width", eye_width, "pixels per eye (side_by_side output: 2 x eye_width)",
+      config::Range{16, 4096});
     v("eye_height", eye_height, "pixels per eye", config::Range{16, 4096});
-    v("eye_fraction", eye_fraction, "part of the frame width each eye shows (seed 002: 0.8)", config::Range{0.5, 1});
+    v("eye_fraction", eye_fraction, "part of the frame width each eye shows (seed 002: 0.8)",
+      config::Range{0.5, 1});
     v("layout", layout, "side_by_side (two eyes) | mono (whole frame, one eye size)",
       config::OneOf{{"side_by_side", "mono"}});
-    v("interpolation", interpolation, "resize filter", config::OneOf{{"nearest", "linear", "area", "cubic"}});
-    v("max_rate_hz", max_rate_hz, "most frames published per second (0 = every input frame)", config::Range{0, 240});
-    v("stale_timeout_s", stale_timeout_s, "no camera frame for this long = status STALE", config::Range{0.05, 60});
-    v("threads", threads, "OpenCV worker threads for resize / remap (1 = this thread only)", config::Range{1, 16});
+    v("interpolation", interpolation, "resize filter",
+      config::OneOf{{"nearest", "linear", "area", "cubic"}});
+    v("max_rate_hz", max_rate_hz, "most frames published per second (0 = every input frame)",
+      config::Range{0, 240});
+    v("stale_timeout_s", stale_timeout_s, "no camera frame for this long = status STALE",
+      config::Range{0.05, 60});
+    v("threads", threads, "OpenCV worker threads for resize / remap (1 = this thread only)",
+      config::Range{1, 16});
     v("reliable", reliable,
       "publish reliable (keep last 1): lost fragments are repaired if the viewer is reliable too; "
       "default best effort (Qos video)");
     v("output_max_message_bytes", output_max_message_bytes,
-      "0: publish on the node's participant; else on a second participant whose dds.max_message_bytes is this "
+      "0: publish on the node's participant; else on a second participant whose "
+      "dds.max_message_bytes is this "
       "(e.g. 1472 towards a lossy link while the camera hop keeps large datagrams)",
       config::Range{0, 65500});
     v.section("predistortion", predistortion, "lens pre-distortion");
@@ -115,8 +134,10 @@ class VideoSplitterNode {
  public:
   static constexpr const char* kName = "video_splitter";
   static constexpr const char* kDescription =
-      "video_splitter: robot/camera -> operator/stereo_view, side-by-side JPEG stereo for a headset "
-      "(each eye shows 80 % of the frame), newest frame wins, adapted to viewer loss (docs/video.md).";
+      "video_splitter: robot/camera -> operator/stereo_view, side-by-side JPEG stereo for a "
+      "headset "
+      "(each eye shows 80 % of the frame), newest frame wins, adapted to viewer loss "
+      "(docs/video.md).";
   using Config = VideoSplitterConfig;
 
   void configure(const Config& cfg, Context& ctx);

@@ -13,10 +13,14 @@ int even_at_least_16(double v) { return std::max(16, 2 * static_cast<int>(std::l
 }  // namespace
 
 Expected<void> validate(const StereoOptions& o) {
-  if (o.eye_width < 16 || o.eye_width > 4096) return fail("eye_width: " + std::to_string(o.eye_width) + " is outside 16..4096");
-  if (o.eye_height < 16 || o.eye_height > 4096) return fail("eye_height: " + std::to_string(o.eye_height) + " is outside 16..4096");
-  if (!(o.eye_fraction >= 0.5 && o.eye_fraction <= 1.0)) return fail("eye_fraction: must be in 0.5..1");
-  if (!std::isfinite(o.k1) || !std::isfinite(o.k2)) return fail("predistortion.k1/k2: must be finite");
+  if (o.eye_width < 16 || o.eye_width > 4096)
+    return fail("eye_width: " + std::to_string(o.eye_width) + " is outside 16..4096");
+  if (o.eye_height < 16 || o.eye_height > 4096)
+    return fail("eye_height: " + std::to_string(o.eye_height) + " is outside 16..4096");
+  if (!(o.eye_fraction >= 0.5 && o.eye_fraction <= 1.0))
+    return fail("eye_fraction: must be in 0.5..1");
+  if (!std::isfinite(o.k1) || !std::isfinite(o.k2))
+    return fail("predistortion.k1/k2: must be finite");
   return {};
 }
 
@@ -31,7 +35,8 @@ cv::Size StereoComposer::output_size(double scale) const {
 
 cv::Rect StereoComposer::eye_source_rect(cv::Size frame, bool right_eye) const {
   if (!o_.side_by_side) return {0, 0, frame.width, frame.height};
-  const int w = std::clamp(static_cast<int>(std::lround(o_.eye_fraction * frame.width)), 1, frame.width);
+  const int w =
+      std::clamp(static_cast<int>(std::lround(o_.eye_fraction * frame.width)), 1, frame.width);
   return {right_eye ? frame.width - w : 0, 0, w, frame.height};
 }
 
@@ -45,7 +50,8 @@ void StereoComposer::eye(const cv::Mat& crop, cv::Mat dst) {
     // Output pixel -> source pixel, one table for both eyes (they have the same sizes).
     cv::Mat mx(es, CV_32FC1), my(es, CV_32FC1);
     const double hw = es.width / 2.0, hh = es.height / 2.0;
-    const double sx = static_cast<double>(cs.width) / es.width, sy = static_cast<double>(cs.height) / es.height;
+    const double sx = static_cast<double>(cs.width) / es.width,
+                 sy = static_cast<double>(cs.height) / es.height;
     for (int y = 0; y < es.height; ++y) {
       auto* px = mx.ptr<float>(y);
       auto* py = my.ptr<float>(y);
@@ -53,7 +59,8 @@ void StereoComposer::eye(const cv::Mat& crop, cv::Mat dst) {
         const double u = (x + 0.5 - hw) / hw, v = (y + 0.5 - hh) / hw;
         const double r2 = u * u + v * v;
         const double f = 1.0 + o_.k1 * r2 + o_.k2 * r2 * r2;
-        const double ex = hw + u * f * hw, ey = hh + v * f * hw;  // in eye pixels (edges, not centres)
+        const double ex = hw + u * f * hw,
+                     ey = hh + v * f * hw;  // in eye pixels (edges, not centres)
         px[x] = static_cast<float>(ex * sx - 0.5);
         py[x] = static_cast<float>(ey * sy - 0.5);
       }

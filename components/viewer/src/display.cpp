@@ -16,13 +16,16 @@ Expected<std::unique_ptr<Display>> Display::open(const DisplayOptions& o) {
   SDL_SetHint(SDL_HINT_VIDEO_ALLOW_SCREENSAVER, "0");
   if (o.renderer == "software") SDL_SetHint(SDL_HINT_RENDER_DRIVER, "software");
   if (SDL_InitSubSystem(SDL_INIT_VIDEO) != 0) {
-    return fail(std::string("cannot open a display (SDL video: ") + SDL_GetError() + "); is DISPLAY set? "
+    return fail(std::string("cannot open a display (SDL video: ") + SDL_GetError() +
+                "); is DISPLAY set? "
                 "display.mode=headless measures without a window");
   }
   // Without a display SDL falls back to drivers that show nothing: that is not a window.
-  const std::string driver = SDL_GetCurrentVideoDriver() != nullptr ? SDL_GetCurrentVideoDriver() : "";
+  const std::string driver =
+      SDL_GetCurrentVideoDriver() != nullptr ? SDL_GetCurrentVideoDriver() : "";
   const char* asked = std::getenv("SDL_VIDEODRIVER");
-  if ((driver == "offscreen" || driver == "dummy" || driver == "evdev") && (asked == nullptr || driver != asked)) {
+  if ((driver == "offscreen" || driver == "dummy" || driver == "evdev") &&
+      (asked == nullptr || driver != asked)) {
     SDL_QuitSubSystem(SDL_INIT_VIDEO);
     return fail("cannot open a display: SDL found none (only its '" + driver +
                 "' driver; is DISPLAY set?); display.mode=headless measures without a window");
@@ -32,8 +35,8 @@ Expected<std::unique_ptr<Display>> Display::open(const DisplayOptions& o) {
   const int n = SDL_GetNumVideoDisplays();
   if (o.display_index < 0 || o.display_index >= n) {
     SDL_QuitSubSystem(SDL_INIT_VIDEO);
-    return fail("display.index " + std::to_string(o.display_index) + " does not exist: " + std::to_string(n) +
-                " display(s) found");
+    return fail("display.index " + std::to_string(o.display_index) +
+                " does not exist: " + std::to_string(n) + " display(s) found");
   }
   SDL_Rect b{0, 0, 1280, 720};
   SDL_GetDisplayBounds(o.display_index, &b);
@@ -64,7 +67,8 @@ Expected<std::unique_ptr<Display>> Display::open(const DisplayOptions& o) {
   Uint32 rflags = o.vsync ? SDL_RENDERER_PRESENTVSYNC : 0;
   if (o.renderer == "software") rflags |= SDL_RENDERER_SOFTWARE;
   d->renderer_ = SDL_CreateRenderer(d->window_, -1, rflags);
-  if (d->renderer_ == nullptr) d->renderer_ = SDL_CreateRenderer(d->window_, -1, SDL_RENDERER_SOFTWARE);
+  if (d->renderer_ == nullptr)
+    d->renderer_ = SDL_CreateRenderer(d->window_, -1, SDL_RENDERER_SOFTWARE);
   if (d->renderer_ == nullptr) {
     const std::string e = SDL_GetError();
     SDL_DestroyWindow(d->window_);
@@ -94,9 +98,10 @@ std::string Display::describe() const {
   int w = 0, h = 0, x = 0, y = 0;
   SDL_GetWindowSize(window_, &w, &h);
   SDL_GetWindowPosition(window_, &x, &y);
-  return std::string(SDL_GetCurrentVideoDriver()) + " window " + std::to_string(w) + "x" + std::to_string(h) + " at " +
-         std::to_string(x) + "," + std::to_string(y) + " on display " + std::to_string(o_.display_index) + " of " +
-         std::to_string(num_displays()) + (fullscreen_ ? ", full screen" : "") + ", renderer " +
+  return std::string(SDL_GetCurrentVideoDriver()) + " window " + std::to_string(w) + "x" +
+         std::to_string(h) + " at " + std::to_string(x) + "," + std::to_string(y) + " on display " +
+         std::to_string(o_.display_index) + " of " + std::to_string(num_displays()) +
+         (fullscreen_ ? ", full screen" : "") + ", renderer " +
          (ri.name != nullptr ? ri.name : "?");
 }
 
@@ -110,19 +115,12 @@ UiEvent Display::poll() {
     } else if (e.type == SDL_KEYDOWN && e.key.repeat == 0) {
       switch (e.key.keysym.sym) {
         case SDLK_ESCAPE:
-        case SDLK_q:
-          out = UiEvent::quit;
-          break;
+        case SDLK_q: out = UiEvent::quit; break;
         case SDLK_o:
-        case SDLK_F1:
-          out = UiEvent::toggle_overlay;
-          break;
+        case SDLK_F1: out = UiEvent::toggle_overlay; break;
         case SDLK_f:
-        case SDLK_F11:
-          out = UiEvent::toggle_fullscreen;
-          break;
-        default:
-          break;
+        case SDLK_F11: out = UiEvent::toggle_fullscreen; break;
+        default: break;
       }
     }
   }
@@ -137,13 +135,15 @@ void Display::toggle_fullscreen() {
 void Display::set_frame(const uint8_t* rgb, int width, int height) {
   if (frame_ == nullptr || width != frame_w_ || height != frame_h_) {
     if (frame_ != nullptr) SDL_DestroyTexture(frame_);
-    frame_ = SDL_CreateTexture(renderer_, SDL_PIXELFORMAT_RGB24, SDL_TEXTUREACCESS_STREAMING, width, height);
+    frame_ = SDL_CreateTexture(renderer_, SDL_PIXELFORMAT_RGB24, SDL_TEXTUREACCESS_STREAMING, width,
+                               height);
     frame_w_ = width;
     frame_h_ = height;
     if (!sized_) {  // a window of the frame's own size: one image pixel per screen pixel
       SDL_SetWindowSize(window_, width, height);
       if (o_.x < 0 || o_.y < 0) {
-        SDL_SetWindowPosition(window_, static_cast<int>(SDL_WINDOWPOS_CENTERED_DISPLAY(o_.display_index)),
+        SDL_SetWindowPosition(window_,
+                              static_cast<int>(SDL_WINDOWPOS_CENTERED_DISPLAY(o_.display_index)),
                               static_cast<int>(SDL_WINDOWPOS_CENTERED_DISPLAY(o_.display_index)));
       }
       sized_ = true;
@@ -170,8 +170,8 @@ void Display::set_overlay(const std::vector<std::string>& lines, bool alert) {
   cv::Mat m(h, w, CV_8UC4, cv::Scalar(0, 0, 0, 170));  // R, G, B, A
   const cv::Scalar color = alert ? cv::Scalar(255, 70, 70, 255) : cv::Scalar(255, 255, 255, 255);
   for (size_t i = 0; i < lines.size(); ++i) {
-    cv::putText(m, lines[i], cv::Point(8, 22 + static_cast<int>(i) * line_h), cv::FONT_HERSHEY_SIMPLEX, scale, color, thick,
-                cv::LINE_AA);
+    cv::putText(m, lines[i], cv::Point(8, 22 + static_cast<int>(i) * line_h),
+                cv::FONT_HERSHEY_SIMPLEX, scale, color, thick, cv::LINE_AA);
   }
   overlay_ = SDL_CreateTexture(renderer_, SDL_PIXELFORMAT_RGBA32, SDL_TEXTUREACCESS_STATIC, w, h);
   if (overlay_ == nullptr) return;

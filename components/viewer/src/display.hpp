@@ -18,8 +18,8 @@ namespace mimic::viewer {
 struct DisplayOptions {
   bool fullscreen = false;
   int display_index = 0;
-  int width = 0, height = 0;  // window size when not full screen (0 = the first frame's size)
-  int x = -1, y = -1;         // window position on the display (-1 = centred)
+  int width = 0, height = 0;      // window size when not full screen (0 = the first frame's size)
+  int x = -1, y = -1;             // window position on the display (-1 = centred)
   std::string renderer = "auto";  // auto | software
   bool vsync = false;
   std::string title = "mimic viewer";

@@ -1,7 +1,7 @@
 #include "node.hpp"
 
-#include <nlohmann/json.hpp>
 #include <spdlog/fmt/fmt.h>
+#include <nlohmann/json.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -14,12 +14,14 @@ namespace {
 constexpr const char* kTopic = "operator/stereo_view";
 constexpr int64_t kReportPeriodNs = 200'000'000;
 constexpr int64_t kFaultWindowNs = 1'000'000'000;
-constexpr int64_t kRepresentNs = 100'000'000;  // re-present (overlay, expose) at 10 Hz without frames
+constexpr int64_t kRepresentNs =
+    100'000'000;  // re-present (overlay, expose) at 10 Hz without frames
 constexpr int64_t kOverlayPeriodNs = 250'000'000;
 
 nlohmann::json to_json(const Summary& s, double scale) {
-  return {{"count", s.count}, {"min", s.min * scale}, {"p50", s.p50 * scale}, {"p90", s.p90 * scale},
-          {"p99", s.p99 * scale}, {"max", s.max * scale}, {"mean", s.mean * scale}};
+  return {{"count", s.count},      {"min", s.min * scale}, {"p50", s.p50 * scale},
+          {"p90", s.p90 * scale},  {"p99", s.p99 * scale}, {"max", s.max * scale},
+          {"mean", s.mean * scale}};
 }
 
 // The marker box of one eye in fractions of the whole side-by-side image.
@@ -61,7 +63,8 @@ void ViewerNode::configure(const Config& cfg, Context& ctx) {
   }
   in_ = ctx.participant().reader<msg::CompressedImage>(kTopic, q);
   if (!cfg.presented_topic.empty())
-    presented_out_ = ctx.participant().writer<msg::FramePresented>(cfg.presented_topic, dds::Qos::sensor_stream());
+    presented_out_ = ctx.participant().writer<msg::FramePresented>(cfg.presented_topic,
+                                                                   dds::Qos::sensor_stream());
   report(ctx, true);
 }
 
@@ -81,9 +84,7 @@ bool ViewerNode::measuring(int64_t source_stamp_ns) const {
 StepResult ViewerNode::step(Context& ctx) {
   if (display_) {
     switch (display_->poll()) {
-      case UiEvent::quit:
-        log().info("window closed");
-        return StepResult::kDone;
+      case UiEvent::quit: log().info("window closed"); return StepResult::kDone;
       case UiEvent::toggle_overlay:
         overlay_on_ = !overlay_on_;
         update_overlay(true);
@@ -93,8 +94,7 @@ StepResult ViewerNode::step(Context& ctx) {
         display_->toggle_fullscreen();
         dirty_ = true;
         break;
-      case UiEvent::none:
-        break;
+      case UiEvent::none: break;
     }
   }
   if (in_->wait(std::chrono::milliseconds(display_ ? 10 : 100))) {
@@ -106,7 +106,8 @@ StepResult ViewerNode::step(Context& ctx) {
     measuring_ = true;
     base_received_ = in_->received();
     base_lost_ = in_->gaps();
-    log().info("measuring from now{}", cfg_.duration_s > 0 ? fmt::format(" for {:g} s", cfg_.duration_s) : "");
+    log().info("measuring from now{}",
+               cfg_.duration_s > 0 ? fmt::format(" for {:g} s", cfg_.duration_s) : "");
   }
   update_status(ctx);
   if (display_) {
@@ -124,10 +125,12 @@ StepResult ViewerNode::step(Context& ctx) {
   report(ctx, false);
   if (decoded_ == 0 && cfg_.first_frame_timeout_s > 0 &&
       now - start_mono_ns_ >= static_cast<int64_t>(cfg_.first_frame_timeout_s * 1e9)) {
-    log().error("no frame within {:g} s on {}: giving up", cfg_.first_frame_timeout_s, in_->topic());
+    log().error("no frame within {:g} s on {}: giving up", cfg_.first_frame_timeout_s,
+                in_->topic());
     return StepResult::kDone;
   }
-  if (measuring_ && cfg_.duration_s > 0 && now - measure_from_mono_ns_ >= static_cast<int64_t>(cfg_.duration_s * 1e9)) {
+  if (measuring_ && cfg_.duration_s > 0 &&
+      now - measure_from_mono_ns_ >= static_cast<int64_t>(cfg_.duration_s * 1e9)) {
     log().info("measured {:g} s: done", cfg_.duration_s);
     return StepResult::kDone;
   }
@@ -136,21 +139,17 @@ StepResult ViewerNode::step(Context& ctx) {
 
 void ViewerNode::on_frame(const msg::CompressedImage& m, int64_t received_wall_ns) {
   const int64_t t0 = mono_now_ns();
-  const auto r = decode_frame(m.format(), m.width(), m.height(), std::span<const uint8_t>(m.data().data(), m.data().size()),
-                              decoder_, scratch_, limits_);
+  const auto r = decode_frame(m.format(), m.width(), m.height(),
+                              std::span<const uint8_t>(m.data().data(), m.data().size()), decoder_,
+                              scratch_, limits_);
   if (!r) {
     switch (r.fault) {
-      case FrameFault::corrupt:
-        ++corrupt_;
-        break;
-      case FrameFault::bad_size:
-        ++bad_size_;
-        break;
-      default:
-        ++bad_format_;
-        break;
+      case FrameFault::corrupt: ++corrupt_; break;
+      case FrameFault::bad_size: ++bad_size_; break;
+      default: ++bad_format_; break;
     }
-    last_fault_ = std::string("rejected frame seq ") + std::to_string(m.header().seq()) + ": " + r.reason;
+    last_fault_ =
+        std::string("rejected frame seq ") + std::to_string(m.header().seq()) + ": " + r.reason;
     last_fault_mono_ns_ = t0;
     static RateLimit rl(2.0);
     if (rl.ready()) log().warn("{} (keeping the last good frame)", last_fault_);
@@ -171,7 +170,8 @@ void ViewerNode::on_frame(const msg::CompressedImage& m, int64_t received_wall_n
     first_frame_wall_ns_ = decoded_wall;
     measure_from_wall_ns_ = decoded_wall + static_cast<int64_t>(cfg_.stats_skip_s * 1e9);
     measure_from_mono_ns_ = decoded_mono + static_cast<int64_t>(cfg_.stats_skip_s * 1e9);
-    log().info("first frame {}x{} {} ({} bytes, quality {})", r.width, r.height, m.layout(), m.data().size(), m.quality());
+    log().info("first frame {}x{} {} ({} bytes, quality {})", r.width, r.height, m.layout(),
+               m.data().size(), m.quality());
   }
   const int64_t src = m.header().source_stamp_ns();
   const bool measure = measuring(src);
@@ -209,7 +209,11 @@ void ViewerNode::on_frame(const msg::CompressedImage& m, int64_t received_wall_n
 }
 
 int64_t ViewerNode::decode_marker(const msg::CompressedImage& m, int64_t decoded_wall_ns) {
-  camera_gateway::ImageRef img{frame_.data(), frame_w_, frame_h_, static_cast<size_t>(frame_w_) * 3, 3,
+  camera_gateway::ImageRef img{frame_.data(),
+                               frame_w_,
+                               frame_h_,
+                               static_cast<size_t>(frame_w_) * 3,
+                               3,
                                camera_gateway::ChannelOrder::rgb};
   std::optional<camera_gateway::MarkerPayload> p;
   if (m.layout() == "side_by_side") {
@@ -225,7 +229,8 @@ int64_t ViewerNode::decode_marker(const msg::CompressedImage& m, int64_t decoded
     return 0;
   }
   ++marker_ok_;
-  if (p->stamp_ns != m.header().source_stamp_ns()) ++marker_mismatch_;  // e.g. not the pattern's own stamp
+  if (p->stamp_ns != m.header().source_stamp_ns())
+    ++marker_mismatch_;  // e.g. not the pattern's own stamp
   const double lat_us = static_cast<double>(decoded_wall_ns - p->stamp_ns) / 1e3;
   recent_marker_us_.add(lat_us);
   if (!measuring(p->stamp_ns)) return p->stamp_ns;
@@ -246,8 +251,8 @@ void ViewerNode::update_status(Context& ctx) {
   stale_ = stale || decoded_ == 0;
   if (stale && !was_stale) {
     ++stale_events_;
-    log().warn("stream stale: no good frame for {:g} s on {} (showing the last good frame)", cfg_.stale_timeout_s,
-               in_->topic());
+    log().warn("stream stale: no good frame for {:g} s on {} (showing the last good frame)",
+               cfg_.stale_timeout_s, in_->topic());
     update_overlay(true);
     dirty_ = true;
   } else if (!stale && was_stale && decoded_ > 0) {
@@ -260,16 +265,19 @@ void ViewerNode::update_status(Context& ctx) {
   const bool recent_fault = last_fault_mono_ns_ != 0 && now - last_fault_mono_ns_ < kFaultWindowNs;
   if (stale_) {
     status = msg::STATUS_STALE;
-    why = decoded_ == 0 ? "stream stale: no frame yet on " + in_->topic()
-                        : fmt::format("stream stale: no good frame for {:.1f} s on {} (showing the last good frame)",
-                                      static_cast<double>(silent) / 1e9, in_->topic());
+    why = decoded_ == 0
+              ? "stream stale: no frame yet on " + in_->topic()
+              : fmt::format(
+                    "stream stale: no good frame for {:.1f} s on {} (showing the last good frame)",
+                    static_cast<double>(silent) / 1e9, in_->topic());
     if (recent_fault) why += "; " + last_fault_;
   } else if (recent_fault) {
     status = msg::STATUS_DEGRADED;
     why = last_fault_ + " (showing the last good frame)";
   }
   if (status != ctx.status()) report(ctx, true);
-  if (status != ctx.status() || (status != msg::STATUS_OK && now >= next_report_ns_)) ctx.set_status(status, why);
+  if (status != ctx.status() || (status != msg::STATUS_OK && now >= next_report_ns_))
+    ctx.set_status(status, why);
 }
 
 void ViewerNode::update_overlay(bool force) {
@@ -279,9 +287,10 @@ void ViewerNode::update_overlay(bool force) {
   next_overlay_ns_ = now + kOverlayPeriodNs;
   std::vector<std::string> lines;
   if (stale_) {
-    lines.push_back(decoded_ == 0 ? "STREAM STALE: waiting for the first frame"
-                                  : fmt::format("STREAM STALE: no frame for {:.1f} s",
-                                                static_cast<double>(now - last_good_mono_ns_) / 1e9));
+    lines.push_back(decoded_ == 0
+                        ? "STREAM STALE: waiting for the first frame"
+                        : fmt::format("STREAM STALE: no frame for {:.1f} s",
+                                      static_cast<double>(now - last_good_mono_ns_) / 1e9));
   }
   if (overlay_on_) {
     const Summary l = recent_latency_us_.summary();
@@ -290,11 +299,14 @@ void ViewerNode::update_overlay(bool force) {
     if (mk.count > 0) lat += fmt::format("  pixels {:.1f} ms", mk.p50 / 1e3);
     lines.push_back(lat);
     const uint64_t rx = in_->received(), lost = in_->gaps();
-    const double loss = rx + lost > 0 ? 100.0 * static_cast<double>(lost) / static_cast<double>(rx + lost) : 0.0;
-    lines.push_back(fmt::format("{:.1f} fps  {}x{} q{} {:.0f} KB  lost {:.1f} %", fps_.rate(now), frame_w_, frame_h_,
-                                last_quality_, static_cast<double>(last_bytes_) / 1024.0, loss));
+    const double loss =
+        rx + lost > 0 ? 100.0 * static_cast<double>(lost) / static_cast<double>(rx + lost) : 0.0;
+    lines.push_back(fmt::format("{:.1f} fps  {}x{} q{} {:.0f} KB  lost {:.1f} %", fps_.rate(now),
+                                frame_w_, frame_h_, last_quality_,
+                                static_cast<double>(last_bytes_) / 1024.0, loss));
     if (corrupt_ + bad_size_ + bad_format_ > 0) {
-      lines.push_back(fmt::format("rejected: {} corrupt, {} bad size, {} bad format", corrupt_, bad_size_, bad_format_));
+      lines.push_back(fmt::format("rejected: {} corrupt, {} bad size, {} bad format", corrupt_,
+                                  bad_size_, bad_format_));
     }
   }
   display_->set_overlay(lines, stale_);
@@ -304,23 +316,27 @@ void ViewerNode::log_stats() {
   const int64_t now = mono_now_ns();
   const Summary l = recent_latency_us_.summary();
   const Summary mk = recent_marker_us_.summary();
-  log().info("{:.1f} fps, latency p50 {:.1f} p99 {:.1f} ms (marker p50 {:.1f} ms, {} ok / {} failed), received {} lost {} "
-             "corrupt {} bad_size {}{}",
-             fps_.rate(now), l.p50 / 1e3, l.p99 / 1e3, mk.p50 / 1e3, marker_ok_, marker_failed_, in_->received(),
-             in_->gaps(), corrupt_, bad_size_, stale_ ? ", STALE" : "");
+  log().info(
+      "{:.1f} fps, latency p50 {:.1f} p99 {:.1f} ms (marker p50 {:.1f} ms, {} ok / {} failed), "
+      "received {} lost {} "
+      "corrupt {} bad_size {}{}",
+      fps_.rate(now), l.p50 / 1e3, l.p99 / 1e3, mk.p50 / 1e3, marker_ok_, marker_failed_,
+      in_->received(), in_->gaps(), corrupt_, bad_size_, stale_ ? ", STALE" : "");
 }
 
 std::string ViewerNode::stats_json() const {
   nlohmann::json j;
   const uint64_t rx = in_->received() - base_received_, lost = in_->gaps() - base_lost_;
-  const double dur = measuring_ ? static_cast<double>(last_frame_mono_ns_ - measure_from_mono_ns_) / 1e9 : 0.0;
+  const double dur =
+      measuring_ ? static_cast<double>(last_frame_mono_ns_ - measure_from_mono_ns_) / 1e9 : 0.0;
   j["node"] = "viewer";
   j["measured"] = measuring_;
   j["duration_s"] = std::max(0.0, dur);
   j["skip_s"] = cfg_.stats_skip_s;
   j["frames_received"] = rx;
   j["frames_lost"] = lost;
-  j["delivered_fraction"] = rx + lost > 0 ? static_cast<double>(rx) / static_cast<double>(rx + lost) : 0.0;
+  j["delivered_fraction"] =
+      rx + lost > 0 ? static_cast<double>(rx) / static_cast<double>(rx + lost) : 0.0;
   j["frames_decoded"] = measured_decoded_;
   j["fps"] = dur > 0 ? static_cast<double>(measured_decoded_) / dur : 0.0;
   j["latency_ms"] = to_json(latency_us_.summary(), 1e-3);
@@ -341,10 +357,14 @@ std::string ViewerNode::stats_json() const {
   }
   mk["latency_ms"] = to_json(marker_latency_us_.summary(), 1e-3);
   j["marker"] = mk;
-  j["totals"] = {{"received", in_->received()}, {"lost", in_->gaps()}, {"decoded", decoded_},
-                 {"corrupt", corrupt_},         {"bad_size", bad_size_}, {"bad_format", bad_format_},
+  j["totals"] = {{"received", in_->received()},   {"lost", in_->gaps()},
+                 {"decoded", decoded_},           {"corrupt", corrupt_},
+                 {"bad_size", bad_size_},         {"bad_format", bad_format_},
                  {"stale_events", stale_events_}, {"presented", presented_}};
-  j["last_frame"] = {{"width", frame_w_}, {"height", frame_h_}, {"quality", last_quality_}, {"jpeg_bytes", last_bytes_}};
+  j["last_frame"] = {{"width", frame_w_},
+                     {"height", frame_h_},
+                     {"quality", last_quality_},
+                     {"jpeg_bytes", last_bytes_}};
   j["stale_at_exit"] = stale_;
   return j.dump(2) + "\n";
 }

@@ -27,14 +27,19 @@ struct DisplayConfig {
   bool vsync = false;
   template <class V>
   void visit(V& v) {
-    v("mode", mode, "window (SDL2) | headless (decode and measure only)", config::OneOf{{"window", "headless"}});
-    v("fullscreen", fullscreen, "full screen on display `index` at its resolution (a headset's extended display)");
+    v("mode", mode, "window (SDL2) | headless (decode and measure only)",
+      config::OneOf{{"window", "headless"}});
+    v("fullscreen", fullscreen,
+      "full screen on display `index` at its resolution (a headset's extended display)");
     v("index", index, "display (monitor) index, 0 = primary", config::Range{0, 15});
-    v("width", width, "window width when not full screen (0 = the stream's frame width)", config::Range{0, 16384});
-    v("height", height, "window height when not full screen (0 = the stream's frame height)", config::Range{0, 16384});
+    v("width", width, "window width when not full screen (0 = the stream's frame width)",
+      config::Range{0, 16384});
+    v("height", height, "window height when not full screen (0 = the stream's frame height)",
+      config::Range{0, 16384});
     v("x", x, "window x on the display (-1 = centred)", config::Range{-1, 16384});
     v("y", y, "window y on the display (-1 = centred)", config::Range{-1, 16384});
-    v("renderer", renderer, "auto (SDL's best, GPU if any) | software", config::OneOf{{"auto", "software"}});
+    v("renderer", renderer, "auto (SDL's best, GPU if any) | software",
+      config::OneOf{{"auto", "software"}});
     v("vsync", vsync, "wait for vertical sync on present (adds up to one refresh of latency)");
   }
 };
@@ -57,24 +62,35 @@ struct ViewerConfig {
   template <class V>
   void visit(V& v) {
     v.section("display", display, "the window");
-    v("overlay", overlay, "show latency and frame rate over the picture (key O toggles; F full screen; Q/Esc quit)");
-    v("stale_timeout_s", stale_timeout_s, "no good frame for this long = stream stale (last frame stays, status STALE)",
+    v("overlay", overlay,
+      "show latency and frame rate over the picture (key O toggles; F full screen; Q/Esc quit)");
+    v("stale_timeout_s", stale_timeout_s,
+      "no good frame for this long = stream stale (last frame stays, status STALE)",
       config::Range{0.05, 600});
-    v("marker", marker, "decode the test pattern's time-stamp marker from the decoded pixels (glass-to-glass latency)");
-    v("eye_fraction", eye_fraction, "eye_fraction of the splitter (where the marker sits in each eye)",
-      config::Range{0.5, 1});
-    v("stats_file", stats_file, "write the statistics as JSON to this file on exit (\"\" = no file)");
-    v("stats_period_s", stats_period_s, "log a statistics line this often (0 = never)", config::Range{0, 3600});
-    v("stats_skip_s", stats_skip_s, "leave the first seconds after the first frame out of the statistics (warm-up)",
+    v("marker", marker,
+      "decode the test pattern's time-stamp marker from the decoded pixels (glass-to-glass "
+      "latency)");
+    v("eye_fraction", eye_fraction,
+      "eye_fraction of the splitter (where the marker sits in each eye)", config::Range{0.5, 1});
+    v("stats_file", stats_file,
+      "write the statistics as JSON to this file on exit (\"\" = no file)");
+    v("stats_period_s", stats_period_s, "log a statistics line this often (0 = never)",
       config::Range{0, 3600});
-    v("duration_s", duration_s, "exit after measuring this long (after the skip; 0 = run until stopped)",
+    v("stats_skip_s", stats_skip_s,
+      "leave the first seconds after the first frame out of the statistics (warm-up)",
+      config::Range{0, 3600});
+    v("duration_s", duration_s,
+      "exit after measuring this long (after the skip; 0 = run until stopped)",
       config::Range{0, 1e6});
     v("first_frame_timeout_s", first_frame_timeout_s,
-      "exit (writing the statistics) when no frame arrived this long after start (0 = wait forever)",
+      "exit (writing the statistics) when no frame arrived this long after start (0 = wait "
+      "forever)",
       config::Range{0, 1e6});
-    v("reliable", reliable, "subscribe reliable (only matches a splitter with reliable: true; repairs lost fragments)");
+    v("reliable", reliable,
+      "subscribe reliable (only matches a splitter with reliable: true; repairs lost fragments)");
     v("presented_topic", presented_topic,
-      "publish a FramePresented per shown frame here (stamps for per-hop latency, `mimic latency`; \"\" = off)");
+      "publish a FramePresented per shown frame here (stamps for per-hop latency, `mimic latency`; "
+      "\"\" = off)");
     v("max_width", max_width, "frames wider than this are rejected", config::Range{16, 16384});
     v("max_height", max_height, "frames higher than this are rejected", config::Range{16, 16384});
   }
@@ -132,7 +148,8 @@ class ViewerNode {
   bool measuring_ = false;
   uint64_t base_received_ = 0, base_lost_ = 0;
   // counters (whole run)
-  uint64_t decoded_ = 0, corrupt_ = 0, bad_size_ = 0, bad_format_ = 0, stale_events_ = 0, presented_ = 0;
+  uint64_t decoded_ = 0, corrupt_ = 0, bad_size_ = 0, bad_format_ = 0, stale_events_ = 0,
+           presented_ = 0;
   uint64_t marker_ok_ = 0, marker_failed_ = 0, marker_mismatch_ = 0, marker_eye_mismatch_ = 0;
   uint64_t measured_decoded_ = 0;
   uint32_t last_quality_ = 0;

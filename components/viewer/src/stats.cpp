@@ -63,20 +63,17 @@ double RateMeter::rate(int64_t now_ns) {
 
 const char* to_string(FrameFault f) {
   switch (f) {
-    case FrameFault::none:
-      return "ok";
-    case FrameFault::bad_format:
-      return "bad_format";
-    case FrameFault::bad_size:
-      return "bad_size";
-    case FrameFault::corrupt:
-      return "corrupt";
+    case FrameFault::none: return "ok";
+    case FrameFault::bad_format: return "bad_format";
+    case FrameFault::bad_size: return "bad_size";
+    case FrameFault::corrupt: return "corrupt";
   }
   return "?";
 }
 
-DecodeResult decode_frame(const std::string& format, uint32_t width, uint32_t height, std::span<const uint8_t> data,
-                          video::JpegDecoder& dec, std::vector<uint8_t>& scratch, const FrameCheckLimits& lim) {
+DecodeResult decode_frame(const std::string& format, uint32_t width, uint32_t height,
+                          std::span<const uint8_t> data, video::JpegDecoder& dec,
+                          std::vector<uint8_t>& scratch, const FrameCheckLimits& lim) {
   DecodeResult r;
   const std::string dims = std::to_string(width) + "x" + std::to_string(height);
   if (format != "jpeg") {
@@ -86,7 +83,8 @@ DecodeResult decode_frame(const std::string& format, uint32_t width, uint32_t he
   }
   if (width == 0 || height == 0 || width > lim.max_width || height > lim.max_height) {
     r.fault = FrameFault::bad_size;
-    r.reason = "frame size " + dims + " outside 1.." + std::to_string(lim.max_width) + "x" + std::to_string(lim.max_height);
+    r.reason = "frame size " + dims + " outside 1.." + std::to_string(lim.max_width) + "x" +
+               std::to_string(lim.max_height);
     return r;
   }
   if (data.empty() || data.size() > lim.max_bytes) {
@@ -100,7 +98,8 @@ DecodeResult decode_frame(const std::string& format, uint32_t width, uint32_t he
     r.reason = "corrupt JPEG: " + info.error().message;
     return r;
   }
-  if (static_cast<uint32_t>(info->width) != width || static_cast<uint32_t>(info->height) != height) {
+  if (static_cast<uint32_t>(info->width) != width ||
+      static_cast<uint32_t>(info->height) != height) {
     r.fault = FrameFault::bad_size;
     r.reason = "message says " + dims + " but the JPEG is " + std::to_string(info->width) + "x" +
                std::to_string(info->height);
@@ -108,7 +107,8 @@ DecodeResult decode_frame(const std::string& format, uint32_t width, uint32_t he
   }
   const size_t pitch = static_cast<size_t>(width) * 3;
   scratch.resize(pitch * height);
-  auto ok = dec.decode(data, scratch.data(), info->width, info->height, pitch, video::PixelOrder::rgb);
+  auto ok =
+      dec.decode(data, scratch.data(), info->width, info->height, pitch, video::PixelOrder::rgb);
   if (!ok) {
     r.fault = FrameFault::corrupt;
     r.reason = ok.error().message;

@@ -3,8 +3,9 @@
 // Cyclone's C API has no notion of fastddsgen's C++ classes, so mimic registers its own
 // ddsi_sertype whose serdata is just the CDR bytes (encapsulation header included) produced and
 // consumed by Fast CDR through TypeSupport. Writing hands Cyclone a RawSample (pointer + size of
-// already serialised bytes); reading uses dds_takecdr and deserialises the serdata's bytes. The wire
-// format is plain XCDR1, identical to what Fast DDS and Cyclone's own idlc-generated code send.
+// already serialised bytes); reading uses dds_takecdr and deserialises the serdata's bytes. The
+// wire format is plain XCDR1, identical to what Fast DDS and Cyclone's own idlc-generated code
+// send.
 #include <dds/dds.h>
 #include <dds/ddsi/ddsi_serdata.h>
 #include <dds/ddsi/ddsi_sertype.h>
@@ -35,14 +36,18 @@ struct MimicSertype {
 };
 
 struct MimicSerdata {
-  ddsi_serdata base;  // must be first
+  ddsi_serdata base;           // must be first
   std::vector<uint8_t> bytes;  // padded with zeros to a multiple of 4
   uint32_t size = 0;           // serialised size, encapsulation header included
 };
 
-const MimicSertype* as_type(const ddsi_sertype* t) { return reinterpret_cast<const MimicSertype*>(t); }
+const MimicSertype* as_type(const ddsi_sertype* t) {
+  return reinterpret_cast<const MimicSertype*>(t);
+}
 MimicSerdata* as_data(ddsi_serdata* d) { return reinterpret_cast<MimicSerdata*>(d); }
-const MimicSerdata* as_data(const ddsi_serdata* d) { return reinterpret_cast<const MimicSerdata*>(d); }
+const MimicSerdata* as_data(const ddsi_serdata* d) {
+  return reinterpret_cast<const MimicSerdata*>(d);
+}
 
 extern const ddsi_serdata_ops kSerdataOps;
 
@@ -93,7 +98,9 @@ ddsi_serdata* key_only(const ddsi_sertype* type) {
   return &d->base;
 }
 
-ddsi_serdata* sd_from_keyhash(const ddsi_sertype* type, const ddsi_keyhash*) { return key_only(type); }
+ddsi_serdata* sd_from_keyhash(const ddsi_sertype* type, const ddsi_keyhash*) {
+  return key_only(type);
+}
 
 ddsi_serdata* sd_from_sample(const ddsi_sertype* type, ddsi_serdata_kind kind, const void* sample) {
   if (kind != SDK_DATA) return key_only(type);
@@ -123,23 +130,28 @@ ddsi_serdata* sd_to_untyped(const ddsi_serdata* d) {
   return u;
 }
 
-bool sd_untyped_to_sample(const ddsi_sertype*, const ddsi_serdata*, void*, void**, void*) { return true; }
+bool sd_untyped_to_sample(const ddsi_sertype*, const ddsi_serdata*, void*, void**, void*) {
+  return true;
+}
 
 void sd_free(ddsi_serdata* d) { delete as_data(d); }
 
 size_t sd_print(const ddsi_sertype* type, const ddsi_serdata* d, char* buf, size_t size) {
-  return static_cast<size_t>(
-      snprintf(buf, size, "%s: %u CDR bytes", type != nullptr ? type->type_name : "?", as_data(d)->size));
+  return static_cast<size_t>(snprintf(buf, size, "%s: %u CDR bytes",
+                                      type != nullptr ? type->type_name : "?", as_data(d)->size));
 }
 
-void sd_get_keyhash(const ddsi_serdata*, ddsi_keyhash* buf, bool) { std::memset(buf, 0, sizeof *buf); }
+void sd_get_keyhash(const ddsi_serdata*, ddsi_keyhash* buf, bool) {
+  std::memset(buf, 0, sizeof *buf);
+}
 
 const ddsi_serdata_ops kSerdataOps = {
-    sd_eqkey,     sd_get_size,        sd_from_ser,    sd_from_ser_iov,      sd_from_keyhash,
-    sd_from_sample, sd_to_ser,        sd_to_ser_ref,  sd_to_ser_unref,      sd_to_sample,
-    sd_to_untyped, sd_untyped_to_sample, sd_free,     sd_print,             sd_get_keyhash,
+    sd_eqkey,        sd_get_size,    sd_from_ser,    sd_from_ser_iov,
+    sd_from_keyhash, sd_from_sample, sd_to_ser,      sd_to_ser_ref,
+    sd_to_ser_unref, sd_to_sample,   sd_to_untyped,  sd_untyped_to_sample,
+    sd_free,         sd_print,       sd_get_keyhash,
 #ifdef DDS_HAS_SHM
-    nullptr,      nullptr,
+    nullptr,         nullptr,
 #endif
 };
 
@@ -158,16 +170,18 @@ void st_realloc_samples(void** ptrs, const ddsi_sertype*, void* old, size_t, siz
 void st_free_samples(const ddsi_sertype*, void** ptrs, size_t, dds_free_op_t op) {
   if ((op & DDS_FREE_ALL_BIT) != 0) std::free(ptrs[0]);
 }
-bool st_equal(const ddsi_sertype* a, const ddsi_sertype* b) { return as_type(a)->ts == as_type(b)->ts; }
+bool st_equal(const ddsi_sertype* a, const ddsi_sertype* b) {
+  return as_type(a)->ts == as_type(b)->ts;
+}
 uint32_t st_hash(const ddsi_sertype* t) {
-  return static_cast<uint32_t>(hash_bytes(reinterpret_cast<const uint8_t*>(t->type_name),
-                                          std::strlen(t->type_name)));
+  return static_cast<uint32_t>(
+      hash_bytes(reinterpret_cast<const uint8_t*>(t->type_name), std::strlen(t->type_name)));
 }
 
 const ddsi_sertype_ops kSertypeOps = {
-    ddsi_sertype_v0,   nullptr,         st_free,  st_zero_samples, st_realloc_samples,
-    st_free_samples,   st_equal,        st_hash,  nullptr,         nullptr,
-    nullptr,           nullptr,         nullptr,  nullptr,
+    ddsi_sertype_v0, nullptr,  st_free, st_zero_samples, st_realloc_samples,
+    st_free_samples, st_equal, st_hash, nullptr,         nullptr,
+    nullptr,         nullptr,  nullptr, nullptr,
 };
 
 // --- domain / config -------------------------------------------------------------------------
@@ -209,7 +223,8 @@ std::string cyclone_xml(const DdsConfig& cfg) {
     for (const auto& p : cfg.peers) x << "<Peer address=\"" << xml_escape(p) << "\"/>";
     x << "</Peers>";
   }
-  x << "<LeaseDuration>" << static_cast<int64_t>(cfg.lease_duration_s * 1000) << "ms</LeaseDuration>";
+  x << "<LeaseDuration>" << static_cast<int64_t>(cfg.lease_duration_s * 1000)
+    << "ms</LeaseDuration>";
   x << "</Discovery><Internal>";
   // "min": Cyclone refuses to start if it cannot get it, so never ask above the kernel's limit
   const int buffer = effective_socket_buffer(cfg.socket_buffer_bytes);
@@ -233,7 +248,9 @@ struct DomainRegistry {
     }
     const std::string xml = cyclone_xml(cfg);
     dds_entity_t d = dds_create_domain(static_cast<dds_domainid_t>(cfg.domain_id), xml.c_str());
-    if (d < 0) return fail(std::string("cannot create domain: ") + dds_strretcode(d) + " (config " + xml + ")");
+    if (d < 0)
+      return fail(std::string("cannot create domain: ") + dds_strretcode(d) + " (config " + xml +
+                  ")");
     domains[cfg.domain_id] = {d, 1};
     return {};
   }
@@ -280,7 +297,8 @@ class CycloneCore {
     st->ts = &ts;
     ddsi_sertype_init(&st->base, ts.name, &kSertypeOps, &kSerdataOps, true);
     ddsi_sertype* base = &st->base;
-    dds_entity_t t = dds_create_topic_sertype(participant_, name.c_str(), &base, nullptr, nullptr, nullptr);
+    dds_entity_t t =
+        dds_create_topic_sertype(participant_, name.c_str(), &base, nullptr, nullptr, nullptr);
     if (t < 0) {
       // on failure the sertype was not consumed
       ddsi_sertype_fini(&st->base);
@@ -313,7 +331,8 @@ class CycloneCore {
 
   std::vector<DiscoveredEndpoint> endpoints() const {
     std::vector<DiscoveredEndpoint> out;
-    for (auto [reader, is_writer] : {std::pair{builtin_publications_, true}, std::pair{builtin_subscriptions_, false}}) {
+    for (auto [reader, is_writer] :
+         {std::pair{builtin_publications_, true}, std::pair{builtin_subscriptions_, false}}) {
       void* samples[256] = {};
       dds_sample_info_t info[256];
       const int n = dds_read(reader, samples, info, 256, 256);
@@ -346,11 +365,13 @@ class CycloneCore {
 
 dds_qos_t* make_qos(const Qos& q) {
   dds_qos_t* qos = dds_create_qos();
-  dds_qset_reliability(qos, q.reliability == Qos::Reliability::reliable ? DDS_RELIABILITY_RELIABLE
-                                                                         : DDS_RELIABILITY_BEST_EFFORT,
+  dds_qset_reliability(qos,
+                       q.reliability == Qos::Reliability::reliable ? DDS_RELIABILITY_RELIABLE
+                                                                   : DDS_RELIABILITY_BEST_EFFORT,
                        DDS_SECS(1));
-  dds_qset_durability(qos, q.durability == Qos::Durability::transient_local ? DDS_DURABILITY_TRANSIENT_LOCAL
-                                                                            : DDS_DURABILITY_VOLATILE);
+  dds_qset_durability(qos, q.durability == Qos::Durability::transient_local
+                               ? DDS_DURABILITY_TRANSIENT_LOCAL
+                               : DDS_DURABILITY_VOLATILE);
   dds_qset_history(qos, DDS_HISTORY_KEEP_LAST, q.depth);
   // a writer policy (DDS: Topic, DataWriter); the readers' caches drop what expired
   if (q.lifespan_s > 0) dds_qset_lifespan(qos, static_cast<dds_duration_t>(q.lifespan_s * 1e9));
@@ -375,7 +396,9 @@ class CycloneWriter final : public detail::WriterImpl {
     d->bytes.resize((d->bytes.size() + 3) & ~size_t{3}, 0);
     return dds_writecdr(w_, &d->base) == DDS_RETCODE_OK;
   }
-  bool wait_for_acks(int64_t timeout_ns) override { return dds_wait_for_acks(w_, timeout_ns) == DDS_RETCODE_OK; }
+  bool wait_for_acks(int64_t timeout_ns) override {
+    return dds_wait_for_acks(w_, timeout_ns) == DDS_RETCODE_OK;
+  }
   size_t matched() const override {
     dds_publication_matched_status_t st{};
     dds_get_publication_matched_status(w_, &st);
@@ -458,7 +481,8 @@ class CycloneBackend final : public Participant::Backend {
     dds_qos_t* q = make_qos(qos);
     dds_entity_t w = dds_create_writer(core_->participant_, t.topic, q, nullptr);
     dds_delete_qos(q);
-    if (w < 0) throw StartError("cyclone: cannot create writer on '" + topic + "': " + dds_strretcode(w));
+    if (w < 0)
+      throw StartError("cyclone: cannot create writer on '" + topic + "': " + dds_strretcode(w));
     return std::make_unique<CycloneWriter>(core_, ts, t.sertype, w);
   }
 
@@ -494,7 +518,7 @@ class CycloneBackend final : public Participant::Backend {
 std::string cyclone_config_xml(const DdsConfig& cfg) { return cyclone_xml(cfg); }
 
 Expected<std::unique_ptr<Participant::Backend>> make_cyclone_backend(const DdsConfig& cfg,
-                                                                      const std::string& name) {
+                                                                     const std::string& name) {
   if (!cfg.discovery_server.empty()) {
     return fail("dds.discovery_server is a Fast DDS feature; Cyclone uses dds.peers");
   }
@@ -508,9 +532,12 @@ Expected<std::unique_ptr<Participant::Backend>> make_cyclone_backend(const DdsCo
     return fail(std::string("cannot create participant: ") + dds_strretcode(p));
   }
   auto core = std::make_shared<CycloneCore>(cfg.domain_id, p);
-  core->builtin_participants_ = dds_create_reader(p, DDS_BUILTIN_TOPIC_DCPSPARTICIPANT, nullptr, nullptr);
-  core->builtin_publications_ = dds_create_reader(p, DDS_BUILTIN_TOPIC_DCPSPUBLICATION, nullptr, nullptr);
-  core->builtin_subscriptions_ = dds_create_reader(p, DDS_BUILTIN_TOPIC_DCPSSUBSCRIPTION, nullptr, nullptr);
+  core->builtin_participants_ =
+      dds_create_reader(p, DDS_BUILTIN_TOPIC_DCPSPARTICIPANT, nullptr, nullptr);
+  core->builtin_publications_ =
+      dds_create_reader(p, DDS_BUILTIN_TOPIC_DCPSPUBLICATION, nullptr, nullptr);
+  core->builtin_subscriptions_ =
+      dds_create_reader(p, DDS_BUILTIN_TOPIC_DCPSSUBSCRIPTION, nullptr, nullptr);
   return std::unique_ptr<Participant::Backend>(new CycloneBackend(std::move(core)));
 }
 

@@ -35,8 +35,8 @@ Vendor resolve_vendor(const DdsConfig& cfg) {
 
 namespace {
 const std::vector<Qos>& profiles() {
-  static const std::vector<Qos> all{Qos::sensor_stream(), Qos::command(), Qos::state_latched(), Qos::event_latched(),
-                                    Qos::video()};
+  static const std::vector<Qos> all{Qos::sensor_stream(), Qos::command(), Qos::state_latched(),
+                                    Qos::event_latched(), Qos::video()};
   return all;
 }
 }  // namespace
@@ -134,7 +134,8 @@ int effective_socket_buffer(int requested) {
     static RateLimit once(3600);
     if (once.ready()) {
       log().warn(
-          "dds.socket_buffer_bytes={} but the kernel allows {}; large samples may be lost. Raise it with "
+          "dds.socket_buffer_bytes={} but the kernel allows {}; large samples may be lost. Raise "
+          "it with "
           "`sysctl -w net.core.rmem_max={} net.core.wmem_max={}`",
           requested, limit, requested, requested);
     }
@@ -170,7 +171,8 @@ Expected<std::shared_ptr<Participant>> Participant::create(const DdsConfig& cfg,
     return fail(e.what());
   }
   if (cfg.domain_id < 0 || cfg.domain_id > 232) return fail("dds.domain_id must be 0..232");
-  auto backend = vendor == Vendor::fast ? make_fast_backend(cfg, name) : make_cyclone_backend(cfg, name);
+  auto backend =
+      vendor == Vendor::fast ? make_fast_backend(cfg, name) : make_cyclone_backend(cfg, name);
   if (!backend) return fail(std::string(to_string(vendor)) + ": " + backend.error().message);
   return std::shared_ptr<Participant>(new Participant(cfg, name, vendor, std::move(*backend)));
 }
@@ -191,10 +193,9 @@ std::unique_ptr<detail::WriterImpl> Participant::make_writer(const TypeSupport& 
   return backend_->make_writer(ts, topic, qos);
 }
 
-std::unique_ptr<detail::ReaderImpl> Participant::make_reader(const TypeSupport& ts,
-                                                             const std::string& topic,
-                                                             const Qos& qos,
-                                                             std::shared_ptr<detail::Signal> signal) {
+std::unique_ptr<detail::ReaderImpl> Participant::make_reader(
+    const TypeSupport& ts, const std::string& topic, const Qos& qos,
+    std::shared_ptr<detail::Signal> signal) {
   return backend_->make_reader(ts, topic, qos, std::move(signal));
 }
 

@@ -87,8 +87,10 @@ Expected<void> fsync_path(const std::string& path, int flags) {
 std::string EStopStore::resolve_dir(const std::string& state_dir) {
   if (!state_dir.empty()) return state_dir;
   if (const char* d = std::getenv("MIMIC_STATE_DIR"); d != nullptr && *d != '\0') return d;
-  if (const char* x = std::getenv("XDG_STATE_HOME"); x != nullptr && *x != '\0') return std::string(x) + "/mimic";
-  if (const char* h = std::getenv("HOME"); h != nullptr && *h != '\0') return std::string(h) + "/.local/state/mimic";
+  if (const char* x = std::getenv("XDG_STATE_HOME"); x != nullptr && *x != '\0')
+    return std::string(x) + "/mimic";
+  if (const char* h = std::getenv("HOME"); h != nullptr && *h != '\0')
+    return std::string(h) + "/.local/state/mimic";
   return "/var/lib/mimic";
 }
 
@@ -103,7 +105,8 @@ Expected<EStopStore> EStopStore::open(const std::string& state_dir, const std::s
   std::error_code ec;
   std::filesystem::create_directories(s.dir_, ec);
   if (ec) return fail("state_dir " + s.dir_ + ": cannot create it: " + ec.message());
-  if (::access(s.dir_.c_str(), W_OK) != 0) return fail("state_dir " + s.dir_ + ": not writable: " + errno_text());
+  if (::access(s.dir_.c_str(), W_OK) != 0)
+    return fail("state_dir " + s.dir_ + ": not writable: " + errno_text());
   return s;
 }
 
@@ -160,8 +163,9 @@ Expected<void> EStopStore::save(const State& s) const {
   out << YAML::Key << "reason" << YAML::Value << YAML::DoubleQuoted << s.reason;
   out << YAML::Key << "since_wall_ns" << YAML::Value << s.since_wall_ns;
   out << YAML::EndMap;
-  const std::string text = std::string("# mimic e-stop latch (written on every change; docs/safety.md)\n") +
-                           out.c_str() + "\n";
+  const std::string text =
+      std::string("# mimic e-stop latch (written on every change; docs/safety.md)\n") +
+      out.c_str() + "\n";
   const std::string tmp = path_ + ".tmp";
   const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (fd < 0) return fail(tmp + ": " + errno_text());

@@ -1,4 +1,8 @@
 // Fast DDS 2.9 backend of the facade.
+#include <fastdds/rtps/attributes/ServerAttributes.h>
+#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
+#include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
+#include <fastrtps/utils/IPLocator.h>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/domain/DomainParticipantListener.hpp>
@@ -11,10 +15,6 @@
 #include <fastdds/dds/subscriber/Subscriber.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
-#include <fastdds/rtps/attributes/ServerAttributes.h>
-#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
-#include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
-#include <fastrtps/utils/IPLocator.h>
 
 #include <algorithm>
 #include <atomic>
@@ -47,7 +47,8 @@ class FastCore : public fdds::DomainParticipantListener {
     }
   }
 
-  void on_participant_discovery(fdds::DomainParticipant*, frtps::ParticipantDiscoveryInfo&& info) override {
+  void on_participant_discovery(fdds::DomainParticipant*,
+                                frtps::ParticipantDiscoveryInfo&& info) override {
     std::lock_guard<std::mutex> lock(mutex_);
     const std::string key = prefix_hex(info.info.m_guid.guidPrefix);
     if (info.status == frtps::ParticipantDiscoveryInfo::DISCOVERED_PARTICIPANT ||
@@ -60,13 +61,17 @@ class FastCore : public fdds::DomainParticipantListener {
       }
     }
   }
-  void on_publisher_discovery(fdds::DomainParticipant*, frtps::WriterDiscoveryInfo&& info) override {
-    endpoint_event(info.info.guid(), info.info.topicName().to_string(), info.info.typeName().to_string(),
-                   true, info.status == frtps::WriterDiscoveryInfo::REMOVED_WRITER);
+  void on_publisher_discovery(fdds::DomainParticipant*,
+                              frtps::WriterDiscoveryInfo&& info) override {
+    endpoint_event(info.info.guid(), info.info.topicName().to_string(),
+                   info.info.typeName().to_string(), true,
+                   info.status == frtps::WriterDiscoveryInfo::REMOVED_WRITER);
   }
-  void on_subscriber_discovery(fdds::DomainParticipant*, frtps::ReaderDiscoveryInfo&& info) override {
-    endpoint_event(info.info.guid(), info.info.topicName().to_string(), info.info.typeName().to_string(),
-                   false, info.status == frtps::ReaderDiscoveryInfo::REMOVED_READER);
+  void on_subscriber_discovery(fdds::DomainParticipant*,
+                               frtps::ReaderDiscoveryInfo&& info) override {
+    endpoint_event(info.info.guid(), info.info.topicName().to_string(),
+                   info.info.typeName().to_string(), false,
+                   info.status == frtps::ReaderDiscoveryInfo::REMOVED_READER);
   }
 
   fdds::Topic* topic(const TypeSupport& ts, const std::string& name) {
@@ -79,7 +84,8 @@ class FastCore : public fdds::DomainParticipantListener {
     }
     if (auto it = topics_.find(name); it != topics_.end()) {
       if (it->second->get_type_name() != ts.name) {
-        throw StartError("topic '" + name + "' is already used with type " + it->second->get_type_name());
+        throw StartError("topic '" + name + "' is already used with type " +
+                         it->second->get_type_name());
       }
       return it->second;
     }
@@ -130,9 +136,9 @@ class FastCore : public fdds::DomainParticipantListener {
 void apply_qos(const Qos& q, fdds::ReliabilityQosPolicy& rel, fdds::DurabilityQosPolicy& dur,
                fdds::HistoryQosPolicy& hist) {
   rel.kind = q.reliability == Qos::Reliability::reliable ? fdds::RELIABLE_RELIABILITY_QOS
-                                                          : fdds::BEST_EFFORT_RELIABILITY_QOS;
+                                                         : fdds::BEST_EFFORT_RELIABILITY_QOS;
   dur.kind = q.durability == Qos::Durability::transient_local ? fdds::TRANSIENT_LOCAL_DURABILITY_QOS
-                                                               : fdds::VOLATILE_DURABILITY_QOS;
+                                                              : fdds::VOLATILE_DURABILITY_QOS;
   hist.kind = fdds::KEEP_LAST_HISTORY_QOS;
   hist.depth = q.depth;
 }
@@ -143,7 +149,8 @@ class FastWriter final : public detail::WriterImpl {
   ~FastWriter() override { core_->publisher_->delete_datawriter(w_); }
   bool write(const void* sample) override { return w_->write(const_cast<void*>(sample)); }
   bool wait_for_acks(int64_t timeout_ns) override {
-    return w_->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(static_cast<double>(timeout_ns) / 1e9)) ==
+    return w_->wait_for_acknowledgments(
+               eprosima::fastrtps::Duration_t(static_cast<double>(timeout_ns) / 1e9)) ==
            eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK;
   }
   size_t matched() const override {
@@ -177,8 +184,8 @@ class FastReader final : public detail::ReaderImpl, public fdds::DataReaderListe
     while (true) {
       const uint64_t before = failed.count;
       failed.last_sample = nullptr;
-      const bool took =
-          r_->take_next_sample(sample, &info) == eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK;
+      const bool took = r_->take_next_sample(sample, &info) ==
+                        eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK;
       if (failed.count != before) {
         malformed_ += failed.count - before;
         core_->malformed_ += failed.count - before;
@@ -235,7 +242,7 @@ class FastBackend final : public Participant::Backend {
     rq.data_sharing().off();
     auto reader = std::make_unique<FastReader>(core_, std::move(signal));
     reader->r_ = core_->subscriber_->create_datareader(t, rq, reader.get(),
-                                                        fdds::StatusMask::data_available());
+                                                       fdds::StatusMask::data_available());
     if (reader->r_ == nullptr) throw StartError("fast: cannot create reader on '" + topic + "'");
     return reader;
   }
@@ -276,7 +283,7 @@ Expected<frtps::Locator_t> udp_locator(const std::string& host_port, uint16_t de
 }  // namespace
 
 Expected<std::unique_ptr<Participant::Backend>> make_fast_backend(const DdsConfig& cfg,
-                                                                   const std::string& name) {
+                                                                  const std::string& name) {
   fdds::DomainParticipantQos pq = fdds::PARTICIPANT_QOS_DEFAULT;
   pq.name(name);
   auto& builtin = pq.wire_protocol().builtin;
@@ -310,19 +317,22 @@ Expected<std::unique_ptr<Participant::Backend>> make_fast_backend(const DdsConfi
 
   // liveliness of participants: announce three times per lease
   builtin.discovery_config.leaseDuration = eprosima::fastrtps::Duration_t(cfg.lease_duration_s);
-  builtin.discovery_config.leaseDuration_announcementperiod = eprosima::fastrtps::Duration_t(cfg.lease_duration_s / 3);
+  builtin.discovery_config.leaseDuration_announcementperiod =
+      eprosima::fastrtps::Duration_t(cfg.lease_duration_s / 3);
   if (!cfg.discovery_server.empty()) {
     auto loc = udp_locator(cfg.discovery_server, 11811);
     if (!loc) return fail(loc.error().message);
     // Fast DDS 2.9 aborts (an assertion in its output traffic manager) when a server outside
     // loopback is to be reached through a loopback-only white list: refuse that here
-    const bool loopback_only = !cfg.interfaces.empty() &&
+    const bool loopback_only =
+        !cfg.interfaces.empty() &&
         std::all_of(udp->interfaceWhiteList.begin(), udp->interfaceWhiteList.end(),
                     [](const std::string& a) { return a.rfind("127.", 0) == 0; });
     if (loopback_only && !eprosima::fastrtps::rtps::IPLocator::isLocal(*loc)) {
-      return fail("dds.discovery_server " + cfg.discovery_server +
-                  " is not on loopback but dds.interfaces only allow loopback: add this host's address "
-                  "on the server's network to dds.interfaces");
+      return fail(
+          "dds.discovery_server " + cfg.discovery_server +
+          " is not on loopback but dds.interfaces only allow loopback: add this host's address "
+          "on the server's network to dds.interfaces");
     }
     eprosima::fastdds::rtps::RemoteServerAttributes server;
     eprosima::fastdds::rtps::get_server_client_default_guidPrefix(0, server.guidPrefix);
@@ -332,7 +342,8 @@ Expected<std::unique_ptr<Participant::Backend>> make_fast_backend(const DdsConfi
   } else {
     for (const auto& peer : cfg.peers) {
       for (int i = 0; i < cfg.max_participants_per_peer; ++i) {
-        auto loc = udp_locator(peer, static_cast<uint16_t>(metatraffic_unicast_port(cfg.domain_id, i)));
+        auto loc =
+            udp_locator(peer, static_cast<uint16_t>(metatraffic_unicast_port(cfg.domain_id, i)));
         if (!loc) return fail(loc.error().message);
         builtin.initialPeersList.push_back(*loc);
       }
@@ -350,10 +361,10 @@ Expected<std::unique_ptr<Participant::Backend>> make_fast_backend(const DdsConfi
 
   auto core = std::make_shared<FastCore>();
   auto* factory = fdds::DomainParticipantFactory::get_instance();
-  core->participant_ = factory->create_participant(
-      static_cast<fdds::DomainId_t>(cfg.domain_id), pq, core.get(),
-      fdds::StatusMask::none());
-  if (core->participant_ == nullptr) return fail("cannot create participant (see transport settings)");
+  core->participant_ = factory->create_participant(static_cast<fdds::DomainId_t>(cfg.domain_id), pq,
+                                                   core.get(), fdds::StatusMask::none());
+  if (core->participant_ == nullptr)
+    return fail("cannot create participant (see transport settings)");
   core->publisher_ = core->participant_->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
   core->subscriber_ = core->participant_->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
   if (core->publisher_ == nullptr || core->subscriber_ == nullptr) {

@@ -15,8 +15,11 @@ namespace {
 struct PngFailure {
   std::string message;
 };
-[[noreturn]] void on_error(png_structp, png_const_charp msg) { throw PngFailure{msg ? msg : "libpng error"}; }
-void on_warning(png_structp, png_const_charp) {}  // e.g. "iCCP: known incorrect sRGB profile": harmless
+[[noreturn]] void on_error(png_structp, png_const_charp msg) {
+  throw PngFailure{msg ? msg : "libpng error"};
+}
+void on_warning(png_structp, png_const_charp) {
+}  // e.g. "iCCP: known incorrect sRGB profile": harmless
 
 struct Writer {
   png_structp png = nullptr;
@@ -49,10 +52,14 @@ int color_type_of(int channels) {
 Expected<std::vector<uint8_t>> encode(const ImageView& v, int compression) {
   const int color = color_type_of(v.channels);
   if (color < 0) return fail("PNG: " + std::to_string(v.channels) + " channels (1 to 4 supported)");
-  if (v.bit_depth != 8 && v.bit_depth != 16) return fail("PNG: bit depth " + std::to_string(v.bit_depth) + " (8 or 16)");
+  if (v.bit_depth != 8 && v.bit_depth != 16)
+    return fail("PNG: bit depth " + std::to_string(v.bit_depth) + " (8 or 16)");
   if (v.width <= 0 || v.height <= 0 || v.data == nullptr) return fail("PNG: empty image");
-  const size_t row = static_cast<size_t>(v.width) * static_cast<size_t>(v.channels) * static_cast<size_t>(v.bit_depth / 8);
-  if (v.stride < row) return fail("PNG: row stride " + std::to_string(v.stride) + " < " + std::to_string(row) + " bytes");
+  const size_t row = static_cast<size_t>(v.width) * static_cast<size_t>(v.channels) *
+                     static_cast<size_t>(v.bit_depth / 8);
+  if (v.stride < row)
+    return fail("PNG: row stride " + std::to_string(v.stride) + " < " + std::to_string(row) +
+                " bytes");
   if (compression < 0 || compression > 9) return fail("PNG: compression level must be 0..9");
   std::vector<uint8_t> out;
   try {
@@ -69,8 +76,9 @@ Expected<std::vector<uint8_t>> encode(const ImageView& v, int compression) {
         },
         nullptr);
     png_set_compression_level(w.png, compression);
-    png_set_IHDR(w.png, w.info, static_cast<png_uint_32>(v.width), static_cast<png_uint_32>(v.height), v.bit_depth, color,
-                 PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
+    png_set_IHDR(w.png, w.info, static_cast<png_uint_32>(v.width),
+                 static_cast<png_uint_32>(v.height), v.bit_depth, color, PNG_INTERLACE_NONE,
+                 PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
     png_write_info(w.png, w.info);
     if (v.bit_depth == 16 && std::endian::native == std::endian::little) png_set_swap(w.png);
     for (int y = 0; y < v.height; ++y)
@@ -82,12 +90,14 @@ Expected<std::vector<uint8_t>> encode(const ImageView& v, int compression) {
   return out;
 }
 
-Expected<void> write_file(const std::filesystem::path& path, const ImageView& image, int compression) {
+Expected<void> write_file(const std::filesystem::path& path, const ImageView& image,
+                          int compression) {
   auto bytes = encode(image, compression);
   if (!bytes) return fail("'" + path.string() + "': " + bytes.error().message);
   std::ofstream f(path, std::ios::binary | std::ios::trunc);
   if (!f) return fail("cannot write '" + path.string() + "'");
-  f.write(reinterpret_cast<const char*>(bytes->data()), static_cast<std::streamsize>(bytes->size()));
+  f.write(reinterpret_cast<const char*>(bytes->data()),
+          static_cast<std::streamsize>(bytes->size()));
   if (!f) return fail("cannot write '" + path.string() + "'");
   return {};
 }

@@ -1,9 +1,9 @@
 #include "mimic/core/runtime.hpp"
 
-#include <CLI/CLI.hpp>
 #include <pthread.h>
 #include <signal.h>
 #include <unistd.h>
+#include <CLI/CLI.hpp>
 
 #include <fstream>
 #include <iostream>
@@ -137,12 +137,15 @@ int RuntimeCore::run(int argc, char** argv, const Hooks& hooks) {
   app.add_option("--config,-c", config_files, "YAML config file; repeatable, later files win")
       ->check(CLI::ExistingFile)
       ->allow_extra_args(false);  // one file per --config: a positional after it stays a positional
-  app.add_option("--set,-s", sets, "override one key: --set dds.domain_id=3 (repeatable, applied last)")
+  app.add_option("--set,-s", sets,
+                 "override one key: --set dds.domain_id=3 (repeatable, applied last)")
       ->allow_extra_args(false);
-  app.add_flag("--print-config", print_config, "print the effective configuration as YAML and exit");
+  app.add_flag("--print-config", print_config,
+               "print the effective configuration as YAML and exit");
   app.add_option("--log-level", log_level, "trace | debug | info | warn | error | off");
   if (positional_ != nullptr) {
-    app.add_option(positional_, positional_value, std::string("same as --set ") + positional_ + "=...");
+    app.add_option(positional_, positional_value,
+                   std::string("same as --set ") + positional_ + "=...");
   }
   app.footer(
       "Exit codes: 0 ok, 2 bad configuration or arguments, 3 start-up failed, 4 runtime fault.\n"
@@ -158,7 +161,8 @@ int RuntimeCore::run(int argc, char** argv, const Hooks& hooks) {
 
   try {
     for (const auto& f : config_files) hooks.apply(config::load_file(f));
-    if (!positional_value.empty()) hooks.apply(config::parse_set(std::string(positional_) + "=" + positional_value));
+    if (!positional_value.empty())
+      hooks.apply(config::parse_set(std::string(positional_) + "=" + positional_value));
     for (const auto& s : sets) hooks.apply(config::parse_set(s));
     if (!log_level.empty()) hooks.apply(config::parse_set("log_level=" + log_level));
   } catch (const config::ConfigError& e) {
@@ -206,8 +210,8 @@ int RuntimeCore::run(int argc, char** argv, const Hooks& hooks) {
     if (!participant) throw StartError("DDS: " + participant.error().message);
     ctx.participant_ = *participant;
     health = ctx.participant_->writer<msg::Health>("mimic/health", dds::Qos::state_latched());
-    log().info("{} starting on {} DDS, domain {}", rt_.name, dds::to_string(ctx.participant_->vendor()),
-               rt_.dds.domain_id);
+    log().info("{} starting on {} DDS, domain {}", rt_.name,
+               dds::to_string(ctx.participant_->vendor()), rt_.dds.domain_id);
     hooks.configure(ctx);
     publish_health(msg::LIFECYCLE_INACTIVE);
     hooks.activate(ctx);
@@ -248,7 +252,8 @@ int RuntimeCore::run(int argc, char** argv, const Hooks& hooks) {
   hooks.destroy();
   health.reset();
   ctx.participant_.reset();
-  log().debug("node and participant closed in {:.1f} ms", static_cast<double>(mono_now_ns() - stop_ns) / 1e6);
+  log().debug("node and participant closed in {:.1f} ms",
+              static_cast<double>(mono_now_ns() - stop_ns) / 1e6);
   return code;
 }
 

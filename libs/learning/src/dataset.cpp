@@ -63,13 +63,15 @@ Expected<void> validate(const Dataset& d) {
     if (m.name.empty()) return fail("a motion has an empty name");
     for (size_t s = 0; s < m.samples.size(); ++s) {
       const auto& smp = m.samples[s];
-      const auto where = [&] { return "motion " + motion_label(m) + " sample " + std::to_string(s); };
+      const auto where = [&] {
+        return "motion " + motion_label(m) + " sample " + std::to_string(s);
+      };
       if (smp.features.size() != d.feature_names.size())
         return fail(where() + ": " + std::to_string(smp.features.size()) + " features, expected " +
                     std::to_string(d.feature_names.size()));
       if (smp.joints.size() != d.joint_names.size())
-        return fail(where() + ": " + std::to_string(smp.joints.size()) + " joint values, expected " +
-                    std::to_string(d.joint_names.size()));
+        return fail(where() + ": " + std::to_string(smp.joints.size()) +
+                    " joint values, expected " + std::to_string(d.joint_names.size()));
       for (size_t j = 0; j < smp.joints.size(); ++j)
         if (!std::isfinite(smp.joints[j]))
           return fail(where() + ": joint '" + d.joint_names[j] + "' is not finite");
@@ -184,7 +186,8 @@ Expected<Split> split(const Dataset& d, const HeldoutSpec& spec) {
       r.erase(std::unique(r.begin(), r.end()), r.end());
       const size_t n = r.size();
       if (n < 2) continue;
-      size_t k = static_cast<size_t>(std::lround(spec.repetition_fraction * static_cast<double>(n)));
+      size_t k =
+          static_cast<size_t>(std::lround(spec.repetition_fraction * static_cast<double>(n)));
       k = std::clamp<size_t>(k, 1, n - 1);
       const std::set<uint32_t> last(r.end() - static_cast<std::ptrdiff_t>(k), r.end());
       for (size_t i = 0; i < d.motions.size(); ++i)
@@ -197,7 +200,8 @@ Expected<Split> split(const Dataset& d, const HeldoutSpec& spec) {
   out.heldout = out.train;
   for (size_t i = 0; i < d.motions.size(); ++i)
     (held[i] ? out.heldout : out.train).motions.push_back(d.motions[i]);
-  if (out.train.sample_count() == 0) return fail("no training samples left after the held-out split");
+  if (out.train.sample_count() == 0)
+    return fail("no training samples left after the held-out split");
   return out;
 }
 

@@ -31,8 +31,8 @@ Expected<JointErrors> evaluate(const JointModel& model, const Dataset& d, JointT
     double t_last = 0.0;
     for (size_t s = 0; s < m.samples.size(); ++s) {
       const Sample& smp = m.samples[s];
-      const double t = stamped ? static_cast<double>(smp.stamp_ns - t0) * 1e-9
-                               : static_cast<double>(s) * period;
+      const double t =
+          stamped ? static_cast<double>(smp.stamp_ns - t0) * 1e-9 : static_cast<double>(s) * period;
       t_last = t;
       const auto y = pred->predict(smp.features);
       if (!y) continue;
@@ -120,10 +120,10 @@ std::string to_json(const Report& r) {
 std::string to_table(const Report& r) {
   std::string out;
   char line[256];
-  std::snprintf(line, sizeof line,
-                "robot %s: %zu training motions (%zu samples), %zu held-out motions (%zu samples)\n",
-                r.robot.c_str(), r.train_motions, r.train_samples, r.heldout_motions,
-                r.heldout_samples);
+  std::snprintf(
+      line, sizeof line,
+      "robot %s: %zu training motions (%zu samples), %zu held-out motions (%zu samples)\n",
+      r.robot.c_str(), r.train_motions, r.train_samples, r.heldout_motions, r.heldout_samples);
   out += line;
   std::snprintf(line, sizeof line, "%-24s %-5s %7s %9s %9s %9s %8s %9s\n", "joint", "train",
                 "inputs", "train %", "held %", "max %", "seconds", "evals");
@@ -131,8 +131,9 @@ std::string to_table(const Report& r) {
   for (const auto& row : r.rows) {
     std::snprintf(line, sizeof line, "%-24s %-5s %7zu %9.2f %9s %9s %8.3f %9llu%s\n",
                   row.joint.c_str(), row.trainer.c_str(), row.inputs, row.train_error_pct,
-                  fmt_pct(row.heldout_error_pct).c_str(), fmt_pct(row.heldout_max_error_pct).c_str(),
-                  row.seconds, static_cast<unsigned long long>(row.evaluations),
+                  fmt_pct(row.heldout_error_pct).c_str(),
+                  fmt_pct(row.heldout_max_error_pct).c_str(), row.seconds,
+                  static_cast<unsigned long long>(row.evaluations),
                   row.selected && r.summary.size() > 1 ? "  *" : "");
     out += line;
   }
@@ -140,8 +141,7 @@ std::string to_table(const Report& r) {
     std::snprintf(line, sizeof line,
                   "mean %-5s train %.2f %% held-out %s %% of range (seed 000: 5.55 %%), %.2f s\n",
                   s.trainer.c_str(), s.mean_train_error_pct,
-                  compact_pct(s.mean_heldout_error_pct).c_str(),
-                  s.seconds);
+                  compact_pct(s.mean_heldout_error_pct).c_str(), s.seconds);
     out += line;
   }
   std::snprintf(line, sizeof line, "wall time %.3f s (kernel %s)%s\n", r.wall_seconds,

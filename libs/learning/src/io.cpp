@@ -19,8 +19,10 @@ void assign(R* field, const V& v) {
   field->Clear();
   field->Reserve(static_cast<int>(v.size()));
   for (const auto& x : v) {
-    if constexpr (std::is_same_v<std::decay_t<decltype(x)>, std::string>) *field->Add() = x;
-    else field->Add(x);
+    if constexpr (std::is_same_v<std::decay_t<decltype(x)>, std::string>)
+      *field->Add() = x;
+    else
+      field->Add(x);
   }
 }
 
@@ -140,7 +142,8 @@ Model from_pb(const pb::Model& m) {
     j.weights = doubles(p.weights());
     j.trainer = p.trainer();
     j.report.train_error_pct = p.report().train_error_pct();
-    if (p.report().has_heldout_error_pct()) j.report.heldout_error_pct = p.report().heldout_error_pct();
+    if (p.report().has_heldout_error_pct())
+      j.report.heldout_error_pct = p.report().heldout_error_pct();
     j.report.seconds = p.report().seconds();
     j.report.evaluations = p.report().evaluations();
     j.seed = p.seed();
@@ -165,8 +168,8 @@ Expected<Msg> parse(std::string_view bytes, const char* kind) {
     return fail(std::string("not a valid mimic ") + kind +
                 " file (truncated, corrupt or not protobuf)");
   if (!m.GetReflection()->GetUnknownFields(m).empty())
-    return fail(std::string("not a mimic ") + kind +
-                " file (it has fields a " + kind + " does not: another file type?)");
+    return fail(std::string("not a mimic ") + kind + " file (it has fields a " + kind +
+                " does not: another file type?)");
   if (m.version() == 0)
     return fail(std::string("not a mimic ") + kind + " file (no version field)");
   return m;
@@ -174,7 +177,8 @@ Expected<Msg> parse(std::string_view bytes, const char* kind) {
 
 Expected<std::string> read_file(const std::filesystem::path& path) {
   std::error_code ec;
-  if (std::filesystem::is_directory(path, ec)) return fail("'" + path.string() + "' is a directory");
+  if (std::filesystem::is_directory(path, ec))
+    return fail("'" + path.string() + "' is a directory");
   std::ifstream in(path, std::ios::binary);
   if (!in) return fail("cannot open '" + path.string() + "': " + std::strerror(errno));
   std::ostringstream ss;

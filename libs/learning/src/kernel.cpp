@@ -32,7 +32,9 @@ MIMIC_AI F tanh_approx(F z) {
   z = clamp(z, -8.f, 8.f);
   const F z2 = z * z;
   const F p = (((-6.061150408e-09f * z2 + 7.110834463e-06f) * z2 + 2.688715217e-03f) * z2 +
-               1.270426792e-01f) * z2 + 9.999993511e-01f;
+               1.270426792e-01f) *
+                  z2 +
+              9.999993511e-01f;
   const F q = ((1.958062317e-04f * z2 + 2.281626192e-02f) * z2 + 4.603732726e-01f) * z2 + 1.f;
   return z * p / q;
 }
@@ -77,11 +79,11 @@ double sse_generic(const PackedProblem& p, const float* w, size_t hidden) {
 #if defined(__x86_64__) && defined(__GNUC__)
 #define MIMIC_KERNEL_X86 1
 __attribute__((target("avx2,fma"))) double sse_avx2(const PackedProblem& p, const float* w,
-                                                      size_t hidden) {
+                                                    size_t hidden) {
   return sse_body<8>(p, w, hidden);
 }
 __attribute__((target("avx512f,avx2,fma"))) double sse_avx512(const PackedProblem& p,
-                                                                 const float* w, size_t hidden) {
+                                                              const float* w, size_t hidden) {
   return sse_body<16>(p, w, hidden);
 }
 #endif

@@ -12,9 +12,9 @@ namespace mimic::learning::detail {
 inline constexpr size_t kLanes = 16;  // samples are padded to a multiple of this
 
 struct PackedProblem {
-  size_t n = 0;     // real samples
-  size_t npad = 0;  // n rounded up to kLanes
-  size_t d = 0;     // net inputs
+  size_t n = 0;             // real samples
+  size_t npad = 0;          // n rounded up to kLanes
+  size_t d = 0;             // net inputs
   std::vector<float> x;     // d x npad: input i of sample s at x[i * npad + s]
   std::vector<float> y;     // npad
   std::vector<float> mask;  // npad: 1 for a real sample, 0 for padding

@@ -1,5 +1,6 @@
 // Levenberg-Marquardt on the training MSE (normalised units), as MATLAB's trainlm:
-//   (J^T J + mu I) dw = J^T r,  accept if the loss falls (mu *= mu_decrease), else mu *= mu_increase
+//   (J^T J + mu I) dw = J^T r,  accept if the loss falls (mu *= mu_decrease), else mu *=
+//   mu_increase
 // J: the n x P Jacobian of the network output w.r.t. the weights (analytic), r = y - net(x).
 // Stops after max_iterations, when mu exceeds mu_max, or when |J^T r| / n < min_gradient.
 // `restarts` independent Nguyen-Widrow initialisations; the lowest loss wins.
@@ -60,7 +61,8 @@ LmRun run_lm(const Eigen::MatrixXd& x, const Eigen::VectorXd& y, Eigen::Index h,
       rc = y.segment(s0, cs) - outc;
       deriv = (1.0 - hc.array().square()).matrix() * v.w2.asDiagonal();
       for (Eigen::Index j = 0; j < h; ++j) {
-        for (Eigen::Index i = 0; i < d; ++i) jac.col(j * d + i) = deriv.col(j).cwiseProduct(xc.col(i));
+        for (Eigen::Index i = 0; i < d; ++i)
+          jac.col(j * d + i) = deriv.col(j).cwiseProduct(xc.col(i));
         jac.col(h * d + j) = deriv.col(j);
         jac.col(h * d + h + j) = hc.col(j);
       }
@@ -115,7 +117,8 @@ Expected<FitResult> fit_lm(const Problem& problem, const FitOptions& o) {
   if (lo.restarts < 1) return fail("lm: restarts must be >= 1");
   if (!(lo.mu_initial > 0.0) || !(lo.mu_increase > 1.0) || !(lo.mu_decrease > 0.0) ||
       !(lo.mu_decrease < 1.0) || !(lo.mu_max > lo.mu_initial))
-    return fail("lm: need mu_initial > 0, mu_increase > 1, 0 < mu_decrease < 1, mu_max > mu_initial");
+    return fail(
+        "lm: need mu_initial > 0, mu_increase > 1, 0 < mu_decrease < 1, mu_max > mu_initial");
   const auto n = static_cast<Eigen::Index>(problem.n);
   const auto d = static_cast<Eigen::Index>(problem.d);
   const Eigen::MatrixXd x =

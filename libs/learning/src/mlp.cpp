@@ -41,9 +41,10 @@ namespace {
 #if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
 __attribute__((target_clones("arch=x86-64-v3", "default")))
 #endif
-double forward(const double* x, size_t d, size_t hidden, const double* w1t, const double* b1,
-               const double* w2, double b2, const double* mean, const double* inv_scale,
-               double* z) noexcept {
+double
+forward(const double* x, size_t d, size_t hidden, const double* w1t, const double* b1,
+        const double* w2, double b2, const double* mean, const double* inv_scale,
+        double* z) noexcept {
   std::copy_n(b1, hidden, z);
   const double* col = w1t;
   for (size_t k = 0; k < d; ++k, col += hidden) {

@@ -25,8 +25,8 @@ inline void apply_tanh(Eigen::MatrixXd& m) {
 }
 
 // hid (n x h) = tanh(x w1^T + b1), out (n) = hid w2 + b2.
-inline void forward(const Eigen::MatrixXd& x, const double* w, Eigen::Index h,
-                    Eigen::MatrixXd& hid, Eigen::VectorXd& out) {
+inline void forward(const Eigen::MatrixXd& x, const double* w, Eigen::Index h, Eigen::MatrixXd& hid,
+                    Eigen::VectorXd& out) {
   const WeightView v(w, x.cols(), h);
   hid.noalias() = x * v.w1.transpose();
   hid.rowwise() += v.b1.transpose();

@@ -17,7 +17,8 @@ using plot::Plot;
 std::string file_name(const std::string& joint) {
   std::string s;
   for (const char c : joint)
-    s += (std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' || c == '.') ? c : '_';
+    s +=
+        (std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' || c == '.') ? c : '_';
   return s.empty() || s[0] == '.' ? "_" + s : s;
 }
 
@@ -46,7 +47,8 @@ Expected<TrainResult> train_and_evaluate(const Dataset& dataset, const HeldoutSp
   rep.heldout_motions = held_set.motions.size();
   rep.train_samples = train_set.sample_count();
   rep.heldout_samples = held_set.sample_count();
-  for (const auto& m : held_set.motions) rep.heldout.push_back(m.name + "#" + std::to_string(m.repetition));
+  for (const auto& m : held_set.motions)
+    rep.heldout.push_back(m.name + "#" + std::to_string(m.repetition));
   rep.hidden = config.fit.hidden;
   rep.window = config.window;
   rep.stride = config.stride;
@@ -147,8 +149,10 @@ Expected<std::vector<std::filesystem::path>> write_joint_plots(const TrainResult
     for (size_t k = 0; k < data_trace.motion_start_s.size(); ++k)
       plot.add_vline(data_trace.motion_start_s[k], data_trace.motion_labels[k],
                      {{}, LineStyle::kDotted, 1});
-    plot.add_hline(range.lower * kDeg, "joint limits", {Color{120, 120, 120}, LineStyle::kDashed, 1});
-    plot.add_hline(range.upper * kDeg, "joint limits", {Color{120, 120, 120}, LineStyle::kDashed, 1});
+    plot.add_hline(range.lower * kDeg, "joint limits",
+                   {Color{120, 120, 120}, LineStyle::kDashed, 1});
+    plot.add_hline(range.upper * kDeg, "joint limits",
+                   {Color{120, 120, 120}, LineStyle::kDashed, 1});
     plot.set_title(selected.joint + (held ? ": held-out motions" : ": training motions") +
                    ", mean error " + errors + " of range")
         .set_x_label("time [s]")

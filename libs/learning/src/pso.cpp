@@ -73,8 +73,8 @@ Expected<FitResult> fit_pso(const Problem& problem, const FitOptions& o) {
       const double* bp = best.data() + p * dim;
       for (size_t k = 0; k < dim; ++k) {
         const double r1 = rng.uniform(), r2 = rng.uniform();
-        double vk = inertia * vp[k] + po.cognitive * r1 * (bp[k] - xp[k]) +
-                    po.social * r2 * (g[k] - xp[k]);
+        double vk =
+            inertia * vp[k] + po.cognitive * r1 * (bp[k] - xp[k]) + po.social * r2 * (g[k] - xp[k]);
         vk = std::clamp(vk, -vmax, vmax);
         vp[k] = vk;
         xp[k] += vk;

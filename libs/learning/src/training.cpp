@@ -32,7 +32,8 @@ Expected<std::vector<std::string>> resolve_inputs(const Dataset& d, const JointS
       }
     }
     if (!any)
-      return fail("joint '" + spec.joint + "': input '" + pat + "' matches no feature of the dataset");
+      return fail("joint '" + spec.joint + "': input '" + pat +
+                  "' matches no feature of the dataset");
   }
   return out;
 }
@@ -55,8 +56,7 @@ Expected<std::vector<JointSpec>> resolve_joints(const Dataset& d, const TrainCon
     for (const auto& j : d.joint_names) specs.push_back({j, {}});
   std::vector<JointSpec> out;
   for (const auto& s : specs) {
-    if (d.joint_index(s.joint) < 0)
-      return fail("joint '" + s.joint + "' is not in the dataset");
+    if (d.joint_index(s.joint) < 0) return fail("joint '" + s.joint + "' is not in the dataset");
     if (std::any_of(out.begin(), out.end(), [&](const JointSpec& o) { return o.joint == s.joint; }))
       return fail("joint '" + s.joint + "' is listed twice");
     auto inputs = resolve_inputs(d, s);
@@ -188,8 +188,8 @@ Expected<std::vector<Model>> train(const Dataset& data, const TrainConfig& confi
       if (!r) failed.store(true);
       if (r && progress) {
         std::lock_guard lock(progress_mutex);
-        progress({++done, tasks, spec.joint, trainer, r->report.train_error_pct,
-                  r->report.seconds});
+        progress(
+            {++done, tasks, spec.joint, trainer, r->report.train_error_pct, r->report.seconds});
       }
       results[t] = std::move(r);
     }

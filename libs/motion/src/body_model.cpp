@@ -67,31 +67,31 @@ Expected<std::array<Eigen::Vector3d, 25>> body25_points(const Bvh& bvh, const Bv
   };
   const Eigen::Vector3d o = Eigen::Vector3d::Zero();
   const std::array<Src, 25> src = {{
-      {"Head", {0.0, 0.06, 0.10}},         // 0 Nose
-      {"Neck1", o},                        // 1 Neck
-      {"RightArm", o},                     // 2 RShoulder
-      {"RightForeArm", o},                 // 3 RElbow
-      {"RightHand", o},                    // 4 RWrist
-      {"LeftArm", o},                      // 5 LShoulder
-      {"LeftForeArm", o},                  // 6 LElbow
-      {"LeftHand", o},                     // 7 LWrist
-      {"Hips", o},                         // 8 MidHip
-      {"RightUpLeg", o},                   // 9 RHip
-      {"RightLeg", o},                     // 10 RKnee
-      {"RightFoot", o},                    // 11 RAnkle
-      {"LeftUpLeg", o},                    // 12 LHip
-      {"LeftLeg", o},                      // 13 LKnee
-      {"LeftFoot", o},                     // 14 LAnkle
-      {"Head", {-0.03, 0.09, 0.08}},       // 15 REye
-      {"Head", {0.03, 0.09, 0.08}},        // 16 LEye
-      {"Head", {-0.075, 0.07, 0.0}},       // 17 REar
-      {"Head", {0.075, 0.07, 0.0}},        // 18 LEar
-      {"LeftToeBase_end", o},              // 19 LBigToe
-      {"LeftToeBase", {0.03, 0.0, 0.0}},   // 20 LSmallToe
-      {"LeftFoot", {0.0, -0.05, -0.05}},   // 21 LHeel
-      {"RightToeBase_end", o},             // 22 RBigToe
-      {"RightToeBase", {-0.03, 0.0, 0.0}}, // 23 RSmallToe
-      {"RightFoot", {0.0, -0.05, -0.05}},  // 24 RHeel
+      {"Head", {0.0, 0.06, 0.10}},          // 0 Nose
+      {"Neck1", o},                         // 1 Neck
+      {"RightArm", o},                      // 2 RShoulder
+      {"RightForeArm", o},                  // 3 RElbow
+      {"RightHand", o},                     // 4 RWrist
+      {"LeftArm", o},                       // 5 LShoulder
+      {"LeftForeArm", o},                   // 6 LElbow
+      {"LeftHand", o},                      // 7 LWrist
+      {"Hips", o},                          // 8 MidHip
+      {"RightUpLeg", o},                    // 9 RHip
+      {"RightLeg", o},                      // 10 RKnee
+      {"RightFoot", o},                     // 11 RAnkle
+      {"LeftUpLeg", o},                     // 12 LHip
+      {"LeftLeg", o},                       // 13 LKnee
+      {"LeftFoot", o},                      // 14 LAnkle
+      {"Head", {-0.03, 0.09, 0.08}},        // 15 REye
+      {"Head", {0.03, 0.09, 0.08}},         // 16 LEye
+      {"Head", {-0.075, 0.07, 0.0}},        // 17 REar
+      {"Head", {0.075, 0.07, 0.0}},         // 18 LEar
+      {"LeftToeBase_end", o},               // 19 LBigToe
+      {"LeftToeBase", {0.03, 0.0, 0.0}},    // 20 LSmallToe
+      {"LeftFoot", {0.0, -0.05, -0.05}},    // 21 LHeel
+      {"RightToeBase_end", o},              // 22 RBigToe
+      {"RightToeBase", {-0.03, 0.0, 0.0}},  // 23 RSmallToe
+      {"RightFoot", {0.0, -0.05, -0.05}},   // 24 RHeel
   }};
   std::array<Eigen::Vector3d, 25> out;
   for (size_t k = 0; k < src.size(); ++k) {

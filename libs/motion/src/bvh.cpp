@@ -28,13 +28,15 @@ class Tokens {
   }
   void expect(const char* word) {
     const std::string t = expect_any();
-    if (t != word) throw std::runtime_error(std::string("expected '") + word + "', found '" + t + "'");
+    if (t != word)
+      throw std::runtime_error(std::string("expected '") + word + "', found '" + t + "'");
   }
   double number() {
     const std::string t = expect_any();
     char* end = nullptr;
     const double v = std::strtod(t.c_str(), &end);
-    if (end == t.c_str() || *end != '\0' || !std::isfinite(v)) throw std::runtime_error("bad number '" + t + "'");
+    if (end == t.c_str() || *end != '\0' || !std::isfinite(v))
+      throw std::runtime_error("bad number '" + t + "'");
     return v;
   }
   int line() const { return line_; }
@@ -87,7 +89,8 @@ Expected<Bvh> Bvh::parse(std::string_view text, double unit_m) {
         const double n = tok.number();
         if (n < 0 || n > 6 || n != std::floor(n)) throw std::runtime_error("bad channel count");
         j.first_channel = bvh.channel_count_;
-        for (int c = 0; c < static_cast<int>(n); ++c) j.channels.push_back(channel_of(tok.expect_any()));
+        for (int c = 0; c < static_cast<int>(n); ++c)
+          j.channels.push_back(channel_of(tok.expect_any()));
         bvh.channel_count_ += j.channels.size();
       } else if (t == "JOINT") {
         open_joint(tok.expect_any(), false);
@@ -106,7 +109,8 @@ Expected<Bvh> Bvh::parse(std::string_view text, double unit_m) {
     tok.expect("Frame");
     tok.expect("Time:");
     bvh.frame_time_s_ = tok.number();
-    if (frames < 0 || frames > 1e7 || bvh.frame_time_s_ <= 0) throw std::runtime_error("bad frame header");
+    if (frames < 0 || frames > 1e7 || bvh.frame_time_s_ <= 0)
+      throw std::runtime_error("bad frame header");
     bvh.frames_.reserve(static_cast<size_t>(frames));
     for (size_t f = 0; f < static_cast<size_t>(frames); ++f) {
       std::vector<double> values(bvh.channel_count_);
@@ -156,9 +160,15 @@ BvhPose Bvh::pose_of(const std::vector<double>& values) const {
         case Channel::y_position: moved.y() = v * unit_m_; break;
         case Channel::z_position: moved.z() = v * unit_m_; break;
         // rotations compose in the order listed (intrinsic): R = R1 * R2 * R3
-        case Channel::x_rotation: rot = rot * Eigen::AngleAxisd(v * kDeg, Eigen::Vector3d::UnitX()).toRotationMatrix(); break;
-        case Channel::y_rotation: rot = rot * Eigen::AngleAxisd(v * kDeg, Eigen::Vector3d::UnitY()).toRotationMatrix(); break;
-        case Channel::z_rotation: rot = rot * Eigen::AngleAxisd(v * kDeg, Eigen::Vector3d::UnitZ()).toRotationMatrix(); break;
+        case Channel::x_rotation:
+          rot = rot * Eigen::AngleAxisd(v * kDeg, Eigen::Vector3d::UnitX()).toRotationMatrix();
+          break;
+        case Channel::y_rotation:
+          rot = rot * Eigen::AngleAxisd(v * kDeg, Eigen::Vector3d::UnitY()).toRotationMatrix();
+          break;
+        case Channel::z_rotation:
+          rot = rot * Eigen::AngleAxisd(v * kDeg, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+          break;
       }
     }
     // a root with position channels is placed by them (its OFFSET is usually zero)

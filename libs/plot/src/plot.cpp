@@ -97,7 +97,7 @@ std::vector<double> nice_ticks(double lo, double hi, int target) {
 }
 
 Color Plot::palette(size_t i) {
-  static const Color k[] = {{31, 119, 180},  {255, 127, 14}, {44, 160, 44},  {214, 39, 40},
+  static const Color k[] = {{31, 119, 180},  {255, 127, 14}, {44, 160, 44},   {214, 39, 40},
                             {148, 103, 189}, {140, 86, 75},  {227, 119, 194}, {127, 127, 127},
                             {188, 189, 34},  {23, 190, 207}};
   return k[i % (sizeof k / sizeof k[0])];
@@ -105,12 +105,30 @@ Color Plot::palette(size_t i) {
 
 Plot::Plot(int width_px, int height_px) : width_(width_px), height_(height_px) {}
 
-Plot& Plot::set_title(std::string t) { title_ = std::move(t); return *this; }
-Plot& Plot::set_x_label(std::string l) { x_label_ = std::move(l); return *this; }
-Plot& Plot::set_y_label(std::string l) { y_label_ = std::move(l); return *this; }
-Plot& Plot::set_x_range(double lo, double hi) { x_range_ = {lo, hi}; return *this; }
-Plot& Plot::set_y_range(double lo, double hi) { y_range_ = {lo, hi}; return *this; }
-Plot& Plot::set_legend(bool show) { legend_ = show; return *this; }
+Plot& Plot::set_title(std::string t) {
+  title_ = std::move(t);
+  return *this;
+}
+Plot& Plot::set_x_label(std::string l) {
+  x_label_ = std::move(l);
+  return *this;
+}
+Plot& Plot::set_y_label(std::string l) {
+  y_label_ = std::move(l);
+  return *this;
+}
+Plot& Plot::set_x_range(double lo, double hi) {
+  x_range_ = {lo, hi};
+  return *this;
+}
+Plot& Plot::set_y_range(double lo, double hi) {
+  y_range_ = {lo, hi};
+  return *this;
+}
+Plot& Plot::set_legend(bool show) {
+  legend_ = show;
+  return *this;
+}
 
 Plot& Plot::add_series(std::string name, std::span<const double> xs, std::span<const double> ys,
                        SeriesStyle style) {
@@ -141,8 +159,8 @@ Expected<Raster> Plot::render() const {
                 " px is outside 200 x 150 .. 20000 x 20000");
   for (const auto& s : series_)
     if (s.size_mismatch)
-      return fail("plot series '" + s.name + "': " + std::to_string(s.xs.size()) + " x values but " +
-                  std::to_string(s.ys.size()) + " y values");
+      return fail("plot series '" + s.name + "': " + std::to_string(s.xs.size()) +
+                  " x values but " + std::to_string(s.ys.size()) + " y values");
 
   // Data ranges.
   constexpr double inf = std::numeric_limits<double>::infinity();
@@ -187,7 +205,8 @@ Expected<Raster> Plot::render() const {
     return fail("plot range is empty or not finite");
 
   cv::Mat img(height_, width_, CV_8UC3, kWhite);
-  const int left = 78, right = 18, top = title_.empty() ? 18 : 40, bottom = x_label_.empty() ? 40 : 58;
+  const int left = 78, right = 18, top = title_.empty() ? 18 : 40,
+            bottom = x_label_.empty() ? 40 : 58;
   const cv::Rect area(left, top, width_ - left - right, height_ - top - bottom);
   const auto px = [&](double x) { return area.x + (x - x0) / (x1 - x0) * area.width; };
   const auto py = [&](double y) { return area.y + (1.0 - (y - y0) / (y1 - y0)) * area.height; };
@@ -216,13 +235,17 @@ Expected<Raster> Plot::render() const {
 
   // Reference lines and series, clipped to the plot area (drawn into its ROI).
   cv::Mat roi = img(area);
-  const auto local = [&](double x, double y) { return cv::Point2d(px(x) - area.x, py(y) - area.y); };
+  const auto local = [&](double x, double y) {
+    return cv::Point2d(px(x) - area.x, py(y) - area.y);
+  };
   for (const auto& l : lines_) {
     if (!std::isfinite(l.value)) continue;
     const auto [on, off] = dash_of(l.style.line, l.style.thickness);
     std::vector<cv::Point2d> pts;
-    if (l.horizontal) pts = {local(x0, l.value), local(x1, l.value)};
-    else pts = {local(l.value, y0), local(l.value, y1)};
+    if (l.horizontal)
+      pts = {local(x0, l.value), local(x1, l.value)};
+    else
+      pts = {local(l.value, y0), local(l.value, y1)};
     draw_path(roi, pts, bgr(l.color), std::max(1, l.style.thickness), on, off);
     if (!l.horizontal && !l.name.empty()) {
       cv::putText(roi, l.name, {static_cast<int>(pts[0].x) + 3, area.height - 5}, kFont, 0.35,
@@ -245,8 +268,10 @@ Expected<Raster> Plot::render() const {
       run.clear();
     };
     for (size_t i = 0; i < s.xs.size(); ++i) {
-      if (std::isfinite(s.xs[i]) && std::isfinite(s.ys[i])) run.push_back(local(s.xs[i], s.ys[i]));
-      else flush();
+      if (std::isfinite(s.xs[i]) && std::isfinite(s.ys[i]))
+        run.push_back(local(s.xs[i], s.ys[i]));
+      else
+        flush();
     }
     flush();
   }
@@ -264,20 +289,26 @@ Expected<Raster> Plot::render() const {
     cv::Mat rotated;
     cv::rotate(label, rotated, cv::ROTATE_90_COUNTERCLOCKWISE);
     const int x = 4;
-    const int y = std::clamp(area.y + area.height / 2 - rotated.rows / 2, 0, height_ - rotated.rows);
+    const int y =
+        std::clamp(area.y + area.height / 2 - rotated.rows / 2, 0, height_ - rotated.rows);
     if (rotated.rows <= height_ && x + rotated.cols <= width_)
       rotated.copyTo(img(cv::Rect(x, y, rotated.cols, rotated.rows)));
   }
 
   // Legend (top right inside the plot area).
   if (legend_) {
-    struct Entry { std::string name; Color color; SeriesStyle style; };
+    struct Entry {
+      std::string name;
+      Color color;
+      SeriesStyle style;
+    };
     std::vector<Entry> entries;
     for (const auto& s : series_)
       if (!s.name.empty()) entries.push_back({s.name, s.color, s.style});
     for (const auto& l : lines_)
       if (l.horizontal && !l.name.empty() &&
-          std::none_of(entries.begin(), entries.end(), [&](const Entry& e) { return e.name == l.name; }))
+          std::none_of(entries.begin(), entries.end(),
+                       [&](const Entry& e) { return e.name == l.name; }))
         entries.push_back({l.name, l.color, l.style});
     if (!entries.empty()) {
       int wmax = 0, base = 0;
@@ -304,7 +335,8 @@ Expected<Raster> Plot::render() const {
     }
   }
 
-  Raster out{width_, height_, std::vector<uint8_t>(static_cast<size_t>(width_) * static_cast<size_t>(height_) * 3)};
+  Raster out{width_, height_,
+             std::vector<uint8_t>(static_cast<size_t>(width_) * static_cast<size_t>(height_) * 3)};
   cv::Mat rgb(height_, width_, CV_8UC3, out.rgb.data());
   cv::cvtColor(img, rgb, cv::COLOR_BGR2RGB);
   return out;
@@ -331,9 +363,10 @@ Expected<png::Image> stack_column(std::span<const Raster> panels) {
   all.channels = 3;
   size_t height = 0;
   for (const auto& p : panels) {
-    if (p.width <= 0 || p.height <= 0 || p.rgb.size() != static_cast<size_t>(p.width) * static_cast<size_t>(p.height) * 3)
-      return fail("a plot panel of " + std::to_string(p.width) + " x " + std::to_string(p.height) + " px has " +
-                  std::to_string(p.rgb.size()) + " bytes");
+    if (p.width <= 0 || p.height <= 0 ||
+        p.rgb.size() != static_cast<size_t>(p.width) * static_cast<size_t>(p.height) * 3)
+      return fail("a plot panel of " + std::to_string(p.width) + " x " + std::to_string(p.height) +
+                  " px has " + std::to_string(p.rgb.size()) + " bytes");
     all.width = std::max(all.width, p.width);
     height += static_cast<size_t>(p.height);
   }
@@ -344,7 +377,8 @@ Expected<png::Image> stack_column(std::span<const Raster> panels) {
   for (const auto& p : panels) {
     const size_t prow = static_cast<size_t>(p.width) * 3;
     for (int r = 0; r < p.height; ++r)
-      std::copy_n(p.rgb.data() + static_cast<size_t>(r) * prow, prow, all.pixels.data() + (y + static_cast<size_t>(r)) * row);
+      std::copy_n(p.rgb.data() + static_cast<size_t>(r) * prow, prow,
+                  all.pixels.data() + (y + static_cast<size_t>(r)) * row);
     y += static_cast<size_t>(p.height);
   }
   return all;

@@ -25,11 +25,13 @@ struct ProfileError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-void check_keys(const YAML::Node& n, const std::set<std::string>& allowed, const std::string& where) {
+void check_keys(const YAML::Node& n, const std::set<std::string>& allowed,
+                const std::string& where) {
   if (!n.IsMap()) throw ProfileError(where + ": expected a map");
   for (const auto& kv : n) {
     const auto k = kv.first.as<std::string>();
-    if (allowed.count(k) == 0) throw ProfileError("unknown key '" + (where.empty() ? k : where + "." + k) + "'");
+    if (allowed.count(k) == 0)
+      throw ProfileError("unknown key '" + (where.empty() ? k : where + "." + k) + "'");
   }
 }
 
@@ -46,7 +48,8 @@ T get(const YAML::Node& n, const char* key, const std::string& where) {
 KDL::Frame to_kdl(const urdf::Pose& p) {
   double x, y, z, w;
   p.rotation.getQuaternion(x, y, z, w);
-  return KDL::Frame(KDL::Rotation::Quaternion(x, y, z, w), KDL::Vector(p.position.x, p.position.y, p.position.z));
+  return KDL::Frame(KDL::Rotation::Quaternion(x, y, z, w),
+                    KDL::Vector(p.position.x, p.position.y, p.position.z));
 }
 
 // A KDL tree from urdfdom (what kdl_parser does, without its ROS dependencies).
@@ -64,8 +67,7 @@ void add_children(const urdf::LinkConstSharedPtr& link, KDL::Tree& tree) {
       case urdf::Joint::PRISMATIC:
         kj = KDL::Joint(j->name, origin.p, origin.M * axis, KDL::Joint::TransAxis);
         break;
-      default:
-        break;
+      default: break;
     }
     tree.addSegment(KDL::Segment(child->name, kj, origin), link->name);
     add_children(child, tree);
@@ -83,8 +85,9 @@ Expected<RobotProfile> RobotProfile::load(const std::string& profile_path) {
     } catch (const YAML::Exception& e) {
       return fail("robot profile " + profile_path + ": " + e.what());
     }
-    check_keys(y, {"id", "urdf", "base_link", "joints", "velocity_scale", "acceleration_limit_radps2",
-                   "acceleration_limits", "chains", "neutral", "postures", "camera"},
+    check_keys(y,
+               {"id", "urdf", "base_link", "joints", "velocity_scale", "acceleration_limit_radps2",
+                "acceleration_limits", "chains", "neutral", "postures", "camera"},
                "");
     p.id_ = get<std::string>(y, "id", "profile");
     p.base_link_ = get<std::string>(y, "base_link", "profile");
@@ -103,12 +106,15 @@ Expected<RobotProfile> RobotProfile::load(const std::string& profile_path) {
     const double vscale = y["velocity_scale"] ? y["velocity_scale"].as<double>() : 1.0;
     if (!(vscale > 0 && vscale <= 1)) throw ProfileError("velocity_scale must be in (0, 1]");
     const double acc = get<double>(y, "acceleration_limit_radps2", "profile");
-    if (!positive_finite(acc)) throw ProfileError("acceleration_limit_radps2 must be finite and > 0");
+    if (!positive_finite(acc))
+      throw ProfileError("acceleration_limit_radps2 must be finite and > 0");
     std::map<std::string, double> acc_over;
-    if (y["acceleration_limits"]) acc_over = y["acceleration_limits"].as<std::map<std::string, double>>();
+    if (y["acceleration_limits"])
+      acc_over = y["acceleration_limits"].as<std::map<std::string, double>>();
     for (const auto& [joint, a] : acc_over) {
       if (!positive_finite(a)) {
-        throw ProfileError("acceleration_limits." + joint + " must be finite and > 0 (is " + std::to_string(a) + ")");
+        throw ProfileError("acceleration_limits." + joint + " must be finite and > 0 (is " +
+                           std::to_string(a) + ")");
       }
     }
 
@@ -131,14 +137,17 @@ Expected<RobotProfile> RobotProfile::load(const std::string& profile_path) {
         info.acceleration_radps2 = it->second;
         acc_over.erase(it);
       }
-      if (!(info.upper_rad > info.lower_rad) || !std::isfinite(info.lower_rad) || !std::isfinite(info.upper_rad) ||
-          !positive_finite(info.velocity_radps)) {
-        throw ProfileError("joint '" + name + "' has empty or infinite limits, or a velocity that is not finite and > 0, "
-                           "in the URDF");
+      if (!(info.upper_rad > info.lower_rad) || !std::isfinite(info.lower_rad) ||
+          !std::isfinite(info.upper_rad) || !positive_finite(info.velocity_radps)) {
+        throw ProfileError(
+            "joint '" + name +
+            "' has empty or infinite limits, or a velocity that is not finite and > 0, "
+            "in the URDF");
       }
       p.joints_.push_back(info);
     }
-    if (!acc_over.empty()) throw ProfileError("acceleration_limits: unknown joint '" + acc_over.begin()->first + "'");
+    if (!acc_over.empty())
+      throw ProfileError("acceleration_limits: unknown joint '" + acc_over.begin()->first + "'");
 
     KDL::Tree tree(model->getRoot()->name);
     add_children(model->getRoot(), tree);
@@ -151,12 +160,15 @@ Expected<RobotProfile> RobotProfile::load(const std::string& profile_path) {
         c.base_link = get<std::string>(kv.second, "base", "chains." + cname);
         c.tip_link = get<std::string>(kv.second, "tip", "chains." + cname);
         if (!tree.getChain(c.base_link, c.tip_link, c.kdl)) {
-          throw ProfileError("chains." + cname + ": no chain from '" + c.base_link + "' to '" + c.tip_link + "'");
+          throw ProfileError("chains." + cname + ": no chain from '" + c.base_link + "' to '" +
+                             c.tip_link + "'");
         }
         for (const auto& seg : c.kdl.segments) {
           if (seg.getJoint().getType() == KDL::Joint::Fixed) continue;
           auto idx = p.index(seg.getJoint().getName());
-          if (!idx) throw ProfileError("chains." + cname + ": joint '" + seg.getJoint().getName() + "' is not controlled");
+          if (!idx)
+            throw ProfileError("chains." + cname + ": joint '" + seg.getJoint().getName() +
+                               "' is not controlled");
           c.joints.push_back(*idx);
         }
         p.chains_[cname] = std::move(c);
@@ -175,7 +187,8 @@ Expected<RobotProfile> RobotProfile::load(const std::string& profile_path) {
           const double v = jv.second.as<double>();
           const JointInfo& ji = p.joints_[*idx];
           if (!std::isfinite(v) || v < ji.lower_rad || v > ji.upper_rad) {
-            throw ProfileError("postures." + pname + "." + jn + ": " + std::to_string(v) + " is outside the URDF limits");
+            throw ProfileError("postures." + pname + "." + jn + ": " + std::to_string(v) +
+                               " is outside the URDF limits");
           }
           q[*idx] = v;
         }
@@ -189,10 +202,12 @@ Expected<RobotProfile> RobotProfile::load(const std::string& profile_path) {
     if (y["camera"]) {
       check_keys(y["camera"], {"link", "width", "height", "horizontal_fov_deg"}, "camera");
       p.camera_.link = get<std::string>(y["camera"], "link", "camera");
-      if (!model->getLink(p.camera_.link)) throw ProfileError("camera.link '" + p.camera_.link + "' is not in the URDF");
+      if (!model->getLink(p.camera_.link))
+        throw ProfileError("camera.link '" + p.camera_.link + "' is not in the URDF");
       if (y["camera"]["width"]) p.camera_.width = y["camera"]["width"].as<int>();
       if (y["camera"]["height"]) p.camera_.height = y["camera"]["height"].as<int>();
-      if (y["camera"]["horizontal_fov_deg"]) p.camera_.horizontal_fov_deg = y["camera"]["horizontal_fov_deg"].as<double>();
+      if (y["camera"]["horizontal_fov_deg"])
+        p.camera_.horizontal_fov_deg = y["camera"]["horizontal_fov_deg"].as<double>();
     }
   } catch (const ProfileError& e) {
     return fail("robot profile " + profile_path + ": " + e.what());
@@ -204,15 +219,16 @@ Expected<RobotProfile> RobotProfile::load(const std::string& profile_path) {
 
 Expected<RobotProfile> RobotProfile::load_by_id(const std::string& id) {
   std::vector<fs::path> dirs;
-  if (const char* env = std::getenv("MIMIC_ROBOTS_DIR"); env != nullptr && *env != '\0') dirs.emplace_back(env);
+  if (const char* env = std::getenv("MIMIC_ROBOTS_DIR"); env != nullptr && *env != '\0')
+    dirs.emplace_back(env);
   dirs.emplace_back(MIMIC_SOURCE_ROBOTS_DIR);
   dirs.emplace_back("/usr/share/mimic/robots");
   for (const auto& d : dirs) {
     const fs::path p = d / id / (id + ".yaml");
     if (!d.empty() && fs::exists(p)) return load(p.string());
   }
-  return fail("no robot profile '" + id + "' (looked in $MIMIC_ROBOTS_DIR, " + std::string(MIMIC_SOURCE_ROBOTS_DIR) +
-              ", /usr/share/mimic/robots)");
+  return fail("no robot profile '" + id + "' (looked in $MIMIC_ROBOTS_DIR, " +
+              std::string(MIMIC_SOURCE_ROBOTS_DIR) + ", /usr/share/mimic/robots)");
 }
 
 std::vector<std::string> RobotProfile::joint_names() const {
@@ -243,7 +259,9 @@ Expected<std::vector<double>> RobotProfile::posture(const std::string& name) con
 bool RobotProfile::within_limits(const std::vector<double>& q, double tol) const {
   if (q.size() != joints_.size()) return false;
   for (size_t i = 0; i < q.size(); ++i) {
-    if (!std::isfinite(q[i]) || q[i] < joints_[i].lower_rad - tol || q[i] > joints_[i].upper_rad + tol) return false;
+    if (!std::isfinite(q[i]) || q[i] < joints_[i].lower_rad - tol ||
+        q[i] > joints_[i].upper_rad + tol)
+      return false;
   }
   return true;
 }

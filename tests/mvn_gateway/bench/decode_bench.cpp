@@ -27,10 +27,11 @@ std::vector<SegmentQuat> cmu_items() {
   auto seg = motion::mvn_segments(*bvh, bvh->pose(600));
   for (size_t s = 0; s < 23 && seg; ++s) {
     items[s].id = static_cast<int32_t>(motion::kMvnSegments[s].id);
-    for (int k = 0; k < 3; ++k) items[s].position[static_cast<size_t>(k)] = static_cast<float>((*seg)[s].position_m[k]);
+    for (int k = 0; k < 3; ++k)
+      items[s].position[static_cast<size_t>(k)] = static_cast<float>((*seg)[s].position_m[k]);
     const auto& q = (*seg)[s].orientation;
-    items[s].orientation = {static_cast<float>(q.w()), static_cast<float>(q.x()), static_cast<float>(q.y()),
-                            static_cast<float>(q.z())};
+    items[s].orientation = {static_cast<float>(q.w()), static_cast<float>(q.x()),
+                            static_cast<float>(q.y()), static_cast<float>(q.z())};
   }
   return items;
 }
@@ -90,7 +91,8 @@ void BM_DecodeConvert(benchmark::State& state) {
   uint32_t k = 0;
   for (auto _ : state) {
     set_counter(dg[0], k++);
-    if (dec.feed(dg[0].data(), dg[0].size(), 1, 1).outcome == Decoder::Outcome::pose) to_body_pose(dec.pose(), 1.0, out);
+    if (dec.feed(dg[0].data(), dg[0].size(), 1, 1).outcome == Decoder::Outcome::pose)
+      to_body_pose(dec.pose(), 1.0, out);
     benchmark::DoNotOptimize(out);
   }
   if (dec.counters().samples != k) state.SkipWithError("samples lost");
@@ -117,7 +119,8 @@ void BM_DecodeConvertPublish(benchmark::State& state) {
   uint32_t k = 0;
   for (auto _ : state) {
     set_counter(dg[0], k++);
-    if (dec.feed(dg[0].data(), dg[0].size(), wall_now_ns(), mono_now_ns()).outcome == Decoder::Outcome::pose) {
+    if (dec.feed(dg[0].data(), dg[0].size(), wall_now_ns(), mono_now_ns()).outcome ==
+        Decoder::Outcome::pose) {
       to_body_pose(dec.pose(), 1.0, out);
       writer->write(out);
     }

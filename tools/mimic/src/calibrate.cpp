@@ -54,34 +54,45 @@ struct CalibrateConfig {
   void visit(V& v) {
     v("robot", robot, "robot profile id");
     v("script", script, "example movements (\"\" = robots/<id>/calibration.yaml)");
-    v("out_dir", out_dir, "where dataset.pb, model.pb, report.json/.txt, plots/ and retarget_learned.yaml go");
-    v("sample_rate_hz", sample_rate_hz, "paired operator/robot samples logged per second", config::Range{0.5, 500});
-    v("command_rate_hz", command_rate_hz, "robot/joint_target rate while demonstrating", config::Range{5, 500});
-    v("repetitions", repetitions, "repetitions of each motion (0 = the script's; seed 000: 5-10)", config::Range{0, 100});
-    v("speed", speed, "demonstration speed factor (2 = motions twice as fast)", config::Range{0.1, 10});
-    v("announce_s", announce_s, "time given to each announcement (the robot moves to the start pose meanwhile)",
+    v("out_dir", out_dir,
+      "where dataset.pb, model.pb, report.json/.txt, plots/ and retarget_learned.yaml go");
+    v("sample_rate_hz", sample_rate_hz, "paired operator/robot samples logged per second",
+      config::Range{0.5, 500});
+    v("command_rate_hz", command_rate_hz, "robot/joint_target rate while demonstrating",
+      config::Range{5, 500});
+    v("repetitions", repetitions, "repetitions of each motion (0 = the script's; seed 000: 5-10)",
+      config::Range{0, 100});
+    v("speed", speed, "demonstration speed factor (2 = motions twice as fast)",
+      config::Range{0.1, 10});
+    v("announce_s", announce_s,
+      "time given to each announcement (the robot moves to the start pose meanwhile)",
       config::Range{0, 60});
     v("countdown_s", countdown_s, "interval of the \"3, 2, 1\" countdown", config::Range{0.05, 10});
     v("move_s", move_s, "time to move to a motion's start pose", config::Range{0.1, 30});
     v("language", language, "espeak-ng voice of the announcements");
     v("motions", motions, "only these motions of the script (empty = all)");
-    v("trainers", trainers, "pso (seed 000) | lm (Levenberg-Marquardt) | adam; the lowest training error wins per joint");
-    v("heldout_fraction", heldout_fraction, "last repetitions of each motion held out for evaluation", config::Range{0, 0.9});
+    v("trainers", trainers,
+      "pso (seed 000) | lm (Levenberg-Marquardt) | adam; the lowest training error wins per joint");
+    v("heldout_fraction", heldout_fraction,
+      "last repetitions of each motion held out for evaluation", config::Range{0, 0.9});
     v("hidden", hidden, "hidden tanh units per network (seed 000: 20)", config::Range{1, 1000});
     v("particles", particles, "PSO particles (seed 000: 50)", config::Range{2, 10000});
     v("generations", generations, "PSO generations (seed 000: 50)", config::Range{1, 100000});
-    v("window", window, "past samples per input (seed 004: 30; 1 = current only)", config::Range{1, 1000});
+    v("window", window, "past samples per input (seed 004: 30; 1 = current only)",
+      config::Range{1, 1000});
     v("wait_for_peers_s", wait_for_peers_s,
-      "wait this long for robot/joint_state, operator/body_pose and an enabled safety filter (safety/status)",
+      "wait this long for robot/joint_state, operator/body_pose and an enabled safety filter "
+      "(safety/status)",
       config::Range{0.1, 600});
-    v("fresh_s", fresh_s, "samples are logged only when both streams are this fresh", config::Range{0.01, 10});
+    v("fresh_s", fresh_s, "samples are logged only when both streams are this fresh",
+      config::Range{0.01, 10});
     v("mode_after", mode_after, "robot/mode_request sent at the end: idle | gamepad | full_body",
       config::OneOf{{"idle", "gamepad", "full_body"}});
   }
 };
 
 struct Event {
-  double t;          // seconds from the session start
+  double t;  // seconds from the session start
   enum Kind { say, play_start, play_end } kind;
   size_t motion;
   int repetition;
@@ -92,9 +103,12 @@ class CalibrateNode {
  public:
   static constexpr const char* kName = "calibrate";
   static constexpr const char* kDescription =
-      "mimic calibrate: the robot leads the operator through example movements (announced, counted down, "
-      "played through robot/joint_target), logs paired operator/robot samples, trains one network per joint "
-      "(PSO / Levenberg-Marquardt), reports held-out error as % of joint range, plots and saves the model "
+      "mimic calibrate: the robot leads the operator through example movements (announced, counted "
+      "down, "
+      "played through robot/joint_target), logs paired operator/robot samples, trains one network "
+      "per joint "
+      "(PSO / Levenberg-Marquardt), reports held-out error as % of joint range, plots and saves "
+      "the model "
       "(docs/retargeting.md).";
   using Config = CalibrateConfig;
 
@@ -103,9 +117,10 @@ class CalibrateNode {
     auto p = robot_model::RobotProfile::load_by_id(cfg.robot);
     if (!p) throw config::ConfigError("robot: " + p.error().message);
     profile_ = std::move(*p);
-    const std::string path = cfg.script.empty()
-                                 ? (fs::path(profile_->urdf_path()).parent_path() / "calibration.yaml").string()
-                                 : cfg.script;
+    const std::string path =
+        cfg.script.empty()
+            ? (fs::path(profile_->urdf_path()).parent_path() / "calibration.yaml").string()
+            : cfg.script;
     auto s = load_calibration_script(path, *profile_);
     if (!s) throw config::ConfigError("script: " + s.error().message);
     script_ = std::move(*s);
@@ -113,8 +128,10 @@ class CalibrateNode {
     if (!cfg.motions.empty()) {
       std::vector<CalibrationMotion> keep;
       for (const auto& name : cfg.motions) {
-        auto it = std::find_if(script_.motions.begin(), script_.motions.end(), [&](auto& m) { return m.name == name; });
-        if (it == script_.motions.end()) throw config::ConfigError("motions: the script has no motion '" + name + "'");
+        auto it = std::find_if(script_.motions.begin(), script_.motions.end(),
+                               [&](auto& m) { return m.name == name; });
+        if (it == script_.motions.end())
+          throw config::ConfigError("motions: the script has no motion '" + name + "'");
         keep.push_back(*it);
       }
       script_.motions = keep;
@@ -122,7 +139,8 @@ class CalibrateNode {
     for (auto& m : script_.motions) m.duration_s /= cfg.speed;
     script_.hold_s /= cfg.speed;
     for (const auto& t : cfg.trainers)
-      if (!learning::parse_trainer(t)) throw config::ConfigError("trainers: unknown trainer '" + t + "'");
+      if (!learning::parse_trainer(t))
+        throw config::ConfigError("trainers: unknown trainer '" + t + "'");
     auto& part = ctx.participant();
     target_out_ = part.writer<msg::JointTarget>("robot/joint_target", dds::Qos::sensor_stream());
     speech_out_ = part.writer<msg::Speech>("robot/speech", dds::Qos::command());
@@ -146,19 +164,23 @@ class CalibrateNode {
     target_msg_.names() = profile_->joint_names();
     target_msg_.tracking_confidence(1.0f);
     target_msg_.persons_in_view(1);
-    std::printf("calibrate: %zu motions x %d repetitions, %.0f s of demonstration, %zu joints to learn\n",
-                script_.motions.size(), script_.repetitions, timeline_end_, dataset_.joint_names.size());
+    std::printf(
+        "calibrate: %zu motions x %d repetitions, %.0f s of demonstration, %zu joints to learn\n",
+        script_.motions.size(), script_.repetitions, timeline_end_, dataset_.joint_names.size());
     std::fflush(stdout);
   }
 
-  void activate(Context&) { wait_until_ = mono_now_ns() + static_cast<int64_t>(cfg_.wait_for_peers_s * 1e9); }
+  void activate(Context&) {
+    wait_until_ = mono_now_ns() + static_cast<int64_t>(cfg_.wait_for_peers_s * 1e9);
+  }
 
   StepResult step(Context& ctx) {
     const int64_t now = mono_now_ns();
     read_inputs(now);
     if (start_ == 0) {
       // wait for the robot and the operator
-      if (state_at_ != 0 && body_at_ != 0 && now - state_at_ < fresh() && now - body_at_ < fresh() && enabled_) {
+      if (state_at_ != 0 && body_at_ != 0 && now - state_at_ < fresh() &&
+          now - body_at_ < fresh() && enabled_) {
         start_ = now;
         commanded_ = state_q_;
         send_mode(msg::MODE_CALIBRATION, "calibration session");
@@ -167,17 +189,20 @@ class CalibrateNode {
         if (state_at_ != 0 && body_at_ != 0 && !enabled_) {
           throw std::runtime_error(std::string("the safety filter is not enabled (") +
                                    (status_seen_ ? status_reason_ : "no safety/status") +
-                                   "): the robot cannot move; enable it (safety_estop --set action=enable) and start again");
+                                   "): the robot cannot move; enable it (safety_estop --set "
+                                   "action=enable) and start again");
         }
-        throw std::runtime_error(std::string("no ") + (state_at_ == 0 ? "robot/joint_state" : "operator/body_pose") +
-                                 " within wait_for_peers_s: is the robot adapter / operator gateway running?");
+        throw std::runtime_error(
+            std::string("no ") + (state_at_ == 0 ? "robot/joint_state" : "operator/body_pose") +
+            " within wait_for_peers_s: is the robot adapter / operator gateway running?");
       } else {
         std::this_thread::sleep_for(std::chrono::milliseconds(20));
         return StepResult::kContinue;
       }
     }
     const double t = static_cast<double>(now - start_) * 1e-9;
-    while (next_event_ < events_.size() && events_[next_event_].t <= t) fire(events_[next_event_++], now);
+    while (next_event_ < events_.size() && events_[next_event_].t <= t)
+      fire(events_[next_event_++], now);
     if (t < timeline_end_) {
       publish_command();
       if (playing_ && now >= next_sample_) {
@@ -186,7 +211,8 @@ class CalibrateNode {
       }
       ctx.set_counter("samples", samples_);
       ctx.set_counter("skipped_samples", skipped_);
-      std::this_thread::sleep_for(std::chrono::nanoseconds(static_cast<int64_t>(1e9 / cfg_.command_rate_hz)));
+      std::this_thread::sleep_for(
+          std::chrono::nanoseconds(static_cast<int64_t>(1e9 / cfg_.command_rate_hz)));
       return StepResult::kContinue;
     }
     finish(ctx);
@@ -206,15 +232,18 @@ class CalibrateNode {
       const auto star = p.find('*');
       size_t n = 0;
       for (const auto& f : retargeter::feature_names()) {
-        const bool match = star == std::string::npos ? f == p
-                                                     : f.size() >= star && f.compare(0, star, p, 0, star) == 0 &&
-                                                           p.substr(star + 1).empty();
+        const bool match = star == std::string::npos
+                               ? f == p
+                               : f.size() >= star && f.compare(0, star, p, 0, star) == 0 &&
+                                     p.substr(star + 1).empty();
         if (match) {
           out.push_back(f);
           ++n;
         }
       }
-      if (n == 0) throw config::ConfigError("script.learn: '" + p + "' matches no feature (e.g. LeftShoulder.x, Neck.*)");
+      if (n == 0)
+        throw config::ConfigError("script.learn: '" + p +
+                                  "' matches no feature (e.g. LeftShoulder.x, Neck.*)");
     }
     return out;
   }
@@ -225,7 +254,8 @@ class CalibrateNode {
     for (size_t i = 0; i < n; ++i) {
       const auto& m = script_.motions[i];
       events_.push_back({t, Event::say, i, -1,
-                         "Motion " + std::to_string(i + 1) + " of " + std::to_string(n) + ". " + m.say + " Follow me."});
+                         "Motion " + std::to_string(i + 1) + " of " + std::to_string(n) + ". " +
+                             m.say + " Follow me."});
       t += std::max(cfg_.announce_s, cfg_.move_s);
       for (const char* c : {"3", "2", "1"}) {
         events_.push_back({t, Event::say, i, -1, c});
@@ -248,20 +278,22 @@ class CalibrateNode {
         current_motion_ = e.motion;
         move_from_ = commanded_;
         move_start_ = now;
-        std::printf("[%zu/%zu] %s: %s\n", e.motion + 1, script_.motions.size(), script_.motions[e.motion].name.c_str(),
-                    script_.motions[e.motion].say.c_str());
+        std::printf("[%zu/%zu] %s: %s\n", e.motion + 1, script_.motions.size(),
+                    script_.motions[e.motion].name.c_str(), script_.motions[e.motion].say.c_str());
         std::fflush(stdout);
       }
     } else if (e.kind == Event::play_start) {
       playing_ = true;
       rep_start_ = now;
       next_sample_ = now;
-      dataset_.motions.push_back({script_.motions[e.motion].name, static_cast<uint32_t>(e.repetition), {}});
+      dataset_.motions.push_back(
+          {script_.motions[e.motion].name, static_cast<uint32_t>(e.repetition), {}});
     } else {
       playing_ = false;
       const auto& mo = dataset_.motions.back();
-      std::printf("      repetition %d/%d: %zu samples (%.0f %% of the session)\n", e.repetition + 1,
-                  script_.repetitions, mo.samples.size(), 100.0 * e.t / timeline_end_);
+      std::printf("      repetition %d/%d: %zu samples (%.0f %% of the session)\n",
+                  e.repetition + 1, script_.repetitions, mo.samples.size(),
+                  100.0 * e.t / timeline_end_);
       std::fflush(stdout);
     }
   }
@@ -292,7 +324,8 @@ class CalibrateNode {
       q = script_.at(m, static_cast<double>(now - rep_start_) * 1e-9);
     } else {
       // moving to (or holding) the motion's start pose
-      const double s = std::clamp(static_cast<double>(now - move_start_) * 1e-9 / cfg_.move_s, 0.0, 1.0);
+      const double s =
+          std::clamp(static_cast<double>(now - move_start_) * 1e-9 / cfg_.move_s, 0.0, 1.0);
       const double k = s * s * s * (10 - 15 * s + 6 * s * s);
       q = m.start;
       if (move_from_.size() == q.size())
@@ -352,18 +385,23 @@ class CalibrateNode {
   }
 
   void finish(Context& ctx) {
-    send_mode(cfg_.mode_after == "idle" ? msg::MODE_IDLE : cfg_.mode_after == "gamepad" ? msg::MODE_GAMEPAD : msg::MODE_FULL_BODY,
+    send_mode(cfg_.mode_after == "idle"      ? msg::MODE_IDLE
+              : cfg_.mode_after == "gamepad" ? msg::MODE_GAMEPAD
+                                             : msg::MODE_FULL_BODY,
               "calibration done");
     target_out_->flush(std::chrono::milliseconds(200));
     // drop repetitions without samples (the operator stream stalled)
     std::erase_if(dataset_.motions, [](const learning::Motion& m) { return m.samples.size() < 2; });
-    std::printf("calibrate: %llu paired samples in %zu repetitions (%llu skipped: stale or incomplete input)\n",
-                static_cast<unsigned long long>(samples_), dataset_.motions.size(),
-                static_cast<unsigned long long>(skipped_));
+    std::printf(
+        "calibrate: %llu paired samples in %zu repetitions (%llu skipped: stale or incomplete "
+        "input)\n",
+        static_cast<unsigned long long>(samples_), dataset_.motions.size(),
+        static_cast<unsigned long long>(skipped_));
     if (samples_ == 0) throw std::runtime_error("no paired samples were recorded");
     const fs::path out(cfg_.out_dir);
     fs::create_directories(out);
-    if (auto r = learning::save_dataset(out / "dataset.pb", dataset_); !r) throw std::runtime_error(r.error().message);
+    if (auto r = learning::save_dataset(out / "dataset.pb", dataset_); !r)
+      throw std::runtime_error(r.error().message);
     learning::TrainConfig tc;
     tc.trainers.clear();
     for (const auto& t : cfg_.trainers) tc.trainers.push_back(*learning::parse_trainer(t));
@@ -374,15 +412,20 @@ class CalibrateNode {
     for (const auto& [joint, inputs] : script_.learn) tc.joints.push_back({joint, inputs});
     learning::HeldoutSpec held;
     held.repetition_fraction = cfg_.heldout_fraction;
-    std::printf("calibrate: training %zu joints x %zu trainers ...\n", tc.joints.size(), tc.trainers.size());
+    std::printf("calibrate: training %zu joints x %zu trainers ...\n", tc.joints.size(),
+                tc.trainers.size());
     std::fflush(stdout);
-    auto result = learning::train_and_evaluate(dataset_, held, tc, [](const learning::JointProgress& p) {
-      std::printf("  [%zu/%zu] %-16s %-4s train error %5.2f %% of range (%.2f s)\n", p.done, p.total, p.joint.c_str(),
-                  std::string(learning::trainer_name(p.trainer)).c_str(), p.train_error_pct, p.seconds);
-      std::fflush(stdout);
-    });
+    auto result =
+        learning::train_and_evaluate(dataset_, held, tc, [](const learning::JointProgress& p) {
+          std::printf("  [%zu/%zu] %-16s %-4s train error %5.2f %% of range (%.2f s)\n", p.done,
+                      p.total, p.joint.c_str(),
+                      std::string(learning::trainer_name(p.trainer)).c_str(), p.train_error_pct,
+                      p.seconds);
+          std::fflush(stdout);
+        });
     if (!result) throw std::runtime_error("training failed: " + result.error().message);
-    if (auto r = learning::save_model(out / "model.pb", result->model); !r) throw std::runtime_error(r.error().message);
+    if (auto r = learning::save_model(out / "model.pb", result->model); !r)
+      throw std::runtime_error(r.error().message);
     std::ofstream(out / "report.json") << learning::to_json(result->report);
     const std::string table = learning::to_table(result->report);
     std::ofstream(out / "report.txt") << table;
@@ -391,10 +434,12 @@ class CalibrateNode {
     write_learned_mapping(out);
     std::printf("%s\n", table.c_str());
     for (const auto& s : result->report.summary)
-      std::printf("calibrate: %s held-out mean error %.2f %% of joint range (seed 000: 5.55 %%)\n", s.trainer.c_str(),
-                  s.mean_heldout_error_pct.value_or(NAN));
-    std::printf("calibrate: wrote %s/{dataset.pb, model.pb, report.json, report.txt, plots/, retarget_learned.yaml}\n",
-                out.string().c_str());
+      std::printf("calibrate: %s held-out mean error %.2f %% of joint range (seed 000: 5.55 %%)\n",
+                  s.trainer.c_str(), s.mean_heldout_error_pct.value_or(NAN));
+    std::printf(
+        "calibrate: wrote %s/{dataset.pb, model.pb, report.json, report.txt, plots/, "
+        "retarget_learned.yaml}\n",
+        out.string().c_str());
     std::fflush(stdout);
     ctx.set_counter("samples", samples_);
   }
@@ -433,7 +478,8 @@ class CalibrateNode {
   std::vector<double> state_q_, commanded_, move_from_;
   std::vector<size_t> learned_index_;
   learning::Dataset dataset_;
-  int64_t state_at_ = 0, body_at_ = 0, start_ = 0, wait_until_ = 0, rep_start_ = 0, move_start_ = 0, next_sample_ = 0;
+  int64_t state_at_ = 0, body_at_ = 0, start_ = 0, wait_until_ = 0, rep_start_ = 0, move_start_ = 0,
+          next_sample_ = 0;
   size_t current_motion_ = SIZE_MAX;
   bool playing_ = false;
   uint64_t samples_ = 0, skipped_ = 0;

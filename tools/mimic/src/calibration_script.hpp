@@ -13,7 +13,7 @@ namespace mimic::cli {
 
 struct CalibrationMotion {
   std::string name, say;
-  double duration_s = 2.0;       // start -> end (and end -> start)
+  double duration_s = 2.0;         // start -> end (and end -> start)
   std::vector<double> start, end;  // full joint vectors, profile order, within limits
 };
 
@@ -23,11 +23,13 @@ struct CalibrationScript {
   double hold_s = 0.4;
   std::map<std::string, std::vector<std::string>> learn;  // joint -> input feature patterns
   std::vector<CalibrationMotion> motions;
-  // Joint vector of a motion at time t of one repetition (min-jerk start -> end -> start with holds).
+  // Joint vector of a motion at time t of one repetition (min-jerk start -> end -> start with
+  // holds).
   std::vector<double> at(const CalibrationMotion& m, double t_s) const;
   double repetition_s(const CalibrationMotion& m) const { return 2 * m.duration_s + 2 * hold_s; }
 };
 
-Expected<CalibrationScript> load_calibration_script(const std::string& path, const robot_model::RobotProfile& profile);
+Expected<CalibrationScript> load_calibration_script(const std::string& path,
+                                                    const robot_model::RobotProfile& profile);
 
 }  // namespace mimic::cli

@@ -35,7 +35,8 @@ class TopicsNode {
     std::map<std::string, std::string> names;
     for (const auto& p : parts) names[p.key] = p.name;
     std::printf("participants (%zu):\n", parts.size());
-    for (const auto& p : parts) std::printf("  %s  %s\n", p.key.c_str(), p.name.empty() ? "(unnamed)" : p.name.c_str());
+    for (const auto& p : parts)
+      std::printf("  %s  %s\n", p.key.c_str(), p.name.empty() ? "(unnamed)" : p.name.c_str());
     struct TopicInfo {
       std::set<std::string> types, writers, readers;
     };
@@ -43,7 +44,8 @@ class TopicsNode {
     for (const auto& e : ctx.participant().discovered_endpoints()) {
       auto& t = topics[e.topic];
       t.types.insert(e.type);
-      const std::string who = names.count(e.participant_key) ? names[e.participant_key] : e.participant_key;
+      const std::string who =
+          names.count(e.participant_key) ? names[e.participant_key] : e.participant_key;
       (e.is_writer ? t.writers : t.readers).insert(who.empty() ? e.participant_key : who);
     }
     std::printf("topics (%zu):\n", topics.size());
@@ -52,8 +54,8 @@ class TopicsNode {
       for (const auto& s : t.types) types += (types.empty() ? "" : ",") + s;
       for (const auto& s : t.writers) writers += (writers.empty() ? "" : ",") + s;
       for (const auto& s : t.readers) readers += (readers.empty() ? "" : ",") + s;
-      std::printf("  %-32s %-28s writers: [%s] readers: [%s]\n", name.c_str(), types.c_str(), writers.c_str(),
-                  readers.c_str());
+      std::printf("  %-32s %-28s writers: [%s] readers: [%s]\n", name.c_str(), types.c_str(),
+                  writers.c_str(), readers.c_str());
     }
     std::fflush(stdout);
     return StepResult::kDone;
@@ -70,7 +72,8 @@ using EchoFactory = EchoLoop (*)(Context&, const std::string& topic, const dds::
                                  int max_elements);
 
 template <class T>
-EchoLoop make_echo(Context& ctx, const std::string& topic, const dds::Qos& qos, int count, int max_elements) {
+EchoLoop make_echo(Context& ctx, const std::string& topic, const dds::Qos& qos, int count,
+                   int max_elements) {
   std::shared_ptr<dds::Reader<T>> reader = ctx.participant().reader<T>(topic, qos);
   auto printed = std::make_shared<int>(0);
   return [reader, printed, count, max_elements, topic](Context&) {
@@ -112,8 +115,10 @@ class EchoNode {
       v("type", type, "type name (default: found by discovery), e.g. mimic::msg::JointState");
       v("qos", qos, "QoS profile to subscribe with (best effort matches every writer)",
         config::OneOf{dds::Qos::names()});
-      v("count", count, "exit after printing this many samples (0 = forever)", config::Range{0, 1e9});
-      v("discovery_timeout_s", discovery_timeout_s, "how long to look for the topic's type", config::Range{0, 600});
+      v("count", count, "exit after printing this many samples (0 = forever)",
+        config::Range{0, 1e9});
+      v("discovery_timeout_s", discovery_timeout_s, "how long to look for the topic's type",
+        config::Range{0, 600});
       v("max_elements", max_elements, "sequence elements printed per field", config::Range{0, 1e6});
     }
   };
@@ -132,9 +137,11 @@ class EchoNode {
       }
       if (type.empty()) std::this_thread::sleep_for(std::chrono::milliseconds(20));
     }
-    if (type.empty()) throw StartError("no writer or reader of '" + full + "' found; give --set type=...");
+    if (type.empty())
+      throw StartError("no writer or reader of '" + full + "' found; give --set type=...");
     auto it = table.find(type);
-    if (it == table.end()) throw StartError("'" + full + "' has type " + type + ", which is not a mimic message");
+    if (it == table.end())
+      throw StartError("'" + full + "' has type " + type + ", which is not a mimic message");
     auto q = dds::Qos::by_name(cfg_.qos);
     if (!q) throw config::ConfigError(q.error().message);
     loop_ = it->second(ctx, cfg_.topic, *q, cfg_.count, cfg_.max_elements);

@@ -42,8 +42,8 @@
 #include "mimic/core/log.hpp"
 #include "mimic/core/runtime.hpp"
 #include "mimic/core/wakeup.hpp"
-#include "mimic/plot/plot.hpp"
 #include "mimic/msg/all.hpp"
+#include "mimic/plot/plot.hpp"
 #include "stage_stats.hpp"
 
 extern char** environ;
@@ -57,13 +57,16 @@ using nlohmann::json;
 
 struct StageDef {
   const char* name;
-  const char* path;  // "control" | "video"
-  const char* label; // what the stage's stamp is
+  const char* path;   // "control" | "video"
+  const char* label;  // what the stage's stamp is
 };
 constexpr StageDef kStages[] = {
-    {"body_pose", "control", "mvn_gateway publish"},   {"joint_target", "control", "retargeter publish"},
-    {"joint_command", "control", "safety_filter publish"}, {"joint_state", "control", "robot_adapter publish"},
-    {"camera", "video", "camera publish"},             {"stereo_view", "video", "video_splitter publish"},
+    {"body_pose", "control", "mvn_gateway publish"},
+    {"joint_target", "control", "retargeter publish"},
+    {"joint_command", "control", "safety_filter publish"},
+    {"joint_state", "control", "robot_adapter publish"},
+    {"camera", "video", "camera publish"},
+    {"stereo_view", "video", "video_splitter publish"},
     {"presented", "video", "viewer presented"},
 };
 constexpr size_t kStageCount = std::size(kStages);
@@ -94,19 +97,24 @@ struct StageTopics {
     v("body_pose", body_pose, "BodyPose topic (mvn_gateway; source stamp = datagram arrival)");
     v("joint_target", joint_target, "JointTarget topic (retargeter)");
     v("joint_command", joint_command, "JointCommand topic (safety_filter)");
-    v("joint_state", joint_state, "JointState topic (robot_adapter; source stamp of the command it applied)");
-    v("camera", camera, "ColorImage topic (camera_gateway / robot_adapter; source stamp = capture)");
+    v("joint_state", joint_state,
+      "JointState topic (robot_adapter; source stamp of the command it applied)");
+    v("camera", camera,
+      "ColorImage topic (camera_gateway / robot_adapter; source stamp = capture)");
     v("stereo_view", stereo_view, "CompressedImage topic (video_splitter)");
-    v("presented", presented, "FramePresented topic (viewer `presented_topic`; stamp = presented_ns)");
+    v("presented", presented,
+      "FramePresented topic (viewer `presented_topic`; stamp = presented_ns)");
   }
   const std::string& of(size_t i) const {
-    const std::string* t[] = {&body_pose, &joint_target, &joint_command, &joint_state, &camera, &stereo_view, &presented};
+    const std::string* t[] = {&body_pose, &joint_target, &joint_command, &joint_state,
+                              &camera,    &stereo_view,  &presented};
     return *t[i];
   }
 };
 
 struct StageHosts {
-  std::string body_pose = "operator", joint_target = "operator", joint_command = "robot", joint_state = "robot";
+  std::string body_pose = "operator", joint_target = "operator", joint_command = "robot",
+              joint_state = "robot";
   std::string camera = "robot", stereo_view = "robot", presented = "operator";
   template <class V>
   void visit(V& v) {
@@ -119,7 +127,8 @@ struct StageHosts {
     v("presented", presented, "host of the viewer", kHost);
   }
   const std::string& of(size_t i) const {
-    const std::string* t[] = {&body_pose, &joint_target, &joint_command, &joint_state, &camera, &stereo_view, &presented};
+    const std::string* t[] = {&body_pose, &joint_target, &joint_command, &joint_state,
+                              &camera,    &stereo_view,  &presented};
     return *t[i];
   }
 };
@@ -135,15 +144,20 @@ struct ClockConfig {
   bool at_end = true;
   template <class V>
   void visit(V& v) {
-    v("probes", probes, "clock-offset probes to `mimic pong` on the other host, at start and at end (0 = do not measure)",
+    v("probes", probes,
+      "clock-offset probes to `mimic pong` on the other host, at start and at end (0 = do not "
+      "measure)",
       config::Range{0, 100000});
     v("rate_hz", rate_hz, "probe rate", config::Range{1, 10000});
     v("channel", channel, "probe topic suffix (`mimic pong --set channel=...`)");
     v("qos", qos, "QoS profile of the probe topics (as the pong's)",
       config::OneOf{dds::Qos::names()});
-    v("discovery_timeout_s", discovery_timeout_s, "how long to wait for the pong", config::Range{0.1, 600});
-    v("reply_timeout_s", reply_timeout_s, "a probe without reply after this is lost", config::Range{0.001, 60});
-    v("keep_fraction", keep_fraction, "fraction of the probes with the smallest round trip the offset is taken from",
+    v("discovery_timeout_s", discovery_timeout_s, "how long to wait for the pong",
+      config::Range{0.1, 600});
+    v("reply_timeout_s", reply_timeout_s, "a probe without reply after this is lost",
+      config::Range{0.001, 60});
+    v("keep_fraction", keep_fraction,
+      "fraction of the probes with the smallest round trip the offset is taken from",
       config::Range{0.01, 1});
     v("at_end", at_end, "measure again after the run (drift; the offset used is the mean of both)");
   }
@@ -160,14 +174,19 @@ struct DdsperfConfig {
   double duration_s = 0;
   template <class V>
   void visit(V& v) {
-    v("enabled", enabled, "run `ddsperf ping` against a `ddsperf pong` on the peer during the run (raw Cyclone baseline)");
+    v("enabled", enabled,
+      "run `ddsperf ping` against a `ddsperf pong` on the peer during the run (raw Cyclone "
+      "baseline)");
     v("exe", exe, "ddsperf executable (name on PATH or path; Debian: cyclonedds-tools)");
-    v("domain_id", domain_id, "DDS domain of the ddsperf pair (keep it off the pipeline's)", config::Range{0, 232});
+    v("domain_id", domain_id, "DDS domain of the ddsperf pair (keep it off the pipeline's)",
+      config::Range{0, 232});
     v("interfaces", interfaces, "Cyclone NetworkInterface(s) for ddsperf (names or addresses)");
     v("peers", peers, "Cyclone unicast discovery peers for ddsperf (no multicast)");
-    v("rate_hz", rate_hz, "ping rate (0 = back to back: a core's worth of load)", config::Range{0, 100000});
+    v("rate_hz", rate_hz, "ping rate (0 = back to back: a core's worth of load)",
+      config::Range{0, 100000});
     v("size", size, "ping payload bytes (ddsperf `size`)", config::Range{12, 64 << 20});
-    v("duration_s", duration_s, "how long ddsperf pings (0 = duration_s of the run, else 10)", config::Range{0, 1e6});
+    v("duration_s", duration_s, "how long ddsperf pings (0 = duration_s of the run, else 10)",
+      config::Range{0, 1e6});
   }
 };
 
@@ -190,20 +209,29 @@ struct LatencyConfig {
   DdsperfConfig ddsperf;
   template <class V>
   void visit(V& v) {
-    v("duration_s", duration_s, "measure this long after the clock probes (0 = until stopped or idle)", config::Range{0, 1e6});
-    v("idle_exit_s", idle_exit_s, "stop once samples were seen and then every stage stayed silent this long (0 = never)",
+    v("duration_s", duration_s,
+      "measure this long after the clock probes (0 = until stopped or idle)",
+      config::Range{0, 1e6});
+    v("idle_exit_s", idle_exit_s,
+      "stop once samples were seen and then every stage stayed silent this long (0 = never)",
       config::Range{0, 3600});
-    v("skip_s", skip_s, "leave out samples whose source stamp is within this long of the first one (warm-up)",
+    v("skip_s", skip_s,
+      "leave out samples whose source stamp is within this long of the first one (warm-up)",
       config::Range{0, 3600});
-    v("stages", stages, "stages to subscribe to (body_pose joint_target joint_command joint_state camera stereo_view "
-                        "presented); hops join consecutive listed stages of a path");
-    v("local_host", local_host, "the host this tool runs on (stamps of the other host are corrected by the offset)", kHost);
-    v("label", label, "name of this run in the summary and in `compare` (\"\" = the summary file's stem)");
+    v("stages", stages,
+      "stages to subscribe to (body_pose joint_target joint_command joint_state camera stereo_view "
+      "presented); hops join consecutive listed stages of a path");
+    v("local_host", local_host,
+      "the host this tool runs on (stamps of the other host are corrected by the offset)", kHost);
+    v("label", label,
+      "name of this run in the summary and in `compare` (\"\" = the summary file's stem)");
     v("note", note, "free text kept in the summary (vendors, QoS, loss...)");
     v("summary_json", summary_json, "write the summary here as JSON (\"\" = no file)");
     v("cdf_png", cdf_png, "write the latency CDF of every hop here (\"\" = no plot)");
-    v("timeseries_png", timeseries_png, "write latency over time of every hop here (\"\" = no plot)");
-    v("max_samples", max_samples, "samples kept per stage (older ones are matched, newer ones only counted)",
+    v("timeseries_png", timeseries_png,
+      "write latency over time of every hop here (\"\" = no plot)");
+    v("max_samples", max_samples,
+      "samples kept per stage (older ones are matched, newer ones only counted)",
       config::Range{100, 1e8});
     v.section("topics", topics, "topic of each stage");
     v.section("hosts", hosts, "which host's clock stamps each stage (operator | robot)");
@@ -236,7 +264,7 @@ Summary summarize(const std::vector<double>& v) {
 }
 json num(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
 json to_json(const Summary& s) {
-  return {{"count", s.count}, {"min", num(s.min)}, {"p50", num(s.p50)}, {"p90", num(s.p90)},
+  return {{"count", s.count},  {"min", num(s.min)}, {"p50", num(s.p50)},  {"p90", num(s.p90)},
           {"p99", num(s.p99)}, {"max", num(s.max)}, {"mean", num(s.mean)}};
 }
 // 101 quantiles (0 %, 1 %, ... 100 %): enough to draw the CDF again in `compare`.
@@ -253,8 +281,10 @@ double jnum(const json& j, const char* key) {
 }
 std::string fmt_ms(double v, int w = 8) {
   char b[64];
-  if (!std::isfinite(v)) std::snprintf(b, sizeof b, "%*s", w, "-");
-  else std::snprintf(b, sizeof b, "%*.3f", w, v);
+  if (!std::isfinite(v))
+    std::snprintf(b, sizeof b, "%*s", w, "-");
+  else
+    std::snprintf(b, sizeof b, "%*.3f", w, v);
   return b;
 }
 std::string fmt_us(double v) {
@@ -278,7 +308,8 @@ std::string utc_now() {
   return b;
 }
 
-// ---- clock offset --------------------------------------------------------------------------------
+// ---- clock offset
+// --------------------------------------------------------------------------------
 
 struct OffsetEstimate {
   bool ok = false;
@@ -286,7 +317,7 @@ struct OffsetEstimate {
   double offset_ns = NAN;       // remote clock - local clock
   double uncertainty_ns = NAN;  // min RTT / 2: the true offset lies within offset +- this
   double rtt_min_ns = NAN, rtt_p50_ns = NAN;
-  double spread_ns = NAN;       // max - min offset among the kept samples
+  double spread_ns = NAN;  // max - min offset among the kept samples
   int64_t at_mono_ns = 0;
 };
 json to_json(const OffsetEstimate& e) {
@@ -301,7 +332,8 @@ json to_json(const OffsetEstimate& e) {
           {"kept_spread_us", e.spread_ns / 1e3}};
 }
 
-// ---- ddsperf -------------------------------------------------------------------------------------
+// ---- ddsperf
+// -------------------------------------------------------------------------------------
 
 // the facade's own Cyclone configuration for these interfaces and peers (no multicast), so the
 // baseline runs over the same transport settings as the pipeline's Cyclone participants
@@ -313,9 +345,10 @@ std::string ddsperf_xml(const DdsperfConfig& c) {
   d.multicast = false;
   return dds::cyclone_config_xml(d);
 }
-// ddsperf prints, once a second per peer: "... size S mean Xus min Xus 50% Xus 90% Xus 99% Xus max Xus cnt N",
-// where the latency is half the round trip. The first window (discovery, warm-up) is dropped when
-// there are more; figures are the median of the windows' values x 2 (max: the largest).
+// ddsperf prints, once a second per peer: "... size S mean Xus min Xus 50% Xus 90% Xus 99% Xus max
+// Xus cnt N", where the latency is half the round trip. The first window (discovery, warm-up) is
+// dropped when there are more; figures are the median of the windows' values x 2 (max: the
+// largest).
 json parse_ddsperf(const std::string& text, int size) {
   struct Window {
     double p50, p90, p99, max, mean;
@@ -333,12 +366,18 @@ json parse_ddsperf(const std::string& text, int size) {
     Window x{NAN, NAN, NAN, NAN, NAN, 0};
     for (size_t i = 0; i + 1 < tok.size(); ++i) {
       const double v = std::atof(tok[i + 1].c_str());  // "26.390us" -> 26.39
-      if (tok[i] == "50%") x.p50 = v;
-      else if (tok[i] == "90%") x.p90 = v;
-      else if (tok[i] == "99%") x.p99 = v;
-      else if (tok[i] == "max") x.max = v;
-      else if (tok[i] == "mean") x.mean = v;
-      else if (tok[i] == "cnt") x.cnt = std::atol(tok[i + 1].c_str());
+      if (tok[i] == "50%")
+        x.p50 = v;
+      else if (tok[i] == "90%")
+        x.p90 = v;
+      else if (tok[i] == "99%")
+        x.p99 = v;
+      else if (tok[i] == "max")
+        x.max = v;
+      else if (tok[i] == "mean")
+        x.mean = v;
+      else if (tok[i] == "cnt")
+        x.cnt = std::atol(tok[i + 1].c_str());
     }
     if (std::isfinite(x.p50) && x.cnt > 0) w.push_back(x);
   }
@@ -360,7 +399,10 @@ json parse_ddsperf(const std::string& text, int size) {
   }
   j["windows"] = w.size() - lo;
   j["roundtrips"] = total;
-  j["rtt_us"] = {{"p50", med(&Window::p50)}, {"p90", med(&Window::p90)}, {"p99", med(&Window::p99)}, {"max", mx},
+  j["rtt_us"] = {{"p50", med(&Window::p50)},
+                 {"p90", med(&Window::p90)},
+                 {"p99", med(&Window::p99)},
+                 {"max", mx},
                  {"mean", med(&Window::mean)}};
   return j;
 }
@@ -371,10 +413,12 @@ class DdsperfRun {
   // Starts `ddsperf ping`; on failure the reason is kept for the report and nothing runs.
   void start(const DdsperfConfig& c, double duration_s) {
     cfg_ = c;
-    result_ = {{"enabled", true}, {"size", c.size}, {"rate_hz", c.rate_hz}, {"domain_id", c.domain_id}};
+    result_ = {
+        {"enabled", true}, {"size", c.size}, {"rate_hz", c.rate_hz}, {"domain_id", c.domain_id}};
     const auto exe = find_on_path(c.exe);
     if (!exe) {
-      note("ddsperf not found ('" + c.exe + "'; Debian package cyclonedds-tools): no raw DDS baseline in this run");
+      note("ddsperf not found ('" + c.exe +
+           "'; Debian package cyclonedds-tools): no raw DDS baseline in this run");
       return;
     }
     result_["exe"] = *exe;
@@ -389,12 +433,14 @@ class DdsperfRun {
       return;
     }
     const std::string xml = ddsperf_xml(c);
-    if (write(xfd, xml.data(), xml.size()) != static_cast<ssize_t>(xml.size())) log().warn("ddsperf: short write");
+    if (write(xfd, xml.data(), xml.size()) != static_cast<ssize_t>(xml.size()))
+      log().warn("ddsperf: short write");
     close(xfd);
     xml_path_ = xml_path;
     log_path_ = log_path;
     duration_s_ = duration_s;
-    std::vector<std::string> args{*exe, "-i", std::to_string(c.domain_id), "-D", std::to_string(duration_s), "ping"};
+    std::vector<std::string> args{
+        *exe, "-i", std::to_string(c.domain_id), "-D", std::to_string(duration_s), "ping"};
     if (c.rate_hz > 0) args.push_back(std::to_string(c.rate_hz) + "Hz");
     args.insert(args.end(), {"size", std::to_string(c.size)});
     std::string cmd;
@@ -454,7 +500,10 @@ class DdsperfRun {
         std::string tail = text.size() > 300 ? text.substr(text.size() - 300) : text;
         for (char& ch : tail)
           if (ch == '\n') ch = ' ';
-        note("ddsperf measured no round trip (is `ddsperf pong` running on the peer, same domain and config?): " + tail);
+        note(
+            "ddsperf measured no round trip (is `ddsperf pong` running on the peer, same domain "
+            "and config?): " +
+            tail);
       } else {
         result_.update(p);
         result_["ran"] = true;
@@ -499,7 +548,8 @@ class DdsperfRun {
   std::string xml_path_, log_path_;
 };
 
-// ---- stage readers -------------------------------------------------------------------------------
+// ---- stage readers
+// -------------------------------------------------------------------------------
 
 struct StageReader {
   virtual ~StageReader() = default;
@@ -514,15 +564,18 @@ struct TypedReader : StageReader {
   void drain(const std::function<void(int64_t, int64_t)>& f) override {
     T m;
     while (r->take_next(m)) {
-      if constexpr (std::is_same_v<T, msg::FramePresented>) f(m.header().source_stamp_ns(), m.presented_ns());
-      else f(m.header().source_stamp_ns(), m.header().publish_stamp_ns());
+      if constexpr (std::is_same_v<T, msg::FramePresented>)
+        f(m.header().source_stamp_ns(), m.presented_ns());
+      else
+        f(m.header().source_stamp_ns(), m.header().publish_stamp_ns());
     }
   }
   uint64_t gaps() const override { return r->gaps(); }
   void attach(Wakeup& w) override { w.attach(*r); }
 };
 template <class T>
-std::unique_ptr<StageReader> make_reader(dds::Participant& p, const std::string& topic, const dds::Qos& q) {
+std::unique_ptr<StageReader> make_reader(dds::Participant& p, const std::string& topic,
+                                         const dds::Qos& q) {
   auto s = std::make_unique<TypedReader<T>>();
   s->r = p.reader<T>(topic, q);
   return s;
@@ -552,31 +605,40 @@ class LatencyNode {
  public:
   static constexpr const char* kName = "latency";
   static constexpr const char* kDescription =
-      "mimic latency: per-hop latency of a running pipeline (control: body_pose -> joint_target -> joint_command -> "
-      "joint_state; video: camera -> stereo_view -> presented), matched by source stamp, with the clock offset to the "
-      "other host measured against `mimic pong` and an optional ddsperf baseline; table, JSON, CDF and time-series PNG. "
+      "mimic latency: per-hop latency of a running pipeline (control: body_pose -> joint_target -> "
+      "joint_command -> "
+      "joint_state; video: camera -> stereo_view -> presented), matched by source stamp, with the "
+      "clock offset to the "
+      "other host measured against `mimic pong` and an optional ddsperf baseline; table, JSON, CDF "
+      "and time-series PNG. "
       "`mimic latency compare a.json b.json ...` compares runs.";
   using Config = LatencyConfig;
 
   void configure(const Config& cfg, Context& ctx) {
     cfg_ = cfg;
-    if (cfg.stages.empty()) throw config::ConfigError("stages: empty (known: " + known_stages() + ")");
+    if (cfg.stages.empty())
+      throw config::ConfigError("stages: empty (known: " + known_stages() + ")");
     std::vector<bool> on(kStageCount, false);
     for (const auto& s : cfg.stages) {
       const auto i = stage_index(s);
-      if (!i) throw config::ConfigError("stages: unknown stage '" + s + "' (known: " + known_stages() + ")");
+      if (!i)
+        throw config::ConfigError("stages: unknown stage '" + s + "' (known: " + known_stages() +
+                                  ")");
       on[*i] = true;
     }
     auto& part = ctx.participant();
-    const dds::Qos deep{"latency", dds::Qos::Reliability::best_effort, dds::Qos::Durability::volatile_, 4096};
-    const dds::Qos video_deep{"latency_video", dds::Qos::Reliability::best_effort, dds::Qos::Durability::volatile_, 32};
+    const dds::Qos deep{"latency", dds::Qos::Reliability::best_effort,
+                        dds::Qos::Durability::volatile_, 4096};
+    const dds::Qos video_deep{"latency_video", dds::Qos::Reliability::best_effort,
+                              dds::Qos::Durability::volatile_, 32};
     for (size_t i = 0; i < kStageCount; ++i) {
       if (!on[i]) continue;
       Stage s;
       s.def = i;
       s.topic = cfg.topics.of(i);
       s.host = cfg.hosts.of(i);
-      if (s.topic.empty()) throw config::ConfigError(std::string("topics.") + kStages[i].name + ": empty");
+      if (s.topic.empty())
+        throw config::ConfigError(std::string("topics.") + kStages[i].name + ": empty");
       switch (i) {
         case 0: s.reader = make_reader<msg::BodyPose>(part, s.topic, deep); break;
         case 1: s.reader = make_reader<msg::JointTarget>(part, s.topic, deep); break;
@@ -591,7 +653,8 @@ class LatencyNode {
     }
     remote_ = false;
     for (const auto& s : stages_) remote_ = remote_ || s.host != cfg.local_host;
-    for (const char* first : {"body_pose", "camera"}) remote_ = remote_ || cfg.hosts.of(*stage_index(first)) != cfg.local_host;
+    for (const char* first : {"body_pose", "camera"})
+      remote_ = remote_ || cfg.hosts.of(*stage_index(first)) != cfg.local_host;
     if (cfg.clock.probes > 0 && remote_) {
       auto q = dds::Qos::by_name(cfg.clock.qos);
       if (!q) throw config::ConfigError("clock.qos: " + q.error().message);
@@ -600,8 +663,9 @@ class LatencyNode {
       pong_ = part.reader<msg::Probe>("mimic/probe/pong" + suffix, *q);
     }
     label_ = !cfg.label.empty() ? cfg.label
-                                : (cfg.summary_json.empty() ? std::string("run")
-                                                            : std::filesystem::path(cfg.summary_json).stem().string());
+                                : (cfg.summary_json.empty()
+                                       ? std::string("run")
+                                       : std::filesystem::path(cfg.summary_json).stem().string());
     origin_ = ctx.instance() + "." + std::to_string(getpid());
   }
 
@@ -621,17 +685,21 @@ class LatencyNode {
       clock_note_ = "clock.probes = 0: stamps of the other host are NOT corrected";
     }
     if (start_offset_.ok)
-      log().info("clock offset (other host - this host): {:+.1f} us +- {:.1f} us (min RTT {:.1f} us, {} of {} answered)",
-                 start_offset_.offset_ns / 1e3, start_offset_.uncertainty_ns / 1e3, start_offset_.rtt_min_ns / 1e3,
-                 start_offset_.answered, start_offset_.sent);
+      log().info(
+          "clock offset (other host - this host): {:+.1f} us +- {:.1f} us (min RTT {:.1f} us, {} "
+          "of {} answered)",
+          start_offset_.offset_ns / 1e3, start_offset_.uncertainty_ns / 1e3,
+          start_offset_.rtt_min_ns / 1e3, start_offset_.answered, start_offset_.sent);
     if (cfg_.ddsperf.enabled) {
-      const double d = cfg_.ddsperf.duration_s > 0 ? cfg_.ddsperf.duration_s : (cfg_.duration_s > 0 ? cfg_.duration_s : 10);
+      const double d = cfg_.ddsperf.duration_s > 0 ? cfg_.ddsperf.duration_s
+                                                   : (cfg_.duration_s > 0 ? cfg_.duration_s : 10);
       ddsperf_.start(cfg_.ddsperf, d);
     }
     // what arrived during the clock probes / discovery is not part of the measuring window
     for (auto& s : stages_) s.reader->drain([](int64_t, int64_t) {});
     start_ = mono_now_ns();
-    std::printf("measuring %s\n", cfg_.duration_s > 0 ? (fmt_num(cfg_.duration_s) + " s").c_str() : "until stopped");
+    std::printf("measuring %s\n",
+                cfg_.duration_s > 0 ? (fmt_num(cfg_.duration_s) + " s").c_str() : "until stopped");
     std::fflush(stdout);
   }
 
@@ -654,8 +722,10 @@ class LatencyNode {
     uint64_t n = 0;
     for (const auto& s : stages_) n += s.samples;
     ctx.set_counter("samples", n);
-    if (cfg_.duration_s > 0 && now - start_ >= static_cast<int64_t>(cfg_.duration_s * 1e9)) return finish(ctx);
-    if (cfg_.idle_exit_s > 0 && last_sample_ != 0 && now - last_sample_ > static_cast<int64_t>(cfg_.idle_exit_s * 1e9))
+    if (cfg_.duration_s > 0 && now - start_ >= static_cast<int64_t>(cfg_.duration_s * 1e9))
+      return finish(ctx);
+    if (cfg_.idle_exit_s > 0 && last_sample_ != 0 &&
+        now - last_sample_ > static_cast<int64_t>(cfg_.idle_exit_s * 1e9))
       return finish(ctx);
     return StepResult::kContinue;
   }
@@ -670,7 +740,8 @@ class LatencyNode {
     return b;
   }
   bool wait_for_pong() {
-    const auto timeout = std::chrono::milliseconds(static_cast<int64_t>(cfg_.clock.discovery_timeout_s * 1000));
+    const auto timeout =
+        std::chrono::milliseconds(static_cast<int64_t>(cfg_.clock.discovery_timeout_s * 1000));
     if (!ping_->wait_for_readers(1, timeout)) return false;
     const int64_t deadline = mono_now_ns() + timeout.count() * 1'000'000LL;
     while (pong_->matched_writers() == 0) {
@@ -704,13 +775,15 @@ class LatencyNode {
       const int64_t deadline = m1 + static_cast<int64_t>(cfg_.clock.reply_timeout_s * 1e9);
       bool answered = false;
       while (!answered && mono_now_ns() < deadline) {
-        if (!pong_->wait(std::chrono::nanoseconds(std::max<int64_t>(1, deadline - mono_now_ns())))) break;
+        if (!pong_->wait(std::chrono::nanoseconds(std::max<int64_t>(1, deadline - mono_now_ns()))))
+          break;
         while (pong_->take_next(r)) {
           if (r.id() != id || r.origin() != origin_) continue;
           const int64_t t4 = wall_now_ns();
           const int64_t m4 = mono_now_ns();
           const double t2 = static_cast<double>(r.header().publish_stamp_ns());
-          got.push_back({static_cast<double>(m4 - m1), t2 - (static_cast<double>(t1) + static_cast<double>(t4)) / 2});
+          got.push_back({static_cast<double>(m4 - m1),
+                         t2 - (static_cast<double>(t1) + static_cast<double>(t4)) / 2});
           answered = true;
         }
       }
@@ -721,15 +794,18 @@ class LatencyNode {
     e.answered = static_cast<int>(got.size());
     e.at_mono_ns = mono_now_ns();
     if (got.empty()) return e;
-    std::sort(got.begin(), got.end(), [](const Sample& a, const Sample& b) { return a.rtt < b.rtt; });
+    std::sort(got.begin(), got.end(),
+              [](const Sample& a, const Sample& b) { return a.rtt < b.rtt; });
     std::vector<double> rtts;
     for (const auto& s : got) rtts.push_back(s.rtt);
-    const size_t keep = std::max<size_t>(1, std::min(got.size(), static_cast<size_t>(std::ceil(
-                                                                      cfg_.clock.keep_fraction * static_cast<double>(got.size())))));
+    const size_t keep = std::max<size_t>(
+        1, std::min(got.size(), static_cast<size_t>(std::ceil(cfg_.clock.keep_fraction *
+                                                              static_cast<double>(got.size())))));
     std::vector<double> offs;
     for (size_t i = 0; i < keep; ++i) offs.push_back(got[i].offset);
     e.offset_ns = percentile(offs, 50);
-    e.spread_ns = *std::max_element(offs.begin(), offs.end()) - *std::min_element(offs.begin(), offs.end());
+    e.spread_ns =
+        *std::max_element(offs.begin(), offs.end()) - *std::min_element(offs.begin(), offs.end());
     e.rtt_min_ns = got.front().rtt;
     e.rtt_p50_ns = percentile(rtts, 50);
     // the kept samples' own bound: the worst of them is off by at most its RTT / 2
@@ -741,9 +817,12 @@ class LatencyNode {
   StepResult finish(Context& ctx) {
     finished_ = true;
     const double measured_s = static_cast<double>(mono_now_ns() - start_) * 1e-9;
-    json dp = cfg_.ddsperf.enabled ? ddsperf_.finish() : json{{"enabled", false}, {"ran", false},
-                                                             {"note", "not run (ddsperf.enabled = false)"}};
-    if (ping_ && start_offset_.ok && cfg_.clock.at_end && !ctx.stop_requested()) end_offset_ = measure_offset(ctx);
+    json dp = cfg_.ddsperf.enabled ? ddsperf_.finish()
+                                   : json{{"enabled", false},
+                                          {"ran", false},
+                                          {"note", "not run (ddsperf.enabled = false)"}};
+    if (ping_ && start_offset_.ok && cfg_.clock.at_end && !ctx.stop_requested())
+      end_offset_ = measure_offset(ctx);
     double offset_ns = NAN, uncertainty_ns = NAN, drift = NAN;
     if (start_offset_.ok) {
       offset_ns = start_offset_.offset_ns;
@@ -752,7 +831,8 @@ class LatencyNode {
         offset_ns = (start_offset_.offset_ns + end_offset_.offset_ns) / 2;
         uncertainty_ns = std::max(start_offset_.uncertainty_ns, end_offset_.uncertainty_ns) +
                          std::abs(end_offset_.offset_ns - start_offset_.offset_ns) / 2;
-        const double dt = static_cast<double>(end_offset_.at_mono_ns - start_offset_.at_mono_ns) * 1e-9;
+        const double dt =
+            static_cast<double>(end_offset_.at_mono_ns - start_offset_.at_mono_ns) * 1e-9;
         if (dt > 0) drift = (end_offset_.offset_ns - start_offset_.offset_ns) / 1e3 / dt;
       }
     }
@@ -760,44 +840,56 @@ class LatencyNode {
     std::vector<Hop> hops = compute_hops(have_offset ? offset_ns : 0.0, have_offset);
 
     // ---- table
-    std::printf("== mimic latency: %s (%.1f s measured, this host = %s)\n", label_.c_str(), measured_s,
-                cfg_.local_host.c_str());
+    std::printf("== mimic latency: %s (%.1f s measured, this host = %s)\n", label_.c_str(),
+                measured_s, cfg_.local_host.c_str());
     if (have_offset)
-      std::printf("clock offset (other host - this host): %+.1f us +- %.1f us (min RTT %.1f us; drift %s us/s)\n",
-                  offset_ns / 1e3, uncertainty_ns / 1e3, start_offset_.rtt_min_ns / 1e3, fmt_us(drift).c_str());
+      std::printf(
+          "clock offset (other host - this host): %+.1f us +- %.1f us (min RTT %.1f us; drift %s "
+          "us/s)\n",
+          offset_ns / 1e3, uncertainty_ns / 1e3, start_offset_.rtt_min_ns / 1e3,
+          fmt_us(drift).c_str());
     else
       std::printf("clock offset: not measured (%s)\n", clock_note_.c_str());
-    std::printf("%-9s %-34s %7s %9s %9s %9s %9s %9s  %s\n", "path", "hop (ms)", "count", "unmatch", "p50", "p90", "p99",
-                "max", "hosts");
+    std::printf("%-9s %-34s %7s %9s %9s %9s %9s %9s  %s\n", "path", "hop (ms)", "count", "unmatch",
+                "p50", "p90", "p99", "max", "hosts");
     for (const auto& h : hops) {
       const Summary s = summarize(h.ms);
       std::string hosts = h.from_host + (h.crosses ? " -> " + h.to_host : "");
       if (h.crosses) hosts += h.corrected ? " (offset corrected)" : " (NOT corrected)";
       std::printf("%-9s %-34s %7zu %9llu %s %s %s %s  %s\n", h.path.c_str(),
                   ((h.kind == "end_to_end" ? "= " : "") + h.name).c_str(), s.count,
-                  static_cast<unsigned long long>(h.unmatched), fmt_ms(s.p50, 9).c_str(), fmt_ms(s.p90, 9).c_str(),
-                  fmt_ms(s.p99, 9).c_str(), fmt_ms(s.max, 9).c_str(), hosts.c_str());
+                  static_cast<unsigned long long>(h.unmatched), fmt_ms(s.p50, 9).c_str(),
+                  fmt_ms(s.p90, 9).c_str(), fmt_ms(s.p99, 9).c_str(), fmt_ms(s.max, 9).c_str(),
+                  hosts.c_str());
     }
     std::printf("stages:");
     bool any = false;
     for (const auto& s : stages_) {
       std::printf(" %s %llu samples (%zu sources, %llu gaps)%s", kStages[s.def].name,
                   static_cast<unsigned long long>(s.samples), s.sources.size(),
-                  static_cast<unsigned long long>(s.reader->gaps()), &s == &stages_.back() ? "" : ";");
+                  static_cast<unsigned long long>(s.reader->gaps()),
+                  &s == &stages_.back() ? "" : ";");
       any = any || s.samples > 0;
     }
     std::printf("\n");
-    if (!any) std::printf("no data: no stage topic had a sample (is the pipeline running on this domain/namespace?)\n");
+    if (!any)
+      std::printf(
+          "no data: no stage topic had a sample (is the pipeline running on this "
+          "domain/namespace?)\n");
     if (dp.value("ran", false))
-      std::printf("ddsperf baseline (%d B, %s): round trip p50 %.1f us, p90 %.1f, p99 %.1f, max %.1f us (%ld round trips)\n",
-                  cfg_.ddsperf.size,
-                  cfg_.ddsperf.rate_hz > 0 ? (fmt_num(cfg_.ddsperf.rate_hz) + " Hz").c_str() : "back to back",
-                  jnum(dp["rtt_us"], "p50"), jnum(dp["rtt_us"], "p90"), jnum(dp["rtt_us"], "p99"),
-                  jnum(dp["rtt_us"], "max"), dp.value("roundtrips", 0L));
+      std::printf(
+          "ddsperf baseline (%d B, %s): round trip p50 %.1f us, p90 %.1f, p99 %.1f, max %.1f us "
+          "(%ld round trips)\n",
+          cfg_.ddsperf.size,
+          cfg_.ddsperf.rate_hz > 0 ? (fmt_num(cfg_.ddsperf.rate_hz) + " Hz").c_str()
+                                   : "back to back",
+          jnum(dp["rtt_us"], "p50"), jnum(dp["rtt_us"], "p90"), jnum(dp["rtt_us"], "p99"),
+          jnum(dp["rtt_us"], "max"), dp.value("roundtrips", 0L));
     else
       std::printf("ddsperf baseline: %s\n", dp.value("note", std::string("not run")).c_str());
 
-    if (!cfg_.summary_json.empty()) write_json(hops, dp, measured_s, offset_ns, uncertainty_ns, drift, any);
+    if (!cfg_.summary_json.empty())
+      write_json(hops, dp, measured_s, offset_ns, uncertainty_ns, drift, any);
     if (!cfg_.cdf_png.empty()) write_cdf(hops);
     if (!cfg_.timeseries_png.empty()) write_timeseries(hops);
     std::fflush(stdout);
@@ -820,10 +912,13 @@ class LatencyNode {
       h.crosses = h.from_host != h.to_host;
       h.corrected = h.crosses && corrected;
       // the source stamps of the path: of the source itself, or of the earlier stage
-      const std::vector<int64_t>& src = h.from < 0 ? b.sources : stages_[static_cast<size_t>(h.from)].sources;
+      const std::vector<int64_t>& src =
+          h.from < 0 ? b.sources : stages_[static_cast<size_t>(h.from)].sources;
       int64_t t0 = 0;
       for (const auto& s : stages_)
-        if (kStages[s.def].path == h.path && !s.sources.empty() && (t0 == 0 || s.sources.front() < t0)) t0 = s.sources.front();
+        if (kStages[s.def].path == h.path && !s.sources.empty() &&
+            (t0 == 0 || s.sources.front() < t0))
+          t0 = s.sources.front();
       const int64_t skip_until = t0 + static_cast<int64_t>(cfg_.skip_s * 1e9);
       const int64_t last_b = b.first.last();
       for (const int64_t source : src) {
@@ -832,7 +927,8 @@ class LatencyNode {
         if (h.from < 0) {
           from = to_local(source, src_host);
         } else {
-          from = to_local(stages_[static_cast<size_t>(h.from)].stamp_by_source.at(source), h.from_host);
+          from = to_local(stages_[static_cast<size_t>(h.from)].stamp_by_source.at(source),
+                          h.from_host);
         }
         const auto it = b.stamp_by_source.find(source);
         if (it == b.stamp_by_source.end()) {
@@ -858,8 +954,9 @@ class LatencyNode {
         h.kind = "hop";
         h.from = prev;
         h.to = i;
-        h.name = (prev < 0 ? src_name : std::string(kStages[stages_[static_cast<size_t>(prev)].def].name)) + " -> " +
-                 kStages[stages_[static_cast<size_t>(i)].def].name;
+        h.name = (prev < 0 ? src_name
+                           : std::string(kStages[stages_[static_cast<size_t>(prev)].def].name)) +
+                 " -> " + kStages[stages_[static_cast<size_t>(i)].def].name;
         fill(h);
         hops.push_back(std::move(h));
         prev = i;
@@ -867,7 +964,8 @@ class LatencyNode {
       if (idx.size() < 2) continue;
       std::vector<int> ends{idx.back()};
       for (int i : idx)  // the safety-filtered command, the figure the one-host goal is about
-        if (std::string(kStages[stages_[static_cast<size_t>(i)].def].name) == "joint_command" && i != idx.back())
+        if (std::string(kStages[stages_[static_cast<size_t>(i)].def].name) == "joint_command" &&
+            i != idx.back())
           ends.insert(ends.begin(), i);
       for (int e : ends) {
         Hop h;
@@ -906,9 +1004,15 @@ class LatencyNode {
     j["clock"] = c;
     j["stages"] = json::array();
     for (const auto& s : stages_)
-      j["stages"].push_back({{"name", kStages[s.def].name}, {"path", kStages[s.def].path}, {"topic", s.topic},
-                             {"host", s.host}, {"stamp", kStages[s.def].label}, {"samples", s.samples},
-                             {"sources", s.sources.size()}, {"gaps", s.reader->gaps()}, {"overflow", s.overflow}});
+      j["stages"].push_back({{"name", kStages[s.def].name},
+                             {"path", kStages[s.def].path},
+                             {"topic", s.topic},
+                             {"host", s.host},
+                             {"stamp", kStages[s.def].label},
+                             {"samples", s.samples},
+                             {"sources", s.sources.size()},
+                             {"gaps", s.reader->gaps()},
+                             {"overflow", s.overflow}});
     j["hops"] = json::array();
     for (const auto& h : hops)
       j["hops"].push_back({{"name", h.name},
@@ -926,8 +1030,10 @@ class LatencyNode {
     j["ddsperf"] = dp;
     std::ofstream f(cfg_.summary_json);
     f << j.dump(2) << "\n";
-    if (!f) log().error("cannot write {}", cfg_.summary_json);
-    else std::printf("summary: %s\n", cfg_.summary_json.c_str());
+    if (!f)
+      log().error("cannot write {}", cfg_.summary_json);
+    else
+      std::printf("summary: %s\n", cfg_.summary_json.c_str());
   }
 
   void write_cdf(const std::vector<Hop>& hops) {
@@ -940,7 +1046,8 @@ class LatencyNode {
         std::vector<double> x = h.ms;
         std::sort(x.begin(), x.end());
         std::vector<double> y;
-        for (size_t i = 0; i < x.size(); ++i) y.push_back(static_cast<double>(i + 1) / static_cast<double>(x.size()));
+        for (size_t i = 0; i < x.size(); ++i)
+          y.push_back(static_cast<double>(i + 1) / static_cast<double>(x.size()));
         hi = std::max(hi, percentile(x, 99.5));
         plot::SeriesStyle st;
         if (h.kind == "end_to_end") st.line = plot::LineStyle::kDashed;
@@ -965,7 +1072,10 @@ class LatencyNode {
       plot::SeriesStyle st;
       st.line = plot::LineStyle::kMarkers;
       st.thickness = 1;
-      p.set_title(label_ + ": " + h.name).set_x_label("time [s] (source stamp)").set_y_label("ms").set_legend(false);
+      p.set_title(label_ + ": " + h.name)
+          .set_x_label("time [s] (source stamp)")
+          .set_y_label("ms")
+          .set_legend(false);
       p.add_series(h.name, h.t_s, h.ms, st);
       append_panel(p, panels);
     }
@@ -980,13 +1090,16 @@ class LatencyNode {
     }
     panels.push_back(std::move(*r));
   }
-  static void write_panels(const std::vector<plot::Raster>& panels, const std::string& file, const char* what) {
+  static void write_panels(const std::vector<plot::Raster>& panels, const std::string& file,
+                           const char* what) {
     if (panels.empty()) {
       std::printf("%s: no data to plot, %s not written\n", what, file.c_str());
       return;
     }
-    if (auto ok = plot::write_png_column(file, panels)) std::printf("%s: %s\n", what, file.c_str());
-    else log().error("{}", ok.error().message);
+    if (auto ok = plot::write_png_column(file, panels))
+      std::printf("%s: %s\n", what, file.c_str());
+    else
+      log().error("{}", ok.error().message);
   }
 
   Config cfg_;
@@ -1011,7 +1124,8 @@ struct CompareConfig {
   std::string cdf_png;
   template <class V>
   void visit(V& v) {
-    v("inputs", inputs, "summary JSON files of `mimic latency` (positional arguments of `compare`)");
+    v("inputs", inputs,
+      "summary JSON files of `mimic latency` (positional arguments of `compare`)");
     v("labels", labels, "column names, one per input ([] = each summary's label)");
     v("markdown", markdown, "also write the tables as Markdown here (\"\" = no file)");
     v("cdf_png", cdf_png, "write one CDF panel per hop with a curve per run here (\"\" = no plot)");
@@ -1027,13 +1141,16 @@ class CompareNode {
  public:
   static constexpr const char* kName = "latency compare";
   static constexpr const char* kDescription =
-      "mimic latency compare a.json b.json ...: side-by-side table (and Markdown, combined CDF PNG) of `mimic latency` "
+      "mimic latency compare a.json b.json ...: side-by-side table (and Markdown, combined CDF "
+      "PNG) of `mimic latency` "
       "summaries.";
   using Config = CompareConfig;
 
   void configure(const Config& cfg, Context&) {
     cfg_ = cfg;
-    if (cfg.inputs.empty()) throw config::ConfigError("inputs: no summary file given (mimic latency compare a.json b.json ...)");
+    if (cfg.inputs.empty())
+      throw config::ConfigError(
+          "inputs: no summary file given (mimic latency compare a.json b.json ...)");
     if (!cfg.labels.empty() && cfg.labels.size() != cfg.inputs.size())
       throw config::ConfigError("labels: " + std::to_string(cfg.labels.size()) + " labels for " +
                                 std::to_string(cfg.inputs.size()) + " inputs");
@@ -1049,14 +1166,16 @@ class CompareNode {
         throw config::ConfigError("inputs: '" + f + "' is not valid JSON (" + e.what() + ")");
       }
       if (!r.j.is_object() || !r.j.contains("hops") || !r.j["hops"].is_array())
-        throw config::ConfigError("inputs: '" + f + "' is not a `mimic latency` summary (no \"hops\" array)");
+        throw config::ConfigError("inputs: '" + f +
+                                  "' is not a `mimic latency` summary (no \"hops\" array)");
       for (const auto& h : r.j["hops"])
-        if (!h.is_object() || !h.contains("name") || !h["name"].is_string() || !h.contains("latency_ms") ||
-            !h["latency_ms"].is_object())
+        if (!h.is_object() || !h.contains("name") || !h["name"].is_string() ||
+            !h.contains("latency_ms") || !h["latency_ms"].is_object())
           throw config::ConfigError("inputs: '" + f + "': a hop without \"name\" / \"latency_ms\"");
       r.label = !cfg.labels.empty() ? cfg.labels[i]
-                                    : (r.j.contains("label") && r.j["label"].is_string() ? r.j["label"].get<std::string>()
-                                                                                         : std::filesystem::path(f).stem().string());
+                                    : (r.j.contains("label") && r.j["label"].is_string()
+                                           ? r.j["label"].get<std::string>()
+                                           : std::filesystem::path(f).stem().string());
       runs_.push_back(std::move(r));
     }
   }
@@ -1068,7 +1187,8 @@ class CompareNode {
       for (const auto& h : r.j["hops"]) {
         const std::string n = h["name"].get<std::string>();
         const std::string k = h.value("kind", std::string("hop"));
-        if (std::find_if(names.begin(), names.end(), [&](const auto& x) { return x.first == n; }) == names.end())
+        if (std::find_if(names.begin(), names.end(), [&](const auto& x) { return x.first == n; }) ==
+            names.end())
           names.emplace_back(n, k);
       }
     std::ostringstream txt, md;
@@ -1077,32 +1197,40 @@ class CompareNode {
       const json* h = hop(r, name);
       if (!h) return "-";
       const json& l = (*h)["latency_ms"];
-      if (!l.contains("count") || !l["count"].is_number() || l["count"].get<double>() == 0) return "no data";
+      if (!l.contains("count") || !l["count"].is_number() || l["count"].get<double>() == 0)
+        return "no data";
       char b[160];
-      std::snprintf(b, sizeof b, "%.2f / %.2f / %.2f / %.2f (%.0f)", jnum(l, "p50"), jnum(l, "p90"), jnum(l, "p99"),
-                    jnum(l, "max"), jnum(l, "count"));
+      std::snprintf(b, sizeof b, "%.2f / %.2f / %.2f / %.2f (%.0f)", jnum(l, "p50"), jnum(l, "p90"),
+                    jnum(l, "p99"), jnum(l, "max"), jnum(l, "count"));
       return b;
     };
     // runs
-    md << "| run | note | duration s | clock offset us | +- us | min RTT us | ddsperf RTT p50 / p99 us |\n|---|---|---|---|---|---|---|\n";
+    md << "| run | note | duration s | clock offset us | +- us | min RTT us | ddsperf RTT p50 / "
+          "p99 us |\n|---|---|---|---|---|---|---|\n";
     for (const auto& r : runs_) {
       const json c = r.j.value("clock", json::object());
       const json d = r.j.value("ddsperf", json::object());
       const json st = c.value("start", json::object());
       char b[512];
-      std::string dd = d.value("ran", false) ? fmt2(jnum(d.value("rtt_us", json::object()), "p50")) + " / " + fmt2(jnum(d.value("rtt_us", json::object()), "p99"))
-                                            : "n/a (" + d.value("note", std::string("not run")) + ")";
+      std::string dd = d.value("ran", false)
+                           ? fmt2(jnum(d.value("rtt_us", json::object()), "p50")) + " / " +
+                                 fmt2(jnum(d.value("rtt_us", json::object()), "p99"))
+                           : "n/a (" + d.value("note", std::string("not run")) + ")";
       std::snprintf(b, sizeof b, "| %s | %s | %.1f | %s | %s | %s | %s |\n", r.label.c_str(),
-                    r.j.value("note", std::string()).c_str(), jnum(r.j, "duration_s"), fmt_us(jnum(c, "offset_us")).c_str(),
-                    fmt2(jnum(c, "uncertainty_us")).c_str(), fmt2(jnum(st, "rtt_min_us")).c_str(), dd.c_str());
+                    r.j.value("note", std::string()).c_str(), jnum(r.j, "duration_s"),
+                    fmt_us(jnum(c, "offset_us")).c_str(), fmt2(jnum(c, "uncertainty_us")).c_str(),
+                    fmt2(jnum(st, "rtt_min_us")).c_str(), dd.c_str());
       md << b;
-      txt << "run " << r.label << " (" << r.file << "): " << r.j.value("note", std::string()) << "\n  clock offset "
-          << (c.value("measured", false) ? fmt_us(jnum(c, "offset_us")) + " us +- " + fmt2(jnum(c, "uncertainty_us")) + " us"
+      txt << "run " << r.label << " (" << r.file << "): " << r.j.value("note", std::string())
+          << "\n  clock offset "
+          << (c.value("measured", false) ? fmt_us(jnum(c, "offset_us")) + " us +- " +
+                                               fmt2(jnum(c, "uncertainty_us")) + " us"
                                          : "not measured")
           << "; ddsperf " << dd << "\n";
     }
     for (const char* kind : {"hop", "end_to_end"}) {
-      md << "\n**" << (std::string(kind) == "hop" ? "Per hop" : "End to end") << "** (ms: p50 / p90 / p99 / max (count))\n\n| "
+      md << "\n**" << (std::string(kind) == "hop" ? "Per hop" : "End to end")
+         << "** (ms: p50 / p90 / p99 / max (count))\n\n| "
          << (std::string(kind) == "hop" ? "hop" : "path") << " |";
       for (const auto& r : runs_) md << " " << r.label << " |";
       md << "\n|---|";
@@ -1164,7 +1292,8 @@ class CompareNode {
       double hi = 0;
       for (size_t i = 0; i < runs_.size(); ++i) {
         const json* h = hop(runs_[i], n);
-        if (!h || !h->contains("cdf_ms") || !(*h)["cdf_ms"].is_array() || (*h)["cdf_ms"].size() < 2) continue;
+        if (!h || !h->contains("cdf_ms") || !(*h)["cdf_ms"].is_array() || (*h)["cdf_ms"].size() < 2)
+          continue;
         std::vector<double> x, y;
         const auto& q = (*h)["cdf_ms"];
         for (size_t a = 0; a < q.size(); ++a) {
@@ -1195,8 +1324,10 @@ class CompareNode {
       std::printf("CDF: no data to plot, %s not written\n", cfg_.cdf_png.c_str());
       return;
     }
-    if (auto ok = plot::write_png_column(cfg_.cdf_png, panels)) std::printf("CDF: %s\n", cfg_.cdf_png.c_str());
-    else throw std::runtime_error(ok.error().message);
+    if (auto ok = plot::write_png_column(cfg_.cdf_png, panels))
+      std::printf("CDF: %s\n", cfg_.cdf_png.c_str());
+    else
+      throw std::runtime_error(ok.error().message);
   }
 
   Config cfg_;

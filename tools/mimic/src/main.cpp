@@ -13,20 +13,27 @@ struct Command {
   const char* help;
 };
 const Command kCommands[] = {
-    {"ping", mimic::cli::ping_main, "send latency probes to a `mimic pong` and report round-trip times"},
+    {"ping", mimic::cli::ping_main,
+     "send latency probes to a `mimic pong` and report round-trip times"},
     {"pong", mimic::cli::pong_main, "answer latency probes"},
     {"topics", mimic::cli::topics_main, "list discovered participants and topics"},
     {"echo", mimic::cli::echo_main, "print the samples of a topic"},
-    {"monitor", mimic::cli::monitor_main, "per-stage counts, latency, limit violations and interventions of a running pipeline"},
+    {"monitor", mimic::cli::monitor_main,
+     "per-stage counts, latency, limit violations and interventions of a running pipeline"},
     {"latency", mimic::cli::latency_main,
-     "per-hop latency across hosts (clock offset, ddsperf baseline, plots); `latency compare` compares runs"},
-    {"calibrate", mimic::cli::calibrate_main, "robot-led calibration session -> learned per-joint mapping"},
+     "per-hop latency across hosts (clock offset, ddsperf baseline, plots); `latency compare` "
+     "compares runs"},
+    {"calibrate", mimic::cli::calibrate_main,
+     "robot-led calibration session -> learned per-joint mapping"},
 };
 
 void usage() {
-  std::printf("usage: mimic <command> [options]   (mimic <command> --help for its options)\n\ncommands:\n");
+  std::printf(
+      "usage: mimic <command> [options]   (mimic <command> --help for its options)\n\ncommands:\n");
   for (const auto& c : kCommands) std::printf("  %-10s %s\n", c.name, c.help);
-  std::printf("\nExit codes: 0 ok, 2 bad configuration or arguments, 3 start-up failed, 4 runtime fault.\n");
+  std::printf(
+      "\nExit codes: 0 ok, 2 bad configuration or arguments, 3 start-up failed, 4 runtime "
+      "fault.\n");
 }
 }  // namespace
 

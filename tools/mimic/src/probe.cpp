@@ -20,12 +20,15 @@ struct ProbeTopics {
   std::string channel = "";  // lets several probe pairs share a domain
   template <class V>
   void visit_topics(V& v) {
-    v("qos", qos, "QoS profile of the probe topics",
-      config::OneOf{dds::Qos::names()});
+    v("qos", qos, "QoS profile of the probe topics", config::OneOf{dds::Qos::names()});
     v("channel", channel, "suffix of the probe topic names (several probe pairs on one domain)");
   }
-  std::string ping_topic() const { return channel.empty() ? kPingTopic : std::string(kPingTopic) + "/" + channel; }
-  std::string pong_topic() const { return channel.empty() ? kPongTopic : std::string(kPongTopic) + "/" + channel; }
+  std::string ping_topic() const {
+    return channel.empty() ? kPingTopic : std::string(kPingTopic) + "/" + channel;
+  }
+  std::string pong_topic() const {
+    return channel.empty() ? kPongTopic : std::string(kPongTopic) + "/" + channel;
+  }
 };
 
 dds::Qos qos_of(const std::string& name) {
@@ -37,13 +40,15 @@ dds::Qos qos_of(const std::string& name) {
 class PongNode {
  public:
   static constexpr const char* kName = "pong";
-  static constexpr const char* kDescription = "mimic pong: answers latency probes from `mimic ping`.";
+  static constexpr const char* kDescription =
+      "mimic pong: answers latency probes from `mimic ping`.";
   struct Config : ProbeTopics {
     int count = 0;
     template <class V>
     void visit(V& v) {
       visit_topics(v);
-      v("count", count, "exit after answering this many probes (0 = run until stopped)", config::Range{0, 1e9});
+      v("count", count, "exit after answering this many probes (0 = run until stopped)",
+        config::Range{0, 1e9});
     }
   };
 
@@ -59,7 +64,8 @@ class PongNode {
     while (in_->take_next(p)) {
       out_->write(p);  // new header seq/stamp; id, origin stamp and payload echoed
       ++answered_;
-      if (cfg_.count > 0 && answered_ >= static_cast<uint64_t>(cfg_.count)) return StepResult::kDone;
+      if (cfg_.count > 0 && answered_ >= static_cast<uint64_t>(cfg_.count))
+        return StepResult::kDone;
     }
     ctx.set_counter("answered", answered_);
     ctx.set_counter("gaps", in_->gaps());
@@ -94,8 +100,10 @@ class PingNode {
       v("count", count, "number of measured probes", config::Range{1, 1e9});
       v("rate_hz", rate_hz, "probe rate (0 = as fast as replies come)", config::Range{0, 1e6});
       v("payload_bytes", payload_bytes, "payload size of each probe", config::Range{0, 64 << 20});
-      v("discovery_timeout_s", discovery_timeout_s, "how long to wait for a pong", config::Range{0.1, 600});
-      v("reply_timeout_s", reply_timeout_s, "a probe without reply after this is lost", config::Range{0.001, 60});
+      v("discovery_timeout_s", discovery_timeout_s, "how long to wait for a pong",
+        config::Range{0.1, 600});
+      v("reply_timeout_s", reply_timeout_s, "a probe without reply after this is lost",
+        config::Range{0.001, 60});
       v("warmup", warmup, "unmeasured probes sent first", config::Range{0, 1e6});
       v("json", json, "also write the statistics to this JSON file");
     }
@@ -107,7 +115,8 @@ class PingNode {
     in_ = ctx.participant().reader<msg::Probe>(cfg.pong_topic(), qos_of(cfg.qos));
   }
   void activate(Context& ctx) {
-    const auto timeout = std::chrono::milliseconds(static_cast<int64_t>(cfg_.discovery_timeout_s * 1000));
+    const auto timeout =
+        std::chrono::milliseconds(static_cast<int64_t>(cfg_.discovery_timeout_s * 1000));
     if (!out_->wait_for_readers(1, timeout) || !in_wait_writers(timeout)) {
       throw StartError("no pong answered within " + std::to_string(cfg_.discovery_timeout_s) +
                        " s (is `mimic pong` running on the same domain?)");
@@ -168,22 +177,26 @@ class PingNode {
   static double pct(std::vector<double> v, double p) {
     if (v.empty()) return 0;
     std::sort(v.begin(), v.end());
-    const size_t i = std::min(v.size() - 1, static_cast<size_t>(p / 100.0 * static_cast<double>(v.size())));
+    const size_t i =
+        std::min(v.size() - 1, static_cast<size_t>(p / 100.0 * static_cast<double>(v.size())));
     return v[i];
   }
   void report() {
     const double p50 = pct(rtt_us_, 50), p90 = pct(rtt_us_, 90), p99 = pct(rtt_us_, 99);
     const double mx = rtt_us_.empty() ? 0 : *std::max_element(rtt_us_.begin(), rtt_us_.end());
     const double mn = rtt_us_.empty() ? 0 : *std::min_element(rtt_us_.begin(), rtt_us_.end());
-    std::printf("probes %d payload %d B: received %zu lost %llu | round trip us: min %.1f p50 %.1f p90 %.1f p99 %.1f max %.1f\n",
-                cfg_.count, cfg_.payload_bytes, rtt_us_.size(), static_cast<unsigned long long>(lost_), mn,
-                p50, p90, p99, mx);
+    std::printf(
+        "probes %d payload %d B: received %zu lost %llu | round trip us: min %.1f p50 %.1f p90 "
+        "%.1f p99 %.1f max %.1f\n",
+        cfg_.count, cfg_.payload_bytes, rtt_us_.size(), static_cast<unsigned long long>(lost_), mn,
+        p50, p90, p99, mx);
     std::fflush(stdout);
     if (!cfg_.json.empty()) {
       std::ofstream f(cfg_.json);
       f << "{\"count\": " << cfg_.count << ", \"payload_bytes\": " << cfg_.payload_bytes
-        << ", \"received\": " << rtt_us_.size() << ", \"lost\": " << lost_ << ", \"rtt_us\": {\"min\": " << mn
-        << ", \"p50\": " << p50 << ", \"p90\": " << p90 << ", \"p99\": " << p99 << ", \"max\": " << mx << "}}\n";
+        << ", \"received\": " << rtt_us_.size() << ", \"lost\": " << lost_
+        << ", \"rtt_us\": {\"min\": " << mn << ", \"p50\": " << p50 << ", \"p90\": " << p90
+        << ", \"p99\": " << p99 << ", \"max\": " << mx << "}}\n";
     }
   }
   Config cfg_;

@@ -29,20 +29,21 @@ class FirstPerSource {
 inline double percentile(std::vector<double> v, double p) {
   if (v.empty()) return NAN;
   std::sort(v.begin(), v.end());
-  const size_t i = std::min(v.size() - 1, static_cast<size_t>(p / 100.0 * static_cast<double>(v.size() - 1) + 0.5));
+  const size_t i = std::min(
+      v.size() - 1, static_cast<size_t>(p / 100.0 * static_cast<double>(v.size() - 1) + 0.5));
   return v[i];
 }
 
-// Log-linear (HDR-style) histogram of non-negative values with a fixed size, for runs of any length.
-// A value v is quantised to q = floor(v / resolution) units. Below 2^sub_bits units the buckets are
-// one unit wide; above, every octave [2^e, 2^(e+1)) is split into 2^sub_bits equal buckets, so a
-// bucket is at most 1/2^sub_bits of its lower edge wide. A percentile reports the midpoint of the
-// bucket holding the nearest-rank sample, clamped to [min, max], hence
+// Log-linear (HDR-style) histogram of non-negative values with a fixed size, for runs of any
+// length. A value v is quantised to q = floor(v / resolution) units. Below 2^sub_bits units the
+// buckets are one unit wide; above, every octave [2^e, 2^(e+1)) is split into 2^sub_bits equal
+// buckets, so a bucket is at most 1/2^sub_bits of its lower edge wide. A percentile reports the
+// midpoint of the bucket holding the nearest-rank sample, clamped to [min, max], hence
 //   |reported - exact| <= exact / 2^(sub_bits+1) + resolution
 // (sub_bits 7: 0.39 % + one resolution step). count, min and max are exact; p 0 and p 100 return
-// the exact min and max. Values above `highest` are counted (count, max exact) in an overflow bucket
-// that reports as `highest` (clamped to [min, max]). NaN, +-inf and negative values are rejected:
-// add() returns false, rejected() counts them, nothing else changes (-0 counts as 0).
+// the exact min and max. Values above `highest` are counted (count, max exact) in an overflow
+// bucket that reports as `highest` (clamped to [min, max]). NaN, +-inf and negative values are
+// rejected: add() returns false, rejected() counts them, nothing else changes (-0 counts as 0).
 // percentile(p): p above 100 is 100; NaN or negative p gives NaN.
 // Memory: bucket_count() * 8 bytes, fixed at construction (defaults: 4 330 buckets, 35 KB).
 class LogHistogram {
@@ -60,8 +61,9 @@ class LogHistogram {
       return false;
     }
     if (v == 0) v = 0;  // -0 counts as 0
-    const size_t i =
-        v > highest_ ? counts_.size() - 1 : std::min(counts_.size() - 2, index(static_cast<uint64_t>(v * inv_res_)));
+    const size_t i = v > highest_
+                         ? counts_.size() - 1
+                         : std::min(counts_.size() - 2, index(static_cast<uint64_t>(v * inv_res_)));
     ++counts_[i];
     ++count_;
     min_ = std::min(min_, v);
@@ -83,8 +85,9 @@ class LogHistogram {
   // Nearest-rank percentile (p in 0..100), the same rank as percentile() above; NaN when empty.
   double percentile(double p) const {
     if (count_ == 0 || !(p >= 0)) return NAN;
-    const auto rank = std::min(count_ - 1, static_cast<uint64_t>(std::min(p, 100.0) / 100.0 *
-                                                                     static_cast<double>(count_ - 1) + 0.5));
+    const auto rank = std::min(
+        count_ - 1,
+        static_cast<uint64_t>(std::min(p, 100.0) / 100.0 * static_cast<double>(count_ - 1) + 0.5));
     if (rank == 0) return min_;
     if (rank == count_ - 1) return max_;
     uint64_t seen = 0;
@@ -115,7 +118,8 @@ class LogHistogram {
   int sub_bits_;
   std::vector<uint64_t> counts_;
   uint64_t count_ = 0, rejected_ = 0;
-  double min_ = std::numeric_limits<double>::infinity(), max_ = -std::numeric_limits<double>::infinity();
+  double min_ = std::numeric_limits<double>::infinity(),
+         max_ = -std::numeric_limits<double>::infinity();
 };
 
 }  // namespace mimic::cli

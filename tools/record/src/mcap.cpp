@@ -12,7 +12,8 @@ namespace {
 void put_u8(std::string& s, uint8_t v) { s.push_back(static_cast<char>(v)); }
 template <class U>
 void put_le(std::string& s, U v) {
-  for (size_t i = 0; i < sizeof(U); ++i) s.push_back(static_cast<char>((static_cast<uint64_t>(v) >> (8 * i)) & 0xff));
+  for (size_t i = 0; i < sizeof(U); ++i)
+    s.push_back(static_cast<char>((static_cast<uint64_t>(v) >> (8 * i)) & 0xff));
 }
 void put_str(std::string& s, const std::string& v) {
   put_le<uint32_t>(s, static_cast<uint32_t>(v.size()));
@@ -30,7 +31,8 @@ class Cursor {
   U le() {
     need(sizeof(U));
     uint64_t v = 0;
-    for (size_t i = 0; i < sizeof(U); ++i) v |= static_cast<uint64_t>(static_cast<uint8_t>(b_[pos_ + i])) << (8 * i);
+    for (size_t i = 0; i < sizeof(U); ++i)
+      v |= static_cast<uint64_t>(static_cast<uint8_t>(b_[pos_ + i])) << (8 * i);
     pos_ += sizeof(U);
     return static_cast<U>(v);
   }
@@ -82,7 +84,8 @@ McapWriter::~McapWriter() {
 
 void McapWriter::raw(const void* p, size_t n) {
   if (n == 0) return;
-  if (std::fwrite(p, 1, n, file_) != n) throw McapError(path_ + ": write failed: " + std::strerror(errno));
+  if (std::fwrite(p, 1, n, file_) != n)
+    throw McapError(path_ + ": write failed: " + std::strerror(errno));
   offset_ += n;
 }
 
@@ -94,7 +97,8 @@ void McapWriter::record(Op op, const std::string& body) {
   raw(body.data(), body.size());
 }
 
-void McapWriter::open(const std::string& path, const std::string& profile, const std::string& library) {
+void McapWriter::open(const std::string& path, const std::string& profile,
+                      const std::string& library) {
   close();
   path_ = path;
   file_ = std::fopen(path.c_str(), "wb");
@@ -112,7 +116,8 @@ void McapWriter::open(const std::string& path, const std::string& profile, const
   record(Op::header, b);
 }
 
-uint16_t McapWriter::add_schema(const std::string& name, const std::string& encoding, const std::string& data) {
+uint16_t McapWriter::add_schema(const std::string& name, const std::string& encoding,
+                                const std::string& data) {
   McapSchema s{static_cast<uint16_t>(schemas_.size() + 1), name, encoding, data};
   std::string b;
   put_le<uint16_t>(b, s.id);
@@ -149,17 +154,19 @@ std::string schema_body(const McapSchema& s) {
 }
 }  // namespace
 
-uint16_t McapWriter::add_channel(uint16_t schema_id, const std::string& topic, const std::string& message_encoding,
+uint16_t McapWriter::add_channel(uint16_t schema_id, const std::string& topic,
+                                 const std::string& message_encoding,
                                  const std::map<std::string, std::string>& metadata) {
-  McapChannel c{static_cast<uint16_t>(channels_.size() + 1), schema_id, topic, message_encoding, metadata};
+  McapChannel c{static_cast<uint16_t>(channels_.size() + 1), schema_id, topic, message_encoding,
+                metadata};
   record(Op::channel, channel_body(c));
   channels_.push_back(std::move(c));
   channel_counts_[channels_.back().id] = 0;
   return channels_.back().id;
 }
 
-void McapWriter::write_message(uint16_t channel_id, uint32_t sequence, uint64_t log_time, uint64_t publish_time,
-                               const uint8_t* data, size_t size) {
+void McapWriter::write_message(uint16_t channel_id, uint32_t sequence, uint64_t log_time,
+                               uint64_t publish_time, const uint8_t* data, size_t size) {
   std::string head;
   put_u8(head, static_cast<uint8_t>(Op::message));
   put_le<uint64_t>(head, 2 + 4 + 8 + 8 + size);
@@ -176,7 +183,8 @@ void McapWriter::write_message(uint16_t channel_id, uint32_t sequence, uint64_t 
 }
 
 void McapWriter::flush() {
-  if (file_ != nullptr && std::fflush(file_) != 0) throw McapError(path_ + ": write failed: " + std::strerror(errno));
+  if (file_ != nullptr && std::fflush(file_) != 0)
+    throw McapError(path_ + ": write failed: " + std::strerror(errno));
 }
 
 void McapWriter::close() {
@@ -224,7 +232,7 @@ void McapWriter::close() {
 McapReader::McapReader(const std::string& path, bool allow_truncated) : path_(path) {
   file_ = std::fopen(path.c_str(), "rb");
   if (file_ == nullptr) throw McapError(path + ": cannot open: " + std::strerror(errno));
-  struct stat st{};
+  struct stat st {};
   if (fstat(fileno(file_), &st) != 0) throw McapError(path + ": cannot stat");
   size_ = static_cast<uint64_t>(st.st_size);
   try {
@@ -242,11 +250,12 @@ McapReader::~McapReader() {
 
 void McapReader::scan(bool allow_truncated) {
   auto fail = [&](uint64_t off, const std::string& why) -> McapError {
-    return McapError(path_ + ": not a valid MCAP file: " + why + " (at " + hex_offset(off) + " of " +
-                     std::to_string(size_) + " bytes)");
+    return McapError(path_ + ": not a valid MCAP file: " + why + " (at " + hex_offset(off) +
+                     " of " + std::to_string(size_) + " bytes)");
   };
   uint8_t magic[8];
-  if (size_ < 8 || std::fread(magic, 1, 8, file_) != 8) throw fail(0, "shorter than the 8-byte magic");
+  if (size_ < 8 || std::fread(magic, 1, 8, file_) != 8)
+    throw fail(0, "shorter than the 8-byte magic");
   if (std::memcmp(magic, kMagic, 8) != 0) throw fail(0, "does not start with the MCAP magic");
   uint64_t off = 8;
   bool first = true, data_end = false, footer = false;
@@ -259,8 +268,10 @@ void McapReader::scan(bool allow_truncated) {
   };
   while (!footer) {
     if (off == size_) {
-      truncated(off, data_end ? "ends after DataEnd without a Footer (truncated)"
-                              : "ends without DataEnd and Footer (truncated, e.g. the recorder was killed)");
+      truncated(off,
+                data_end
+                    ? "ends after DataEnd without a Footer (truncated)"
+                    : "ends without DataEnd and Footer (truncated, e.g. the recorder was killed)");
       return;
     }
     uint8_t head[9];
@@ -273,7 +284,8 @@ void McapReader::scan(bool allow_truncated) {
     for (int i = 0; i < 8; ++i) len |= static_cast<uint64_t>(head[1 + i]) << (8 * i);
     const uint64_t body_off = off + 9;
     if (len > size_ - body_off) {
-      truncated(off, "record with opcode " + std::to_string(head[0]) + " of " + std::to_string(len) +
+      truncated(off, "record with opcode " + std::to_string(head[0]) + " of " +
+                         std::to_string(len) +
                          " bytes runs past the end of the file (truncated or corrupt)");
       return;
     }
@@ -297,10 +309,12 @@ void McapReader::scan(bool allow_truncated) {
       m.data_offset = body_off + 22;
       m.data_size = len - 22;
       if (channels_.count(m.channel_id) == 0) {
-        throw fail(off, "Message on channel " + std::to_string(m.channel_id) + ", which no Channel record defined");
+        throw fail(off, "Message on channel " + std::to_string(m.channel_id) +
+                            ", which no Channel record defined");
       }
       messages_.push_back(m);
-      if (std::fseek(file_, static_cast<long>(m.data_offset + m.data_size), SEEK_SET) != 0) throw fail(off, "seek");
+      if (std::fseek(file_, static_cast<long>(m.data_offset + m.data_size), SEEK_SET) != 0)
+        throw fail(off, "seek");
     } else {
       if (len > (256u << 20)) throw fail(off, "implausibly large non-message record");
       body.resize(len);
@@ -339,7 +353,9 @@ void McapReader::scan(bool allow_truncated) {
           break;
         }
         case Op::chunk:
-          throw fail(off, "chunked MCAP files are not supported by this reader (mimic_record writes unchunked)");
+          throw fail(off,
+                     "chunked MCAP files are not supported by this reader (mimic_record writes "
+                     "unchunked)");
         case Op::data_end:
           if (data_end) throw fail(off, "second DataEnd record");
           data_end = true;

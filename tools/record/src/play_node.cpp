@@ -34,10 +34,12 @@ class TypedPublisher : public Publisher {
   T msg_;
 };
 
-using PublisherFactory = std::unique_ptr<Publisher> (*)(dds::Participant&, const std::string&, const dds::Qos&);
+using PublisherFactory = std::unique_ptr<Publisher> (*)(dds::Participant&, const std::string&,
+                                                        const dds::Qos&);
 
 template <class T>
-std::unique_ptr<Publisher> make_publisher(dds::Participant& p, const std::string& topic, const dds::Qos& qos) {
+std::unique_ptr<Publisher> make_publisher(dds::Participant& p, const std::string& topic,
+                                          const dds::Qos& qos) {
   return std::make_unique<TypedPublisher<T>>(p, topic, qos);
 }
 
@@ -60,7 +62,8 @@ void PlayNode::configure(const Config& cfg, Context& ctx) {
   if (!qos) throw config::ConfigError(qos.error().message);
   // as fast as possible, a reliable writer must keep what it has not delivered yet: a shallow
   // keep-last history would overwrite unacknowledged samples
-  if (cfg_.speed == 0 && qos->reliability == dds::Qos::Reliability::reliable) qos->depth = std::max(qos->depth, 1000);
+  if (cfg_.speed == 0 && qos->reliability == dds::Qos::Reliability::reliable)
+    qos->depth = std::max(qos->depth, 1000);
   try {
     reader_.emplace(cfg_.input, cfg_.allow_truncated);
   } catch (const McapError& e) {
@@ -71,8 +74,8 @@ void PlayNode::configure(const Config& cfg, Context& ctx) {
     throw StartError(what);
   }
   if (!reader_->truncated().empty()) {
-    log().warn("{}; playing the {} complete message(s) before that (allow_truncated)", reader_->truncated(),
-               reader_->messages().size());
+    log().warn("{}; playing the {} complete message(s) before that (allow_truncated)",
+               reader_->truncated(), reader_->messages().size());
   }
   std::map<uint16_t, uint64_t> counts;
   for (const auto& m : reader_->messages()) ++counts[m.channel_id];
@@ -93,7 +96,8 @@ void PlayNode::configure(const Config& cfg, Context& ctx) {
     } else if (s == reader_->schemas().end()) {
       c.why_not = "channel has no schema";
     } else if (s->second.encoding != "omgidl" || ch.message_encoding != "cdr") {
-      c.why_not = "unsupported encoding " + s->second.encoding + "/" + ch.message_encoding + " (need omgidl/cdr)";
+      c.why_not = "unsupported encoding " + s->second.encoding + "/" + ch.message_encoding +
+                  " (need omgidl/cdr)";
     } else if (factory == publishers().end()) {
       c.why_not = "unknown schema '" + c.type + "' (not a mimic message type)";
     } else {
@@ -101,7 +105,8 @@ void PlayNode::configure(const Config& cfg, Context& ctx) {
       playable += counts[id];
     }
     if (!c.publisher && c.why_not != "not in topics" && c.why_not != "excluded") {
-      log().error("channel {} ({}): {}; its {} message(s) are skipped", id, ch.topic, c.why_not, counts[id]);
+      log().error("channel {} ({}): {}; its {} message(s) are skipped", id, ch.topic, c.why_not,
+                  counts[id]);
     }
     channels_.emplace(id, std::move(c));
   }
@@ -111,12 +116,14 @@ void PlayNode::configure(const Config& cfg, Context& ctx) {
     if (!found) log().warn("topics: '{}' is not in {}", t, cfg_.input);
   }
   if (playable == 0) {
-    throw StartError(cfg_.input + ": nothing to play (" + std::to_string(reader_->messages().size()) +
+    throw StartError(cfg_.input + ": nothing to play (" +
+                     std::to_string(reader_->messages().size()) +
                      " message(s), none on a playable channel)");
   }
   if (!reader_->messages().empty()) {
     first_log_time_ = reader_->messages().front().log_time;
-    for (const auto& m : reader_->messages()) first_log_time_ = std::min(first_log_time_, m.log_time);
+    for (const auto& m : reader_->messages())
+      first_log_time_ = std::min(first_log_time_, m.log_time);
   }
 }
 
@@ -127,7 +134,8 @@ void PlayNode::activate(Context& ctx) {
     while (!ctx.stop_requested()) {
       unmatched.clear();
       for (const auto& [id, c] : channels_) {
-        if (c.publisher && c.publisher->matched() == 0) unmatched += (unmatched.empty() ? "" : ", ") + c.topic;
+        if (c.publisher && c.publisher->matched() == 0)
+          unmatched += (unmatched.empty() ? "" : ", ") + c.topic;
       }
       if (unmatched.empty() || mono_now_ns() >= until) break;
       std::this_thread::sleep_for(std::chrono::milliseconds(5));
@@ -138,17 +146,22 @@ void PlayNode::activate(Context& ctx) {
     }
   }
   const int64_t delay_until = mono_now_ns() + static_cast<int64_t>(cfg_.start_delay_s * 1e9);
-  while (mono_now_ns() < delay_until && !ctx.stop_requested()) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  while (mono_now_ns() < delay_until && !ctx.stop_requested())
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
   size_t topics = 0;
   for (const auto& [id, c] : channels_) topics += c.publisher ? 1 : 0;
   const auto& msgs = reader_->messages();
-  const double span_s = msgs.empty() ? 0 : static_cast<double>(msgs.back().log_time - first_log_time_) / 1e9;
+  const double span_s =
+      msgs.empty() ? 0 : static_cast<double>(msgs.back().log_time - first_log_time_) / 1e9;
   char mode[64];
-  if (cfg_.step) std::snprintf(mode, sizeof mode, "stepped: Enter publishes the next message, q quits");
-  else if (cfg_.speed > 0) std::snprintf(mode, sizeof mode, "speed %g", cfg_.speed);
-  else std::snprintf(mode, sizeof mode, "as fast as possible");
-  std::printf("mimic_play: playing %zu message(s) on %zu topic(s) from %s (%.1f s recorded, %s)\n", msgs.size(),
-              topics, cfg_.input.c_str(), span_s, mode);
+  if (cfg_.step)
+    std::snprintf(mode, sizeof mode, "stepped: Enter publishes the next message, q quits");
+  else if (cfg_.speed > 0)
+    std::snprintf(mode, sizeof mode, "speed %g", cfg_.speed);
+  else
+    std::snprintf(mode, sizeof mode, "as fast as possible");
+  std::printf("mimic_play: playing %zu message(s) on %zu topic(s) from %s (%.1f s recorded, %s)\n",
+              msgs.size(), topics, cfg_.input.c_str(), span_s, mode);
   std::fflush(stdout);
   t0_mono_ns_ = mono_now_ns();
   next_progress_ns_ = t0_mono_ns_ + static_cast<int64_t>(cfg_.progress_period_s * 1e9);
@@ -186,7 +199,8 @@ void PlayNode::publish(Context& ctx, const McapMessageRef& m, Channel& c) {
     ++c.undecodable;
     static RateLimit rl(1.0);
     if (rl.ready()) {
-      log().warn("{} message #{} (channel sequence {}): {}; skipped", c.topic, next_ + 1, m.sequence, error);
+      log().warn("{} message #{} (channel sequence {}): {}; skipped", c.topic, next_ + 1,
+                 m.sequence, error);
     }
   }
 }
@@ -206,7 +220,8 @@ StepResult PlayNode::step(Context& ctx) {
       std::string line;
       if (!next_line(ctx, line)) {
         if (stdin_eof_) {
-          std::printf("mimic_play: stdin closed, stopping after %zu of %zu message(s)\n", next_, msgs.size());
+          std::printf("mimic_play: stdin closed, stopping after %zu of %zu message(s)\n", next_,
+                      msgs.size());
           std::fflush(stdout);
           return StepResult::kDone;
         }
@@ -214,18 +229,20 @@ StepResult PlayNode::step(Context& ctx) {
       }
       if (line == "q" || line == "quit") return StepResult::kDone;
       publish(ctx, m, c);
-      std::printf("mimic_play: step %zu/%zu %s (%s) log_time %llu\n", next_ + 1, msgs.size(), c.topic.c_str(),
-                  c.type.c_str(), static_cast<unsigned long long>(m.log_time));
+      std::printf("mimic_play: step %zu/%zu %s (%s) log_time %llu\n", next_ + 1, msgs.size(),
+                  c.topic.c_str(), c.type.c_str(), static_cast<unsigned long long>(m.log_time));
       std::fflush(stdout);
       ++next_;
       return StepResult::kContinue;
     }
     if (cfg_.speed > 0) {
       const int64_t due =
-          t0_mono_ns_ + static_cast<int64_t>(static_cast<double>(m.log_time - first_log_time_) / cfg_.speed);
+          t0_mono_ns_ +
+          static_cast<int64_t>(static_cast<double>(m.log_time - first_log_time_) / cfg_.speed);
       const int64_t now = mono_now_ns();
       if (now < due) {
-        std::this_thread::sleep_for(std::chrono::nanoseconds(std::min<int64_t>(due - now, 50'000'000)));
+        std::this_thread::sleep_for(
+            std::chrono::nanoseconds(std::min<int64_t>(due - now, 50'000'000)));
         if (mono_now_ns() < due) return StepResult::kContinue;
       }
       const int64_t late = mono_now_ns() - due;
@@ -256,8 +273,9 @@ void PlayNode::progress(Context& ctx, bool force) {
   if (!force && (cfg_.progress_period_s <= 0 || mono_now_ns() < next_progress_ns_)) return;
   next_progress_ns_ = mono_now_ns() + static_cast<int64_t>(cfg_.progress_period_s * 1e9);
   std::printf("mimic_play: %.1f s  %zu/%zu messages  %llu published  %llu undecodable\n",
-              static_cast<double>(mono_now_ns() - t0_mono_ns_) / 1e9, next_, reader_->messages().size(),
-              static_cast<unsigned long long>(published), static_cast<unsigned long long>(undecodable));
+              static_cast<double>(mono_now_ns() - t0_mono_ns_) / 1e9, next_,
+              reader_->messages().size(), static_cast<unsigned long long>(published),
+              static_cast<unsigned long long>(undecodable));
   std::fflush(stdout);
 }
 
@@ -266,24 +284,28 @@ void PlayNode::deactivate(Context& ctx) {
     if (c.publisher) c.publisher->flush(std::chrono::milliseconds(1000));
   }
   progress(ctx, true);
-  std::printf("%-36s %-26s %9s %11s %9s %7s\n", "topic", "type", "published", "undecodable", "skipped", "readers");
+  std::printf("%-36s %-26s %9s %11s %9s %7s\n", "topic", "type", "published", "undecodable",
+              "skipped", "readers");
   uint64_t published = 0, undecodable = 0, skipped = 0;
   for (const auto& [id, c] : channels_) {
     std::string type = c.type.rfind("mimic::msg::", 0) == 0 ? c.type.substr(12) : c.type;
-    std::printf("%-36s %-26s %9llu %11llu %9llu %7zu%s%s\n", c.topic.c_str(), type.c_str(),
-                static_cast<unsigned long long>(c.published), static_cast<unsigned long long>(c.undecodable),
-                static_cast<unsigned long long>(c.skipped), c.publisher ? c.publisher->matched() : 0,
-                c.why_not.empty() ? "" : "  ", c.why_not.c_str());
+    std::printf(
+        "%-36s %-26s %9llu %11llu %9llu %7zu%s%s\n", c.topic.c_str(), type.c_str(),
+        static_cast<unsigned long long>(c.published),
+        static_cast<unsigned long long>(c.undecodable), static_cast<unsigned long long>(c.skipped),
+        c.publisher ? c.publisher->matched() : 0, c.why_not.empty() ? "" : "  ", c.why_not.c_str());
     published += c.published;
     undecodable += c.undecodable;
     skipped += c.skipped;
   }
   std::printf("mimic_play: %s: %llu published, %llu undecodable, %llu skipped in %.2f s",
               finished_ ? "done" : "stopped", static_cast<unsigned long long>(published),
-              static_cast<unsigned long long>(undecodable), static_cast<unsigned long long>(skipped),
+              static_cast<unsigned long long>(undecodable),
+              static_cast<unsigned long long>(skipped),
               static_cast<double>(mono_now_ns() - t0_mono_ns_) / 1e9);
   if (timed_ > 0) {
-    std::printf(", lateness mean %.3f ms max %.3f ms", sum_late_ns_ / static_cast<double>(timed_) / 1e6,
+    std::printf(", lateness mean %.3f ms max %.3f ms",
+                sum_late_ns_ / static_cast<double>(timed_) / 1e6,
                 static_cast<double>(max_late_ns_) / 1e6);
   }
   std::printf("\n");

@@ -28,7 +28,8 @@ class PlayNode {
  public:
   static constexpr const char* kName = "mimic_play";
   static constexpr const char* kDescription =
-      "mimic_play: replays an MCAP recording of mimic_record on its topics (CDR -> IDL types -> DDS) with the "
+      "mimic_play: replays an MCAP recording of mimic_record on its topics (CDR -> IDL types -> "
+      "DDS) with the "
       "original timing, faster, as fast as possible, or stepped with the Enter key.";
   static constexpr const char* kPositional = "input";
 
@@ -48,27 +49,36 @@ class PlayNode {
     void visit(V& v) {
       v("input", input, "MCAP file to play (written by mimic_record)");
       v("allow_truncated", allow_truncated,
-        "play a file that ends early (recorder killed before its Footer) up to its last complete record");
+        "play a file that ends early (recorder killed before its Footer) up to its last complete "
+        "record");
       v("topics", topics, "topics to play, relative names as recorded (empty = all)");
       v("exclude", exclude,
         "topics not played (recorded health messages would look like live nodes to a monitor)");
-      v("speed", speed, "timing factor: 1 = original timing, 4 = four times faster, 0 = as fast as possible",
+      v("speed", speed,
+        "timing factor: 1 = original timing, 4 = four times faster, 0 = as fast as possible",
         config::Range{0, 1000});
-      v("step", step, "publish one message per line read on stdin (Enter key; 'q' quits), ignoring speed");
-      v("qos", qos, "QoS profile of the writers (command = reliable, matches every volatile reader)",
+      v("step", step,
+        "publish one message per line read on stdin (Enter key; 'q' quits), ignoring speed");
+      v("qos", qos,
+        "QoS profile of the writers (command = reliable, matches every volatile reader)",
         config::OneOf{dds::Qos::names()});
       v("restamp", restamp,
-        "give each message a new header.seq / publish_stamp_ns (default: publish exactly as recorded)");
+        "give each message a new header.seq / publish_stamp_ns (default: publish exactly as "
+        "recorded)");
       v("wait_for_readers_s", wait_for_readers_s,
-        "before playing, wait up to this long until every played topic has a matched reader (then play anyway, "
+        "before playing, wait up to this long until every played topic has a matched reader (then "
+        "play anyway, "
         "naming the topics without one; 0 = do not wait)",
         config::Range{0, 600});
       v("start_delay_s", start_delay_s,
-        "extra wait before the first message, after the readers matched: a writer sees a reader before the reader "
-        "knows the writer, and a volatile reader misses what is written in that window (no writer-side event "
+        "extra wait before the first message, after the readers matched: a writer sees a reader "
+        "before the reader "
+        "knows the writer, and a volatile reader misses what is written in that window (no "
+        "writer-side event "
         "tells when it closed); 0 = start at once",
         config::Range{0, 600});
-      v("progress_period_s", progress_period_s, "period of the progress line (0 = none)", config::Range{0, 3600});
+      v("progress_period_s", progress_period_s, "period of the progress line (0 = none)",
+        config::Range{0, 3600});
     }
   };
 

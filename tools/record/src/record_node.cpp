@@ -14,7 +14,8 @@ namespace {
 template <class T>
 class TypedTap : public Tap {
  public:
-  TypedTap(dds::Participant& p, const std::string& topic, const dds::Qos& qos, std::function<void()> on_data)
+  TypedTap(dds::Participant& p, const std::string& topic, const dds::Qos& qos,
+           std::function<void()> on_data)
       : reader_(p.reader<T>(topic, qos)) {
     reader_->on_data(std::move(on_data));
   }
@@ -23,7 +24,8 @@ class TypedTap : public Tap {
     while (reader_->take_next(sample_)) {
       serialize_cdr(sample_, buffer_);
       int64_t publish_ns = 0;
-      if constexpr (dds::detail::HasHeader<T>::value) publish_ns = sample_.header().publish_stamp_ns();
+      if constexpr (dds::detail::HasHeader<T>::value)
+        publish_ns = sample_.header().publish_stamp_ns();
       sink(buffer_, publish_ns);
       ++n;
     }
@@ -61,10 +63,14 @@ const std::map<std::string, TapFactory>& taps() {
 
 std::string human_bytes(double b) {
   char s[32];
-  if (b >= 1e9) std::snprintf(s, sizeof s, "%.2f GB", b / 1e9);
-  else if (b >= 1e6) std::snprintf(s, sizeof s, "%.2f MB", b / 1e6);
-  else if (b >= 1e3) std::snprintf(s, sizeof s, "%.1f kB", b / 1e3);
-  else std::snprintf(s, sizeof s, "%.0f B", b);
+  if (b >= 1e9)
+    std::snprintf(s, sizeof s, "%.2f GB", b / 1e9);
+  else if (b >= 1e6)
+    std::snprintf(s, sizeof s, "%.2f MB", b / 1e6);
+  else if (b >= 1e3)
+    std::snprintf(s, sizeof s, "%.1f kB", b / 1e3);
+  else
+    std::snprintf(s, sizeof s, "%.0f B", b);
   return s;
 }
 
@@ -77,7 +83,9 @@ void RecordNode::configure(const Config& cfg, Context& ctx) {
   }
   if (!cfg_.output.empty()) {
     try {
-      writer_.open(cfg_.output, "", std::string("mimic_record 0.1 (") + dds::to_string(ctx.participant().vendor()) + " DDS)");
+      writer_.open(
+          cfg_.output, "",
+          std::string("mimic_record 0.1 (") + dds::to_string(ctx.participant().vendor()) + " DDS)");
     } catch (const McapError& e) {
       throw StartError(e.what());
     }
@@ -86,17 +94,18 @@ void RecordNode::configure(const Config& cfg, Context& ctx) {
 
 void RecordNode::activate(Context& ctx) {
   const int64_t until = mono_now_ns() + static_cast<int64_t>(cfg_.discovery_s * 1e9);
-  while (mono_now_ns() < until && !ctx.stop_requested()) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  while (mono_now_ns() < until && !ctx.stop_requested())
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
   discover(ctx);
   start_mono_ns_ = mono_now_ns();
-  stop_mono_ns_ = cfg_.duration_s > 0 ? start_mono_ns_ + static_cast<int64_t>(cfg_.duration_s * 1e9) : 0;
+  stop_mono_ns_ =
+      cfg_.duration_s > 0 ? start_mono_ns_ + static_cast<int64_t>(cfg_.duration_s * 1e9) : 0;
   next_discovery_ns_ = start_mono_ns_ + 1'000'000'000LL;
   next_progress_ns_ = start_mono_ns_ + static_cast<int64_t>(cfg_.progress_period_s * 1e9);
   char duration[64] = "";
   if (cfg_.duration_s > 0) std::snprintf(duration, sizeof duration, " for %g s", cfg_.duration_s);
   std::printf("mimic_record: recording %zu topic(s) to %s%s\n", topics_.size(),
-              cfg_.output.empty() ? "(nothing: measuring only)" : cfg_.output.c_str(),
-              duration);
+              cfg_.output.empty() ? "(nothing: measuring only)" : cfg_.output.c_str(), duration);
   std::fflush(stdout);
 }
 
@@ -112,7 +121,8 @@ void RecordNode::discover(Context& ctx) {
     t.full = full;
     if (type.empty()) return;  // listed but not (yet) discovered
     if (taps().count(type) == 0) {
-      if (t.type != type) log().warn("{}: type {} is not a mimic message; not recorded", full, type);
+      if (t.type != type)
+        log().warn("{}: type {} is not a mimic message; not recorded", full, type);
       t.type = type;
       return;
     }
@@ -144,7 +154,8 @@ void RecordNode::discover(Context& ctx) {
 
 void RecordNode::subscribe(Context& ctx, Topic& t) {
   auto& p = ctx.participant();
-  dds::Qos qos{"record", dds::Qos::Reliability::best_effort, dds::Qos::Durability::volatile_, cfg_.queue_depth};
+  dds::Qos qos{"record", dds::Qos::Reliability::best_effort, dds::Qos::Durability::volatile_,
+               cfg_.queue_depth};
   t.tap = taps().at(t.type)(p, t.relative, qos, [this] {
     {
       std::lock_guard<std::mutex> lock(mutex_);
@@ -154,7 +165,9 @@ void RecordNode::subscribe(Context& ctx, Topic& t) {
   });
   if (writer_.is_open()) {
     auto it = schema_ids_.find(t.type);
-    if (it == schema_ids_.end()) it = schema_ids_.emplace(t.type, writer_.add_schema(t.type, "omgidl", idl_schema_text())).first;
+    if (it == schema_ids_.end())
+      it = schema_ids_.emplace(t.type, writer_.add_schema(t.type, "omgidl", idl_schema_text()))
+               .first;
     t.channel = writer_.add_channel(it->second, t.full, "cdr",
                                     {{"mimic.topic", t.relative},
                                      {"mimic.namespace", p.config().topic_namespace},
@@ -187,13 +200,15 @@ StepResult RecordNode::step(Context& ctx) {
       total_bytes_ += cdr.size();
       if (writer_.is_open()) {
         writer_.write_message(t.channel, ++t.sequence, static_cast<uint64_t>(now),
-                              static_cast<uint64_t>(publish_ns > 0 ? publish_ns : 0), cdr.data(), cdr.size());
+                              static_cast<uint64_t>(publish_ns > 0 ? publish_ns : 0), cdr.data(),
+                              cdr.size());
       }
     });
     if (cfg_.max_messages > 0 && total_messages_ >= static_cast<uint64_t>(cfg_.max_messages)) break;
   }
   progress(ctx);
-  if (cfg_.max_messages > 0 && total_messages_ >= static_cast<uint64_t>(cfg_.max_messages)) return StepResult::kDone;
+  if (cfg_.max_messages > 0 && total_messages_ >= static_cast<uint64_t>(cfg_.max_messages))
+    return StepResult::kDone;
   if (stop_mono_ns_ != 0 && mono_now_ns() >= stop_mono_ns_) return StepResult::kDone;
   return StepResult::kContinue;
 }
@@ -202,7 +217,8 @@ void RecordNode::progress(Context& ctx) {
   ctx.set_counter("messages", total_messages_);
   ctx.set_counter("bytes", total_bytes_);
   ctx.set_counter("topics", topics_.size());
-  uint64_t writers = 0;  // writers matched by the recording readers: a publisher knows it is recorded
+  uint64_t writers =
+      0;  // writers matched by the recording readers: a publisher knows it is recorded
   for (const auto& [n, t] : topics_) writers += t.tap ? t.tap->matched() : 0;
   ctx.set_counter("matched_writers", writers);
   if (mono_now_ns() >= next_flush_ns_) {  // a recorder killed later still leaves this much readable
@@ -221,8 +237,9 @@ void RecordNode::progress(Context& ctx) {
   }
   std::printf("mimic_record: %.1f s  %llu messages  %s  %zu topics  %llu gaps\n",
               static_cast<double>(mono_now_ns() - start_mono_ns_) / 1e9,
-              static_cast<unsigned long long>(total_messages_), human_bytes(static_cast<double>(total_bytes_)).c_str(),
-              subscribed, static_cast<unsigned long long>(gaps));
+              static_cast<unsigned long long>(total_messages_),
+              human_bytes(static_cast<double>(total_bytes_)).c_str(), subscribed,
+              static_cast<unsigned long long>(gaps));
   std::fflush(stdout);
 }
 
@@ -270,23 +287,31 @@ void RecordNode::write_json() const {
     return;
   }
   const double elapsed = static_cast<double>(mono_now_ns() - start_mono_ns_) / 1e9;
-  std::fprintf(f, "{\n  \"output\": %s,\n  \"duration_s\": %.3f,\n  \"messages\": %llu,\n  \"bytes\": %llu,\n",
-               json_string(cfg_.output).c_str(), elapsed, static_cast<unsigned long long>(total_messages_),
-               static_cast<unsigned long long>(total_bytes_));
+  std::fprintf(
+      f,
+      "{\n  \"output\": %s,\n  \"duration_s\": %.3f,\n  \"messages\": %llu,\n  \"bytes\": %llu,\n",
+      json_string(cfg_.output).c_str(), elapsed, static_cast<unsigned long long>(total_messages_),
+      static_cast<unsigned long long>(total_bytes_));
   std::fprintf(f, "  \"topics\": [");
   bool first = true;
   for (const auto& [name, t] : topics_) {
     const double span = static_cast<double>(t.last_ns - t.first_ns) / 1e9;
-    const double rate = t.messages > 1 && span > 0 ? static_cast<double>(t.messages - 1) / span : 0.0;
+    const double rate =
+        t.messages > 1 && span > 0 ? static_cast<double>(t.messages - 1) / span : 0.0;
     std::fprintf(f,
-                 "%s\n    {\"topic\": %s, \"dds_topic\": %s, \"type\": %s, \"recorded\": %s, \"messages\": %llu, "
-                 "\"rate_hz\": %.3f, \"bytes\": %llu, \"gaps\": %llu, \"out_of_order\": %llu, \"malformed\": %llu, "
+                 "%s\n    {\"topic\": %s, \"dds_topic\": %s, \"type\": %s, \"recorded\": %s, "
+                 "\"messages\": %llu, "
+                 "\"rate_hz\": %.3f, \"bytes\": %llu, \"gaps\": %llu, \"out_of_order\": %llu, "
+                 "\"malformed\": %llu, "
                  "\"writers\": %zu}",
                  first ? "" : ",", json_string(t.relative).c_str(), json_string(t.full).c_str(),
-                 json_string(t.type).c_str(), t.tap ? "true" : "false", static_cast<unsigned long long>(t.messages), rate,
-                 static_cast<unsigned long long>(t.bytes), static_cast<unsigned long long>(t.tap ? t.tap->gaps() : 0),
+                 json_string(t.type).c_str(), t.tap ? "true" : "false",
+                 static_cast<unsigned long long>(t.messages), rate,
+                 static_cast<unsigned long long>(t.bytes),
+                 static_cast<unsigned long long>(t.tap ? t.tap->gaps() : 0),
                  static_cast<unsigned long long>(t.tap ? t.tap->out_of_order() : 0),
-                 static_cast<unsigned long long>(t.tap ? t.tap->malformed() : 0), t.tap ? t.tap->matched() : 0);
+                 static_cast<unsigned long long>(t.tap ? t.tap->malformed() : 0),
+                 t.tap ? t.tap->matched() : 0);
     first = false;
   }
   std::fprintf(f, "\n  ]\n}\n");
@@ -295,23 +320,27 @@ void RecordNode::write_json() const {
 
 void RecordNode::print_table() const {
   const double elapsed = static_cast<double>(mono_now_ns() - start_mono_ns_) / 1e9;
-  std::printf("%-36s %-26s %9s %9s %11s %7s %5s %9s %7s\n", "topic", "type", "messages", "rate_hz", "bytes",
-              "gaps", "ooo", "malformed", "writers");
+  std::printf("%-36s %-26s %9s %9s %11s %7s %5s %9s %7s\n", "topic", "type", "messages", "rate_hz",
+              "bytes", "gaps", "ooo", "malformed", "writers");
   for (const auto& [name, t] : topics_) {
     const double span = static_cast<double>(t.last_ns - t.first_ns) / 1e9;
-    const double rate = t.messages > 1 && span > 0 ? static_cast<double>(t.messages - 1) / span : 0.0;
+    const double rate =
+        t.messages > 1 && span > 0 ? static_cast<double>(t.messages - 1) / span : 0.0;
     std::string type = t.type.empty() ? "(not found)" : t.type;
     if (type.rfind("mimic::msg::", 0) == 0) type = type.substr(12);
     if (!t.tap && !t.type.empty()) type += " (not recorded)";
-    std::printf("%-36s %-26s %9llu %9.1f %11llu %7llu %5llu %9llu %7zu\n", t.relative.c_str(), type.c_str(),
-                static_cast<unsigned long long>(t.messages), rate, static_cast<unsigned long long>(t.bytes),
+    std::printf("%-36s %-26s %9llu %9.1f %11llu %7llu %5llu %9llu %7zu\n", t.relative.c_str(),
+                type.c_str(), static_cast<unsigned long long>(t.messages), rate,
+                static_cast<unsigned long long>(t.bytes),
                 static_cast<unsigned long long>(t.tap ? t.tap->gaps() : 0),
                 static_cast<unsigned long long>(t.tap ? t.tap->out_of_order() : 0),
-                static_cast<unsigned long long>(t.tap ? t.tap->malformed() : 0), t.tap ? t.tap->matched() : 0);
+                static_cast<unsigned long long>(t.tap ? t.tap->malformed() : 0),
+                t.tap ? t.tap->matched() : 0);
   }
   std::printf("total: %llu messages, %s in %.1f s (%.0f msg/s, %s/s)%s%s\n",
-              static_cast<unsigned long long>(total_messages_), human_bytes(static_cast<double>(total_bytes_)).c_str(),
-              elapsed, elapsed > 0 ? static_cast<double>(total_messages_) / elapsed : 0.0,
+              static_cast<unsigned long long>(total_messages_),
+              human_bytes(static_cast<double>(total_bytes_)).c_str(), elapsed,
+              elapsed > 0 ? static_cast<double>(total_messages_) / elapsed : 0.0,
               human_bytes(elapsed > 0 ? static_cast<double>(total_bytes_) / elapsed : 0.0).c_str(),
               cfg_.output.empty() ? "" : " -> ", cfg_.output.c_str());
   std::fflush(stdout);

@@ -32,7 +32,8 @@ class RecordNode {
  public:
   static constexpr const char* kName = "mimic_record";
   static constexpr const char* kDescription =
-      "mimic_record: records mimic topics (CDR payloads + OMG IDL schemas) to an MCAP file that Foxglove "
+      "mimic_record: records mimic topics (CDR payloads + OMG IDL schemas) to an MCAP file that "
+      "Foxglove "
       "and other MCAP tools open, and reports per-topic rates, bytes and gaps (drops).";
 
   struct Config {
@@ -47,19 +48,25 @@ class RecordNode {
     template <class V>
     void visit(V& v) {
       v("topics", topics,
-        "topics to record, relative to dds.topic_namespace (empty = every topic of a mimic type found by "
+        "topics to record, relative to dds.topic_namespace (empty = every topic of a mimic type "
+        "found by "
         "discovery in the namespace, also those appearing later)");
-      v("output", output, "MCAP file to write (empty = write nothing, only measure rates and gaps)");
+      v("output", output,
+        "MCAP file to write (empty = write nothing, only measure rates and gaps)");
       v("duration_s", duration_s, "stop after this long (0 = until stopped with Ctrl-C / SIGTERM)",
         config::Range{0, 1e7});
-      v("max_messages", max_messages, "stop after this many messages in total (0 = no limit)", config::Range{0, 2e9});
+      v("max_messages", max_messages, "stop after this many messages in total (0 = no limit)",
+        config::Range{0, 2e9});
       v("discovery_s", discovery_s,
         "listen to discovery this long before subscribing; topics are looked up again every second",
         config::Range{0, 600});
-      v("queue_depth", queue_depth, "samples queued per topic between two takes (best-effort, volatile readers)",
+      v("queue_depth", queue_depth,
+        "samples queued per topic between two takes (best-effort, volatile readers)",
         config::Range{1, 100000});
-      v("progress_period_s", progress_period_s, "period of the progress line (0 = none)", config::Range{0, 3600});
-      v("summary_json", summary_json, "also write the final per-topic table as JSON to this file (empty = no)");
+      v("progress_period_s", progress_period_s, "period of the progress line (0 = none)",
+        config::Range{0, 3600});
+      v("summary_json", summary_json,
+        "also write the final per-topic table as JSON to this file (empty = no)");
     }
   };
 
@@ -94,7 +101,8 @@ class RecordNode {
   std::condition_variable cv_;
   bool pending_ = false;
   std::map<std::string, Topic> topics_;  // by full name
-  int64_t start_mono_ns_ = 0, stop_mono_ns_ = 0, next_discovery_ns_ = 0, next_progress_ns_ = 0, next_flush_ns_ = 0;
+  int64_t start_mono_ns_ = 0, stop_mono_ns_ = 0, next_discovery_ns_ = 0, next_progress_ns_ = 0,
+          next_flush_ns_ = 0;
   uint64_t total_messages_ = 0, total_bytes_ = 0;
   bool table_printed_ = false;
 };

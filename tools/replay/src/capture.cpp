@@ -27,7 +27,8 @@ Expected<CaptureWriter> CaptureWriter::create(const std::string& path, int64_t s
   le(h + 10, kCaptureHeaderSize, 2);
   le(h + 12, kCaptureContentUdp, 4);
   le(h + 16, static_cast<uint64_t>(start_wall_ns), 8);
-  if (std::fwrite(h, 1, sizeof h, w.file_.get()) != sizeof h) return fail("cannot write capture '" + path + "'");
+  if (std::fwrite(h, 1, sizeof h, w.file_.get()) != sizeof h)
+    return fail("cannot write capture '" + path + "'");
   return w;
 }
 
@@ -52,21 +53,24 @@ Expected<CaptureReader> CaptureReader::open(const std::string& path) {
   r.file_.reset(std::fopen(path.c_str(), "rb"));
   if (!r.file_) return fail("cannot open capture '" + path + "': " + std::strerror(errno));
   uint8_t h[kCaptureHeaderSize];
-  if (std::fread(h, 1, sizeof h, r.file_.get()) != sizeof h || std::memcmp(h, kCaptureMagic, 8) != 0) {
+  if (std::fread(h, 1, sizeof h, r.file_.get()) != sizeof h ||
+      std::memcmp(h, kCaptureMagic, 8) != 0) {
     return fail("'" + path + "' is not a mimic capture (no MIMICCAP header)");
   }
   const auto version = static_cast<uint16_t>(le(h + 8, 2));
   const auto header_size = static_cast<uint16_t>(le(h + 10, 2));
   const auto content = static_cast<uint32_t>(le(h + 12, 4));
   if (version != kCaptureVersion) {
-    return fail("'" + path + "': capture version " + std::to_string(version) + ", this reader knows 1");
+    return fail("'" + path + "': capture version " + std::to_string(version) +
+                ", this reader knows 1");
   }
   if (header_size < kCaptureHeaderSize || content != kCaptureContentUdp) {
     return fail("'" + path + "': bad capture header");
   }
   r.start_wall_ns_ = static_cast<int64_t>(le(h + 16, 8));
   r.data_offset_ = header_size;
-  if (std::fseek(r.file_.get(), r.data_offset_, SEEK_SET) != 0) return fail("'" + path + "': cannot seek");
+  if (std::fseek(r.file_.get(), r.data_offset_, SEEK_SET) != 0)
+    return fail("'" + path + "': cannot seek");
   return r;
 }
 
@@ -81,7 +85,8 @@ Expected<bool> CaptureReader::next(CaptureRecord& rec) {
   }
   const uint64_t t = le(h, 8);
   const uint64_t n = le(h + 8, 4);
-  if (n > kCaptureMaxDatagram) return fail("'" + path_ + "': record of " + std::to_string(n) + " bytes");
+  if (n > kCaptureMaxDatagram)
+    return fail("'" + path_ + "': record of " + std::to_string(n) + " bytes");
   if (t < last_t_ns_) return fail("'" + path_ + "': record time goes backwards");
   rec.t_ns = last_t_ns_ = t;
   rec.bytes.resize(static_cast<size_t>(n));

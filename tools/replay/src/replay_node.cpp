@@ -19,8 +19,10 @@ void ReplayNode::configure(const Config& cfg, Context& ctx) {
   position_scale_ = cfg.position_unit == "cm" ? 100.0 : 1.0;
   if (cfg.mode == "record") {
     mode_ = Mode::record;
-    if (cfg.capture_file.empty()) throw config::ConfigError("capture_file: record mode needs a file to write");
-    auto sock = mvn_gateway::UdpSocket::bind(cfg.record_bind_address, cfg.record_port, cfg.receive_buffer_bytes);
+    if (cfg.capture_file.empty())
+      throw config::ConfigError("capture_file: record mode needs a file to write");
+    auto sock = mvn_gateway::UdpSocket::bind(cfg.record_bind_address, cfg.record_port,
+                                             cfg.receive_buffer_bytes);
     if (!sock) throw StartError(sock.error().message);
     socket_.emplace(std::move(*sock));
     batch_ = std::make_unique<mvn_gateway::ReceiveBatch>();
@@ -28,7 +30,8 @@ void ReplayNode::configure(const Config& cfg, Context& ctx) {
     if (!w) throw StartError(w.error().message);
     writer_.emplace(std::move(*w));
     ctx.set_counter("port", socket_->port());
-    log().info("recording UDP {}:{} into {}", cfg.record_bind_address, socket_->port(), cfg.capture_file);
+    log().info("recording UDP {}:{} into {}", cfg.record_bind_address, socket_->port(),
+               cfg.capture_file);
     return;
   }
 
@@ -44,7 +47,8 @@ void ReplayNode::configure(const Config& cfg, Context& ctx) {
     auto r = CaptureReader::open(cfg.capture_file);
     if (!r) throw StartError(r.error().message);
     reader_.emplace(std::move(*r));
-    log().info("replaying capture {} to {} at speed {}", cfg.capture_file, mvn_gateway::to_string(destination_), cfg.speed);
+    log().info("replaying capture {} to {} at speed {}", cfg.capture_file,
+               mvn_gateway::to_string(destination_), cfg.speed);
     return;
   }
 
@@ -56,13 +60,16 @@ void ReplayNode::configure(const Config& cfg, Context& ctx) {
       send_skeleton_ = true;
     } else if (s == "rgbd_camera") {
       throw config::ConfigError(
-          "sources: 'rgbd_camera' (the virtual RGB-D camera) is not part of mimic_replay yet: it is built in "
+          "sources: 'rgbd_camera' (the virtual RGB-D camera) is not part of mimic_replay yet: it "
+          "is built in "
           "components/pose_estimator");
     } else {
-      throw config::ConfigError("sources: '" + s + "' is not one of mvn, skeleton (rgbd_camera reserved)");
+      throw config::ConfigError("sources: '" + s +
+                                "' is not one of mvn, skeleton (rgbd_camera reserved)");
     }
   }
-  if (!send_mvn_ && !send_skeleton_) throw config::ConfigError("sources: nothing to play (use mvn and/or skeleton)");
+  if (!send_mvn_ && !send_skeleton_)
+    throw config::ConfigError("sources: nothing to play (use mvn and/or skeleton)");
 
   auto bvh = motion::Bvh::load(cfg.bvh_file);
   if (!bvh) throw StartError("bvh_file: " + bvh.error().message);
@@ -83,23 +90,27 @@ void ReplayNode::configure(const Config& cfg, Context& ctx) {
   }
   items_.resize(23);
   if (send_skeleton_) {
-    skeleton_writer_ = ctx.participant().writer<msg::Skeleton>(cfg.skeleton_topic, dds::Qos::sensor_stream());
+    skeleton_writer_ =
+        ctx.participant().writer<msg::Skeleton>(cfg.skeleton_topic, dds::Qos::sensor_stream());
     skeleton_.joint_set("MVN_23");
     skeleton_.header().frame_id("mvn_world");
     skeleton_.person_id(static_cast<uint32_t>(cfg.character_id));
     skeleton_.persons_in_view(1);
     skeleton_.joints().resize(23);
   }
-  log().info("playing {} frames {}..{} ({:.0f} Hz x {}) as{}{}{}", cfg.bvh_file, cfg.start_frame, last,
-             1.0 / frame_time_s_, cfg.speed, send_mvn_ ? " MVN to " + mvn_gateway::to_string(destination_) : "",
-             send_mvn_ && send_skeleton_ ? " and" : "", send_skeleton_ ? " " + skeleton_writer_->topic() : "");
+  log().info("playing {} frames {}..{} ({:.0f} Hz x {}) as{}{}{}", cfg.bvh_file, cfg.start_frame,
+             last, 1.0 / frame_time_s_, cfg.speed,
+             send_mvn_ ? " MVN to " + mvn_gateway::to_string(destination_) : "",
+             send_mvn_ && send_skeleton_ ? " and" : "",
+             send_skeleton_ ? " " + skeleton_writer_->topic() : "");
 }
 
 void ReplayNode::activate(Context& ctx) {
   if (skeleton_writer_ && cfg_.wait_for_readers_s > 0) {
     const auto ms = static_cast<int64_t>(cfg_.wait_for_readers_s * 1000);
     if (!skeleton_writer_->wait_for_readers(1, std::chrono::milliseconds(ms))) {
-      log().warn("no reader of {} after {} s; playing anyway", skeleton_writer_->topic(), cfg_.wait_for_readers_s);
+      log().warn("no reader of {} after {} s; playing anyway", skeleton_writer_->topic(),
+                 cfg_.wait_for_readers_s);
     }
   }
   t0_mono_ns_ = mono_now_ns();
@@ -136,17 +147,20 @@ void ReplayNode::send_frame(uint64_t i) {
       auto& it = items_[s];
       it.id = static_cast<int32_t>(motion::kMvnSegments[s].id);
       for (int k = 0; k < 3; ++k) {
-        it.position[static_cast<size_t>(k)] = static_cast<float>(seg[s].position_m[k] * position_scale_);
+        it.position[static_cast<size_t>(k)] =
+            static_cast<float>(seg[s].position_m[k] * position_scale_);
       }
       const auto& q = seg[s].orientation;
-      it.orientation = {static_cast<float>(q.w()), static_cast<float>(q.x()), static_cast<float>(q.y()),
-                        static_cast<float>(q.z())};
+      it.orientation = {static_cast<float>(q.w()), static_cast<float>(q.x()),
+                        static_cast<float>(q.y()), static_cast<float>(q.z())};
     }
     mvn_gateway::SampleHeader h;
     h.sample_counter = static_cast<uint32_t>(counter);
-    h.time_code_ms = static_cast<uint32_t>(std::llround(static_cast<double>(counter) * frame_time_s_ * 1000.0));
+    h.time_code_ms =
+        static_cast<uint32_t>(std::llround(static_cast<double>(counter) * frame_time_s_ * 1000.0));
     h.character_id = static_cast<uint8_t>(cfg_.character_id);
-    mvn_gateway::encode_quaternion_pose(h, items_, static_cast<size_t>(cfg_.max_datagram_bytes), datagrams_);
+    mvn_gateway::encode_quaternion_pose(h, items_, static_cast<size_t>(cfg_.max_datagram_bytes),
+                                        datagrams_);
     for (const auto& d : datagrams_) {
       if (socket_->send_to(destination_, d.data(), d.size())) {
         ++datagrams_sent_;
@@ -175,7 +189,9 @@ void ReplayNode::send_frame(uint64_t i) {
 StepResult ReplayNode::step_bvh(Context& ctx) {
   const uint64_t total = frames_.size();
   const double period_ns = frame_time_s_ * 1e9 / cfg_.speed;
-  auto due = [&](uint64_t i) { return t0_mono_ns_ + static_cast<int64_t>(std::llround(static_cast<double>(i) * period_ns)); };
+  auto due = [&](uint64_t i) {
+    return t0_mono_ns_ + static_cast<int64_t>(std::llround(static_cast<double>(i) * period_ns));
+  };
   const int64_t now = mono_now_ns();
   while ((cfg_.loop || next_ < total) && due(next_) <= now && !ctx.stop_requested()) {
     max_lateness_ns_ = std::max(max_lateness_ns_, mono_now_ns() - due(next_));
@@ -185,8 +201,9 @@ StepResult ReplayNode::step_bvh(Context& ctx) {
     if (mono_now_ns() - now > kMaxBlockNs) break;  // far behind: let the runtime breathe
   }
   if (!cfg_.loop && next_ >= total) {
-    log().info("played {} frames ({} datagrams, {} send errors, max lateness {:.2f} ms)", frames_sent_,
-               datagrams_sent_, send_errors_, static_cast<double>(max_lateness_ns_) / 1e6);
+    log().info("played {} frames ({} datagrams, {} send errors, max lateness {:.2f} ms)",
+               frames_sent_, datagrams_sent_, send_errors_,
+               static_cast<double>(max_lateness_ns_) / 1e6);
     return StepResult::kDone;
   }
   sleep_until(due(next_));
@@ -202,12 +219,13 @@ StepResult ReplayNode::step_capture(Context& ctx) {
       if (!*r) {
         if (reader_->truncated()) log().warn("{}: the last record is truncated", cfg_.capture_file);
         if (!cfg_.loop || recorded_ == 0) {
-          log().info("replayed {} datagrams ({} send errors, max lateness {:.2f} ms)", datagrams_sent_,
-                     send_errors_, static_cast<double>(max_lateness_ns_) / 1e6);
+          log().info("replayed {} datagrams ({} send errors, max lateness {:.2f} ms)",
+                     datagrams_sent_, send_errors_, static_cast<double>(max_lateness_ns_) / 1e6);
           return StepResult::kDone;
         }
         ++loops_;
-        loop_offset_ns_ += last_record_t_ns_ - first_record_t_ns_ + 1'000'000;  // next round: 1 ms after the last
+        loop_offset_ns_ +=
+            last_record_t_ns_ - first_record_t_ns_ + 1'000'000;  // next round: 1 ms after the last
         have_first_ = false;
         if (!reader_->rewind()) throw std::runtime_error("cannot rewind " + cfg_.capture_file);
         continue;
@@ -218,7 +236,8 @@ StepResult ReplayNode::step_capture(Context& ctx) {
         have_first_ = true;
       }
     }
-    const auto t = static_cast<double>(loop_offset_ns_ + (record_.t_ns - first_record_t_ns_)) / cfg_.speed;
+    const auto t =
+        static_cast<double>(loop_offset_ns_ + (record_.t_ns - first_record_t_ns_)) / cfg_.speed;
     const int64_t due = t0_mono_ns_ + static_cast<int64_t>(t);
     const int64_t now = mono_now_ns();
     if (due > now) {
@@ -245,8 +264,10 @@ StepResult ReplayNode::step_record(Context& ctx) {
       const int64_t wall = wall_now_ns();
       for (size_t i = 0; i < n; ++i) {
         const int64_t stamp = batch_->stamp_ns[i] != 0 ? batch_->stamp_ns[i] : wall;
-        const auto t = static_cast<uint64_t>(std::max<int64_t>(0, stamp - writer_->start_wall_ns()));
-        if (!writer_->write(t, batch_->data(i), batch_->size[i])) throw std::runtime_error("cannot write " + cfg_.capture_file);
+        const auto t =
+            static_cast<uint64_t>(std::max<int64_t>(0, stamp - writer_->start_wall_ns()));
+        if (!writer_->write(t, batch_->data(i), batch_->size[i]))
+          throw std::runtime_error("cannot write " + cfg_.capture_file);
         ++recorded_;
         if (cfg_.record_count > 0 && recorded_ >= static_cast<uint64_t>(cfg_.record_count)) {
           writer_->flush();
@@ -279,7 +300,8 @@ void ReplayNode::deactivate(Context& ctx) {
   if (writer_) writer_->flush();
   if (skeleton_writer_ && skeletons_ > 0 && !ctx.stop_requested() && cfg_.end_linger_s > 0) {
     // the stream ended (not stopped): the participant outlives the last frame by end_linger_s
-    skeleton_writer_->flush(std::chrono::milliseconds(static_cast<int64_t>(cfg_.end_linger_s * 1000)));
+    skeleton_writer_->flush(
+        std::chrono::milliseconds(static_cast<int64_t>(cfg_.end_linger_s * 1000)));
     const int64_t until = mono_now_ns() + static_cast<int64_t>(cfg_.end_linger_s * 1e9);
     while (mono_now_ns() < until && !ctx.stop_requested()) sleep_until(until);
   }

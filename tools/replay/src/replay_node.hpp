@@ -24,7 +24,8 @@ class ReplayNode {
   static constexpr const char* kName = "mimic_replay";
   static constexpr const char* kDescription =
       "mimic_replay: plays a BVH recording as an Xsens MVN stream (UDP) and/or operator/skeleton, "
-      "records raw MVN datagrams from a UDP port into a capture file, and replays captures bit-exact.";
+      "records raw MVN datagrams from a UDP port into a capture file, and replays captures "
+      "bit-exact.";
 
   struct Config {
     std::string mode = "play";
@@ -50,39 +51,55 @@ class ReplayNode {
     int receive_buffer_bytes = 4 << 20;
     template <class V>
     void visit(V& v) {
-      v("mode", mode, "play: BVH (or capture_file) -> outputs; record: UDP datagrams -> capture_file",
+      v("mode", mode,
+        "play: BVH (or capture_file) -> outputs; record: UDP datagrams -> capture_file",
         config::OneOf{{"play", "record"}});
-      v("bvh_file", bvh_file, "BVH recording to play (CMU skeleton, e.g. Debian assimp-testmodels)");
-      v("capture_file", capture_file, "play: replay this capture (bit-exact) instead of the BVH; record: write here");
+      v("bvh_file", bvh_file,
+        "BVH recording to play (CMU skeleton, e.g. Debian assimp-testmodels)");
+      v("capture_file", capture_file,
+        "play: replay this capture (bit-exact) instead of the BVH; record: write here");
       v("sources", sources,
         "what to make of the BVH: mvn (MVN UDP stream), skeleton (operator/skeleton, MVN_23); "
         "rgbd_camera is reserved for the virtual camera (components/pose_estimator)");
-      v("speed", speed, "playback speed factor (1 = real time, 2 = twice as fast)", config::Range{0.01, 1000});
-      v("loop", loop, "start over at start_frame after end_frame (sample counters keep counting up)");
+      v("speed", speed, "playback speed factor (1 = real time, 2 = twice as fast)",
+        config::Range{0.01, 1000});
+      v("loop", loop,
+        "start over at start_frame after end_frame (sample counters keep counting up)");
       v("start_frame", start_frame, "first BVH frame played", config::Range{0, 1e9});
-      v("end_frame", end_frame, "last BVH frame played, inclusive (-1 = the last frame)", config::Range{-1, 1e9});
+      v("end_frame", end_frame, "last BVH frame played, inclusive (-1 = the last frame)",
+        config::Range{-1, 1e9});
       v("destination_address", destination_address, "IPv4 address the MVN datagrams are sent to");
-      v("destination_port", destination_port, "UDP port the MVN datagrams are sent to", config::Range{1, 65535});
-      v("character_id", character_id, "MVN character (avatar) id in the datagrams", config::Range{0, 255});
+      v("destination_port", destination_port, "UDP port the MVN datagrams are sent to",
+        config::Range{1, 65535});
+      v("character_id", character_id, "MVN character (avatar) id in the datagrams",
+        config::Range{0, 255});
       v("max_datagram_bytes", max_datagram_bytes,
         "split a sample into several datagrams above this size (760 = one 23-segment datagram)",
         config::Range{56, 65507});
-      v("position_unit", position_unit, "unit of the streamed positions (m, as MVN sends in practice, or cm)",
+      v("position_unit", position_unit,
+        "unit of the streamed positions (m, as MVN sends in practice, or cm)",
         config::OneOf{{"m", "cm"}});
-      v("skeleton_topic", skeleton_topic, "topic of the skeleton source (Skeleton, QoS sensor_stream)");
-      v("wait_for_readers_s", wait_for_readers_s, "skeleton source: wait up to this for a reader before playing",
-        config::Range{0, 600});
+      v("skeleton_topic", skeleton_topic,
+        "topic of the skeleton source (Skeleton, QoS sensor_stream)");
+      v("wait_for_readers_s", wait_for_readers_s,
+        "skeleton source: wait up to this for a reader before playing", config::Range{0, 600});
       v("end_linger_s", end_linger_s,
-        "skeleton source: after the last frame, keep the DDS participant this long before exiting, so that "
-        "readers get the last best-effort samples (Fast DDS drops a sample whose writer's participant is gone "
+        "skeleton source: after the last frame, keep the DDS participant this long before exiting, "
+        "so that "
+        "readers get the last best-effort samples (Fast DDS drops a sample whose writer's "
+        "participant is gone "
         "before the reader took it from shared memory)",
         config::Range{0, 60});
       v("record_bind_address", record_bind_address, "record: IPv4 address to receive on");
-      v("record_port", record_port, "record: UDP port to receive on (0 = any free port, reported as counter 'port')",
+      v("record_port", record_port,
+        "record: UDP port to receive on (0 = any free port, reported as counter 'port')",
         config::Range{0, 65535});
-      v("record_count", record_count, "record: stop after this many datagrams (0 = until stopped)", config::Range{0, 2e9});
-      v("record_duration_s", record_duration_s, "record: stop after this long (0 = until stopped)", config::Range{0, 1e7});
-      v("receive_buffer_bytes", receive_buffer_bytes, "record: UDP receive buffer (SO_RCVBUF)", config::Range{4096, 1 << 30});
+      v("record_count", record_count, "record: stop after this many datagrams (0 = until stopped)",
+        config::Range{0, 2e9});
+      v("record_duration_s", record_duration_s, "record: stop after this long (0 = until stopped)",
+        config::Range{0, 1e7});
+      v("receive_buffer_bytes", receive_buffer_bytes, "record: UDP receive buffer (SO_RCVBUF)",
+        config::Range{4096, 1 << 30});
     }
   };
 

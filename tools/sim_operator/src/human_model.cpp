@@ -68,7 +68,9 @@ bool HumanModel::pose(double t_s, std::array<SegmentOut, 23>& out) {
   const double s = p_.height_m / 1.75;  // segment lengths of a 1.75 m person, scaled
   const Quaterniond world = rz(p_.heading_deg * kDeg);
   const Vector3d down(0, 0, -1);
-  auto seg = [&](int id, const Vector3d& pos, const Quaterniond& r) { out[static_cast<size_t>(id - 1)] = {pos, r.normalized()}; };
+  auto seg = [&](int id, const Vector3d& pos, const Quaterniond& r) {
+    out[static_cast<size_t>(id - 1)] = {pos, r.normalized()};
+  };
   const Vector3d pelvis_p(0.4, -0.2, 0.95 * s);
   const Quaterniond pelvis = world;
   const Quaterniond chest = world;
@@ -85,28 +87,34 @@ bool HumanModel::pose(double t_s, std::array<SegmentOut, 23>& out) {
     const bool left = side == 0;
     const double m = left ? 1.0 : -1.0;
     const std::string P = left ? "L" : "R";
-    const int shoulder_id = left ? 12 : 8, upper_id = left ? 13 : 9, fore_id = left ? 14 : 10, hand_id = left ? 15 : 11;
+    const int shoulder_id = left ? 12 : 8, upper_id = left ? 13 : 9, fore_id = left ? 14 : 10,
+              hand_id = left ? 15 : 11;
     const Vector3d shoulder_p = neck_p + world * Vector3d(0, m * 0.19 * s, -0.05 * s);
     seg(shoulder_id, neck_p + world * Vector3d(0, m * 0.05 * s, -0.03 * s), chest);
     // shoulder: pitch about y, abduction about x (NAO roll; mirrored for the right arm)
-    const Quaterniond upper = chest * ry(angle((P + "ShoulderPitch").c_str(), q)) * rx(angle((P + "ShoulderRoll").c_str(), q));
+    const Quaterniond upper = chest * ry(angle((P + "ShoulderPitch").c_str(), q)) *
+                              rx(angle((P + "ShoulderRoll").c_str(), q));
     seg(upper_id, shoulder_p, upper);
     const Vector3d elbow_p = shoulder_p + upper * (0.30 * s * down);
     // elbow: twist about the upper arm, then bend (NAO elbow roll is negative for the left arm)
-    const Quaterniond fore = upper * rz(angle((P + "ElbowYaw").c_str(), q)) * ry(m * angle((P + "ElbowRoll").c_str(), q));
+    const Quaterniond fore = upper * rz(angle((P + "ElbowYaw").c_str(), q)) *
+                             ry(m * angle((P + "ElbowRoll").c_str(), q));
     seg(fore_id, elbow_p, fore);
     const Vector3d wrist_p = elbow_p + fore * (0.27 * s * down);
     seg(hand_id, wrist_p, fore * rz(angle((P + "WristYaw").c_str(), q)));
     // legs
-    const int thigh_id = left ? 20 : 16, shank_id = left ? 21 : 17, foot_id = left ? 22 : 18, toe_id = left ? 23 : 19;
+    const int thigh_id = left ? 20 : 16, shank_id = left ? 21 : 17, foot_id = left ? 22 : 18,
+              toe_id = left ? 23 : 19;
     const Vector3d hip_p = pelvis_p + world * Vector3d(0, m * 0.09 * s, 0);
-    const Quaterniond thigh = pelvis * ry(angle((P + "HipPitch").c_str(), q)) * rx(angle((P + "HipRoll").c_str(), q));
+    const Quaterniond thigh =
+        pelvis * ry(angle((P + "HipPitch").c_str(), q)) * rx(angle((P + "HipRoll").c_str(), q));
     seg(thigh_id, hip_p, thigh);
     const Vector3d knee_p = hip_p + thigh * (0.45 * s * down);
     const Quaterniond shank = thigh * ry(angle((P + "KneePitch").c_str(), q));
     seg(shank_id, knee_p, shank);
     const Vector3d ankle_p = knee_p + shank * (0.43 * s * down);
-    const Quaterniond foot = shank * ry(angle((P + "AnklePitch").c_str(), q)) * rx(angle((P + "AnkleRoll").c_str(), q));
+    const Quaterniond foot =
+        shank * ry(angle((P + "AnklePitch").c_str(), q)) * rx(angle((P + "AnkleRoll").c_str(), q));
     seg(foot_id, ankle_p, foot);
     seg(toe_id, ankle_p + foot * Vector3d(0.15 * s, 0, -0.05 * s), foot);
   }

@@ -1,7 +1,8 @@
 #pragma once
 // A simulated operator for calibration runs (seed 000 section 4.2 without a person): it watches
 // the robot's demonstration (robot/joint_state) and imitates it as an Xsens MVN body
-// (operator/body_pose) with a different body and imperfect imitation. The model (docs/retargeting.md):
+// (operator/body_pose) with a different body and imperfect imitation. The model
+// (docs/retargeting.md):
 //   h_j(t) = g_j (q_j(t - lag) - q_rest_j) + o_j + n_j(t)
 //     g_j   amplitude error: per joint, uniform in [1 - amplitude_error, 1 + amplitude_error]
 //     o_j   the operator's own neutral: per joint, normal with sigma offset_deg

@@ -1,3 +1,5 @@
 #include "node.hpp"
 
-int main(int argc, char** argv) { return mimic::run<mimic::sim_operator::SimOperatorNode>(argc, argv); }
+int main(int argc, char** argv) {
+  return mimic::run<mimic::sim_operator::SimOperatorNode>(argc, argv);
+}

@@ -13,7 +13,8 @@ void SimOperatorNode::configure(const Config& cfg, Context& ctx) {
   if (!p) throw config::ConfigError("robot: " + p.error().message);
   names_ = p->joint_names();
   model_.emplace(cfg.human, names_);
-  state_in_ = ctx.participant().reader<msg::JointState>("robot/joint_state", dds::Qos::sensor_stream());
+  state_in_ =
+      ctx.participant().reader<msg::JointState>("robot/joint_state", dds::Qos::sensor_stream());
   out_ = ctx.participant().writer<msg::BodyPose>("operator/body_pose", dds::Qos::sensor_stream());
   msg_.segments().resize(23);
   for (uint32_t i = 0; i < 23; ++i) msg_.segments()[i].id(i + 1);
@@ -21,11 +22,15 @@ void SimOperatorNode::configure(const Config& cfg, Context& ctx) {
 
 StepResult SimOperatorNode::step(Context& ctx) {
   const int64_t now = mono_now_ns();
-  if (now < next_) std::this_thread::sleep_for(std::chrono::nanoseconds(std::min<int64_t>(next_ - now, 20'000'000)));
+  if (now < next_)
+    std::this_thread::sleep_for(
+        std::chrono::nanoseconds(std::min<int64_t>(next_ - now, 20'000'000)));
   msg::JointState s;
   while (state_in_->take_next(s)) {
     // a malformed state (another robot, other joints, fewer positions than names) is not observed
-    if (s.robot() != cfg_.robot || s.names().size() != names_.size() || s.positions().size() != names_.size()) continue;
+    if (s.robot() != cfg_.robot || s.names().size() != names_.size() ||
+        s.positions().size() != names_.size())
+      continue;
     std::vector<double> q(names_.size());
     bool ok = true;
     for (size_t k = 0; k < names_.size(); ++k) {
@@ -62,7 +67,8 @@ StepResult SimOperatorNode::step(Context& ctx) {
   }
   ctx.set_counter("body_published", published_);
   ctx.set_counter("joint_states_observed", observed_);
-  ctx.set_status(observed_ > 0 ? msg::STATUS_OK : msg::STATUS_DEGRADED, observed_ > 0 ? "" : "no robot/joint_state yet");
+  ctx.set_status(observed_ > 0 ? msg::STATUS_OK : msg::STATUS_DEGRADED,
+                 observed_ > 0 ? "" : "no robot/joint_state yet");
   return StepResult::kContinue;
 }
 

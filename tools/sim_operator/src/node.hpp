@@ -19,16 +19,24 @@ struct SimOperatorConfig {
   template <class V>
   void visit(V& v) {
     v("robot", robot, "robot whose robot/joint_state is imitated (profile id)");
-    v("rate_hz", rate_hz, "operator/body_pose rate (MVN streams at 60-240 Hz)", config::Range{1, 1000});
-    v("repetition_period_s", repetition_period_s, "draw a new lag jitter this often (0 = never)", config::Range{0, 3600});
+    v("rate_hz", rate_hz, "operator/body_pose rate (MVN streams at 60-240 Hz)",
+      config::Range{1, 1000});
+    v("repetition_period_s", repetition_period_s, "draw a new lag jitter this often (0 = never)",
+      config::Range{0, 3600});
     v("lag_s", human.lag_s, "reaction delay behind the robot's demonstration", config::Range{0, 5});
-    v("lag_jitter_s", human.lag_jitter_s, "uniform jitter of the delay per repetition", config::Range{0, 2});
-    v("amplitude_error", human.amplitude_error, "per-joint gain error: gain uniform in [1-e, 1+e]", config::Range{0, 1});
-    v("offset_deg", human.offset_deg, "sigma of the operator's per-joint neutral offset", config::Range{0, 45});
+    v("lag_jitter_s", human.lag_jitter_s, "uniform jitter of the delay per repetition",
+      config::Range{0, 2});
+    v("amplitude_error", human.amplitude_error, "per-joint gain error: gain uniform in [1-e, 1+e]",
+      config::Range{0, 1});
+    v("offset_deg", human.offset_deg, "sigma of the operator's per-joint neutral offset",
+      config::Range{0, 45});
     v("noise_deg", human.noise_deg, "sigma of the per-sample angle noise", config::Range{0, 45});
-    v("heading_deg", human.heading_deg, "direction the operator faces in the suit's world frame", config::Range{-360, 360});
-    v("height_m", human.height_m, "operator height (scales segment lengths)", config::Range{1, 2.5});
-    v("seed", human.seed, "random seed of gains, offsets and noise", config::Range{0, 4294967295.0});
+    v("heading_deg", human.heading_deg, "direction the operator faces in the suit's world frame",
+      config::Range{-360, 360});
+    v("height_m", human.height_m, "operator height (scales segment lengths)",
+      config::Range{1, 2.5});
+    v("seed", human.seed, "random seed of gains, offsets and noise",
+      config::Range{0, 4294967295.0});
   }
 };
 
@@ -36,7 +44,8 @@ class SimOperatorNode {
  public:
   static constexpr const char* kName = "mimic_sim_operator";
   static constexpr const char* kDescription =
-      "mimic_sim_operator: a simulated operator imitating the robot's joint_state as an MVN body on "
+      "mimic_sim_operator: a simulated operator imitating the robot's joint_state as an MVN body "
+      "on "
       "operator/body_pose (different body, lag, amplitude errors, noise; docs/retargeting.md).";
   using Config = SimOperatorConfig;
   void configure(const Config& cfg, Context& ctx);

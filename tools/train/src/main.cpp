@@ -22,7 +22,8 @@ std::vector<std::string> split_list(const std::string& s) {
   size_t start = 0;
   while (start <= s.size()) {
     const size_t comma = s.find(',', start);
-    const std::string item = s.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
+    const std::string item =
+        s.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
     if (!item.empty()) out.push_back(item);
     if (comma == std::string::npos) break;
     start = comma + 1;
@@ -104,8 +105,10 @@ int main(int argc, char** argv) {
   }
 
   // Trainers, held-out spec, joints.
-  if (trainer == "both") cfg.trainers = {ml::Trainer::kPso, ml::Trainer::kLm};
-  else cfg.trainers = {*ml::parse_trainer(trainer)};
+  if (trainer == "both")
+    cfg.trainers = {ml::Trainer::kPso, ml::Trainer::kLm};
+  else
+    cfg.trainers = {*ml::parse_trainer(trainer)};
   ml::HeldoutSpec heldout;
   heldout.repetition_fraction = 0.2;
   for (const auto& h : heldout_args) {
@@ -175,11 +178,11 @@ int main(int argc, char** argv) {
   }
 
   if (!quiet) {
-    std::printf("mimic_train: %zu dataset(s), robot '%s', %zu motions, %zu samples, %zu joints, "
-                "trainer %s, %u hidden, window %u\n",
-                datasets.size(), merged->robot.c_str(), merged->motions.size(),
-                merged->sample_count(), cfg.joints.size(), trainer.c_str(), cfg.fit.hidden,
-                cfg.window);
+    std::printf(
+        "mimic_train: %zu dataset(s), robot '%s', %zu motions, %zu samples, %zu joints, "
+        "trainer %s, %u hidden, window %u\n",
+        datasets.size(), merged->robot.c_str(), merged->motions.size(), merged->sample_count(),
+        cfg.joints.size(), trainer.c_str(), cfg.fit.hidden, cfg.window);
     std::fflush(stdout);
   }
   const auto progress = [&](const ml::JointProgress& p) {

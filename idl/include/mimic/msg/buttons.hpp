@@ -14,12 +14,29 @@
 namespace mimic::msg {
 
 // Index = the BUTTON_* bit.
-inline constexpr std::array<const char*, 20> kButtonNames{
-    "a",          "b",         "x",          "y",          "back",          "guide",          "start",
-    "left_stick", "right_stick", "left_shoulder", "right_shoulder", "dpad_up", "dpad_down", "dpad_left",
-    "dpad_right", "misc1",     "paddle1",    "paddle2",    "paddle3",       "paddle4"};
-static_assert(BUTTON_A == 0 && BUTTON_BACK == 4 && BUTTON_GUIDE == 5 && BUTTON_RIGHT_SHOULDER == 10 &&
-                  BUTTON_DPAD_RIGHT == 14 && BUTTON_MISC1 == 15 && BUTTON_PADDLE4 == 19,
+inline constexpr std::array<const char*, 20> kButtonNames{"a",
+                                                          "b",
+                                                          "x",
+                                                          "y",
+                                                          "back",
+                                                          "guide",
+                                                          "start",
+                                                          "left_stick",
+                                                          "right_stick",
+                                                          "left_shoulder",
+                                                          "right_shoulder",
+                                                          "dpad_up",
+                                                          "dpad_down",
+                                                          "dpad_left",
+                                                          "dpad_right",
+                                                          "misc1",
+                                                          "paddle1",
+                                                          "paddle2",
+                                                          "paddle3",
+                                                          "paddle4"};
+static_assert(BUTTON_A == 0 && BUTTON_BACK == 4 && BUTTON_GUIDE == 5 &&
+                  BUTTON_RIGHT_SHOULDER == 10 && BUTTON_DPAD_RIGHT == 14 && BUTTON_MISC1 == 15 &&
+                  BUTTON_PADDLE4 == 19,
               "kButtonNames follows the BUTTON_* bits of idl/devices.idl");
 
 // The BUTTON_* bit of a name ("right_shoulder" -> 10); nullopt for an unknown name.

@@ -2,13 +2,13 @@
 // Generic operations on IDL messages through the generated reflect(): flatten to "path: value"
 // lines (for printing and field-by-field comparison), and fill every field with a deterministic
 // non-default value (for wire tests).
+#include <array>
 #include <cstdint>
 #include <sstream>
 #include <string>
 #include <type_traits>
 #include <utility>
 #include <vector>
-#include <array>
 
 #include "mimic/msg/reflect.hpp"
 
@@ -50,7 +50,8 @@ struct Flatten {
       out.emplace_back(path, "\"" + value + "\"");
     } else if constexpr (std::is_same_v<U, bool>) {
       out.emplace_back(path, value ? "true" : "false");
-    } else if constexpr (std::is_same_v<U, uint8_t> || std::is_same_v<U, int8_t> || std::is_same_v<U, char>) {
+    } else if constexpr (std::is_same_v<U, uint8_t> || std::is_same_v<U, int8_t> ||
+                         std::is_same_v<U, char>) {
       out.emplace_back(path, std::to_string(static_cast<int>(value)));
     } else if constexpr (std::is_arithmetic_v<U>) {
       std::ostringstream s;
@@ -63,7 +64,8 @@ struct Flatten {
       using E = typename U::value_type;
       if constexpr (std::is_same_v<E, uint8_t>) {
         std::ostringstream s;
-        s << "<" << value.size() << " bytes, fnv1a " << std::hex << fnv1a(value.data(), value.size()) << ">";
+        s << "<" << value.size() << " bytes, fnv1a " << std::hex
+          << fnv1a(value.data(), value.size()) << ">";
         out.emplace_back(path, s.str());
         return;
       } else {
@@ -142,10 +144,12 @@ std::vector<std::string> diff(const T& a, const T& b) {
   const size_t n = std::max(fa.size(), fb.size());
   for (size_t i = 0; i < n; ++i) {
     if (i >= fa.size() || i >= fb.size()) {
-      out.push_back("field count differs: " + std::to_string(fa.size()) + " vs " + std::to_string(fb.size()));
+      out.push_back("field count differs: " + std::to_string(fa.size()) + " vs " +
+                    std::to_string(fb.size()));
       break;
     }
-    if (fa[i] != fb[i]) out.push_back(fa[i].first + ": " + fa[i].second + " != " + fb[i].first + ": " + fb[i].second);
+    if (fa[i] != fb[i])
+      out.push_back(fa[i].first + ": " + fa[i].second + " != " + fb[i].first + ": " + fb[i].second);
   }
   return out;
 }

@@ -14,11 +14,11 @@ class VideoCapture;
 namespace mimic::camera_gateway {
 
 struct CaptureRequest {
-  std::string target;      // device: "0", "/dev/video0", a URL; file: a path
+  std::string target;  // device: "0", "/dev/video0", a URL; file: a path
   bool is_file = false;
-  int width = 0;           // requested size (devices; 0 = the device's default)
+  int width = 0;  // requested size (devices; 0 = the device's default)
   int height = 0;
-  double fps = 0;          // requested rate (devices; 0 = default)
+  double fps = 0;           // requested rate (devices; 0 = default)
   std::string api = "any";  // any | v4l2 | ffmpeg | gstreamer
 };
 

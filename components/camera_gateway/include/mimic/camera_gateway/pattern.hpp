@@ -37,8 +37,8 @@ inline constexpr int kMarkerBits = kMarkerCols * kMarkerRows;  // 112
 struct Rgb {
   uint8_t r, g, b;
 };
-inline constexpr Rgb kLeftColor{220, 40, 40};    // red
-inline constexpr Rgb kRightColor{40, 40, 220};   // blue
+inline constexpr Rgb kLeftColor{220, 40, 40};      // red
+inline constexpr Rgb kRightColor{40, 40, 220};     // blue
 inline constexpr Rgb kMiddleColor{110, 110, 110};  // grey
 
 enum class ChannelOrder { bgr, rgb };
@@ -54,7 +54,8 @@ struct ImageRef {
 };
 
 // Draws the whole pattern into a bgr8 buffer of width x height (step bytes per row).
-void draw_test_pattern(uint8_t* bgr, int width, int height, size_t step, const MarkerPayload& payload);
+void draw_test_pattern(uint8_t* bgr, int width, int height, size_t step,
+                       const MarkerPayload& payload);
 
 // Reads the marker inside `box` (fractions of img) from cell centres; nullopt when the image is
 // too small, or the CRC does not match (not the pattern, damaged, or too distorted).

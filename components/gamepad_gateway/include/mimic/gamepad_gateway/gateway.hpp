@@ -36,7 +36,8 @@ class PublishSchedule {
 class GamepadGateway {
  public:
   using Sink = std::function<void(const PadState&)>;
-  GamepadGateway(SdlGamepads& pads, ScheduleOptions o, Sink sink) : pads_(pads), schedule_(o), sink_(std::move(sink)) {}
+  GamepadGateway(SdlGamepads& pads, ScheduleOptions o, Sink sink)
+      : pads_(pads), schedule_(o), sink_(std::move(sink)) {}
 
   // One cycle: polls SDL, publishes connected = false once for every pad that went away, and
   // each connected pad's state when the schedule says so.

@@ -7,7 +7,8 @@
 //   triggers  SDL 0..32767 -> 0..1
 //   IMU       SDL (x right, y up, z toward the player) -> pad frame (x forward, y left, z up):
 //             (x, y, z) -> (-z, -x, y); accelerometer m/s^2, gyroscope rad/s (SDL's units)
-//   kind      SDL_GameControllerType -> "joycon_left" | "joycon_right" | "joycon_pair" | "pro" | "generic"
+//   kind      SDL_GameControllerType -> "joycon_left" | "joycon_right" | "joycon_pair" | "pro" |
+//   "generic"
 #include <cstdint>
 #include <optional>
 #include <string>

@@ -13,13 +13,13 @@
 namespace mimic::gamepad_gateway {
 
 struct SdlOptions {
-  bool joycons_combined = false;     // SDL_JOYSTICK_HIDAPI_COMBINE_JOY_CONS
-  bool joycons_vertical = true;      // SDL_JOYSTICK_HIDAPI_VERTICAL_JOY_CONS
-  bool button_labels = true;         // SDL_GAMECONTROLLER_USE_BUTTON_LABELS
-  std::string mappings_file;         // gamecontrollerdb.txt format; "" = none
-  double stick_deadzone = 0.125;     // radial, 0..1
-  bool imu = true;                   // enable accelerometer + gyroscope where the pad has them
-  bool pair_imu_right = true;        // combined Joy-Cons: which Joy-Con's IMU (one per message)
+  bool joycons_combined = false;  // SDL_JOYSTICK_HIDAPI_COMBINE_JOY_CONS
+  bool joycons_vertical = true;   // SDL_JOYSTICK_HIDAPI_VERTICAL_JOY_CONS
+  bool button_labels = true;      // SDL_GAMECONTROLLER_USE_BUTTON_LABELS
+  std::string mappings_file;      // gamecontrollerdb.txt format; "" = none
+  double stick_deadzone = 0.125;  // radial, 0..1
+  bool imu = true;                // enable accelerometer + gyroscope where the pad has them
+  bool pair_imu_right = true;     // combined Joy-Cons: which Joy-Con's IMU (one per message)
 };
 
 struct SdlCounters {
@@ -27,7 +27,7 @@ struct SdlCounters {
   uint64_t disconnects = 0;
   uint64_t unmapped_joysticks = 0;  // joysticks SDL has no game-controller mapping for
   uint64_t open_failures = 0;
-  uint64_t sensor_failures = 0;     // a sensor the pad has could not be enabled or read
+  uint64_t sensor_failures = 0;  // a sensor the pad has could not be enabled or read
 };
 
 class SdlGamepads {

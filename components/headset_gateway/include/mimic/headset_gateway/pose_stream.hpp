@@ -28,17 +28,17 @@ inline constexpr uint32_t kReorderWindow = 64;
 inline constexpr uint32_t kMaxForwardJump = 1024;
 
 struct PoseStreamCounters {
-  uint64_t datagrams = 0;    // every datagram offered
-  uint64_t accepted = 0;     // valid samples
+  uint64_t datagrams = 0;  // every datagram offered
+  uint64_t accepted = 0;   // valid samples
   uint64_t bad_size = 0;
   uint64_t bad_magic = 0;
   uint64_t bad_version = 0;
   uint64_t bad_header = 0;
   uint64_t non_finite = 0;
-  uint64_t non_unit = 0;     // norm outside tolerance (or zero): dropped
-  uint64_t normalised = 0;   // norm within tolerance but not 1: accepted after normalising
-  uint64_t bad_source = 0;   // sender address not allowed (counted by the caller)
-  uint64_t seq_missing = 0;  // sequence numbers skipped (lost or never sent)
+  uint64_t non_unit = 0;          // norm outside tolerance (or zero): dropped
+  uint64_t normalised = 0;        // norm within tolerance but not 1: accepted after normalising
+  uint64_t bad_source = 0;        // sender address not allowed (counted by the caller)
+  uint64_t seq_missing = 0;       // sequence numbers skipped (lost or never sent)
   uint64_t seq_duplicate = 0;     // same sequence as the last accepted one: dropped
   uint64_t seq_out_of_order = 0;  // behind the last accepted one: dropped
   uint64_t seq_restart = 0;       // sender restarted (large jump): resynchronised

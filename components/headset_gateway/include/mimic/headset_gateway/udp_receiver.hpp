@@ -29,7 +29,7 @@ class UdpReceiver {
   bool wait(int timeout_ms) const;
 
   struct Datagram {
-    size_t size = 0;        // the datagram's real size (may exceed the buffer: then truncated)
+    size_t size = 0;         // the datagram's real size (may exceed the buffer: then truncated)
     uint32_t source_be = 0;  // sender IPv4, network byte order
   };
   // Takes one datagram without blocking; nullopt when none is queued.

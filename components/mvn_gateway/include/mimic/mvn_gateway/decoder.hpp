@@ -27,13 +27,14 @@ struct DecoderConfig {
 
 // Counters since construction. Health reports them one by one.
 struct DecoderCounters {
-  uint64_t datagrams = 0;     // fed to the decoder
-  uint64_t samples = 0;       // complete, in-order quaternion pose samples (what is published)
-  uint64_t messages = 0;      // complete, in-order samples of the other supported types
-  uint64_t split_samples = 0; // complete samples that arrived in more than one datagram
-  uint64_t unknown_type = 0;  // well-formed datagrams of a type this decoder does not decode: skipped
-  uint64_t duplicates = 0;    // complete samples whose counter was already seen
-  uint64_t gaps = 0;          // sample counters never received (a late arrival fills its gap)
+  uint64_t datagrams = 0;      // fed to the decoder
+  uint64_t samples = 0;        // complete, in-order quaternion pose samples (what is published)
+  uint64_t messages = 0;       // complete, in-order samples of the other supported types
+  uint64_t split_samples = 0;  // complete samples that arrived in more than one datagram
+  uint64_t unknown_type =
+      0;                    // well-formed datagrams of a type this decoder does not decode: skipped
+  uint64_t duplicates = 0;  // complete samples whose counter was already seen
+  uint64_t gaps = 0;        // sample counters never received (a late arrival fills its gap)
   uint64_t out_of_order = 0;  // samples older than the newest one: not emitted (newest wins)
   uint64_t restarts = 0;      // sender restarts detected (counter jumped back)
   std::array<uint64_t, kDropReasonCount> dropped{};
@@ -46,8 +47,8 @@ struct PoseSample {
   uint8_t character_id = 0;
   uint32_t sample_counter = 0;
   uint32_t time_code_ms = 0;
-  int64_t receive_stamp_ns = 0;  // wall clock when the datagram that completed it arrived
-  uint8_t datagrams = 0;         // how many datagrams carried it
+  int64_t receive_stamp_ns = 0;       // wall clock when the datagram that completed it arrived
+  uint8_t datagrams = 0;              // how many datagrams carried it
   std::vector<SegmentQuat> segments;  // body, ids 1..23, sorted by id
   std::vector<SegmentQuat> props;     // ids 24.., sorted
   std::vector<SegmentQuat> fingers;   // left hand then right hand, sorted
@@ -56,10 +57,10 @@ struct PoseSample {
 // What the decoder knows about one character.
 struct CharacterState {
   bool seen = false;
-  uint64_t samples = 0;               // quaternion pose samples emitted
-  int64_t last_sample_mono_ns = 0;    // when the last one was emitted
+  uint64_t samples = 0;             // quaternion pose samples emitted
+  int64_t last_sample_mono_ns = 0;  // when the last one was emitted
   uint32_t last_sample_counter = 0;
-  std::string name;                   // from meta data (type 12) "name", if sent
+  std::string name;  // from meta data (type 12) "name", if sent
   // The last complete, in-order payload of each supported type (index: type byte).
   std::map<uint8_t, Payload> last;
 };
@@ -128,7 +129,8 @@ class Decoder {
   };
 
   Result drop(DropReason r);
-  Result complete(const Header& h, const Payload& payload, int64_t wall_ns, int64_t mono_ns, uint8_t datagrams);
+  Result complete(const Header& h, const Payload& payload, int64_t wall_ns, int64_t mono_ns,
+                  uint8_t datagrams);
   Result add_part(const Header& h, const uint8_t* payload, int64_t wall_ns, int64_t mono_ns);
   void release(Pending& p);
   Pending* find_pending(const Header& h);

@@ -23,8 +23,8 @@ struct SampleHeader {
 constexpr size_t kMinDatagramBytes = kHeaderSize + 32;
 
 // Writes the 24-byte header for a datagram of `type` at out[0..24).
-void encode_header(uint8_t type, const SampleHeader& h, uint8_t datagram_counter, uint8_t item_count,
-                   uint16_t payload_size, uint8_t* out);
+void encode_header(uint8_t type, const SampleHeader& h, uint8_t datagram_counter,
+                   uint8_t item_count, uint16_t payload_size, uint8_t* out);
 
 // Encodes `items` (in data order: body, props, left fingers, right fingers) into datagrams of at
 // most max_datagram_bytes (clamped to kMinDatagramBytes..65507). `out` is resized to the number

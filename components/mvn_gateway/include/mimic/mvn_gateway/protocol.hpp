@@ -89,7 +89,9 @@ struct Header {
   uint8_t index() const { return static_cast<uint8_t>(datagram_counter & kMaxDatagramIndex); }
   bool last() const { return (datagram_counter & kLastDatagramBit) != 0; }
   // Senders older than MVN 2019 leave the three count bytes 0; their body has 23 segments.
-  uint8_t body_segments() const { return body_segment_count == 0 ? kBodySegments : body_segment_count; }
+  uint8_t body_segments() const {
+    return body_segment_count == 0 ? kBodySegments : body_segment_count;
+  }
   // Items a full pose sample carries (body, then props, then left and right fingers).
   size_t pose_items() const {
     return static_cast<size_t>(body_segments()) + prop_count + finger_segment_count;
@@ -110,7 +112,7 @@ struct Point {  // type 03 item
   int32_t id = 0;
   std::array<float, 3> position{};
 };
-struct JointAngle {  // type 20 item
+struct JointAngle {             // type 20 item
   int32_t parent_point_id = 0;  // 256 * segment id + local point id
   int32_t child_point_id = 0;
   std::array<float, 3> rotation_deg{};
@@ -121,7 +123,7 @@ struct CenterOfMass {  // type 24
   std::array<float, 3> velocity{};
   std::array<float, 3> acceleration{};
 };
-struct MetaData {  // type 12
+struct MetaData {                                            // type 12
   std::vector<std::pair<std::string, std::string>> entries;  // in datagram order
   const std::string* find(const std::string& key) const;
 };
@@ -140,7 +142,7 @@ struct Scaling {  // type 13
   std::vector<Segment> segments;
   std::vector<ScalePoint> points;
 };
-struct TimeCode {  // type 25
+struct TimeCode {    // type 25
   std::string text;  // "HH:MM:SS.mmm"
   uint32_t ms_of_day = 0;
 };
@@ -160,9 +162,9 @@ struct Payload {
 
 // Limits a parse checks against (the gateway's configuration).
 struct Limits {
-  int max_character_id = 15;           // character ids 0..max are accepted
-  double max_abs_position = 1.0e4;     // stream units
-  double max_abs_angle_deg = 1.0e4;    // Euler / joint angles
+  int max_character_id = 15;         // character ids 0..max are accepted
+  double max_abs_position = 1.0e4;   // stream units
+  double max_abs_angle_deg = 1.0e4;  // Euler / joint angles
   double quaternion_norm_tolerance = 1.0e-2;
 };
 
@@ -185,8 +187,8 @@ struct Datagram {
   Header header;
   Payload payload;
 };
-tl::expected<void, DropReason> parse_datagram(const uint8_t* data, size_t size, const Limits& limits,
-                                              Datagram& out);
+tl::expected<void, DropReason> parse_datagram(const uint8_t* data, size_t size,
+                                              const Limits& limits, Datagram& out);
 
 // Big-endian readers and writers (shared with the encoder).
 namespace be {

@@ -46,8 +46,8 @@ class UdpSocket {
   ~UdpSocket();
 
   int fd() const { return fd_; }
-  uint16_t port() const;                  // local port
-  int receive_buffer_bytes() const;       // effective SO_RCVBUF as the kernel reports it
+  uint16_t port() const;             // local port
+  int receive_buffer_bytes() const;  // effective SO_RCVBUF as the kernel reports it
   // Waits until a datagram is readable or timeout_ms passes; false on timeout (or EINTR).
   bool wait_readable(int timeout_ms) const;
   // Receives up to ReceiveBatch::kMax queued datagrams without blocking; returns how many.

@@ -33,7 +33,7 @@ struct DepthView {
   const uint8_t* data = nullptr;
   int width = 0;
   int height = 0;
-  size_t step = 0;     // bytes per row
+  size_t step = 0;        // bytes per row
   float unit_m = 0.001f;  // metres per unit (16UC1); 32FC1 is metres
   bool is_float = false;
 
@@ -60,12 +60,13 @@ const char* to_string(SamplerMode m);
 
 struct SamplerConfig {
   SamplerMode mode = SamplerMode::cluster_median;
-  int radius_px = 3;           // window (2r+1)^2 around the keypoint; r <= kMaxRadius
-  bool window_always = true;   // true: the window also denoises valid pixels; false: only repairs holes
-  int min_valid_pixels = 3;    // a window estimate needs at least this many valid pixels
-  double band_m = 0.05;        // cluster_median: depth band of one surface
+  int radius_px = 3;  // window (2r+1)^2 around the keypoint; r <= kMaxRadius
+  bool window_always =
+      true;  // true: the window also denoises valid pixels; false: only repairs holes
+  int min_valid_pixels = 3;            // a window estimate needs at least this many valid pixels
+  double band_m = 0.05;                // cluster_median: depth band of one surface
   double min_cluster_fraction = 0.25;  // cluster_median at a hole: support of the chosen cluster
-  double min_depth_m = 0.2;    // valid depth range; outside counts as invalid
+  double min_depth_m = 0.2;            // valid depth range; outside counts as invalid
   double max_depth_m = 10.0;
   static constexpr int kMaxRadius = 10;
 };
@@ -77,6 +78,7 @@ struct DepthSample {
 
 // Depth (optical-axis z, metres) at pixel (u, v) of the view; nullopt when it cannot be measured
 // (outside the image, or too few valid pixels). u, v are in the depth image's pixels.
-std::optional<DepthSample> sample_depth(const DepthView& d, double u, double v, const SamplerConfig& cfg);
+std::optional<DepthSample> sample_depth(const DepthView& d, double u, double v,
+                                        const SamplerConfig& cfg);
 
 }  // namespace mimic::pose_estimator

@@ -40,7 +40,7 @@ namespace mimic::pose_estimator {
 
 constexpr size_t kBody25 = 25;
 constexpr size_t kHandPoints = 21;
-constexpr uint32_t kLeftHandJointBase = 25;   // joint ids when hand joints are published
+constexpr uint32_t kLeftHandJointBase = 25;  // joint ids when hand joints are published
 constexpr uint32_t kRightHandJointBase = 46;
 
 // Surface-to-joint-centre offsets (m) along the viewing ray, adult anthropometry (limb radii).
@@ -48,37 +48,37 @@ extern const std::array<double, kBody25> kBody25SurfaceOffsetM;
 extern const std::array<double, kHandPoints> kHandSurfaceOffsetM;
 
 struct EstimatorConfig {
-  double min_confidence = 0.3;           // below: absent
-  SamplerConfig sampler;                 // depth neighbourhood estimate
-  int hand_radius_px = 2;                // window radius for hand keypoints (-1: sampler.radius_px)
-  double joint_depth_offset_scale = 1.0; // 0: report the visible surface point
-  double body_depth_gate_m = 1.0;        // 0: off
-  double hand_depth_gate_m = 0.15;       // 0: off
-  double max_joint_speed_m_s = 8.0;      // 0: no jump rejection
-  double jump_margin_m = 0.05;           // added to speed * dt
-  double jump_memory_s = 0.5;            // older last positions are not used for gating
+  double min_confidence = 0.3;  // below: absent
+  SamplerConfig sampler;        // depth neighbourhood estimate
+  int hand_radius_px = 2;       // window radius for hand keypoints (-1: sampler.radius_px)
+  double joint_depth_offset_scale = 1.0;  // 0: report the visible surface point
+  double body_depth_gate_m = 1.0;         // 0: off
+  double hand_depth_gate_m = 0.15;        // 0: off
+  double max_joint_speed_m_s = 8.0;       // 0: no jump rejection
+  double jump_margin_m = 0.05;            // added to speed * dt
+  double jump_memory_s = 0.5;             // older last positions are not used for gating
   int jump_reacquire_frames = 3;
-  int min_person_keypoints = 4;          // confident body keypoints for a detection to be a person
+  int min_person_keypoints = 4;  // confident body keypoints for a detection to be a person
   SelectorConfig selector;
-  bool output_operator_frame = false;    // false: camera frame
+  bool output_operator_frame = false;  // false: camera frame
   Eigen::Isometry3d camera_in_operator = Eigen::Isometry3d::Identity();
   std::string camera_frame_id = "camera";
   std::string operator_frame_id = "operator";
-  bool publish_hand_joints = false;      // true: joint_set "BODY_25_HANDS" (67 joints)
+  bool publish_hand_joints = false;  // true: joint_set "BODY_25_HANDS" (67 joints)
 };
 
 struct EstimatorStats {
   uint64_t frames = 0;
-  uint64_t no_person = 0;          // frames without the tracked person
-  uint64_t acquisitions = 0;       // tracks started
-  uint64_t malformed_people = 0;   // body array of the wrong length
-  uint64_t low_confidence = 0;     // keypoints below min_confidence / not detected
-  uint64_t no_depth = 0;           // keypoints without a usable depth
-  uint64_t holes_repaired = 0;     // invalid centre pixel repaired by the window
-  uint64_t depth_gated = 0;        // rejected by the body / hand depth gate
+  uint64_t no_person = 0;         // frames without the tracked person
+  uint64_t acquisitions = 0;      // tracks started
+  uint64_t malformed_people = 0;  // body array of the wrong length
+  uint64_t low_confidence = 0;    // keypoints below min_confidence / not detected
+  uint64_t no_depth = 0;          // keypoints without a usable depth
+  uint64_t holes_repaired = 0;    // invalid centre pixel repaired by the window
+  uint64_t depth_gated = 0;       // rejected by the body / hand depth gate
   uint64_t jumps_rejected = 0;
-  uint64_t hand_frames = 0;        // palm frames computed
-  uint32_t persons_in_view = 0;    // last frame
+  uint64_t hand_frames = 0;      // palm frames computed
+  uint32_t persons_in_view = 0;  // last frame
 };
 
 class PoseEstimator {
@@ -88,7 +88,8 @@ class PoseEstimator {
   // Estimates the tracked person of one matched pair into `out` (reused across calls).
   // header.source_stamp_ns is copied from the keypoints. An error means unusable input (bad
   // depth image, unknown body model, bad intrinsics); `out` is then not valid.
-  Expected<void> estimate(const msg::Keypoints2D& keypoints, const msg::DepthImage& depth, msg::Skeleton& out);
+  Expected<void> estimate(const msg::Keypoints2D& keypoints, const msg::DepthImage& depth,
+                          msg::Skeleton& out);
 
   const EstimatorStats& stats() const { return stats_; }
   const EstimatorConfig& config() const { return cfg_; }
@@ -107,8 +108,8 @@ class PoseEstimator {
     float confidence = 0;
     bool present = false;
   };
-  bool measure(const DepthView& d, const Intrinsics& k, double sx, double sy, float x, float y, float c,
-               double offset_m, const SamplerConfig& sampler, Point& out);
+  bool measure(const DepthView& d, const Intrinsics& k, double sx, double sy, float x, float y,
+               float c, double offset_m, const SamplerConfig& sampler, Point& out);
   void gate_depth(Point* pts, size_t n, double gate_m);
   void gate_jumps(Point* pts, JointState* hist, size_t n, int64_t stamp_ns);
 

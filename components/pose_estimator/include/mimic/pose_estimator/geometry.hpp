@@ -37,7 +37,8 @@ inline std::optional<Eigen::Vector2d> project(const Intrinsics& k, const Eigen::
 // Camera pose in the operator frame (the extrinsic), as a config section:
 //   position_m: [x, y, z]            camera centre in the operator frame
 //   look_at_m: [x, y, z]             a point on the optical axis (operator z is "up" in the image)
-//   orientation_wxyz: [w, x, y, z]   used instead when look_at_m is empty: optical frame -> operator
+//   orientation_wxyz: [w, x, y, z]   used instead when look_at_m is empty: optical frame ->
+//   operator
 // The default is a camera 2.5 m in front of the operator at 1 m height, looking at the operator.
 struct CameraPoseConfig {
   std::vector<double> position_m{2.5, 0.0, 1.0};
@@ -46,8 +47,10 @@ struct CameraPoseConfig {
   template <class V>
   void visit(V& v) {
     v("position_m", position_m, "camera centre in the operator frame [x, y, z] (m)");
-    v("look_at_m", look_at_m, "point the optical axis goes through [x, y, z] (m); empty: use orientation_wxyz");
-    v("orientation_wxyz", orientation_wxyz, "camera optical frame orientation in the operator frame [w, x, y, z]");
+    v("look_at_m", look_at_m,
+      "point the optical axis goes through [x, y, z] (m); empty: use orientation_wxyz");
+    v("orientation_wxyz", orientation_wxyz,
+      "camera optical frame orientation in the operator frame [w, x, y, z]");
   }
 };
 

@@ -31,6 +31,7 @@ using HandPresent = std::array<bool, 21>;
 // The palm frame's rotation (columns X, Y, Z in the points' frame), or nullopt when the wrist or a
 // finger base (0, 5, 9, 13, 17) is missing, fewer than two of the four triangles are complete,
 // or the geometry is degenerate (collinear points).
-std::optional<Eigen::Matrix3d> palm_frame(const HandPoints& p, const HandPresent& present, Hand hand);
+std::optional<Eigen::Matrix3d> palm_frame(const HandPoints& p, const HandPresent& present,
+                                          Hand hand);
 
 }  // namespace mimic::pose_estimator

@@ -49,38 +49,61 @@ struct NodeConfig {
     v("keypoints_topic", keypoints_topic, "2D keypoints in (sensor_stream)");
     v("depth_topic", depth_topic, "depth frames in (video)");
     v("skeleton_topic", skeleton_topic, "3D skeleton out (sensor_stream)");
-    v("match_tolerance_ms", match_tolerance_ms, "keypoints and depth pair when their source stamps differ by at most this", Range{0, 1000});
-    v("match_wait_ms", match_wait_ms, "how long keypoints wait for their depth frame", Range{1, 10000});
+    v("match_tolerance_ms", match_tolerance_ms,
+      "keypoints and depth pair when their source stamps differ by at most this", Range{0, 1000});
+    v("match_wait_ms", match_wait_ms, "how long keypoints wait for their depth frame",
+      Range{1, 10000});
     v("depth_buffer_frames", depth_buffer_frames, "depth frames kept for matching", Range{1, 64});
     v("min_confidence", min_confidence, "keypoints below this confidence are absent", Range{0, 1});
     v("depth_sampler", depth_sampler,
-      "depth at a keypoint: cluster_median (median of the keypoint's surface in the window; repairs holes, keeps edges), "
+      "depth at a keypoint: cluster_median (median of the keypoint's surface in the window; "
+      "repairs holes, keeps edges), "
       "median (plain window median), mean (seed 003), pixel (single pixel, holes absent)",
       OneOf{{"cluster_median", "median", "mean", "pixel"}});
-    v("depth_band_m", depth_band_m, "cluster_median: depth band of one surface (>= 3 sigma of the sensor noise)", Range{0.001, 2});
-    v("depth_window_radius_px", depth_window_radius_px, "window radius: (2r+1)^2 pixels", Range{0, SamplerConfig::kMaxRadius});
-    v("hand_window_radius_px", hand_window_radius_px, "window radius for hand keypoints (fingers are a few pixels wide)",
+    v("depth_band_m", depth_band_m,
+      "cluster_median: depth band of one surface (>= 3 sigma of the sensor noise)",
+      Range{0.001, 2});
+    v("depth_window_radius_px", depth_window_radius_px, "window radius: (2r+1)^2 pixels",
       Range{0, SamplerConfig::kMaxRadius});
-    v("depth_window_always", depth_window_always, "true: the window also denoises valid pixels; false: only repairs holes");
+    v("hand_window_radius_px", hand_window_radius_px,
+      "window radius for hand keypoints (fingers are a few pixels wide)",
+      Range{0, SamplerConfig::kMaxRadius});
+    v("depth_window_always", depth_window_always,
+      "true: the window also denoises valid pixels; false: only repairs holes");
     v("min_valid_pixels", min_valid_pixels, "valid pixels a window estimate needs", Range{1, 441});
     v("min_depth_m", min_depth_m, "valid depth range, lower end", Range{0, 100});
     v("max_depth_m", max_depth_m, "valid depth range, upper end", Range{0, 100});
-    v("joint_depth_offset_scale", joint_depth_offset_scale, "scale of the skin-to-joint-centre offsets (0: report the surface)", Range{0, 3});
-    v("body_depth_gate_m", body_depth_gate_m, "body keypoints farther than this from the person's median depth are absent (0: off)", Range{0, 10});
-    v("hand_depth_gate_m", hand_depth_gate_m, "hand keypoints farther than this from the hand's median depth are absent (0: off)", Range{0, 10});
-    v("max_joint_speed_m_s", max_joint_speed_m_s, "faster joint moves are rejected as jumps (0: off)", Range{0, 100});
-    v("jump_reacquire_frames", jump_reacquire_frames, "a jump is accepted after this many consecutive rejections", Range{1, 1000});
-    v("min_person_keypoints", min_person_keypoints, "confident body keypoints a detection needs to count as a person", Range{1, 25});
-    v("track_gate_m", track_gate_m, "3D gate of the tracked person between frames", Range{0.01, 10});
+    v("joint_depth_offset_scale", joint_depth_offset_scale,
+      "scale of the skin-to-joint-centre offsets (0: report the surface)", Range{0, 3});
+    v("body_depth_gate_m", body_depth_gate_m,
+      "body keypoints farther than this from the person's median depth are absent (0: off)",
+      Range{0, 10});
+    v("hand_depth_gate_m", hand_depth_gate_m,
+      "hand keypoints farther than this from the hand's median depth are absent (0: off)",
+      Range{0, 10});
+    v("max_joint_speed_m_s", max_joint_speed_m_s,
+      "faster joint moves are rejected as jumps (0: off)", Range{0, 100});
+    v("jump_reacquire_frames", jump_reacquire_frames,
+      "a jump is accepted after this many consecutive rejections", Range{1, 1000});
+    v("min_person_keypoints", min_person_keypoints,
+      "confident body keypoints a detection needs to count as a person", Range{1, 25});
+    v("track_gate_m", track_gate_m, "3D gate of the tracked person between frames",
+      Range{0.01, 10});
     v("track_gate_px", track_gate_px, "2D gate when depth is missing", Range{1, 10000});
-    v("track_lost_frames", track_lost_frames, "frames without the tracked person before another is acquired", Range{0, 100000});
-    v("track_acquire", track_acquire, "who is tracked at start / after a loss: confidence (most confident), nearest (to the camera), central (in the image)",
+    v("track_lost_frames", track_lost_frames,
+      "frames without the tracked person before another is acquired", Range{0, 100000});
+    v("track_acquire", track_acquire,
+      "who is tracked at start / after a loss: confidence (most confident), nearest (to the "
+      "camera), central (in the image)",
       OneOf{{"confidence", "nearest", "central"}});
-    v("output_frame", output_frame, "camera: optical frame; operator: through the extrinsic", OneOf{{"camera", "operator"}});
+    v("output_frame", output_frame, "camera: optical frame; operator: through the extrinsic",
+      OneOf{{"camera", "operator"}});
     v("camera_frame_id", camera_frame_id, "header.frame_id of camera-frame output");
     v("operator_frame_id", operator_frame_id, "header.frame_id of operator-frame output");
-    v.section("extrinsic", extrinsic, "camera pose in the operator frame (used when output_frame = operator)");
-    v("publish_hand_joints", publish_hand_joints, "also publish the 42 hand joints (joint_set BODY_25_HANDS, ids 25-66)");
+    v.section("extrinsic", extrinsic,
+              "camera pose in the operator frame (used when output_frame = operator)");
+    v("publish_hand_joints", publish_hand_joints,
+      "also publish the 42 hand joints (joint_set BODY_25_HANDS, ids 25-66)");
   }
 };
 
@@ -98,7 +121,8 @@ inline EstimatorConfig estimator_config(const NodeConfig& c) {
   e.sampler.band_m = c.depth_band_m;
   e.sampler.min_depth_m = c.min_depth_m;
   e.sampler.max_depth_m = c.max_depth_m;
-  if (c.min_depth_m >= c.max_depth_m) throw config::ConfigError("min_depth_m: must be below max_depth_m");
+  if (c.min_depth_m >= c.max_depth_m)
+    throw config::ConfigError("min_depth_m: must be below max_depth_m");
   e.joint_depth_offset_scale = c.joint_depth_offset_scale;
   e.body_depth_gate_m = c.body_depth_gate_m;
   e.hand_depth_gate_m = c.hand_depth_gate_m;

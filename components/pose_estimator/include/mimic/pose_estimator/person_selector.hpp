@@ -3,12 +3,13 @@
 //
 // Start (or after the track was lost): by default the most confident candidate (sum of its body
 // keypoint confidences) gets a new person id; `nearest` takes the one closest to the camera and
-// `central` the one nearest the image centre (an operator standing at the marked spot). Then each frame the candidate nearest to the track's last
-// anchor (3D torso point; 2D torso centroid when depth is missing) within the gate keeps the id,
-// whatever its position in OpenPose's people array and however confident a bystander is. When no
-// candidate is within the gate the tracked person is "not in view" for that frame; after
-// `lost_frames` such frames in a row the track is dropped and the most confident candidate is
-// acquired with a new id. OpenPose's own person_id is not used: it is -1 unless tracking is on.
+// `central` the one nearest the image centre (an operator standing at the marked spot). Then each
+// frame the candidate nearest to the track's last anchor (3D torso point; 2D torso centroid when
+// depth is missing) within the gate keeps the id, whatever its position in OpenPose's people array
+// and however confident a bystander is. When no candidate is within the gate the tracked person is
+// "not in view" for that frame; after `lost_frames` such frames in a row the track is dropped and
+// the most confident candidate is acquired with a new id. OpenPose's own person_id is not used: it
+// is -1 unless tracking is on.
 #include <Eigen/Core>
 
 #include <cstdint>
@@ -28,9 +29,9 @@ enum class AcquirePolicy { confidence, nearest, central };
 struct SelectorConfig {
   AcquirePolicy acquire = AcquirePolicy::confidence;
   Eigen::Vector2d image_centre_px{319.5, 239.5};  // for `central`
-  double gate_m = 0.5;    // 3D gate around the track's last anchor
-  double gate_px = 80;    // 2D gate when a 3D anchor is missing on either side
-  int lost_frames = 15;   // frames without the tracked person before another is acquired
+  double gate_m = 0.5;                            // 3D gate around the track's last anchor
+  double gate_px = 80;   // 2D gate when a 3D anchor is missing on either side
+  int lost_frames = 15;  // frames without the tracked person before another is acquired
 };
 
 struct Selection {
@@ -43,7 +44,10 @@ class PersonSelector {
  public:
   explicit PersonSelector(SelectorConfig cfg = {}) : cfg_(cfg) {}
   Selection select(const std::vector<PersonCandidate>& candidates);
-  void reset() { track_.reset(); lost_ = 0; }
+  void reset() {
+    track_.reset();
+    lost_ = 0;
+  }
   void set_image_centre(const Eigen::Vector2d& c) { cfg_.image_centre_px = c; }
   bool tracking() const { return track_.has_value(); }
   uint32_t person_id() const { return id_; }

@@ -5,7 +5,8 @@
 //
 // - Body: BODY_25 points of mimic::motion::body25_points; hands: 21 OpenPose points from a fixed
 //   adult hand template (palm 9-10 cm, slight curl) attached to the BVH wrist joint frames.
-// - Depth: the body rendered as capsules along the bones (trunk, limbs, fingers) and spheres (head),
+// - Depth: the body rendered as capsules along the bones (trunk, limbs, fingers) and spheres
+// (head),
 //   over a floor (operator z = 0) and a wall at `background_m` along the optical axis; depth is
 //   optical-axis z, quantised to depth_unit_m, 0 = invalid.
 // - Noise (all optional, seeded): Kinect-like axial noise sigma(z) = a + b (z - 0.4 m)^2 (Nguyen,
@@ -39,7 +40,7 @@ struct BodyKeypoints {
   std::array<Eigen::Vector3d, 25> body;
   HandPoints left_hand;
   HandPoints right_hand;
-  Eigen::Matrix3d left_palm = Eigen::Matrix3d::Identity();   // palm_frame() of the true points
+  Eigen::Matrix3d left_palm = Eigen::Matrix3d::Identity();  // palm_frame() of the true points
   Eigen::Matrix3d right_palm = Eigen::Matrix3d::Identity();
 };
 
@@ -49,7 +50,8 @@ const std::array<Eigen::Vector3d, 21>& hand_template();
 
 // BODY_25 + both hands of a BVH frame in the operator frame. center_root removes the root's
 // horizontal (x, y) position, keeping the performer in front of a fixed camera.
-Expected<BodyKeypoints> body_keypoints(const motion::Bvh& bvh, const motion::BvhPose& pose, bool center_root);
+Expected<BodyKeypoints> body_keypoints(const motion::Bvh& bvh, const motion::BvhPose& pose,
+                                       bool center_root);
 
 // Moves every point of b by t (e.g. a bystander standing beside the operator).
 BodyKeypoints transformed(const BodyKeypoints& b, const Eigen::Isometry3d& t);
@@ -58,34 +60,34 @@ struct VirtualCameraConfig {
   Intrinsics intrinsics;
   Eigen::Isometry3d camera_in_operator = Eigen::Isometry3d::Identity();
   double depth_unit_m = 0.001;
-  double background_m = 4.5;      // wall distance along the optical axis (0: no wall)
-  bool floor = true;              // the operator-frame plane z = 0
-  double max_range_m = 8.0;       // farther: invalid (0)
+  double background_m = 4.5;  // wall distance along the optical axis (0: no wall)
+  bool floor = true;          // the operator-frame plane z = 0
+  double max_range_m = 8.0;   // farther: invalid (0)
   // noise
-  double keypoint_noise_px = 0;   // 2D sigma
+  double keypoint_noise_px = 0;  // 2D sigma
   bool depth_noise = false;
   double noise_a_m = 0.0012;
   double noise_b_per_m = 0.0019;
-  double dropout_probability = 0;     // per pixel
-  int hole_patches = 0;               // zero discs at random places, per frame
+  double dropout_probability = 0;        // per pixel
+  int hole_patches = 0;                  // zero discs at random places, per frame
   double keypoint_hole_probability = 0;  // per keypoint: a zero disc near it
-  int hole_radius_px = 3;             // radius of those discs (1..radius)
+  int hole_radius_px = 3;                // radius of those discs (1..radius)
   double edge_dropout_probability = 0;   // pixels next to a > edge_jump_m discontinuity
   double edge_jump_m = 0.08;
   // occlusion and confidence
   bool occlusion = true;
   double occlusion_margin_m = 0.02;
   float visible_confidence = 0.9f;
-  float occluded_confidence = 0.0f;   // 0: occluded keypoints are "not detected" (0,0,0)
+  float occluded_confidence = 0.0f;  // 0: occluded keypoints are "not detected" (0,0,0)
   uint64_t seed = 1;
 };
 
 struct VirtualFrame {
-  msg::Keypoints2D keypoints;      // people in the order given; header.source_stamp_ns = stamp
+  msg::Keypoints2D keypoints;  // people in the order given; header.source_stamp_ns = stamp
   msg::DepthImage depth;
-  BodyKeypoints truth_operator;    // the first person
+  BodyKeypoints truth_operator;  // the first person
   BodyKeypoints truth_camera;
-  std::array<bool, 25> body_visible{};       // first person: detected with visible confidence
+  std::array<bool, 25> body_visible{};  // first person: detected with visible confidence
   std::array<bool, 21> left_hand_visible{};
   std::array<bool, 21> right_hand_visible{};
 };

@@ -29,14 +29,16 @@ struct ArmAngles {
 // A torso frame (columns x forward, y left, z up) from body points: z from hips to neck, y from
 // the right to the left shoulder, made orthonormal. Nullopt when the points are degenerate.
 std::optional<Eigen::Matrix3d> torso_frame(const Eigen::Vector3d& left_shoulder,
-                                           const Eigen::Vector3d& right_shoulder, const Eigen::Vector3d& neck,
+                                           const Eigen::Vector3d& right_shoulder,
+                                           const Eigen::Vector3d& neck,
                                            const Eigen::Vector3d& mid_hip);
 
 // Angles of one arm from positions in the torso frame. previous_elbow_yaw is used when the elbow
 // is straighter than straight_tolerance_rad. Nullopt for degenerate input (coincident points,
 // non-finite values).
-std::optional<ArmAngles> arm_angles(Side side, const Eigen::Vector3d& shoulder, const Eigen::Vector3d& elbow,
-                                    const Eigen::Vector3d& hand, double previous_elbow_yaw = 0.0,
+std::optional<ArmAngles> arm_angles(Side side, const Eigen::Vector3d& shoulder,
+                                    const Eigen::Vector3d& elbow, const Eigen::Vector3d& hand,
+                                    double previous_elbow_yaw = 0.0,
                                     double straight_tolerance_rad = 0.05);
 
 }  // namespace mimic::retargeter

@@ -16,27 +16,61 @@ namespace mimic::retargeter {
 
 // MVN segment ids (1-based, as in BodyPose.segments[].id and idl/body.idl).
 enum Mvn : uint32_t {
-  kPelvis = 1, kL5, kL3, kT12, kT8, kNeck, kHead, kRightShoulder, kRightUpperArm, kRightForearm, kRightHand,
-  kLeftShoulder, kLeftUpperArm, kLeftForearm, kLeftHand, kRightUpperLeg, kRightLowerLeg, kRightFoot, kRightToe,
-  kLeftUpperLeg, kLeftLowerLeg, kLeftFoot, kLeftToe, kMvnCount = 24
+  kPelvis = 1,
+  kL5,
+  kL3,
+  kT12,
+  kT8,
+  kNeck,
+  kHead,
+  kRightShoulder,
+  kRightUpperArm,
+  kRightForearm,
+  kRightHand,
+  kLeftShoulder,
+  kLeftUpperArm,
+  kLeftForearm,
+  kLeftHand,
+  kRightUpperLeg,
+  kRightLowerLeg,
+  kRightFoot,
+  kRightToe,
+  kLeftUpperLeg,
+  kLeftLowerLeg,
+  kLeftFoot,
+  kLeftToe,
+  kMvnCount = 24
 };
 // MVN segment id of a name ("LeftUpperArm"; seed 000 Table 1's "Chest" is T8); 0 if unknown.
 uint32_t mvn_segment_id(std::string_view name);
 const char* mvn_segment_name(uint32_t id);
 
 // Body points the geometric mappings use, in the input's frame.
-enum class Point { left_shoulder, left_elbow, left_wrist, right_shoulder, right_elbow, right_wrist, neck, mid_hip, count };
+enum class Point {
+  left_shoulder,
+  left_elbow,
+  left_wrist,
+  right_shoulder,
+  right_elbow,
+  right_wrist,
+  neck,
+  mid_hip,
+  count
+};
 
 struct BodyInput {
-  bool has_orientations = false;  // body_pose: yes; skeleton: no
+  bool has_orientations = false;                          // body_pose: yes; skeleton: no
   std::array<Eigen::Quaterniond, kMvnCount> orientation;  // index = MVN id
   std::array<Eigen::Vector3d, kMvnCount> position;
   std::array<bool, kMvnCount> segment_valid{};
   std::array<std::optional<Eigen::Vector3d>, static_cast<size_t>(Point::count)> points;
-  std::optional<Eigen::Isometry3d> left_palm, right_palm;  // hand frames (skeleton) or hand segments
+  std::optional<Eigen::Isometry3d> left_palm,
+      right_palm;  // hand frames (skeleton) or hand segments
   float confidence = 1.0f;
   uint32_t persons_in_view = 1;
-  const std::optional<Eigen::Vector3d>& point(Point p) const { return points[static_cast<size_t>(p)]; }
+  const std::optional<Eigen::Vector3d>& point(Point p) const {
+    return points[static_cast<size_t>(p)];
+  }
 };
 
 // Decoders. They never throw: non-finite or non-unit data marks the segment / point invalid.

@@ -15,7 +15,7 @@
 namespace mimic::retargeter {
 
 struct IkResult {
-  std::vector<double> q;      // chain joints, within limits
+  std::vector<double> q;  // chain joints, within limits
   double position_error_m = 0;
   double orientation_error_rad = 0;
   bool converged = false;
@@ -30,7 +30,8 @@ class ChainIk {
   // Tip pose of the chain for joint values q (chain order), in the chain's base frame.
   Eigen::Isometry3d forward(const std::vector<double>& q) const;
   // Solves for a tip pose from the seed q0 (chain order). use_orientation=false: position only.
-  IkResult solve(const Eigen::Isometry3d& target, const std::vector<double>& q0, bool use_orientation) const;
+  IkResult solve(const Eigen::Isometry3d& target, const std::vector<double>& q0,
+                 bool use_orientation) const;
   const std::vector<size_t>& joints() const;  // profile index of each chain joint
   size_t size() const;
 
@@ -47,7 +48,8 @@ class HandFollower {
   bool tracking() const { return tracking_; }
   void stop() { tracking_ = false; }
   // The robot hand target for the operator's hand pose now.
-  Eigen::Isometry3d target(const Eigen::Isometry3d& operator_hand, double position_scale, bool orientation) const;
+  Eigen::Isometry3d target(const Eigen::Isometry3d& operator_hand, double position_scale,
+                           bool orientation) const;
 
  private:
   bool tracking_ = false;

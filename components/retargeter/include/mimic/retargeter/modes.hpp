@@ -3,7 +3,8 @@
 //   idle --START--> menu;  menu --X--> gamepad;  menu --A--> full body;  any --B--> idle.
 // Gamepad mode: sticks walk, posture buttons (default d-pad up/down/left: stand/sit/crouch).
 // Full-body mode: arms, head and legs mimic the operator; walking within a limited area.
-// Calibration mode (requested by `mimic calibrate` on robot/mode_request): the retargeter is silent.
+// Calibration mode (requested by `mimic calibrate` on robot/mode_request): the retargeter is
+// silent.
 #include <cstdint>
 #include <map>
 #include <optional>

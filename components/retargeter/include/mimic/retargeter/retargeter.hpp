@@ -43,11 +43,13 @@ class LearnedJoints {
   // Joint names it predicts.
   virtual std::vector<std::string> joints() const = 0;
   // Predicts every joint from one feature sample; out[k] for joints()[k] (NaN if unavailable).
-  virtual void predict(const std::array<double, kFeatureCount>& features, std::vector<double>& out) = 0;
+  virtual void predict(const std::array<double, kFeatureCount>& features,
+                       std::vector<double>& out) = 0;
 };
 
 struct RetargeterStats {
-  uint64_t body_samples = 0, skeleton_samples = 0, incomplete_inputs = 0, ik_solves = 0, ik_failures = 0;
+  uint64_t body_samples = 0, skeleton_samples = 0, incomplete_inputs = 0, ik_solves = 0,
+           ik_failures = 0;
 };
 
 // Index of the ankle's hip/knee partners: a NAO-style leg ("L"/"R" + HipPitch, KneePitch, HipRoll).
@@ -58,7 +60,8 @@ LegJoints leg_joints(const robot_model::RobotProfile& p, Side side);
 
 class Retargeter {
  public:
-  Retargeter(const robot_model::RobotProfile& profile, Mapping mapping, std::unique_ptr<LearnedJoints> learned = nullptr);
+  Retargeter(const robot_model::RobotProfile& profile, Mapping mapping,
+             std::unique_ptr<LearnedJoints> learned = nullptr);
   ~Retargeter();
 
   const robot_model::RobotProfile& profile() const { return profile_; }
@@ -79,7 +82,9 @@ class Retargeter {
   void stop_hands();
   bool hands_tracking() const;
   // Hand targets of the last map_body (chain base frame), for robot/hand_target.
-  const std::optional<Eigen::Isometry3d>& hand_goal(Side s) const { return hand_goal_[s == Side::left ? 0 : 1]; }
+  const std::optional<Eigen::Isometry3d>& hand_goal(Side s) const {
+    return hand_goal_[s == Side::left ? 0 : 1];
+  }
   // Sets the current joint values integrators start from (stick-rate joints).
   void set_current(const std::vector<double>& q);
   void reset_deadbands();
@@ -90,7 +95,8 @@ class Retargeter {
     size_t index;
     JointSource src;
     JointMap map;
-    std::optional<size_t> a, b;  // derived: partner joints (hip pitch + knee pitch, hip roll, copied joint)
+    std::optional<size_t> a,
+        b;  // derived: partner joints (hip pitch + knee pitch, hip roll, copied joint)
   };
   struct Hand {
     std::unique_ptr<ChainIk> ik;
@@ -106,13 +112,12 @@ class Retargeter {
   std::vector<size_t> learned_index_;  // profile index of each learned joint
   std::vector<double> learned_out_;
   std::vector<Compiled> body_, skeleton_, headset_, gamepad_, derived_;
-  std::vector<double> current_;       // integrator state (stick_rate)
+  std::vector<double> current_;  // integrator state (stick_rate)
   std::array<double, 2> last_elbow_yaw_{0, 0};
   std::array<Hand, 2> hands_;
   std::array<std::optional<Eigen::Isometry3d>, 2> hand_goal_;
   std::array<double, kFeatureCount> features_{};
   RetargeterStats stats_;
 };
-
 
 }  // namespace mimic::retargeter

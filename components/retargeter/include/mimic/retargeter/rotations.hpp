@@ -6,14 +6,15 @@ namespace mimic::retargeter {
 
 // Rotation of segment b relative to segment a ("Qrot_b / Qrot_a"): b's orientation expressed in
 // a's frame, q_a^-1 * q_b. Independent of where the operator stands or faces.
-inline Eigen::Quaterniond relative_rotation(const Eigen::Quaterniond& a, const Eigen::Quaterniond& b) {
+inline Eigen::Quaterniond relative_rotation(const Eigen::Quaterniond& a,
+                                            const Eigen::Quaterniond& b) {
   return (a.conjugate() * b).normalized();
 }
 
 struct Euler {
-  double x = 0;  // roll, about x
-  double y = 0;  // pitch, about y
-  double z = 0;  // yaw, about z
+  double x = 0;              // roll, about x
+  double y = 0;              // pitch, about y
+  double z = 0;              // yaw, about z
   bool gimbal_lock = false;  // |pitch| within the lock tolerance of 90 deg
 };
 

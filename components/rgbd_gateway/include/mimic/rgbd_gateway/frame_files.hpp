@@ -27,7 +27,8 @@ struct FrameFile {
 
 // Regular files in dir whose name ends with suffix and holds a frame number, by frame number
 // (ties by name). An error when the directory cannot be read.
-Expected<std::vector<FrameFile>> list_frame_files(const std::string& dir, const std::string& suffix);
+Expected<std::vector<FrameFile>> list_frame_files(const std::string& dir,
+                                                  const std::string& suffix);
 
 // The whole file, at most max_bytes (larger is an error).
 Expected<std::string> read_file(const std::string& path, size_t max_bytes);
@@ -38,7 +39,8 @@ struct DepthFormat {
 };
 
 // Decodes a 16-bit single-channel PNG (bytes of the file) into a 16UC1 DepthImage.
-Expected<void> decode_depth_png(const std::string& bytes, const DepthFormat& fmt, msg::DepthImage& out);
+Expected<void> decode_depth_png(const std::string& bytes, const DepthFormat& fmt,
+                                msg::DepthImage& out);
 
 // Writes a 16UC1 image as a 16-bit PNG (tests, recording tools).
 Expected<void> write_depth_png(const std::string& path, const msg::DepthImage& img);
@@ -58,7 +60,10 @@ class DirectoryFollower {
   Expected<std::vector<FrameFile>> poll();
   // The file could not be used: true = try again at the next poll; false = give up (too old).
   bool retry(const FrameFile& f, int64_t now_ns);
-  void done(const FrameFile& f) { last_ = f.index; first_failure_.reset(); }
+  void done(const FrameFile& f) {
+    last_ = f.index;
+    first_failure_.reset();
+  }
   std::optional<int64_t> last_index() const { return last_; }
   const std::string& dir() const { return dir_; }
 

@@ -12,7 +12,7 @@
 namespace mimic::rgbd_gateway {
 
 struct OpenNi2Options {
-  std::string uri;        // "" = any device; a .oni recording path also works
+  std::string uri;  // "" = any device; a .oni recording path also works
   int width = 640;
   int height = 480;
   int fps = 30;

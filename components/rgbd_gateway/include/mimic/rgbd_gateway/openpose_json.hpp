@@ -1,8 +1,8 @@
 #pragma once
 // OpenPose `--write_json DIR` output: one file per frame,
 //   {"version": 1.3, "people": [{"person_id": [-1], "pose_keypoints_2d": [x, y, c, ...],
-//     "face_keypoints_2d": [...], "hand_left_keypoints_2d": [...], "hand_right_keypoints_2d": [...],
-//     "pose_keypoints_3d": [], ...}]}
+//     "face_keypoints_2d": [...], "hand_left_keypoints_2d": [...], "hand_right_keypoints_2d":
+//     [...], "pose_keypoints_3d": [], ...}]}
 // Body: 25 triples (BODY_25) or 18 (COCO-18), labelled in body_model (not converted; the pose
 // estimator converts COCO-18 to BODY_25). Hands: 21 triples or empty. Face and 3D arrays are
 // ignored. Undetected parts are 0,0,0 and kept as such (confidence 0). The file's input is
@@ -19,7 +19,7 @@
 namespace mimic::rgbd_gateway {
 
 struct OpenPoseFrame {
-  std::string body_model;               // "BODY_25" or "COCO_18"
+  std::string body_model;  // "BODY_25" or "COCO_18"
   std::vector<msg::Person2D> people;
 };
 

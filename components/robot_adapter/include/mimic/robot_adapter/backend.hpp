@@ -42,7 +42,7 @@ struct BackendState {
   std::vector<double> velocities;
   std::vector<double> efforts;  // N m (kinematic backend: 0)
   BasePose base;
-  double time_s = 0;            // robot time since activate
+  double time_s = 0;  // robot time since activate
 };
 
 class Backend {

@@ -32,7 +32,8 @@ struct CameraFrame {
 // Synchronous renderer: lives on (and must be used from) the thread that created it.
 class CameraRenderer {
  public:
-  static Expected<std::unique_ptr<CameraRenderer>> create(const mjModel* m, int camera_id, int width, int height,
+  static Expected<std::unique_ptr<CameraRenderer>> create(const mjModel* m, int camera_id,
+                                                          int width, int height,
                                                           const std::string& gl_api);
   ~CameraRenderer();
   CameraRenderer(const CameraRenderer&) = delete;
@@ -58,11 +59,11 @@ class CameraRenderer {
 };
 
 struct CameraStats {
-  std::string state;       // "off", "starting", "running", "failed"
-  std::string error;       // why it failed
+  std::string state;  // "off", "starting", "running", "failed"
+  std::string error;  // why it failed
   std::string gl_api;
-  uint64_t frames = 0;     // rendered and handed to the sink
-  uint64_t replaced = 0;   // snapshots superseded before they were rendered
+  uint64_t frames = 0;    // rendered and handed to the sink
+  uint64_t replaced = 0;  // snapshots superseded before they were rendered
   double render_ms_last = 0, render_ms_max = 0, render_ms_mean = 0;
 };
 
@@ -70,7 +71,8 @@ class CameraThread {
  public:
   using Sink = std::function<void(const CameraFrame&)>;
   // m must outlive the thread and not change while it runs.
-  CameraThread(const mjModel* m, int camera_id, int width, int height, std::string gl_api, Sink sink);
+  CameraThread(const mjModel* m, int camera_id, int width, int height, std::string gl_api,
+               Sink sink);
   ~CameraThread();
   CameraThread(const CameraThread&) = delete;
   CameraThread& operator=(const CameraThread&) = delete;

@@ -39,8 +39,8 @@ namespace mimic::robot_adapter {
 struct LogicOptions {
   double command_timeout_s = 0.2;
   double max_command_age_s = 0.1;  // 0 = accept commands of any age (replaying old recordings)
-  double startup_hold_s = 1.0;  // joint commands are ignored this long after reset(), so that a
-                                // latched e-stop (transient local) arrives before any motion
+  double startup_hold_s = 1.0;     // joint commands are ignored this long after reset(), so that a
+                                   // latched e-stop (transient local) arrives before any motion
   double velocity_scale = 1.0;
   double acceleration_scale = 1.0;
   double tracking_window_rad = 0.35;  // the setpoint brakes instead of running further ahead of the
@@ -52,30 +52,30 @@ struct LogicOptions {
 };
 
 struct LogicCounters {
-  uint64_t commands = 0;           // joint_command samples received
-  uint64_t applied = 0;            // accepted as the new goal
-  uint64_t rejected_robot = 0;     // wrong robot id
-  uint64_t rejected_names = 0;     // joint names are not the profile's
-  uint64_t rejected_size = 0;      // positions (or velocities) of the wrong length
-  uint64_t rejected_nonfinite = 0; // NaN / inf in positions or velocities
-  uint64_t rejected_late = 0;      // publish stamp older than max_command_age_s, or none
-  uint64_t ignored_estop = 0;      // valid but ignored: e-stop latched
-  uint64_t ignored_disabled = 0;   // valid but ignored: not enabled (start, after a reset)
-  uint64_t ignored_startup = 0;    // valid but ignored: within startup_hold_s of the start
-  uint64_t position_clips = 0;     // commands with a position outside the limits (clipped)
-  uint64_t velocity_clips = 0;     // cycles in which a commanded move was slowed to v_max
-  uint64_t acceleration_clips = 0; // cycles in which a commanded move was limited to a_max
-  uint64_t tracking_clips = 0;     // cycles in which the setpoint braked: too far ahead of the robot
-  uint64_t source_lost = 0;        // times the command source was lost
-  uint64_t postures = 0;           // posture moves started
-  uint64_t postures_refused = 0;   // refused: a command source is active, e-stop, not enabled
+  uint64_t commands = 0;            // joint_command samples received
+  uint64_t applied = 0;             // accepted as the new goal
+  uint64_t rejected_robot = 0;      // wrong robot id
+  uint64_t rejected_names = 0;      // joint names are not the profile's
+  uint64_t rejected_size = 0;       // positions (or velocities) of the wrong length
+  uint64_t rejected_nonfinite = 0;  // NaN / inf in positions or velocities
+  uint64_t rejected_late = 0;       // publish stamp older than max_command_age_s, or none
+  uint64_t ignored_estop = 0;       // valid but ignored: e-stop latched
+  uint64_t ignored_disabled = 0;    // valid but ignored: not enabled (start, after a reset)
+  uint64_t ignored_startup = 0;     // valid but ignored: within startup_hold_s of the start
+  uint64_t position_clips = 0;      // commands with a position outside the limits (clipped)
+  uint64_t velocity_clips = 0;      // cycles in which a commanded move was slowed to v_max
+  uint64_t acceleration_clips = 0;  // cycles in which a commanded move was limited to a_max
+  uint64_t tracking_clips = 0;    // cycles in which the setpoint braked: too far ahead of the robot
+  uint64_t source_lost = 0;       // times the command source was lost
+  uint64_t postures = 0;          // posture moves started
+  uint64_t postures_refused = 0;  // refused: a command source is active, e-stop, not enabled
   uint64_t postures_rejected = 0;  // unknown posture or wrong robot
   uint64_t walk_commands = 0;
-  uint64_t walk_rejected = 0;      // wrong robot or non-finite
-  uint64_t walk_clips = 0;         // clipped to the configured maxima
-  uint64_t walk_timeouts = 0;      // a moving base stopped because walk commands stopped
-  uint64_t estops = 0;             // engage messages
-  uint64_t estop_resets = 0;       // resets that cleared the latch
+  uint64_t walk_rejected = 0;  // wrong robot or non-finite
+  uint64_t walk_clips = 0;     // clipped to the configured maxima
+  uint64_t walk_timeouts = 0;  // a moving base stopped because walk commands stopped
+  uint64_t estops = 0;         // engage messages
+  uint64_t estop_resets = 0;   // resets that cleared the latch
 };
 
 enum class Goal { neutral, command, hold, posture, estop };
@@ -100,7 +100,8 @@ class AdapterLogic {
   // One control cycle of dt_s (the time since the previous one): the setpoints for the backend.
   // q_measured (the robot's positions now) bounds how far the setpoint may run ahead; without it
   // (empty) only the velocity, acceleration and position limits apply.
-  const BackendCommand& tick(int64_t now_ns, double dt_s, const std::vector<double>& q_measured = {});
+  const BackendCommand& tick(int64_t now_ns, double dt_s,
+                             const std::vector<double>& q_measured = {});
 
   const LogicCounters& counters() const { return c_; }
   bool estopped() const { return latch_.latched(); }

@@ -21,7 +21,8 @@ class Ticker {
     const int64_t now = mono_now_ns();
     const int64_t target = std::min(next_ns_, now + max_wait_ns);
     if (target > now) {
-      timespec ts{static_cast<time_t>(target / 1'000'000'000), static_cast<long>(target % 1'000'000'000)};
+      timespec ts{static_cast<time_t>(target / 1'000'000'000),
+                  static_cast<long>(target % 1'000'000'000)};
       while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) != 0) {
       }
     }
@@ -62,7 +63,8 @@ class Samples {
   int64_t percentile(double q) const {
     if (v_.empty()) return 0;
     std::vector<int64_t> s = v_;
-    const size_t k = std::min(s.size() - 1, static_cast<size_t>(q * static_cast<double>(s.size() - 1) + 0.5));
+    const size_t k =
+        std::min(s.size() - 1, static_cast<size_t>(q * static_cast<double>(s.size() - 1) + 0.5));
     std::nth_element(s.begin(), s.begin() + static_cast<long>(k), s.end());
     return s[k];
   }

@@ -16,14 +16,14 @@ namespace mimic::robot_adapter {
 
 struct MjcfOptions {
   double timestep_s = 0.002;
-  double kp = 40.0;             // position actuator gain, N m / rad
-  double damping = 0.3;         // joint damping, N m s / rad
-  double armature = 0.01;       // rotor inertia reflected through the gears, kg m^2
-  bool effort_limits = true;    // actuator force range = URDF effort limit
-  bool floor_contact = true;    // robot geoms collide with the floor (never with each other)
-  bool camera = true;           // add the head camera (when the profile has a mount)
-  bool props = true;            // three coloured blocks 1.5-3 m in front of the robot
-  int camera_width = 0;         // 0 = the profile's
+  double kp = 40.0;           // position actuator gain, N m / rad
+  double damping = 0.3;       // joint damping, N m s / rad
+  double armature = 0.01;     // rotor inertia reflected through the gears, kg m^2
+  bool effort_limits = true;  // actuator force range = URDF effort limit
+  bool floor_contact = true;  // robot geoms collide with the floor (never with each other)
+  bool camera = true;         // add the head camera (when the profile has a mount)
+  bool props = true;          // three coloured blocks 1.5-3 m in front of the robot
+  int camera_width = 0;       // 0 = the profile's
   int camera_height = 0;
 };
 
@@ -35,15 +35,16 @@ struct MjcfModel {
   std::string camera;                      // MJCF camera name, "" when none
   std::string camera_link;
   int camera_width = 0, camera_height = 0;
-  double camera_fovy_deg = 0;              // vertical field of view from the horizontal one
-  int links = 0;                           // bodies generated
+  double camera_fovy_deg = 0;  // vertical field of view from the horizontal one
+  int links = 0;               // bodies generated
 };
 
 // The geom group of shapes rigidly attached to the camera (hidden in the head camera's view).
 constexpr int kCameraHiddenGroup = 3;
 constexpr const char* kCameraName = "head_camera";
 
-Expected<MjcfModel> build_mjcf(const robot_model::RobotProfile& profile, const MjcfOptions& options = {});
+Expected<MjcfModel> build_mjcf(const robot_model::RobotProfile& profile,
+                               const MjcfOptions& options = {});
 
 // Vertical field of view (deg) of a pinhole camera with square pixels.
 double vertical_fov_deg(double horizontal_fov_deg, int width, int height);

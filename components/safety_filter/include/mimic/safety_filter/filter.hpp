@@ -30,7 +30,8 @@
 
 namespace mimic::safety_filter {
 
-// SafetyStatus codes (idl/safety.idl SAFETY_*), repeated here so the library needs no message types.
+// SafetyStatus codes (idl/safety.idl SAFETY_*), repeated here so the library needs no message
+// types.
 enum Code : uint8_t {
   kOk = 0,
   kLimited = 1,
@@ -56,17 +57,17 @@ enum class Kind : uint8_t {
   clip_velocity,            // ... at the velocity limit or the measured-state window
   clip_acceleration,        // ... by the acceleration limit (or braking before a limit)
   limit_override,           // the hard limits conflicted: the position won (never expected)
-  step_reengaged,           // a rejected jump that lasted (jump.settle_frames): accepted through the ramp
-  goal_braked,              // braked so as not to overshoot the recent targets (limits.goal_overshoot_rad)
-  stale_hold,               // targets stale: holding
-  safe_posture,             // targets stale longer: moving to the safe posture
-  deadman,                  // deadman released (or its gamepad went silent)
-  estop,                    // e-stop engaged
-  joint_state_stale,        // robot/joint_state stale: holding
-  joint_state_rejected,     // joint_state for another robot, missing joints, NaN
-  walk_rejected,            // walk target for another robot or with NaN/inf
-  walk_clipped,             // walk target clipped to the speed limits
-  fault,                    // a non-finite command was computed (never expected)
+  step_reengaged,  // a rejected jump that lasted (jump.settle_frames): accepted through the ramp
+  goal_braked,     // braked so as not to overshoot the recent targets (limits.goal_overshoot_rad)
+  stale_hold,      // targets stale: holding
+  safe_posture,    // targets stale longer: moving to the safe posture
+  deadman,         // deadman released (or its gamepad went silent)
+  estop,           // e-stop engaged
+  joint_state_stale,     // robot/joint_state stale: holding
+  joint_state_rejected,  // joint_state for another robot, missing joints, NaN
+  walk_rejected,         // walk target for another robot or with NaN/inf
+  walk_clipped,          // walk target clipped to the speed limits
+  fault,                 // a non-finite command was computed (never expected)
   count
 };
 constexpr size_t kKindCount = static_cast<size_t>(Kind::count);
@@ -77,11 +78,11 @@ enum class Mode : uint8_t {
   disabled,        // not enabled (start, after an e-stop reset): holding until an operator's enable
   waiting_target,  // no target yet: holding the start position
   following,
-  holding,         // stale targets or untrustworthy tracking: stopped
-  safe_posture,    // stale for longer: moving to the safe posture
+  holding,       // stale targets or untrustworthy tracking: stopped
+  safe_posture,  // stale for longer: moving to the safe posture
   deadman,
   estop,
-  robot_stale,     // joint_state stopped arriving: stopped
+  robot_stale,  // joint_state stopped arriving: stopped
 };
 const char* mode_name(Mode m);
 
@@ -116,9 +117,9 @@ struct JointStateView {
 };
 
 struct Command {
-  std::vector<double> positions;   // profile order
+  std::vector<double> positions;  // profile order
   std::vector<double> velocities;
-  int64_t source_stamp_ns = 0;     // of the newest accepted target (0 before the first)
+  int64_t source_stamp_ns = 0;  // of the newest accepted target (0 before the first)
 };
 
 struct WalkOutput {
@@ -148,11 +149,12 @@ class SafetyFilter {
   }
   Verdict on_target(const TargetView& t, int64_t now_ns);
   bool on_joint_state(const JointStateView& s, int64_t now_ns);
-  // engage latches (and disables); reset clears the latch; enable arms motion (refused while latched).
+  // engage latches (and disables); reset clears the latch; enable arms motion (refused while
+  // latched).
   EStopLatch::Change on_estop(const EStopEvent& e, int64_t now_ns);
   void on_gamepad(uint32_t pad_id, bool connected, uint32_t buttons, int64_t now_ns);
-  bool on_walk_target(std::string_view robot, double forward_mps, double side_mps, double turn_radps,
-                      int64_t source_stamp_ns, int64_t now_ns);
+  bool on_walk_target(std::string_view robot, double forward_mps, double side_mps,
+                      double turn_radps, int64_t source_stamp_ns, int64_t now_ns);
 
   // ---- outputs ----
   // The joint command for time now (advances the limiter), or nullptr while no joint_state has
@@ -207,7 +209,8 @@ class SafetyFilter {
   size_t n_ = 0;
   double period_s_ = 0.01;
   int64_t period_ns_ = 10'000'000;
-  int64_t hold_ns_ = 0, safe_ns_ = 0, state_timeout_ns_ = 0, ramp_ns_ = 0, max_pred_ns_ = 0, startup_ns_ = 0;
+  int64_t hold_ns_ = 0, safe_ns_ = 0, state_timeout_ns_ = 0, ramp_ns_ = 0, max_pred_ns_ = 0,
+          startup_ns_ = 0;
   int64_t start_ns_ = 0;
   void started(int64_t now_ns) {
     if (start_ns_ == 0) start_ns_ = now_ns;
@@ -217,15 +220,15 @@ class SafetyFilter {
   MovingAverage ma_;
   std::vector<MinJerkKalman> kf_;
   TipKinematics tips_;
-  std::vector<double> ref_q_;          // previous well-formed target per joint (is a step consistent?)
+  std::vector<double> ref_q_;  // previous well-formed target per joint (is a step consistent?)
   std::vector<char> ref_valid_;
-  std::vector<double> acc_q_;          // last accepted target per joint (the jump reference)
+  std::vector<double> acc_q_;  // last accepted target per joint (the jump reference)
   std::vector<char> acc_valid_;
   std::vector<Eigen::Vector3d> acc_tips_;
   bool acc_tips_valid_ = false;
-  int step_frames_ = 0;                // consecutive rejected jumps, each consistent with the one before
-  bool step_hold_ = false;             // a jump that persists: holding
-  std::vector<double> ref_full_;       // full vector of the previous target (for FK)
+  int step_frames_ = 0;           // consecutive rejected jumps, each consistent with the one before
+  bool step_hold_ = false;        // a jump that persists: holding
+  std::vector<double> ref_full_;  // full vector of the previous target (for FK)
   std::vector<Eigen::Vector3d> ref_tips_, new_tips_;
   bool ref_tips_valid_ = false;
   int64_t last_ref_ns_ = 0;
@@ -235,13 +238,13 @@ class SafetyFilter {
   std::vector<char> targeted_;
   // recent accepted targets per joint (ring of kGoalRing): their range bounds the overshoot
   static constexpr size_t kGoalRing = 256;
-  std::vector<double> goal_val_;   // n_ * kGoalRing
-  std::vector<int64_t> goal_t_;    // n_ * kGoalRing
+  std::vector<double> goal_val_;  // n_ * kGoalRing
+  std::vector<int64_t> goal_t_;   // n_ * kGoalRing
   std::vector<size_t> goal_head_, goal_count_;
   void push_goal(size_t i, double q, int64_t now_ns);
   bool goal_range(size_t i, int64_t now_ns, double& lo, double& hi) const;
-  std::vector<double> goal_q_;                 // joints not targeted keep this
-  int64_t last_target_ns_ = 0;                 // last accepted target (monotonic)
+  std::vector<double> goal_q_;  // joints not targeted keep this
+  int64_t last_target_ns_ = 0;  // last accepted target (monotonic)
   int64_t newest_source_stamp_ = 0;
   bool gate_hold_ = false;
   std::string gate_reason_;
@@ -264,8 +267,8 @@ class SafetyFilter {
   uint8_t target_mode_ = 0;     // mode of the newest well-formed target
   // An unknown mode (> MODE_CALIBRATION) needs the deadman too: fail safe.
   bool deadman_applies() const {
-    return deadman_.enabled() &&
-           (deadman_modes_ == 0 || target_mode_ > 3 || ((deadman_modes_ >> target_mode_) & 1u) != 0);
+    return deadman_.enabled() && (deadman_modes_ == 0 || target_mode_ > 3 ||
+                                  ((deadman_modes_ >> target_mode_) & 1u) != 0);
   }
 
   // command generation

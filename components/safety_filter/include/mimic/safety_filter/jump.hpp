@@ -24,14 +24,16 @@ class TipKinematics {
   size_t size() const { return chains_.size(); }
   const std::string& name(size_t i) const { return chains_[i].name; }
   const std::vector<std::string>& missing() const { return missing_; }
-  // Tip positions (base frame, metres) for a full joint vector in profile order. False if FK failed.
+  // Tip positions (base frame, metres) for a full joint vector in profile order. False if FK
+  // failed.
   bool tips(const std::vector<double>& q, std::vector<Eigen::Vector3d>& out);
 
  private:
   struct Chain {
     std::string name;
     std::vector<size_t> joints;
-    std::unique_ptr<KDL::Chain> kdl;  // the solver keeps a reference: keep the chain at a fixed address
+    std::unique_ptr<KDL::Chain>
+        kdl;  // the solver keeps a reference: keep the chain at a fixed address
     std::unique_ptr<KDL::ChainFkSolverPos_recursive> fk;
     KDL::JntArray q;
   };

@@ -23,8 +23,8 @@ struct KalmanBounds {
 };
 
 struct KalmanParams {
-  double measurement_var = 1e-4;   // R
-  double process_noise = 1e5;      // q: Q = q dt on the acceleration state
+  double measurement_var = 1e-4;  // R
+  double process_noise = 1e5;     // q: Q = q dt on the acceleration state
   double initial_velocity_var = 1.0;
   double initial_accel_var = 100.0;
   bool constrained = true;

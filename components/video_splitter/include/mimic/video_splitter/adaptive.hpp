@@ -8,7 +8,8 @@
 // hold_s, so the effect of a step is seen before the next); loss below loss_low for recover_s
 // steps one rung back up. A step down that did not lower the loss (the first decision after it
 // still sees loss above loss_high and no lower than before the step: random link loss, not
-// size-dependent loss) is undone, and that rung is not tried again for retry_s. Pure logic, no DDS, no clock of its own (times are passed in).
+// size-dependent loss) is undone, and that rung is not tried again for retry_s. Pure logic, no DDS,
+// no clock of its own (times are passed in).
 #include <cstdint>
 #include <map>
 #include <string>
@@ -25,18 +26,18 @@ struct AdaptiveOptions {
   int min_quality = 40;
   int quality_step = 10;
   double min_scale = 0.5;
-  double scale_step = 0.75;   // each size rung multiplies the eye size by this
-  int max_rate_divisor = 3;   // the lowest rate: every 3rd input frame
-  int min_frames = 90;        // decide on at least this many frames (~3 s at 30 fps): 5 % random loss
-                              // exceeds 10 % in a 90-frame window about 1 % of the time
+  double scale_step = 0.75;  // each size rung multiplies the eye size by this
+  int max_rate_divisor = 3;  // the lowest rate: every 3rd input frame
+  int min_frames = 90;  // decide on at least this many frames (~3 s at 30 fps): 5 % random loss
+                        // exceeds 10 % in a 90-frame window about 1 % of the time
   double viewer_timeout_s = 5.0;  // a viewer not heard from for this long no longer counts
   double retry_s = 30.0;          // a step down that did not help is not retried for this long
 };
 
 struct StreamSetting {
   int quality = 80;
-  double scale = 1.0;     // multiplies the configured eye size
-  int rate_divisor = 1;   // publish every n-th input frame
+  double scale = 1.0;    // multiplies the configured eye size
+  int rate_divisor = 1;  // publish every n-th input frame
   bool operator==(const StreamSetting&) const = default;
 };
 

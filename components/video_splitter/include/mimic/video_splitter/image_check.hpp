@@ -21,7 +21,7 @@ inline constexpr uint32_t kMaxImageSide = 8192;
 
 // encoding bgr8 | rgb8 | mono8; 1 <= width, height <= kMaxImageSide; step >= width * channels;
 // data_size == step * height.
-ImageCheck check_raw_image(uint32_t width, uint32_t height, uint32_t step, const std::string& encoding,
-                           size_t data_size);
+ImageCheck check_raw_image(uint32_t width, uint32_t height, uint32_t step,
+                           const std::string& encoding, size_t data_size);
 
 }  // namespace mimic::video

@@ -27,8 +27,9 @@ class JpegEncoder {
 
   // Compresses width x height pixels (pitch bytes per row) into out (resized to the JPEG size).
   // quality 1..100; chroma 4:2:0 (grey for PixelOrder::gray); fast DCT when fast_dct.
-  Expected<size_t> encode(const uint8_t* pixels, int width, int height, size_t pitch, PixelOrder order,
-                          int quality, std::vector<uint8_t>& out, bool fast_dct = true);
+  Expected<size_t> encode(const uint8_t* pixels, int width, int height, size_t pitch,
+                          PixelOrder order, int quality, std::vector<uint8_t>& out,
+                          bool fast_dct = true);
 
  private:
   void* handle_ = nullptr;
@@ -45,8 +46,8 @@ class JpegDecoder {
   Expected<JpegInfo> info(std::span<const uint8_t> jpeg);
   // Decompresses into out (width x height of the header, pitch bytes per row, 3 or 1 channels).
   // Any libjpeg warning (truncated or damaged data) is an error: a damaged frame is never shown.
-  Expected<void> decode(std::span<const uint8_t> jpeg, uint8_t* out, int width, int height, size_t pitch,
-                        PixelOrder order, bool fast_upsample = false);
+  Expected<void> decode(std::span<const uint8_t> jpeg, uint8_t* out, int width, int height,
+                        size_t pitch, PixelOrder order, bool fast_upsample = false);
 
  private:
   void* handle_ = nullptr;

@@ -15,10 +15,10 @@ namespace mimic::video {
 struct StereoOptions {
   int eye_width = 640;
   int eye_height = 720;
-  double eye_fraction = 0.8;     // part of the frame width each eye shows (0.5..1)
-  bool side_by_side = true;      // false: "mono", the whole frame resized to one eye's size
-  bool predistort = false;       // barrel pre-distortion with k1, k2
-  double k1 = 0.22;              // r' = r (1 + k1 r^2 + k2 r^4), r normalised to the half eye width
+  double eye_fraction = 0.8;  // part of the frame width each eye shows (0.5..1)
+  bool side_by_side = true;   // false: "mono", the whole frame resized to one eye's size
+  bool predistort = false;    // barrel pre-distortion with k1, k2
+  double k1 = 0.22;           // r' = r (1 + k1 r^2 + k2 r^4), r normalised to the half eye width
   double k2 = 0.24;
   int interpolation = cv::INTER_LINEAR;
 };

@@ -76,8 +76,9 @@ struct DecodeResult {
 // format must be "jpeg", width/height within limits and equal to the JPEG's own, the data a
 // complete, undamaged JPEG. On failure scratch may hold a partial image: decode into a scratch
 // buffer and swap it with the last good frame only on success.
-DecodeResult decode_frame(const std::string& format, uint32_t width, uint32_t height, std::span<const uint8_t> data,
-                          video::JpegDecoder& dec, std::vector<uint8_t>& scratch, const FrameCheckLimits& lim = {});
+DecodeResult decode_frame(const std::string& format, uint32_t width, uint32_t height,
+                          std::span<const uint8_t> data, video::JpegDecoder& dec,
+                          std::vector<uint8_t>& scratch, const FrameCheckLimits& lim = {});
 
 // Writes text to path atomically (temp file + rename); false on failure.
 bool write_file_atomically(const std::string& path, const std::string& text);

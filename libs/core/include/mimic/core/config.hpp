@@ -47,18 +47,24 @@ template <class V>
 void visit_dds_config(DdsConfig& c, V& v) {
   using config::OneOf;
   using config::Range;
-  v("vendor", c.vendor, "fast | cyclone | auto (= $MIMIC_DDS, else fast)", OneOf{{"auto", "fast", "cyclone"}});
+  v("vendor", c.vendor, "fast | cyclone | auto (= $MIMIC_DDS, else fast)",
+    OneOf{{"auto", "fast", "cyclone"}});
   v("domain_id", c.domain_id, "DDS domain id", Range{0, 232});
-  v("topic_namespace", c.topic_namespace, "prefix for every topic name (several robots on one domain)");
+  v("topic_namespace", c.topic_namespace,
+    "prefix for every topic name (several robots on one domain)");
   v("interfaces", c.interfaces, "network interfaces (names or IPv4 addresses); empty = all");
   v("multicast", c.multicast, "multicast discovery and data");
   v("peers", c.peers, "unicast discovery peers (IPv4 addresses or host names)");
-  v("max_participants_per_peer", c.max_participants_per_peer, "participant indices probed per peer", Range{1, 120});
+  v("max_participants_per_peer", c.max_participants_per_peer, "participant indices probed per peer",
+    Range{1, 120});
   v("discovery_server", c.discovery_server, "Fast DDS discovery server ip:port (Fast DDS only)");
   v("shared_memory", c.shared_memory, "Fast DDS shared-memory transport between local processes");
-  v("socket_buffer_bytes", c.socket_buffer_bytes, "UDP socket send/receive buffer size", Range{65536, 1 << 30});
-  v("max_message_bytes", c.max_message_bytes, "largest RTPS datagram (1472 avoids IP fragmentation)", Range{1024, 65500});
-  v("lease_duration_s", c.lease_duration_s, "a peer that vanishes (killed, link cut) is unmatched after this", Range{0.5, 3600});
+  v("socket_buffer_bytes", c.socket_buffer_bytes, "UDP socket send/receive buffer size",
+    Range{65536, 1 << 30});
+  v("max_message_bytes", c.max_message_bytes,
+    "largest RTPS datagram (1472 avoids IP fragmentation)", Range{1024, 65500});
+  v("lease_duration_s", c.lease_duration_s,
+    "a peer that vanishes (killed, link cut) is unmatched after this", Range{0.5, 3600});
 }
 }  // namespace mimic::dds
 
@@ -114,9 +120,11 @@ inline void check(const std::string& path, const std::string& value, const OneOf
 // Overlays a YAML map onto a config struct; records unknown keys as errors.
 class YamlApply {
  public:
-  YamlApply(const YAML::Node& node, std::string prefix = "") : node_(node), prefix_(std::move(prefix)) {
+  YamlApply(const YAML::Node& node, std::string prefix = "")
+      : node_(node), prefix_(std::move(prefix)) {
     if (node_ && !node_.IsNull() && !node_.IsMap()) {
-      throw ConfigError((prefix_.empty() ? std::string("config") : prefix_) + ": expected a map of keys");
+      throw ConfigError((prefix_.empty() ? std::string("config") : prefix_) +
+                        ": expected a map of keys");
     }
   }
 
@@ -156,18 +164,24 @@ class YamlApply {
     if (!node_ || node_.IsNull()) return;
     for (const auto& kv : node_) {
       const std::string k = kv.first.as<std::string>();
-      if (known_.count(k) == 0) throw ConfigError("unknown config key '" + detail::join(prefix_, k.c_str()) + "'");
+      if (known_.count(k) == 0)
+        throw ConfigError("unknown config key '" + detail::join(prefix_, k.c_str()) + "'");
     }
   }
 
  private:
   template <class T>
   static const char* type_name() {
-    if constexpr (std::is_same_v<T, bool>) return "a boolean";
-    else if constexpr (std::is_integral_v<T>) return "an integer";
-    else if constexpr (std::is_floating_point_v<T>) return "a number";
-    else if constexpr (std::is_same_v<T, std::string>) return "a string";
-    else return "a list";
+    if constexpr (std::is_same_v<T, bool>)
+      return "a boolean";
+    else if constexpr (std::is_integral_v<T>)
+      return "an integer";
+    else if constexpr (std::is_floating_point_v<T>)
+      return "a number";
+    else if constexpr (std::is_same_v<T, std::string>)
+      return "a string";
+    else
+      return "a list";
   }
   YAML::Node node_;
   std::string prefix_;
@@ -181,7 +195,8 @@ class YamlEmit {
   template <class T, class Check = NoCheck>
   void operator()(const char* key, T& value, const char* help = "", const Check& = {}) {
     out_ << YAML::Key << key << YAML::Value;
-    if constexpr (std::is_same_v<T, std::vector<std::string>> || std::is_same_v<T, std::vector<double>>) {
+    if constexpr (std::is_same_v<T, std::vector<std::string>> ||
+                  std::is_same_v<T, std::vector<double>>) {
       out_ << YAML::Flow << value;
     } else {
       out_ << value;
@@ -211,7 +226,8 @@ void apply_yaml(C& cfg, const YAML::Node& node) {
 template <class C>
 std::string to_yaml(C& cfg) {
   YAML::Emitter out;
-  out.SetDoublePrecision(15);  // 0.3, not 0.29999999999999999 (15 digits round-trip every decimal literal)
+  out.SetDoublePrecision(
+      15);  // 0.3, not 0.29999999999999999 (15 digits round-trip every decimal literal)
   out << YAML::BeginMap;
   YamlEmit v(out);
   visit_struct(cfg, v);
@@ -227,4 +243,3 @@ YAML::Node parse_set(const std::string& assignment);
 YAML::Node load_file(const std::string& path);
 
 }  // namespace mimic::config
-

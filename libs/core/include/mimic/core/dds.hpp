@@ -32,16 +32,16 @@ Expected<Vendor> parse_vendor(const std::string& s);
 struct DdsConfig {
   std::string vendor = "auto";  // "fast", "cyclone", or "auto" (= $MIMIC_DDS, else "fast")
   int domain_id = 0;
-  std::string topic_namespace;  // optional prefix: "<ns>/<topic>"
-  std::vector<std::string> interfaces{"lo"};  // interface names or IPv4 addresses; empty = all
-  bool multicast = false;                     // multicast discovery and data
+  std::string topic_namespace;                  // optional prefix: "<ns>/<topic>"
+  std::vector<std::string> interfaces{"lo"};    // interface names or IPv4 addresses; empty = all
+  bool multicast = false;                       // multicast discovery and data
   std::vector<std::string> peers{"127.0.0.1"};  // unicast discovery peers (IPv4 or host names)
-  int max_participants_per_peer = 16;  // participant indices probed on each peer
-  std::string discovery_server;        // "ip:port" of a Fast DDS discovery server (Fast only)
-  bool shared_memory = true;           // Fast DDS SHM transport (Cyclone: see docs/dds.md)
-  int socket_buffer_bytes = 4 << 20;   // UDP send/receive buffers
-  int max_message_bytes = 65500;       // largest RTPS datagram; 1472 avoids IP fragmentation
-  double lease_duration_s = 5.0;       // a peer that stops announcing itself is dropped after this
+  int max_participants_per_peer = 16;           // participant indices probed on each peer
+  std::string discovery_server;       // "ip:port" of a Fast DDS discovery server (Fast only)
+  bool shared_memory = true;          // Fast DDS SHM transport (Cyclone: see docs/dds.md)
+  int socket_buffer_bytes = 4 << 20;  // UDP send/receive buffers
+  int max_message_bytes = 65500;      // largest RTPS datagram; 1472 avoids IP fragmentation
+  double lease_duration_s = 5.0;      // a peer that stops announcing itself is dropped after this
 };
 
 Vendor resolve_vendor(const DdsConfig& cfg);  // applies "auto"; throws StartError if invalid
@@ -59,8 +59,8 @@ struct Qos {
   Durability durability = Durability::volatile_;
   int depth = 1;  // KEEP_LAST depth
   // DDS lifespan: a sample not taken within this long after it was written expires in the reader
-  // caches (both vendors; set on the writer, and on Fast DDS readers too; the expiry counts from the
-  // source timestamp, so the hosts' clocks must be in sync); 0 = infinite
+  // caches (both vendors; set on the writer, and on Fast DDS readers too; the expiry counts from
+  // the source timestamp, so the hosts' clocks must be in sync); 0 = infinite
   double lifespan_s = 0;
   Qos with_lifespan(double s) const {
     Qos q = *this;
@@ -69,14 +69,21 @@ struct Qos {
   }
 
   // High-rate sensor samples: newest wins, a lost sample is not repaired.
-  static Qos sensor_stream() { return {"sensor_stream", Reliability::best_effort, Durability::volatile_, 4}; }
+  static Qos sensor_stream() {
+    return {"sensor_stream", Reliability::best_effort, Durability::volatile_, 4};
+  }
   // Commands that must all arrive, in order.
   static Qos command() { return {"command", Reliability::reliable, Durability::volatile_, 16}; }
   // Latched state: a late joiner gets the last value.
-  static Qos state_latched() { return {"state_latched", Reliability::reliable, Durability::transient_local, 1}; }
+  static Qos state_latched() {
+    return {"state_latched", Reliability::reliable, Durability::transient_local, 1};
+  }
   // Events that must all arrive, in order, also from several writers within one reader loop, and
-  // reach a late joiner (the last 32): the e-stop (an engage is never collapsed into a later reset).
-  static Qos event_latched() { return {"event_latched", Reliability::reliable, Durability::transient_local, 32}; }
+  // reach a late joiner (the last 32): the e-stop (an engage is never collapsed into a later
+  // reset).
+  static Qos event_latched() {
+    return {"event_latched", Reliability::reliable, Durability::transient_local, 32};
+  }
   // Large data / video: newest frame wins, never queued.
   static Qos video() { return {"video", Reliability::best_effort, Durability::volatile_, 1}; }
   static Expected<Qos> by_name(const std::string& name);
@@ -189,14 +196,18 @@ class Writer {
     const int64_t deadline = mono_now_ns() + timeout.count() * 1'000'000LL;
     while (impl_->matched() < n) {
       if (mono_now_ns() > deadline) return false;
-      struct timespec ts{0, 5'000'000};
+      struct timespec ts {
+        0, 5'000'000
+      };
       nanosleep(&ts, nullptr);
     }
     return true;
   }
   // Reliable writers: waits until every matched reader acknowledged what was written (e.g. a last
   // message before shutdown); false on timeout. Best-effort writers return at once.
-  bool flush(std::chrono::milliseconds timeout) { return impl_->wait_for_acks(timeout.count() * 1'000'000LL); }
+  bool flush(std::chrono::milliseconds timeout) {
+    return impl_->wait_for_acks(timeout.count() * 1'000'000LL);
+  }
   const std::string& topic() const { return topic_; }
   uint64_t sequence() const { return seq_; }
 
@@ -265,7 +276,8 @@ class Reader {
 class Participant {
  public:
   class Backend;  // vendor-specific, in libs/core/src
-  static Expected<std::shared_ptr<Participant>> create(const DdsConfig& cfg, const std::string& name);
+  static Expected<std::shared_ptr<Participant>> create(const DdsConfig& cfg,
+                                                       const std::string& name);
   ~Participant();
   Participant(const Participant&) = delete;
   Participant& operator=(const Participant&) = delete;

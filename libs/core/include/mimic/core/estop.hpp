@@ -32,12 +32,12 @@ struct EStopEvent {
 class EStopLatch {
  public:
   enum class Change : uint8_t {
-    none,            // nothing changed (a repeated engage, a reset while not latched, ...)
-    engaged,         // the latch closed
-    reset,           // the latch opened (still disabled)
-    enabled,         // motion armed
-    enable_refused,  // enable while latched
-    history_ignored, // a reset / enable published before this process started (or unstamped)
+    none,             // nothing changed (a repeated engage, a reset while not latched, ...)
+    engaged,          // the latch closed
+    reset,            // the latch opened (still disabled)
+    enabled,          // motion armed
+    enable_refused,   // enable while latched
+    history_ignored,  // a reset / enable published before this process started (or unstamped)
   };
   // start_wall_ns: this process's start (wall clock); older resets/enables are history.
   explicit EStopLatch(int64_t start_wall_ns = 0) : start_wall_ns_(start_wall_ns) {}
@@ -54,11 +54,11 @@ class EStopLatch {
   bool enabled() const { return enabled_; }
   const std::string& source() const { return source_; }
   const std::string& reason() const { return reason_; }
-  uint64_t engages() const { return engages_; }          // engage messages (every one)
-  uint64_t resets() const { return resets_; }            // resets that opened the latch
-  uint64_t enables() const { return enables_; }          // enables that armed motion
-  uint64_t refused() const { return refused_; }          // enables refused (latched)
-  uint64_t history() const { return history_; }          // resets/enables ignored as history
+  uint64_t engages() const { return engages_; }  // engage messages (every one)
+  uint64_t resets() const { return resets_; }    // resets that opened the latch
+  uint64_t enables() const { return enables_; }  // enables that armed motion
+  uint64_t refused() const { return refused_; }  // enables refused (latched)
+  uint64_t history() const { return history_; }  // resets/enables ignored as history
   static const char* change_name(Change c);
 
  private:

@@ -21,7 +21,8 @@ inline bool is_executable_file(const std::string& path) {
 // /usr/local/bin:/usr/bin:/bin); nullopt if there is none.
 inline std::optional<std::string> find_on_path(const std::string& name) {
   if (name.empty()) return std::nullopt;
-  if (name.find('/') != std::string::npos) return is_executable_file(name) ? std::optional<std::string>(name) : std::nullopt;
+  if (name.find('/') != std::string::npos)
+    return is_executable_file(name) ? std::optional<std::string>(name) : std::nullopt;
   const char* path = std::getenv("PATH");
   std::stringstream ss(path != nullptr ? path : "/usr/local/bin:/usr/bin:/bin");
   std::string dir;

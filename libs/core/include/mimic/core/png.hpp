@@ -32,13 +32,16 @@ struct Image {
   int channels = 0;
   int bit_depth = 8;
   std::vector<uint8_t> pixels;  // rows packed: width * channels * bit_depth / 8 bytes each
-  size_t stride() const { return static_cast<size_t>(width) * static_cast<size_t>(channels) * (bit_depth / 8); }
+  size_t stride() const {
+    return static_cast<size_t>(width) * static_cast<size_t>(channels) * (bit_depth / 8);
+  }
   ImageView view() const { return {pixels.data(), width, height, stride(), channels, bit_depth}; }
 };
 
 // compression: zlib level 0 (none) .. 9 (smallest).
 Expected<std::vector<uint8_t>> encode(const ImageView& image, int compression = 6);
-Expected<void> write_file(const std::filesystem::path& path, const ImageView& image, int compression = 6);
+Expected<void> write_file(const std::filesystem::path& path, const ImageView& image,
+                          int compression = 6);
 
 // Fails with a reason on anything that is not a complete, valid PNG, or on an image of more than
 // max_pixels pixels (a guard against a forged header asking for gigabytes).

@@ -28,14 +28,14 @@ namespace mimic {
 
 // Process exit codes (docs/runtime.md).
 constexpr int kExitOk = 0;
-constexpr int kExitBadConfig = 2;    // unknown key, out-of-range value, unreadable file, bad CLI
-constexpr int kExitStartFailed = 3;  // configure/activate failed (DDS, devices, files)
-constexpr int kExitRuntimeFault = 4; // a fault while running
+constexpr int kExitBadConfig = 2;     // unknown key, out-of-range value, unreadable file, bad CLI
+constexpr int kExitStartFailed = 3;   // configure/activate failed (DDS, devices, files)
+constexpr int kExitRuntimeFault = 4;  // a fault while running
 
 enum class StepResult { kContinue, kDone };
 
 struct RuntimeConfig {
-  std::string name;             // instance name; default: the component name
+  std::string name;  // instance name; default: the component name
   std::string log_level = "info";
   double health_period_s = 1.0;  // health message period
   dds::DdsConfig dds;

@@ -15,18 +15,18 @@ class Participant::Backend {
   virtual std::unique_ptr<detail::WriterImpl> make_writer(const TypeSupport& ts,
                                                           const std::string& topic,
                                                           const Qos& qos) = 0;
-  virtual std::unique_ptr<detail::ReaderImpl> make_reader(const TypeSupport& ts,
-                                                          const std::string& topic, const Qos& qos,
-                                                          std::shared_ptr<detail::Signal> signal) = 0;
+  virtual std::unique_ptr<detail::ReaderImpl> make_reader(
+      const TypeSupport& ts, const std::string& topic, const Qos& qos,
+      std::shared_ptr<detail::Signal> signal) = 0;
   virtual std::vector<DiscoveredParticipant> participants() const = 0;
   virtual std::vector<DiscoveredEndpoint> endpoints() const = 0;
   virtual uint64_t malformed() const = 0;  // sum over every reader ever created
 };
 
 Expected<std::unique_ptr<Participant::Backend>> make_fast_backend(const DdsConfig& cfg,
-                                                                   const std::string& name);
+                                                                  const std::string& name);
 Expected<std::unique_ptr<Participant::Backend>> make_cyclone_backend(const DdsConfig& cfg,
-                                                                      const std::string& name);
+                                                                     const std::string& name);
 
 // Network helpers shared by both backends.
 // Resolves an interface name ("lo", "eth0") or an IPv4 address to an IPv4 address string.

@@ -21,9 +21,9 @@ struct TypeSupport {
   // Bytes as received, including the encapsulation header. False on malformed input. The Cyclone
   // backend's decoder.
   bool (*deserialize)(const uint8_t* data, size_t size, void* sample);
-  // Test hook (tests/unit, tests/fuzz), not used by the facade: the Fast DDS backend's decoder, i.e.
-  // the deserialize() of the type make_fast_type() registers, run on a SerializedPayload_t holding
-  // a copy of exactly `size` bytes.
+  // Test hook (tests/unit, tests/fuzz), not used by the facade: the Fast DDS backend's decoder,
+  // i.e. the deserialize() of the type make_fast_type() registers, run on a SerializedPayload_t
+  // holding a copy of exactly `size` bytes.
   bool (*fast_deserialize)(const uint8_t* data, size_t size, void* sample);
 };
 

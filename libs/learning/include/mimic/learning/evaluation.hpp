@@ -24,9 +24,9 @@ struct JointErrors {
 
 // Data vs model over time, the motions back to back (for plots).
 struct JointTrace {
-  std::vector<double> time_s;    // continuous over the motions
-  std::vector<double> data_rad;  // the robot joint in the dataset
-  std::vector<double> model_rad; // the model output
+  std::vector<double> time_s;     // continuous over the motions
+  std::vector<double> data_rad;   // the robot joint in the dataset
+  std::vector<double> model_rad;  // the model output
   std::vector<double> motion_start_s;
   std::vector<std::string> motion_labels;  // "name#repetition"
 };
@@ -64,9 +64,9 @@ struct Report {
   size_t train_samples = 0, heldout_samples = 0;
   std::vector<std::string> heldout;  // "name#repetition" of every held-out motion
   uint32_t hidden = 0, window = 1, stride = 1;
-  std::vector<ReportRow> rows;       // joint-major, trainers in config order
+  std::vector<ReportRow> rows;  // joint-major, trainers in config order
   std::vector<TrainerSummary> summary;
-  double wall_seconds = 0.0;         // all training
+  double wall_seconds = 0.0;  // all training
   std::string kernel_isa;
 };
 

@@ -34,8 +34,8 @@ class Mlp {
  private:
   Mlp() = default;
   size_t d_ = 0, h_ = 0, n_inputs_ = 0;
-  std::vector<double> w1t_;        // W1 transposed: d_ x h_ (input-major)
-  std::vector<double> b1_, w2_;    // h_
+  std::vector<double> w1t_;      // W1 transposed: d_ x h_ (input-major)
+  std::vector<double> b1_, w2_;  // h_
   double b2_ = 0.0;
   std::vector<double> mean_, inv_scale_;  // d_ (expanded over lags)
   double lower_ = 0.0, upper_ = 0.0;

@@ -18,7 +18,7 @@ struct TrainResult {
   Model model;                     // the selected network per joint (reports filled)
   std::vector<Model> per_trainer;  // every trained model, config.trainers order
   Report report;
-  Split split;                     // the data it was trained / evaluated on
+  Split split;  // the data it was trained / evaluated on
 };
 
 Expected<TrainResult> train_and_evaluate(const Dataset& dataset, const HeldoutSpec& heldout,

@@ -44,10 +44,10 @@ class WindowedPredictor {
   size_t feature_count_ = 0;
   std::vector<size_t> index_;  // model input i -> feature index
   size_t n_inputs_ = 0, window_ = 1, stride_ = 1, history_ = 1;
-  std::vector<double> ring_;   // history_ x n_inputs_
-  size_t head_ = 0;            // slot of the newest sample
-  size_t count_ = 0;           // samples seen, saturates at history_
-  std::vector<double> x_;      // net input scratch (window_ x n_inputs_)
+  std::vector<double> ring_;  // history_ x n_inputs_
+  size_t head_ = 0;           // slot of the newest sample
+  size_t count_ = 0;          // samples seen, saturates at history_
+  std::vector<double> x_;     // net input scratch (window_ x n_inputs_)
 };
 
 class ModelPredictor {

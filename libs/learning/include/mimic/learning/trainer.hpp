@@ -24,7 +24,7 @@
 namespace mimic::learning {
 
 enum class Trainer { kPso, kLm, kAdam };
-std::string_view trainer_name(Trainer trainer);                    // "pso", "lm", "adam"
+std::string_view trainer_name(Trainer trainer);  // "pso", "lm", "adam"
 std::optional<Trainer> parse_trainer(std::string_view name);
 
 struct PsoOptions {
@@ -51,9 +51,9 @@ struct LmOptions {
   double mu_initial = 1e-3;
   double mu_increase = 10.0;
   double mu_decrease = 0.1;
-  double mu_max = 1e10;             // stop when the damping grows beyond this
-  double min_gradient = 1e-9;       // stop when |J^T r| / N falls below this
-  uint32_t restarts = 1;            // independent initialisations, best kept
+  double mu_max = 1e10;        // stop when the damping grows beyond this
+  double min_gradient = 1e-9;  // stop when |J^T r| / N falls below this
+  uint32_t restarts = 1;       // independent initialisations, best kept
 };
 
 struct AdamOptions {

@@ -23,8 +23,8 @@ struct JointSpec {
 
 struct TrainConfig {
   std::vector<Trainer> trainers{Trainer::kPso};
-  FitOptions fit;          // hidden units, seed, per-trainer options
-  uint32_t window = 1;     // seed 004: 30
+  FitOptions fit;       // hidden units, seed, per-trainer options
+  uint32_t window = 1;  // seed 004: 30
   uint32_t stride = 1;
   std::vector<JointSpec> joints;  // empty: every joint of the dataset
   unsigned threads = 0;           // 0: std::thread::hardware_concurrency()

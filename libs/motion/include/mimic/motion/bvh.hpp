@@ -15,11 +15,11 @@ enum class Channel { x_position, y_position, z_position, x_rotation, y_rotation,
 
 struct BvhJoint {
   std::string name;
-  int parent = -1;              // index in Bvh::joints(), -1 for the root
-  Eigen::Vector3d offset_m;     // from the parent joint, metres, in the parent's frame
+  int parent = -1;           // index in Bvh::joints(), -1 for the root
+  Eigen::Vector3d offset_m;  // from the parent joint, metres, in the parent's frame
   std::vector<Channel> channels;
-  size_t first_channel = 0;     // index of this joint's first value in a frame
-  bool end_site = false;        // an "End Site": no channels, a leaf position only
+  size_t first_channel = 0;  // index of this joint's first value in a frame
+  bool end_site = false;     // an "End Site": no channels, a leaf position only
 };
 
 // World transform of every joint for one frame: metres, in the BVH world frame (CMU: Y up).

@@ -1,6 +1,7 @@
 #pragma once
-// A small line-plot writer (PNG) on OpenCV imgproc drawing + libpng (mimic/core/png.hpp): line series, axes with
-// "nice" ticks, axis labels, title, legend, horizontal / vertical reference lines.
+// A small line-plot writer (PNG) on OpenCV imgproc drawing + libpng (mimic/core/png.hpp): line
+// series, axes with "nice" ticks, axis labels, title, legend, horizontal / vertical reference
+// lines.
 //
 //   mimic::plot::Plot plot(1000, 450);
 //   plot.set_title("RShoulderPitch").set_x_label("time [s]").set_y_label("angle [deg]");

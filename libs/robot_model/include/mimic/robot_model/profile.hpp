@@ -17,17 +17,19 @@ struct JointInfo {
   std::string name;
   double lower_rad = 0;
   double upper_rad = 0;
-  double velocity_radps = 0;      // URDF velocity x profile velocity_scale
-  double acceleration_radps2 = 0; // from the profile
+  double velocity_radps = 0;       // URDF velocity x profile velocity_scale
+  double acceleration_radps2 = 0;  // from the profile
   std::optional<double> effort;
   double range() const { return upper_rad - lower_rad; }
-  double clamp(double q) const { return q < lower_rad ? lower_rad : (q > upper_rad ? upper_rad : q); }
+  double clamp(double q) const {
+    return q < lower_rad ? lower_rad : (q > upper_rad ? upper_rad : q);
+  }
 };
 
 struct ChainInfo {
   std::string name, base_link, tip_link;
-  KDL::Chain kdl;                 // built from the URDF
-  std::vector<size_t> joints;     // index in RobotProfile::joints() of each KDL chain joint
+  KDL::Chain kdl;              // built from the URDF
+  std::vector<size_t> joints;  // index in RobotProfile::joints() of each KDL chain joint
 };
 
 struct CameraMount {
@@ -41,7 +43,8 @@ class RobotProfile {
  public:
   // Loads robots/<id>/<id>.yaml (the URDF path is relative to the profile file).
   static Expected<RobotProfile> load(const std::string& profile_path);
-  // Finds a shipped profile by id ("nao_v5") under $MIMIC_ROBOTS_DIR, else the source tree's robots/.
+  // Finds a shipped profile by id ("nao_v5") under $MIMIC_ROBOTS_DIR, else the source tree's
+  // robots/.
   static Expected<RobotProfile> load_by_id(const std::string& id);
 
   const std::string& id() const { return id_; }

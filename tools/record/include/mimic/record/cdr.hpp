@@ -97,7 +97,8 @@ template <class T>
 void serialize_cdr(const T& msg, std::vector<uint8_t>& out) {
   out.resize(T::getCdrSerializedSize(msg) + 4);
   eprosima::fastcdr::FastBuffer buffer(reinterpret_cast<char*>(out.data()), out.size());
-  eprosima::fastcdr::Cdr ser(buffer, eprosima::fastcdr::Cdr::LITTLE_ENDIANNESS, eprosima::fastcdr::Cdr::DDS_CDR);
+  eprosima::fastcdr::Cdr ser(buffer, eprosima::fastcdr::Cdr::LITTLE_ENDIANNESS,
+                             eprosima::fastcdr::Cdr::DDS_CDR);
   ser.serialize_encapsulation();
   msg.serialize(ser);
   out.resize(ser.getSerializedDataLength());
@@ -108,11 +109,13 @@ void serialize_cdr(const T& msg, std::vector<uint8_t>& out) {
 template <class T>
 bool deserialize_cdr(const uint8_t* data, size_t size, T& msg, std::string& error) {
   if (size < 4) {
-    error = "payload of " + std::to_string(size) + " bytes is shorter than the CDR encapsulation header";
+    error = "payload of " + std::to_string(size) +
+            " bytes is shorter than the CDR encapsulation header";
     return false;
   }
   if (data[0] != 0x00 || (data[1] != 0x00 && data[1] != 0x01)) {
-    error = "encapsulation " + std::to_string(data[0]) + "," + std::to_string(data[1]) + " is not plain CDR (XCDR1)";
+    error = "encapsulation " + std::to_string(data[0]) + "," + std::to_string(data[1]) +
+            " is not plain CDR (XCDR1)";
     return false;
   }
   {
@@ -120,14 +123,16 @@ bool deserialize_cdr(const uint8_t* data, size_t size, T& msg, std::string& erro
     T probe;
     check.visit(probe);
     if (!check.ok) {
-      error = "CDR payload of " + std::to_string(size) + " bytes does not decode: a field or length runs past byte " +
+      error = "CDR payload of " + std::to_string(size) +
+              " bytes does not decode: a field or length runs past byte " +
               std::to_string(check.pos + 4);
       return false;
     }
   }
   try {
     eprosima::fastcdr::FastBuffer buffer(reinterpret_cast<char*>(const_cast<uint8_t*>(data)), size);
-    eprosima::fastcdr::Cdr des(buffer, eprosima::fastcdr::Cdr::DEFAULT_ENDIAN, eprosima::fastcdr::Cdr::DDS_CDR);
+    eprosima::fastcdr::Cdr des(buffer, eprosima::fastcdr::Cdr::DEFAULT_ENDIAN,
+                               eprosima::fastcdr::Cdr::DDS_CDR);
     des.read_encapsulation();
     msg = T();
     msg.deserialize(des);

@@ -78,11 +78,13 @@ class McapWriter {
   // Creates (truncates) path and writes the magic and Header; throws McapError.
   void open(const std::string& path, const std::string& profile, const std::string& library);
   // Returns the id (1, 2, ...) of a new schema / channel; writes its record into the data section.
-  uint16_t add_schema(const std::string& name, const std::string& encoding, const std::string& data);
-  uint16_t add_channel(uint16_t schema_id, const std::string& topic, const std::string& message_encoding,
+  uint16_t add_schema(const std::string& name, const std::string& encoding,
+                      const std::string& data);
+  uint16_t add_channel(uint16_t schema_id, const std::string& topic,
+                       const std::string& message_encoding,
                        const std::map<std::string, std::string>& metadata);
-  void write_message(uint16_t channel_id, uint32_t sequence, uint64_t log_time, uint64_t publish_time,
-                     const uint8_t* data, size_t size);
+  void write_message(uint16_t channel_id, uint32_t sequence, uint64_t log_time,
+                     uint64_t publish_time, const uint8_t* data, size_t size);
   // Hands buffered records to the OS (so a recorder killed later leaves them in the file).
   void flush();
   // DataEnd, summary, Footer, magic; closes the file. Safe to call twice.
