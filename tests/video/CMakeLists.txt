@@ -13,7 +13,7 @@ find_library(MIMIC_OPENCV_IMGPROC opencv_imgproc REQUIRED)
 
 add_executable(video_unit_test unit_test.cpp)
 target_include_directories(video_unit_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(video_unit_test PRIVATE mimic_video_splitter mimic_viewer mimic_video_pattern
+target_link_libraries(video_unit_test PRIVATE mimic_video_splitter mimic_viewer mimic_video
   mimic_test_support mimic_options)
 gtest_discover_tests(video_unit_test TEST_PREFIX "video." PROPERTIES TIMEOUT 20 LABELS unit)
 
@@ -39,7 +39,7 @@ gtest_discover_tests(video_process_test TEST_PREFIX "video." TEST_FILTER "Camera
 
 add_executable(video_xvfb_test xvfb_test.cpp)
 target_include_directories(video_xvfb_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(video_xvfb_test PRIVATE mimic_video_splitter mimic_video_pattern mimic_test_support
+target_link_libraries(video_xvfb_test PRIVATE mimic_video_splitter mimic_video mimic_test_support
   mimic_options)
 target_compile_definitions(video_xvfb_test PRIVATE ${video_exe_defs})
 add_dependencies(video_xvfb_test camera_gateway video_splitter viewer)
@@ -52,5 +52,5 @@ target_link_libraries(lossy_link PRIVATE mimic_options)
 if(MIMIC_BUILD_BENCH)
   find_package(benchmark REQUIRED)
   add_executable(video_bench video_bench.cpp)
-  target_link_libraries(video_bench PRIVATE mimic_video_splitter mimic_video_pattern benchmark::benchmark mimic_options)
+  target_link_libraries(video_bench PRIVATE mimic_video_splitter mimic_video benchmark::benchmark mimic_options)
 endif()

@@ -13,8 +13,8 @@
 #include <map>
 #include <random>
 
-#include "mimic/camera_gateway/pattern.hpp"
-#include "mimic/video_splitter/jpeg.hpp"
+#include "mimic/video/jpeg.hpp"
+#include "mimic/video/pattern.hpp"
 #include "video_test_support.hpp"
 
 namespace mimic::video_test {
@@ -40,7 +40,7 @@ std::optional<nlohmann::json> read_json(const std::string& path) {
 
 // Decodes a side-by-side stereo frame and reads the marker from both eyes.
 struct DecodedStereo {
-  std::optional<camera_gateway::MarkerPayload> left, right;
+  std::optional<video::MarkerPayload> left, right;
 };
 DecodedStereo decode_stereo(const msg::CompressedImage& m) {
   DecodedStereo out;
@@ -50,14 +50,14 @@ DecodedStereo decode_stereo(const msg::CompressedImage& m) {
                   m.width() * 3u, video::PixelOrder::rgb)) {
     return out;
   }
-  const camera_gateway::ImageRef img{
-      rgb.data(), static_cast<int>(m.width()),      static_cast<int>(m.height()), m.width() * 3u,
-      3,          camera_gateway::ChannelOrder::rgb};
+  const video::ImageRef img{
+      rgb.data(), static_cast<int>(m.width()), static_cast<int>(m.height()), m.width() * 3u,
+      3,          video::ChannelOrder::rgb};
   for (bool right : {false, true}) {
-    auto b = camera_gateway::marker_box_in_eye(0.8, right);
+    auto b = video::marker_box_in_eye(0.8, right);
     const double off = right ? 0.5 : 0.0;
     (right ? out.right : out.left) =
-        camera_gateway::decode_marker(img, {off + b.x0 / 2, off + b.x1 / 2, b.y0, b.y1});
+        video::decode_marker(img, {off + b.x0 / 2, off + b.x1 / 2, b.y0, b.y1});
   }
   return out;
 }
@@ -65,7 +65,7 @@ DecodedStereo decode_stereo(const msg::CompressedImage& m) {
 // A CompressedImage holding the JPEG of a test pattern of w x h (one "stereo" frame).
 msg::CompressedImage pattern_jpeg(int w, int h, uint32_t frame, int64_t stamp) {
   cv::Mat m(h, w, CV_8UC3);
-  camera_gateway::draw_test_pattern(m.data, w, h, m.step, {stamp, frame});
+  video::draw_test_pattern(m.data, w, h, m.step, {stamp, frame});
   msg::CompressedImage c;
   video::JpegEncoder enc;
   (void)enc.encode(m.data, w, h, m.step, video::PixelOrder::bgr, 80, c.data());
@@ -135,8 +135,8 @@ TEST(VideoPipelineTest, PatternFlowsCameraToSplitterToViewerWithStampsAndIntrins
   EXPECT_DOUBLE_EQ(cam->intrinsics().cy(), 240.0);
   EXPECT_EQ(cam->intrinsics().width(), 640u);
   EXPECT_LT(std::llabs(cam->header().source_stamp_ns() - wall_now_ns()), 10'000'000'000LL);
-  const auto px = camera_gateway::decode_marker(
-      {cam->data().data(), 640, 480, 1920, 3, camera_gateway::ChannelOrder::bgr});
+  const auto px =
+      video::decode_marker({cam->data().data(), 640, 480, 1920, 3, video::ChannelOrder::bgr});
   ASSERT_TRUE(px.has_value());
   EXPECT_EQ(px->stamp_ns, cam->header().source_stamp_ns());
 
@@ -201,8 +201,8 @@ TEST(CameraGatewayTest, PlaysAVideoFileResizedAndLooping) {
   EXPECT_EQ(m->data().size(), 320u * 240u * 3u);
   EXPECT_NEAR(m->intrinsics().fx(), 160.0, 1e-6) << "90 degrees: fx = half the width";
   // Not the test pattern: a real scene.
-  EXPECT_FALSE(camera_gateway::decode_marker(
-      {m->data().data(), 320, 240, 960, 3, camera_gateway::ChannelOrder::bgr}));
+  EXPECT_FALSE(
+      video::decode_marker({m->data().data(), 320, 240, 960, 3, video::ChannelOrder::bgr}));
   const auto h = probe.wait_health(
       "camera_gateway", [](const msg::Health& x) { return counter0(x, "published") >= 20; },
       milliseconds(10000));

@@ -11,10 +11,10 @@
 #include <cstring>
 #include <random>
 
-#include "mimic/camera_gateway/pattern.hpp"
+#include "mimic/video/image_check.hpp"
+#include "mimic/video/jpeg.hpp"
+#include "mimic/video/pattern.hpp"
 #include "mimic/video_splitter/adaptive.hpp"
-#include "mimic/video_splitter/image_check.hpp"
-#include "mimic/video_splitter/jpeg.hpp"
 #include "mimic/video_splitter/stereo.hpp"
 #include "mimic/viewer/stats.hpp"
 #include "xwd.hpp"
@@ -22,22 +22,21 @@
 namespace mimic {
 namespace {
 
-using camera_gateway::MarkerPayload;
+using video::MarkerPayload;
 
 cv::Mat pattern(int w, int h, MarkerPayload p) {
   cv::Mat m(h, w, CV_8UC3);
-  camera_gateway::draw_test_pattern(m.data, w, h, m.step, p);
+  video::draw_test_pattern(m.data, w, h, m.step, p);
   return m;
 }
 
-camera_gateway::ImageRef ref(const cv::Mat& m,
-                             camera_gateway::ChannelOrder o = camera_gateway::ChannelOrder::bgr) {
+video::ImageRef ref(const cv::Mat& m, video::ChannelOrder o = video::ChannelOrder::bgr) {
   return {m.data, m.cols, m.rows, m.step, m.channels(), o};
 }
 
 // The marker box of one eye in fractions of a side-by-side image (as the viewer computes it).
-camera_gateway::Box stereo_box(double f, bool right) {
-  auto b = camera_gateway::marker_box_in_eye(f, right);
+video::Box stereo_box(double f, bool right) {
+  auto b = video::marker_box_in_eye(f, right);
   const double off = right ? 0.5 : 0.0;
   return {off + b.x0 / 2, off + b.x1 / 2, b.y0, b.y1};
 }
@@ -56,7 +55,7 @@ TEST(PatternTest, MarkerRoundTripsAtSeveralSizes) {
   for (auto [w, h] : {std::pair{640, 480}, {1280, 720}, {320, 240}, {64, 48}}) {
     const MarkerPayload p{1'765'432'109'876'543'210LL, 123456u};
     const cv::Mat m = pattern(w, h, p);
-    const auto got = camera_gateway::decode_marker(ref(m));
+    const auto got = video::decode_marker(ref(m));
     ASSERT_TRUE(got.has_value()) << w << "x" << h;
     EXPECT_EQ(*got, p);
   }
@@ -67,12 +66,11 @@ TEST(PatternTest, ZonesHaveTheirColours) {
   auto px = [&](double fx, double fy) {
     return m.at<cv::Vec3b>(static_cast<int>(fy * 480), static_cast<int>(fx * 640));
   };
-  EXPECT_EQ(px(0.1, 0.5), cv::Vec3b(camera_gateway::kLeftColor.b, camera_gateway::kLeftColor.g,
-                                    camera_gateway::kLeftColor.r));
-  EXPECT_EQ(px(0.9, 0.5), cv::Vec3b(camera_gateway::kRightColor.b, camera_gateway::kRightColor.g,
-                                    camera_gateway::kRightColor.r));
-  EXPECT_EQ(px(0.5, 0.05), cv::Vec3b(camera_gateway::kMiddleColor.b, camera_gateway::kMiddleColor.g,
-                                     camera_gateway::kMiddleColor.r));
+  EXPECT_EQ(px(0.1, 0.5), cv::Vec3b(video::kLeftColor.b, video::kLeftColor.g, video::kLeftColor.r));
+  EXPECT_EQ(px(0.9, 0.5),
+            cv::Vec3b(video::kRightColor.b, video::kRightColor.g, video::kRightColor.r));
+  EXPECT_EQ(px(0.5, 0.05),
+            cv::Vec3b(video::kMiddleColor.b, video::kMiddleColor.g, video::kMiddleColor.r));
 }
 
 TEST(PatternTest, DamagedOrMissingMarkerIsNotDecoded) {
@@ -81,19 +79,18 @@ TEST(PatternTest, DamagedOrMissingMarkerIsNotDecoded) {
   const int x0 = static_cast<int>(0.25 * 640), y0 = static_cast<int>(0.30 * 480);
   cv::Mat cell = m(cv::Rect(x0, y0, 20, 27));
   cv::bitwise_not(cell, cell);
-  EXPECT_FALSE(camera_gateway::decode_marker(ref(m)).has_value());
+  EXPECT_FALSE(video::decode_marker(ref(m)).has_value());
   const cv::Mat grey(480, 640, CV_8UC3, cv::Scalar(128, 128, 128));
-  EXPECT_FALSE(camera_gateway::decode_marker(ref(grey)).has_value());
+  EXPECT_FALSE(video::decode_marker(ref(grey)).has_value());
   const cv::Mat black(480, 640, CV_8UC3, cv::Scalar(0, 0, 0));
-  EXPECT_FALSE(camera_gateway::decode_marker(ref(black)).has_value());
+  EXPECT_FALSE(video::decode_marker(ref(black)).has_value());
   const cv::Mat tiny(8, 8, CV_8UC3, cv::Scalar(255, 255, 255));
-  EXPECT_FALSE(camera_gateway::decode_marker(ref(tiny)).has_value());
-  EXPECT_FALSE(camera_gateway::decode_marker(camera_gateway::ImageRef{}).has_value());
+  EXPECT_FALSE(video::decode_marker(ref(tiny)).has_value());
+  EXPECT_FALSE(video::decode_marker(video::ImageRef{}).has_value());
 }
 
 TEST(PatternTest, MarkerLiesInsideBothEyes) {
-  const auto l = camera_gateway::marker_box_in_eye(0.8, false),
-             r = camera_gateway::marker_box_in_eye(0.8, true);
+  const auto l = video::marker_box_in_eye(0.8, false), r = video::marker_box_in_eye(0.8, true);
   EXPECT_NEAR(l.x0, 0.3125, 1e-12);
   EXPECT_NEAR(l.x1, 0.9375, 1e-12);
   EXPECT_NEAR(r.x0, 0.0625, 1e-12);
@@ -102,7 +99,7 @@ TEST(PatternTest, MarkerLiesInsideBothEyes) {
 
 TEST(PatternTest, Crc16MatchesTheCcittFalseCheckValue) {
   const char* s = "123456789";
-  EXPECT_EQ(camera_gateway::crc16(reinterpret_cast<const uint8_t*>(s), 9), 0x29B1);
+  EXPECT_EQ(video::crc16(reinterpret_cast<const uint8_t*>(s), 9), 0x29B1);
 }
 
 // ---- stereo split ----
@@ -164,7 +161,7 @@ TEST(StereoTest, ResizesEachEyeToTheConfiguredSizeKeepingItsContent) {
   sut.compose(src, 1.0, out);
   ASSERT_EQ(out.size(), cv::Size(1280, 720));
   for (bool right : {false, true}) {
-    const auto got = camera_gateway::decode_marker(ref(out), stereo_box(0.8, right));
+    const auto got = video::decode_marker(ref(out), stereo_box(0.8, right));
     ASSERT_TRUE(got.has_value()) << (right ? "right" : "left");
     EXPECT_EQ(got->frame, 5u);
   }
@@ -244,7 +241,7 @@ TEST(JpegTest, RoundTripKeepsTheImage) {
   cv::absdiff(src, back, diff);
   const cv::Scalar mean = cv::mean(diff);
   EXPECT_LT((mean[0] + mean[1] + mean[2]) / 3, 3.0);
-  EXPECT_EQ(camera_gateway::decode_marker(ref(back))->frame, 3u);
+  EXPECT_EQ(video::decode_marker(ref(back))->frame, 3u);
 }
 
 TEST(JpegTest, MarkerSurvivesLowQualityAndHalfSize) {
@@ -259,8 +256,8 @@ TEST(JpegTest, MarkerSurvivesLowQualityAndHalfSize) {
   ASSERT_TRUE(
       dec.decode(jpeg, rgb.data, rgb.cols, rgb.rows, rgb.step, video::PixelOrder::rgb).has_value());
   for (bool right : {false, true}) {
-    const auto got = camera_gateway::decode_marker(ref(rgb, camera_gateway::ChannelOrder::rgb),
-                                                   stereo_box(0.8, right));
+    const auto got =
+        video::decode_marker(ref(rgb, video::ChannelOrder::rgb), stereo_box(0.8, right));
     ASSERT_TRUE(got.has_value());
     EXPECT_EQ(got->stamp_ns, 1'700'000'000'000'000'000LL);
     EXPECT_EQ(got->frame, 4242u);

@@ -6,8 +6,8 @@
 #include <opencv2/core.hpp>
 #include <opencv2/core/utility.hpp>
 
-#include "mimic/camera_gateway/pattern.hpp"
-#include "mimic/video_splitter/jpeg.hpp"
+#include "mimic/video/jpeg.hpp"
+#include "mimic/video/pattern.hpp"
 #include "mimic/video_splitter/stereo.hpp"
 
 namespace {
@@ -18,7 +18,7 @@ using namespace mimic;
 // than a flat pattern's would.
 cv::Mat camera_frame(int w, int h) {
   cv::Mat m(h, w, CV_8UC3);
-  camera_gateway::draw_test_pattern(m.data, w, h, m.step, {1'700'000'000'000'000'000LL, 1});
+  video::draw_test_pattern(m.data, w, h, m.step, {1'700'000'000'000'000'000LL, 1});
   cv::Mat noise(h, w, CV_8UC3);
   cv::randn(noise, cv::Scalar::all(0), cv::Scalar::all(6));
   cv::add(m, noise, m);
@@ -102,9 +102,8 @@ BENCHMARK(BM_Decode_1920x1080)->Unit(benchmark::kMillisecond);
 
 void BM_MarkerDecode_720p(benchmark::State& state) {
   const cv::Mat src = camera_frame(1280, 720);
-  const camera_gateway::ImageRef img{src.data, src.cols, src.rows,
-                                     src.step, 3,        camera_gateway::ChannelOrder::bgr};
-  for (auto _ : state) benchmark::DoNotOptimize(camera_gateway::decode_marker(img));
+  const video::ImageRef img{src.data, src.cols, src.rows, src.step, 3, video::ChannelOrder::bgr};
+  for (auto _ : state) benchmark::DoNotOptimize(video::decode_marker(img));
 }
 BENCHMARK(BM_MarkerDecode_720p)->Unit(benchmark::kMicrosecond);
 
@@ -112,7 +111,7 @@ void BM_PatternDraw_720p(benchmark::State& state) {
   cv::Mat m(720, 1280, CV_8UC3);
   uint32_t f = 0;
   for (auto _ : state) {
-    camera_gateway::draw_test_pattern(m.data, 1280, 720, m.step, {1, f++});
+    video::draw_test_pattern(m.data, 1280, 720, m.step, {1, f++});
     benchmark::DoNotOptimize(m.data);
   }
 }

@@ -13,7 +13,7 @@
 
 #include "domain.hpp"
 #include "eventually.hpp"
-#include "mimic/camera_gateway/pattern.hpp"
+#include "mimic/video/pattern.hpp"
 #include "video_test_support.hpp"
 #include "xwd.hpp"
 
@@ -59,16 +59,16 @@ std::optional<test::Screenshot> screenshot_when(
   return shot;
 }
 
-std::optional<camera_gateway::MarkerPayload> eye_marker(const test::Screenshot& s, bool right) {
-  const camera_gateway::ImageRef img{s.rgb.data(),
-                                     s.width,
-                                     s.height,
-                                     static_cast<size_t>(s.width) * 3,
-                                     3,
-                                     camera_gateway::ChannelOrder::rgb};
-  const auto b = camera_gateway::marker_box_in_eye(0.8, right);
+std::optional<video::MarkerPayload> eye_marker(const test::Screenshot& s, bool right) {
+  const video::ImageRef img{s.rgb.data(),
+                            s.width,
+                            s.height,
+                            static_cast<size_t>(s.width) * 3,
+                            3,
+                            video::ChannelOrder::rgb};
+  const auto b = video::marker_box_in_eye(0.8, right);
   const double off = right ? 0.5 : 0.0;
-  return camera_gateway::decode_marker(img, {off + b.x0 / 2, off + b.x1 / 2, b.y0, b.y1});
+  return video::decode_marker(img, {off + b.x0 / 2, off + b.x1 / 2, b.y0, b.y1});
 }
 
 // The first x in [from, to) where pred fails, scanning a row.
@@ -80,7 +80,7 @@ int first_not(const test::Screenshot& s, int y, int from, int to, bool (*pred)(c
 }
 
 // Checks that the screen shows the two eyes of the pattern; returns the marker of the left eye.
-std::optional<camera_gateway::MarkerPayload> check_eyes(const test::Screenshot& s) {
+std::optional<video::MarkerPayload> check_eyes(const test::Screenshot& s) {
   EXPECT_EQ(s.width, kW);
   EXPECT_EQ(s.height, kH);
   if (s.width != kW || s.height != kH) return std::nullopt;

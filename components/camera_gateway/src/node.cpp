@@ -8,7 +8,8 @@
 #include <cstring>
 #include <ctime>
 
-#include "mimic/camera_gateway/pattern.hpp"
+#include "mimic/core/clock.hpp"
+#include "mimic/video/pattern.hpp"
 
 namespace mimic::camera_gateway {
 namespace {
@@ -31,7 +32,7 @@ void sleep_ns(int64_t ns) {
 DeviceReader::DeviceReader(CaptureRequest req, double reopen_period_s,
                            std::unique_ptr<Capture> first)
     : req_(std::move(req)),
-      reopen_period_ns_(static_cast<int64_t>(reopen_period_s * 1e9)),
+      reopen_period_ns_(seconds_to_ns(reopen_period_s)),
       cap_(std::move(first)) {
   thread_ = std::thread([this] { run(); });  // after every member is initialised
 }
@@ -111,7 +112,7 @@ void CameraGatewayNode::configure(const Config& cfg, Context& ctx) {
     const int h = cfg.height > 0 ? cfg.height : kDefaultPatternHeight;
     if (w < 64 || h < 48)
       throw config::ConfigError("width/height: the pattern needs at least 64 x 48 pixels");
-    period_ns_ = static_cast<int64_t>(1e9 / cfg.rate_hz);
+    period_ns_ = seconds_to_ns(1.0 / cfg.rate_hz);
     msg_.width(static_cast<uint32_t>(w));
     msg_.height(static_cast<uint32_t>(h));
     msg_.step(static_cast<uint32_t>(w * 3));
@@ -124,7 +125,7 @@ void CameraGatewayNode::configure(const Config& cfg, Context& ctx) {
     if (!c) throw StartError(c.error().message);
     file_ = std::move(*c);
     const double rate = cfg.rate_hz > 0 ? cfg.rate_hz : (file_->fps() > 0 ? file_->fps() : 30.0);
-    period_ns_ = static_cast<int64_t>(1e9 / rate);
+    period_ns_ = seconds_to_ns(1.0 / rate);
     log().info("playing {} at {:g} Hz{}", file_->describe(), rate,
                cfg.file.loop ? ", looping" : "");
   } else {
@@ -224,8 +225,8 @@ StepResult CameraGatewayNode::step_pattern(Context& ctx) {
   if (!wait_tick()) return StepResult::kContinue;
   const int64_t stamp = wall_now_ns();
   const int w = static_cast<int>(msg_.width()), h = static_cast<int>(msg_.height());
-  MarkerPayload p{stamp, static_cast<uint32_t>(published_)};
-  draw_test_pattern(msg_.data().data(), w, h, msg_.step(), p);
+  video::MarkerPayload p{stamp, static_cast<uint32_t>(published_)};
+  video::draw_test_pattern(msg_.data().data(), w, h, msg_.step(), p);
   if (cfg_.pattern_text) {
     cv::Mat m(h, w, CV_8UC3, msg_.data().data(), msg_.step());
     const double scale = h / 480.0;
@@ -284,8 +285,7 @@ StepResult CameraGatewayNode::step_device(Context& ctx) {
   const int64_t silent = mono_now_ns() - last_frame_mono_ns_;
   if (!device_->connected()) {
     if (ctx.status() != msg::STATUS_ERROR) ctx.set_status(msg::STATUS_ERROR, device_->last_error());
-  } else if (silent > static_cast<int64_t>(cfg_.stale_timeout_s * 1e9) &&
-             ctx.status() == msg::STATUS_OK) {
+  } else if (silent > seconds_to_ns(cfg_.stale_timeout_s) && ctx.status() == msg::STATUS_OK) {
     ctx.set_status(msg::STATUS_STALE, "no frame from camera '" + cfg_.device.target + "' for " +
                                           std::to_string(silent / 1'000'000) + " ms");
     log().warn("camera '{}' delivers no frames", cfg_.device.target);

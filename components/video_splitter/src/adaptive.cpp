@@ -1,4 +1,5 @@
 #include "mimic/video_splitter/adaptive.hpp"
+#include "mimic/core/clock.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -50,7 +51,7 @@ void AdaptiveController::on_report(const std::string& viewer, uint64_t received,
 }
 
 void AdaptiveController::expire(int64_t now_ns) {
-  const auto timeout = static_cast<int64_t>(o_.viewer_timeout_s * 1e9);
+  const auto timeout = seconds_to_ns(o_.viewer_timeout_s);
   for (auto it = viewers_.begin(); it != viewers_.end();) {
     if (now_ns - it->second.last_ns > timeout) {
       it = viewers_.erase(it);
@@ -65,14 +66,14 @@ void AdaptiveController::decide(int64_t now_ns) {
   for (const auto& [k, v] : viewers_) worst = std::max(worst, v.loss);
   last_loss_ = worst;
   if (!o_.enabled) return;
-  const auto hold = static_cast<int64_t>(o_.hold_s * 1e9);
+  const auto hold = seconds_to_ns(o_.hold_s);
   const bool may_change = steps_down_ + steps_up_ == 0 || now_ns - last_change_ns_ >= hold;
   if (evaluating_ && may_change) {
     evaluating_ = false;
     if (worst > o_.loss_high && worst >= loss_before_step_ * 0.95) {
       // The step did not lower the loss: undo it, and do not try that rung again for a while.
       blocked_level_ = level_;
-      blocked_until_ns_ = now_ns + static_cast<int64_t>(o_.retry_s * 1e9);
+      blocked_until_ns_ = now_ns + seconds_to_ns(o_.retry_s);
       --level_;
       ++steps_undone_;
       last_change_ns_ = now_ns;
@@ -92,8 +93,7 @@ void AdaptiveController::decide(int64_t now_ns) {
     }
   } else if (worst < o_.loss_low) {
     if (good_since_ns_ < 0) good_since_ns_ = now_ns;
-    if (level_ > 0 && may_change &&
-        now_ns - good_since_ns_ >= static_cast<int64_t>(o_.recover_s * 1e9)) {
+    if (level_ > 0 && may_change && now_ns - good_since_ns_ >= seconds_to_ns(o_.recover_s)) {
       evaluating_ = false;
       --level_;
       ++steps_up_;

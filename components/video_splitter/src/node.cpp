@@ -7,7 +7,8 @@
 #include <algorithm>
 #include <cmath>
 
-#include "mimic/video_splitter/image_check.hpp"
+#include "mimic/core/clock.hpp"
+#include "mimic/video/image_check.hpp"
 
 namespace mimic::video_splitter {
 namespace {
@@ -76,7 +77,7 @@ void VideoSplitterNode::configure(const Config& cfg, Context& ctx) {
   ao.min_frames = cfg.adaptive.min_frames;
   adapt_.emplace(ao, cfg.jpeg.quality);
 
-  min_period_ns_ = cfg.max_rate_hz > 0 ? static_cast<int64_t>(1e9 / cfg.max_rate_hz) : 0;
+  min_period_ns_ = cfg.max_rate_hz > 0 ? seconds_to_ns(1.0 / cfg.max_rate_hz) : 0;
   out_msg_.format("jpeg");
   out_msg_.layout(cfg.layout);
 
@@ -229,7 +230,7 @@ void VideoSplitterNode::read_viewer_health() {
 
 void VideoSplitterNode::update_status(Context& ctx) {
   const int64_t now = mono_now_ns();
-  const bool stale = now - last_input_mono_ns_ > static_cast<int64_t>(cfg_.stale_timeout_s * 1e9);
+  const bool stale = now - last_input_mono_ns_ > seconds_to_ns(cfg_.stale_timeout_s);
   if (stale && !stale_) {
     stale_ = true;
     ++stale_events_;

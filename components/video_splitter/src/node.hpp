@@ -10,8 +10,8 @@
 
 #include "mimic/core/runtime.hpp"
 #include "mimic/msg/all.hpp"
+#include "mimic/video/jpeg.hpp"
 #include "mimic/video_splitter/adaptive.hpp"
-#include "mimic/video_splitter/jpeg.hpp"
 #include "mimic/video_splitter/stereo.hpp"
 
 namespace mimic::video_splitter {

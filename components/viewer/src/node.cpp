@@ -6,7 +6,8 @@
 #include <algorithm>
 #include <cmath>
 
-#include "mimic/camera_gateway/pattern.hpp"
+#include "mimic/core/clock.hpp"
+#include "mimic/video/pattern.hpp"
 
 namespace mimic::viewer {
 namespace {
@@ -25,8 +26,8 @@ nlohmann::json to_json(const Summary& s, double scale) {
 }
 
 // The marker box of one eye in fractions of the whole side-by-side image.
-camera_gateway::Box stereo_box(double eye_fraction, bool right) {
-  camera_gateway::Box b = camera_gateway::marker_box_in_eye(eye_fraction, right);
+video::Box stereo_box(double eye_fraction, bool right) {
+  video::Box b = video::marker_box_in_eye(eye_fraction, right);
   const double off = right ? 0.5 : 0.0;
   return {off + b.x0 / 2, off + b.x1 / 2, b.y0, b.y1};
 }
@@ -71,7 +72,7 @@ void ViewerNode::configure(const Config& cfg, Context& ctx) {
 void ViewerNode::activate(Context& ctx) {
   start_mono_ns_ = mono_now_ns();
   last_good_mono_ns_ = start_mono_ns_;
-  next_stats_ns_ = start_mono_ns_ + static_cast<int64_t>(cfg_.stats_period_s * 1e9);
+  next_stats_ns_ = start_mono_ns_ + seconds_to_ns(cfg_.stats_period_s);
   ctx.set_status(msg::STATUS_STALE, "no frame yet on " + in_->topic());
   update_overlay(true);
   if (display_) display_->present();
@@ -119,18 +120,18 @@ StepResult ViewerNode::step(Context& ctx) {
     }
   }
   if (cfg_.stats_period_s > 0 && now >= next_stats_ns_) {
-    next_stats_ns_ = now + static_cast<int64_t>(cfg_.stats_period_s * 1e9);
+    next_stats_ns_ = now + seconds_to_ns(cfg_.stats_period_s);
     log_stats();
   }
   report(ctx, false);
   if (decoded_ == 0 && cfg_.first_frame_timeout_s > 0 &&
-      now - start_mono_ns_ >= static_cast<int64_t>(cfg_.first_frame_timeout_s * 1e9)) {
+      now - start_mono_ns_ >= seconds_to_ns(cfg_.first_frame_timeout_s)) {
     log().error("no frame within {:g} s on {}: giving up", cfg_.first_frame_timeout_s,
                 in_->topic());
     return StepResult::kDone;
   }
   if (measuring_ && cfg_.duration_s > 0 &&
-      now - measure_from_mono_ns_ >= static_cast<int64_t>(cfg_.duration_s * 1e9)) {
+      now - measure_from_mono_ns_ >= seconds_to_ns(cfg_.duration_s)) {
     log().info("measured {:g} s: done", cfg_.duration_s);
     return StepResult::kDone;
   }
@@ -168,8 +169,8 @@ void ViewerNode::on_frame(const msg::CompressedImage& m, int64_t received_wall_n
   fps_.tick(decoded_mono);
   if (first_frame_wall_ns_ == 0) {
     first_frame_wall_ns_ = decoded_wall;
-    measure_from_wall_ns_ = decoded_wall + static_cast<int64_t>(cfg_.stats_skip_s * 1e9);
-    measure_from_mono_ns_ = decoded_mono + static_cast<int64_t>(cfg_.stats_skip_s * 1e9);
+    measure_from_wall_ns_ = decoded_wall + seconds_to_ns(cfg_.stats_skip_s);
+    measure_from_mono_ns_ = decoded_mono + seconds_to_ns(cfg_.stats_skip_s);
     log().info("first frame {}x{} {} ({} bytes, quality {})", r.width, r.height, m.layout(),
                m.data().size(), m.quality());
   }
@@ -209,20 +210,17 @@ void ViewerNode::on_frame(const msg::CompressedImage& m, int64_t received_wall_n
 }
 
 int64_t ViewerNode::decode_marker(const msg::CompressedImage& m, int64_t decoded_wall_ns) {
-  camera_gateway::ImageRef img{frame_.data(),
-                               frame_w_,
-                               frame_h_,
-                               static_cast<size_t>(frame_w_) * 3,
-                               3,
-                               camera_gateway::ChannelOrder::rgb};
-  std::optional<camera_gateway::MarkerPayload> p;
+  video::ImageRef img{
+      frame_.data(),           frame_w_, frame_h_, static_cast<size_t>(frame_w_) * 3, 3,
+      video::ChannelOrder::rgb};
+  std::optional<video::MarkerPayload> p;
   if (m.layout() == "side_by_side") {
-    p = camera_gateway::decode_marker(img, stereo_box(cfg_.eye_fraction, false));
-    const auto right = camera_gateway::decode_marker(img, stereo_box(cfg_.eye_fraction, true));
+    p = video::decode_marker(img, stereo_box(cfg_.eye_fraction, false));
+    const auto right = video::decode_marker(img, stereo_box(cfg_.eye_fraction, true));
     if (p && right && !(*p == *right)) ++marker_eye_mismatch_;
     if (!p) p = right;
   } else {
-    p = camera_gateway::decode_marker(img);
+    p = video::decode_marker(img);
   }
   if (!p) {
     ++marker_failed_;
@@ -245,7 +243,7 @@ int64_t ViewerNode::decode_marker(const msg::CompressedImage& m, int64_t decoded
 void ViewerNode::update_status(Context& ctx) {
   const int64_t now = mono_now_ns();
   const int64_t silent = now - last_good_mono_ns_;
-  const bool stale = silent > static_cast<int64_t>(cfg_.stale_timeout_s * 1e9);
+  const bool stale = silent > seconds_to_ns(cfg_.stale_timeout_s);
   const bool was_stale = stale_;
   // stale_ first: the overlay drawn on a transition must already show (or drop) the banner.
   stale_ = stale || decoded_ == 0;

@@ -10,7 +10,7 @@
 #include "display.hpp"
 #include "mimic/core/runtime.hpp"
 #include "mimic/msg/all.hpp"
-#include "mimic/video_splitter/jpeg.hpp"
+#include "mimic/video/jpeg.hpp"
 #include "mimic/viewer/stats.hpp"
 
 namespace mimic::viewer {

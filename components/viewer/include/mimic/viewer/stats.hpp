@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "mimic/video_splitter/jpeg.hpp"
+#include "mimic/video/jpeg.hpp"
 
 namespace mimic::viewer {
 

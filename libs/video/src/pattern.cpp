@@ -1,11 +1,11 @@
-#include "mimic/camera_gateway/pattern.hpp"
+#include "mimic/video/pattern.hpp"
 
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstring>
 
-namespace mimic::camera_gateway {
+namespace mimic::video {
 namespace {
 
 constexpr int kPayloadBytes = 12;  // stamp 8 + frame 4, big endian
@@ -145,4 +145,4 @@ Box marker_box_in_eye(double eye_fraction, bool right_eye) {
   return Box{(kMarkerBox.x0 - off) / f, (kMarkerBox.x1 - off) / f, kMarkerBox.y0, kMarkerBox.y1};
 }
 
-}  // namespace mimic::camera_gateway
+}  // namespace mimic::video

@@ -1,4 +1,4 @@
-#include "mimic/video_splitter/jpeg.hpp"
+#include "mimic/video/jpeg.hpp"
 
 #include <turbojpeg.h>
 

@@ -13,7 +13,7 @@
 #include <cstdint>
 #include <optional>
 
-namespace mimic::camera_gateway {
+namespace mimic::video {
 
 struct MarkerPayload {
   int64_t stamp_ns = 0;  // CLOCK_REALTIME capture stamp
@@ -68,4 +68,4 @@ Box marker_box_in_eye(double eye_fraction, bool right_eye);
 // CRC-16/CCITT-FALSE (poly 0x1021, init 0xFFFF).
 uint16_t crc16(const uint8_t* data, size_t n);
 
-}  // namespace mimic::camera_gateway
+}  // namespace mimic::video

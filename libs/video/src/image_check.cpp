@@ -1,4 +1,4 @@
-#include "mimic/video_splitter/image_check.hpp"
+#include "mimic/video/image_check.hpp"
 
 namespace mimic::video {
 
