@@ -8,6 +8,11 @@ add_library(mimic_safety_filter STATIC
   src/limiter.cpp
   src/jump.cpp
   src/deadman.cpp
+  src/status.cpp
+  src/target_check.cpp
+  src/smoothing.cpp
+  src/mode.cpp
+  src/walk.cpp
   src/filter.cpp)
 target_include_directories(mimic_safety_filter PUBLIC include)
 target_link_libraries(mimic_safety_filter PUBLIC mimic_robot_model mimic_core Eigen3::Eigen PRIVATE mimic_options)

@@ -1,5 +1,6 @@
 # safety_filter tests (docs/safety.md).
-#   safety_filter_unit_test     the chain without DDS: stages, property tests over thousands of
+#   safety_filter_unit_test     the chain without DDS: each stage alone (stages_test), the front
+#                               on targets and on modes (filter_*_test), property tests over thousands of
 #                               random / NaN / inf / jumping / stale streams, the Kalman filter
 #                               against a literal eq. 3 / eq. 5 implementation on recorded motion,
 #                               and the lag it adds (printed)
@@ -10,7 +11,8 @@
 #   safety_filter_latency_bench the process's target -> command latency on both vendors (prints)
 set_property(DIRECTORY PROPERTY LABELS safety_filter)
 
-add_executable(safety_filter_unit_test filter_test.cpp property_test.cpp kalman_test.cpp)
+add_executable(safety_filter_unit_test stages_test.cpp filter_targets_test.cpp filter_modes_test.cpp
+  property_test.cpp kalman_test.cpp)
 target_link_libraries(safety_filter_unit_test PRIVATE mimic_safety_filter mimic_motion mimic_test_support mimic_options)
 gtest_discover_tests(safety_filter_unit_test TEST_PREFIX "safety_filter." PROPERTIES TIMEOUT 300 LABELS unit)
 

@@ -742,7 +742,9 @@ TEST(SafetyFilterProcessTest, BadConfigurationExitsWithCode2) {
        std::vector<std::vector<std::string>>{{"--set", "robot=r2d2"},
                                              {"--set", "watchdog.safe_posture=dance"},
                                              {"--set", "deadman.button=trigger"},
-                                             {"--set", "jump.joint_overrides=[Tail=1]"},
+                                             {"--set", "jump.joint_overrides={Tail: 1}"},
+                                             {"--set", "jump.joint_overrides={LHand: 20}"},
+                                             {"--set", "jump.joint_overrides=[LHand=1]"},
                                              {"--set", "kalman.process_noise=-1"}}) {
     test::Process sut(rig.args(bad), {}, true);
     const auto code = sut.wait(milliseconds(10000));

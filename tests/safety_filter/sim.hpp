@@ -32,6 +32,12 @@ constexpr double kEps = 1e-9;
 // The robot: every robot period it moves to the latest command (exactly, like the kinematic
 // backend with generous limits) or towards it at a fraction of the velocity limit (a lagging
 // robot), and reports its state at once.
+// q with joint i set to v.
+inline std::vector<double> with(std::vector<double> q, size_t i, double v) {
+  q[i] = v;
+  return q;
+}
+
 struct FakeRobot {
   enum class Model { exact, lagging, frozen };
   Model model = Model::exact;

@@ -11,6 +11,7 @@ struct Sample {
   double gain = 1.5;
   std::string mode = "full";
   std::vector<std::string> names{"a"};
+  std::map<std::string, double> per_joint;
   dds::DdsConfig dds;
   template <class V>
   void visit(V& v) {
@@ -18,6 +19,7 @@ struct Sample {
     v("gain", gain, "gain", config::Range{0, 10});
     v("mode", mode, "mode", config::OneOf{{"full", "gamepad"}});
     v("names", names, "names");
+    v("per_joint", per_joint, "per-joint values", config::Range{0, 2});
     v.section("dds", dds);
   }
 };
@@ -74,14 +76,28 @@ TEST(ConfigTest, SetAssignmentBuildsNestedOverlay) {
   EXPECT_THROW(config::parse_set("a..b=1"), config::ConfigError);
 }
 
+TEST(ConfigTest, MapsOfNumbersAreReadCheckedPerKeyAndPrinted) {
+  Sample sut;
+  config::apply_yaml(sut, YAML::Load("per_joint: {LHand: 1.5, HeadYaw: 0.25}"));
+  EXPECT_EQ(sut.per_joint, (std::map<std::string, double>{{"HeadYaw", 0.25}, {"LHand", 1.5}}));
+  config::apply_yaml(sut, config::parse_set("per_joint={RHand: 1}"));
+  EXPECT_EQ(sut.per_joint, (std::map<std::string, double>{{"RHand", 1.0}})) << "a map is replaced";
+  EXPECT_EQ(error_of(sut, "per_joint: {LHand: 3}"), "per_joint.LHand: 3 is outside 0..2");
+  EXPECT_EQ(error_of(sut, "per_joint: [LHand=1]"), "per_joint: cannot read '[LHand=1]' as a map");
+  EXPECT_NE(config::to_yaml(sut).find("per_joint: {RHand: 1}"), std::string::npos)
+      << config::to_yaml(sut);
+}
+
 TEST(ConfigTest, PrintedConfigReadsBackToTheSameValues) {
   Sample a;
   a.port = 42;
+  a.per_joint = {{"LHand", 0.5}};
   a.dds.peers = {"1.2.3.4", "5.6.7.8"};
   Sample b;
   config::apply_yaml(b, YAML::Load(config::to_yaml(a)));
   EXPECT_EQ(b.port, 42);
   EXPECT_EQ(b.dds.peers, a.dds.peers);
+  EXPECT_EQ(b.per_joint, a.per_joint);
   EXPECT_EQ(config::to_yaml(a), config::to_yaml(b));
 }
 

@@ -26,7 +26,7 @@ gate:  # tracking gate (seed 002)
 jump:  # jump rejection (seed 003)
   joint_enabled: true  # reject a target in which a joint moved more than its threshold
   joint_threshold_rad: 0.5  # largest joint change between consecutive targets
-  joint_overrides: []  # per-joint thresholds as "JointName=rad"
+  joint_overrides: {}  # per-joint thresholds (rad), a map of joint names, e.g. {LHand: 1.0}
   cartesian_enabled: true  # reject a target that moves a chain tip (wrist) too far (KDL FK)
   cartesian_threshold_m: 0.1  # largest tip displacement between consecutive targets (seed 003: 10 cm)
   chains: [left_arm, right_arm]  # profile chains whose tips are checked (chains the profile lacks are skipped)

@@ -85,7 +85,7 @@ class EstopTool {
     msg_.enable(cfg_.action == "enable");
     msg_.source(cfg_.source);
     msg_.reason(cfg_.reason);
-    deadline_ = mono_now_ns() + static_cast<int64_t>(cfg_.wait_s * 1e9);
+    deadline_ = mono_now_ns() + seconds_to_ns(cfg_.wait_s);
     if (cfg_.action == "engage") send();  // at once: late joiners get it from the history
   }
   // Resets and enables are sent once a reader has matched: a process ignores resets and enables

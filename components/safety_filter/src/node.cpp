@@ -1,4 +1,5 @@
 #include "node.hpp"
+#include "mimic/core/clock.hpp"
 
 #include <spdlog/fmt/fmt.h>
 
@@ -54,8 +55,8 @@ void SafetyFilterNode::configure(const Config& cfg, Context& ctx) {
         st.source, st.reason.empty() ? "" : ": " + st.reason, store_->path());
     filter_->restore_estop(true, st.source, st.reason);
   }
-  period_ns_ = static_cast<int64_t>(1e9 / cfg.command_rate_hz);
-  status_period_ns_ = static_cast<int64_t>(1e9 / cfg.status_rate_hz);
+  period_ns_ = seconds_to_ns(1.0 / cfg.command_rate_hz);
+  status_period_ns_ = seconds_to_ns(1.0 / cfg.status_rate_hz);
 
   auto& p = ctx.participant();
   target_in_ = p.reader<msg::JointTarget>("robot/joint_target", dds::Qos::sensor_stream());
@@ -201,15 +202,9 @@ void SafetyFilterNode::drain(Context& ctx, int64_t now, bool& command_now, bool&
 
 StepResult SafetyFilterNode::step(Context& ctx) {
   int64_t now = mono_now_ns();
-  int64_t deadline = std::min({now + kMaxWaitNs, next_status_ns_, last_command_ns_ + period_ns_});
-  {
-    std::unique_lock<std::mutex> lock(wake_->mutex);
-    while (!wake_->pending && now < deadline) {
-      wake_->cv.wait_for(lock, std::chrono::nanoseconds(deadline - now));
-      now = mono_now_ns();
-    }
-    wake_->pending = false;
-  }
+  const int64_t deadline =
+      std::min({now + kMaxWaitNs, next_status_ns_, last_command_ns_ + period_ns_});
+  wake_->wait_until(deadline);  // a deadline already passed only clears the notification
   now = mono_now_ns();
   const int64_t now_wall =
       wall_now_ns();  // the commands' publish stamp: the step they were computed in

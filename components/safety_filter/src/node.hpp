@@ -4,32 +4,17 @@
 //   (sensor_stream),
 //        safety/estop (event_latched)
 //   out: robot/joint_command, robot/walk_command (sensor_stream), safety/status (state_latched)
-#include <condition_variable>
 #include <memory>
-#include <mutex>
 #include <optional>
 
 #include "mimic/core/runtime.hpp"
+#include "mimic/core/wakeup.hpp"
 #include "mimic/msg/all.hpp"
 #include "mimic/robot_model/profile.hpp"
 #include "mimic/safety_filter/config.hpp"
 #include "mimic/safety_filter/filter.hpp"
 
 namespace mimic::safety_filter {
-
-// Wakes the control loop when a sample arrives (set from middleware threads; only signals).
-struct Wake {
-  std::mutex mutex;
-  std::condition_variable cv;
-  bool pending = false;
-  void notify() {
-    {
-      std::lock_guard<std::mutex> lock(mutex);
-      pending = true;
-    }
-    cv.notify_one();
-  }
-};
 
 class SafetyFilterNode {
  public:
@@ -60,7 +45,9 @@ class SafetyFilterNode {
   std::unique_ptr<SafetyFilter> filter_;
   std::optional<EStopStore> store_;
   bool persist_failed_ = false;
-  std::shared_ptr<Wake> wake_ = std::make_shared<Wake>();
+  // Wakes the control loop when a sample arrives (middleware threads only signal it); shared with
+  // the readers' callbacks.
+  std::shared_ptr<Wakeup> wake_ = std::make_shared<Wakeup>();
   int64_t period_ns_ = 10'000'000;
   int64_t status_period_ns_ = 100'000'000;
 

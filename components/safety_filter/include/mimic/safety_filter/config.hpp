@@ -2,6 +2,7 @@
 // The safety filter's configuration: one struct with in-class defaults (the source of truth), used
 // by the logic library and by the node (YAML keys, help text and validation come from visit()).
 // docs/safety.md explains every stage and its formula.
+#include <map>
 #include <string>
 #include <vector>
 
@@ -30,7 +31,7 @@ struct GateConfig {
 struct JumpConfig {
   bool joint_enabled = true;
   double joint_threshold_rad = 0.5;
-  std::vector<std::string> joint_overrides;
+  std::map<std::string, double> joint_overrides;  // joint name -> threshold (rad)
   bool cartesian_enabled = true;
   double cartesian_threshold_m = 0.10;
   std::vector<std::string> chains{"left_arm", "right_arm"};
@@ -41,7 +42,9 @@ struct JumpConfig {
       "reject a target in which a joint moved more than its threshold");
     v("joint_threshold_rad", joint_threshold_rad,
       "largest joint change between consecutive targets", config::Range{0.001, 10});
-    v("joint_overrides", joint_overrides, "per-joint thresholds as \"JointName=rad\"");
+    v("joint_overrides", joint_overrides,
+      "per-joint thresholds (rad), a map of joint names, e.g. {LHand: 1.0}",
+      config::Range{0.001, 10});
     v("cartesian_enabled", cartesian_enabled,
       "reject a target that moves a chain tip (wrist) too far (KDL FK)");
     v("cartesian_threshold_m", cartesian_threshold_m,

@@ -1,11 +1,16 @@
 #pragma once
 // The safety filter chain (docs/safety.md), as a library without DDS: the node feeds it the
-// messages it receives and publishes what it returns.
+// messages it receives and publishes what it returns. SafetyFilter is the front that composes the
+// stages, one per file, as the config sections are:
 //
-//   target -> NaN/inf + name/robot checks -> tracking gate -> joint-space and Cartesian jump
-//          -> moving average (eq. 1) -> constrained Kalman filter (eqs. 2-5) -> goal
-//   command(now) -> mode (e-stop > deadman > robot state > stale/hold/safe posture > following,
-//          activation ramp) -> hard limits relative to the measured state -> joint command
+//   target -> target_check.hpp (robot, sizes, names, NaN/inf; tracking gate)
+//          -> jump.hpp (joint-space and Cartesian jumps, settling)
+//          -> smoothing.hpp (moving average eq. 1 -> constrained Kalman filter eqs. 2-5) -> goal
+//   command(now) -> mode.hpp (e-stop > disabled > deadman > robot state > stale/hold/safe
+//          posture > following; code and reason) + activation ramp
+//          -> limiter.hpp (hard limits relative to the measured state) -> joint command
+//   walk target -> walk.hpp (speed and acceleration limits) -> walk command
+//   deadman.hpp: the deadman button from the gamepads
 //
 // Times are monotonic nanoseconds supplied by the caller, so everything is testable without
 // sleeping. Nothing here allocates after create() on the paths that run per target or command
@@ -26,88 +31,13 @@
 #include "mimic/safety_filter/jump.hpp"
 #include "mimic/safety_filter/kalman.hpp"
 #include "mimic/safety_filter/limiter.hpp"
-#include "mimic/safety_filter/moving_average.hpp"
+#include "mimic/safety_filter/mode.hpp"
+#include "mimic/safety_filter/smoothing.hpp"
+#include "mimic/safety_filter/status.hpp"
+#include "mimic/safety_filter/target_check.hpp"
+#include "mimic/safety_filter/walk.hpp"
 
 namespace mimic::safety_filter {
-
-// SafetyStatus codes (idl/safety.idl SAFETY_*), repeated here so the library needs no message
-// types.
-enum Code : uint8_t {
-  kOk = 0,
-  kLimited = 1,
-  kRejected = 2,
-  kHolding = 3,
-  kStale = 4,
-  kDeadman = 5,
-  kEstopped = 6,
-  kFault = 7,
-};
-
-// Intervention kinds; each has a counter (SafetyStatus.counters, Health counters).
-enum class Kind : uint8_t {
-  nan_rejected,             // target with NaN/inf
-  robot_rejected,           // target for another robot profile
-  name_rejected,            // target naming a joint the profile does not have
-  malformed_rejected,       // sizes differ, no joints, a joint twice
-  gate_rejected,            // low confidence / several persons (seed 002)
-  jump_rejected,            // a joint moved more than its threshold since the previous target
-  cartesian_jump_rejected,  // a chain tip moved more than the threshold (seed 003)
-  kalman_bounded,           // the Kalman estimate was projected onto the bounds
-  clip_position,            // command clipped at a position limit
-  clip_velocity,            // ... at the velocity limit or the measured-state window
-  clip_acceleration,        // ... by the acceleration limit (or braking before a limit)
-  limit_override,           // the hard limits conflicted: the position won (never expected)
-  step_reengaged,  // a rejected jump that lasted (jump.settle_frames): accepted through the ramp
-  goal_braked,     // braked so as not to overshoot the recent targets (limits.goal_overshoot_rad)
-  stale_hold,      // targets stale: holding
-  safe_posture,    // targets stale longer: moving to the safe posture
-  deadman,         // deadman released (or its gamepad went silent)
-  estop,           // e-stop engaged
-  joint_state_stale,     // robot/joint_state stale: holding
-  joint_state_rejected,  // joint_state for another robot, missing joints, NaN
-  walk_rejected,         // walk target for another robot or with NaN/inf
-  walk_clipped,          // walk target clipped to the speed limits
-  fault,                 // a non-finite command was computed (never expected)
-  count
-};
-constexpr size_t kKindCount = static_cast<size_t>(Kind::count);
-const char* kind_name(Kind k);
-
-enum class Mode : uint8_t {
-  waiting_robot,   // no joint_state yet: nothing is published
-  disabled,        // not enabled (start, after an e-stop reset): holding until an operator's enable
-  waiting_target,  // no target yet: holding the start position
-  following,
-  holding,       // stale targets or untrustworthy tracking: stopped
-  safe_posture,  // stale for longer: moving to the safe posture
-  deadman,
-  estop,
-  robot_stale,  // joint_state stopped arriving: stopped
-};
-const char* mode_name(Mode m);
-
-enum class Verdict : uint8_t {
-  accepted,
-  wrong_robot,
-  malformed,
-  unknown_joint,
-  non_finite,
-  gate,
-  joint_jump,
-  cartesian_jump,
-};
-const char* verdict_name(Verdict v);
-
-struct TargetView {
-  std::string_view robot;
-  const std::vector<std::string>& names;
-  const std::vector<double>& positions;
-  const std::vector<double>& velocities;
-  double tracking_confidence = 1.0;
-  uint32_t persons_in_view = 1;
-  int64_t source_stamp_ns = 0;
-  uint8_t mode = 0;  // JointTarget.mode (MODE_*): whether the deadman applies (deadman.modes)
-};
 
 struct JointStateView {
   std::string_view robot;
@@ -120,13 +50,6 @@ struct Command {
   std::vector<double> positions;  // profile order
   std::vector<double> velocities;
   int64_t source_stamp_ns = 0;  // of the newest accepted target (0 before the first)
-};
-
-struct WalkOutput {
-  double forward_mps = 0;
-  double side_mps = 0;
-  double turn_radps = 0;
-  int64_t source_stamp_ns = 0;
 };
 
 class SafetyFilter {
@@ -181,80 +104,57 @@ class SafetyFilter {
   const std::vector<std::string>& joint_names() const { return names_; }
   const std::vector<JointLimits>& limits() const { return limits_; }
   double command_period_s() const { return period_s_; }
-  int moving_average_window() const { return ma_.window(); }
+  int moving_average_window() const { return smoother_.window(); }
   const std::vector<double>& safe_posture() const { return safe_q_; }
   const std::vector<double>& measured() const { return q_meas_; }
-  const MinJerkKalman& kalman(size_t joint) const { return kf_[joint]; }
-  const std::vector<std::string>& missing_chains() const { return tips_.missing(); }
+  const MinJerkKalman& kalman(size_t joint) const { return smoother_.kalman(joint); }
+  const std::vector<std::string>& missing_chains() const { return jump_.missing_chains(); }
 
  private:
   SafetyFilter() = default;
-  bool map_names(const std::vector<std::string>& names, std::vector<std::string>& cache_names,
-                 std::vector<size_t>& cache_idx, std::string* unknown);
-  void reset_pipeline();
+  void reset_pipeline() { smoother_.reset(); }
   void set_mode(Mode m, int64_t now_ns);
   void start_ramp(int64_t now_ns);
   Mode evaluate_mode(int64_t now_ns) const;
+  ModeContext mode_context(int64_t now_ns) const;
   void count(Kind k) { ++counters_[static_cast<size_t>(k)]; }
-  void reject(Kind k, Verdict v, std::string why, int64_t now_ns);
+  void reject(Kind k, std::string why, int64_t now_ns);
   uint8_t compute_code(int64_t now_ns) const;
+  bool walk_allowed(int64_t now_ns) const;
 
   SafetyFilterConfig cfg_;
   std::string robot_;
   std::vector<std::string> names_;
   std::vector<JointLimits> limits_;
-  std::vector<double> jump_thr_;
   std::vector<double> safe_q_;
   std::string safe_name_;
   size_t n_ = 0;
   double period_s_ = 0.01;
-  int64_t period_ns_ = 10'000'000;
-  int64_t hold_ns_ = 0, safe_ns_ = 0, state_timeout_ns_ = 0, ramp_ns_ = 0, max_pred_ns_ = 0,
-          startup_ns_ = 0;
+  int64_t hold_ns_ = 0, safe_ns_ = 0, state_timeout_ns_ = 0, ramp_ns_ = 0, startup_ns_ = 0;
   int64_t start_ns_ = 0;
   void started(int64_t now_ns) {
     if (start_ns_ == 0) start_ns_ = now_ns;
   }
 
-  // pipeline
-  MovingAverage ma_;
-  std::vector<MinJerkKalman> kf_;
-  TipKinematics tips_;
-  std::vector<double> ref_q_;  // previous well-formed target per joint (is a step consistent?)
-  std::vector<char> ref_valid_;
-  std::vector<double> acc_q_;  // last accepted target per joint (the jump reference)
-  std::vector<char> acc_valid_;
-  std::vector<Eigen::Vector3d> acc_tips_;
-  bool acc_tips_valid_ = false;
-  int step_frames_ = 0;           // consecutive rejected jumps, each consistent with the one before
-  bool step_hold_ = false;        // a jump that persists: holding
-  std::vector<double> ref_full_;  // full vector of the previous target (for FK)
-  std::vector<Eigen::Vector3d> ref_tips_, new_tips_;
-  bool ref_tips_valid_ = false;
-  int64_t last_ref_ns_ = 0;
-  std::vector<double> scratch_full_;
-  std::vector<double> p_out_, v_out_, a_out_;  // chain output per joint (estimate at update time)
-  std::vector<int64_t> upd_mono_, upd_src_;    // when each joint was last updated
-  std::vector<char> targeted_;
-  // recent accepted targets per joint (ring of kGoalRing): their range bounds the overshoot
-  static constexpr size_t kGoalRing = 256;
-  std::vector<double> goal_val_;  // n_ * kGoalRing
-  std::vector<int64_t> goal_t_;   // n_ * kGoalRing
-  std::vector<size_t> goal_head_, goal_count_;
-  void push_goal(size_t i, double q, int64_t now_ns);
-  bool goal_range(size_t i, int64_t now_ns, double& lo, double& hi) const;
-  std::vector<double> goal_q_;  // joints not targeted keep this
-  int64_t last_target_ns_ = 0;  // last accepted target (monotonic)
+  // the stages
+  TargetCheck check_;
+  JumpDetector jump_;
+  Smoother smoother_;
+  WalkLimiter walk_;
+
+  // targets
+  Rejection rejection_;          // scratch of the newest refused target
+  std::vector<double> restart_;  // where a restarted stream's untargeted joints are
+  int64_t last_ref_ns_ = 0;      // last well-formed target (monotonic)
+  std::vector<double> goal_q_;   // joints not targeted keep this
+  int64_t last_target_ns_ = 0;   // last accepted target (monotonic)
   int64_t newest_source_stamp_ = 0;
   bool gate_hold_ = false;
   std::string gate_reason_;
 
-  // name caches
-  std::vector<std::string> target_names_, state_names_;
-  std::vector<size_t> target_idx_, state_idx_;
-  std::vector<char> seen_;
-
   // robot state
+  std::vector<std::string> state_names_;
+  std::vector<size_t> state_idx_;
   bool has_state_ = false;
   int64_t last_state_ns_ = 0;
   std::vector<double> q_meas_, v_meas_;
@@ -287,15 +187,6 @@ class SafetyFilter {
   std::array<uint64_t, kKindCount> counters_{};
   int64_t last_limit_ns_ = 0, last_reject_ns_ = 0;
   std::string limit_reason_, reject_reason_;
-
-  // walk
-  struct WalkState {
-    double target[3] = {0, 0, 0};
-    double out[3] = {0, 0, 0};
-    int64_t target_ns = 0;
-    int64_t last_step_ns = 0;
-    int64_t source_stamp_ns = 0;
-  } walk_;
 };
 
 }  // namespace mimic::safety_filter

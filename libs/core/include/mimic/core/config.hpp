@@ -16,6 +16,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <cmath>
+#include <map>
 #include <optional>
 #include <set>
 #include <sstream>
@@ -107,6 +108,11 @@ void check(const std::string& path, const T& value, const Range& r) {
     for (const auto& x : value) check(path, x, r);
   }
 }
+// A map's values, each under its key ("jump.joint_overrides.LHand: 20 is outside 0.001..10").
+template <class T>
+void check(const std::string& path, const std::map<std::string, T>& value, const Range& r) {
+  for (const auto& [k, x] : value) check(path + "." + k, x, r);
+}
 inline void check(const std::string& path, const std::string& value, const OneOf& o) {
   for (const auto& v : o.values) {
     if (v == value) return;
@@ -180,9 +186,15 @@ class YamlApply {
       return "a number";
     else if constexpr (std::is_same_v<T, std::string>)
       return "a string";
+    else if constexpr (is_map<T>::value)
+      return "a map";
     else
       return "a list";
   }
+  template <class T>
+  struct is_map : std::false_type {};
+  template <class K, class U>
+  struct is_map<std::map<K, U>> : std::true_type {};
   YAML::Node node_;
   std::string prefix_;
   std::set<std::string> known_;
@@ -196,7 +208,8 @@ class YamlEmit {
   void operator()(const char* key, T& value, const char* help = "", const Check& = {}) {
     out_ << YAML::Key << key << YAML::Value;
     if constexpr (std::is_same_v<T, std::vector<std::string>> ||
-                  std::is_same_v<T, std::vector<double>>) {
+                  std::is_same_v<T, std::vector<double>> ||
+                  std::is_same_v<T, std::map<std::string, double>>) {
       out_ << YAML::Flow << value;
     } else {
       out_ << value;
