@@ -12,6 +12,7 @@
 #include <string>
 
 #include "mimic/core/clock.hpp"
+#include "mimic/core/ticker.hpp"
 #include "mimic/robot_adapter/camera.hpp"
 #include "mimic/robot_adapter/kinematic_backend.hpp"
 #include "mimic/robot_adapter/logic.hpp"
@@ -46,7 +47,7 @@ void loop_run(const char* label, Backend& b, const robot_model::RobotProfile& p,
   Samples period(100000), jitter(100000), work(100000);
   if (auto* mb = dynamic_cast<MujocoBackend*>(&b); mb && mb->camera())
     mb->camera()->wait_started(10000);
-  ticker.start();
+  ticker.start(mono_now_ns() + ticker.period_ns());
   const int64_t t_start = mono_now_ns();
   const double c_start = cpu_s();
   int64_t last = t_start;

@@ -1,4 +1,5 @@
 #include "node.hpp"
+#include "mimic/core/clock.hpp"
 
 #include <spdlog/fmt/fmt.h>
 
@@ -20,7 +21,7 @@ void GamepadGatewayNode::configure(const Config& cfg, Context& ctx) {
     throw config::ConfigError("rate_hz: " + fmt::format("{:g}", cfg.rate_hz) +
                               " is above poll_hz (" + fmt::format("{:g}", cfg.poll_hz) + ")");
   }
-  poll_period_ns_ = static_cast<int64_t>(1e9 / cfg.poll_hz);
+  poll_ = Ticker(seconds_to_ns(1.0 / cfg.poll_hz));
 
   SdlOptions o;
   o.joycons_combined = cfg.joycons_combined;
@@ -48,7 +49,7 @@ void GamepadGatewayNode::configure(const Config& cfg, Context& ctx) {
     log().info("e-stop button: '{}' on any pad engages {}", cfg.estop_button, kEStopTopic);
   }
   ScheduleOptions s;
-  s.period_ns = static_cast<int64_t>(1e9 / cfg.rate_hz);
+  s.period_ns = seconds_to_ns(1.0 / cfg.rate_hz);
   s.change_threshold = cfg.change_threshold;
   gateway_.emplace(*pads_, s, [this](const PadState& st) {
     to_msg(st, msg_);
@@ -74,21 +75,14 @@ void GamepadGatewayNode::configure(const Config& cfg, Context& ctx) {
 }
 
 void GamepadGatewayNode::activate(Context&) {
-  next_poll_ns_ = mono_now_ns();
-  press_t0_ns_ = next_poll_ns_;
+  press_t0_ns_ = mono_now_ns();
+  poll_.start(press_t0_ns_);
   next_report_ns_ = 0;  // first report after the first poll
 }
 
 StepResult GamepadGatewayNode::step(Context& ctx) {
-  int64_t now = mono_now_ns();
-  if (now < next_poll_ns_) {
-    std::this_thread::sleep_for(
-        std::chrono::nanoseconds(std::min<int64_t>(next_poll_ns_ - now, 50'000'000)));
-    now = mono_now_ns();
-    if (now < next_poll_ns_) return StepResult::kContinue;
-  }
-  next_poll_ns_ += poll_period_ns_;
-  if (next_poll_ns_ < now) next_poll_ns_ = now + poll_period_ns_;
+  if (!poll_.wait(50'000'000)) return StepResult::kContinue;
+  const int64_t now = mono_now_ns();
   simulate_press(now);
   gateway_->step(now, wall_now_ns());
   // The engage is latched (transient local) for processes that start later, until someone resets
@@ -115,7 +109,7 @@ StepResult GamepadGatewayNode::step(Context& ctx) {
 // press one period after the start), read back through SDL like a real press.
 void GamepadGatewayNode::simulate_press(int64_t now) {
   if (!press_bit_ || !simulator_) return;
-  const auto period = static_cast<int64_t>(cfg_.virtual_test_press_period_s * 1e9);
+  const auto period = seconds_to_ns(cfg_.virtual_test_press_period_s);
   const int64_t t = now - press_t0_ns_;
   const bool down = t >= period && t % period < 200'000'000;
   if (down != press_down_ && simulator_->set_button(*press_bit_, down)) press_down_ = down;
@@ -153,6 +147,7 @@ void GamepadGatewayNode::report(Context& ctx) {
   ctx.set_counter("sensor_failures", c.sensor_failures);
   ctx.set_counter("published", gateway_ ? gateway_->published() : 0);
   ctx.set_counter("estop_presses", estop_button_ ? estop_button_->presses() : 0);
+  ctx.set_counter("loop_overruns", poll_.overruns());
   const uint8_t status = n < cfg_.expected_pads ? msg::STATUS_DEGRADED : msg::STATUS_OK;
   if (status != ctx.status() ||
       (status == msg::STATUS_DEGRADED && c.unmapped_joysticks > reported_unmapped_)) {

@@ -6,6 +6,7 @@
 #include <string>
 
 #include "mimic/core/runtime.hpp"
+#include "mimic/core/ticker.hpp"
 #include "mimic/gamepad_gateway/estop_button.hpp"
 #include "mimic/gamepad_gateway/gateway.hpp"
 #include "mimic/gamepad_gateway/sdl_gamepads.hpp"
@@ -90,8 +91,7 @@ class GamepadGatewayNode {
   void engage_estop(const PadState& st);
 
   Config cfg_;
-  int64_t poll_period_ns_ = 0;
-  int64_t next_poll_ns_ = 0;
+  Ticker poll_;  // poll_hz
   int64_t next_report_ns_ = 0;
   std::unique_ptr<dds::Writer<msg::GamepadState>> out_;
   std::unique_ptr<dds::Writer<msg::EStop>> estop_out_;

@@ -1,4 +1,5 @@
 #include "node.hpp"
+#include "mimic/core/clock.hpp"
 
 #include <spdlog/fmt/fmt.h>
 
@@ -18,7 +19,7 @@ constexpr int kMaxDatagramsPerStep = 256;
 
 void HeadsetGatewayNode::configure(const Config& cfg, Context& ctx) {
   cfg_ = cfg;
-  period_ns_ = static_cast<int64_t>(1e9 / cfg.rate_hz);
+  period_ns_ = seconds_to_ns(1.0 / cfg.rate_hz);
   msg_.header().frame_id(kFrameId);
 
   // Checked whatever the source: a configuration is valid or not, independent of the mode.
@@ -38,7 +39,7 @@ void HeadsetGatewayNode::configure(const Config& cfg, Context& ctx) {
     udp_.emplace(std::move(*rx));
     PoseStreamOptions o;
     o.unit_tolerance = cfg.udp.unit_tolerance;
-    o.stale_timeout_ns = static_cast<int64_t>(cfg.stale_timeout_s * 1e9);
+    o.stale_timeout_ns = seconds_to_ns(cfg.stale_timeout_s);
     o.use_sender_stamp = cfg.udp.stamp == "sender";
     stream_.emplace(o);
     buffer_.resize(2048);
@@ -49,7 +50,7 @@ void HeadsetGatewayNode::configure(const Config& cfg, Context& ctx) {
     auto hs = OpenHmdHeadset::open(cfg.openhmd.device_index, cfg.openhmd.device);
     if (!hs) throw StartError(hs.error().message);
     headset_ = std::move(*hs);
-    frozen_.emplace(static_cast<int64_t>(cfg.openhmd.frozen_timeout_s * 1e9));
+    frozen_.emplace(seconds_to_ns(cfg.openhmd.frozen_timeout_s));
     log().info("OpenHMD: opened {}", headset_->info().describe());
     msg_.device(cfg.device_name.empty() ? headset_->info().product : cfg.device_name);
   }
@@ -58,7 +59,8 @@ void HeadsetGatewayNode::configure(const Config& cfg, Context& ctx) {
 }
 
 void HeadsetGatewayNode::activate(Context& ctx) {
-  next_tick_ns_ = mono_now_ns();
+  tick_ = Ticker(period_ns_);
+  tick_.start();
   next_publish_ns_ = mono_now_ns();
   if (udp_) {
     ctx.set_status(msg::STATUS_STALE, "no headset datagram yet");
@@ -90,15 +92,8 @@ void HeadsetGatewayNode::publish(const HeadSample& s) {
 }
 
 StepResult HeadsetGatewayNode::step_openhmd(Context& ctx) {
-  int64_t now = mono_now_ns();
-  if (now < next_tick_ns_) {
-    std::this_thread::sleep_for(
-        std::chrono::nanoseconds(std::min<int64_t>(next_tick_ns_ - now, 50'000'000)));
-    now = mono_now_ns();
-    if (now < next_tick_ns_) return StepResult::kContinue;
-  }
-  next_tick_ns_ += period_ns_;
-  if (next_tick_ns_ < now) next_tick_ns_ = now + period_ns_;  // after a stall: no burst
+  if (!tick_.wait(50'000'000)) return StepResult::kContinue;  // after a stall: no burst
+  const int64_t now = mono_now_ns();
 
   auto r = headset_->read();
   if (!r) {
@@ -197,6 +192,7 @@ void HeadsetGatewayNode::report(Context& ctx, bool force) {
   if (!force && now < next_report_ns_) return;
   next_report_ns_ = now + kReportPeriodNs;
   ctx.set_counter("published", published_);
+  ctx.set_counter("loop_overruns", tick_.overruns());
   if (stream_) {
     const auto& c = stream_->counters();
     ctx.set_counter("datagrams", c.datagrams);

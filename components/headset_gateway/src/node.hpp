@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "mimic/core/runtime.hpp"
+#include "mimic/core/ticker.hpp"
 #include "mimic/headset_gateway/openhmd_headset.hpp"
 #include "mimic/headset_gateway/pose_stream.hpp"
 #include "mimic/headset_gateway/udp_receiver.hpp"
@@ -110,7 +111,7 @@ class HeadsetGatewayNode {
   bool was_frozen_ = false;
   uint64_t frozen_events_ = 0;
   uint64_t read_errors_ = 0;
-  int64_t next_tick_ns_ = 0;
+  Ticker tick_;  // rate_hz (OpenHMD polling)
 
   // udp
   std::optional<UdpReceiver> udp_;

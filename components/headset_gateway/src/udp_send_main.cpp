@@ -110,7 +110,7 @@ int main(int argc, char** argv) {
     return 3;
   }
 
-  const auto period = std::chrono::nanoseconds(static_cast<int64_t>(1e9 / rate_hz));
+  const auto period = std::chrono::nanoseconds(mimic::seconds_to_ns(1.0 / rate_hz));
   auto next = std::chrono::steady_clock::now();
   Packet p;
   p.frame = frame;

@@ -2,6 +2,7 @@
 
 #include <cstdio>
 
+#include "mimic/core/clock.hpp"
 #include "mimic/core/log.hpp"
 #include "mimic/msg/all.hpp"
 #include "mimic/mvn_gateway/body_pose.hpp"
@@ -29,7 +30,7 @@ void GatewayNode::configure(const Config& cfg, Context& ctx) {
   DecoderConfig dc;
   dc.limits.max_character_id = cfg.max_character_id;
   dc.limits.quaternion_norm_tolerance = cfg.quaternion_norm_tolerance;
-  dc.reassembly_timeout_ns = static_cast<int64_t>(cfg.reassembly_timeout_s * 1e9);
+  dc.reassembly_timeout_ns = seconds_to_ns(cfg.reassembly_timeout_s);
   decoder_.emplace(dc);
   batch_ = std::make_unique<ReceiveBatch>();
   writer_ = ctx.participant().writer<msg::BodyPose>(cfg.topic, dds::Qos::sensor_stream());
@@ -117,7 +118,7 @@ void GatewayNode::update_health(Context& ctx, int64_t now) {
   }
 
   // Status: stale when no character (of the filter) sent a pose within stale_timeout_s.
-  const auto timeout_ns = static_cast<int64_t>(cfg_.stale_timeout_s * 1e9);
+  const auto timeout_ns = seconds_to_ns(cfg_.stale_timeout_s);
   size_t live = 0, stale = 0;
   int64_t newest = 0;
   std::string stale_list;

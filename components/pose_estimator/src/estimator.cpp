@@ -1,4 +1,5 @@
 #include "mimic/pose_estimator/estimator.hpp"
+#include "mimic/core/clock.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -99,7 +100,7 @@ void PoseEstimator::gate_jumps(Point* pts, JointState* hist, size_t n, int64_t s
     JointState& h = hist[i];
     if (!pts[i].present) continue;
     if (cfg_.max_joint_speed_m_s > 0 && h.valid) {
-      const double dt = static_cast<double>(stamp_ns - h.stamp_ns) * 1e-9;
+      const double dt = ns_to_seconds(stamp_ns - h.stamp_ns);
       if (dt >= 0 && dt <= cfg_.jump_memory_s) {
         const double allowed = cfg_.max_joint_speed_m_s * dt + cfg_.jump_margin_m;
         if ((pts[i].p - h.position).norm() > allowed &&

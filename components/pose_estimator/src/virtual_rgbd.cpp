@@ -5,6 +5,7 @@
 #include <thread>
 
 #include "mimic/core/runtime.hpp"
+#include "mimic/core/ticker.hpp"
 #include "mimic/motion/bvh.hpp"
 #include "mimic/msg/all.hpp"
 #include "mimic/pose_estimator/virtual_camera.hpp"
@@ -167,14 +168,13 @@ class VirtualRgbdNode {
                bvh_->frame_count(), 1.0 / bvh_->frame_time_s(), keypoints_out_->topic(),
                depth_out_->topic(), truth_out_->topic(), cfg.rate_hz);
   }
-  void activate(Context&) { next_ns_ = mono_now_ns(); }
+  void activate(Context&) {
+    tick_ = Ticker(seconds_to_ns(1.0 / cfg_.rate_hz));
+    tick_.start();
+  }
 
   StepResult step(Context& ctx) {
-    const int64_t wait = next_ns_ - mono_now_ns();
-    if (wait > 0)
-      std::this_thread::sleep_for(std::chrono::nanoseconds(std::min<int64_t>(wait, 100'000'000)));
-    if (mono_now_ns() < next_ns_) return StepResult::kContinue;
-    next_ns_ += static_cast<int64_t>(1e9 / cfg_.rate_hz);
+    if (!tick_.wait()) return StepResult::kContinue;
 
     const double t = cfg_.start_s + static_cast<double>(frames_) / cfg_.rate_hz * cfg_.speed;
     auto frame_at = [&](double ts) -> std::optional<size_t> {
@@ -210,6 +210,7 @@ class VirtualRgbdNode {
     truth_out_->write(truth_);
     ++frames_;
     ctx.set_counter("frames", frames_);
+    ctx.set_counter("loop_overruns", tick_.overruns());
     ctx.set_counter("bvh_frame", *f);
     if (cfg_.count > 0 && frames_ >= static_cast<uint64_t>(cfg_.count)) return StepResult::kDone;
     return StepResult::kContinue;
@@ -261,7 +262,7 @@ class VirtualRgbdNode {
   std::unique_ptr<dds::Writer<msg::Skeleton>> truth_out_;
   VirtualFrame frame_;
   msg::Skeleton truth_;
-  int64_t next_ns_ = 0;
+  Ticker tick_;
   uint64_t frames_ = 0;
 };
 

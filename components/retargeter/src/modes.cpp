@@ -1,4 +1,5 @@
 #include "mimic/retargeter/modes.hpp"
+#include "mimic/core/clock.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -67,7 +68,7 @@ ModeMachine::Event ModeMachine::request(Mode m) {
 void Blend::start(const std::vector<double>& from, int64_t now_ns, double duration_s) {
   from_ = from;
   start_ns_ = now_ns;
-  duration_ns_ = static_cast<int64_t>(std::max(0.0, duration_s) * 1e9);
+  duration_ns_ = seconds_to_ns(std::max(0.0, duration_s));
 }
 
 void Blend::apply(std::vector<double>& q, const std::vector<uint8_t>& set, int64_t now_ns) const {

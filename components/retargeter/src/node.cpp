@@ -9,7 +9,6 @@
 namespace mimic::retargeter {
 namespace {
 constexpr int64_t kSecond = 1'000'000'000;
-int64_t ns(double s) { return static_cast<int64_t>(s * 1e9); }
 }  // namespace
 
 void RetargeterNode::configure(const Config& cfg, Context& ctx) {
@@ -80,7 +79,7 @@ void RetargeterNode::activate(Context&) {
 std::vector<double> RetargeterNode::blend_start() const {
   // the robot's measured state when fresh, else what was last commanded
   std::vector<double> from = last_out_;
-  if (state_at_ != 0 && mono_now_ns() - state_at_ < ns(cfg_.state_stale_s)) {
+  if (state_at_ != 0 && mono_now_ns() - state_at_ < seconds_to_ns(cfg_.state_stale_s)) {
     for (size_t i = 0; i < from.size(); ++i)
       if (std::isfinite(state_q_[i])) from[i] = state_q_[i];
   }
@@ -139,7 +138,8 @@ void RetargeterNode::read_gamepad(int64_t now) {
   const msg::GamepadState* best = nullptr;
   int64_t best_at = 0;
   for (auto& [id, entry] : pads_) {
-    if (now - entry.second > ns(cfg_.gamepad.stale_s) || !entry.first.connected()) continue;
+    if (now - entry.second > seconds_to_ns(cfg_.gamepad.stale_s) || !entry.first.connected())
+      continue;
     if (cfg_.gamepad.pad_id >= 0 && id != static_cast<uint32_t>(cfg_.gamepad.pad_id)) continue;
     if (best == nullptr || entry.second > best_at) {
       best = &entry.first;
@@ -166,7 +166,7 @@ void RetargeterNode::read_gamepad(int64_t now) {
 }
 
 StepResult RetargeterNode::step(Context& ctx) {
-  wakeup_.wait_for(std::chrono::nanoseconds(ns(1.0 / cfg_.rate_hz)));
+  wakeup_.wait_for(std::chrono::nanoseconds(seconds_to_ns(1.0 / cfg_.rate_hz)));
   const int64_t now = mono_now_ns();
   read_state(now);
   msg::ModeRequest req;
@@ -209,7 +209,7 @@ StepResult RetargeterNode::step(Context& ctx) {
   }
   // modes not driven by body samples publish at rate_hz
   if (now >= next_tick_) {
-    next_tick_ = now + ns(1.0 / cfg_.rate_hz);
+    next_tick_ = now + seconds_to_ns(1.0 / cfg_.rate_hz);
     if (mode == Mode::gamepad || (mode == Mode::full_body && cfg_.input == "none")) tick(now);
   }
   if (now >= next_report_) {
@@ -220,14 +220,15 @@ StepResult RetargeterNode::step(Context& ctx) {
 }
 
 void RetargeterNode::process_body(const BodyInput& in, int64_t source_stamp, int64_t now) {
-  if (blend_armed_ || (last_body_at_ != 0 && now - last_body_at_ > ns(cfg_.input_gap_s))) {
+  if (blend_armed_ ||
+      (last_body_at_ != 0 && now - last_body_at_ > seconds_to_ns(cfg_.input_gap_s))) {
     blend_.start(blend_start(), now, cfg_.blend_time_s);
     blend_armed_ = false;
   }
   last_body_at_ = now;
   targets_.clear();
   retargeter_->map_body(in, targets_);
-  if (headset_q_ && now - headset_at_ < ns(cfg_.headset.stale_s)) {
+  if (headset_q_ && now - headset_at_ < seconds_to_ns(cfg_.headset.stale_s)) {
     if (!headset_ref_) headset_ref_ = *headset_q_;
     Eigen::Quaterniond q = *headset_q_;
     if (cfg_.headset.relative_yaw) {
@@ -237,9 +238,8 @@ void RetargeterNode::process_body(const BodyInput& in, int64_t source_stamp, int
     retargeter_->map_headset(q, targets_);
   }
   if (pad_) {
-    retargeter_->map_gamepad(
-        *pad_, last_pad_map_ == 0 ? 0.0 : static_cast<double>(now - last_pad_map_) * 1e-9,
-        targets_);
+    retargeter_->map_gamepad(*pad_, last_pad_map_ == 0 ? 0.0 : ns_to_seconds(now - last_pad_map_),
+                             targets_);
     last_pad_map_ = now;
   }
   retargeter_->map_derived(targets_);
@@ -251,8 +251,7 @@ void RetargeterNode::process_body(const BodyInput& in, int64_t source_stamp, int
     const Eigen::Quaterniond& chest =
         in.segment_valid[kT8] ? in.orientation[kT8] : in.orientation[kPelvis];
     Walk w = walk_->update(source_stamp, in.position[kPelvis], chest);
-    const double dt =
-        last_walk_at_ == 0 ? 0.0 : std::min(0.1, static_cast<double>(now - last_walk_at_) * 1e-9);
+    const double dt = last_walk_at_ == 0 ? 0.0 : std::min(0.1, ns_to_seconds(now - last_walk_at_));
     last_walk_at_ = now;
     w = walk_->limit_to_area(w, dt);
     if (blend_.active(now)) w = {};
@@ -270,12 +269,11 @@ void RetargeterNode::tick(int64_t now) {
       targets_.set[i] = 1;
     }
   }
-  if (headset_q_ && now - headset_at_ < ns(cfg_.headset.stale_s))
+  if (headset_q_ && now - headset_at_ < seconds_to_ns(cfg_.headset.stale_s))
     retargeter_->map_headset(*headset_q_, targets_);
   if (pad_ && modes_->mode() == Mode::full_body) {
-    retargeter_->map_gamepad(
-        *pad_, last_pad_map_ == 0 ? 0.0 : static_cast<double>(now - last_pad_map_) * 1e-9,
-        targets_);
+    retargeter_->map_gamepad(*pad_, last_pad_map_ == 0 ? 0.0 : ns_to_seconds(now - last_pad_map_),
+                             targets_);
     last_pad_map_ = now;
   }
   retargeter_->map_derived(targets_);

@@ -1,4 +1,5 @@
 #include "mimic/retargeter/walking.hpp"
+#include "mimic/core/clock.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -34,7 +35,7 @@ Walk WalkFromBody::update(int64_t stamp_ns, const Eigen::Vector3d& pelvis,
   head_ = (head_ + 1) % ring_.size();
   count_ = std::min(count_ + 1, ring_.size());
   // oldest sample at least window_s old (or the oldest kept)
-  const int64_t window_ns = static_cast<int64_t>(p_.window_s * 1e9);
+  const int64_t window_ns = seconds_to_ns(p_.window_s);
   const Sample* start = nullptr;
   for (size_t k = 1; k < count_; ++k) {
     const Sample& s = ring_[(head_ + ring_.size() - 1 - k) % ring_.size()];
@@ -42,7 +43,7 @@ Walk WalkFromBody::update(int64_t stamp_ns, const Eigen::Vector3d& pelvis,
     if (stamp_ns - s.t_ns >= window_ns) break;
   }
   if (start == nullptr) return {};
-  const double t = static_cast<double>(stamp_ns - start->t_ns) * 1e-9;
+  const double t = ns_to_seconds(stamp_ns - start->t_ns);
   if (t < 0.5 * p_.window_s) return {};  // not enough history yet
   // eqs. 3-4: displacement in the coordinates rotated by the body heading alpha
   const double alpha = heading(chest);

@@ -4,6 +4,7 @@
 #include <thread>
 
 #include "mimic/core/runtime.hpp"
+#include "mimic/core/ticker.hpp"
 #include "mimic/msg/all.hpp"
 #include "mimic/rgbd_gateway/frame_files.hpp"
 #include "mimic/rgbd_gateway/openni2_depth.hpp"
@@ -207,7 +208,10 @@ class Node {
       // the readers' side of the match (they see our writers) completes a moment later
       std::this_thread::sleep_for(std::chrono::milliseconds(200));
     }
-    next_ns_ = mono_now_ns();
+    // replay: a frame per period; follow: a directory poll per poll_ms
+    tick_ = Ticker(cfg_.mode == "replay" ? seconds_to_ns(1.0 / cfg_.rate_hz)
+                                         : seconds_to_ns(cfg_.poll_ms * 1e-3));
+    tick_.start();
   }
 
   StepResult step(Context& ctx) {
@@ -220,6 +224,7 @@ class Node {
     ctx.set_counter("json_broken", json_broken_);
     ctx.set_counter("depth_broken", depth_broken_);
     ctx.set_counter("files_retried", retried_);
+    ctx.set_counter("loop_overruns", tick_.overruns());
     if (!last_error_.empty()) ctx.set_status(msg::STATUS_DEGRADED, last_error_);
     if (cfg_.count > 0 && frames_done_ >= static_cast<uint64_t>(cfg_.count))
       return StepResult::kDone;
@@ -234,16 +239,8 @@ class Node {
     std::optional<FrameFile> depth;
   };
 
-  void sleep_until(int64_t t) {
-    const int64_t wait = t - mono_now_ns();
-    if (wait > 0)
-      std::this_thread::sleep_for(std::chrono::nanoseconds(std::min<int64_t>(wait, 100'000'000)));
-  }
-
   StepResult replay_step() {
-    sleep_until(next_ns_);
-    if (mono_now_ns() < next_ns_) return StepResult::kContinue;
-    next_ns_ += static_cast<int64_t>(1e9 / cfg_.rate_hz);
+    if (!tick_.wait()) return StepResult::kContinue;
     if (next_frame_ == frames_.end()) {
       if (!cfg_.loop) return cfg_.exit_at_end ? StepResult::kDone : StepResult::kContinue;
       next_frame_ = frames_.begin();
@@ -271,8 +268,7 @@ class Node {
   }
 
   StepResult follow_step() {
-    sleep_until(next_ns_);
-    next_ns_ = mono_now_ns() + static_cast<int64_t>(cfg_.poll_ms * 1e6);
+    if (!tick_.wait()) return StepResult::kContinue;
     if (depth_follow_) follow(*depth_follow_, true);
     follow(*keypoints_follow_, false);
     return StepResult::kContinue;
@@ -398,7 +394,7 @@ class Node {
   std::unique_ptr<dds::Writer<msg::DepthImage>> depth_out_;
   msg::Keypoints2D kp_;
   msg::DepthImage depth_;
-  int64_t next_ns_ = 0;
+  Ticker tick_;
   uint64_t frames_done_ = 0;
   uint64_t keypoints_published_ = 0, depth_published_ = 0, people_ = 0, empty_frames_ = 0;
   uint64_t json_broken_ = 0, depth_broken_ = 0, retried_ = 0;

@@ -1,4 +1,5 @@
 #include "mimic/robot_adapter/logic.hpp"
+#include "mimic/core/clock.hpp"
 
 #include <spdlog/fmt/fmt.h>
 
@@ -9,9 +10,7 @@
 #include "mimic/robot_model/motion_limits.hpp"
 
 namespace mimic::robot_adapter {
-namespace {
-int64_t to_ns(double s) { return static_cast<int64_t>(s * 1e9); }
-}  // namespace
+namespace {}  // namespace
 
 AdapterLogic::AdapterLogic(const robot_model::RobotProfile& profile, LogicOptions options)
     : profile_(profile), opt_(options), n_(profile.joints().size()) {
@@ -27,7 +26,7 @@ AdapterLogic::AdapterLogic(const robot_model::RobotProfile& profile, LogicOption
 }
 
 void AdapterLogic::reset(const std::vector<double>& q, int64_t now_ns, int64_t start_wall_ns) {
-  accept_after_ns_ = now_ns + to_ns(opt_.startup_hold_s);
+  accept_after_ns_ = now_ns + seconds_to_ns(opt_.startup_hold_s);
   latch_.set_start_wall(start_wall_ns);  // a latch restored at start stays
   for (size_t i = 0; i < n_; ++i) cmd_.positions[i] = profile_.joints()[i].clamp(q[i]);
   goal_ = cmd_.positions;
@@ -70,7 +69,7 @@ bool AdapterLogic::map_names(const std::vector<std::string>& names) {
 }
 
 bool AdapterLogic::source_active(int64_t now_ns) const {
-  return have_source_ && now_ns - last_valid_ns_ <= to_ns(opt_.command_timeout_s);
+  return have_source_ && now_ns - last_valid_ns_ <= seconds_to_ns(opt_.command_timeout_s);
 }
 
 void AdapterLogic::on_joint_command(const msg::JointCommand& m, int64_t now_ns,
@@ -102,7 +101,7 @@ void AdapterLogic::on_joint_command(const msg::JointCommand& m, int64_t now_ns,
   }
   if (opt_.max_command_age_s > 0) {
     const int64_t stamp = m.header().publish_stamp_ns();
-    const double age_s = static_cast<double>(wall_now_ns - stamp) * 1e-9;
+    const double age_s = ns_to_seconds(wall_now_ns - stamp);
     if (stamp == 0)
       return reject(c_.rejected_late, "no publish stamp: the command's age is unknown");
     if (!(std::fabs(age_s) <= opt_.max_command_age_s)) {
@@ -252,7 +251,7 @@ const BackendCommand& AdapterLogic::tick(int64_t now_ns, double dt,
   // base
   if (latch_.latched() || !latch_.enabled()) {
     walk_ = {};
-  } else if (!walk_.zero() && now_ns - last_walk_ns_ > to_ns(opt_.walk_timeout_s)) {
+  } else if (!walk_.zero() && now_ns - last_walk_ns_ > seconds_to_ns(opt_.walk_timeout_s)) {
     walk_ = {};
     ++c_.walk_timeouts;
   }

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "mimic/core/clock.hpp"
 #include "mimic/robot_adapter/kinematic_backend.hpp"
 #include "mimic/robot_adapter/mujoco_backend.hpp"
 
@@ -115,7 +116,7 @@ void RobotAdapterNode::configure(const Config& cfg, Context& ctx) {
   state_msg_.robot(profile_->id());
   state_msg_.names(profile_->joint_names());
   state_msg_.header().frame_id(profile_->id());
-  ticker_ = std::make_unique<Ticker>(static_cast<int64_t>(1e9 / cfg.rate_hz));
+  ticker_ = std::make_unique<Ticker>(seconds_to_ns(1.0 / cfg.rate_hz));
   log().info("robot_adapter: robot {} ({} joints), backend {}, {} Hz", profile_->id(),
              profile_->joints().size(), cfg.backend, cfg.rate_hz);
   report(ctx, true);
@@ -146,7 +147,7 @@ void RobotAdapterNode::activate(Context& ctx) {
     }
   }
   publish_state(wall_now_ns());
-  ticker_->start();
+  ticker_->start(mono_now_ns() + ticker_->period_ns());
   last_cycle_ns_ = mono_now_ns();
   update_status(ctx);
 }
@@ -180,7 +181,7 @@ StepResult RobotAdapterNode::step(Context& ctx) {
   // time and the motion between two joint_states is the motion over the interval between their
   // stamps, also when the process is starved (a clamp would show a stall as a slow interval and
   // the next one as a spurious acceleration); the setpoint's limits use the same dt.
-  const double dt = std::clamp(static_cast<double>(period_ns) * 1e-9, 1e-4, 1.0);
+  const double dt = std::clamp(ns_to_seconds(period_ns), 1e-4, 1.0);
   backend_->write_command(logic_->tick(t0, dt, measured));
   backend_->advance(dt);
   publish_state(t0_wall);

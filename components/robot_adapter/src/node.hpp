@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "mimic/core/runtime.hpp"
+#include "mimic/core/ticker.hpp"
 #include "mimic/msg/all.hpp"
 #include "mimic/robot_adapter/backend.hpp"
 #include "mimic/robot_adapter/camera.hpp"

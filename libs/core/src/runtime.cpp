@@ -224,7 +224,7 @@ int RuntimeCore::run(int argc, char** argv, const Hooks& hooks) {
   }
 
   int code = kExitOk;
-  const auto health_period_ns = static_cast<int64_t>(rt_.health_period_s * 1e9);
+  const auto health_period_ns = seconds_to_ns(rt_.health_period_s);
   int64_t next_health = mono_now_ns();
   try {
     while (!g_stop.load()) {

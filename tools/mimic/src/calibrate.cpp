@@ -170,9 +170,7 @@ class CalibrateNode {
     std::fflush(stdout);
   }
 
-  void activate(Context&) {
-    wait_until_ = mono_now_ns() + static_cast<int64_t>(cfg_.wait_for_peers_s * 1e9);
-  }
+  void activate(Context&) { wait_until_ = mono_now_ns() + seconds_to_ns(cfg_.wait_for_peers_s); }
 
   StepResult step(Context& ctx) {
     const int64_t now = mono_now_ns();
@@ -200,19 +198,19 @@ class CalibrateNode {
         return StepResult::kContinue;
       }
     }
-    const double t = static_cast<double>(now - start_) * 1e-9;
+    const double t = ns_to_seconds(now - start_);
     while (next_event_ < events_.size() && events_[next_event_].t <= t)
       fire(events_[next_event_++], now);
     if (t < timeline_end_) {
       publish_command();
       if (playing_ && now >= next_sample_) {
-        next_sample_ = now + static_cast<int64_t>(1e9 / cfg_.sample_rate_hz);
+        next_sample_ = now + seconds_to_ns(1.0 / cfg_.sample_rate_hz);
         record(now);
       }
       ctx.set_counter("samples", samples_);
       ctx.set_counter("skipped_samples", skipped_);
       std::this_thread::sleep_for(
-          std::chrono::nanoseconds(static_cast<int64_t>(1e9 / cfg_.command_rate_hz)));
+          std::chrono::nanoseconds(seconds_to_ns(1.0 / cfg_.command_rate_hz)));
       return StepResult::kContinue;
     }
     finish(ctx);
@@ -222,7 +220,7 @@ class CalibrateNode {
   void deactivate(Context&) {}
 
  private:
-  int64_t fresh() const { return static_cast<int64_t>(cfg_.fresh_s * 1e9); }
+  int64_t fresh() const { return seconds_to_ns(cfg_.fresh_s); }
 
   // Feature names matching the script's patterns ("Neck.*", "LeftElbow.y"); an error names a
   // pattern that matches nothing.
@@ -321,11 +319,10 @@ class CalibrateNode {
     const auto& m = script_.motions[current_motion_];
     std::vector<double> q;
     if (playing_) {
-      q = script_.at(m, static_cast<double>(now - rep_start_) * 1e-9);
+      q = script_.at(m, ns_to_seconds(now - rep_start_));
     } else {
       // moving to (or holding) the motion's start pose
-      const double s =
-          std::clamp(static_cast<double>(now - move_start_) * 1e-9 / cfg_.move_s, 0.0, 1.0);
+      const double s = std::clamp(ns_to_seconds(now - move_start_) / cfg_.move_s, 0.0, 1.0);
       const double k = s * s * s * (10 - 15 * s + 6 * s * s);
       q = m.start;
       if (move_from_.size() == q.size())

@@ -49,7 +49,7 @@ class JointDifferencer {
       restart(stamp_ns, q);
       return r;
     }
-    const double dt = static_cast<double>(stamp_ns - prev_t_) * 1e-9;
+    const double dt = ns_to_seconds(stamp_ns - prev_t_);
     const double allowed_step = v_max * (1 + s.velocity_tolerance) * (dt + s.jitter_s);
     const double step = std::fabs(q - prev_q_);
     r.velocity_ratio = allowed_step > 0 ? step / allowed_step : (step > 0 ? INFINITY : 0);
@@ -57,7 +57,7 @@ class JointDifferencer {
     prev_t_ = stamp_ns;
     prev_q_ = q;
 
-    const double T = static_cast<double>(stamp_ns - anchor_t_) * 1e-9;
+    const double T = ns_to_seconds(stamp_ns - anchor_t_);
     if (T < s.window_s || T - s.jitter_s <= 0) return r;
     const double dq = q - anchor_q_;
     const double lo = std::min(dq / (T + s.jitter_s), dq / (T - s.jitter_s));

@@ -27,7 +27,7 @@ class TopicsNode {
   void configure(const Config& cfg, Context&) { cfg_ = cfg; }
   void activate(Context&) {}
   StepResult step(Context& ctx) {
-    const int64_t until = mono_now_ns() + static_cast<int64_t>(cfg_.wait_s * 1e9);
+    const int64_t until = mono_now_ns() + seconds_to_ns(cfg_.wait_s);
     while (mono_now_ns() < until && !ctx.stop_requested()) {
       std::this_thread::sleep_for(std::chrono::milliseconds(20));
     }
@@ -130,7 +130,7 @@ class EchoNode {
     static const auto table = echo_table(msg::AllMessages{});
     std::string type = cfg_.type;
     const std::string full = ctx.participant().full_topic(cfg_.topic);
-    const int64_t until = mono_now_ns() + static_cast<int64_t>(cfg_.discovery_timeout_s * 1e9);
+    const int64_t until = mono_now_ns() + seconds_to_ns(cfg_.discovery_timeout_s);
     while (type.empty() && mono_now_ns() < until && !ctx.stop_requested()) {
       for (const auto& e : ctx.participant().discovered_endpoints()) {
         if (e.topic == full) type = e.type;

@@ -179,7 +179,7 @@ class MonitorNode {
   StepResult step(Context& ctx) {
     wakeup_.wait_for(std::chrono::milliseconds(50));
     const int64_t now = mono_now_ns();
-    const double t = static_cast<double>(now - start_) * 1e-9;
+    const double t = ns_to_seconds(now - start_);
     msg::BodyPose b;
     while (body_->take_next(b)) {
       stages_[0].add(b.header().source_stamp_ns(), b.header().publish_stamp_ns());
@@ -240,7 +240,7 @@ class MonitorNode {
     ctx.set_counter("commands", stages_[2].received);
     ctx.set_counter("states", stages_[3].received);
     if (cfg_.progress_period_s > 0 && now >= next_progress_) {
-      next_progress_ = now + static_cast<int64_t>(cfg_.progress_period_s * 1e9);
+      next_progress_ = now + seconds_to_ns(cfg_.progress_period_s);
       std::fprintf(stderr,
                    "monitor: %5.1f s  body poses %llu  targets %llu  commands %llu  states %llu  "
                    "gated violations %llu\n",
@@ -249,7 +249,7 @@ class MonitorNode {
     }
     if (cfg_.duration_s > 0 && t >= cfg_.duration_s) return finish();
     if (cfg_.idle_exit_s > 0 && last_body_ != 0 &&
-        now - last_body_ > static_cast<int64_t>(cfg_.idle_exit_s * 1e9))
+        now - last_body_ > seconds_to_ns(cfg_.idle_exit_s))
       return finish();
     return StepResult::kContinue;
   }
@@ -350,7 +350,7 @@ class MonitorNode {
   // Moves the violations stamped within estop_window_s after an engage to the e-stop counts.
   void classify_estop_stops() {
     std::sort(engages_.begin(), engages_.end());
-    const auto window = static_cast<int64_t>(cfg_.estop_window_s * 1e9);
+    const auto window = seconds_to_ns(cfg_.estop_window_s);
     auto at_estop = [&](int64_t t) {
       if (window <= 0) return false;
       auto it = std::upper_bound(engages_.begin(), engages_.end(), t);  // the first engage after t
@@ -392,7 +392,7 @@ class MonitorNode {
     finished_ = true;
     classify_estop_stops();
     std::printf("== pipeline summary (%s, %.1f s)\n", profile_->id().c_str(),
-                static_cast<double>(mono_now_ns() - start_) * 1e-9);
+                ns_to_seconds(mono_now_ns() - start_));
     std::printf("%-22s %9s %7s %10s %10s %10s   (latency: source stamp -> stage publish, us)\n",
                 "stage", "samples", "gaps", "p50", "p99", "max");
     const std::vector<uint64_t> gaps{body_->gaps(), target_->gaps(), command_->gaps(),

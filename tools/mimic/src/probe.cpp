@@ -126,7 +126,7 @@ class PingNode {
   }
   StepResult step(Context& ctx) {
     const int total = cfg_.warmup + cfg_.count;
-    const int64_t period_ns = cfg_.rate_hz > 0 ? static_cast<int64_t>(1e9 / cfg_.rate_hz) : 0;
+    const int64_t period_ns = cfg_.rate_hz > 0 ? seconds_to_ns(1.0 / cfg_.rate_hz) : 0;
     int64_t next = mono_now_ns();
     msg::Probe p;
     p.origin(ctx.instance());
@@ -137,7 +137,7 @@ class PingNode {
       const int64_t sent = mono_now_ns();
       p.origin_stamp_ns(sent);
       out_->write(p);
-      const int64_t deadline = sent + static_cast<int64_t>(cfg_.reply_timeout_s * 1e9);
+      const int64_t deadline = sent + seconds_to_ns(cfg_.reply_timeout_s);
       bool got = false;
       msg::Probe r;
       while (!got && mono_now_ns() < deadline) {

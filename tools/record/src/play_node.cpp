@@ -11,6 +11,7 @@
 #include <set>
 #include <thread>
 
+#include "mimic/core/ticker.hpp"
 #include "mimic/msg/reflect.hpp"
 #include "mimic/record/cdr.hpp"
 
@@ -129,7 +130,7 @@ void PlayNode::configure(const Config& cfg, Context& ctx) {
 
 void PlayNode::activate(Context& ctx) {
   if (cfg_.wait_for_readers_s > 0) {
-    const int64_t until = mono_now_ns() + static_cast<int64_t>(cfg_.wait_for_readers_s * 1e9);
+    const int64_t until = mono_now_ns() + seconds_to_ns(cfg_.wait_for_readers_s);
     std::string unmatched;
     while (!ctx.stop_requested()) {
       unmatched.clear();
@@ -145,7 +146,7 @@ void PlayNode::activate(Context& ctx) {
                  cfg_.wait_for_readers_s);
     }
   }
-  const int64_t delay_until = mono_now_ns() + static_cast<int64_t>(cfg_.start_delay_s * 1e9);
+  const int64_t delay_until = mono_now_ns() + seconds_to_ns(cfg_.start_delay_s);
   while (mono_now_ns() < delay_until && !ctx.stop_requested())
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   size_t topics = 0;
@@ -164,7 +165,7 @@ void PlayNode::activate(Context& ctx) {
               msgs.size(), topics, cfg_.input.c_str(), span_s, mode);
   std::fflush(stdout);
   t0_mono_ns_ = mono_now_ns();
-  next_progress_ns_ = t0_mono_ns_ + static_cast<int64_t>(cfg_.progress_period_s * 1e9);
+  next_progress_ns_ = t0_mono_ns_ + seconds_to_ns(cfg_.progress_period_s);
 }
 
 bool PlayNode::next_line(Context& ctx, std::string& line) {
@@ -241,8 +242,7 @@ StepResult PlayNode::step(Context& ctx) {
           static_cast<int64_t>(static_cast<double>(m.log_time - first_log_time_) / cfg_.speed);
       const int64_t now = mono_now_ns();
       if (now < due) {
-        std::this_thread::sleep_for(
-            std::chrono::nanoseconds(std::min<int64_t>(due - now, 50'000'000)));
+        sleep_until_mono_ns(std::min<int64_t>(due, now + 50'000'000));
         if (mono_now_ns() < due) return StepResult::kContinue;
       }
       const int64_t late = mono_now_ns() - due;
@@ -271,7 +271,7 @@ void PlayNode::progress(Context& ctx, bool force) {
   ctx.set_counter("published", published);
   ctx.set_counter("undecodable", undecodable);
   if (!force && (cfg_.progress_period_s <= 0 || mono_now_ns() < next_progress_ns_)) return;
-  next_progress_ns_ = mono_now_ns() + static_cast<int64_t>(cfg_.progress_period_s * 1e9);
+  next_progress_ns_ = mono_now_ns() + seconds_to_ns(cfg_.progress_period_s);
   std::printf("mimic_play: %.1f s  %zu/%zu messages  %llu published  %llu undecodable\n",
               static_cast<double>(mono_now_ns() - t0_mono_ns_) / 1e9, next_,
               reader_->messages().size(), static_cast<unsigned long long>(published),

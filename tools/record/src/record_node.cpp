@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <thread>
 
+#include "mimic/core/clock.hpp"
 #include "mimic/msg/reflect.hpp"
 #include "mimic/record/cdr.hpp"
 
@@ -93,15 +94,14 @@ void RecordNode::configure(const Config& cfg, Context& ctx) {
 }
 
 void RecordNode::activate(Context& ctx) {
-  const int64_t until = mono_now_ns() + static_cast<int64_t>(cfg_.discovery_s * 1e9);
+  const int64_t until = mono_now_ns() + seconds_to_ns(cfg_.discovery_s);
   while (mono_now_ns() < until && !ctx.stop_requested())
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   discover(ctx);
   start_mono_ns_ = mono_now_ns();
-  stop_mono_ns_ =
-      cfg_.duration_s > 0 ? start_mono_ns_ + static_cast<int64_t>(cfg_.duration_s * 1e9) : 0;
+  stop_mono_ns_ = cfg_.duration_s > 0 ? start_mono_ns_ + seconds_to_ns(cfg_.duration_s) : 0;
   next_discovery_ns_ = start_mono_ns_ + 1'000'000'000LL;
-  next_progress_ns_ = start_mono_ns_ + static_cast<int64_t>(cfg_.progress_period_s * 1e9);
+  next_progress_ns_ = start_mono_ns_ + seconds_to_ns(cfg_.progress_period_s);
   char duration[64] = "";
   if (cfg_.duration_s > 0) std::snprintf(duration, sizeof duration, " for %g s", cfg_.duration_s);
   std::printf("mimic_record: recording %zu topic(s) to %s%s\n", topics_.size(),
@@ -156,13 +156,7 @@ void RecordNode::subscribe(Context& ctx, Topic& t) {
   auto& p = ctx.participant();
   dds::Qos qos{"record", dds::Qos::Reliability::best_effort, dds::Qos::Durability::volatile_,
                cfg_.queue_depth};
-  t.tap = taps().at(t.type)(p, t.relative, qos, [this] {
-    {
-      std::lock_guard<std::mutex> lock(mutex_);
-      pending_ = true;
-    }
-    cv_.notify_one();
-  });
+  t.tap = taps().at(t.type)(p, t.relative, qos, [this] { wakeup_.notify(); });
   if (writer_.is_open()) {
     auto it = schema_ids_.find(t.type);
     if (it == schema_ids_.end())
@@ -183,11 +177,7 @@ StepResult RecordNode::step(Context& ctx) {
     discover(ctx);
     next_discovery_ns_ += 1'000'000'000LL;
   }
-  {
-    std::unique_lock<std::mutex> lock(mutex_);
-    cv_.wait_for(lock, std::chrono::milliseconds(50), [this] { return pending_; });
-    pending_ = false;
-  }
+  wakeup_.wait_for(std::chrono::milliseconds(50));
   for (auto& [name, t] : topics_) {
     if (!t.tap) continue;
     t.tap->drain([&](const std::vector<uint8_t>& cdr, int64_t publish_ns) {
@@ -226,7 +216,7 @@ void RecordNode::progress(Context& ctx) {
     next_flush_ns_ = mono_now_ns() + 1'000'000'000LL;
   }
   if (cfg_.progress_period_s <= 0 || mono_now_ns() < next_progress_ns_) return;
-  next_progress_ns_ += static_cast<int64_t>(cfg_.progress_period_s * 1e9);
+  next_progress_ns_ += seconds_to_ns(cfg_.progress_period_s);
   uint64_t gaps = 0;
   size_t subscribed = 0;
   for (const auto& [n, t] : topics_) {
@@ -249,7 +239,7 @@ void RecordNode::deactivate(Context& ctx) {
   stop_mono_ns_ = 0;
   next_discovery_ns_ = INT64_MAX;
   next_progress_ns_ = INT64_MAX;
-  pending_ = true;
+  wakeup_.notify();
   step(ctx);
   if (writer_.is_open()) {
     try {

@@ -2,16 +2,15 @@
 // mimic_record: subscribes to mimic topics with their IDL types (found by discovery), writes every
 // sample as its CDR payload into an MCAP file with the IDL schema, and reports per-topic rates,
 // bytes and sequence gaps (the introspection figures of a running system).
-#include <condition_variable>
 #include <cstdint>
 #include <functional>
 #include <map>
 #include <memory>
-#include <mutex>
 #include <string>
 #include <vector>
 
 #include "mimic/core/runtime.hpp"
+#include "mimic/core/wakeup.hpp"
 #include "mimic/record/mcap.hpp"
 
 namespace mimic::record {
@@ -97,9 +96,7 @@ class RecordNode {
   McapWriter writer_;
   std::map<std::string, uint16_t> schema_ids_;
   // declared before topics_: the readers' data callbacks use them until the readers are destroyed
-  std::mutex mutex_;
-  std::condition_variable cv_;
-  bool pending_ = false;
+  Wakeup wakeup_;
   std::map<std::string, Topic> topics_;  // by full name
   int64_t start_mono_ns_ = 0, stop_mono_ns_ = 0, next_discovery_ns_ = 0, next_progress_ns_ = 0,
           next_flush_ns_ = 0;

@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "mimic/core/log.hpp"
+#include "mimic/core/ticker.hpp"
 
 namespace mimic::replay {
 
@@ -115,7 +116,7 @@ void ReplayNode::activate(Context& ctx) {
   }
   t0_mono_ns_ = mono_now_ns();
   if (mode_ == Mode::record && cfg_.record_duration_s > 0) {
-    record_until_mono_ns_ = t0_mono_ns_ + static_cast<int64_t>(cfg_.record_duration_s * 1e9);
+    record_until_mono_ns_ = t0_mono_ns_ + seconds_to_ns(cfg_.record_duration_s);
   }
   counters(ctx);
 }
@@ -132,10 +133,7 @@ StepResult ReplayNode::step(Context& ctx) {
 }
 
 void ReplayNode::sleep_until(int64_t due_mono_ns) const {
-  const int64_t until = std::min(due_mono_ns, mono_now_ns() + kMaxBlockNs);
-  timespec ts{static_cast<time_t>(until / 1'000'000'000), static_cast<long>(until % 1'000'000'000)};
-  while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
-  }
+  sleep_until_mono_ns(std::min(due_mono_ns, mono_now_ns() + kMaxBlockNs));
 }
 
 void ReplayNode::send_frame(uint64_t i) {
@@ -302,7 +300,7 @@ void ReplayNode::deactivate(Context& ctx) {
     // the stream ended (not stopped): the participant outlives the last frame by end_linger_s
     skeleton_writer_->flush(
         std::chrono::milliseconds(static_cast<int64_t>(cfg_.end_linger_s * 1000)));
-    const int64_t until = mono_now_ns() + static_cast<int64_t>(cfg_.end_linger_s * 1e9);
+    const int64_t until = mono_now_ns() + seconds_to_ns(cfg_.end_linger_s);
     while (mono_now_ns() < until && !ctx.stop_requested()) sleep_until(until);
   }
   counters(ctx);

@@ -21,10 +21,7 @@ void SimOperatorNode::configure(const Config& cfg, Context& ctx) {
 }
 
 StepResult SimOperatorNode::step(Context& ctx) {
-  const int64_t now = mono_now_ns();
-  if (now < next_)
-    std::this_thread::sleep_for(
-        std::chrono::nanoseconds(std::min<int64_t>(next_ - now, 20'000'000)));
+  const bool due = tick_.wait(20'000'000);  // the robot's state is observed meanwhile
   msg::JointState s;
   while (state_in_->take_next(s)) {
     // a malformed state (another robot, other joints, fewer positions than names) is not observed
@@ -38,18 +35,17 @@ StepResult SimOperatorNode::step(Context& ctx) {
       q[k] = s.positions()[k];
     }
     if (!ok) continue;
-    model_->observe(static_cast<double>(mono_now_ns()) * 1e-9, q);
+    model_->observe(ns_to_seconds(mono_now_ns()), q);
     ++observed_;
   }
+  if (!due) return StepResult::kContinue;
   const int64_t t = mono_now_ns();
-  if (t < next_) return StepResult::kContinue;
-  next_ = (next_ == 0 ? t : next_) + static_cast<int64_t>(1e9 / cfg_.rate_hz);
   if (cfg_.repetition_period_s > 0 && t >= next_rep_) {
     model_->new_repetition();
-    next_rep_ = t + static_cast<int64_t>(cfg_.repetition_period_s * 1e9);
+    next_rep_ = t + seconds_to_ns(cfg_.repetition_period_s);
   }
   std::array<SegmentOut, 23> segs;
-  if (model_->pose(static_cast<double>(t) * 1e-9, segs)) {
+  if (model_->pose(ns_to_seconds(t), segs)) {
     for (size_t i = 0; i < 23; ++i) {
       auto& m = msg_.segments()[i];
       m.position().x(segs[i].position.x());
@@ -67,6 +63,7 @@ StepResult SimOperatorNode::step(Context& ctx) {
   }
   ctx.set_counter("body_published", published_);
   ctx.set_counter("joint_states_observed", observed_);
+  ctx.set_counter("loop_overruns", tick_.overruns());
   ctx.set_status(observed_ > 0 ? msg::STATUS_OK : msg::STATUS_DEGRADED,
                  observed_ > 0 ? "" : "no robot/joint_state yet");
   return StepResult::kContinue;

@@ -7,6 +7,7 @@
 
 #include "human_model.hpp"
 #include "mimic/core/runtime.hpp"
+#include "mimic/core/ticker.hpp"
 #include "mimic/msg/all.hpp"
 
 namespace mimic::sim_operator {
@@ -49,7 +50,10 @@ class SimOperatorNode {
       "operator/body_pose (different body, lag, amplitude errors, noise; docs/retargeting.md).";
   using Config = SimOperatorConfig;
   void configure(const Config& cfg, Context& ctx);
-  void activate(Context&) {}
+  void activate(Context&) {
+    tick_ = Ticker(seconds_to_ns(1.0 / cfg_.rate_hz));
+    tick_.start();
+  }
   StepResult step(Context& ctx);
   void deactivate(Context&) {}
 
@@ -60,7 +64,8 @@ class SimOperatorNode {
   std::unique_ptr<dds::Reader<msg::JointState>> state_in_;
   std::unique_ptr<dds::Writer<msg::BodyPose>> out_;
   msg::BodyPose msg_;
-  int64_t next_ = 0, next_rep_ = 0;
+  Ticker tick_;
+  int64_t next_rep_ = 0;
   uint64_t published_ = 0, observed_ = 0;
 };
 
