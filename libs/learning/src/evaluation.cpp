@@ -1,4 +1,5 @@
 #include "mimic/learning/evaluation.hpp"
+#include "mimic/core/clock.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -31,8 +32,7 @@ Expected<JointErrors> evaluate(const JointModel& model, const Dataset& d, JointT
     double t_last = 0.0;
     for (size_t s = 0; s < m.samples.size(); ++s) {
       const Sample& smp = m.samples[s];
-      const double t =
-          stamped ? static_cast<double>(smp.stamp_ns - t0) * 1e-9 : static_cast<double>(s) * period;
+      const double t = stamped ? ns_to_seconds(smp.stamp_ns - t0) : static_cast<double>(s) * period;
       t_last = t;
       const auto y = pred->predict(smp.features);
       if (!y) continue;
