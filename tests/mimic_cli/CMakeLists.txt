@@ -1,5 +1,6 @@
-# `mimic latency` (tools/mimic/src/latency.cpp) as a real process over DDS: hop figures from known
-# stamps, the clock offset against `mimic pong`, the ddsperf baseline, `latency compare`, bad input.
+# `mimic latency` (tools/mimic/src/latency_*.cpp over tools/mimic/latency) as a real process over
+# DDS: hop figures from known stamps, the clock offset against `mimic pong`, the ddsperf baseline,
+# `latency compare`, bad input.
 find_package(nlohmann_json 3 REQUIRED)
 find_program(MIMIC_DDSPERF_EXE ddsperf)
 if(NOT MIMIC_DDSPERF_EXE)
@@ -22,7 +23,8 @@ gtest_discover_tests(monitor_cli_test TEST_PREFIX "mimic_cli." PROPERTIES TIMEOU
 
 # The monitor's bounded storage (tools/mimic/src/stage_stats.hpp, decimated_trace.hpp) as units.
 add_executable(stage_stats_test stage_stats_test.cpp)
-target_include_directories(stage_stats_test PRIVATE ${PROJECT_SOURCE_DIR}/tools/mimic/src)
+target_include_directories(stage_stats_test PRIVATE ${PROJECT_SOURCE_DIR}/tools/mimic/src
+  ${PROJECT_SOURCE_DIR}/tools/mimic/latency/include)
 target_link_libraries(stage_stats_test PRIVATE GTest::gtest GTest::gtest_main mimic_options)
 gtest_discover_tests(stage_stats_test TEST_PREFIX "mimic_cli." PROPERTIES TIMEOUT 60 LABELS unit)
 
@@ -31,6 +33,7 @@ gtest_discover_tests(stage_stats_test TEST_PREFIX "mimic_cli." PROPERTIES TIMEOU
 if(MIMIC_BUILD_BENCH)
   find_package(benchmark REQUIRED)
   add_executable(stage_stats_bench stage_stats_bench.cpp)
-  target_include_directories(stage_stats_bench PRIVATE ${PROJECT_SOURCE_DIR}/tools/mimic/src)
+  target_include_directories(stage_stats_bench PRIVATE ${PROJECT_SOURCE_DIR}/tools/mimic/src
+    ${PROJECT_SOURCE_DIR}/tools/mimic/latency/include)
   target_link_libraries(stage_stats_bench PRIVATE benchmark::benchmark mimic_options)
 endif()

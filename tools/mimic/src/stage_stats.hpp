@@ -1,7 +1,8 @@
 #pragma once
 // What `mimic monitor` and `mimic latency` count the same way: the first sample of each source
 // stamp (holding / periodic samples repeat the newest source stamp, only the first is latency) and
-// nearest-rank percentiles; and the bounded latency histogram `mimic monitor` keeps per stage.
+// nearest-rank percentiles (both in mimic/latency/counting.hpp); and the bounded latency histogram
+// `mimic monitor` keeps per stage.
 #include <algorithm>
 #include <bit>
 #include <cmath>
@@ -9,30 +10,14 @@
 #include <limits>
 #include <vector>
 
+#include "mimic/latency/counting.hpp"
+
 namespace mimic::cli {
 
-// Accepts a sample only when its source stamp is newer than every one seen before.
-class FirstPerSource {
- public:
-  bool accept(int64_t source_stamp_ns) {
-    if (source_stamp_ns <= last_) return false;
-    last_ = source_stamp_ns;
-    return true;
-  }
-  int64_t last() const { return last_; }
-
- private:
-  int64_t last_ = 0;
-};
-
-// Nearest-rank percentile (p in 0..100) of v; NaN when v is empty.
-inline double percentile(std::vector<double> v, double p) {
-  if (v.empty()) return NAN;
-  std::sort(v.begin(), v.end());
-  const size_t i = std::min(
-      v.size() - 1, static_cast<size_t>(p / 100.0 * static_cast<double>(v.size() - 1) + 0.5));
-  return v[i];
-}
+// the first sample of each source stamp and the nearest-rank percentile, shared with
+// `mimic latency` (mimic_latency)
+using latency::FirstPerSource;
+using latency::percentile;
 
 // Log-linear (HDR-style) histogram of non-negative values with a fixed size, for runs of any
 // length. A value v is quantised to q = floor(v / resolution) units. Below 2^sub_bits units the
