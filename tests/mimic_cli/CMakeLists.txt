@@ -13,6 +13,15 @@ target_compile_definitions(latency_cli_test PRIVATE MIMIC_CLI_EXE="$<TARGET_FILE
 add_dependencies(latency_cli_test mimic)
 gtest_discover_tests(latency_cli_test TEST_PREFIX "mimic_cli." PROPERTIES TIMEOUT 60 LABELS integration)
 
+# mimic_latency (tools/mimic/latency) as units, no processes: summary statistics, hop matching,
+# clock-offset arithmetic, the ddsperf parser on real output, compare, the config's checks.
+# (mimic_core only for the config checks of latency_config.hpp; nothing starts a participant.)
+add_executable(latency_unit_test latency_unit_test.cpp latency_report_unit_test.cpp)
+target_include_directories(latency_unit_test PRIVATE ${PROJECT_SOURCE_DIR}/tools/mimic/src)
+target_link_libraries(latency_unit_test PRIVATE mimic_latency mimic_core GTest::gtest
+  GTest::gtest_main mimic_options)
+gtest_discover_tests(latency_unit_test TEST_PREFIX "mimic_cli." PROPERTIES TIMEOUT 60 LABELS unit)
+
 # `mimic monitor` as a real process: bounded memory under load, latency figures from the stamps.
 add_executable(monitor_cli_test monitor_test.cpp)
 target_link_libraries(monitor_cli_test PRIVATE mimic_test_support nlohmann_json::nlohmann_json mimic_options)
