@@ -34,6 +34,8 @@ TEST_PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev iproute2 procps
   # libFuzzer (preset fuzz)
   clang-14 libclang-rt-14-dev
+  # layout and lint: scripts/check_format.sh (CI), scripts/check_tidy.sh (.clang-format, .clang-tidy)
+  clang-format clang-tidy
   # camera_gateway's default file source in tests (vtest.avi); tests read PNGs with OpenCV too
   opencv-doc libopencv-imgcodecs-dev
   # the containerised deployment test (tests/deploy): podman + runc, compose v1, a local base image

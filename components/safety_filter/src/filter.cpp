@@ -451,16 +451,17 @@ uint64_t SafetyFilter::interventions() const {
   return s;
 }
 
-bool SafetyFilter::on_walk_target(std::string_view robot, double fwd, double side, double turn,
-                                  int64_t source_stamp_ns, int64_t now) {
-  if (robot != robot_ || !finite(fwd) || !finite(side) || !finite(turn)) {
+bool SafetyFilter::on_walk_target(std::string_view robot, double forward_mps, double side_mps,
+                                  double turn_radps, int64_t source_stamp_ns, int64_t now) {
+  if (robot != robot_ || !finite(forward_mps) || !finite(side_mps) || !finite(turn_radps)) {
     reject(Kind::walk_rejected,
            robot != robot_ ? fmt::format("walk_target for robot '{}'", robot)
                            : std::string("walk_target with a non-finite value"),
            now);
     return false;
   }
-  if (walk_.set_target(fwd, side, turn, source_stamp_ns, now)) count(Kind::walk_clipped);
+  if (walk_.set_target(forward_mps, side_mps, turn_radps, source_stamp_ns, now))
+    count(Kind::walk_clipped);
   return true;
 }
 

@@ -219,10 +219,9 @@ class LatencyNode {
     uint64_t n = 0;
     for (const auto& s : stages_) n += s.samples;
     ctx.set_counter("samples", n);
-    if (cfg_.duration_s > 0 && now - start_ >= static_cast<int64_t>(cfg_.duration_s * 1e9))
-      return finish(ctx);
+    if (cfg_.duration_s > 0 && now - start_ >= seconds_to_ns(cfg_.duration_s)) return finish(ctx);
     if (cfg_.idle_exit_s > 0 && last_sample_ != 0 &&
-        now - last_sample_ > static_cast<int64_t>(cfg_.idle_exit_s * 1e9))
+        now - last_sample_ > seconds_to_ns(cfg_.idle_exit_s))
       return finish(ctx);
     return StepResult::kContinue;
   }
@@ -246,7 +245,7 @@ class LatencyNode {
   OffsetEstimate measure_offset(Context& ctx) {
     int sent = 0;
     std::vector<latency::OffsetSample> got;
-    const int64_t period = static_cast<int64_t>(1e9 / cfg_.clock.rate_hz);
+    const int64_t period = seconds_to_ns(1.0 / cfg_.clock.rate_hz);
     int64_t next = mono_now_ns();
     msg::Probe p, r;
     p.origin(origin_);
@@ -259,7 +258,7 @@ class LatencyNode {
       p.origin_stamp_ns(t1);
       ping_->write(p);
       ++sent;
-      const int64_t deadline = m1 + static_cast<int64_t>(cfg_.clock.reply_timeout_s * 1e9);
+      const int64_t deadline = m1 + seconds_to_ns(cfg_.clock.reply_timeout_s);
       bool answered = false;
       while (!answered && mono_now_ns() < deadline) {
         if (!pong_->wait(std::chrono::nanoseconds(std::max<int64_t>(1, deadline - mono_now_ns()))))
@@ -282,7 +281,7 @@ class LatencyNode {
 
   StepResult finish(Context& ctx) {
     finished_ = true;
-    const double measured_s = static_cast<double>(mono_now_ns() - start_) * 1e-9;
+    const double measured_s = ns_to_seconds(mono_now_ns() - start_);
     json dp = cfg_.ddsperf.enabled ? ddsperf_.finish()
                                    : json{{"enabled", false},
                                           {"ran", false},

@@ -1,4 +1,5 @@
 #include "mimic/latency/clock_offset.hpp"
+#include "mimic/core/clock.hpp"
 
 #include <algorithm>
 
@@ -59,7 +60,7 @@ ClockCorrection combine_offsets(const OffsetEstimate& start, const OffsetEstimat
     c.offset_ns = (start.offset_ns + end.offset_ns) / 2;
     c.uncertainty_ns = std::max(start.uncertainty_ns, end.uncertainty_ns) +
                        std::abs(end.offset_ns - start.offset_ns) / 2;
-    const double dt = static_cast<double>(end.at_mono_ns - start.at_mono_ns) * 1e-9;
+    const double dt = ns_to_seconds(end.at_mono_ns - start.at_mono_ns);
     if (dt > 0) c.drift_us_per_s = (end.offset_ns - start.offset_ns) / 1e3 / dt;
   }
   return c;

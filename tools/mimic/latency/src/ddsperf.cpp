@@ -169,7 +169,7 @@ void DdsperfRun::start(const DdsperfPing& p) {
 
 json DdsperfRun::finish() {
   if (pid_ > 0) {
-    const int64_t deadline = start_mono_ + static_cast<int64_t>((ping_.duration_s + 10) * 1e9);
+    const int64_t deadline = start_mono_ + seconds_to_ns((ping_.duration_s + 10));
     int st = 0;
     bool done = false;
     while (mono_now_ns() < deadline) {

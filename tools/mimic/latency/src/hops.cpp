@@ -1,4 +1,5 @@
 #include "mimic/latency/hops.hpp"
+#include "mimic/core/clock.hpp"
 
 #include <cstdarg>
 #include <cstdio>
@@ -58,7 +59,7 @@ std::vector<Hop> compute_hops(const std::vector<StageSamples>& stages, const Hop
       if (kStages[s.def].path == h.path && !s.sources.empty() &&
           (t0 == 0 || s.sources.front() < t0))
         t0 = s.sources.front();
-    const int64_t skip_until = t0 + static_cast<int64_t>(o.skip_s * 1e9);
+    const int64_t skip_until = t0 + seconds_to_ns(o.skip_s);
     const int64_t last_b = b.first.last();
     for (const int64_t source : src) {
       if (source < skip_until) continue;
@@ -77,7 +78,7 @@ std::vector<Hop> compute_hops(const std::vector<StageSamples>& stages, const Hop
       const double lat = (to_local(it->second, b.host) - from) / 1e6;
       if (lat < 0) ++h.negative;
       h.ms.push_back(lat);
-      h.t_s.push_back(static_cast<double>(source - t0) * 1e-9);
+      h.t_s.push_back(ns_to_seconds(source - t0));
     }
   };
   for (const char* path : {"control", "video"}) {

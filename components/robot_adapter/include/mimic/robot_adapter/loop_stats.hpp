@@ -2,6 +2,7 @@
 // Control-loop statistics: period / jitter percentiles (the loop itself is paced by
 // mimic::Ticker, mimic/core/ticker.hpp).
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <vector>
 
@@ -26,8 +27,8 @@ class Samples {
   int64_t percentile(double q) const {
     if (v_.empty()) return 0;
     std::vector<int64_t> s = v_;
-    const size_t k =
-        std::min(s.size() - 1, static_cast<size_t>(q * static_cast<double>(s.size() - 1) + 0.5));
+    const size_t k = std::min(
+        s.size() - 1, static_cast<size_t>(std::lround(q * static_cast<double>(s.size() - 1))));
     std::nth_element(s.begin(), s.begin() + static_cast<long>(k), s.end());
     return s[k];
   }
