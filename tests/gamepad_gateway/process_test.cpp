@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "domain.hpp"
+#include "health_probe.hpp"
 #include "mimic/core/dds.hpp"
 #include "mimic/msg/all.hpp"
 #include "process.hpp"
@@ -24,45 +25,19 @@ std::string unique_namespace() {
   return "gpp" + std::to_string(getpid()) + "_" + std::to_string(++n);
 }
 
-struct Probe {
-  Probe() {
-    cfg.vendor = "fast";
-    cfg.domain_id = test::domain_for();
-    cfg.topic_namespace = unique_namespace();
-    auto p = dds::Participant::create(cfg, "probe");
-    if (!p) throw std::runtime_error(p.error().message);
-    participant = *p;
+struct Probe : test::HealthProbe {
+  Probe() : HealthProbe(test::domain_for(), unique_namespace(), "fast", "probe") {
+    if (!ok()) throw std::runtime_error("probe participant");
     pads = participant->reader<msg::GamepadState>("operator/gamepad", dds::Qos::sensor_stream());
-    health = participant->reader<msg::Health>("mimic/health", dds::Qos::state_latched());
   }
   std::vector<std::string> args(const std::string& vendor, std::vector<std::string> extra) const {
-    return test::node_args(GAMEPAD_GATEWAY_EXE, vendor, cfg.domain_id, cfg.topic_namespace,
-                           std::move(extra));
+    return HealthProbe::args(GAMEPAD_GATEWAY_EXE, vendor, std::move(extra));
   }
-  template <class T>
-  static std::optional<T> wait(dds::Reader<T>& r, const std::function<bool(const T&)>& pred,
-                               milliseconds timeout) {
-    const int64_t deadline = mono_now_ns() + timeout.count() * 1'000'000LL;
-    while (mono_now_ns() < deadline) {
-      if (r.wait(milliseconds(20))) {
-        for (auto& m : r.take_all()) {
-          if (pred(m)) return m;
-        }
-      }
-    }
-    return std::nullopt;
-  }
-  dds::DdsConfig cfg;
-  std::shared_ptr<dds::Participant> participant;
   std::unique_ptr<dds::Reader<msg::GamepadState>> pads;
-  std::unique_ptr<dds::Reader<msg::Health>> health;
 };
 
 uint64_t counter(const msg::Health& h, const std::string& name) {
-  for (const auto& c : h.counters()) {
-    if (c.name() == name) return c.value();
-  }
-  return 0;
+  return test::counter_or(h, name, 0);
 }
 
 class GamepadProcessTest : public testing::TestWithParam<const char*> {};
@@ -75,7 +50,7 @@ TEST_P(GamepadProcessTest, SimulatedJoyConIsPublishedAndReleasedOnSigterm) {
   const std::string name = "mimic virtual joycon_right";
   int seen = 0;
   std::optional<msg::GamepadState> last;
-  Probe::wait<msg::GamepadState>(
+  test::HealthProbe::wait_sample<msg::GamepadState>(
       *probe.pads,
       [&](const msg::GamepadState& m) {
         if (m.name() != name) return false;
@@ -91,7 +66,7 @@ TEST_P(GamepadProcessTest, SimulatedJoyConIsPublishedAndReleasedOnSigterm) {
   EXPECT_FALSE(last->has_imu());
   const uint32_t pad_id = last->pad_id();
 
-  const auto h = Probe::wait<msg::Health>(
+  const auto h = test::HealthProbe::wait_sample<msg::Health>(
       *probe.health,
       [](const msg::Health& x) {
         return x.state() == msg::LIFECYCLE_ACTIVE && counter(x, "pads_connected") >= 1;
@@ -108,7 +83,7 @@ TEST_P(GamepadProcessTest, SimulatedJoyConIsPublishedAndReleasedOnSigterm) {
   ASSERT_TRUE(code.has_value()) << "no exit within 1 s of SIGTERM";
   EXPECT_EQ(*code, 0) << sut.output();
   // Its last word for the pad: connected = false, nothing held.
-  const auto released = Probe::wait<msg::GamepadState>(
+  const auto released = test::HealthProbe::wait_sample<msg::GamepadState>(
       *probe.pads,
       [&](const msg::GamepadState& m) { return m.pad_id() == pad_id && !m.connected(); },
       milliseconds(3000));
@@ -121,7 +96,7 @@ INSTANTIATE_TEST_SUITE_P(Vendors, GamepadProcessTest, testing::Values("fast", "c
 TEST(GamepadProcessHealthTest, FewerPadsThanExpectedIsDegraded) {
   Probe probe;
   test::Process sut(probe.args("fast", {"--set", "expected_pads=16"}), {}, true);
-  const auto h = Probe::wait<msg::Health>(
+  const auto h = test::HealthProbe::wait_sample<msg::Health>(
       *probe.health,
       [](const msg::Health& x) {
         return x.state() == msg::LIFECYCLE_ACTIVE && x.status() == msg::STATUS_DEGRADED;

@@ -111,7 +111,7 @@ class GamepadSdlTest : public testing::Test {
 TEST_F(GamepadSdlTest, AJoyConAppearsWithItsKindNameAndNeutralState) {
   start();
   const std::string name = unique_name("joycon L");
-  VirtualPad v = attach(PadKind::kJoyConLeft, name);
+  VirtualPad v = attach(PadKind::joycon_left, name);
   const auto m = step_until(named(name));
   ASSERT_TRUE(m.has_value());
   EXPECT_EQ(m->kind(), "joycon_left");
@@ -129,17 +129,17 @@ TEST_F(GamepadSdlTest, AJoyConAppearsWithItsKindNameAndNeutralState) {
 TEST_F(GamepadSdlTest, ButtonsSticksAndTriggersAreMappedAndNormalised) {
   start();
   const std::string name = unique_name("pro");
-  VirtualPad v = attach(PadKind::kPro, name);
+  VirtualPad v = attach(PadKind::pro, name);
   ASSERT_TRUE(step_until(named(name)));
   ASSERT_TRUE(v.set_button(msg::BUTTON_A, true));
   ASSERT_TRUE(v.set_button(msg::BUTTON_DPAD_LEFT, true));
   ASSERT_TRUE(v.set_button(msg::BUTTON_LEFT_SHOULDER, true));
   ASSERT_TRUE(v.set_button(msg::BUTTON_PADDLE2, true));
-  ASSERT_TRUE(v.set_axis(PadAxis::kLeftY, -32768));  // SDL: up
-  ASSERT_TRUE(v.set_axis(PadAxis::kRightX, 16384));  // half right
-  ASSERT_TRUE(v.set_axis(PadAxis::kRightY, 32767));  // SDL: down
-  ASSERT_TRUE(v.set_axis(PadAxis::kLeftTrigger, 32767));
-  ASSERT_TRUE(v.set_axis(PadAxis::kRightTrigger, 16384));
+  ASSERT_TRUE(v.set_axis(PadAxis::left_y, -32768));  // SDL: up
+  ASSERT_TRUE(v.set_axis(PadAxis::right_x, 16384));  // half right
+  ASSERT_TRUE(v.set_axis(PadAxis::right_y, 32767));  // SDL: down
+  ASSERT_TRUE(v.set_axis(PadAxis::left_trigger, 32767));
+  ASSERT_TRUE(v.set_axis(PadAxis::right_trigger, 16384));
   const uint32_t want = bit(msg::BUTTON_A) | bit(msg::BUTTON_DPAD_LEFT) |
                         bit(msg::BUTTON_LEFT_SHOULDER) | bit(msg::BUTTON_PADDLE2);
   const auto m = step_until([&](const msg::GamepadState& x) {
@@ -158,11 +158,11 @@ TEST_F(GamepadSdlTest, ButtonsSticksAndTriggersAreMappedAndNormalised) {
        {msg::BUTTON_A, msg::BUTTON_DPAD_LEFT, msg::BUTTON_LEFT_SHOULDER, msg::BUTTON_PADDLE2}) {
     v.set_button(b, false);
   }
-  v.set_axis(PadAxis::kLeftY, 0);
-  v.set_axis(PadAxis::kRightX, 6000);  // 0.18 -> inside nothing: (0.183-0.125)/0.875
-  v.set_axis(PadAxis::kRightY, 0);
-  v.set_axis(PadAxis::kLeftTrigger, 0);
-  v.set_axis(PadAxis::kRightTrigger, 0);
+  v.set_axis(PadAxis::left_y, 0);
+  v.set_axis(PadAxis::right_x, 6000);  // 0.18 -> inside nothing: (0.183-0.125)/0.875
+  v.set_axis(PadAxis::right_y, 0);
+  v.set_axis(PadAxis::left_trigger, 0);
+  v.set_axis(PadAxis::right_trigger, 0);
   const auto r = step_until([&](const msg::GamepadState& x) {
     return x.name() == name && x.buttons() == 0 && x.left_trigger() == 0;
   });
@@ -175,10 +175,10 @@ TEST_F(GamepadSdlTest, EveryKindIsReportedAsTheIdlNamesIt) {
   // Four pads at once: one burst of four messages fits sensor_stream's history depth of 4 on a
   // reader (the topic is keyless: all pads share that history; see the README).
   start();
-  const std::map<PadKind, std::string> together{{PadKind::kPro, "pro"},
-                                                {PadKind::kJoyConLeft, "joycon_left"},
-                                                {PadKind::kJoyConRight, "joycon_right"},
-                                                {PadKind::kJoyConPair, "joycon_pair"}};
+  const std::map<PadKind, std::string> together{{PadKind::pro, "pro"},
+                                                {PadKind::joycon_left, "joycon_left"},
+                                                {PadKind::joycon_right, "joycon_right"},
+                                                {PadKind::joycon_pair, "joycon_pair"}};
   std::map<std::string, std::string> kind_by_name;
   auto all_seen = [&](const std::map<PadKind, std::string>& want) {
     return [&kind_by_name, want](const msg::GamepadState& m) {
@@ -194,8 +194,8 @@ TEST_F(GamepadSdlTest, EveryKindIsReportedAsTheIdlNamesIt) {
     for (const auto& [k, s] : together) devs.push_back(attach(k, unique_name(s)));
     step_until(all_seen(together));
   }
-  const std::map<PadKind, std::string> generic{{PadKind::kGeneric, "generic"}};
-  VirtualPad g = attach(PadKind::kGeneric, unique_name("generic"));
+  const std::map<PadKind, std::string> generic{{PadKind::generic, "generic"}};
+  VirtualPad g = attach(PadKind::generic, unique_name("generic"));
   step_until(all_seen(generic));
   for (const auto& [k, s] : together) EXPECT_EQ(kind_by_name[unique_name(s)], s);
   EXPECT_EQ(kind_by_name[unique_name("generic")], "generic");
@@ -204,8 +204,8 @@ TEST_F(GamepadSdlTest, EveryKindIsReportedAsTheIdlNamesIt) {
 TEST_F(GamepadSdlTest, AnUnpluggedPadPublishesConnectedFalseExactlyOnce) {
   start();
   const std::string a_name = unique_name("unplugged"), b_name = unique_name("stays");
-  VirtualPad a = attach(PadKind::kGeneric, a_name);
-  VirtualPad b = attach(PadKind::kJoyConRight, b_name);
+  VirtualPad a = attach(PadKind::generic, a_name);
+  VirtualPad b = attach(PadKind::joycon_right, b_name);
   ASSERT_TRUE(step_until(named(a_name)));
   ASSERT_TRUE(step_until(named(b_name)));
   const uint32_t a_id = a.instance_id();
@@ -231,7 +231,7 @@ TEST_F(GamepadSdlTest, AnUnpluggedPadPublishesConnectedFalseExactlyOnce) {
   EXPECT_EQ(disconnects, 1);
   EXPECT_EQ(pads->counters().disconnects, 1u);
   // Plugged in again: a new pad id.
-  VirtualPad again = attach(PadKind::kGeneric, a_name);
+  VirtualPad again = attach(PadKind::generic, a_name);
   const auto back = step_until(named(a_name));
   ASSERT_TRUE(back.has_value());
   EXPECT_NE(back->pad_id(), a_id);
@@ -242,7 +242,7 @@ TEST_F(GamepadSdlTest, ChangesGoOutOnTheNextPollAndOtherwiseOncePerPeriod) {
   // Schedule time is what the gateway is told: 1 s period, polls 1 ms apart.
   start({}, 1000 * kMs);
   const std::string name = unique_name("schedule");
-  VirtualPad v = attach(PadKind::kPro, name);
+  VirtualPad v = attach(PadKind::pro, name);
   auto present = [&] {
     for (const auto& p : pads->pads()) {
       if (p.name == name) return true;
@@ -279,7 +279,7 @@ TEST_F(GamepadSdlTest, ChangesGoOutOnTheNextPollAndOtherwiseOncePerPeriod) {
 TEST_F(GamepadSdlTest, APressAndReleaseBetweenTwoPollsIsStillSeen) {
   start();
   const std::string name = unique_name("tap");
-  VirtualPad v = attach(PadKind::kJoyConRight, name);
+  VirtualPad v = attach(PadKind::joycon_right, name);
   ASSERT_TRUE(step_until(named(name)));
   // What SDL's drivers queue for a short tap: a button-down and a button-up event before the
   // next poll; the state read at the poll is "released".
@@ -306,7 +306,7 @@ TEST_F(GamepadSdlTest, APressAndReleaseBetweenTwoPollsIsStillSeen) {
 TEST_F(GamepadSdlTest, TheEStopButtonEngagesOncePerPress) {
   start();
   const std::string name = unique_name("estop");
-  VirtualPad v = attach(PadKind::kJoyConRight, name);
+  VirtualPad v = attach(PadKind::joycon_right, name);
   ASSERT_TRUE(step_until(named(name)));
   ASSERT_TRUE(v.set_button(msg::BUTTON_A, true));
   ASSERT_TRUE(
@@ -349,7 +349,7 @@ TEST_F(GamepadSdlTest, AJoystickWithoutMappingIsCountedAndNotPublished) {
   start();
   const std::string plain = unique_name("plain stick"), pad_name = unique_name("real pad");
   ASSERT_GE(attach_plain_joystick(plain.c_str()), 0) << SDL_GetError();
-  VirtualPad v = attach(PadKind::kGeneric, pad_name);
+  VirtualPad v = attach(PadKind::generic, pad_name);
   ASSERT_TRUE(step_until(named(pad_name)));
   int later = 0;
   step_until([&](const msg::GamepadState& m) { return m.name() == pad_name && ++later >= 10; });

@@ -95,21 +95,21 @@ TEST(MappingTest, ImuIsReexpressedInThePadFrameForwardLeftUp) {
 
 TEST(MappingTest, ControllerTypesMapToTheIdlKinds) {
   EXPECT_EQ(kind_from_sdl_type(SDL_CONTROLLER_TYPE_NINTENDO_SWITCH_JOYCON_LEFT),
-            PadKind::kJoyConLeft);
+            PadKind::joycon_left);
   EXPECT_EQ(kind_from_sdl_type(SDL_CONTROLLER_TYPE_NINTENDO_SWITCH_JOYCON_RIGHT),
-            PadKind::kJoyConRight);
+            PadKind::joycon_right);
   EXPECT_EQ(kind_from_sdl_type(SDL_CONTROLLER_TYPE_NINTENDO_SWITCH_JOYCON_PAIR),
-            PadKind::kJoyConPair);
-  EXPECT_EQ(kind_from_sdl_type(SDL_CONTROLLER_TYPE_NINTENDO_SWITCH_PRO), PadKind::kPro);
-  EXPECT_EQ(kind_from_sdl_type(SDL_CONTROLLER_TYPE_XBOXONE), PadKind::kGeneric);
-  EXPECT_EQ(kind_from_sdl_type(SDL_CONTROLLER_TYPE_VIRTUAL), PadKind::kGeneric);
-  EXPECT_EQ(kind_from_sdl_type(SDL_CONTROLLER_TYPE_UNKNOWN), PadKind::kGeneric);
-  EXPECT_STREQ(to_string(PadKind::kJoyConLeft), "joycon_left");
-  EXPECT_STREQ(to_string(PadKind::kJoyConRight), "joycon_right");
-  EXPECT_STREQ(to_string(PadKind::kJoyConPair), "joycon_pair");
-  EXPECT_STREQ(to_string(PadKind::kPro), "pro");
-  EXPECT_STREQ(to_string(PadKind::kGeneric), "generic");
-  EXPECT_EQ(parse_kind("joycon_pair"), PadKind::kJoyConPair);
+            PadKind::joycon_pair);
+  EXPECT_EQ(kind_from_sdl_type(SDL_CONTROLLER_TYPE_NINTENDO_SWITCH_PRO), PadKind::pro);
+  EXPECT_EQ(kind_from_sdl_type(SDL_CONTROLLER_TYPE_XBOXONE), PadKind::generic);
+  EXPECT_EQ(kind_from_sdl_type(SDL_CONTROLLER_TYPE_VIRTUAL), PadKind::generic);
+  EXPECT_EQ(kind_from_sdl_type(SDL_CONTROLLER_TYPE_UNKNOWN), PadKind::generic);
+  EXPECT_STREQ(to_string(PadKind::joycon_left), "joycon_left");
+  EXPECT_STREQ(to_string(PadKind::joycon_right), "joycon_right");
+  EXPECT_STREQ(to_string(PadKind::joycon_pair), "joycon_pair");
+  EXPECT_STREQ(to_string(PadKind::pro), "pro");
+  EXPECT_STREQ(to_string(PadKind::generic), "generic");
+  EXPECT_EQ(parse_kind("joycon_pair"), PadKind::joycon_pair);
   EXPECT_FALSE(parse_kind("xbox").has_value());
 }
 
@@ -117,7 +117,7 @@ TEST(MappingTest, ToMsgFillsEveryField) {
   PadState s;
   s.pad_id = 7;
   s.name = "Pro Controller";
-  s.kind = PadKind::kPro;
+  s.kind = PadKind::pro;
   s.buttons = 1u << msg::BUTTON_B;
   s.left = {0.25f, -0.5f};
   s.right = {-1.0f, 1.0f};

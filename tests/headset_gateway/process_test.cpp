@@ -15,6 +15,7 @@
 #include <thread>
 
 #include "domain.hpp"
+#include "health_probe.hpp"
 #include "mimic/core/dds.hpp"
 #include "mimic/headset_gateway/frames.hpp"
 #include "mimic/headset_gateway/packet.hpp"
@@ -35,65 +36,33 @@ std::string unique_namespace() {
   return "hs" + std::to_string(getpid()) + "_" + std::to_string(++n);
 }
 
-struct Probe {
-  explicit Probe(const std::string& vendor = "fast") {
-    cfg.vendor = vendor;
-    cfg.domain_id = test::domain_for();
-    cfg.topic_namespace = unique_namespace();
-    auto p = dds::Participant::create(cfg, "probe");
-    if (!p) throw std::runtime_error(p.error().message);
-    participant = *p;
+struct Probe : test::HealthProbe {
+  explicit Probe(const std::string& vendor = "fast")
+      : HealthProbe(test::domain_for(), unique_namespace(), vendor, "probe") {
+    if (!ok()) throw std::runtime_error("probe participant");
     poses = participant->reader<msg::HeadsetPose>("operator/headset", dds::Qos::sensor_stream());
-    health = participant->reader<msg::Health>("mimic/health", dds::Qos::state_latched());
   }
   std::vector<std::string> gateway_args(const std::string& vendor,
                                         std::vector<std::string> extra) const {
-    return test::node_args(HEADSET_GATEWAY_EXE, vendor, cfg.domain_id, cfg.topic_namespace,
-                           std::move(extra));
+    return args(HEADSET_GATEWAY_EXE, vendor, std::move(extra));
   }
-  // Waits for a health message satisfying pred; between polls runs `tick` (e.g. keep sending).
+  // The first health report (of any process) satisfying pred; tick runs between polls.
   std::optional<msg::Health> wait_health(const std::function<bool(const msg::Health&)>& pred,
                                          milliseconds timeout,
                                          const std::function<void()>& tick = {}) {
-    const int64_t deadline = mono_now_ns() + timeout.count() * 1'000'000LL;
-    while (mono_now_ns() < deadline) {
-      if (tick) tick();
-      if (health->wait(milliseconds(20))) {
-        for (auto& h : health->take_all()) {
-          if (pred(h)) return h;
-        }
-      }
-    }
-    return std::nullopt;
+    return wait_any_health(pred, timeout, tick);
   }
   std::optional<msg::HeadsetPose> wait_pose(
       const std::function<bool(const msg::HeadsetPose&)>& pred, milliseconds timeout,
       const std::function<void()>& tick = {}) {
-    const int64_t deadline = mono_now_ns() + timeout.count() * 1'000'000LL;
-    while (mono_now_ns() < deadline) {
-      if (tick) tick();
-      if (poses->wait(milliseconds(20))) {
-        for (auto& m : poses->take_all()) {
-          if (pred(m)) return m;
-        }
-      }
-    }
-    return std::nullopt;
+    return wait_sample(*poses, pred, timeout, tick);
   }
-  dds::DdsConfig cfg;
-  std::shared_ptr<dds::Participant> participant;
   std::unique_ptr<dds::Reader<msg::HeadsetPose>> poses;
-  std::unique_ptr<dds::Reader<msg::Health>> health;
 };
 
-std::optional<uint64_t> counter(const msg::Health& h, const std::string& name) {
-  for (const auto& c : h.counters()) {
-    if (c.name() == name) return c.value();
-  }
-  return std::nullopt;
-}
+using test::counter;
 uint64_t counter_or0(const msg::Health& h, const std::string& name) {
-  return counter(h, name).value_or(0);
+  return test::counter_or(h, name, 0);
 }
 
 bool near(const msg::Quaternion& q, const Quat& e, double tol) {
@@ -217,7 +186,7 @@ TEST(UdpProcessTest, ConvertsValidDatagramsCountsMalformedOnesAndReportsStalenes
   // A Unity-frame sample: yaw right 30 deg (Unity +30 about +y), 1.6 m up, 0.2 m forward.
   uint32_t seq = 100;
   Packet p;
-  p.frame = SourceFrame::kUnity;
+  p.frame = SourceFrame::unity;
   p.orientation_wxyz = {static_cast<float>(std::cos(kPi / 12)), 0,
                         static_cast<float>(std::sin(kPi / 12)), 0};
   p.has_position = true;
@@ -247,7 +216,7 @@ TEST(UdpProcessTest, ConvertsValidDatagramsCountsMalformedOnesAndReportsStalenes
   const uint64_t accepted_before = counter_or0(*fresh, "accepted");
 
   // One of each malformation (nothing may crash the gateway).
-  const auto good = encode_packet(valid_packet(seq, SourceFrame::kOperator, Quat{}));
+  const auto good = encode_packet(valid_packet(seq, SourceFrame::operator_, Quat{}));
   tx.send(std::vector<uint8_t>(good.begin(), good.begin() + 10));  // bad_size
   auto huge = good;
   huge.resize(3000, 0);
@@ -262,21 +231,21 @@ TEST(UdpProcessTest, ConvertsValidDatagramsCountsMalformedOnesAndReportsStalenes
   b = good;
   b[6] = 9;
   tx.send(b);  // bad_header
-  Packet bad = valid_packet(seq + 1, SourceFrame::kOperator, Quat{});
+  Packet bad = valid_packet(seq + 1, SourceFrame::operator_, Quat{});
   bad.orientation_wxyz[1] = std::numeric_limits<float>::quiet_NaN();
   tx.send(encode_packet(bad));  // non_finite
   bad.orientation_wxyz = {2, 0, 0, 0};
   tx.send(encode_packet(bad));  // non_unit
   tx.send(good);                // seq_duplicate (== last accepted)
   tx.send(
-      encode_packet(valid_packet(seq - 5, SourceFrame::kOperator, Quat{})));  // seq_out_of_order
+      encode_packet(valid_packet(seq - 5, SourceFrame::operator_, Quat{})));  // seq_out_of_order
   seq += 4;                                                                   // 3 missing
-  Packet almost = valid_packet(seq, SourceFrame::kOperator, Quat{});
+  Packet almost = valid_packet(seq, SourceFrame::operator_, Quat{});
   almost.orientation_wxyz = {1.004f, 0, 0, 0};
   tx.send(encode_packet(almost));  // normalised, accepted
 
   auto keep_sending = [&] {
-    tx.send(encode_packet(valid_packet(++seq, SourceFrame::kOperator, Quat{})));
+    tx.send(encode_packet(valid_packet(++seq, SourceFrame::operator_, Quat{})));
     std::this_thread::sleep_for(milliseconds(5));  // pacing of the sender, not an oracle
   };
   h = probe.wait_health(
@@ -320,7 +289,7 @@ TEST(UdpProcessTest, DatagramsFromSendersNotAllowedAreDropped) {
   uint32_t seq = 0;
   const auto h = probe.wait_health(
       [](const msg::Health& x) { return counter_or0(x, "bad_source") >= 5; }, milliseconds(10000),
-      [&] { tx.send(encode_packet(valid_packet(++seq, SourceFrame::kOperator, Quat{}))); });
+      [&] { tx.send(encode_packet(valid_packet(++seq, SourceFrame::operator_, Quat{}))); });
   ASSERT_TRUE(h.has_value()) << sut->output();
   EXPECT_EQ(counter_or0(*h, "accepted"), 0u);
   EXPECT_EQ(counter_or0(*h, "published"), 0u);

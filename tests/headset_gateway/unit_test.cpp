@@ -76,26 +76,26 @@ TEST(FramesTest, OpenHmdPositionRightUpBackIsOperatorRightUpBack) {
 
 TEST(FramesTest, UnityYawRightIsNegativeYawAboutOperatorZ) {
   // Unity is left-handed: +90 about +y turns the head to the right.
-  const Quat q = to_operator(Quat{kS45, 0, kS45, 0}, SourceFrame::kUnity);
+  const Quat q = to_operator(Quat{kS45, 0, kS45, 0}, SourceFrame::unity);
   expect_quat(q, kS45, 0, 0, -kS45);
   expect_vec(rotate(q, {1, 0, 0}), 0, -1, 0, 1e-9);  // forward now points right
 }
 
 TEST(FramesTest, UnityPitchAboutRightLooksDown) {
   // Unity: +90 about +x (right) tilts forward (+z) to -y: the head looks down.
-  const Quat q = to_operator(Quat{kS45, kS45, 0, 0}, SourceFrame::kUnity);
+  const Quat q = to_operator(Quat{kS45, kS45, 0, 0}, SourceFrame::unity);
   expect_vec(rotate(q, {1, 0, 0}), 0, 0, -1, 1e-9);
 }
 
 TEST(FramesTest, UnityPositionForwardRightUp) {
   // Unity (x right, y up, z forward): 1 right, 2 up, 3 forward.
-  expect_vec(to_operator(Vec3{1, 2, 3}, SourceFrame::kUnity), 3, -1, 2);
+  expect_vec(to_operator(Vec3{1, 2, 3}, SourceFrame::unity), 3, -1, 2);
 }
 
 TEST(FramesTest, FromOperatorInvertsToOperatorForEveryFrame) {
   const Quat q = multiply(axis_angle(0, 0, 1, 0.7), axis_angle(0, 1, 0, -0.3));
   const Vec3 p{0.1, -0.2, 1.6};
-  for (auto f : {SourceFrame::kOperator, SourceFrame::kOpenXr, SourceFrame::kUnity}) {
+  for (auto f : {SourceFrame::operator_, SourceFrame::openxr, SourceFrame::unity}) {
     SCOPED_TRACE(to_string(f));
     const Quat back = to_operator(from_operator(q, f), f);
     expect_quat(back, q.w, q.x, q.y, q.z);
@@ -108,7 +108,7 @@ TEST(FramesTest, ConvertedRotationAgreesWithConvertedVectors) {
   // For every frame, rotating a vector then converting equals converting both then rotating.
   const Quat q_src = multiply(axis_angle(0, 1, 0, 0.9), axis_angle(1, 0, 0, 0.4));
   const Vec3 v{0.3, -0.5, 0.8};
-  for (auto f : {SourceFrame::kOpenXr, SourceFrame::kUnity}) {
+  for (auto f : {SourceFrame::openxr, SourceFrame::unity}) {
     SCOPED_TRACE(to_string(f));
     const Vec3 a = to_operator(rotate(q_src, v), f);
     const Vec3 b = rotate(to_operator(q_src, f), to_operator(v, f));
@@ -122,7 +122,7 @@ Packet sample_packet(uint32_t seq, bool position = false) {
   Packet p;
   p.sequence = seq;
   p.timestamp_ns = 1'700'000'000'123'456'789LL;
-  p.frame = SourceFrame::kOpenXr;
+  p.frame = SourceFrame::openxr;
   p.orientation_wxyz = {0.5f, -0.5f, 0.5f, -0.5f};
   p.has_position = position;
   p.position_xyz = {0.25f, 1.5f, -2.0f};
@@ -154,7 +154,7 @@ TEST(PacketTest, RoundTripsWithAndWithoutPosition) {
     ASSERT_TRUE(out.has_value());
     EXPECT_EQ(out->sequence, 77u);
     EXPECT_EQ(out->timestamp_ns, in.timestamp_ns);
-    EXPECT_EQ(out->frame, SourceFrame::kOpenXr);
+    EXPECT_EQ(out->frame, SourceFrame::openxr);
     EXPECT_EQ(out->orientation_wxyz, in.orientation_wxyz);
     EXPECT_EQ(out->has_position, pos);
     if (pos) {
@@ -230,7 +230,7 @@ class PoseStreamTest : public testing::Test {
 
 TEST_F(PoseStreamTest, AcceptsAValidPacketAndConvertsItsFrame) {
   Packet p = pkt(1, {static_cast<float>(kS45), 0, static_cast<float>(kS45), 0});
-  p.frame = SourceFrame::kOpenXr;  // yaw left about OpenXR +y
+  p.frame = SourceFrame::openxr;  // yaw left about OpenXR +y
   p.has_position = true;
   p.position_xyz = {0, 1.7f, 0};
   const auto s = feed(p, kT0);

@@ -15,6 +15,7 @@
 
 #include "domain.hpp"
 #include "eventually.hpp"
+#include "health_probe.hpp"
 #include "json_file.hpp"
 #include "mimic/core/dds.hpp"
 #include "mimic/msg/all.hpp"
@@ -41,22 +42,13 @@ robot_model::RobotProfile load(const std::string& id) {
 }
 
 uint64_t counter(const msg::Health& h, const std::string& name) {
-  for (const auto& c : h.counters()) {
-    if (c.name() == name) return c.value();
-  }
-  return 0;
+  return test::counter_or(h, name, 0);
 }
 
-struct Probe {
-  Probe() {
-    cfg.vendor = "fast";
-    cfg.domain_id = test::domain_for();
-    cfg.topic_namespace = unique_namespace();
-    auto p = dds::Participant::create(cfg, "probe");
-    if (!p) throw std::runtime_error(p.error().message);
-    participant = *p;
+struct Probe : test::HealthProbe {
+  Probe() : HealthProbe(test::domain_for(), unique_namespace(), "fast", "probe") {
+    if (!ok()) throw std::runtime_error("probe participant");
     states = participant->reader<msg::JointState>("robot/joint_state", dds::Qos::sensor_stream());
-    health = participant->reader<msg::Health>("mimic/health", dds::Qos::state_latched());
     commands =
         participant->writer<msg::JointCommand>("robot/joint_command", dds::Qos::sensor_stream());
     walk = participant->writer<msg::WalkCommand>("robot/walk_command", dds::Qos::sensor_stream());
@@ -66,22 +58,15 @@ struct Probe {
     speech = participant->writer<msg::Speech>("robot/speech", dds::Qos::command());
   }
   std::vector<std::string> args(const std::string& vendor, std::vector<std::string> extra) const {
-    return test::node_args(ROBOT_ADAPTER_EXE, vendor, cfg.domain_id, cfg.topic_namespace,
-                           std::move(extra));
+    return HealthProbe::args(ROBOT_ADAPTER_EXE, vendor, std::move(extra));
   }
+  // The first health report of the robot adapter satisfying pred; tick runs between polls.
   std::optional<msg::Health> wait_health(const std::function<bool(const msg::Health&)>& pred,
                                          milliseconds timeout,
                                          const std::function<void()>& tick = {}) {
-    const int64_t deadline = mono_now_ns() + timeout.count() * 1'000'000LL;
-    while (mono_now_ns() < deadline) {
-      if (tick) tick();
-      if (health->wait(milliseconds(10))) {
-        for (auto& h : health->take_all()) {
-          if (h.node_name() == "robot_adapter" && pred(h)) return h;
-        }
-      }
-    }
-    return std::nullopt;
+    return wait_any_health(
+        [&](const msg::Health& h) { return h.node_name() == "robot_adapter" && pred(h); }, timeout,
+        tick, milliseconds(10));
   }
   // The newest joint_state that satisfies pred, running tick (e.g. publishing) at ~100 Hz.
   std::optional<msg::JointState> wait_state(const std::function<bool(const msg::JointState&)>& pred,
@@ -123,10 +108,7 @@ struct Probe {
     e.reason(engage ? "test engage" : reset ? "test reset" : "test enable");
     estop->write(e);
   }
-  dds::DdsConfig cfg;
-  std::shared_ptr<dds::Participant> participant;
   std::unique_ptr<dds::Reader<msg::JointState>> states;
-  std::unique_ptr<dds::Reader<msg::Health>> health;
   std::unique_ptr<dds::Writer<msg::JointCommand>> commands;
   std::unique_ptr<dds::Writer<msg::WalkCommand>> walk;
   std::unique_ptr<dds::Writer<msg::EStop>> estop;

@@ -16,6 +16,7 @@
 
 #include "domain.hpp"
 #include "eventually.hpp"
+#include "health_probe.hpp"
 #include "mimic/core/dds.hpp"
 #include "mimic/msg/all.hpp"
 #include "mimic/robot_model/profile.hpp"
@@ -45,15 +46,10 @@ struct Received {
   int64_t at_mono;
 };
 
-class Rig {
+class Rig : public test::HealthProbe {
  public:
-  Rig() : profile(nao()) {
-    cfg.vendor = "fast";
-    cfg.domain_id = test::domain_for();
-    cfg.topic_namespace = unique_namespace();
-    auto p = dds::Participant::create(cfg, "rig");
-    if (!p) throw std::runtime_error(p.error().message);
-    participant = *p;
+  Rig() : HealthProbe(test::domain_for(), unique_namespace(), "fast", "rig"), profile(nao()) {
+    if (!ok()) throw std::runtime_error("rig participant");
     state_out =
         participant->writer<msg::JointState>("robot/joint_state", dds::Qos::sensor_stream());
     target_out =
@@ -67,7 +63,6 @@ class Rig {
     walk_in =
         participant->reader<msg::WalkCommand>("robot/walk_command", dds::Qos::sensor_stream());
     status_in = participant->reader<msg::SafetyStatus>("safety/status", dds::Qos::state_latched());
-    health_in = participant->reader<msg::Health>("mimic/health", dds::Qos::state_latched());
     names = profile.joint_names();
     q = profile.posture("").value();
   }
@@ -75,8 +70,7 @@ class Rig {
 
   std::vector<std::string> args(std::vector<std::string> extra,
                                 const std::string& vendor = "fast") const {
-    return test::node_args(SAFETY_FILTER_EXE, vendor, cfg.domain_id, cfg.topic_namespace,
-                           std::move(extra));
+    return HealthProbe::args(SAFETY_FILTER_EXE, vendor, std::move(extra));
   }
 
   // The fake robot: every 10 ms it executes the newest command and reports its state.
@@ -183,22 +177,14 @@ class Rig {
                        tick)
         .has_value();
   }
+  // The first health report of the safety filter satisfying pred.
   std::optional<msg::Health> wait_health(const std::function<bool(const msg::Health&)>& pred,
                                          milliseconds timeout) {
-    const int64_t deadline = mono_now_ns() + timeout.count() * kMs;
-    while (mono_now_ns() < deadline) {
-      if (health_in->wait(milliseconds(20))) {
-        for (auto& h : health_in->take_all()) {
-          if (h.node_name() == "safety_filter" && pred(h)) return h;
-        }
-      }
-    }
-    return std::nullopt;
+    return wait_any_health(
+        [&](const msg::Health& h) { return h.node_name() == "safety_filter" && pred(h); }, timeout);
   }
 
   robot_model::RobotProfile profile;
-  dds::DdsConfig cfg;
-  std::shared_ptr<dds::Participant> participant;
   std::unique_ptr<dds::Writer<msg::JointState>> state_out;
   std::unique_ptr<dds::Writer<msg::JointTarget>> target_out;
   std::unique_ptr<dds::Writer<msg::WalkCommand>> walk_out;
@@ -207,7 +193,6 @@ class Rig {
   std::unique_ptr<dds::Reader<msg::JointCommand>> command_in;
   std::unique_ptr<dds::Reader<msg::WalkCommand>> walk_in;
   std::unique_ptr<dds::Reader<msg::SafetyStatus>> status_in;
-  std::unique_ptr<dds::Reader<msg::Health>> health_in;
   std::vector<std::string> names;
   std::vector<double> q;  // the robot's position
   bool follow = true;
@@ -227,10 +212,7 @@ uint64_t counter(const msg::SafetyStatus& s, const std::string& name) {
   return 0;
 }
 uint64_t counter(const msg::Health& h, const std::string& name) {
-  for (const auto& c : h.counters()) {
-    if (c.name() == name) return c.value();
-  }
-  return 0;
+  return test::counter_or(h, name, 0);
 }
 
 void expect_clean_sigterm(test::Process& sut) {

@@ -1,6 +1,6 @@
 #pragma once
-// Shared helpers of the video tests: a probe participant (readers and fault-injecting writers on
-// the video topics and mimic/health), process arguments, an Xvfb server owned by the test.
+// Shared helpers of the video tests: the probe (tests/support's HealthProbe, with health waits by
+// node name), process arguments, an Xvfb server owned by the test.
 #include <gtest/gtest.h>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "domain.hpp"
+#include "health_probe.hpp"
 #include "mimic/core/dds.hpp"
 #include "mimic/core/exec_path.hpp"
 #include "mimic/msg/all.hpp"
@@ -34,76 +35,49 @@ inline std::string unique_namespace(const std::string& tag) {
   return "vid" + tag + std::to_string(getpid()) + "_" + std::to_string(++n);
 }
 
-inline std::optional<uint64_t> counter(const msg::Health& h, const std::string& name) {
-  for (const auto& c : h.counters()) {
-    if (c.name() == name) return c.value();
-  }
-  return std::nullopt;
-}
+using test::counter;
 inline uint64_t counter0(const msg::Health& h, const std::string& name) {
-  return counter(h, name).value_or(0);
+  return test::counter_or(h, name, 0);
 }
 
-struct Probe {
-  Probe(int domain, const std::string& ns, const std::string& vendor = "fast") {
-    cfg.vendor = vendor;
-    cfg.domain_id = domain;
-    cfg.topic_namespace = ns;
-    auto p = dds::Participant::create(cfg, "video_probe");
-    if (!p) throw std::runtime_error(p.error().message);
-    participant = *p;
-    dds::Qos hq{"health_monitor", dds::Qos::Reliability::reliable,
-                dds::Qos::Durability::transient_local, 256};
-    health = participant->reader<msg::Health>("mimic/health", hq);
+struct Probe : test::HealthProbe {
+  Probe(int domain, const std::string& ns, const std::string& vendor = "fast")
+      : HealthProbe(domain, ns, vendor, "video_probe") {
+    if (!ok()) throw std::runtime_error("video probe participant");
   }
   std::vector<std::string> args(const std::string& exe, std::vector<std::string> extra,
                                 const std::string& vendor = "fast") const {
-    return test::node_args(exe, vendor, cfg.domain_id, cfg.topic_namespace, std::move(extra));
+    return HealthProbe::args(exe, vendor, std::move(extra));
   }
-  // Waits for a health message of `node` satisfying pred; runs tick between polls.
+  // The first health report of `node` (its node name) satisfying pred; runs tick between polls.
   std::optional<msg::Health> wait_health(const std::string& node,
                                          const std::function<bool(const msg::Health&)>& pred,
                                          milliseconds timeout,
                                          const std::function<void()>& tick = {}) {
-    const int64_t deadline = mono_now_ns() + timeout.count() * 1'000'000LL;
-    while (mono_now_ns() < deadline) {
-      if (tick) tick();
-      if (health->wait(milliseconds(20))) {
-        for (auto& h : health->take_all()) {
-          if (h.node_name() == node) last[node] = h;
-          if (h.node_name() == node && pred(h)) return h;
-        }
-      }
-    }
-    return std::nullopt;
+    return wait_any_health(
+        [&](const msg::Health& h) {
+          if (h.node_name() != node) return false;
+          by_node[node] = h;
+          return pred(h);
+        },
+        timeout, tick);
   }
   std::string last_of(const std::string& node) const {
-    auto it = last.find(node);
-    if (it == last.end()) return "(no health from " + node + ")";
+    auto it = by_node.find(node);
+    if (it == by_node.end()) return "(no health from " + node + ")";
     std::ostringstream s;
     s << node << ": state " << int(it->second.state()) << " status " << int(it->second.status())
       << " '" << it->second.last_error() << "'";
     for (const auto& c : it->second.counters()) s << " " << c.name() << "=" << c.value();
     return s.str();
   }
-  dds::DdsConfig cfg;
-  std::shared_ptr<dds::Participant> participant;
-  std::unique_ptr<dds::Reader<msg::Health>> health;
-  std::map<std::string, msg::Health> last;
+  std::map<std::string, msg::Health> by_node;  // the newest report of every node waited on
 };
 
 template <class T>
 std::optional<T> wait_sample(dds::Reader<T>& r, const std::function<bool(const T&)>& pred,
                              milliseconds timeout) {
-  const int64_t deadline = mono_now_ns() + timeout.count() * 1'000'000LL;
-  while (mono_now_ns() < deadline) {
-    if (r.wait(milliseconds(20))) {
-      for (auto& m : r.take_all()) {
-        if (pred(m)) return m;
-      }
-    }
-  }
-  return std::nullopt;
+  return test::HealthProbe::wait_sample(r, pred, timeout);
 }
 
 // The first `name` on PATH (posix_spawn does not search it), or "".
