@@ -13,39 +13,27 @@
 set -euo pipefail
 HERE="$(cd "$(dirname "$0")" && pwd)"
 ROOT="$(cd "$HERE/../.." && pwd)"
-BUILD="$ROOT/build/h-video"
-DURATION=60
-SIZES="640x480 1280x720"
-VENDOR=fast
+# shellcheck source=tests/video/lib.sh
+. "$HERE/lib.sh"
+video_defaults
 WINDOW=0
-KEEP=""
-RATE=30
 WARMUP=3
 while [ $# -gt 0 ]; do
+  video_option "$@"
+  if [ "$VIDEO_SHIFT" -gt 0 ]; then shift "$VIDEO_SHIFT"; continue; fi
   case "$1" in
-    --build) BUILD="$2"; shift 2 ;;
-    --duration) DURATION="$2"; shift 2 ;;
-    --sizes) SIZES="$2"; shift 2 ;;
-    --vendor) VENDOR="$2"; shift 2 ;;
     --window) WINDOW=1; shift ;;
-    --keep) KEEP="$2"; shift 2 ;;
     -h|--help) sed -n '2,14p' "$0"; exit 0 ;;
     *) echo "unknown argument $1" >&2; exit 2 ;;
   esac
 done
-CAM="$BUILD/components/camera_gateway/camera_gateway"
-SPLIT="$BUILD/components/video_splitter/video_splitter"
-VIEW="$BUILD/components/viewer/viewer"
-for x in "$CAM" "$SPLIT" "$VIEW"; do
-  [ -x "$x" ] || { echo "missing $x (build the targets camera_gateway video_splitter viewer)" >&2; exit 2; }
-done
+video_executables
 WORK="${KEEP:-$(mktemp -d /tmp/mimic_g2g.XXXXXX)}"
 mkdir -p "$WORK"
 PIDS=()
 XPID=""
 cleanup() {
-  for p in "${PIDS[@]}"; do kill "$p" 2>/dev/null || true; done
-  for p in "${PIDS[@]}"; do wait "$p" 2>/dev/null || true; done
+  video_stop_pids
   if [ -n "$XPID" ]; then kill "$XPID" 2>/dev/null || true; wait "$XPID" 2>/dev/null || true; fi
   [ -z "$KEEP" ] && rm -rf "$WORK"
   return 0
@@ -84,12 +72,8 @@ for size in $SIZES; do
     >"$WORK/camera_$size.log" 2>&1 &
   PIDS+=($!)
   # The viewer ends by itself after warm-up + duration (bounded: give up after 3x).
-  limit=$(( (DURATION + WARMUP) * 3 + 30 ))
-  for _ in $(seq "$limit"); do kill -0 "$vpid" 2>/dev/null || break; sleep 1; done
-  kill "$vpid" 2>/dev/null || true
-  wait "$vpid" 2>/dev/null || true
-  for p in "${PIDS[@]:1}"; do kill "$p" 2>/dev/null || true; wait "$p" 2>/dev/null || true; done
-  PIDS=()
+  video_wait_for "$vpid" $(( (DURATION + WARMUP) * 3 + 30 ))
+  video_stop_pids
   if [ ! -s "$stats" ]; then echo "$size: no statistics (see $WORK/viewer_$size.log)"; cat "$WORK/viewer_$size.log"; exit 1; fi
   RESULTS+=("$size=$stats")
 done

@@ -21,38 +21,31 @@
 set -euo pipefail
 HERE="$(cd "$(dirname "$0")" && pwd)"
 ROOT="$(cd "$HERE/../.." && pwd)"
-BUILD="$ROOT/build/h-video"
-DURATION=60
-SIZES="640x480 1280x720"
+# shellcheck source=tests/video/lib.sh
+. "$HERE/lib.sh"
+# shellcheck source=scripts/netns.sh
+. "$ROOT/scripts/netns.sh"
+video_defaults
 LOSS=0.05
 CONFIGS="reliable_1472"
-VENDOR=fast
 TOOL=auto
 UNIT=datagram
-KEEP=""
-RATE=30
 WARMUP=5
 while [ $# -gt 0 ]; do
+  video_option "$@"
+  if [ "$VIDEO_SHIFT" -gt 0 ]; then shift "$VIDEO_SHIFT"; continue; fi
   case "$1" in
-    --build) BUILD="$2"; shift 2 ;;
-    --duration) DURATION="$2"; shift 2 ;;
-    --sizes) SIZES="$2"; shift 2 ;;
     --loss) LOSS="$2"; shift 2 ;;
     --configs) CONFIGS="$2"; shift 2 ;;
-    --vendor) VENDOR="$2"; shift 2 ;;
     --tool) TOOL="$2"; shift 2 ;;
     --unit) UNIT="$2"; shift 2 ;;
-    --keep) KEEP="$2"; shift 2 ;;
     -h|--help) sed -n '2,21p' "$0"; exit 0 ;;
     *) echo "unknown argument $1" >&2; exit 2 ;;
   esac
 done
 [ "$(id -u)" = 0 ] || { echo "netns_loss.sh: needs root (ip netns)" >&2; exit 2; }
-CAM="$BUILD/components/camera_gateway/camera_gateway"
-SPLIT="$BUILD/components/video_splitter/video_splitter"
-VIEW="$BUILD/components/viewer/viewer"
+video_executables
 LINK="$BUILD/tests/video/lossy_link"
-for x in "$CAM" "$SPLIT" "$VIEW"; do [ -x "$x" ] || { echo "missing $x" >&2; exit 2; }; done
 if [ "$TOOL" = auto ]; then
   if command -v iptables >/dev/null 2>&1 && [ "$UNIT" = datagram ]; then TOOL=iptables; else TOOL=tun; fi
 fi
@@ -69,46 +62,28 @@ DEVA=mvid_a
 DEVB=mvid_b
 IPA=10.77.0.1
 IPB=10.77.0.2
-RULE=(INPUT -m statistic --mode random --probability "$LOSS" -j DROP)
 WORK="${KEEP:-$(mktemp -d /tmp/mimic_netns.XXXXXX)}"
 mkdir -p "$WORK"
 PIDS=()
 LINKPID=""
 
-stop_pids() {
-  for p in "${PIDS[@]}"; do kill "$p" 2>/dev/null || true; done
-  for p in "${PIDS[@]}"; do wait "$p" 2>/dev/null || true; done
-  PIDS=()
-}
 cleanup() {
   set +e
-  stop_pids
+  video_stop_pids
   if [ -n "$LINKPID" ]; then kill "$LINKPID" 2>/dev/null; wait "$LINKPID" 2>/dev/null; fi
-  if [ "$TOOL" = iptables ] && ip netns list | grep -qw "$NSB"; then
-    while ip netns exec "$NSB" iptables -D "${RULE[@]}" 2>/dev/null; do :; done
-  fi
-  ip netns list | grep -qw "$NSA" && ip netns del "$NSA"
-  ip netns list | grep -qw "$NSB" && ip netns del "$NSB"
+  netns_pair_down "$NSA" "$NSB"  # the rule and the link go with the namespaces
   [ -z "$KEEP" ] && rm -rf "$WORK"
   return 0
 }
 trap cleanup EXIT INT TERM
 
-# Leftovers of an earlier run that was killed hard: remove them by name.
-ip netns list | grep -qw "$NSA" && ip netns del "$NSA"
-ip netns list | grep -qw "$NSB" && ip netns del "$NSB"
-ip netns add "$NSA"
-ip netns add "$NSB"
-for ns in "$NSA" "$NSB"; do ip netns exec "$ns" ip link set lo up; done
 if [ "$TOOL" = iptables ]; then
-  ip link add "$DEVA" type veth peer name "$DEVB"
-  ip link set "$DEVA" netns "$NSA"
-  ip link set "$DEVB" netns "$NSB"
-  ip netns exec "$NSA" ip addr add "$IPA/24" dev "$DEVA"
-  ip netns exec "$NSB" ip addr add "$IPB/24" dev "$DEVB"
-  ip netns exec "$NSB" iptables -A "${RULE[@]}"
+  # leftovers of an earlier run that was killed hard are removed by name first
+  netns_pair_up "$NSA" "$NSB" "$DEVA" "$DEVB" "$IPA" "$IPB"
+  netns_loss "$NSB" "$DEVB" "$LOSS"
   LOSSDESC="iptables INPUT statistic random $LOSS in $NSB"
 else
+  netns_pair_add "$NSA" "$NSB"
   "$LINK" --ns-a "$NSA" --dev-a "$DEVA" --ns-b "$NSB" --dev-b "$DEVB" --loss-ab "$LOSS" --unit "$UNIT" \
     --max-seconds 7200 >"$WORK/lossy_link.out" 2>&1 &
   LINKPID=$!
@@ -117,9 +92,9 @@ else
   ip netns exec "$NSA" ip addr add "$IPA" peer "$IPB" dev "$DEVA"
   ip netns exec "$NSB" ip addr add "$IPB" peer "$IPA" dev "$DEVB"
   LOSSDESC="lossy_link (TUN) $LOSS per $UNIT into $NSB (iptables not installed)"
+  ip netns exec "$NSA" ip link set "$DEVA" up
+  ip netns exec "$NSB" ip link set "$DEVB" up
 fi
-ip netns exec "$NSA" ip link set "$DEVA" up
-ip netns exec "$NSB" ip link set "$DEVB" up
 ip netns exec "$NSA" ip link set "$DEVA" mtu 1500
 ip netns exec "$NSB" ip link set "$DEVB" mtu 1500
 
@@ -153,9 +128,8 @@ for cfg in $CONFIGS; do
     ip netns exec "$NSA" "$CAM" $(dds_args "$IPA" 65500 true) --set width="$w" --set height="$h" --set rate_hz="$RATE" \
       >"$WORK/camera_$tag.log" 2>&1 &
     PIDS+=($!)
-    limit=$(( (DURATION + WARMUP) * 3 + 60 ))
-    for _ in $(seq "$limit"); do kill -0 "$vpid" 2>/dev/null || break; sleep 1; done
-    stop_pids
+    video_wait_for "$vpid" $(( (DURATION + WARMUP) * 3 + 60 ))
+    video_stop_pids
     if [ ! -s "$stats" ]; then echo "$tag: no statistics"; cat "$WORK/viewer_$tag.log"; exit 1; fi
     RESULTS+=("$cfg|$size|$stats")
   done
