@@ -21,4 +21,4 @@ add_executable(pose_estimator src/main.cpp src/node.cpp)
 target_link_libraries(pose_estimator PRIVATE mimic_pose_estimator mimic_options)
 
 add_executable(virtual_rgbd src/virtual_rgbd.cpp)
-target_link_libraries(virtual_rgbd PRIVATE mimic_virtual_camera mimic_options)
+target_link_libraries(virtual_rgbd PRIVATE mimic_virtual_camera mimic_video mimic_options)

@@ -23,4 +23,4 @@ else()
 endif()
 
 add_executable(rgbd_gateway src/node.cpp)
-target_link_libraries(rgbd_gateway PRIVATE mimic_rgbd_gateway mimic_options)
+target_link_libraries(rgbd_gateway PRIVATE mimic_rgbd_gateway mimic_video mimic_options)

@@ -22,10 +22,10 @@ count: 0  # frames to publish, then exit (0: until stopped or the end without lo
 loop: true  # restart at the end of the recording
 center_root: true  # keep the performer's hips horizontally at the operator-frame origin
 intrinsics:  # pinhole intrinsics
-  width: 640  # image width (px)
-  height: 480  # image height (px)
-  fx: 525  # focal length x (px)
-  fy: 525  # focal length y (px)
+  width: 640  # image width the intrinsics are for (px)
+  height: 480  # image height the intrinsics are for (px)
+  fx: 525  # focal length x (px); 0: unknown, from the device where it can tell (OpenNI2)
+  fy: 525  # focal length y (px); 0: = fx
   cx: -1  # principal point x (px); -1: (width-1)/2
   cy: -1  # principal point y (px); -1: (height-1)/2
 camera_pose:  # camera pose in the operator frame

@@ -9,38 +9,21 @@
 #include "mimic/motion/bvh.hpp"
 #include "mimic/msg/all.hpp"
 #include "mimic/pose_estimator/virtual_camera.hpp"
+#include "mimic/video/intrinsics_config.hpp"
 
 namespace mimic::pose_estimator {
 namespace {
 
-struct IntrinsicsConfig {
-  int width = 640;
-  int height = 480;
-  double fx = 525;
-  double fy = 525;
-  double cx = -1;  // -1: image centre
-  double cy = -1;
-  template <class V>
-  void visit(V& v) {
-    using config::Range;
-    v("width", width, "image width (px)", Range{16, 8192});
-    v("height", height, "image height (px)", Range{16, 8192});
-    v("fx", fx, "focal length x (px)", Range{1, 1e5});
-    v("fy", fy, "focal length y (px)", Range{1, 1e5});
-    v("cx", cx, "principal point x (px); -1: (width-1)/2", Range{-1, 1e5});
-    v("cy", cy, "principal point y (px); -1: (height-1)/2", Range{-1, 1e5});
-  }
-  Intrinsics get() const {
-    Intrinsics k;
-    k.width = width;
-    k.height = height;
-    k.fx = fx;
-    k.fy = fy;
-    k.cx = cx < 0 ? (width - 1) / 2.0 : cx;
-    k.cy = cy < 0 ? (height - 1) / 2.0 : cy;
-    return k;
-  }
-};
+Intrinsics to_intrinsics(const video::IntrinsicsConfig& c) {
+  Intrinsics k;
+  k.width = c.width;
+  k.height = c.height;
+  k.fx = c.fx;
+  k.fy = c.focal_y();
+  k.cx = c.center_x();
+  k.cy = c.center_y();
+  return k;
+}
 
 struct NoiseConfig {
   double keypoint_px = 0;
@@ -87,7 +70,7 @@ class VirtualRgbdNode {
     int count = 0;
     bool loop = true;
     bool center_root = true;
-    IntrinsicsConfig intrinsics;
+    video::IntrinsicsConfig intrinsics{640, 480, 525, 525};  // a Kinect-like camera
     CameraPoseConfig camera_pose;
     double depth_unit_m = 0.001;
     double background_m = 4.5;
@@ -141,8 +124,10 @@ class VirtualRgbdNode {
     bvh_ = std::make_unique<motion::Bvh>(std::move(*bvh));
     if (cfg.bystander_offset_m.size() != 3)
       throw config::ConfigError("bystander_offset_m: needs 3 values");
+    if (!(cfg.intrinsics.fx > 0))
+      throw config::ConfigError("intrinsics.fx: the virtual camera needs a focal length > 0");
     VirtualCameraConfig vc;
-    vc.intrinsics = cfg.intrinsics.get();
+    vc.intrinsics = to_intrinsics(cfg.intrinsics);
     auto pose = camera_pose(cfg.camera_pose);
     if (!pose) throw config::ConfigError("camera_pose." + pose.error().message);
     vc.camera_in_operator = *pose;
@@ -174,7 +159,7 @@ class VirtualRgbdNode {
   }
 
   StepResult step(Context& ctx) {
-    if (!tick_.wait()) return StepResult::kContinue;
+    if (!tick_.wait()) return StepResult::running;
 
     const double t = cfg_.start_s + static_cast<double>(frames_) / cfg_.rate_hz * cfg_.speed;
     auto frame_at = [&](double ts) -> std::optional<size_t> {
@@ -184,7 +169,7 @@ class VirtualRgbdNode {
       return f % bvh_->frame_count();
     };
     const auto f = frame_at(t);
-    if (!f) return StepResult::kDone;
+    if (!f) return StepResult::done;
     std::vector<BodyKeypoints> people;
     auto op = body_keypoints(*bvh_, bvh_->pose(*f), cfg_.center_root);
     if (!op)
@@ -212,8 +197,8 @@ class VirtualRgbdNode {
     ctx.set_counter("frames", frames_);
     ctx.set_counter("loop_overruns", tick_.overruns());
     ctx.set_counter("bvh_frame", *f);
-    if (cfg_.count > 0 && frames_ >= static_cast<uint64_t>(cfg_.count)) return StepResult::kDone;
-    return StepResult::kContinue;
+    if (cfg_.count > 0 && frames_ >= static_cast<uint64_t>(cfg_.count)) return StepResult::done;
+    return StepResult::running;
   }
   void deactivate(Context&) {}
 

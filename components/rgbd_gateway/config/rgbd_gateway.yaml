@@ -35,8 +35,8 @@ image_height: 0  # keypoint image height (0: intrinsics.height)
 intrinsics:  # depth camera intrinsics (depth registered to the colour image)
   width: 640  # image width the intrinsics are for (px)
   height: 480  # image height the intrinsics are for (px)
-  fx: 0  # focal length x (px); 0: unknown (OpenNI2 computes it from the field of view)
-  fy: 0  # focal length y (px)
+  fx: 0  # focal length x (px); 0: unknown, from the device where it can tell (OpenNI2)
+  fy: 0  # focal length y (px); 0: = fx
   cx: -1  # principal point x (px); -1: (width-1)/2
   cy: -1  # principal point y (px); -1: (height-1)/2
 depth_unit_m: 0.001  # metres per PNG unit (0.001: millimetres)

@@ -9,41 +9,23 @@
 #include "mimic/rgbd_gateway/frame_files.hpp"
 #include "mimic/rgbd_gateway/openni2_depth.hpp"
 #include "mimic/rgbd_gateway/openpose_json.hpp"
+#include "mimic/video/intrinsics_config.hpp"
 
 namespace mimic::rgbd_gateway {
 namespace {
 
-struct IntrinsicsConfig {
-  int width = 640;
-  int height = 480;
-  double fx = 0;  // 0: unknown (OpenNI2: from the device's field of view)
-  double fy = 0;
-  double cx = -1;
-  double cy = -1;
-  template <class V>
-  void visit(V& v) {
-    using config::Range;
-    v("width", width, "image width the intrinsics are for (px)", Range{1, 16384});
-    v("height", height, "image height the intrinsics are for (px)", Range{1, 16384});
-    v("fx", fx, "focal length x (px); 0: unknown (OpenNI2 computes it from the field of view)",
-      Range{0, 1e5});
-    v("fy", fy, "focal length y (px)", Range{0, 1e5});
-    v("cx", cx, "principal point x (px); -1: (width-1)/2", Range{-1, 1e5});
-    v("cy", cy, "principal point y (px); -1: (height-1)/2", Range{-1, 1e5});
-  }
-  msg::CameraIntrinsics get() const {
-    msg::CameraIntrinsics k;
-    k.width(static_cast<uint32_t>(width));
-    k.height(static_cast<uint32_t>(height));
-    k.fx(fx);
-    k.fy(fy > 0 ? fy : fx);
-    k.cx(cx < 0 ? (width - 1) / 2.0 : cx);
-    k.cy(cy < 0 ? (height - 1) / 2.0 : cy);
-    return k;
-  }
-};
+msg::CameraIntrinsics to_msg(const video::IntrinsicsConfig& c) {
+  msg::CameraIntrinsics k;
+  k.width(static_cast<uint32_t>(c.width));
+  k.height(static_cast<uint32_t>(c.height));
+  k.fx(c.fx);
+  k.fy(c.focal_y());
+  k.cx(c.center_x());
+  k.cy(c.center_y());
+  return k;
+}
 
-class Node {
+class RgbdGatewayNode {
  public:
   static constexpr const char* kName = "rgbd_gateway";
   static constexpr const char* kDescription =
@@ -69,7 +51,7 @@ class Node {
     std::string default_body_model = "BODY_25";
     int image_width = 0;
     int image_height = 0;
-    IntrinsicsConfig intrinsics;
+    video::IntrinsicsConfig intrinsics;
     double depth_unit_m = 0.001;
     std::string frame_id = "camera";
     double settle_ms = 300;
@@ -144,9 +126,9 @@ class Node {
           "intrinsics.fx: required for PNG depth (the pose estimator deprojects with it)");
     }
     parse_opt_.default_body_model = cfg.default_body_model;
-    depth_fmt_.intrinsics = cfg.intrinsics.get();
+    depth_fmt_.intrinsics = to_msg(cfg.intrinsics);
     depth_fmt_.depth_unit_m = static_cast<float>(cfg.depth_unit_m);
-    const int64_t settle = static_cast<int64_t>(cfg.settle_ms * 1e6);
+    const int64_t settle = seconds_to_ns(cfg.settle_ms * 1e-3);
     if (cfg.mode == "replay") {
       auto k = list_frame_files(cfg.openpose_dir, cfg.openpose_suffix);
       if (!k) throw StartError("openpose_dir: " + k.error().message);
@@ -227,7 +209,7 @@ class Node {
     ctx.set_counter("loop_overruns", tick_.overruns());
     if (!last_error_.empty()) ctx.set_status(msg::STATUS_DEGRADED, last_error_);
     if (cfg_.count > 0 && frames_done_ >= static_cast<uint64_t>(cfg_.count))
-      return StepResult::kDone;
+      return StepResult::done;
     return r;
   }
 
@@ -240,9 +222,9 @@ class Node {
   };
 
   StepResult replay_step() {
-    if (!tick_.wait()) return StepResult::kContinue;
+    if (!tick_.wait()) return StepResult::running;
     if (next_frame_ == frames_.end()) {
-      if (!cfg_.loop) return cfg_.exit_at_end ? StepResult::kDone : StepResult::kContinue;
+      if (!cfg_.loop) return cfg_.exit_at_end ? StepResult::done : StepResult::running;
       next_frame_ = frames_.begin();
     }
     const int64_t now = wall_now_ns();
@@ -253,10 +235,10 @@ class Node {
                         cfg_.stamp == "index" ? now : f.keypoints->mtime_ns - delay_ns());
     ++next_frame_;
     ++frames_done_;
-    return StepResult::kContinue;
+    return StepResult::running;
   }
 
-  int64_t delay_ns() const { return static_cast<int64_t>(cfg_.keypoints_delay_ms * 1e6); }
+  int64_t delay_ns() const { return seconds_to_ns(cfg_.keypoints_delay_ms * 1e-3); }
 
   // One stamp per frame number: the wall clock when the first of its files was seen.
   int64_t stamp_of(int64_t index, int64_t mtime_ns) {
@@ -268,10 +250,10 @@ class Node {
   }
 
   StepResult follow_step() {
-    if (!tick_.wait()) return StepResult::kContinue;
+    if (!tick_.wait()) return StepResult::running;
     if (depth_follow_) follow(*depth_follow_, true);
     follow(*keypoints_follow_, false);
-    return StepResult::kContinue;
+    return StepResult::running;
   }
 
   void follow(DirectoryFollower& dir, bool depth) {
@@ -405,4 +387,6 @@ class Node {
 }  // namespace
 }  // namespace mimic::rgbd_gateway
 
-int main(int argc, char** argv) { return mimic::run<mimic::rgbd_gateway::Node>(argc, argv); }
+int main(int argc, char** argv) {
+  return mimic::run<mimic::rgbd_gateway::RgbdGatewayNode>(argc, argv);
+}
