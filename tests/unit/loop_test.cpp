@@ -21,6 +21,16 @@ TEST(ClockTest, SecondsAndNanosecondsConvertAndRoundToTheNearestNanosecond) {
   EXPECT_DOUBLE_EQ(ns_to_seconds(seconds_to_ns(0.03)), 0.03);
 }
 
+TEST(ClockTest, AClockPairReadsBothClocksAtOneInstant) {
+  const int64_t mono0 = mono_now_ns(), wall0 = wall_now_ns();
+  const ClockPair p = clock_pair_now();
+  const int64_t mono1 = mono_now_ns(), wall1 = wall_now_ns();
+  EXPECT_GE(p.mono_ns, mono0);
+  EXPECT_LE(p.mono_ns, mono1);
+  EXPECT_GE(p.wall_ns, wall0);
+  EXPECT_LE(p.wall_ns, wall1);
+}
+
 TEST(TickerTest, ACycleIsDueAtItsDeadlineAndNotBefore) {
   Ticker sut(seconds_to_ns(10.0));
   sut.start(mono_now_ns() + seconds_to_ns(3600.0));

@@ -153,9 +153,11 @@ void RobotAdapterNode::activate(Context& ctx) {
 }
 
 StepResult RobotAdapterNode::step(Context& ctx) {
-  if (!ticker_->wait()) return StepResult::kContinue;
-  const int64_t t0 = mono_now_ns();
-  const int64_t t0_wall = wall_now_ns();  // the state's publish stamp: the cycle that measured it
+  if (!ticker_->wait()) return StepResult::running;
+  // the state's publish stamp: the instant of the cycle that measured it
+  const ClockPair clocks = clock_pair_now();
+  const int64_t t0 = clocks.mono_ns;
+  const int64_t t0_wall = clocks.wall_ns;
   const int64_t period_ns = t0 - last_cycle_ns_;
   periods_.add(period_ns);
   last_cycle_ns_ = t0;
@@ -188,7 +190,7 @@ StepResult RobotAdapterNode::step(Context& ctx) {
   work_.add(mono_now_ns() - t0);
   update_status(ctx);
   report(ctx, false);
-  return StepResult::kContinue;
+  return StepResult::running;
 }
 
 void RobotAdapterNode::deactivate(Context& ctx) {

@@ -205,9 +205,10 @@ StepResult SafetyFilterNode::step(Context& ctx) {
   const int64_t deadline =
       std::min({now + kMaxWaitNs, next_status_ns_, last_command_ns_ + period_ns_});
   wake_->wait_until(deadline);  // a deadline already passed only clears the notification
-  now = mono_now_ns();
-  const int64_t now_wall =
-      wall_now_ns();  // the commands' publish stamp: the step they were computed in
+  // the commands' publish stamp: the instant of the step they were computed for
+  const ClockPair clocks = clock_pair_now();
+  now = clocks.mono_ns;
+  const int64_t now_wall = clocks.wall_ns;
   bool command_now = false, walk_now = false;
   drain(ctx, now, command_now, walk_now);
 
@@ -240,7 +241,7 @@ StepResult SafetyFilterNode::step(Context& ctx) {
     next_status_ns_ = now + status_period_ns_;
   }
   report(ctx, now, false);
-  return StepResult::kContinue;
+  return StepResult::running;
 }
 
 void SafetyFilterNode::publish_command(const Command& c, int64_t stamp_wall_ns) {
