@@ -53,11 +53,11 @@ void train_all(benchmark::State& state, Trainer trainer, unsigned threads, size_
   state.SetLabel(std::string(kernel_isa()));
 }
 
-void BM_Pso50x50_16Joints(benchmark::State& s) { train_all(s, Trainer::kPso, 0, 16); }
-void BM_Pso50x50_1Joint_1Thread(benchmark::State& s) { train_all(s, Trainer::kPso, 1, 1); }
-void BM_Lm_16Joints(benchmark::State& s) { train_all(s, Trainer::kLm, 0, 16); }
-void BM_Lm_1Joint_1Thread(benchmark::State& s) { train_all(s, Trainer::kLm, 1, 1); }
-void BM_Adam_16Joints(benchmark::State& s) { train_all(s, Trainer::kAdam, 0, 16); }
+void BM_Pso50x50_16Joints(benchmark::State& s) { train_all(s, Trainer::pso, 0, 16); }
+void BM_Pso50x50_1Joint_1Thread(benchmark::State& s) { train_all(s, Trainer::pso, 1, 1); }
+void BM_Lm_16Joints(benchmark::State& s) { train_all(s, Trainer::lm, 0, 16); }
+void BM_Lm_1Joint_1Thread(benchmark::State& s) { train_all(s, Trainer::lm, 1, 1); }
+void BM_Adam_16Joints(benchmark::State& s) { train_all(s, Trainer::adam, 0, 16); }
 BENCHMARK(BM_Pso50x50_16Joints)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
 BENCHMARK(BM_Pso50x50_1Joint_1Thread)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_Lm_16Joints)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(2);

@@ -27,7 +27,7 @@ double heldout_pct(const TrainResult& r) {
 }
 
 TEST(TrainerTest, PsoFitsASmoothFunctionOnHeldOutMotions) {
-  const auto r = fit_function(Trainer::kPso);
+  const auto r = fit_function(Trainer::pso);
   ASSERT_EQ(r.model.joints.size(), 1u);
   const auto& j = r.model.joints[0];
   EXPECT_EQ(j.trainer, "pso");
@@ -39,20 +39,20 @@ TEST(TrainerTest, PsoFitsASmoothFunctionOnHeldOutMotions) {
 }
 
 TEST(TrainerTest, LevenbergMarquardtFitsASmoothFunctionOnHeldOutMotions) {
-  const auto r = fit_function(Trainer::kLm);
+  const auto r = fit_function(Trainer::lm);
   EXPECT_EQ(r.model.joints.at(0).trainer, "lm");
   EXPECT_LT(heldout_pct(r), 2.0);
   EXPECT_LT(heldout_pct(r), 0.5);  // far better than PSO on this smooth problem
 }
 
 TEST(TrainerTest, AdamFitsASmoothFunctionOnHeldOutMotions) {
-  const auto r = fit_function(Trainer::kAdam);
+  const auto r = fit_function(Trainer::adam);
   EXPECT_EQ(r.model.joints.at(0).trainer, "adam");
   EXPECT_LT(heldout_pct(r), 2.0);
 }
 
 TEST(TrainerTest, TrainingIsDeterministicForAFixedSeed) {
-  for (Trainer t : {Trainer::kPso, Trainer::kLm, Trainer::kAdam}) {
+  for (Trainer t : {Trainer::pso, Trainer::lm, Trainer::adam}) {
     const auto a = fit_function(t, 7);
     const auto b = fit_function(t, 7);
     const auto c = fit_function(t, 8);
@@ -66,7 +66,7 @@ TEST(TrainerTest, TrainingIsDeterministicForAFixedSeed) {
 TEST(TrainerTest, ResultsDoNotDependOnTheThreadCount) {
   const auto d = test::robot_dataset(4, 3, 3, 30);
   TrainConfig cfg;
-  cfg.trainers = {Trainer::kPso, Trainer::kLm};
+  cfg.trainers = {Trainer::pso, Trainer::lm};
   cfg.fit.pso.generations = 10;
   cfg.fit.lm.max_iterations = 5;
   cfg.threads = 1;
@@ -101,7 +101,7 @@ TEST(TrainerTest, WindowedNetworkLearnsALaggedMapping) {
       m.samples[s].joints[0] = 0.8 * std::sin(src.features[0]) + 0.3 * src.features[1];
     }
   TrainConfig cfg;
-  cfg.trainers = {Trainer::kLm};
+  cfg.trainers = {Trainer::lm};
   auto flat = train_and_evaluate(d, {{}, 0.2}, cfg);
   cfg.window = 3;
   auto windowed = train_and_evaluate(d, {{}, 0.2}, cfg);
@@ -113,7 +113,7 @@ TEST(TrainerTest, WindowedNetworkLearnsALaggedMapping) {
 }
 
 TEST(TrainerTest, HeldOutErrorIsWhatTheRunTimePredictorProduces) {
-  const auto r = fit_function(Trainer::kLm);
+  const auto r = fit_function(Trainer::lm);
   auto pred = ModelPredictor::create(r.model, r.split.heldout.feature_names);
   ASSERT_TRUE(pred);
   double sum = 0.0;
@@ -132,7 +132,7 @@ TEST(TrainerTest, HeldOutErrorIsWhatTheRunTimePredictorProduces) {
 
 TEST(TrainerTest, BothTrainersAreReportedAndTheLowerTrainingErrorIsKept) {
   TrainConfig cfg;
-  cfg.trainers = {Trainer::kPso, Trainer::kLm};
+  cfg.trainers = {Trainer::pso, Trainer::lm};
   auto r = train_and_evaluate(test::function_dataset(), {{}, 0.2}, cfg);
   ASSERT_TRUE(r);
   ASSERT_EQ(r->report.rows.size(), 2u);
@@ -153,20 +153,20 @@ TEST(TrainerTest, BothTrainersAreReportedAndTheLowerTrainingErrorIsKept) {
 TEST(TrainerTest, BadInputGivesClearErrors) {
   Problem p;
   FitOptions o;
-  EXPECT_FALSE(fit(Trainer::kPso, p, o));
+  EXPECT_FALSE(fit(Trainer::pso, p, o));
   p.n = 2;
   p.d = 1;
   p.x = {0.0, 1.0};
   p.y = {0.0};
-  EXPECT_FALSE(fit(Trainer::kLm, p, o));  // sizes
+  EXPECT_FALSE(fit(Trainer::lm, p, o));  // sizes
   p.y = {0.0, NAN};
-  EXPECT_FALSE(fit(Trainer::kAdam, p, o));
+  EXPECT_FALSE(fit(Trainer::adam, p, o));
   p.y = {0.0, 1.0};
   o.pso.particles = 0;
-  EXPECT_FALSE(fit(Trainer::kPso, p, o));
+  EXPECT_FALSE(fit(Trainer::pso, p, o));
   o = {};
   o.hidden = 0;
-  EXPECT_FALSE(fit(Trainer::kLm, p, o));
+  EXPECT_FALSE(fit(Trainer::lm, p, o));
 
   const auto d = test::function_dataset(1, 2, 10);
   TrainConfig cfg;

@@ -12,7 +12,7 @@ target_link_libraries(mvn_gateway_unit_test PRIVATE mimic_mvn_gateway_node mimic
 gtest_discover_tests(mvn_gateway_unit_test PROPERTIES TIMEOUT 30 LABELS unit)
 
 add_executable(mvn_gateway_integration_test integration_test.cpp)
-target_link_libraries(mvn_gateway_integration_test PRIVATE mimic_mvn_gateway_logic mimic_motion mimic_test_support mimic_options)
+target_link_libraries(mvn_gateway_integration_test PRIVATE mimic_mvn_gateway mimic_motion mimic_test_support mimic_options)
 target_compile_definitions(mvn_gateway_integration_test PRIVATE
   MVN_GATEWAY_EXE="$<TARGET_FILE:mvn_gateway>"
   MVN_REPLAY_EXE="$<TARGET_FILE:mimic_replay>"

@@ -141,7 +141,7 @@ class SoakNode {
       next_ns_ = now;
       const double end = (static_cast<double>(cycle) + 0.10 + gap_) * cfg_.cycle_s;
       sleep_until(std::min(now + 10'000'000, t0_ + static_cast<int64_t>(end * 1e9)));
-      return StepResult::kContinue;
+      return StepResult::running;
     }
     const auto period = static_cast<int64_t>(1e9 / cfg_.rate_hz);
     for (int n = 0; n < 64 && next_ns_ <= now && sent_ < cfg_.targets; ++n, next_ns_ += period)
@@ -155,7 +155,7 @@ class SoakNode {
                    static_cast<unsigned long long>(sent_));
     }
     sleep_until(std::min(next_ns_, now + 2'000'000));
-    return StepResult::kContinue;
+    return StepResult::running;
   }
 
   void deactivate(Context&) {}
@@ -345,7 +345,7 @@ class SoakNode {
       o << "}}\n";
     }
     std::fflush(stdout);
-    return StepResult::kDone;
+    return StepResult::done;
   }
 
   Config cfg_;

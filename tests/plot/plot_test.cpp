@@ -34,9 +34,9 @@ TEST(PlotTest, WritesAPngWithSeriesAxesAndLegend) {
   }
   Plot sut(800, 400);
   sut.set_title("test plot").set_x_label("time [s]").set_y_label("angle [rad]");
-  sut.add_series("sin", t, s, {Color{200, 0, 0}, LineStyle::kSolid, 2});
-  sut.add_series("cos", t, c, {Color{0, 0, 200}, LineStyle::kDashed, 2});
-  sut.add_hline(1.0, "limit", {Color{0, 160, 0}, LineStyle::kDashed, 2});
+  sut.add_series("sin", t, s, {Color{200, 0, 0}, LineStyle::solid, 2});
+  sut.add_series("cos", t, c, {Color{0, 0, 200}, LineStyle::dashed, 2});
+  sut.add_hline(1.0, "limit", {Color{0, 160, 0}, LineStyle::dashed, 2});
   sut.add_vline(5.0, "mark");
   const auto path = fs::temp_directory_path() / ("mimic_plot_" + std::to_string(getpid()) + ".png");
   ASSERT_TRUE(sut.write(path));

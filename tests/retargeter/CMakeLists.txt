@@ -6,7 +6,7 @@
 set_property(DIRECTORY PROPERTY LABELS retargeter)
 
 add_executable(retargeter_unit_test rotations_test.cpp mapping_test.cpp hand_ik_test.cpp)
-target_link_libraries(retargeter_unit_test PRIVATE mimic_retargeter_logic mimic_motion GTest::gtest GTest::gtest_main mimic_options)
+target_link_libraries(retargeter_unit_test PRIVATE mimic_retargeter mimic_motion GTest::gtest GTest::gtest_main mimic_options)
 gtest_discover_tests(retargeter_unit_test PROPERTIES TIMEOUT 60 LABELS unit)
 
 add_executable(retargeter_process_test process_test.cpp)
@@ -21,7 +21,7 @@ gtest_discover_tests(retargeter_process_test PROPERTIES TIMEOUT 120 LABELS integ
 if(MIMIC_BUILD_BENCH)
   find_package(benchmark REQUIRED)
   add_executable(retargeter_bench retargeter_bench.cpp)
-  target_link_libraries(retargeter_bench PRIVATE mimic_retargeter_logic mimic_motion benchmark::benchmark mimic_options)
+  target_link_libraries(retargeter_bench PRIVATE mimic_retargeter mimic_motion benchmark::benchmark mimic_options)
 endif()
 
 # a whole calibration session (about 2 minutes): needs the robot adapter and the safety filter

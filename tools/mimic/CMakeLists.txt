@@ -15,7 +15,7 @@ target_link_libraries(mimic_latency PUBLIC nlohmann_json::nlohmann_json tl::expe
 add_executable(mimic src/main.cpp src/probe.cpp src/introspection.cpp src/calibrate.cpp
   src/monitor.cpp src/latency_main.cpp src/latency_node.cpp src/latency_compare.cpp
   src/calibration_script.cpp)
-target_link_libraries(mimic PRIVATE mimic_core mimic_latency mimic_retargeter_logic
+target_link_libraries(mimic PRIVATE mimic_core mimic_latency mimic_retargeter
   mimic_learning_training mimic_plot mimic_robot_model yaml-cpp mimic_options)
 # latency's JSON (the monitor's and latency's stacked PNGs come from libs/plot)
 target_link_libraries(mimic PRIVATE nlohmann_json::nlohmann_json)

@@ -147,7 +147,7 @@ void CameraGatewayNode::activate(Context& ctx) {
 }
 
 StepResult CameraGatewayNode::step(Context& ctx) {
-  StepResult r = StepResult::kContinue;
+  StepResult r = StepResult::running;
   if (cfg_.source == "pattern") {
     r = step_pattern(ctx);
   } else if (cfg_.source == "file") {
@@ -156,8 +156,8 @@ StepResult CameraGatewayNode::step(Context& ctx) {
     r = step_device(ctx);
   }
   if (cfg_.max_frames > 0 && published_ >= static_cast<uint64_t>(cfg_.max_frames))
-    r = StepResult::kDone;
-  report(ctx, r == StepResult::kDone);
+    r = StepResult::done;
+  report(ctx, r == StepResult::done);
   return r;
 }
 
@@ -222,7 +222,7 @@ void CameraGatewayNode::publish_mat(const cv::Mat& bgr, int64_t stamp_ns) {
 
 StepResult CameraGatewayNode::step_pattern(Context& ctx) {
   (void)ctx;
-  if (!wait_tick()) return StepResult::kContinue;
+  if (!wait_tick()) return StepResult::running;
   const int64_t stamp = wall_now_ns();
   const int w = static_cast<int>(msg_.width()), h = static_cast<int>(msg_.height());
   video::MarkerPayload p{stamp, static_cast<uint32_t>(published_)};
@@ -242,7 +242,7 @@ StepResult CameraGatewayNode::step_pattern(Context& ctx) {
   }
   msg_.header().source_stamp_ns(stamp);
   publish();
-  return StepResult::kContinue;
+  return StepResult::running;
 }
 
 StepResult CameraGatewayNode::step_file(Context& ctx) {
@@ -250,26 +250,26 @@ StepResult CameraGatewayNode::step_file(Context& ctx) {
     sleep_ns(50'000'000);
     if (ctx.status() != msg::STATUS_STALE)
       ctx.set_status(msg::STATUS_STALE, "end of video file (loop off)");
-    return StepResult::kContinue;
+    return StepResult::running;
   }
-  if (!wait_tick()) return StepResult::kContinue;
+  if (!wait_tick()) return StepResult::running;
   if (!file_->read(frame_)) {
     if (!cfg_.file.loop) {
       file_ended_ = true;
       log().info("end of {}", cfg_.file.path);
-      return StepResult::kContinue;
+      return StepResult::running;
     }
     ++file_loops_;
     if (!file_->rewind() || !file_->read(frame_)) {
       ++read_errors_;
       ctx.set_status(msg::STATUS_ERROR,
                      "cannot read video file '" + cfg_.file.path + "' after rewinding");
-      return StepResult::kContinue;
+      return StepResult::running;
     }
   }
   publish_mat(frame_, wall_now_ns());
   if (ctx.status() != msg::STATUS_OK) ctx.set_status(msg::STATUS_OK);
-  return StepResult::kContinue;
+  return StepResult::running;
 }
 
 StepResult CameraGatewayNode::step_device(Context& ctx) {
@@ -280,7 +280,7 @@ StepResult CameraGatewayNode::step_device(Context& ctx) {
       ctx.set_status(msg::STATUS_OK);
       log().info("camera frames flowing");
     }
-    return StepResult::kContinue;
+    return StepResult::running;
   }
   const int64_t silent = mono_now_ns() - last_frame_mono_ns_;
   if (!device_->connected()) {
@@ -290,7 +290,7 @@ StepResult CameraGatewayNode::step_device(Context& ctx) {
                                           std::to_string(silent / 1'000'000) + " ms");
     log().warn("camera '{}' delivers no frames", cfg_.device.target);
   }
-  return StepResult::kContinue;
+  return StepResult::running;
 }
 
 void CameraGatewayNode::report(Context& ctx, bool force) {

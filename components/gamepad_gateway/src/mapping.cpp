@@ -41,18 +41,18 @@ constexpr std::array<std::pair<int, uint32_t>, 20> kButtons{{
 
 const char* to_string(PadKind k) {
   switch (k) {
-    case PadKind::kGeneric: return "generic";
-    case PadKind::kPro: return "pro";
-    case PadKind::kJoyConLeft: return "joycon_left";
-    case PadKind::kJoyConRight: return "joycon_right";
-    case PadKind::kJoyConPair: return "joycon_pair";
+    case PadKind::generic: return "generic";
+    case PadKind::pro: return "pro";
+    case PadKind::joycon_left: return "joycon_left";
+    case PadKind::joycon_right: return "joycon_right";
+    case PadKind::joycon_pair: return "joycon_pair";
   }
   return "generic";
 }
 
 std::optional<PadKind> parse_kind(const std::string& s) {
-  for (auto k : {PadKind::kGeneric, PadKind::kPro, PadKind::kJoyConLeft, PadKind::kJoyConRight,
-                 PadKind::kJoyConPair}) {
+  for (auto k : {PadKind::generic, PadKind::pro, PadKind::joycon_left, PadKind::joycon_right,
+                 PadKind::joycon_pair}) {
     if (s == to_string(k)) return k;
   }
   return std::nullopt;
@@ -60,11 +60,11 @@ std::optional<PadKind> parse_kind(const std::string& s) {
 
 PadKind kind_from_sdl_type(int t) {
   switch (t) {
-    case SDL_CONTROLLER_TYPE_NINTENDO_SWITCH_PRO: return PadKind::kPro;
-    case SDL_CONTROLLER_TYPE_NINTENDO_SWITCH_JOYCON_LEFT: return PadKind::kJoyConLeft;
-    case SDL_CONTROLLER_TYPE_NINTENDO_SWITCH_JOYCON_RIGHT: return PadKind::kJoyConRight;
-    case SDL_CONTROLLER_TYPE_NINTENDO_SWITCH_JOYCON_PAIR: return PadKind::kJoyConPair;
-    default: return PadKind::kGeneric;
+    case SDL_CONTROLLER_TYPE_NINTENDO_SWITCH_PRO: return PadKind::pro;
+    case SDL_CONTROLLER_TYPE_NINTENDO_SWITCH_JOYCON_LEFT: return PadKind::joycon_left;
+    case SDL_CONTROLLER_TYPE_NINTENDO_SWITCH_JOYCON_RIGHT: return PadKind::joycon_right;
+    case SDL_CONTROLLER_TYPE_NINTENDO_SWITCH_JOYCON_PAIR: return PadKind::joycon_pair;
+    default: return PadKind::generic;
   }
 }
 

@@ -81,7 +81,7 @@ void GamepadGatewayNode::activate(Context&) {
 }
 
 StepResult GamepadGatewayNode::step(Context& ctx) {
-  if (!poll_.wait(50'000'000)) return StepResult::kContinue;
+  if (!poll_.wait(50'000'000)) return StepResult::running;
   const int64_t now = mono_now_ns();
   simulate_press(now);
   gateway_->step(now, wall_now_ns());
@@ -102,7 +102,7 @@ StepResult GamepadGatewayNode::step(Context& ctx) {
     next_report_ns_ = now + kReportPeriodNs;
     report(ctx);
   }
-  return StepResult::kContinue;
+  return StepResult::running;
 }
 
 // Device simulator: the virtual pad's button goes down for 0.2 s once per period (the first

@@ -15,11 +15,11 @@ constexpr uint16_t kNintendo = 0x057e;
 void usb_ids(PadKind k, uint16_t& vendor, uint16_t& product) {
   vendor = kNintendo;
   switch (k) {
-    case PadKind::kPro: product = 0x2009; return;
-    case PadKind::kJoyConLeft: product = 0x2006; return;
-    case PadKind::kJoyConRight: product = 0x2007; return;
-    case PadKind::kJoyConPair: product = 0x2008; return;
-    case PadKind::kGeneric: break;
+    case PadKind::pro: product = 0x2009; return;
+    case PadKind::joycon_left: product = 0x2006; return;
+    case PadKind::joycon_right: product = 0x2007; return;
+    case PadKind::joycon_pair: product = 0x2008; return;
+    case PadKind::generic: break;
   }
   vendor = 0;
   product = 0;
@@ -76,7 +76,7 @@ bool VirtualPad::set_button(uint32_t bit, bool down) {
 bool VirtualPad::set_axis(PadAxis axis, int16_t raw) {
   if (joystick_ == nullptr) return false;
   int v = raw;
-  if (axis == PadAxis::kLeftTrigger || axis == PadAxis::kRightTrigger) {
+  if (axis == PadAxis::left_trigger || axis == PadAxis::right_trigger) {
     // SDL maps the virtual joystick's full axis range onto the trigger's 0..32767.
     v = std::clamp(static_cast<int>(std::lround(raw * 65535.0 / 32767.0)) - 32768, -32768, 32767);
   }

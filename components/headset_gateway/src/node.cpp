@@ -92,7 +92,7 @@ void HeadsetGatewayNode::publish(const HeadSample& s) {
 }
 
 StepResult HeadsetGatewayNode::step_openhmd(Context& ctx) {
-  if (!tick_.wait(50'000'000)) return StepResult::kContinue;  // after a stall: no burst
+  if (!tick_.wait(50'000'000)) return StepResult::running;  // after a stall: no burst
   const int64_t now = mono_now_ns();
 
   auto r = headset_->read();
@@ -101,7 +101,7 @@ StepResult HeadsetGatewayNode::step_openhmd(Context& ctx) {
     static RateLimit rl(5.0);
     if (rl.ready()) log().warn("OpenHMD read failed: {}", r.error().message);
     ctx.set_status(msg::STATUS_ERROR, r.error().message);
-    return StepResult::kContinue;
+    return StepResult::running;
   }
   const bool frozen = !headset_->info().is_null() && frozen_->observe(r->raw_xyzw, now);
   if (frozen) {
@@ -113,7 +113,7 @@ StepResult HeadsetGatewayNode::step_openhmd(Context& ctx) {
                      "OpenHMD pose frozen (device disconnected or tracking lost?)");
     }
     was_frozen_ = true;
-    return StepResult::kContinue;
+    return StepResult::running;
   }
   was_frozen_ = false;
   HeadSample s;
@@ -123,7 +123,7 @@ StepResult HeadsetGatewayNode::step_openhmd(Context& ctx) {
   s.source_stamp_ns = wall_now_ns();
   publish(s);
   if (ctx.status() != msg::STATUS_OK) ctx.set_status(msg::STATUS_OK);
-  return StepResult::kContinue;
+  return StepResult::running;
 }
 
 void HeadsetGatewayNode::drain_udp() {
@@ -184,7 +184,7 @@ StepResult HeadsetGatewayNode::step_udp(Context& ctx) {
       log().info("headset stream fresh ({})", where);
     }
   }
-  return StepResult::kContinue;
+  return StepResult::running;
 }
 
 void HeadsetGatewayNode::report(Context& ctx, bool force) {

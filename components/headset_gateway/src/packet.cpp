@@ -50,7 +50,7 @@ tl::expected<Packet, PacketError> decode_packet(std::span<const uint8_t> d) {
   if (d.size() != (has_position ? kPacketSizeWithPosition : kPacketSize)) {
     return unexpected(PacketError::kSize);
   }
-  if ((flags & ~kFlagPosition) != 0 || d[6] > static_cast<uint8_t>(SourceFrame::kUnity) ||
+  if ((flags & ~kFlagPosition) != 0 || d[6] > static_cast<uint8_t>(SourceFrame::unity) ||
       d[7] != 0) {
     return unexpected(PacketError::kHeader);
   }

@@ -21,6 +21,7 @@
 #include <thread>
 
 #include "mimic/core/clock.hpp"
+#include "mimic/core/ticker.hpp"
 #include "mimic/headset_gateway/packet.hpp"
 
 namespace {
@@ -53,7 +54,7 @@ int main(int argc, char** argv) {
   double port = 9770, rate_hz = 90, count = 0, yaw = 0, pitch = 0, roll = 0, yaw_rate = 0;
   // A restarted sender should not look like a late packet: start from a clock-derived number.
   double start_seq = static_cast<double>(static_cast<uint32_t>(mimic::wall_now_ns() / 1000));
-  SourceFrame frame = SourceFrame::kOperator;
+  SourceFrame frame = SourceFrame::operator_;
   bool has_position = false;
   double pos[3] = {0, 0, 0};
   for (int i = 1; i < argc; ++i) {
@@ -83,11 +84,11 @@ int main(int argc, char** argv) {
     else if (a == "--frame") {
       const std::string f = v;
       if (f == "operator")
-        frame = SourceFrame::kOperator;
+        frame = SourceFrame::operator_;
       else if (f == "openxr")
-        frame = SourceFrame::kOpenXr;
+        frame = SourceFrame::openxr;
       else if (f == "unity")
-        frame = SourceFrame::kUnity;
+        frame = SourceFrame::unity;
       else
         ok = false;
     } else if (a == "--position") {
@@ -110,8 +111,8 @@ int main(int argc, char** argv) {
     return 3;
   }
 
-  const auto period = std::chrono::nanoseconds(mimic::seconds_to_ns(1.0 / rate_hz));
-  auto next = std::chrono::steady_clock::now();
+  mimic::Ticker tick(mimic::seconds_to_ns(1.0 / rate_hz));
+  tick.start();
   Packet p;
   p.frame = frame;
   p.has_position = has_position;
@@ -121,6 +122,8 @@ int main(int argc, char** argv) {
                     static_cast<float>(pos_frame.z)};
   uint64_t sent = 0;
   for (uint64_t i = 0; count == 0 || i < static_cast<uint64_t>(count); ++i) {
+    while (!tick.wait()) {
+    }
     const double t = static_cast<double>(i) / rate_hz;
     // operator frame: yaw about z (left +), pitch about y (up = -y), roll about x (right ear down
     // +)
@@ -137,8 +140,6 @@ int main(int argc, char** argv) {
                sizeof to) == static_cast<ssize_t>(bytes.size())) {
       ++sent;
     }
-    next += period;
-    std::this_thread::sleep_until(next);
   }
   close(fd);
   std::fprintf(stderr, "headset_udp_send: sent %llu datagrams to %s:%d\n",

@@ -21,7 +21,7 @@ std::string seconds(int64_t ns) {
 }
 }  // namespace
 
-void GatewayNode::configure(const Config& cfg, Context& ctx) {
+void MvnGatewayNode::configure(const Config& cfg, Context& ctx) {
   cfg_ = cfg;
   position_scale_ = cfg.position_unit == "cm" ? 0.01 : 1.0;
   if (auto ep = ipv4_endpoint(cfg.bind_address, cfg.port); !ep) {
@@ -51,12 +51,12 @@ void GatewayNode::configure(const Config& cfg, Context& ctx) {
              writer_->topic());
 }
 
-void GatewayNode::activate(Context& ctx) {
+void MvnGatewayNode::activate(Context& ctx) {
   active_since_mono_ns_ = mono_now_ns();
   update_health(ctx, active_since_mono_ns_);
 }
 
-void GatewayNode::handle(const uint8_t* data, size_t size, int64_t wall_ns, int64_t mono_ns) {
+void MvnGatewayNode::handle(const uint8_t* data, size_t size, int64_t wall_ns, int64_t mono_ns) {
   const auto r = decoder_->feed(data, size, wall_ns, mono_ns);
   if (r.outcome == Decoder::Outcome::dropped) {
     static RateLimit rl(1.0);
@@ -74,7 +74,7 @@ void GatewayNode::handle(const uint8_t* data, size_t size, int64_t wall_ns, int6
   ++published_;
 }
 
-StepResult GatewayNode::step(Context& ctx) {
+StepResult MvnGatewayNode::step(Context& ctx) {
   if (socket_->wait_readable(kPollMs)) {
     for (size_t b = 0; b < kMaxBatchesPerStep && !ctx.stop_requested(); ++b) {
       const size_t n = socket_->receive_batch(*batch_);
@@ -94,10 +94,10 @@ StepResult GatewayNode::step(Context& ctx) {
   const int64_t now = mono_now_ns();
   decoder_->expire(now);
   update_health(ctx, now);
-  return StepResult::kContinue;
+  return StepResult::running;
 }
 
-void GatewayNode::update_health(Context& ctx, int64_t now) {
+void MvnGatewayNode::update_health(Context& ctx, int64_t now) {
   const auto& c = decoder_->counters();
   ctx.set_counter("datagrams", c.datagrams);
   ctx.set_counter("samples", c.samples);
@@ -172,7 +172,7 @@ void GatewayNode::update_health(Context& ctx, int64_t now) {
   ctx.set_status(status, reason);
 }
 
-void GatewayNode::deactivate(Context& ctx) {
+void MvnGatewayNode::deactivate(Context& ctx) {
   update_health(ctx, mono_now_ns());
   socket_.reset();
 }

@@ -11,7 +11,7 @@
 
 namespace mimic::mvn_gateway {
 
-class GatewayNode {
+class MvnGatewayNode {
  public:
   static constexpr const char* kName = "mvn_gateway";
   static constexpr const char* kDescription =

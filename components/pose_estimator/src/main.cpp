@@ -1,3 +1,5 @@
 #include "node.hpp"
 
-int main(int argc, char** argv) { return mimic::run<mimic::pose_estimator::Node>(argc, argv); }
+int main(int argc, char** argv) {
+  return mimic::run<mimic::pose_estimator::PoseEstimatorNode>(argc, argv);
+}

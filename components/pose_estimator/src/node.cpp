@@ -6,7 +6,7 @@
 
 namespace mimic::pose_estimator {
 
-void Node::configure(const Config& cfg, Context& ctx) {
+void PoseEstimatorNode::configure(const Config& cfg, Context& ctx) {
   cfg_ = cfg;
   estimator_ = std::make_unique<PoseEstimator>(estimator_config(cfg));  // throws ConfigError
   matcher_ = std::make_unique<StampMatcher<msg::Keypoints2D, msg::DepthImage>>(matcher_config(cfg));
@@ -21,9 +21,9 @@ void Node::configure(const Config& cfg, Context& ctx) {
       cfg.depth_sampler, cfg.depth_window_radius_px, cfg.match_tolerance_ms);
 }
 
-void Node::activate(Context&) {}
+void PoseEstimatorNode::activate(Context&) {}
 
-StepResult Node::step(Context& ctx) {
+StepResult PoseEstimatorNode::step(Context& ctx) {
   wakeup_.wait_for(std::chrono::milliseconds(100));
   const int64_t now = mono_now_ns();
   // depth first: the keypoints of a frame usually come after its depth
@@ -63,9 +63,9 @@ StepResult Node::step(Context& ctx) {
   ctx.set_counter("palm_frames", s.hand_frames);
   ctx.set_counter("keypoints_gaps", keypoints_in_->gaps());
   ctx.set_counter("depth_gaps", depth_in_->gaps());
-  return StepResult::kContinue;
+  return StepResult::running;
 }
 
-void Node::deactivate(Context&) {}
+void PoseEstimatorNode::deactivate(Context&) {}
 
 }  // namespace mimic::pose_estimator

@@ -12,7 +12,7 @@
 
 namespace mimic::pose_estimator {
 
-class Node {
+class PoseEstimatorNode {
  public:
   static constexpr const char* kName = "pose_estimator";
   static constexpr const char* kDescription =

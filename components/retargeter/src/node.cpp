@@ -216,7 +216,7 @@ StepResult RetargeterNode::step(Context& ctx) {
     next_report_ = now + kSecond / 2;
     report(ctx);
   }
-  return StepResult::kContinue;
+  return StepResult::running;
 }
 
 void RetargeterNode::process_body(const BodyInput& in, int64_t source_stamp, int64_t now) {

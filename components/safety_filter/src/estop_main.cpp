@@ -49,7 +49,7 @@ struct EstopToolConfig {
   }
 };
 
-class EstopTool {
+class SafetyEstopNode {
  public:
   static constexpr const char* kName = "safety_estop";
   static constexpr const char* kDescription =
@@ -126,14 +126,14 @@ class EstopTool {
                                              !up ? "not every process in 'confirm' is running"
                                                  : "no reader of safety/estop appeared"));
       }
-      return StepResult::kContinue;
+      return StepResult::running;
     }
     if (filter_ok_ && adapter_ok_ && !cfg_.confirm.empty()) {
       if (!confirmed_) {
         confirmed_ = true;
         ctx.set_status(msg::STATUS_OK);
       }
-      if (!cfg_.hold) return StepResult::kDone;
+      if (!cfg_.hold) return StepResult::done;
     }
     if (status_ && status_->wait(std::chrono::milliseconds(50))) {
       for (const auto& s : status_->take_all()) {
@@ -177,14 +177,14 @@ class EstopTool {
       next_resend_ = now + 200'000'000;
     }
     if (cfg_.confirm.empty() && now > deadline_) {  // sent, and available to late joiners meanwhile
-      return cfg_.hold ? StepResult::kContinue : StepResult::kDone;
+      return cfg_.hold ? StepResult::running : StepResult::done;
     }
     if (!confirmed_ && now > deadline_) {
       throw std::runtime_error(fmt::format("not confirmed within {:g} s by: {}{}", cfg_.wait_s,
                                            filter_ok_ ? "" : "safety_filter ",
                                            adapter_ok_ ? "" : "robot_adapter"));
     }
-    return StepResult::kContinue;
+    return StepResult::running;
   }
   void deactivate(Context&) { out_->flush(std::chrono::milliseconds(500)); }
 
@@ -203,4 +203,6 @@ class EstopTool {
 
 }  // namespace mimic::safety_filter
 
-int main(int argc, char** argv) { return mimic::run<mimic::safety_filter::EstopTool>(argc, argv); }
+int main(int argc, char** argv) {
+  return mimic::run<mimic::safety_filter::SafetyEstopNode>(argc, argv);
+}

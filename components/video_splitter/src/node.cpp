@@ -130,7 +130,7 @@ StepResult VideoSplitterNode::step(Context& ctx) {
   read_viewer_health();
   update_status(ctx);
   report(ctx, false);
-  return StepResult::kContinue;
+  return StepResult::running;
 }
 
 void VideoSplitterNode::deactivate(Context& ctx) {

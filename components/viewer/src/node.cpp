@@ -85,7 +85,7 @@ bool ViewerNode::measuring(int64_t source_stamp_ns) const {
 StepResult ViewerNode::step(Context& ctx) {
   if (display_) {
     switch (display_->poll()) {
-      case UiEvent::quit: log().info("window closed"); return StepResult::kDone;
+      case UiEvent::quit: log().info("window closed"); return StepResult::done;
       case UiEvent::toggle_overlay:
         overlay_on_ = !overlay_on_;
         update_overlay(true);
@@ -128,14 +128,14 @@ StepResult ViewerNode::step(Context& ctx) {
       now - start_mono_ns_ >= seconds_to_ns(cfg_.first_frame_timeout_s)) {
     log().error("no frame within {:g} s on {}: giving up", cfg_.first_frame_timeout_s,
                 in_->topic());
-    return StepResult::kDone;
+    return StepResult::done;
   }
   if (measuring_ && cfg_.duration_s > 0 &&
       now - measure_from_mono_ns_ >= seconds_to_ns(cfg_.duration_s)) {
     log().info("measured {:g} s: done", cfg_.duration_s);
-    return StepResult::kDone;
+    return StepResult::done;
   }
-  return StepResult::kContinue;
+  return StepResult::running;
 }
 
 void ViewerNode::on_frame(const msg::CompressedImage& m, int64_t received_wall_ns) {

@@ -374,7 +374,7 @@ dds_qos_t* make_qos(const Qos& q) {
                                : DDS_DURABILITY_VOLATILE);
   dds_qset_history(qos, DDS_HISTORY_KEEP_LAST, q.depth);
   // a writer policy (DDS: Topic, DataWriter); the readers' caches drop what expired
-  if (q.lifespan_s > 0) dds_qset_lifespan(qos, static_cast<dds_duration_t>(q.lifespan_s * 1e9));
+  if (q.lifespan_s > 0) dds_qset_lifespan(qos, seconds_to_ns(q.lifespan_s));
   return qos;
 }
 

@@ -232,7 +232,7 @@ int RuntimeCore::run(int argc, char** argv, const Hooks& hooks) {
         publish_health(msg::LIFECYCLE_ACTIVE);
         next_health += health_period_ns;
       }
-      if (hooks.step(ctx) == StepResult::kDone) break;
+      if (hooks.step(ctx) == StepResult::done) break;
     }
   } catch (const std::exception& e) {
     log().error("runtime fault: {}", e.what());

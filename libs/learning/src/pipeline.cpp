@@ -135,7 +135,7 @@ Expected<std::vector<std::filesystem::path>> write_joint_plots(const TrainResult
       auto e = evaluate(*jm, data, &tr);
       if (!e) return tl::unexpected(e.error());
       for (auto& x : tr.model_rad) x *= kDeg;
-      plot.add_series(jm->trainer + " model", tr.time_s, tr.model_rad, {{}, LineStyle::kSolid, 3});
+      plot.add_series(jm->trainer + " model", tr.time_s, tr.model_rad, {{}, LineStyle::solid, 3});
       char b[64];
       std::snprintf(b, sizeof b, "%s%s %.2f %%", errors.empty() ? "" : ", ", jm->trainer.c_str(),
                     e->mean_error_pct);
@@ -145,14 +145,14 @@ Expected<std::vector<std::filesystem::path>> write_joint_plots(const TrainResult
     // The data on top of the models (thin black), motion boundaries dotted.
     for (auto& x : data_trace.data_rad) x *= kDeg;
     plot.add_series("robot joint (data)", data_trace.time_s, data_trace.data_rad,
-                    {Color{0, 0, 0}, LineStyle::kSolid, 1});
+                    {Color{0, 0, 0}, LineStyle::solid, 1});
     for (size_t k = 0; k < data_trace.motion_start_s.size(); ++k)
       plot.add_vline(data_trace.motion_start_s[k], data_trace.motion_labels[k],
-                     {{}, LineStyle::kDotted, 1});
+                     {{}, LineStyle::dotted, 1});
     plot.add_hline(range.lower * kDeg, "joint limits",
-                   {Color{120, 120, 120}, LineStyle::kDashed, 1});
+                   {Color{120, 120, 120}, LineStyle::dashed, 1});
     plot.add_hline(range.upper * kDeg, "joint limits",
-                   {Color{120, 120, 120}, LineStyle::kDashed, 1});
+                   {Color{120, 120, 120}, LineStyle::dashed, 1});
     plot.set_title(selected.joint + (held ? ": held-out motions" : ": training motions") +
                    ", mean error " + errors + " of range")
         .set_x_label("time [s]")

@@ -11,17 +11,17 @@ namespace mimic::learning {
 
 std::string_view trainer_name(Trainer t) {
   switch (t) {
-    case Trainer::kPso: return "pso";
-    case Trainer::kLm: return "lm";
-    case Trainer::kAdam: return "adam";
+    case Trainer::pso: return "pso";
+    case Trainer::lm: return "lm";
+    case Trainer::adam: return "adam";
   }
   return "?";
 }
 
 std::optional<Trainer> parse_trainer(std::string_view name) {
-  if (name == "pso") return Trainer::kPso;
-  if (name == "lm") return Trainer::kLm;
-  if (name == "adam") return Trainer::kAdam;
+  if (name == "pso") return Trainer::pso;
+  if (name == "lm") return Trainer::lm;
+  if (name == "adam") return Trainer::adam;
   return std::nullopt;
 }
 
@@ -61,9 +61,9 @@ Expected<FitResult> fit(Trainer trainer, const Problem& p, const FitOptions& o) 
     if (!std::isfinite(v)) return fail("a training target is not finite");
   if (o.hidden < 1 || o.hidden > 10000) return fail("hidden units must be in [1, 10000]");
   switch (trainer) {
-    case Trainer::kPso: return detail::fit_pso(p, o);
-    case Trainer::kLm: return detail::fit_lm(p, o);
-    case Trainer::kAdam: return detail::fit_adam(p, o);
+    case Trainer::pso: return detail::fit_pso(p, o);
+    case Trainer::lm: return detail::fit_lm(p, o);
+    case Trainer::adam: return detail::fit_adam(p, o);
   }
   return fail("unknown trainer");
 }

@@ -64,8 +64,8 @@ void draw_path(cv::Mat& img, const std::vector<cv::Point2d>& pts, const cv::Scal
 
 std::pair<double, double> dash_of(LineStyle s, int thickness) {
   switch (s) {
-    case LineStyle::kDashed: return {10.0, 6.0};
-    case LineStyle::kDotted: return {1.0, 3.0 + thickness};
+    case LineStyle::dashed: return {10.0, 6.0};
+    case LineStyle::dotted: return {1.0, 3.0 + thickness};
     default: return {1.0, 0.0};
   }
 }
@@ -257,7 +257,7 @@ Expected<Raster> Plot::render() const {
     const int th = std::max(1, s.style.thickness);
     std::vector<cv::Point2d> run;
     const auto flush = [&] {
-      if (s.style.line == LineStyle::kMarkers) {
+      if (s.style.line == LineStyle::markers) {
         for (const auto& p : run)
           cv::circle(roi, sub(p.x, p.y), static_cast<int>((th + 1) * kSub), col, cv::FILLED,
                      cv::LINE_AA, kShift);
@@ -322,7 +322,7 @@ Expected<Raster> Plot::render() const {
         for (size_t i = 0; i < entries.size(); ++i) {
           const int y = box.y + 4 + row * static_cast<int>(i) + row / 2;
           const auto& e = entries[i];
-          if (e.style.line == LineStyle::kMarkers) {
+          if (e.style.line == LineStyle::markers) {
             cv::circle(img, {box.x + 18, y}, 3, bgr(e.color), cv::FILLED, cv::LINE_AA);
           } else {
             const auto [on, off] = dash_of(e.style.line, e.style.thickness);

@@ -195,7 +195,7 @@ class CalibrateNode {
             " within wait_for_peers_s: is the robot adapter / operator gateway running?");
       } else {
         std::this_thread::sleep_for(std::chrono::milliseconds(20));
-        return StepResult::kContinue;
+        return StepResult::running;
       }
     }
     const double t = ns_to_seconds(now - start_);
@@ -211,10 +211,10 @@ class CalibrateNode {
       ctx.set_counter("skipped_samples", skipped_);
       std::this_thread::sleep_for(
           std::chrono::nanoseconds(seconds_to_ns(1.0 / cfg_.command_rate_hz)));
-      return StepResult::kContinue;
+      return StepResult::running;
     }
     finish(ctx);
-    return StepResult::kDone;
+    return StepResult::done;
   }
 
   void deactivate(Context&) {}

@@ -58,7 +58,7 @@ class TopicsNode {
                   writers.c_str(), readers.c_str());
     }
     std::fflush(stdout);
-    return StepResult::kDone;
+    return StepResult::done;
   }
   void deactivate(Context&) {}
 
@@ -77,17 +77,17 @@ EchoLoop make_echo(Context& ctx, const std::string& topic, const dds::Qos& qos, 
   std::shared_ptr<dds::Reader<T>> reader = ctx.participant().reader<T>(topic, qos);
   auto printed = std::make_shared<int>(0);
   return [reader, printed, count, max_elements, topic](Context&) {
-    if (!reader->wait(std::chrono::milliseconds(100))) return StepResult::kContinue;
+    if (!reader->wait(std::chrono::milliseconds(100))) return StepResult::running;
     T sample;
     while (reader->take_next(sample)) {
       std::printf("--- %s #%d (gaps %llu)\n%s", topic.c_str(), *printed + 1,
                   static_cast<unsigned long long>(reader->gaps()),
                   msg::to_text(sample, static_cast<size_t>(max_elements)).c_str());
       std::fflush(stdout);
-      if (count > 0 && ++*printed >= count) return StepResult::kDone;
+      if (count > 0 && ++*printed >= count) return StepResult::done;
       if (count == 0) ++*printed;
     }
-    return StepResult::kContinue;
+    return StepResult::running;
   };
 }
 

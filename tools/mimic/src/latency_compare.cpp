@@ -62,7 +62,7 @@ class CompareNode {
     }
     if (!cfg_.cdf_png.empty()) write_cdf(c.hops);
     std::fflush(stdout);
-    return StepResult::kDone;
+    return StepResult::done;
   }
   void deactivate(Context&) {}
 

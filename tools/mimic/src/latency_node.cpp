@@ -223,7 +223,7 @@ class LatencyNode {
     if (cfg_.idle_exit_s > 0 && last_sample_ != 0 &&
         now - last_sample_ > seconds_to_ns(cfg_.idle_exit_s))
       return finish(ctx);
-    return StepResult::kContinue;
+    return StepResult::running;
   }
   void deactivate(Context& ctx) {
     if (!finished_) finish(ctx);
@@ -343,7 +343,7 @@ class LatencyNode {
     if (!cfg_.cdf_png.empty()) write_cdf(hops);
     if (!cfg_.timeseries_png.empty()) write_timeseries(hops);
     std::fflush(stdout);
-    return StepResult::kDone;
+    return StepResult::done;
   }
 
   void write_json(const std::vector<Hop>& hops, const json& dp, double measured_s,
@@ -406,7 +406,7 @@ class LatencyNode {
           y.push_back(static_cast<double>(i + 1) / static_cast<double>(x.size()));
         hi = std::max(hi, latency::percentile(x, 99.5));
         plot::SeriesStyle st;
-        if (h.kind == "end_to_end") st.line = plot::LineStyle::kDashed;
+        if (h.kind == "end_to_end") st.line = plot::LineStyle::dashed;
         p.add_series(h.name + (h.kind == "end_to_end" ? " (end to end)" : ""), x, y, st);
       }
       if (p.series_count() == 0) continue;
@@ -426,7 +426,7 @@ class LatencyNode {
       if (h.kind != "hop" || h.ms.empty()) continue;
       plot::Plot p(1000, 240);
       plot::SeriesStyle st;
-      st.line = plot::LineStyle::kMarkers;
+      st.line = plot::LineStyle::markers;
       st.thickness = 1;
       p.set_title(label_ + ": " + h.name)
           .set_x_label("time [s] (source stamp)")

@@ -251,7 +251,7 @@ class MonitorNode {
     if (cfg_.idle_exit_s > 0 && last_body_ != 0 &&
         now - last_body_ > seconds_to_ns(cfg_.idle_exit_s))
       return finish();
-    return StepResult::kContinue;
+    return StepResult::running;
   }
   void deactivate(Context&) {
     if (!finished_) finish();
@@ -465,7 +465,7 @@ class MonitorNode {
     if (!cfg_.summary_json.empty()) write_json(gaps, interventions);
     if (!cfg_.plot_png.empty()) write_plot();
     std::fflush(stdout);
-    return StepResult::kDone;
+    return StepResult::done;
   }
   static unsigned long long ull(uint64_t v) { return static_cast<unsigned long long>(v); }
   std::pair<std::string, double> largest_motion() const {
@@ -556,7 +556,7 @@ class MonitorNode {
                        ts, qs);
       }
       plot::SeriesStyle dashed;
-      dashed.line = plot::LineStyle::kDashed;
+      dashed.line = plot::LineStyle::dashed;
       dashed.color = plot::Color{120, 120, 120};
       p.add_hline(jt.lower_rad, "URDF limits", dashed).add_hline(jt.upper_rad, "", dashed);
       auto r = p.render();

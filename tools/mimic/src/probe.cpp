@@ -59,17 +59,16 @@ class PongNode {
   }
   void activate(Context&) {}
   StepResult step(Context& ctx) {
-    if (!in_->wait(std::chrono::milliseconds(100))) return StepResult::kContinue;
+    if (!in_->wait(std::chrono::milliseconds(100))) return StepResult::running;
     msg::Probe p;
     while (in_->take_next(p)) {
       out_->write(p);  // new header seq/stamp; id, origin stamp and payload echoed
       ++answered_;
-      if (cfg_.count > 0 && answered_ >= static_cast<uint64_t>(cfg_.count))
-        return StepResult::kDone;
+      if (cfg_.count > 0 && answered_ >= static_cast<uint64_t>(cfg_.count)) return StepResult::done;
     }
     ctx.set_counter("answered", answered_);
     ctx.set_counter("gaps", in_->gaps());
-    return StepResult::kContinue;
+    return StepResult::running;
   }
   void deactivate(Context&) {}
 
@@ -161,7 +160,7 @@ class PingNode {
     }
     report();
     if (rtt_us_.empty()) throw std::runtime_error("no probe was answered");
-    return StepResult::kDone;
+    return StepResult::done;
   }
   void deactivate(Context&) {}
 

@@ -224,17 +224,17 @@ StepResult PlayNode::step(Context& ctx) {
           std::printf("mimic_play: stdin closed, stopping after %zu of %zu message(s)\n", next_,
                       msgs.size());
           std::fflush(stdout);
-          return StepResult::kDone;
+          return StepResult::done;
         }
-        return StepResult::kContinue;
+        return StepResult::running;
       }
-      if (line == "q" || line == "quit") return StepResult::kDone;
+      if (line == "q" || line == "quit") return StepResult::done;
       publish(ctx, m, c);
       std::printf("mimic_play: step %zu/%zu %s (%s) log_time %llu\n", next_ + 1, msgs.size(),
                   c.topic.c_str(), c.type.c_str(), static_cast<unsigned long long>(m.log_time));
       std::fflush(stdout);
       ++next_;
-      return StepResult::kContinue;
+      return StepResult::running;
     }
     if (cfg_.speed > 0) {
       const int64_t due =
@@ -243,7 +243,7 @@ StepResult PlayNode::step(Context& ctx) {
       const int64_t now = mono_now_ns();
       if (now < due) {
         sleep_until_mono_ns(std::min<int64_t>(due, now + 50'000'000));
-        if (mono_now_ns() < due) return StepResult::kContinue;
+        if (mono_now_ns() < due) return StepResult::running;
       }
       const int64_t late = mono_now_ns() - due;
       max_late_ns_ = std::max(max_late_ns_, late);
@@ -257,9 +257,9 @@ StepResult PlayNode::step(Context& ctx) {
   progress(ctx, false);
   if (next_ >= msgs.size()) {
     finished_ = true;
-    return StepResult::kDone;
+    return StepResult::done;
   }
-  return StepResult::kContinue;
+  return StepResult::running;
 }
 
 void PlayNode::progress(Context& ctx, bool force) {

@@ -198,9 +198,9 @@ StepResult RecordNode::step(Context& ctx) {
   }
   progress(ctx);
   if (cfg_.max_messages > 0 && total_messages_ >= static_cast<uint64_t>(cfg_.max_messages))
-    return StepResult::kDone;
-  if (stop_mono_ns_ != 0 && mono_now_ns() >= stop_mono_ns_) return StepResult::kDone;
-  return StepResult::kContinue;
+    return StepResult::done;
+  if (stop_mono_ns_ != 0 && mono_now_ns() >= stop_mono_ns_) return StepResult::done;
+  return StepResult::running;
 }
 
 void RecordNode::progress(Context& ctx) {

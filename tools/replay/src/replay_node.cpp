@@ -122,7 +122,7 @@ void ReplayNode::activate(Context& ctx) {
 }
 
 StepResult ReplayNode::step(Context& ctx) {
-  StepResult r = StepResult::kContinue;
+  StepResult r = StepResult::running;
   switch (mode_) {
     case Mode::bvh: r = step_bvh(ctx); break;
     case Mode::capture: r = step_capture(ctx); break;
@@ -202,15 +202,15 @@ StepResult ReplayNode::step_bvh(Context& ctx) {
     log().info("played {} frames ({} datagrams, {} send errors, max lateness {:.2f} ms)",
                frames_sent_, datagrams_sent_, send_errors_,
                static_cast<double>(max_lateness_ns_) / 1e6);
-    return StepResult::kDone;
+    return StepResult::done;
   }
   sleep_until(due(next_));
-  return StepResult::kContinue;
+  return StepResult::running;
 }
 
 StepResult ReplayNode::step_capture(Context& ctx) {
   for (;;) {
-    if (ctx.stop_requested()) return StepResult::kContinue;
+    if (ctx.stop_requested()) return StepResult::running;
     if (!have_record_) {
       auto r = reader_->next(record_);
       if (!r) throw std::runtime_error(r.error().message);
@@ -219,7 +219,7 @@ StepResult ReplayNode::step_capture(Context& ctx) {
         if (!cfg_.loop || recorded_ == 0) {
           log().info("replayed {} datagrams ({} send errors, max lateness {:.2f} ms)",
                      datagrams_sent_, send_errors_, static_cast<double>(max_lateness_ns_) / 1e6);
-          return StepResult::kDone;
+          return StepResult::done;
         }
         ++loops_;
         loop_offset_ns_ +=
@@ -240,7 +240,7 @@ StepResult ReplayNode::step_capture(Context& ctx) {
     const int64_t now = mono_now_ns();
     if (due > now) {
       sleep_until(due);
-      return StepResult::kContinue;
+      return StepResult::running;
     }
     max_lateness_ns_ = std::max(max_lateness_ns_, now - due);
     if (socket_->send_to(destination_, record_.bytes.data(), record_.bytes.size())) {
@@ -270,7 +270,7 @@ StepResult ReplayNode::step_record(Context& ctx) {
         if (cfg_.record_count > 0 && recorded_ >= static_cast<uint64_t>(cfg_.record_count)) {
           writer_->flush();
           log().info("recorded {} datagrams into {}", recorded_, cfg_.capture_file);
-          return StepResult::kDone;
+          return StepResult::done;
         }
       }
     }
@@ -279,9 +279,9 @@ StepResult ReplayNode::step_record(Context& ctx) {
   if (record_until_mono_ns_ != 0 && mono_now_ns() >= record_until_mono_ns_) {
     writer_->flush();
     log().info("recorded {} datagrams into {}", recorded_, cfg_.capture_file);
-    return StepResult::kDone;
+    return StepResult::done;
   }
-  return StepResult::kContinue;
+  return StepResult::running;
 }
 
 void ReplayNode::counters(Context& ctx) {

@@ -38,7 +38,7 @@ StepResult SimOperatorNode::step(Context& ctx) {
     model_->observe(ns_to_seconds(mono_now_ns()), q);
     ++observed_;
   }
-  if (!due) return StepResult::kContinue;
+  if (!due) return StepResult::running;
   const int64_t t = mono_now_ns();
   if (cfg_.repetition_period_s > 0 && t >= next_rep_) {
     model_->new_repetition();
@@ -66,7 +66,7 @@ StepResult SimOperatorNode::step(Context& ctx) {
   ctx.set_counter("loop_overruns", tick_.overruns());
   ctx.set_status(observed_ > 0 ? msg::STATUS_OK : msg::STATUS_DEGRADED,
                  observed_ > 0 ? "" : "no robot/joint_state yet");
-  return StepResult::kContinue;
+  return StepResult::running;
 }
 
 }  // namespace mimic::sim_operator

@@ -106,7 +106,7 @@ int main(int argc, char** argv) {
 
   // Trainers, held-out spec, joints.
   if (trainer == "both")
-    cfg.trainers = {ml::Trainer::kPso, ml::Trainer::kLm};
+    cfg.trainers = {ml::Trainer::pso, ml::Trainer::lm};
   else
     cfg.trainers = {*ml::parse_trainer(trainer)};
   ml::HeldoutSpec heldout;

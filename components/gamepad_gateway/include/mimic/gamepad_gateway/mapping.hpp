@@ -19,7 +19,7 @@ class GamepadState;
 
 namespace mimic::gamepad_gateway {
 
-enum class PadKind { kGeneric, kPro, kJoyConLeft, kJoyConRight, kJoyConPair };
+enum class PadKind { generic, pro, joycon_left, joycon_right, joycon_pair };
 
 const char* to_string(PadKind k);
 std::optional<PadKind> parse_kind(const std::string& s);
@@ -53,7 +53,7 @@ Vec3 sdl_sensor_to_pad_frame(const float v[3]);
 struct PadState {
   uint32_t pad_id = 0;  // SDL joystick instance id: stable while connected, new on re-plug
   std::string name;
-  PadKind kind = PadKind::kGeneric;
+  PadKind kind = PadKind::generic;
   bool connected = true;
   uint32_t buttons = 0;
   Stick left;

@@ -16,7 +16,7 @@
 namespace mimic::gamepad_gateway {
 
 // Axis indices of the simulated device (SDL_GameControllerAxis order).
-enum class PadAxis { kLeftX = 0, kLeftY, kRightX, kRightY, kLeftTrigger, kRightTrigger };
+enum class PadAxis { left_x = 0, left_y, right_x, right_y, left_trigger, right_trigger };
 
 class VirtualPad {
  public:

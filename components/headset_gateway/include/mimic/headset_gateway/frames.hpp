@@ -37,13 +37,13 @@ struct Quat {
   double z = 0;
 };
 
-enum class SourceFrame : uint8_t { kOperator = 0, kOpenXr = 1, kUnity = 2 };
+enum class SourceFrame : uint8_t { operator_ = 0, openxr = 1, unity = 2 };
 
 inline const char* to_string(SourceFrame f) {
   switch (f) {
-    case SourceFrame::kOperator: return "operator";
-    case SourceFrame::kOpenXr: return "openxr";
-    case SourceFrame::kUnity: return "unity";
+    case SourceFrame::operator_: return "operator";
+    case SourceFrame::openxr: return "openxr";
+    case SourceFrame::unity: return "unity";
   }
   return "?";
 }
@@ -74,18 +74,18 @@ inline Quat axis_angle(double ax, double ay, double az, double angle_rad) {
 
 inline Vec3 to_operator(const Vec3& p, SourceFrame from) {
   switch (from) {
-    case SourceFrame::kOperator: return p;
-    case SourceFrame::kOpenXr: return {-p.z, -p.x, p.y};
-    case SourceFrame::kUnity: return {p.z, -p.x, p.y};
+    case SourceFrame::operator_: return p;
+    case SourceFrame::openxr: return {-p.z, -p.x, p.y};
+    case SourceFrame::unity: return {p.z, -p.x, p.y};
   }
   return p;
 }
 
 inline Quat to_operator(const Quat& q, SourceFrame from) {
   switch (from) {
-    case SourceFrame::kOperator: return q;
-    case SourceFrame::kOpenXr: return {q.w, -q.z, -q.x, q.y};
-    case SourceFrame::kUnity: return {q.w, -q.z, q.x, -q.y};
+    case SourceFrame::operator_: return q;
+    case SourceFrame::openxr: return {q.w, -q.z, -q.x, q.y};
+    case SourceFrame::unity: return {q.w, -q.z, q.x, -q.y};
   }
   return q;
 }
@@ -93,30 +93,30 @@ inline Quat to_operator(const Quat& q, SourceFrame from) {
 // Inverses of to_operator (used by the UDP sender tool and tests).
 inline Vec3 from_operator(const Vec3& p, SourceFrame to) {
   switch (to) {
-    case SourceFrame::kOperator: return p;
-    case SourceFrame::kOpenXr: return {-p.y, p.z, -p.x};
-    case SourceFrame::kUnity: return {-p.y, p.z, p.x};
+    case SourceFrame::operator_: return p;
+    case SourceFrame::openxr: return {-p.y, p.z, -p.x};
+    case SourceFrame::unity: return {-p.y, p.z, p.x};
   }
   return p;
 }
 
 inline Quat from_operator(const Quat& q, SourceFrame to) {
   switch (to) {
-    case SourceFrame::kOperator: return q;
-    case SourceFrame::kOpenXr: return {q.w, -q.y, q.z, -q.x};
-    case SourceFrame::kUnity: return {q.w, q.y, -q.z, -q.x};
+    case SourceFrame::operator_: return q;
+    case SourceFrame::openxr: return {q.w, -q.y, q.z, -q.x};
+    case SourceFrame::unity: return {q.w, q.y, -q.z, -q.x};
   }
   return q;
 }
 
 // OpenHMD's OHMD_ROTATION_QUAT is float[4] in (x, y, z, w) order, in the openxr frame.
 inline Quat openhmd_rotation_to_operator(const float xyzw[4]) {
-  return to_operator(Quat{xyzw[3], xyzw[0], xyzw[1], xyzw[2]}, SourceFrame::kOpenXr);
+  return to_operator(Quat{xyzw[3], xyzw[0], xyzw[1], xyzw[2]}, SourceFrame::openxr);
 }
 
 // OpenHMD's OHMD_POSITION_VECTOR is float[3] (x, y, z) metres in the openxr frame.
 inline Vec3 openhmd_position_to_operator(const float xyz[3]) {
-  return to_operator(Vec3{xyz[0], xyz[1], xyz[2]}, SourceFrame::kOpenXr);
+  return to_operator(Vec3{xyz[0], xyz[1], xyz[2]}, SourceFrame::openxr);
 }
 
 }  // namespace mimic::headset_gateway

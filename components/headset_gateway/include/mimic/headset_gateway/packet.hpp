@@ -35,7 +35,7 @@ inline constexpr size_t kPacketSizeWithPosition = 48;
 struct Packet {
   uint32_t sequence = 0;
   int64_t timestamp_ns = 0;
-  SourceFrame frame = SourceFrame::kOperator;
+  SourceFrame frame = SourceFrame::operator_;
   std::array<float, 4> orientation_wxyz{1, 0, 0, 0};
   bool has_position = false;
   std::array<float, 3> position_xyz{0, 0, 0};

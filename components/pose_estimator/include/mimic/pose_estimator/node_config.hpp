@@ -147,8 +147,8 @@ inline EstimatorConfig estimator_config(const NodeConfig& c) {
 
 inline MatcherConfig matcher_config(const NodeConfig& c) {
   MatcherConfig m;
-  m.tolerance_ns = static_cast<int64_t>(c.match_tolerance_ms * 1e6);
-  m.max_wait_ns = static_cast<int64_t>(c.match_wait_ms * 1e6);
+  m.tolerance_ns = seconds_to_ns(c.match_tolerance_ms * 1e-3);
+  m.max_wait_ns = seconds_to_ns(c.match_wait_ms * 1e-3);
   m.max_b = static_cast<size_t>(c.depth_buffer_frames);
   m.max_a = 32;
   return m;

@@ -17,7 +17,7 @@ bool set_log_level(const std::string& level);
 // Rate limiter for logging inside loops: `static RateLimit rl(1.0); if (rl.ready()) log()...`
 class RateLimit {
  public:
-  explicit RateLimit(double period_s) : period_ns_(static_cast<int64_t>(period_s * 1e9)) {}
+  explicit RateLimit(double period_s) : period_ns_(seconds_to_ns(period_s)) {}
   bool ready() {
     const int64_t now = mono_now_ns();
     int64_t last = last_.load(std::memory_order_relaxed);

@@ -32,7 +32,7 @@ constexpr int kExitBadConfig = 2;     // unknown key, out-of-range value, unread
 constexpr int kExitStartFailed = 3;   // configure/activate failed (DDS, devices, files)
 constexpr int kExitRuntimeFault = 4;  // a fault while running
 
-enum class StepResult { kContinue, kDone };
+enum class StepResult { running, done };
 
 struct RuntimeConfig {
   std::string name;  // instance name; default: the component name

@@ -23,7 +23,7 @@
 
 namespace mimic::learning {
 
-enum class Trainer { kPso, kLm, kAdam };
+enum class Trainer { pso, lm, adam };
 std::string_view trainer_name(Trainer trainer);  // "pso", "lm", "adam"
 std::optional<Trainer> parse_trainer(std::string_view name);
 

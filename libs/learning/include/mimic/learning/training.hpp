@@ -22,7 +22,7 @@ struct JointSpec {
 };
 
 struct TrainConfig {
-  std::vector<Trainer> trainers{Trainer::kPso};
+  std::vector<Trainer> trainers{Trainer::pso};
   FitOptions fit;       // hidden units, seed, per-trainer options
   uint32_t window = 1;  // seed 004: 30
   uint32_t stride = 1;
@@ -51,7 +51,7 @@ struct JointProgress {
   size_t done = 0;   // networks finished so far (including this one)
   size_t total = 0;  // networks to train (joints x trainers)
   std::string joint;
-  Trainer trainer = Trainer::kPso;
+  Trainer trainer = Trainer::pso;
   double train_error_pct = 0.0;
   double seconds = 0.0;
 };

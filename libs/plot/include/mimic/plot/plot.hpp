@@ -6,7 +6,7 @@
 //   mimic::plot::Plot plot(1000, 450);
 //   plot.set_title("RShoulderPitch").set_x_label("time [s]").set_y_label("angle [deg]");
 //   plot.add_series("robot", t, robot).add_series("model", t, model);
-//   plot.add_hline(119.5, "upper limit", {.line = LineStyle::kDashed});
+//   plot.add_hline(119.5, "upper limit", {.line = LineStyle::dashed});
 //   if (auto ok = plot.write("out.png"); !ok) ...;
 //
 // Non-finite points are skipped (the line breaks there). Ranges are automatic (data, reference
@@ -26,11 +26,11 @@ struct Color {
   uint8_t r = 0, g = 0, b = 0;
 };
 
-enum class LineStyle { kSolid, kDashed, kDotted, kMarkers };
+enum class LineStyle { solid, dashed, dotted, markers };
 
 struct SeriesStyle {
   std::optional<Color> color;  // default: the next colour of the palette
-  LineStyle line = LineStyle::kSolid;
+  LineStyle line = LineStyle::solid;
   int thickness = 2;  // px
 };
 
