@@ -33,5 +33,6 @@ if(MIMIC_BUILD_BENCH AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/estimator_bench.cpp)
   target_compile_definitions(pose_estimator_bench PRIVATE MIMIC_CMU_0101="/usr/share/assimp/models/BVH/01_01.bvh")
   # smoke run: completes, prints figures; never asserts on time
   add_test(NAME pose_estimator_bench_smoke COMMAND pose_estimator_bench --benchmark_min_time=0.05)
-  set_tests_properties(pose_estimator_bench_smoke PROPERTIES TIMEOUT 120 LABELS bench)
+  set_tests_properties(pose_estimator_bench_smoke PROPERTIES TIMEOUT 120 LABELS bench
+                       FAIL_REGULAR_EXPRESSION "ERROR OCCURRED")
 endif()

@@ -29,7 +29,9 @@ if(MIMIC_BUILD_BENCH)
     add_executable(safety_filter_bench safety_filter_bench.cpp)
     target_link_libraries(safety_filter_bench PRIVATE mimic_safety_filter mimic_motion benchmark::benchmark mimic_options)
     add_test(NAME safety_filter_bench_smoke COMMAND safety_filter_bench --benchmark_min_time=0.05)
-    set_tests_properties(safety_filter_bench_smoke PROPERTIES TIMEOUT 120 LABELS bench)
+    # a benchmark that reports an error (SkipWithError: it measured the wrong path) fails the smoke
+    set_tests_properties(safety_filter_bench_smoke PROPERTIES TIMEOUT 120 LABELS bench
+                         FAIL_REGULAR_EXPRESSION "ERROR OCCURRED")
   endif()
 endif()
 

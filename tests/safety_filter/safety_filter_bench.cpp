@@ -44,6 +44,8 @@ struct Rig {
     state = neutral;
     zero.assign(names.size(), 0.0);
     sut->on_joint_state({"nao_v5", names, state, zero}, now);
+    // the operator's enable: the filter starts disabled (docs/safety.md, "E-stop")
+    sut->on_estop(EStopEvent{false, false, true, "bench", "", 1}, now);
     sut->command(now);
   }
   // One 120 Hz cycle: the robot's state, a target, its command (what the node does per target).

@@ -5,7 +5,8 @@ if(benchmark_FOUND)
   target_link_libraries(mvn_gateway_bench PRIVATE mimic_mvn_gateway_node mimic_motion benchmark::benchmark mimic_options)
   target_include_directories(mvn_gateway_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)  # domain.hpp
   add_test(NAME mvn_gateway_bench_smoke COMMAND mvn_gateway_bench --benchmark_min_time=0.05)
-  set_tests_properties(mvn_gateway_bench_smoke PROPERTIES TIMEOUT 120 LABELS bench)
+  set_tests_properties(mvn_gateway_bench_smoke PROPERTIES TIMEOUT 120 LABELS bench
+                       FAIL_REGULAR_EXPRESSION "ERROR OCCURRED")
 endif()
 
 add_executable(mvn_sustained_bench sustained_bench.cpp)
