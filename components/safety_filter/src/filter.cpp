@@ -412,8 +412,19 @@ const Command* SafetyFilter::command(int64_t now) {
   return &cmd_;
 }
 
-ModeContext SafetyFilter::mode_context(int64_t now) const {
+// What a code needs: the recent interventions while following (every command asks, so nothing
+// more).
+ModeContext SafetyFilter::recent_context(int64_t now) const {
   ModeContext c;
+  c.recent_reject = last_reject_ns_ != 0 && now - last_reject_ns_ < kRecentNs;
+  c.ramping = ramping(now);
+  c.recent_limit = last_limit_ns_ != 0 && now - last_limit_ns_ < kRecentNs;
+  return c;
+}
+
+// What a reason needs besides: the figures it is written with.
+ModeContext SafetyFilter::mode_context(int64_t now) const {
+  ModeContext c = recent_context(now);
   c.target_age_s = last_target_ns_ == 0 ? 0.0 : ns_to_seconds(now - last_target_ns_);
   c.state_age_s = ns_to_seconds(now - last_state_ns_);
   c.estop_source = latch_.source();
@@ -427,18 +438,14 @@ ModeContext SafetyFilter::mode_context(int64_t now) const {
   c.gate_reason = gate_reason_;
   c.step_hold = jump_.holding();
   c.reject_reason = reject_reason_;
-  c.recent_reject = last_reject_ns_ != 0 && now - last_reject_ns_ < kRecentNs;
-  c.ramping = ramping(now);
   c.ramp_elapsed_s = ns_to_seconds(now - ramp_t0_ns_);
   c.ramp_time_s = ns_to_seconds(ramp_ns_);
-  c.recent_limit = last_limit_ns_ != 0 && now - last_limit_ns_ < kRecentNs;
   c.limit_reason = limit_reason_;
   return c;
 }
 
 uint8_t SafetyFilter::compute_code(int64_t now) const {
-  if (mode_ != Mode::following) return mode_row(mode_).code;  // no context needed
-  return mode_code(mode_, mode_context(now));
+  return mode_code(mode_, recent_context(now));
 }
 
 std::string SafetyFilter::reason(int64_t now) const {

@@ -116,6 +116,7 @@ class SafetyFilter {
   void set_mode(Mode m, int64_t now_ns);
   void start_ramp(int64_t now_ns);
   Mode evaluate_mode(int64_t now_ns) const;
+  ModeContext recent_context(int64_t now_ns) const;
   ModeContext mode_context(int64_t now_ns) const;
   void count(Kind k) { ++counters_[static_cast<size_t>(k)]; }
   void reject(Kind k, std::string why, int64_t now_ns);
