@@ -5,6 +5,7 @@ add_library(mimic_core STATIC
   src/fastdds_backend.cpp
   src/cyclone_backend.cpp
   src/runtime.cpp
+  src/step_driver.cpp
   src/estop.cpp)
 target_include_directories(mimic_core PUBLIC include PRIVATE internal)
 target_link_libraries(mimic_core

@@ -1,5 +1,5 @@
 add_executable(core_unit_test config_test.cpp sequence_test.cpp introspect_test.cpp cdr_robustness_test.cpp
-  loop_test.cpp)
+  loop_test.cpp step_driver_test.cpp)
 # the robustness test drives TypeSupport directly (internal to the core)
 target_include_directories(core_unit_test PRIVATE ${PROJECT_SOURCE_DIR}/libs/core/internal)
 target_link_libraries(core_unit_test PRIVATE mimic_test_support mimic_options)
