@@ -19,6 +19,13 @@
 x-mimic: &mimic
   image: ${MIMIC_IMAGE:-localhost/mimic:latest}
   network_mode: host
+  # what the control processes' realtime settings need (docs/latency.md, "Real-time settings"):
+  # SCHED_FIFO up to priority 98 and locked memory, also for the image's unprivileged user (rlimits);
+  # used only when MIMIC_RT_PRIORITY / MIMIC_RT_LOCK_MEMORY / MIMIC_RT_CPUS are set in the env file
+  cap_add: [SYS_NICE, IPC_LOCK]
+  ulimits:
+    rtprio: 98
+    memlock: -1
   restart: ${MIMIC_RESTART:-unless-stopped}
   stop_grace_period: 5s
   environment: &mimic-env
@@ -36,12 +43,14 @@ services:
   mvn_gateway:
     <<: *mimic
     profiles: [operator]
-    command: [mvn_gateway, --set, "bind_address=${MIMIC_MVN_BIND:-0.0.0.0}", --set, "port=${MIMIC_MVN_PORT:-9763}",
+    command: [mvn_gateway, --set, "realtime.priority=${MIMIC_RT_PRIORITY:-0}", --set, "realtime.lock_memory=${MIMIC_RT_LOCK_MEMORY:-false}",
+              --set, "realtime.cpus=${MIMIC_RT_CPUS:-[]}", --set, "bind_address=${MIMIC_MVN_BIND:-0.0.0.0}", --set, "port=${MIMIC_MVN_PORT:-9763}",
               --log-level, "${MIMIC_LOG_LEVEL:-info}"]
   retargeter:
     <<: *mimic
     profiles: [operator]
-    command: [retargeter, --set, "robot=${MIMIC_ROBOT:-nao_v5}", --log-level, "${MIMIC_LOG_LEVEL:-info}"]
+    command: [retargeter, --set, "realtime.priority=${MIMIC_RT_PRIORITY:-0}", --set, "realtime.lock_memory=${MIMIC_RT_LOCK_MEMORY:-false}",
+              --set, "realtime.cpus=${MIMIC_RT_CPUS:-[]}", --set, "robot=${MIMIC_ROBOT:-nao_v5}", --log-level, "${MIMIC_LOG_LEVEL:-info}"]
   viewer:
     <<: *mimic
     profiles: [operator]
@@ -74,12 +83,14 @@ services:
       # the persisted e-stop latch of the safety filter and the robot adapter (docs/safety.md): a
       # named volume, kept across restarts and `down` (not `down -v`), owned by the image's user
       - state:/var/lib/mimic/state
-    command: [safety_filter, --set, "robot=${MIMIC_ROBOT:-nao_v5}", --log-level, "${MIMIC_LOG_LEVEL:-info}"]
+    command: [safety_filter, --set, "realtime.priority=${MIMIC_RT_PRIORITY:-0}", --set, "realtime.lock_memory=${MIMIC_RT_LOCK_MEMORY:-false}",
+              --set, "realtime.cpus=${MIMIC_RT_CPUS:-[]}", --set, "robot=${MIMIC_ROBOT:-nao_v5}", --log-level, "${MIMIC_LOG_LEVEL:-info}"]
   robot_adapter:
     <<: *mimic
     profiles: [robot]
     volumes: *robot-volumes
-    command: [robot_adapter, --set, "robot=${MIMIC_ROBOT:-nao_v5}", --set, "backend=${MIMIC_BACKEND:-mujoco}",
+    command: [robot_adapter, --set, "realtime.priority=${MIMIC_RT_PRIORITY:-0}", --set, "realtime.lock_memory=${MIMIC_RT_LOCK_MEMORY:-false}",
+              --set, "realtime.cpus=${MIMIC_RT_CPUS:-[]}", --set, "robot=${MIMIC_ROBOT:-nao_v5}", --set, "backend=${MIMIC_BACKEND:-mujoco}",
               --set, "camera_rate_hz=${MIMIC_CAMERA_HZ:-15}", --set, "speech_dir=/var/lib/mimic/out/speech",
               --log-level, "${MIMIC_LOG_LEVEL:-info}"]
   video_splitter:

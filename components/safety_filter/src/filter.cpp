@@ -159,7 +159,7 @@ Verdict SafetyFilter::on_target(const TargetView& t, int64_t now) {
   if (bounded) {
     count(Kind::kalman_bounded);
     last_limit_ns_ = now;
-    limit_reason_ = "Kalman estimate projected onto the joint bounds";
+    limit_note_ = LimitNote::kalman_bounded;
   }
   return Verdict::accepted;
 }
@@ -382,12 +382,11 @@ const Command* SafetyFilter::command(int64_t now) {
     if ((flags_all & (kLimitPosition | kLimitVelocity | kLimitAcceleration | kLimitGoal)) != 0 &&
         first_limited < n_) {
       last_limit_ns_ = now;
-      limit_reason_ = fmt::format("{} {}", names_[first_limited],
-                                  (flags_all & kLimitPosition)   ? "position limited"
-                                  : (flags_all & kLimitVelocity) ? "velocity limited"
-                                  : (flags_all & kLimitAcceleration)
-                                      ? "acceleration limited"
-                                      : "braked not to overshoot the recent targets");
+      limit_joint_ = first_limited;
+      limit_note_ = (flags_all & kLimitPosition)       ? LimitNote::position
+                    : (flags_all & kLimitVelocity)     ? LimitNote::velocity
+                    : (flags_all & kLimitAcceleration) ? LimitNote::acceleration
+                                                       : LimitNote::braked;
     }
   }
   // Never publish a non-finite value (cannot happen; a fault if it does): hold the measured state.
@@ -440,6 +439,20 @@ ModeContext SafetyFilter::mode_context(int64_t now) const {
   c.reject_reason = reject_reason_;
   c.ramp_elapsed_s = ns_to_seconds(now - ramp_t0_ns_);
   c.ramp_time_s = ns_to_seconds(ramp_ns_);
+  switch (limit_note_) {
+    case LimitNote::none: limit_reason_.clear(); break;
+    case LimitNote::kalman_bounded:
+      limit_reason_ = "Kalman estimate projected onto the joint bounds";
+      break;
+    default: {
+      const char* what = limit_note_ == LimitNote::position       ? "position limited"
+                         : limit_note_ == LimitNote::velocity     ? "velocity limited"
+                         : limit_note_ == LimitNote::acceleration ? "acceleration limited"
+                                                                  : "braked not to overshoot the "
+                                                                    "recent targets";
+      limit_reason_ = fmt::format("{} {}", names_[limit_joint_], what);
+    }
+  }
   c.limit_reason = limit_reason_;
   return c;
 }

@@ -1,6 +1,10 @@
 name: ""  # instance name (default: component name)
 log_level: info  # trace | debug | info | warn | error | off
 health_period_s: 1  # period of the health message
+realtime:  # real-time scheduling, CPU affinity, memory locking
+  priority: 0  # SCHED_FIFO priority of every thread of the process (1..98; 0 = normal scheduling); needs CAP_SYS_NICE or an rtprio limit
+  cpus: []  # CPU affinity: run only on these CPUs (e.g. [1]; empty = any)
+  lock_memory: false  # mlockall: the process's memory stays resident (no page faults on the control path); needs CAP_IPC_LOCK or a memlock limit
 dds:  # DDS deployment settings (docs/dds.md)
   vendor: auto  # fast | cyclone | auto (= $MIMIC_DDS, else fast)
   domain_id: 0  # DDS domain id

@@ -1,15 +1,20 @@
 #include "mimic/core/runtime.hpp"
 
 #include <pthread.h>
+#include <sched.h>
 #include <signal.h>
+#include <sys/mman.h>
 #include <unistd.h>
 #include <CLI/CLI.hpp>
 
+#include <cerrno>
+#include <cstring>
 #include <fstream>
 #include <iostream>
 #include <thread>
 
 #include "common.h"  // mimic::msg::Health (IDL-generated)
+#include "mimic/core/step_driver.hpp"
 
 namespace mimic {
 
@@ -68,6 +73,8 @@ YAML::Node load_file(const std::string& path) {
 
 }  // namespace config
 
+Context::Context() : gate_(std::make_shared<StepGate>()) {}
+
 void Context::set_status(uint8_t status, const std::string& last_error) {
   status_ = status;
   if (!last_error.empty()) last_error_ = last_error;
@@ -104,6 +111,7 @@ class SignalWatcher {
     thread_.join();
   }
   int signal() const { return signal_.load(); }
+  pthread_t native_handle() { return thread_.native_handle(); }
 
  private:
   sigset_t set_{};
@@ -111,6 +119,50 @@ class SignalWatcher {
   std::atomic<int> signal_{0};
   std::thread thread_;
 };
+
+// The realtime section, applied to the calling thread before the participant starts its threads
+// (they inherit policy, priority and affinity), to the threads already running (`others`: the
+// signal watcher) and to the process's memory.
+void apply_realtime(const RealtimeConfig& r, const std::vector<pthread_t>& others) {
+  if (!r.cpus.empty()) {
+    cpu_set_t set;
+    CPU_ZERO(&set);
+    std::string list;
+    for (int c : r.cpus) {
+      CPU_SET(c, &set);
+      list += (list.empty() ? "" : ",") + std::to_string(c);
+    }
+    int rc = pthread_setaffinity_np(pthread_self(), sizeof set, &set);
+    for (pthread_t t : others) rc = rc != 0 ? rc : pthread_setaffinity_np(t, sizeof set, &set);
+    if (rc != 0) {
+      throw StartError("realtime.cpus [" + list + "]: sched_setaffinity: " + std::strerror(rc) +
+                       " (this machine has CPUs 0.." +
+                       std::to_string(std::thread::hardware_concurrency() - 1) + ")");
+    }
+    log().info("CPU affinity: {}", list);
+  }
+  if (r.priority > 0) {
+    sched_param p{};
+    p.sched_priority = r.priority;
+    int rc = pthread_setschedparam(pthread_self(), SCHED_FIFO, &p);
+    for (pthread_t t : others) rc = rc != 0 ? rc : pthread_setschedparam(t, SCHED_FIFO, &p);
+    if (rc != 0) {
+      throw StartError("realtime.priority " + std::to_string(r.priority) +
+                       ": SCHED_FIFO not allowed: " + std::strerror(rc) +
+                       " (needs CAP_SYS_NICE, or an rtprio limit >= the priority: ulimit -r; "
+                       "compose: cap_add SYS_NICE, ulimits rtprio)");
+    }
+    log().info("scheduling: SCHED_FIFO priority {}", r.priority);
+  }
+  if (r.lock_memory) {
+    if (mlockall(MCL_CURRENT | MCL_FUTURE) != 0) {
+      throw StartError(std::string("realtime.lock_memory: mlockall: ") + std::strerror(errno) +
+                       " (needs CAP_IPC_LOCK or a memlock limit: ulimit -l unlimited; compose: "
+                       "ulimits memlock -1)");
+    }
+    log().info("memory locked (mlockall)");
+  }
+}
 
 std::string hostname() {
   char buf[256] = {};
@@ -183,6 +235,8 @@ int RuntimeCore::run(int argc, char** argv, const Hooks& hooks) {
   std::unique_ptr<dds::Writer<msg::Health>> health;
   auto publish_health = [&](uint8_t state) {
     if (!health) return;
+    // a step may run on a DDS delivery thread (StepDriver) and write the counters meanwhile
+    std::lock_guard<std::mutex> gate(ctx.gate_->mutex());
     msg::Health h;
     h.header().source_stamp_ns(wall_now_ns());
     h.node_name(name_);
@@ -196,6 +250,7 @@ int RuntimeCore::run(int argc, char** argv, const Hooks& hooks) {
     auto counters = ctx.counters_;
     // samples the facade dropped because they did not deserialise (any reader of the node)
     counters["dds_malformed"] = ctx.participant_->malformed_samples();
+    counters["realtime_priority"] = static_cast<uint64_t>(rt_.realtime.priority);
     for (const auto& [k, v] : counters) {
       msg::Counter c;
       c.name(k);
@@ -206,6 +261,7 @@ int RuntimeCore::run(int argc, char** argv, const Hooks& hooks) {
   };
 
   try {
+    apply_realtime(rt_.realtime, {watcher.native_handle()});
     auto participant = dds::Participant::create(rt_.dds, rt_.name);
     if (!participant) throw StartError("DDS: " + participant.error().message);
     ctx.participant_ = *participant;
@@ -239,6 +295,7 @@ int RuntimeCore::run(int argc, char** argv, const Hooks& hooks) {
     ctx.set_status(msg::STATUS_ERROR, e.what());
     code = kExitRuntimeFault;
   }
+  ctx.gate_->close();  // no step runs after this, on any thread (StepDriver)
   if (watcher.signal() != 0) log().info("signal {} received, stopping", watcher.signal());
   try {
     hooks.deactivate(ctx);

@@ -187,7 +187,13 @@ class SafetyFilter {
   uint8_t code_ = kStale;
   std::array<uint64_t, kKindCount> counters_{};
   int64_t last_limit_ns_ = 0, last_reject_ns_ = 0;
-  std::string limit_reason_, reject_reason_;
+  // The last limit, as figures: the command path records it without formatting (no allocation per
+  // command); reason() writes the text.
+  enum class LimitNote : uint8_t { none, kalman_bounded, position, velocity, acceleration, braked };
+  LimitNote limit_note_ = LimitNote::none;
+  size_t limit_joint_ = 0;
+  mutable std::string limit_reason_;  // rendered by mode_context()
+  std::string reject_reason_;
 };
 
 }  // namespace mimic::safety_filter

@@ -208,7 +208,7 @@ class YamlEmit {
   void operator()(const char* key, T& value, const char* help = "", const Check& = {}) {
     out_ << YAML::Key << key << YAML::Value;
     if constexpr (std::is_same_v<T, std::vector<std::string>> ||
-                  std::is_same_v<T, std::vector<double>> ||
+                  std::is_same_v<T, std::vector<double>> || std::is_same_v<T, std::vector<int>> ||
                   std::is_same_v<T, std::map<std::string, double>>) {
       out_ << YAML::Flow << value;
     } else {

@@ -34,10 +34,33 @@ constexpr int kExitRuntimeFault = 4;  // a fault while running
 
 enum class StepResult { running, done };
 
+// Real-time settings of the process (docs/latency.md, "Real-time settings"), applied before the DDS
+// participant starts its threads, so that every thread of the process (DDS receive and delivery
+// threads, the node thread) inherits them. Off by default; a setting the process may not apply is a
+// start-up error naming the key and the capability it needs, never silently ignored.
+struct RealtimeConfig {
+  int priority = 0;
+  std::vector<int> cpus;
+  bool lock_memory = false;
+  template <class V>
+  void visit(V& v) {
+    v("priority", priority,
+      "SCHED_FIFO priority of every thread of the process (1..98; 0 = normal scheduling); needs "
+      "CAP_SYS_NICE or an rtprio limit",
+      config::Range{0, 98});
+    v("cpus", cpus, "CPU affinity: run only on these CPUs (e.g. [1]; empty = any)",
+      config::Range{0, 1023});
+    v("lock_memory", lock_memory,
+      "mlockall: the process's memory stays resident (no page faults on the control path); needs "
+      "CAP_IPC_LOCK or a memlock limit");
+  }
+};
+
 struct RuntimeConfig {
   std::string name;  // instance name; default: the component name
   std::string log_level = "info";
   double health_period_s = 1.0;  // health message period
+  RealtimeConfig realtime;
   dds::DdsConfig dds;
   template <class V>
   void visit(V& v) {
@@ -45,13 +68,17 @@ struct RuntimeConfig {
     v("log_level", log_level, "trace | debug | info | warn | error | off",
       config::OneOf{{"trace", "debug", "info", "warn", "error", "off"}});
     v("health_period_s", health_period_s, "period of the health message", config::Range{0.05, 60});
+    v.section("realtime", realtime, "real-time scheduling, CPU affinity, memory locking");
     v.section("dds", dds, "DDS deployment settings (docs/dds.md)");
   }
 };
 
+class StepGate;  // step_driver.hpp
+
 // What a node sees of the runtime.
 class Context {
  public:
+  Context();
   dds::Participant& participant() { return *participant_; }
   std::shared_ptr<dds::Participant> participant_ptr() { return participant_; }
   bool stop_requested() const { return stop_->load(); }
@@ -60,6 +87,9 @@ class Context {
   void set_status(uint8_t status, const std::string& last_error = "");
   void set_counter(const std::string& name, uint64_t value);
   uint8_t status() const { return status_; }
+  // Serialises the node's steps (StepDriver, on whichever thread) with the runtime's use of this
+  // Context (health); closed when the runtime leaves its loop.
+  const std::shared_ptr<StepGate>& gate() const { return gate_; }
 
  private:
   friend class RuntimeCore;
@@ -69,6 +99,7 @@ class Context {
   uint8_t status_ = 0;
   std::string last_error_;
   std::map<std::string, uint64_t> counters_;
+  std::shared_ptr<StepGate> gate_;
 };
 
 // The non-template part of run().
