@@ -1,6 +1,10 @@
 name: ""  # instance name (default: component name)
 log_level: info  # trace | debug | info | warn | error | off
 health_period_s: 1  # period of the health message
+realtime:  # real-time scheduling, CPU affinity, memory locking
+  priority: 0  # SCHED_FIFO priority of every thread of the process (1..98; 0 = normal scheduling); needs CAP_SYS_NICE or an rtprio limit
+  cpus: []  # CPU affinity: run only on these CPUs (e.g. [1]; empty = any)
+  lock_memory: false  # mlockall: the process's memory stays resident (no page faults on the control path); needs CAP_IPC_LOCK or a memlock limit
 dds:  # DDS deployment settings (docs/dds.md)
   vendor: auto  # fast | cyclone | auto (= $MIMIC_DDS, else fast)
   domain_id: 0  # DDS domain id
@@ -22,6 +26,7 @@ blend_time_s: 1  # entering a mode or a posture blends from the robot's state ov
 rate_hz: 50  # publishing rate when no body input drives it (gamepad mode, postures, headset only)
 state_stale_s: 0.5  # robot/joint_state older than this is not used as a blend start
 input_gap_s: 0.5  # body input resuming after a gap this long blends again from the robot's state
+step_thread: dds  # where a body sample's step runs: dds = on the DDS delivery thread that brought it (no wake-up hand-off; the step is bounded and never blocks), node = the listener wakes the node's thread (docs/latency.md)
 headset:  # operator/headset
   enabled: true  # drive the head joints from operator/headset when it is fresh (overrides body_pose)
   stale_s: 0.5  # a headset sample older than this is ignored

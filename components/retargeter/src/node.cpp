@@ -1,6 +1,7 @@
 // retargeter node: DDS wiring, modes, blending. The mappings live in the logic library.
 #include "node.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "learned.hpp"
@@ -58,10 +59,12 @@ void RetargeterNode::configure(const Config& cfg, Context& ctx) {
   target_out_ = p.writer<msg::JointTarget>("robot/joint_target", dds::Qos::sensor_stream());
   walk_out_ = p.writer<msg::WalkCommand>("robot/walk_target", dds::Qos::sensor_stream());
   hand_out_ = p.writer<msg::HandTarget>("robot/hand_target", dds::Qos::sensor_stream());
-  if (body_in_) wakeup_.attach(*body_in_);
-  if (skeleton_in_) wakeup_.attach(*skeleton_in_);
-  if (gamepad_in_) wakeup_.attach(*gamepad_in_);
-  wakeup_.attach(*mode_in_);
+  driver_.configure(ctx.gate(), parse_step_thread(cfg.step_thread),
+                    [this, &ctx] { return work(ctx); });
+  if (body_in_) driver_.attach(*body_in_);
+  if (skeleton_in_) driver_.attach(*skeleton_in_);
+  if (gamepad_in_) driver_.attach(*gamepad_in_);
+  driver_.attach(*mode_in_);
   target_msg_.robot(profile_->id());
   walk_msg_.robot(profile_->id());
   hand_msg_.robot(profile_->id());
@@ -165,8 +168,12 @@ void RetargeterNode::read_gamepad(int64_t now) {
   if (!e.posture.empty()) start_posture(e.posture, now);
 }
 
-StepResult RetargeterNode::step(Context& ctx) {
-  wakeup_.wait_for(std::chrono::nanoseconds(seconds_to_ns(1.0 / cfg_.rate_hz)));
+StepResult RetargeterNode::step(Context&) {
+  driver_.run();
+  return StepResult::running;
+}
+
+int64_t RetargeterNode::work(Context& ctx) {
   const int64_t now = mono_now_ns();
   read_state(now);
   msg::ModeRequest req;
@@ -216,7 +223,7 @@ StepResult RetargeterNode::step(Context& ctx) {
     next_report_ = now + kSecond / 2;
     report(ctx);
   }
-  return StepResult::running;
+  return std::min(next_tick_, next_report_);
 }
 
 void RetargeterNode::process_body(const BodyInput& in, int64_t source_stamp, int64_t now) {
@@ -358,6 +365,8 @@ void RetargeterNode::report(Context& ctx) {
   ctx.set_counter("joint_state_mismatch", state_mismatch_);
   if (body_in_) ctx.set_counter("body_pose_gaps", body_in_->gaps());
   if (skeleton_in_) ctx.set_counter("skeleton_gaps", skeleton_in_->gaps());
+  ctx.set_counter("steps_dds", driver_.dds_steps());
+  ctx.set_counter("steps_node", driver_.node_steps());
   const bool input_live = cfg_.input == "none" || (last_body_stamp_ != 0);
   if (modes_->mode() == Mode::full_body && !input_live)
     ctx.set_status(msg::STATUS_DEGRADED, "full-body mode: no operator/" + cfg_.input + " yet");

@@ -9,7 +9,7 @@
 
 #include "mimic/core/log.hpp"
 #include "mimic/core/runtime.hpp"
-#include "mimic/core/wakeup.hpp"
+#include "mimic/core/step_driver.hpp"
 #include "mimic/msg/all.hpp"
 #include "mimic/retargeter/modes.hpp"
 #include "mimic/retargeter/retargeter.hpp"
@@ -56,6 +56,7 @@ struct RetargeterConfig {
   double rate_hz = 50;
   double state_stale_s = 0.5;
   double input_gap_s = 0.5;
+  std::string step_thread = "dds";
   HeadsetOptions headset;
   GamepadOptions gamepad;
   template <class V>
@@ -80,6 +81,11 @@ struct RetargeterConfig {
     v("input_gap_s", input_gap_s,
       "body input resuming after a gap this long blends again from the robot's state",
       config::Range{0.01, 60});
+    v("step_thread", step_thread,
+      "where a body sample's step runs: dds = on the DDS delivery thread that brought it (no "
+      "wake-up hand-off; the step is bounded and never blocks), node = the listener wakes the "
+      "node's thread (docs/latency.md)",
+      step_thread_choices());
     v.section("headset", headset, "operator/headset");
     v.section("gamepad", gamepad, "operator/gamepad");
   }
@@ -111,6 +117,7 @@ class RetargeterNode {
   void publish_hands(int64_t source_stamp);
   void tick(int64_t now);
   void report(Context& ctx);
+  int64_t work(Context& ctx);  // one step (on the node thread or a DDS delivery thread)
 
   Config cfg_;
   std::optional<robot_model::RobotProfile> profile_;
@@ -133,7 +140,9 @@ class RetargeterNode {
   std::unique_ptr<dds::Writer<msg::JointTarget>> target_out_;
   std::unique_ptr<dds::Writer<msg::WalkCommand>> walk_out_;
   std::unique_ptr<dds::Writer<msg::HandTarget>> hand_out_;
-  Wakeup wakeup_;
+  // Runs the step when a body sample, gamepad or mode request arrives (cfg.step_thread), and at
+  // rate_hz for the modes no body sample drives.
+  StepDriver driver_;
 
   msg::JointTarget target_msg_;
   msg::WalkCommand walk_msg_;

@@ -1,6 +1,10 @@
 name: ""  # instance name (default: component name)
 log_level: info  # trace | debug | info | warn | error | off
 health_period_s: 1  # period of the health message
+realtime:  # real-time scheduling, CPU affinity, memory locking
+  priority: 0  # SCHED_FIFO priority of every thread of the process (1..98; 0 = normal scheduling); needs CAP_SYS_NICE or an rtprio limit
+  cpus: []  # CPU affinity: run only on these CPUs (e.g. [1]; empty = any)
+  lock_memory: false  # mlockall: the process's memory stays resident (no page faults on the control path); needs CAP_IPC_LOCK or a memlock limit
 dds:  # DDS deployment settings (docs/dds.md)
   vendor: auto  # fast | cyclone | auto (= $MIMIC_DDS, else fast)
   domain_id: 0  # DDS domain id
@@ -18,6 +22,7 @@ robot: nao_v5  # robot profile id (robots/<id>/<id>.yaml); targets for another r
 command_rate_hz: 100  # a command goes out at least this often (holding, ramping, stale, between targets); its period is the dt of 'never more than v_max*dt ahead of the measured position'
 command_lifespan_s: 0.1  # DDS lifespan of robot/joint_command: a command not taken within this long after it was written expires in the readers' caches, so a stalled robot adapter never executes it (the adapter also refuses commands older than its max_command_age_s on receipt; clocks in sync; 0 = infinite)
 status_rate_hz: 10  # safety/status rate (also sent on every code change)
+step_thread: dds  # where a target's step runs: dds = on the DDS delivery thread that brought it (no wake-up hand-off; the step is bounded and never blocks), node = the listener wakes the node's thread (docs/latency.md)
 state_dir: ""  # where the e-stop latch is persisted across restarts ("" = $MIMIC_STATE_DIR, else $XDG_STATE_HOME/mimic, else ~/.local/state/mimic)
 gate:  # tracking gate (seed 002)
   enabled: true  # refuse targets from low-confidence or multi-person tracking (and hold)

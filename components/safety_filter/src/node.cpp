@@ -68,14 +68,10 @@ void SafetyFilterNode::configure(const Config& cfg, Context& ctx) {
       "robot/joint_command", dds::Qos::sensor_stream().with_lifespan(cfg.command_lifespan_s));
   walk_out_ = p.writer<msg::WalkCommand>("robot/walk_command", dds::Qos::sensor_stream());
   status_out_ = p.writer<msg::SafetyStatus>("safety/status", dds::Qos::state_latched());
-  // Targets, e-stops, gamepads and walk targets wake the loop at once (the command latency path).
-  auto wake = wake_;
-  auto cb = [wake] { wake->notify(); };
-  target_in_->on_data(cb);
-  estop_in_->on_data(cb);
-  gamepad_in_->on_data(cb);
-  walk_in_->on_data(cb);
-
+  // Targets, e-stops, gamepads and walk targets run the step at once (the command latency path).
+  driver_.configure(ctx.gate(), parse_step_thread(cfg.step_thread),
+                    [this, &ctx] { return work(ctx); });
+  driver_.attach(*target_in_, *estop_in_, *gamepad_in_, *walk_in_);
   command_msg_.robot(profile_->id());
   command_msg_.names(filter_->joint_names());
   command_msg_.positions().assign(filter_->joint_names().size(), 0.0);
@@ -200,14 +196,15 @@ void SafetyFilterNode::drain(Context& ctx, int64_t now, bool& command_now, bool&
   }
 }
 
-StepResult SafetyFilterNode::step(Context& ctx) {
-  int64_t now = mono_now_ns();
-  const int64_t deadline =
-      std::min({now + kMaxWaitNs, next_status_ns_, last_command_ns_ + period_ns_});
-  wake_->wait_until(deadline);  // a deadline already passed only clears the notification
+StepResult SafetyFilterNode::step(Context&) {
+  driver_.run(kMaxWaitNs);
+  return StepResult::running;
+}
+
+int64_t SafetyFilterNode::work(Context& ctx) {
   // the commands' publish stamp: the instant of the step they were computed for
   const ClockPair clocks = clock_pair_now();
-  now = clocks.mono_ns;
+  const int64_t now = clocks.mono_ns;
   const int64_t now_wall = clocks.wall_ns;
   bool command_now = false, walk_now = false;
   drain(ctx, now, command_now, walk_now);
@@ -241,7 +238,7 @@ StepResult SafetyFilterNode::step(Context& ctx) {
     next_status_ns_ = now + status_period_ns_;
   }
   report(ctx, now, false);
-  return StepResult::running;
+  return std::min(next_status_ns_, last_command_ns_ + period_ns_);
 }
 
 void SafetyFilterNode::publish_command(const Command& c, int64_t stamp_wall_ns) {
@@ -303,6 +300,8 @@ void SafetyFilterNode::report(Context& ctx, int64_t now, bool force) {
   ctx.set_counter("enables_refused", filter_->estop().refused());
   ctx.set_counter("estop_history_ignored", filter_->estop().history());
   ctx.set_counter("safety_code", filter_->code());
+  ctx.set_counter("steps_dds", driver_.dds_steps());
+  ctx.set_counter("steps_node", driver_.node_steps());
 }
 
 void SafetyFilterNode::deactivate(Context& ctx) {

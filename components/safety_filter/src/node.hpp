@@ -8,7 +8,7 @@
 #include <optional>
 
 #include "mimic/core/runtime.hpp"
-#include "mimic/core/wakeup.hpp"
+#include "mimic/core/step_driver.hpp"
 #include "mimic/msg/all.hpp"
 #include "mimic/robot_model/profile.hpp"
 #include "mimic/safety_filter/config.hpp"
@@ -31,6 +31,7 @@ class SafetyFilterNode {
   void deactivate(Context& ctx);
 
  private:
+  int64_t work(Context& ctx);  // one step (on the node thread or a DDS delivery thread)
   void drain(Context& ctx, int64_t now, bool& command_now, bool& walk_now);
   void publish_command(const Command& c, int64_t stamp_wall_ns);
   void publish_walk(const WalkOutput& w);
@@ -45,9 +46,9 @@ class SafetyFilterNode {
   std::unique_ptr<SafetyFilter> filter_;
   std::optional<EStopStore> store_;
   bool persist_failed_ = false;
-  // Wakes the control loop when a sample arrives (middleware threads only signal it); shared with
-  // the readers' callbacks.
-  std::shared_ptr<Wakeup> wake_ = std::make_shared<Wakeup>();
+  // Runs the step when a target, e-stop, gamepad or walk target arrives (cfg.step_thread) and at
+  // the command and status deadlines.
+  StepDriver driver_;
   int64_t period_ns_ = 10'000'000;
   int64_t status_period_ns_ = 100'000'000;
 

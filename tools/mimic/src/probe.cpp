@@ -1,5 +1,6 @@
 // `mimic ping` / `mimic pong`: a round-trip latency probe over the facade.
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cstdio>
 #include <fstream>
@@ -7,6 +8,7 @@
 
 #include "commands.hpp"
 #include "mimic/core/runtime.hpp"
+#include "mimic/core/step_driver.hpp"
 #include "mimic/msg/all.hpp"
 
 namespace mimic::cli {
@@ -18,10 +20,15 @@ constexpr const char* kPongTopic = "mimic/probe/pong";
 struct ProbeTopics {
   std::string qos = "command";
   std::string channel = "";  // lets several probe pairs share a domain
+  std::string step_thread = "dds";
   template <class V>
   void visit_topics(V& v) {
     v("qos", qos, "QoS profile of the probe topics", config::OneOf{dds::Qos::names()});
     v("channel", channel, "suffix of the probe topic names (several probe pairs on one domain)");
+    v("step_thread", step_thread,
+      "where a probe is answered / a reply is taken: dds = on the DDS delivery thread, node = the "
+      "listener wakes the node's thread (one hand-off per hop; docs/latency.md)",
+      step_thread_choices());
   }
   std::string ping_topic() const {
     return channel.empty() ? kPingTopic : std::string(kPingTopic) + "/" + channel;
@@ -56,27 +63,42 @@ class PongNode {
     cfg_ = cfg;
     in_ = ctx.participant().reader<msg::Probe>(cfg.ping_topic(), qos_of(cfg.qos));
     out_ = ctx.participant().writer<msg::Probe>(cfg.pong_topic(), qos_of(cfg.qos));
+    driver_.configure(ctx.gate(), parse_step_thread(cfg.step_thread),
+                      [this, &ctx] { return answer(ctx); });
+    driver_.attach(*in_);
   }
   void activate(Context&) {}
-  StepResult step(Context& ctx) {
-    if (!in_->wait(std::chrono::milliseconds(100))) return StepResult::running;
-    msg::Probe p;
-    while (in_->take_next(p)) {
-      out_->write(p);  // new header seq/stamp; id, origin stamp and payload echoed
-      ++answered_;
-      if (cfg_.count > 0 && answered_ >= static_cast<uint64_t>(cfg_.count)) return StepResult::done;
-    }
-    ctx.set_counter("answered", answered_);
-    ctx.set_counter("gaps", in_->gaps());
-    return StepResult::running;
+  StepResult step(Context&) {
+    driver_.run();
+    return done_.load() ? StepResult::done : StepResult::running;
   }
   void deactivate(Context&) {}
 
  private:
+  int64_t answer(Context& ctx) {
+    while (!done_.load() && in_->take_next(probe_)) {
+      out_->write(probe_);  // new header seq/stamp; id, origin stamp and payload echoed
+      ++answered_;
+      if (cfg_.count > 0 && answered_ >= static_cast<uint64_t>(cfg_.count)) done_.store(true);
+    }
+    const int64_t now = mono_now_ns();
+    if (now >= next_report_ns_) {
+      next_report_ns_ = now + 200'000'000;
+      ctx.set_counter("answered", answered_);
+      ctx.set_counter("gaps", in_->gaps());
+      ctx.set_counter("steps_dds", driver_.dds_steps());
+    }
+    return now + 100'000'000;
+  }
+
   Config cfg_;
   std::unique_ptr<dds::Reader<msg::Probe>> in_;
   std::unique_ptr<dds::Writer<msg::Probe>> out_;
+  StepDriver driver_;
+  msg::Probe probe_;
   uint64_t answered_ = 0;
+  int64_t next_report_ns_ = 0;
+  std::atomic<bool> done_{false};
 };
 
 class PingNode {
@@ -112,6 +134,13 @@ class PingNode {
     cfg_ = cfg;
     out_ = ctx.participant().writer<msg::Probe>(cfg.ping_topic(), qos_of(cfg.qos));
     in_ = ctx.participant().reader<msg::Probe>(cfg.pong_topic(), qos_of(cfg.qos));
+    probe_.origin(ctx.instance());
+    probe_.payload().assign(static_cast<size_t>(cfg_.payload_bytes), 0xA5);
+    period_ns_ = cfg_.rate_hz > 0 ? seconds_to_ns(1.0 / cfg_.rate_hz) : 0;
+    rtt_us_.reserve(static_cast<size_t>(cfg_.count));
+    driver_.configure(ctx.gate(), parse_step_thread(cfg.step_thread),
+                      [this, &ctx] { return exchange(ctx); });
+    driver_.attach(*in_);
   }
   void activate(Context& ctx) {
     const auto timeout =
@@ -124,40 +153,8 @@ class PingNode {
     (void)ctx;
   }
   StepResult step(Context& ctx) {
-    const int total = cfg_.warmup + cfg_.count;
-    const int64_t period_ns = cfg_.rate_hz > 0 ? seconds_to_ns(1.0 / cfg_.rate_hz) : 0;
-    int64_t next = mono_now_ns();
-    msg::Probe p;
-    p.origin(ctx.instance());
-    p.payload().assign(static_cast<size_t>(cfg_.payload_bytes), 0xA5);
-    for (int i = 0; i < total && !ctx.stop_requested(); ++i) {
-      p.id(static_cast<uint64_t>(i));
-      p.header().source_stamp_ns(wall_now_ns());
-      const int64_t sent = mono_now_ns();
-      p.origin_stamp_ns(sent);
-      out_->write(p);
-      const int64_t deadline = sent + seconds_to_ns(cfg_.reply_timeout_s);
-      bool got = false;
-      msg::Probe r;
-      while (!got && mono_now_ns() < deadline) {
-        if (!in_->wait(std::chrono::nanoseconds(deadline - mono_now_ns()))) break;
-        while (in_->take_next(r)) {
-          if (r.id() == static_cast<uint64_t>(i) && r.origin() == ctx.instance()) got = true;
-        }
-      }
-      if (i >= cfg_.warmup) {
-        if (got) {
-          rtt_us_.push_back(static_cast<double>(mono_now_ns() - sent) / 1e3);
-        } else {
-          ++lost_;
-        }
-      }
-      if (period_ns > 0) {
-        next += period_ns;
-        const int64_t wait = next - mono_now_ns();
-        if (wait > 0) std::this_thread::sleep_for(std::chrono::nanoseconds(wait));
-      }
-    }
+    driver_.run();
+    if (!finished_.load() && !ctx.stop_requested()) return StepResult::running;
     report();
     if (rtt_us_.empty()) throw std::runtime_error("no probe was answered");
     return StepResult::done;
@@ -165,6 +162,46 @@ class PingNode {
   void deactivate(Context&) {}
 
  private:
+  // One step: takes replies (the probe outstanding is answered: its round trip ends here, on the
+  // thread that took it), sends the next probe when it is due (back to back: at once; else on the
+  // rate's schedule) and gives up on a probe unanswered after reply_timeout_s. Returns the next
+  // deadline: the next send or the reply timeout.
+  int64_t exchange(Context& ctx) {
+    const int total = cfg_.warmup + cfg_.count;
+    while (in_->take_next(reply_)) {
+      if (!outstanding_ || reply_.id() != static_cast<uint64_t>(sent_ - 1) ||
+          reply_.origin() != ctx.instance())
+        continue;
+      const int64_t now = mono_now_ns();
+      if (sent_ - 1 >= cfg_.warmup) rtt_us_.push_back(static_cast<double>(now - sent_ns_) / 1e3);
+      outstanding_ = false;
+    }
+    int64_t now = mono_now_ns();
+    if (outstanding_ && now >= sent_ns_ + reply_timeout_ns()) {
+      if (sent_ - 1 >= cfg_.warmup) ++lost_;
+      outstanding_ = false;
+    }
+    if (!outstanding_ && sent_ >= total) {
+      finished_.store(true);
+      return now + 100'000'000;
+    }
+    if (!outstanding_ && now >= next_send_ns_) {
+      probe_.id(static_cast<uint64_t>(sent_));
+      probe_.header().source_stamp_ns(wall_now_ns());
+      now = mono_now_ns();
+      probe_.origin_stamp_ns(now);
+      sent_ns_ = now;
+      outstanding_ = true;
+      ++sent_;
+      // the schedule keeps its phase (like a sensor); back to back it is "now"
+      next_send_ns_ = period_ns_ > 0
+                          ? std::max((next_send_ns_ == 0 ? now : next_send_ns_) + period_ns_, now)
+                          : now;
+      out_->write(probe_);
+    }
+    return outstanding_ ? sent_ns_ + reply_timeout_ns() : next_send_ns_;
+  }
+  int64_t reply_timeout_ns() const { return seconds_to_ns(cfg_.reply_timeout_s); }
   bool in_wait_writers(std::chrono::milliseconds timeout) {
     const int64_t deadline = mono_now_ns() + timeout.count() * 1'000'000;
     while (in_->matched_writers() == 0) {
@@ -201,6 +238,13 @@ class PingNode {
   Config cfg_;
   std::unique_ptr<dds::Writer<msg::Probe>> out_;
   std::unique_ptr<dds::Reader<msg::Probe>> in_;
+  StepDriver driver_;
+  msg::Probe probe_, reply_;
+  int64_t period_ns_ = 0;
+  int sent_ = 0;  // probes sent (ids 0..sent_-1)
+  bool outstanding_ = false;
+  int64_t sent_ns_ = 0, next_send_ns_ = 0;
+  std::atomic<bool> finished_{false};
   std::vector<double> rtt_us_;
   uint64_t lost_ = 0;
 };

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "mimic/core/config.hpp"
+#include "mimic/core/step_driver.hpp"
 #include "mimic/msg/buttons.hpp"
 
 namespace mimic::safety_filter {
@@ -218,6 +219,7 @@ struct SafetyFilterConfig {
   double command_rate_hz = 100;
   double command_lifespan_s = 0.1;
   double status_rate_hz = 10;
+  std::string step_thread = "dds";
   std::string state_dir;
   GateConfig gate;
   JumpConfig jump;
@@ -245,6 +247,11 @@ struct SafetyFilterConfig {
       config::Range{0, 10});
     v("status_rate_hz", status_rate_hz, "safety/status rate (also sent on every code change)",
       config::Range{0.1, 100});
+    v("step_thread", step_thread,
+      "where a target's step runs: dds = on the DDS delivery thread that brought it (no wake-up "
+      "hand-off; the step is bounded and never blocks), node = the listener wakes the node's "
+      "thread (docs/latency.md)",
+      step_thread_choices());
     v("state_dir", state_dir,
       "where the e-stop latch is persisted across restarts (\"\" = $MIMIC_STATE_DIR, else "
       "$XDG_STATE_HOME/mimic, else ~/.local/state/mimic)");
