@@ -3,7 +3,10 @@
 #   fast_native_pingpong  the Fast DDS baseline: a ping-pong written directly against the Fast DDS
 #                         API (no facade) with the facade's Fast transport and QoS settings
 #   facade_stream         one-way sender/receiver over the facade (300 KB at 30 Hz delivery)
-#   latency_bench.sh      the driver: runs everything and prints the tables
+#   latency_bench.sh      the facade driver: round trips facade vs vendors, delivery; prints tables
+#   pipeline_bench.sh     the control path (main job and variants) per hop and end to end, beside a
+#                         raw DDS one-way of each vendor (needs mimic_executables too)
+#   lib.sh                what both drivers share (processes, domains, parsers)
 #
 # Build: ninja -C <build> bench_tools      Run: tests/bench/latency_bench.sh <build> [--quick]
 #
@@ -32,3 +35,9 @@ add_custom_target(bench_tools DEPENDS mimic fast_native_pingpong facade_stream)
 add_test(NAME bench_smoke
          COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/latency_bench.sh ${CMAKE_BINARY_DIR} --quick)
 set_tests_properties(bench_smoke PROPERTIES LABELS "bench" TIMEOUT 300 RUN_SERIAL TRUE)
+# The pipeline driver, quick, both vendors, the main job and the hand-off variant: checks only that
+# every run produced its figures.
+add_test(NAME pipeline_bench_smoke
+         COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/pipeline_bench.sh ${CMAKE_BINARY_DIR} --quick
+                 --variants "main node_thread")
+set_tests_properties(pipeline_bench_smoke PROPERTIES LABELS "bench" TIMEOUT 300 RUN_SERIAL TRUE)

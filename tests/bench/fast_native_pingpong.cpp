@@ -11,15 +11,18 @@
 //     PREALLOCATED_WITH_REALLOC, synchronous publication.
 // The topics are the ones `mimic ping` uses ("mimic/probe/ping[/<channel>]", ".../pong[/...]").
 //
-//   fast_native_pingpong pong --domain D [--channel C] [--handoff] [--no-shm]
+//   fast_native_pingpong pong --domain D [--channel C] [--handoff] [--no-shm] [--best-effort]
 //   fast_native_pingpong ping --domain D [--channel C] [--size B] [--count N] [--warmup W]
-//                             [--reply-timeout S] [--discovery-timeout S] [--handoff] [--no-shm]
+//                             [--rate HZ] [--reply-timeout S] [--discovery-timeout S] [--handoff]
+//                             [--no-shm]
+//                             [--best-effort]
 //
 // By default both roles work the idiomatic Fast DDS way: the pong echoes from the reader's
 // on_data_available() and the ping stamps the reply there (like Fast DDS's own LatencyTest and
 // Cyclone's ddsperf). With --handoff the listener only wakes an application thread that takes
 // (and, for pong, writes) -- the threading the mimic facade imposes ("callbacks only signal").
 // --no-shm drops the SHM transport (UDPv4 only; = dds.shared_memory=false), for comparison only.
+// --best-effort: BEST_EFFORT, keep-last 4 (= Qos::sensor_stream(), the control path's QoS).
 //
 // The ping prints the same line as `mimic ping`:
 //   probes N payload B B: received R lost L | round trip us: min .. p50 .. p90 .. p99 .. max ..
@@ -67,6 +70,7 @@ constexpr int kSocketBuffer = 4 << 20;  // DdsConfig::socket_buffer_bytes
 constexpr int kMaxMessage = 65500;      // DdsConfig::max_message_bytes
 constexpr int kMaxParticipants = 16;    // DdsConfig::max_participants_per_peer
 constexpr int kDepth = 16;              // Qos::command().depth
+constexpr int kDepthBestEffort = 4;     // Qos::sensor_stream().depth
 
 int64_t mono_ns() {
   timespec ts{};
@@ -81,17 +85,20 @@ struct Options {
   int size = 1024;
   int count = 1000;
   int warmup = 10;
+  double rate_hz = 0;  // 0 = back to back
   double reply_timeout_s = 1.0;
   double discovery_timeout_s = 10.0;
   bool handoff = false;
   bool shm = true;
+  bool best_effort = false;  // BEST_EFFORT, keep-last 4 (= Qos::sensor_stream())
 };
 
 [[noreturn]] void usage(const char* msg) {
   std::fprintf(stderr,
                "%s\nusage: fast_native_pingpong ping|pong --domain D [--channel C] [--size B] "
-               "[--count N] [--warmup W] [--reply-timeout S] [--discovery-timeout S] [--handoff] "
-               "[--no-shm]\n",
+               "[--count N] [--warmup W] [--rate HZ] [--reply-timeout S] [--discovery-timeout S] "
+               "[--handoff] "
+               "[--no-shm] [--best-effort]\n",
                msg);
   std::exit(2);
 }
@@ -117,6 +124,8 @@ Options parse(int argc, char** argv) {
       o.count = std::atoi(value().c_str());
     else if (a == "--warmup")
       o.warmup = std::atoi(value().c_str());
+    else if (a == "--rate")
+      o.rate_hz = std::atof(value().c_str());
     else if (a == "--reply-timeout")
       o.reply_timeout_s = std::atof(value().c_str());
     else if (a == "--discovery-timeout")
@@ -125,11 +134,14 @@ Options parse(int argc, char** argv) {
       o.handoff = true;
     else if (a == "--no-shm")
       o.shm = false;
+    else if (a == "--best-effort")
+      o.best_effort = true;
     else
       usage(("unknown option " + a).c_str());
   }
   if (o.domain < 0 || o.domain > 232) usage("--domain must be 0..232");
-  if (o.count < 1 || o.size < 0 || o.warmup < 0) usage("bad --count/--size/--warmup");
+  if (o.count < 1 || o.size < 0 || o.warmup < 0 || o.rate_hz < 0)
+    usage("bad --count/--size/--warmup/--rate");
   return o;
 }
 
@@ -171,24 +183,26 @@ fdds::DomainParticipantQos participant_qos(int domain, const std::string& name, 
   return pq;
 }
 
-fdds::DataWriterQos writer_qos() {
+fdds::DataWriterQos writer_qos(bool best_effort) {
   fdds::DataWriterQos q = fdds::DATAWRITER_QOS_DEFAULT;
-  q.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
+  q.reliability().kind =
+      best_effort ? fdds::BEST_EFFORT_RELIABILITY_QOS : fdds::RELIABLE_RELIABILITY_QOS;
   q.durability().kind = fdds::VOLATILE_DURABILITY_QOS;
   q.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
-  q.history().depth = kDepth;
+  q.history().depth = best_effort ? kDepthBestEffort : kDepth;
   q.endpoint().history_memory_policy = frtps::PREALLOCATED_WITH_REALLOC_MEMORY_MODE;
   q.data_sharing().off();
   q.publish_mode().kind = fdds::SYNCHRONOUS_PUBLISH_MODE;
   return q;
 }
 
-fdds::DataReaderQos reader_qos() {
+fdds::DataReaderQos reader_qos(bool best_effort) {
   fdds::DataReaderQos q = fdds::DATAREADER_QOS_DEFAULT;
-  q.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
+  q.reliability().kind =
+      best_effort ? fdds::BEST_EFFORT_RELIABILITY_QOS : fdds::RELIABLE_RELIABILITY_QOS;
   q.durability().kind = fdds::VOLATILE_DURABILITY_QOS;
   q.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
-  q.history().depth = kDepth;
+  q.history().depth = best_effort ? kDepthBestEffort : kDepth;
   q.endpoint().history_memory_policy = frtps::PREALLOCATED_WITH_REALLOC_MEMORY_MODE;
   q.data_sharing().off();
   return q;
@@ -243,8 +257,8 @@ struct Endpoints {
     subscriber = participant->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
     if (t_out == nullptr || t_in == nullptr || publisher == nullptr || subscriber == nullptr)
       return false;
-    writer = publisher->create_datawriter(t_out, writer_qos());
-    reader = subscriber->create_datareader(t_in, reader_qos(), listener,
+    writer = publisher->create_datawriter(t_out, writer_qos(o.best_effort));
+    reader = subscriber->create_datareader(t_in, reader_qos(o.best_effort), listener,
                                            fdds::StatusMask::data_available());
     return writer != nullptr && reader != nullptr;
   }
@@ -396,7 +410,16 @@ int run_ping(const Options& o) {
   rtt_us.reserve(static_cast<size_t>(o.count));
   uint64_t lost = 0;
   const int total = o.warmup + o.count;
+  // --rate: probes leave on a fixed schedule (like `mimic ping --set rate_hz`), else back to back
+  const int64_t period_ns = o.rate_hz > 0 ? static_cast<int64_t>(1e9 / o.rate_hz) : 0;
+  int64_t next_send = mono_ns();
   for (int i = 0; i < total; ++i) {
+    if (period_ns > 0) {
+      const timespec ts{static_cast<time_t>(next_send / 1'000'000'000),
+                        static_cast<long>(next_send % 1'000'000'000)};
+      clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr);
+      next_send = std::max(next_send + period_ns, mono_ns());
+    }
     const uint64_t id = static_cast<uint64_t>(i);
     listener.answered.store(false);
     listener.expected.store(id);

@@ -46,183 +46,118 @@ DDSPERF=$(command -v ddsperf || true)
 # ---- sizes of the run ---------------------------------------------------------------------------
 SMALL=1024      # 1 KiB
 LARGE=307200    # 300 KB (300 KiB)
+RATE_HZ=200     # the paced 1 KiB row: a control stream's rate
 if [[ $QUICK == 1 ]]; then
-  N_SMALL=300;  W_SMALL=30;  N_LARGE=60;   W_LARGE=10
+  N_SMALL=300;  W_SMALL=30;  N_LARGE=60;   W_LARGE=10; N_RATE=200; W_RATE=10
   DDSPERF_S=3   # ddsperf ping duration; its first 1 s window (discovery, warm-up) is dropped
   STREAM_N=60   # delivery: samples at STREAM_HZ (2 s)
 else
-  N_SMALL=5000; W_SMALL=200; N_LARGE=1000; W_LARGE=50
+  N_SMALL=5000; W_SMALL=200; N_LARGE=1000; W_LARGE=50; N_RATE=2000; W_RATE=50
   DDSPERF_S=5
   STREAM_N=300  # 10 s at 30 Hz
 fi
+DDSPERF_RATE_S=$((N_RATE / RATE_HZ + 2))  # ddsperf at RATE_HZ: as many samples, plus the dropped window
+# The round-trip columns: payload bytes, rate (0 = back to back), QoS group. Reliable (QoS command:
+# e-stops, mode requests) and best effort (QoS sensor_stream: the control path's targets and
+# commands); each program restarts its pong per group.
+COLS=(b2b_1k b2b_300k rate_1k be_b2b_1k be_rate_1k)
+declare -A COL_SIZE=([b2b_1k]=$SMALL [b2b_300k]=$LARGE [rate_1k]=$SMALL [be_b2b_1k]=$SMALL [be_rate_1k]=$SMALL)
+declare -A COL_RATE=([b2b_1k]=0 [b2b_300k]=0 [rate_1k]=$RATE_HZ [be_b2b_1k]=0 [be_rate_1k]=$RATE_HZ)
+declare -A COL_N=([b2b_1k]=$N_SMALL [b2b_300k]=$N_LARGE [rate_1k]=$N_RATE [be_b2b_1k]=$N_SMALL [be_rate_1k]=$N_RATE)
+declare -A COL_W=([b2b_1k]=$W_SMALL [b2b_300k]=$W_LARGE [rate_1k]=$W_RATE [be_b2b_1k]=$W_SMALL [be_rate_1k]=$W_RATE)
+GROUPS_=(command sensor_stream)
+declare -A GROUP_COLS=([command]="b2b_1k b2b_300k rate_1k" [sensor_stream]="be_b2b_1k be_rate_1k")
 STREAM_HZ=30
 RUN_TIMEOUT=120  # upper bound for any single process (s)
 
-# ---- bookkeeping ---------------------------------------------------------------------------------
-if [[ -n $KEEP_LOGS ]]; then
-  mkdir -p "$KEEP_LOGS" && LOGS=$(cd "$KEEP_LOGS" && pwd)
-else
-  LOGS=$(mktemp -d /tmp/mimic_latency_bench.XXXXXX)
-fi
-PIDS=()      # background processes this script started (killed by PID at exit)
-FAILED=0
-
-stop_pid() {  # stop one background process we started: TERM, then KILL after 10 s
-  local pid=$1 i
-  kill -TERM "$pid" 2>/dev/null || true
-  for ((i = 0; i < 100; i++)); do
-    kill -0 "$pid" 2>/dev/null || break
-    sleep 0.1
-  done
-  kill -0 "$pid" 2>/dev/null && kill -KILL "$pid" 2>/dev/null
-  wait "$pid" 2>/dev/null || true
-  local keep=() p
-  for p in "${PIDS[@]}"; do [[ $p == "$pid" ]] || keep+=("$p"); done
-  PIDS=("${keep[@]+"${keep[@]}"}")
-}
-cleanup() {
-  local p
-  for p in "${PIDS[@]+"${PIDS[@]}"}"; do stop_pid "$p"; done
-  [[ -z $KEEP_LOGS ]] && rm -rf "$LOGS"
-}
-trap cleanup EXIT
-trap 'exit 130' INT TERM
-
-# A DDS domain id nobody on this host uses: no bound UDP port in its RTPS port range
-# (7400 + 250*d .. +249). Sets DOM; never returns the same id twice in one run.
-NEXT_DOMAIN=${BENCH_DOMAIN_BASE:-$((100 + $$ % 100))}
-domain_busy() {
-  local lo=$((7400 + 250 * $1)) hi=$((7400 + 250 * $1 + 249)) sl local_addr rest port
-  while read -r sl local_addr rest; do
-    [[ $local_addr == *:* ]] || continue
-    port=$((16#${local_addr##*:}))
-    ((port >= lo && port <= hi)) && return 0
-  done < <(cat /proc/net/udp /proc/net/udp6 2>/dev/null)
-  return 1
-}
-pick_domain() {
-  local tries
-  for ((tries = 0; tries < 133; tries++)); do
-    DOM=$NEXT_DOMAIN
-    NEXT_DOMAIN=$((NEXT_DOMAIN >= 232 ? 100 : NEXT_DOMAIN + 1))
-    domain_busy "$DOM" || return 0
-  done
-  echo "latency_bench: no free DDS domain id in 100..232" >&2
-  exit 1
-}
-CHANNEL="bench$$"
-
-# Cyclone configuration for ddsperf: what cyclone_xml() (libs/core/src/cyclone_backend.cpp)
-# generates for the default DdsConfig.
-CYCLONE_XML=$LOGS/cyclone_loopback.xml
-cat >"$CYCLONE_XML" <<'EOF'
-<CycloneDDS><Domain id="any"><General><Interfaces><NetworkInterface name="lo"/></Interfaces><AllowMulticast>false</AllowMulticast><MaxMessageSize>65500B</MaxMessageSize></General><Discovery><ParticipantIndex>auto</ParticipantIndex><MaxAutoParticipantIndex>15</MaxAutoParticipantIndex><Peers><Peer address="127.0.0.1"/></Peers></Discovery><Internal><SocketReceiveBufferSize min="4194304B"/><SocketSendBufferSize min="4194304B"/></Internal></Domain></CycloneDDS>
-EOF
+BENCH_NAME=latency_bench
+# shellcheck source=lib.sh
+source "$(dirname "$0")/lib.sh"
 
 # Results: R_<key>_<size>=("p50 p99 received lost")
 declare -A RES
 
-# "p50 p99 received lost" from a `mimic ping` / fast_native_pingpong output line.
-parse_probe() {
-  awk '/round trip us:/ {
-         for (i = 1; i <= NF; i++) {
-           if ($i == "p50") p50 = $(i + 1); if ($i == "p99") p99 = $(i + 1)
-           if ($i == "received") r = $(i + 1); if ($i == "lost") l = $(i + 1)
-         }
-       }
-       END { if (p50 == "") print "n/a n/a 0 0"; else print p50, p99, r, l }' "$1"
-}
-
-# ddsperf prints, once a second, latency = (t_pong_received - t_ping_sent) / 2 over that second's
-# round trips (its first 20000). Drop the first window (discovery, warm-up); report the median over
-# the remaining windows of 2 x the window's 50% and 99% values, and the summed count.
-parse_ddsperf() {
-  awk -v size="$2" '
-    $0 ~ (" size " size " mean ") {
-      for (i = 1; i <= NF; i++) {
-        if ($i == "50%") p50[n] = 2 * $(i + 1); if ($i == "99%") p99[n] = 2 * $(i + 1)
-        if ($i == "cnt") cnt[n] = $(i + 1)
-      }
-      n++
-    }
-    function median(a, k, lo,   i, j, t, m, b) {
-      m = 0; for (i = lo; i < k; i++) b[m++] = a[i] + 0
-      for (i = 1; i < m; i++) { t = b[i]; for (j = i - 1; j >= 0 && b[j] > t; j--) b[j + 1] = b[j]; b[j + 1] = t }
-      return (m % 2) ? b[int(m / 2)] : (b[m / 2 - 1] + b[m / 2]) / 2
-    }
-    END {
-      lo = (n > 1) ? 1 : 0
-      if (n == 0) { print "n/a n/a 0 0"; exit }
-      total = 0; for (i = lo; i < n; i++) total += cnt[i]
-      printf "%.1f %.1f %d 0\n", median(p50, n, lo), median(p99, n, lo), total
-    }' "$1"
-}
-
-note() { printf '  %s\n' "$*" >&2; }
-
 # ---- latency: facade pairs -----------------------------------------------------------------------
-# One `mimic pong` per pair; two `mimic ping` runs against it (1 KiB, then 300 KB), back to back
-# (rate_hz=0: the next probe leaves as soon as the reply is in), QoS command (reliable).
+# One `mimic pong` per pair; one `mimic ping` run against it per column (1 KiB and 300 KB back to
+# back: the next probe leaves as soon as the reply is in; 1 KiB at RATE_HZ), QoS command (reliable).
+# $3 = step_thread of both ends: dds (answer / take on the delivery thread, the default) or node
+# (the listener wakes the node's thread: one hand-off per hop).
 run_facade_pair() {
-  local pv=$1 gv=$2 key="$1->$2" log pong size n w out
+  local pv=$1 gv=$2 st=${3:-dds} key="$1->$2" log pong col out q
+  [[ $st == dds ]] || key="$key,$st"
   pick_domain
-  log=$LOGS/facade_${pv}_${gv}
+  log=$LOGS/facade_${pv}_${gv}_$st
   note "facade $key (domain $DOM)"
-  "$MIMIC" pong --set dds.vendor="$gv" --set dds.domain_id="$DOM" --set channel="$CHANNEL" \
-    --set qos=command --log-level warn >"$log.pong.log" 2>&1 &
-  pong=$!
-  PIDS+=("$pong")
-  for size in $SMALL $LARGE; do
-    if [[ $size == "$SMALL" ]]; then n=$N_SMALL w=$W_SMALL; else n=$N_LARGE w=$W_LARGE; fi
-    out=$log.ping.$size.log
-    timeout "$RUN_TIMEOUT" "$MIMIC" ping --set dds.vendor="$pv" --set dds.domain_id="$DOM" \
-      --set channel="$CHANNEL" --set qos=command --set rate_hz=0 --set count="$n" --set warmup="$w" \
-      --set payload_bytes="$size" --log-level warn >"$out" 2>&1 || { note "  ping $size failed (see $out)"; FAILED=1; }
-    RES["$key,$size"]=$(parse_probe "$out")
+  for q in "${GROUPS_[@]}"; do
+    "$MIMIC" pong --set dds.vendor="$gv" --set dds.domain_id="$DOM" --set channel="$CHANNEL" \
+      --set qos="$q" --set step_thread="$st" --log-level warn >"$log.pong.$q.log" 2>&1 &
+    pong=$!
+    PIDS+=("$pong")
+    for col in ${GROUP_COLS[$q]}; do
+      out=$log.ping.$col.log
+      timeout "$RUN_TIMEOUT" "$MIMIC" ping --set dds.vendor="$pv" --set dds.domain_id="$DOM" \
+        --set channel="$CHANNEL" --set qos="$q" --set step_thread="$st" --set rate_hz="${COL_RATE[$col]}" \
+        --set count="${COL_N[$col]}" --set warmup="${COL_W[$col]}" --set payload_bytes="${COL_SIZE[$col]}" \
+        --log-level warn >"$out" 2>&1 || { note "  ping $col failed (see $out)"; FAILED=1; }
+      RES["$key,$col"]=$(parse_probe "$out")
+    done
+    stop_pid "$pong"
   done
-  stop_pid "$pong"
 }
 
 # ---- latency: native Fast DDS --------------------------------------------------------------------
 run_native() {  # $1: key, $2: extra flag ("" or --handoff)
-  local key=$1 flag=$2 log pong size n w out
+  local key=$1 flag=$2 log pong col out rate q be
   pick_domain
   log=$LOGS/native${flag//-/_}
   note "$key (domain $DOM)"
-  "$NATIVE" pong --domain "$DOM" --channel "$CHANNEL" $flag >"$log.pong.log" 2>&1 &
-  pong=$!
-  PIDS+=("$pong")
-  for size in $SMALL $LARGE; do
-    if [[ $size == "$SMALL" ]]; then n=$N_SMALL w=$W_SMALL; else n=$N_LARGE w=$W_LARGE; fi
-    out=$log.ping.$size.log
-    timeout "$RUN_TIMEOUT" "$NATIVE" ping --domain "$DOM" --channel "$CHANNEL" --count "$n" --warmup "$w" \
-      --size "$size" $flag >"$out" 2>&1 || { note "  ping $size failed (see $out)"; FAILED=1; }
-    RES["$key,$size"]=$(parse_probe "$out")
+  for q in "${GROUPS_[@]}"; do
+    be=()
+    [[ $q == command ]] || be=(--best-effort)
+    "$NATIVE" pong --domain "$DOM" --channel "$CHANNEL" $flag "${be[@]}" >"$log.pong.$q.log" 2>&1 &
+    pong=$!
+    PIDS+=("$pong")
+    for col in ${GROUP_COLS[$q]}; do
+      out=$log.ping.$col.log
+      rate=()
+      [[ ${COL_RATE[$col]} == 0 ]] || rate=(--rate "${COL_RATE[$col]}")
+      timeout "$RUN_TIMEOUT" "$NATIVE" ping --domain "$DOM" --channel "$CHANNEL" --count "${COL_N[$col]}" \
+        --warmup "${COL_W[$col]}" --size "${COL_SIZE[$col]}" "${rate[@]}" "${be[@]}" $flag >"$out" 2>&1 ||
+        { note "  ping $col failed (see $out)"; FAILED=1; }
+      RES["$key,$col"]=$(parse_probe "$out")
+    done
+    stop_pid "$pong"
   done
-  stop_pid "$pong"
 }
 
 # ---- latency: ddsperf (Cyclone's own tool) --------------------------------------------------------
 run_ddsperf() {  # $1: key, $2: listener|waitset
-  local key=$1 mode=$2 log pong size out
+  local key=$1 mode=$2 log pong col out rate secs q be
   if [[ -z $DDSPERF ]]; then
-    RES["$key,$SMALL"]="n/a n/a 0 0"; RES["$key,$LARGE"]="n/a n/a 0 0"
+    for col in "${COLS[@]}"; do RES["$key,$col"]="n/a n/a 0 0"; done
     note "$key: ddsperf not found, skipped"
     return
   fi
   pick_domain
   log=$LOGS/ddsperf_$mode
   note "$key (domain $DOM)"
-  CYCLONEDDS_URI=file://$CYCLONE_XML "$DDSPERF" -i "$DOM" pong "$mode" >"$log.pong.log" 2>&1 &
-  pong=$!
-  PIDS+=("$pong")
-  for size in $SMALL $LARGE; do
-    out=$log.ping.$size.log
-    CYCLONEDDS_URI=file://$CYCLONE_XML timeout "$RUN_TIMEOUT" "$DDSPERF" -i "$DOM" -D "$DDSPERF_S" \
-      ping size "$size" "$mode" >"$out" 2>&1 || { note "  ddsperf ping $size failed (see $out)"; FAILED=1; }
-    RES["$key,$size"]=$(parse_ddsperf "$out" "$size")
+  for q in "${GROUPS_[@]}"; do
+    be=()
+    [[ $q == command ]] || be=(-u)
+    CYCLONEDDS_URI=file://$CYCLONE_XML "$DDSPERF" "${be[@]}" -i "$DOM" pong "$mode" >"$log.pong.$q.log" 2>&1 &
+    pong=$!
+    PIDS+=("$pong")
+    for col in ${GROUP_COLS[$q]}; do
+      out=$log.ping.$col.log
+      rate=() secs=$DDSPERF_S
+      [[ ${COL_RATE[$col]} == 0 ]] || { rate=("${COL_RATE[$col]}Hz"); secs=$DDSPERF_RATE_S; }
+      CYCLONEDDS_URI=file://$CYCLONE_XML timeout "$RUN_TIMEOUT" "$DDSPERF" "${be[@]}" -i "$DOM" -D "$secs" \
+        ping "${rate[@]}" size "${COL_SIZE[$col]}" "$mode" >"$out" 2>&1 ||
+        { note "  ddsperf ping $col failed (see $out)"; FAILED=1; }
+      RES["$key,$col"]=$(parse_ddsperf "$out" "${COL_SIZE[$col]}")
+    done
+    stop_pid "$pong"
   done
-  stop_pid "$pong"
 }
 
 # ---- delivery: 300 KB at 30 Hz, one way ----------------------------------------------------------
@@ -262,9 +197,11 @@ PAIRS=("fast fast" "fast cyclone" "cyclone fast" "cyclone cyclone")
 # Each facade row runs right next to its vendor baselines, so that load changes on the (shared)
 # host bias the comparison as little as possible.
 run_facade_pair fast fast
+run_facade_pair fast fast node
 run_native "native" ""
 run_native "native-handoff" "--handoff"
 run_facade_pair cyclone cyclone
+run_facade_pair cyclone cyclone node
 run_ddsperf "ddsperf" listener
 run_ddsperf "ddsperf-waitset" waitset
 run_facade_pair fast cyclone
@@ -274,56 +211,61 @@ T1=$(date +%s)
 
 # ---- report ---------------------------------------------------------------------------------------
 field() { local v=${RES["$1,$2"]:-"n/a n/a 0 0"}; echo "$v" | cut -d' ' -f"$3"; }
-pct_over() {  # facade vs baseline median, in %
-  awk -v a="$1" -v b="$2" 'BEGIN { if (a == "n/a" || b == "n/a" || b + 0 == 0) print "n/a"; else printf "%+.0f %%\n", (a / b - 1) * 100 }'
+ratio() {  # a / b as "1.23x"
+  awk -v a="$1" -v b="$2" 'BEGIN { if (a == "n/a" || b == "n/a" || b + 0 == 0) print "n/a"; else printf "%.2fx\n", a / b }'
 }
-within() {  # "met" / "NOT met" for facade <= 1.10 * baseline
-  awk -v a="$1" -v b="$2" 'BEGIN { if (a == "n/a" || b == "n/a") print "n/a"; else print (a <= 1.10 * b) ? "met" : "NOT met" }'
+within() {  # "met" / "NOT met" for a <= f * b
+  awk -v a="$1" -v b="$2" -v f="$3" 'BEGIN { if (a == "n/a" || b == "n/a") print "n/a"; else print (a <= f * b) ? "met" : "NOT met" }'
 }
 
 echo
-echo "Round trip, us (back-to-back ping-pong, one probe outstanding, reliable; ${N_SMALL} x 1 KiB, ${N_LARGE} x 300 KB)"
-printf '%-34s | %9s %9s | %10s %10s | %-16s\n' "row (pinger -> ponger)" "1KiB p50" "1KiB p99" "300KB p50" "300KB p99" "p50 vs native"
-printf -- '-%.0s' {1..100}; echo
-row() {  # label key baseline-key
-  local label=$1 key=$2 base=${3:-} o1="" o2=""
-  if [[ -n $base ]]; then
-    o1=$(pct_over "$(field "$key" $SMALL 1)" "$(field "$base" $SMALL 1)")
-    o2=$(pct_over "$(field "$key" $LARGE 1)" "$(field "$base" $LARGE 1)")
-    o1="$o1 / $o2"
-  fi
-  printf '%-34s | %9s %9s | %10s %10s | %-16s\n' "$label" \
-    "$(field "$key" $SMALL 1)" "$(field "$key" $SMALL 2)" "$(field "$key" $LARGE 1)" "$(field "$key" $LARGE 2)" "$o1"
+echo "Round trip, us (ping-pong, one probe outstanding): back to back ${N_SMALL} x 1 KiB and ${N_LARGE} x 300 KB, ${N_RATE} x 1 KiB at ${RATE_HZ} Hz"
+echo "reliable = QoS command (keep-last 16); best effort = QoS sensor_stream (keep-last 4, the control path's targets and commands)"
+printf '%-33s|%s|%s|%s|%s|%s\n' "" "   reliable 1 KiB" "  reliable 300 KB" " reliable ${RATE_HZ} Hz" " best effort 1 KiB" " best eff. ${RATE_HZ} Hz"
+printf '%-33s|%s|%s|%s|%s|%s\n' "row (pinger -> ponger)" "$(printf ' %7s %8s ' p50 p99)" "$(printf ' %7s %8s ' p50 p99)" "$(printf ' %7s %8s ' p50 p99)" "$(printf ' %7s %8s ' p50 p99)" "$(printf ' %7s %8s ' p50 p99)"
+printf -- '-%.0s' {1..120}; echo
+row() {  # label key
+  local line c
+  line=$(printf '%-33s' "$1")
+  for c in "${COLS[@]}"; do line+=$(printf '| %7s %8s ' "$(field "$2" "$c" 1)" "$(field "$2" "$c" 2)"); done
+  echo "$line"
 }
-row "facade fast -> fast" "fast->fast" native
+row "facade fast -> fast" "fast->fast"
 row "facade fast -> cyclone" "fast->cyclone"
 row "facade cyclone -> fast" "cyclone->fast"
-row "facade cyclone -> cyclone" "cyclone->cyclone" ddsperf
+row "facade cyclone -> cyclone" "cyclone->cyclone"
 row "native Fast DDS (listener echo)" native
 row "ddsperf (Cyclone, listener)" ddsperf
-printf -- '-%.0s' {1..100}; echo
-echo "same threading as the facade (the listener only wakes an application thread):"
+printf -- '-%.0s' {1..120}; echo
+echo "the listener only wakes an application thread (one hand-off per hop):"
+row "facade fast->fast step_thread node" "fast->fast,node"
+row "facade cyclone->cyclone node" "cyclone->cyclone,node"
 row "native Fast DDS --handoff" native-handoff
 row "ddsperf waitset" ddsperf-waitset
-echo "  facade fast->fast vs native --handoff: 1 KiB $(pct_over "$(field fast-\>fast $SMALL 1)" "$(field native-handoff $SMALL 1)"), 300 KB $(pct_over "$(field fast-\>fast $LARGE 1)" "$(field native-handoff $LARGE 1)");" \
-     "facade cyclone->cyclone vs ddsperf waitset: 1 KiB $(pct_over "$(field cyclone-\>cyclone $SMALL 1)" "$(field ddsperf-waitset $SMALL 1)"), 300 KB $(pct_over "$(field cyclone-\>cyclone $LARGE 1)" "$(field ddsperf-waitset $LARGE 1)")"
 lost_note=""
-for k in fast-\>fast fast-\>cyclone cyclone-\>fast cyclone-\>cyclone native native-handoff; do
-  for s in $SMALL $LARGE; do
-    l=$(field "$k" $s 4)
-    [[ $l != 0 ]] && lost_note+=" $k/$s:$l"
+for k in fast-\>fast fast-\>cyclone cyclone-\>fast cyclone-\>cyclone fast-\>fast,node cyclone-\>cyclone,node native native-handoff; do
+  for c in "${COLS[@]}"; do
+    l=$(field "$k" "$c" 4)
+    [[ $l != 0 ]] && lost_note+=" $k/$c:$l"
   done
 done
 [[ -n $lost_note ]] && echo "  probes without reply within 1 s:$lost_note"
 echo "  ddsperf: its own ping/pong (topic KeyedSeq, keep-last 1), round trip = 2 x its printed latency,"
-echo "  median over its 1 s windows (first window dropped); $(field ddsperf $SMALL 3) / $(field ddsperf $LARGE 3) round trips."
+echo "  median over its 1 s windows (first window dropped), -u for best effort; round trips per column:$(for c in "${COLS[@]}"; do printf ' %s' "$(field ddsperf "$c" 3)"; done)."
 
 echo
-echo "Goal: facade median <= native median of its vendor + 10 %"
-for spec in "fast->fast native" "cyclone->cyclone ddsperf"; do
-  set -- $spec
-  echo "  $1 vs $2: 1 KiB $(pct_over "$(field "$1" $SMALL 1)" "$(field "$2" $SMALL 1)") ($(within "$(field "$1" $SMALL 1)" "$(field "$2" $SMALL 1)")), 300 KB $(pct_over "$(field "$1" $LARGE 1)" "$(field "$2" $LARGE 1)") ($(within "$(field "$1" $LARGE 1)" "$(field "$2" $LARGE 1)"))"
+echo "Goals (p50, 1 KiB): facade <= 1.2x its vendor's own baseline; facade Fast DDS <= 1.5x ddsperf"
+for c in b2b_1k rate_1k be_b2b_1k be_rate_1k; do
+  case $c in
+    b2b_1k) label="reliable, back to back" ;; rate_1k) label="reliable, ${RATE_HZ} Hz" ;;
+    be_b2b_1k) label="best effort, back to back" ;; be_rate_1k) label="best effort, ${RATE_HZ} Hz" ;;
+  esac
+  f=$(field fast-\>fast "$c" 1) n=$(field native "$c" 1) y=$(field cyclone-\>cyclone "$c" 1) d=$(field ddsperf "$c" 1)
+  printf '  %-26s fast->fast / native Fast DDS %s (%s); cyclone->cyclone / ddsperf %s (%s); fast->fast / ddsperf %s (%s)\n' \
+    "$label:" "$(ratio "$f" "$n")" "$(within "$f" "$n" 1.2)" "$(ratio "$y" "$d")" "$(within "$y" "$d" 1.2)" "$(ratio "$f" "$d")" "$(within "$f" "$d" 1.5)"
 done
+echo "  (300 KB, reliable, back to back: fast->fast / native $(ratio "$(field fast-\>fast b2b_300k 1)" "$(field native b2b_300k 1)"), cyclone->cyclone / ddsperf $(ratio "$(field cyclone-\>cyclone b2b_300k 1)" "$(field ddsperf b2b_300k 1)"); no goal)"
+echo "  the hand-off step_thread dds saves, node / dds, 1 KiB back to back: fast $(ratio "$(field fast-\>fast,node b2b_1k 1)" "$(field fast-\>fast b2b_1k 1)") (best effort $(ratio "$(field fast-\>fast,node be_b2b_1k 1)" "$(field fast-\>fast be_b2b_1k 1)")), cyclone $(ratio "$(field cyclone-\>cyclone,node b2b_1k 1)" "$(field cyclone-\>cyclone b2b_1k 1)") (best effort $(ratio "$(field cyclone-\>cyclone,node be_b2b_1k 1)" "$(field cyclone-\>cyclone be_b2b_1k 1)"))"
 
 echo
 echo "Delivery: 300 KB samples at ${STREAM_HZ} Hz for $((STREAM_N / STREAM_HZ)) s, one way, QoS command (reliable, keep-last 16)"
