@@ -5,10 +5,11 @@
 #
 #   tests/bench/pipeline_bench.sh <build-dir> [--seconds S] [--vendors "fast cyclone"]
 #                                 [--variants "main kinematic no_monitor camera camera_rt node_thread"]
-#                                 [--quick] [--keep-logs DIR] [--json FILE]
+#                                 [--repeat N] [--quick] [--keep-logs DIR] [--json FILE]
 #
 #   <build-dir>  a Release build with mimic_executables and bench_tools built
 #   --seconds    seconds of replayed motion per run (default 12; --quick: 4)
+#   --repeat     runs of every variant, interleaved; each figure is the median over them (default 1)
 #   --json       also write every figure to FILE
 #
 # Every run: mimic_replay (CMU 01_01 as Xsens MVN UDP, 120 Hz) -> mvn_gateway -> retargeter ->
@@ -34,13 +35,14 @@ usage() { sed -n '2,/^set -u/p' "$0" | sed '$d' | sed 's/^# \{0,1\}//'; exit 2; 
 [[ $1 == -h || $1 == --help ]] && usage
 BUILD=$(cd "$1" && pwd) || usage
 shift
-SECS=12 VENDORS="fast cyclone" VARIANTS="main kinematic no_monitor camera camera_rt node_thread" KEEP_LOGS="" JSON=""
+SECS=12 REPEAT=1 VENDORS="fast cyclone" VARIANTS="main kinematic no_monitor camera camera_rt node_thread" KEEP_LOGS="" JSON=""
 QUICK=0
 while [[ $# -gt 0 ]]; do
   case $1 in
     --seconds) SECS=${2:?}; shift ;;
     --vendors) VENDORS=${2:?}; shift ;;
     --variants) VARIANTS=${2:?}; shift ;;
+    --repeat) REPEAT=${2:?}; shift ;;
     --quick) QUICK=1 ;;
     --keep-logs) KEEP_LOGS=${2:?--keep-logs needs a directory}; shift ;;
     --json) JSON=${2:?}; shift ;;
@@ -84,8 +86,8 @@ print("n/a n/a 0")
 PY
 }
 
-run_variant() {  # vendor variant
-  local v=$1 var=$2 dir=$LOGS/$1_$2 backend=mujoco camera=0 st=dds monitor=1 ns port pids=() p rt=()
+run_variant() {  # vendor variant repeat
+  local v=$1 var=$2 rep=$3 dir=$LOGS/$1_$2_$3 backend=mujoco camera=0 st=dds monitor=1 ns port pids=() p rt=()
   case $var in
     main) ;;
     kinematic) backend=kinematic ;;
@@ -101,7 +103,7 @@ run_variant() {  # vendor variant
   pick_domain
   local raw_dom=$DOM
   ns="pbench_$$_$var" port=$((21000 + ($$ + dom) % 20000))
-  note "$v $var (domain $dom, raw DDS domain $raw_dom)"
+  note "$v $var, run $rep of $REPEAT (domain $dom, raw DDS domain $raw_dom)"
   local common=(--set dds.vendor="$v" --set dds.domain_id="$dom" --set dds.topic_namespace="$ns" --log-level warn)
   export MIMIC_STATE_DIR=$dir/state
   "${EXE[robot_adapter]}" "${common[@]}" --set backend="$backend" --set robot=nao_v5 --set speech_dir="$dir/speech" \
@@ -154,7 +156,7 @@ run_variant() {  # vendor variant
   load0=$(cut -d' ' -f1 /proc/loadavg)
   "${EXE[replay]}" "${common[@]}" --set destination_port="$port" --set end_frame=$((SECS * RATE_HZ - 1)) \
     >"$dir/replay.log" 2>&1 || { note "  replay failed (see $dir/replay.log)"; FAILED=1; }
-  R[$v,$var,load]="$load0-$(cut -d' ' -f1 /proc/loadavg)"
+  R[$v,$var,$rep,load]="$load0-$(cut -d' ' -f1 /proc/loadavg)"
   [[ -n ${raw_ping:-} ]] && { wait "$raw_ping" 2>/dev/null; stop_pid "$raw_ping"; }
   # the replay is over (and the raw ping, which runs as long): mimic latency (duration 0 = until
   # stopped) writes its summary on SIGTERM; then the pipeline stops
@@ -162,30 +164,57 @@ run_variant() {  # vendor variant
   for p in "${pids[@]}" ${raw_pong:-}; do stop_pid "$p"; done
   local raw
   if [[ $v == cyclone ]]; then raw=$(parse_ddsperf "$dir/raw.ping.log" 1024); else raw=$(parse_probe "$dir/raw.ping.log"); fi
-  R[$v,$var,raw]=$(awk -v p="${raw%% *}" 'BEGIN { if (p == "n/a") print "n/a"; else printf "%.0f", p / 2 }')
-  R[$v,$var,gateway]=$(hop "$dir/latency.json" "source -> body_pose")
-  R[$v,$var,retarget]=$(hop "$dir/latency.json" "body_pose -> joint_target")
-  R[$v,$var,safety]=$(hop "$dir/latency.json" "joint_target -> joint_command")
-  R[$v,$var,e2e]=$(hop "$dir/latency.json" "source -> joint_command")
-  [[ ${R[$v,$var,e2e]} == n/a* ]] && { note "  no end-to-end figure (see $dir/latency.txt)"; FAILED=1; }
+  R[$v,$var,$rep,raw]=$(awk -v p="${raw%% *}" 'BEGIN { if (p == "n/a") print "n/a"; else printf "%.0f", p / 2 }')
+  R[$v,$var,$rep,gateway]=$(hop "$dir/latency.json" "source -> body_pose")
+  R[$v,$var,$rep,retarget]=$(hop "$dir/latency.json" "body_pose -> joint_target")
+  R[$v,$var,$rep,safety]=$(hop "$dir/latency.json" "joint_target -> joint_command")
+  R[$v,$var,$rep,e2e]=$(hop "$dir/latency.json" "source -> joint_command")
+  [[ ${R[$v,$var,$rep,e2e]} == n/a* ]] && { note "  no end-to-end figure (see $dir/latency.txt)"; FAILED=1; }
   if [[ $monitor == 1 && -f $dir/monitor.json ]]; then
-    R[$v,$var,gated]=$(python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))["gated_violations"])' "$dir/monitor.json" 2>/dev/null || echo n/a)
+    R[$v,$var,$rep,gated]=$(python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))["gated_violations"])' "$dir/monitor.json" 2>/dev/null || echo n/a)
   else
-    R[$v,$var,gated]=-
+    R[$v,$var,$rep,gated]=-
   fi
 }
 
 T0=$(date +%s)
 echo "mimic pipeline benchmark -- $(date -u '+%Y-%m-%d %H:%M UTC'), commit $(git -C "$ROOT" rev-parse --short HEAD 2>/dev/null || echo ?)$(git -C "$ROOT" diff --quiet HEAD 2>/dev/null || echo ' (+ uncommitted changes)'), $(nproc) CPUs, load $(cut -d' ' -f1-3 /proc/loadavg)"
-echo "$SECS s of CMU 01_01 at ${RATE_HZ} Hz per run; logs: $LOGS$([[ -z $KEEP_LOGS ]] && echo ' (removed at exit; --keep-logs DIR keeps them)')"
-for v in $VENDORS; do
-  for var in $VARIANTS; do run_variant "$v" "$var"; done
+echo "$SECS s of CMU 01_01 at ${RATE_HZ} Hz per run, $REPEAT run(s) per variant; logs: $LOGS$([[ -z $KEEP_LOGS ]] && echo ' (removed at exit; --keep-logs DIR keeps them)')"
+# repeats interleave the variants (run 1 of every variant, then run 2...), so that a change in the
+# host's load spreads over all of them
+for ((rep = 1; rep <= REPEAT; rep++)); do
+  for v in $VENDORS; do
+    for var in $VARIANTS; do run_variant "$v" "$var" "$rep"; done
+  done
 done
 T1=$(date +%s)
+# per cell: the median over the repeats of each figure (p50, p99); load: the range; gated: the sum
+median() { tr ' ' '\n' | grep -v '^$' | grep -v 'n/a' | sort -g | awk '{ a[n++] = $1 } END { if (n == 0) print "n/a"; else if (n % 2) print a[int(n / 2)]; else printf "%.0f\n", (a[n / 2 - 1] + a[n / 2]) / 2 }'; }
+for v in $VENDORS; do
+  for var in $VARIANTS; do
+    for k in gateway retarget safety e2e; do
+      p50s="" p99s="" m=0
+      for ((rep = 1; rep <= REPEAT; rep++)); do
+        read -r a b c <<<"${R[$v,$var,$rep,$k]:-n/a n/a 0}"
+        p50s+=" $a" p99s+=" $b" m=$((m + ${c:-0}))
+      done
+      R[$v,$var,$k]="$(echo "$p50s" | median) $(echo "$p99s" | median) $m"
+    done
+    raws="" loads="" gated=0
+    for ((rep = 1; rep <= REPEAT; rep++)); do
+      raws+=" ${R[$v,$var,$rep,raw]:-n/a}" loads+=" ${R[$v,$var,$rep,load]:-}"
+      g=${R[$v,$var,$rep,gated]:--}
+      [[ $g =~ ^[0-9]+$ ]] && gated=$((gated + g)) || gated=$g
+    done
+    R[$v,$var,raw]=$(echo "$raws" | median)
+    R[$v,$var,load]=$(echo "$loads" | tr ' -' '\n\n' | grep -v '^$' | sort -g | sed -n '1p;$p' | paste -sd-)
+    R[$v,$var,gated]=$gated
+  done
+done
 
 f() { local x=${R[$1]:-"n/a n/a 0"}; echo "$x" | cut -d' ' -f"$2"; }
 echo
-echo "Control path latency, us (p50 / p99; hops from each stage's publish stamp, source = MVN datagram arrival)"
+echo "Control path latency, us (p50 / p99$([[ $REPEAT -gt 1 ]] && echo ", each the median of $REPEAT runs"); hops from each stage's publish stamp, source = MVN datagram arrival)"
 printf '%-8s %-12s | %-9s | %-11s | %-13s | %-13s | %-13s | %6s | %s\n' vendor variant load "gateway" "retargeter hop" "safety hop" "end to end" "raw 1w" "gated"
 printf -- '-%.0s' {1..110}; echo
 for v in $VENDORS; do
@@ -234,8 +263,11 @@ import json, sys
 out = {}
 for line in sys.stdin:
     k, v = line.rstrip("\n").split("\t")
-    vendor, variant, key = k.split(",")
-    out.setdefault(vendor, {}).setdefault(variant, {})[key] = v
+    parts = k.split(",")
+    node = out.setdefault(parts[0], {}).setdefault(parts[1], {})
+    if len(parts) == 4:
+        node = node.setdefault("runs", {}).setdefault(parts[2], {})
+    node[parts[-1]] = v
 json.dump(out, open(sys.argv[1], "w"), indent=1, sort_keys=True)' "$JSON"
 fi
 echo
