@@ -89,7 +89,8 @@ services:
     <<: *mimic
     profiles: [robot]
     volumes: *robot-volumes
-    command: [robot_adapter, --set, "realtime.priority=${MIMIC_RT_PRIORITY:-0}", --set, "realtime.lock_memory=${MIMIC_RT_LOCK_MEMORY:-false}",
+    # its own priority: the MuJoCo backend renders the head camera on the adapter's threads
+    command: [robot_adapter, --set, "realtime.priority=${MIMIC_RT_ADAPTER_PRIORITY:-0}", --set, "realtime.lock_memory=${MIMIC_RT_LOCK_MEMORY:-false}",
               --set, "realtime.cpus=${MIMIC_RT_CPUS:-[]}", --set, "robot=${MIMIC_ROBOT:-nao_v5}", --set, "backend=${MIMIC_BACKEND:-mujoco}",
               --set, "camera_rate_hz=${MIMIC_CAMERA_HZ:-15}", --set, "speech_dir=/var/lib/mimic/out/speech",
               --log-level, "${MIMIC_LOG_LEVEL:-info}"]
