@@ -14,18 +14,13 @@
 # the machine's own interfaces; a bridged container's multicast never leaves the machine), DDS
 # settings from the env file through docker/entrypoint.sh. There is no depends_on: the processes
 # find each other by DDS discovery in any start order, also across the two machines.
+# Real-time settings (MIMIC_RT_* in the env file, docs/latency.md): add -f docker-compose.realtime.yml,
+# which grants the control services SCHED_FIFO and locked memory.
 # Validate without an engine: docker-compose --env-file operator.env config -q
 
 x-mimic: &mimic
   image: ${MIMIC_IMAGE:-localhost/mimic:latest}
   network_mode: host
-  # what the control processes' realtime settings need (docs/latency.md, "Real-time settings"):
-  # SCHED_FIFO up to priority 98 and locked memory, also for the image's unprivileged user (rlimits);
-  # used only when MIMIC_RT_PRIORITY / MIMIC_RT_LOCK_MEMORY / MIMIC_RT_CPUS are set in the env file
-  cap_add: [SYS_NICE, IPC_LOCK]
-  ulimits:
-    rtprio: 98
-    memlock: -1
   restart: ${MIMIC_RESTART:-unless-stopped}
   stop_grace_period: 5s
   environment: &mimic-env
