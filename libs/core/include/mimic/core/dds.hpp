@@ -249,7 +249,8 @@ class Reader {
     }
     return true;
   }
-  // cb runs on a middleware thread when data arrives: it must only signal or enqueue.
+  // cb runs on a middleware thread when data arrives: it must only signal, enqueue, or run a
+  // bounded, non-blocking node step through StepDriver (step_driver.hpp), never wait.
   void on_data(std::function<void()> cb) { signal_->set_callback(std::move(cb)); }
 
   size_t matched_writers() const { return impl_->matched(); }
