@@ -18,6 +18,14 @@
 namespace mimic::test {
 namespace {
 
+// AddressSanitizer's mlockall interceptor does nothing (the process and this test are built alike):
+// under ASan the memory-locking checks cannot observe a lock and are left out.
+#if defined(__SANITIZE_ADDRESS__)
+constexpr bool kMlockObservable = false;
+#else
+constexpr bool kMlockObservable = true;
+#endif
+
 using namespace std::chrono_literals;
 
 std::vector<std::string> tasks(pid_t pid) {
@@ -85,7 +93,7 @@ TEST_P(RealtimeProcessTest, EveryThreadRunsSchedFifoOnTheConfiguredCpuWithLocked
   }
   const std::string locked = status_value("/proc/" + std::to_string(p.pid()), "VmLck");
   EXPECT_NE(locked, "");
-  EXPECT_NE(locked, "0 kB") << "mlockall locked nothing";
+  if (kMlockObservable) EXPECT_NE(locked, "0 kB") << "mlockall locked nothing";
 }
 
 TEST_P(RealtimeProcessTest, WithoutThePrivilegeTheProcessStopsAtStartUpNamingTheKey) {
@@ -103,6 +111,7 @@ TEST_P(RealtimeProcessTest, WithoutThePrivilegeTheProcessStopsAtStartUpNamingThe
   EXPECT_NE(p.output().find("realtime.priority 10: SCHED_FIFO not allowed"), std::string::npos)
       << p.output();
   EXPECT_NE(p.output().find("CAP_SYS_NICE"), std::string::npos) << p.output();
+  if (!kMlockObservable) return;
 
   const auto lock = node_args(SAFETY_FILTER_EXE, GetParam(), domain_for(0), topic_namespace(),
                               {"--set", "realtime.lock_memory=true"});
