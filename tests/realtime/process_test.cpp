@@ -93,7 +93,9 @@ TEST_P(RealtimeProcessTest, EveryThreadRunsSchedFifoOnTheConfiguredCpuWithLocked
   }
   const std::string locked = status_value("/proc/" + std::to_string(p.pid()), "VmLck");
   EXPECT_NE(locked, "");
-  if (kMlockObservable) EXPECT_NE(locked, "0 kB") << "mlockall locked nothing";
+  if (kMlockObservable) {
+    EXPECT_NE(locked, "0 kB") << "mlockall locked nothing";
+  }
 }
 
 TEST_P(RealtimeProcessTest, WithoutThePrivilegeTheProcessStopsAtStartUpNamingTheKey) {
