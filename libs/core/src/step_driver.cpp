@@ -1,11 +1,10 @@
 #include "mimic/core/step_driver.hpp"
 
-#include <chrono>
 #include <exception>
 #include <stdexcept>
 
 #include "mimic/core/clock.hpp"
-#include "mimic/core/log.hpp"
+#include "mimic/core/wakeup.hpp"
 
 namespace mimic {
 
@@ -13,8 +12,6 @@ void StepGate::close() {
   std::lock_guard<std::mutex> lock(mutex_);
   closed_.store(true);
 }
-
-const char* to_string(StepThread t) { return t == StepThread::dds ? "dds" : "node"; }
 
 StepThread parse_step_thread(const std::string& s) {
   return s == "dds" ? StepThread::dds : StepThread::node;
@@ -24,10 +21,7 @@ struct StepDriver::State {
   std::shared_ptr<StepGate> gate;
   StepThread thread = StepThread::node;
   std::function<int64_t()> step;
-  // the node thread's wake-up
-  std::mutex wake_mutex;
-  std::condition_variable wake_cv;
-  bool wake = false;
+  Wakeup node_wakeup;  // the node thread's
   // data arrived that no step has taken yet (dds mode)
   std::atomic<bool> pending{false};
   // set by the node thread's first run(): no step runs on a delivery thread before the node is
@@ -41,13 +35,7 @@ struct StepDriver::State {
   std::exception_ptr error;
   std::atomic<bool> failed{false};
 
-  void wake_node() {
-    {
-      std::lock_guard<std::mutex> lock(wake_mutex);
-      wake = true;
-    }
-    wake_cv.notify_one();
-  }
+  void wake_node() { node_wakeup.notify(); }
 };
 
 namespace {
@@ -122,12 +110,7 @@ void StepDriver::run(int64_t max_wait_ns) {
   State& s = *state_;
   if (!s.gate) throw std::logic_error("StepDriver::run before configure");
   const int64_t deadline = std::min(s.next_deadline_ns.load(), mono_now_ns() + max_wait_ns);
-  {
-    std::unique_lock<std::mutex> lock(s.wake_mutex);
-    const std::chrono::steady_clock::time_point until{std::chrono::nanoseconds(deadline)};
-    s.wake_cv.wait_until(lock, until, [&s] { return s.wake; });
-    s.wake = false;
-  }
+  s.node_wakeup.wait_until(deadline);
   if (s.failed.load()) {
     std::lock_guard<std::mutex> e(s.error_mutex);
     if (s.error) std::rethrow_exception(s.error);

@@ -41,7 +41,6 @@ class StepGate {
 
 enum class StepThread { node, dds };
 
-const char* to_string(StepThread t);
 // The config key every node with a StepDriver declares (`step_thread: dds | node`).
 inline config::OneOf step_thread_choices() { return config::OneOf{{"dds", "node"}}; }
 StepThread parse_step_thread(const std::string& s);  // "dds" | "node" (validated by the config)
