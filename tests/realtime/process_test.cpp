@@ -8,6 +8,7 @@
 #include <unistd.h>
 
 #include <fstream>
+#include <optional>
 #include <sstream>
 
 #include "domain.hpp"
@@ -98,34 +99,36 @@ TEST_P(RealtimeProcessTest, EveryThreadRunsSchedFifoOnTheConfiguredCpuWithLocked
   }
 }
 
-TEST_P(RealtimeProcessTest, WithoutThePrivilegeTheProcessStopsAtStartUpNamingTheKey) {
-  if (geteuid() != 0) GTEST_SKIP() << "drops root's capabilities with setpriv";
-  const auto base = node_args(SAFETY_FILTER_EXE, GetParam(), domain_for(0), topic_namespace(),
-                              {"--set", "realtime.priority=10"});
-  std::vector<std::string> argv{
-      "/usr/bin/prlimit",         "--rtprio=0:0",        "--", "/usr/bin/setpriv",
-      "--bounding-set=-sys_nice", "--inh-caps=-sys_nice"};
-  argv.insert(argv.end(), base.begin(), base.end());
+// A safety_filter started with `set` after prlimit sets `limit` to 0 and setpriv drops `cap` from
+// root's capabilities: its exit code and output.
+std::pair<std::optional<int>, std::string> start_without(const std::string& vendor,
+                                                         const std::string& limit,
+                                                         const std::string& cap,
+                                                         const std::string& set) {
+  std::vector<std::string> argv{"/usr/bin/prlimit", "--" + limit + "=0:0",    "--",
+                                "/usr/bin/setpriv", "--bounding-set=-" + cap, "--inh-caps=-" + cap};
+  const auto node =
+      node_args(SAFETY_FILTER_EXE, vendor, domain_for(0), topic_namespace(), {"--set", set});
+  argv.insert(argv.end(), node.begin(), node.end());
   Process p(argv, {}, true);
   const auto code = p.wait(30s);
-  ASSERT_TRUE(code) << p.output();
-  EXPECT_EQ(*code, 3) << p.output();
-  EXPECT_NE(p.output().find("realtime.priority 10: SCHED_FIFO not allowed"), std::string::npos)
-      << p.output();
-  EXPECT_NE(p.output().find("CAP_SYS_NICE"), std::string::npos) << p.output();
+  return {code, p.output()};
+}
+
+TEST_P(RealtimeProcessTest, WithoutThePrivilegeTheProcessStopsAtStartUpNamingTheKey) {
+  if (geteuid() != 0) GTEST_SKIP() << "drops root's capabilities with setpriv";
+  const auto [code, out] = start_without(GetParam(), "rtprio", "sys_nice", "realtime.priority=10");
+  ASSERT_TRUE(code) << out;
+  EXPECT_EQ(*code, 3) << out;
+  EXPECT_NE(out.find("realtime.priority 10: SCHED_FIFO not allowed"), std::string::npos) << out;
+  EXPECT_NE(out.find("CAP_SYS_NICE"), std::string::npos) << out;
   if (!kMlockObservable) return;
 
-  const auto lock = node_args(SAFETY_FILTER_EXE, GetParam(), domain_for(0), topic_namespace(),
-                              {"--set", "realtime.lock_memory=true"});
-  std::vector<std::string> argv2{
-      "/usr/bin/prlimit",         "--memlock=0:0",       "--", "/usr/bin/setpriv",
-      "--bounding-set=-ipc_lock", "--inh-caps=-ipc_lock"};
-  argv2.insert(argv2.end(), lock.begin(), lock.end());
-  Process q(argv2, {}, true);
-  const auto code2 = q.wait(30s);
-  ASSERT_TRUE(code2) << q.output();
-  EXPECT_EQ(*code2, 3) << q.output();
-  EXPECT_NE(q.output().find("realtime.lock_memory: mlockall"), std::string::npos) << q.output();
+  const auto [code2, out2] =
+      start_without(GetParam(), "memlock", "ipc_lock", "realtime.lock_memory=true");
+  ASSERT_TRUE(code2) << out2;
+  EXPECT_EQ(*code2, 3) << out2;
+  EXPECT_NE(out2.find("realtime.lock_memory: mlockall"), std::string::npos) << out2;
 }
 
 TEST(RealtimeConfigTest, OutOfRangeSettingsAreConfigurationErrors) {
