@@ -5,7 +5,9 @@
 #   robot_model  robot profiles (URDF + limits + chains), the discrete motion limits
 #   plot         line plots to PNG (the monitor's, the latency report's, the calibration report's)
 #   video        the test pattern and its marker codec, JPEG (libjpeg-turbo), frame checks
+#   security     DDS-Security files: CAs, identities, CRL, signed governance / permissions (OpenSSL)
 #   learning     the learned mapping of seed 000 / seed 004: datasets, models, inference, training
+add_subdirectory(security)
 add_subdirectory(core)
 add_subdirectory(motion)
 add_subdirectory(robot_model)

@@ -8,6 +8,8 @@ PACKAGES=(
   build-essential cmake ninja-build pkg-config python3 git
   # DDS: Fast DDS 2.9 + fastddsgen, Cyclone DDS 0.10 (C API, idlc, ddsperf)
   libfastrtps-dev fastddsgen fastdds-tools libfastcdr-dev cyclonedds-dev cyclonedds-tools
+  # DDS-Security files: certificates, CRLs, S/MIME-signed governance and permissions (OpenSSL 3)
+  libssl-dev openssl libtinyxml2-dev
   # core libraries
   libyaml-cpp-dev libspdlog-dev libfmt-dev libcli11-dev libexpected-dev
   # math, real recorded human motion (CMU BVH)

@@ -8,9 +8,15 @@ add_library(mimic_core STATIC
   src/step_driver.cpp
   src/estop.cpp)
 target_include_directories(mimic_core PUBLIC include PRIVATE internal)
+# Cyclone's DDS-Security plugins (Debian: outside the loader path, named by full path at run time)
+find_library(MIMIC_CYCLONE_SECURITY_AUTH dds_security_auth
+  PATHS /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/libddsc0debian REQUIRED)
+get_filename_component(MIMIC_CYCLONE_SECURITY_LIBDIR ${MIMIC_CYCLONE_SECURITY_AUTH} DIRECTORY)
+set_source_files_properties(src/cyclone_backend.cpp PROPERTIES
+  COMPILE_DEFINITIONS MIMIC_CYCLONE_SECURITY_LIBDIR="${MIMIC_CYCLONE_SECURITY_LIBDIR}")
 target_link_libraries(mimic_core
   PUBLIC mimic_msgs yaml-cpp spdlog::spdlog tl::expected Threads::Threads
-  PRIVATE mimic_options fastrtps CycloneDDS::ddsc CLI11::CLI11)
+  PRIVATE mimic_options mimic_security fastrtps CycloneDDS::ddsc CLI11::CLI11)
 
 # mimic_png: PNG in memory / on disk (libpng) for plots and depth images, without DDS, so the
 # learning library links it too; OpenCV's imgcodecs (and GDAL behind it) stays out of the images.

@@ -11,11 +11,11 @@ target_link_libraries(mimic_latency PUBLIC nlohmann_json::nlohmann_json tl::expe
   PRIVATE mimic_options)
 
 # `mimic`: the operator-facing CLI (ping/pong latency probe, topics/echo introspection, pipeline
-# monitor, latency, calibrate).
+# monitor, latency, calibrate, security).
 add_executable(mimic src/main.cpp src/probe.cpp src/introspection.cpp src/calibrate.cpp
   src/monitor.cpp src/latency_main.cpp src/latency_node.cpp src/latency_compare.cpp
-  src/calibration_script.cpp)
+  src/calibration_script.cpp src/security.cpp)
 target_link_libraries(mimic PRIVATE mimic_core mimic_latency mimic_retargeter
-  mimic_learning_training mimic_plot mimic_robot_model yaml-cpp mimic_options)
+  mimic_learning_training mimic_plot mimic_robot_model mimic_security yaml-cpp mimic_options)
 # latency's JSON (the monitor's and latency's stacked PNGs come from libs/plot)
 target_link_libraries(mimic PRIVATE nlohmann_json::nlohmann_json)

@@ -517,14 +517,37 @@ class CycloneBackend final : public Participant::Backend {
 
 std::string cyclone_config_xml(const DdsConfig& cfg) { return cyclone_xml(cfg); }
 
-Expected<std::unique_ptr<Participant::Backend>> make_cyclone_backend(const DdsConfig& cfg,
-                                                                     const std::string& name) {
+Expected<std::unique_ptr<Participant::Backend>> make_cyclone_backend(
+    const DdsConfig& cfg, const std::string& name, const security::IdentityFiles* security) {
   if (!cfg.discovery_server.empty()) {
     return fail("dds.discovery_server is a Fast DDS feature; Cyclone uses dds.peers");
   }
   if (auto ok = registry().acquire(cfg); !ok) return fail(ok.error().message);
   dds_qos_t* pq = dds_create_qos();
   dds_qset_entity_name(pq, name.c_str());
+  if (security != nullptr) {
+    // Debian installs Cyclone's plugins outside the loader's path: named by full path
+    const std::string lib = MIMIC_CYCLONE_SECURITY_LIBDIR;
+    const std::pair<const char*, std::string> props[] = {
+        {"dds.sec.auth.library.path", lib + "/libdds_security_auth.so"},
+        {"dds.sec.auth.library.init", "init_authentication"},
+        {"dds.sec.auth.library.finalize", "finalize_authentication"},
+        {"dds.sec.crypto.library.path", lib + "/libdds_security_crypto.so"},
+        {"dds.sec.crypto.library.init", "init_crypto"},
+        {"dds.sec.crypto.library.finalize", "finalize_crypto"},
+        {"dds.sec.access.library.path", lib + "/libdds_security_ac.so"},
+        {"dds.sec.access.library.init", "init_access_control"},
+        {"dds.sec.access.library.finalize", "finalize_access_control"},
+        {"dds.sec.auth.identity_ca", file_uri(security->identity_ca)},
+        {"dds.sec.auth.identity_certificate", file_uri(security->certificate)},
+        {"dds.sec.auth.private_key", file_uri(security->private_key)},
+        {"org.eclipse.cyclonedds.sec.auth.crl", file_uri(security->crl)},
+        {"dds.sec.access.permissions_ca", file_uri(security->permissions_ca)},
+        {"dds.sec.access.governance", file_uri(security->governance)},
+        {"dds.sec.access.permissions", file_uri(security->permissions)},
+    };
+    for (const auto& [k, v] : props) dds_qset_prop(pq, k, v.c_str());
+  }
   dds_entity_t p = dds_create_participant(static_cast<dds_domainid_t>(cfg.domain_id), pq, nullptr);
   dds_delete_qos(pq);
   if (p < 0) {

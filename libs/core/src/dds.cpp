@@ -5,7 +5,9 @@
 #include <ifaddrs.h>
 #include <netinet/in.h>
 
+#include <cerrno>
 #include <cstdlib>
+#include <cstring>
 #include <fstream>
 
 #include "mimic/core/log.hpp"
@@ -162,6 +164,53 @@ Expected<std::string> interface_address(const std::string& name_or_address) {
   return found;
 }
 
+namespace {
+
+std::string security_identity(const DdsConfig& cfg, const std::string& name) {
+  return cfg.security.identity.empty() ? name : cfg.security.identity;
+}
+
+// The identity's files with absolute paths, verified (docs/security.md, "Start-up errors").
+Expected<security::IdentityFiles> check_security(const DdsConfig& cfg, const std::string& name,
+                                                 std::optional<Vendor> vendor = std::nullopt) {
+  const std::string id = security_identity(cfg, name);
+  char* real = ::realpath(cfg.security.directory.c_str(), nullptr);
+  if (real == nullptr)
+    return fail("dds.security.directory '" + cfg.security.directory + "': " + std::strerror(errno) +
+                " (create it with `mimic security init`)");
+  const std::string dir = real;
+  std::free(real);
+  auto files = security::identity_files(dir, id);
+  auto info = security::check_identity(files);
+  if (!info) return fail("DDS-Security, identity '" + id + "': " + info.error().message);
+  if (vendor && info->vendor != to_string(*vendor))
+    log().warn(
+        "DDS-Security: identity '{}' was issued for {} DDS but runs on {}: it authenticates with "
+        "peers of its own vendor, but not with every peer of the other (re-issue it with `mimic "
+        "security issue ... --vendor {}`; docs/security.md)",
+        id, info->vendor, to_string(*vendor), to_string(*vendor));
+  return files;
+}
+
+// Why a secure participant could not create an endpoint on `topic`, if its permissions say so.
+std::string access_hint(const DdsConfig& cfg, const std::string& name, const std::string& topic,
+                        bool publish) {
+  if (!cfg.security.enabled) return "";
+  auto files = check_security(cfg, name);
+  if (!files) return "";
+  auto info = security::check_identity(*files);
+  if (!info) return "";
+  const auto& patterns = publish ? info->publish : info->subscribe;
+  if (security::allowed(patterns, topic)) return "";
+  std::string list;
+  for (const auto& p : patterns) list += (list.empty() ? "" : " ") + p;
+  return std::string("; DDS-Security access control: identity '") + security_identity(cfg, name) +
+         "' may not " + (publish ? "publish" : "subscribe to") + " '" + topic + "' (" +
+         files->permissions + " allows: " + (list.empty() ? "nothing" : list) + ")";
+}
+
+}  // namespace
+
 Expected<std::shared_ptr<Participant>> Participant::create(const DdsConfig& cfg,
                                                            const std::string& name) {
   Vendor vendor{};
@@ -171,8 +220,15 @@ Expected<std::shared_ptr<Participant>> Participant::create(const DdsConfig& cfg,
     return fail(e.what());
   }
   if (cfg.domain_id < 0 || cfg.domain_id > 232) return fail("dds.domain_id must be 0..232");
-  auto backend =
-      vendor == Vendor::fast ? make_fast_backend(cfg, name) : make_cyclone_backend(cfg, name);
+  std::optional<security::IdentityFiles> files;
+  if (cfg.security.enabled) {
+    auto checked = check_security(cfg, name, vendor);
+    if (!checked) return fail(checked.error().message);
+    files = std::move(*checked);
+  }
+  const security::IdentityFiles* sec = files ? &*files : nullptr;
+  auto backend = vendor == Vendor::fast ? make_fast_backend(cfg, name, sec)
+                                        : make_cyclone_backend(cfg, name, sec);
   if (!backend) return fail(std::string(to_string(vendor)) + ": " + backend.error().message);
   return std::shared_ptr<Participant>(new Participant(cfg, name, vendor, std::move(*backend)));
 }
@@ -190,13 +246,21 @@ std::string Participant::full_topic(const std::string& topic) const {
 std::unique_ptr<detail::WriterImpl> Participant::make_writer(const TypeSupport& ts,
                                                              const std::string& topic,
                                                              const Qos& qos) {
-  return backend_->make_writer(ts, topic, qos);
+  try {
+    return backend_->make_writer(ts, topic, qos);
+  } catch (const StartError& e) {
+    throw StartError(e.what() + access_hint(cfg_, name_, topic, true));
+  }
 }
 
 std::unique_ptr<detail::ReaderImpl> Participant::make_reader(
     const TypeSupport& ts, const std::string& topic, const Qos& qos,
     std::shared_ptr<detail::Signal> signal) {
-  return backend_->make_reader(ts, topic, qos, std::move(signal));
+  try {
+    return backend_->make_reader(ts, topic, qos, std::move(signal));
+  } catch (const StartError& e) {
+    throw StartError(e.what() + access_hint(cfg_, name_, topic, false));
+  }
 }
 
 std::vector<DiscoveredParticipant> Participant::discovered_participants() const {

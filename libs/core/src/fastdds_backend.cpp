@@ -282,10 +282,26 @@ Expected<frtps::Locator_t> udp_locator(const std::string& host_port, uint16_t de
 
 }  // namespace
 
-Expected<std::unique_ptr<Participant::Backend>> make_fast_backend(const DdsConfig& cfg,
-                                                                  const std::string& name) {
+Expected<std::unique_ptr<Participant::Backend>> make_fast_backend(
+    const DdsConfig& cfg, const std::string& name, const security::IdentityFiles* security) {
   fdds::DomainParticipantQos pq = fdds::PARTICIPANT_QOS_DEFAULT;
   pq.name(name);
+  if (security != nullptr) {
+    // the builtin plugins of Fast DDS 2.9 (docs/security.md)
+    auto& props = pq.properties().properties();
+    const std::string auth = "dds.sec.auth.builtin.PKI-DH.";
+    const std::string access = "dds.sec.access.builtin.Access-Permissions.";
+    props.emplace_back("dds.sec.auth.plugin", "builtin.PKI-DH");
+    props.emplace_back(auth + "identity_ca", file_uri(security->identity_ca));
+    props.emplace_back(auth + "identity_certificate", file_uri(security->certificate));
+    props.emplace_back(auth + "identity_crl", file_uri(security->crl));
+    props.emplace_back(auth + "private_key", file_uri(security->private_key));
+    props.emplace_back("dds.sec.access.plugin", "builtin.Access-Permissions");
+    props.emplace_back(access + "permissions_ca", file_uri(security->permissions_ca));
+    props.emplace_back(access + "governance", file_uri(security->governance));
+    props.emplace_back(access + "permissions", file_uri(security->permissions));
+    props.emplace_back("dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC");
+  }
   auto& builtin = pq.wire_protocol().builtin;
 
   const auto buffer = static_cast<uint32_t>(effective_socket_buffer(cfg.socket_buffer_bytes));
@@ -364,7 +380,10 @@ Expected<std::unique_ptr<Participant::Backend>> make_fast_backend(const DdsConfi
   core->participant_ = factory->create_participant(static_cast<fdds::DomainId_t>(cfg.domain_id), pq,
                                                    core.get(), fdds::StatusMask::none());
   if (core->participant_ == nullptr)
-    return fail("cannot create participant (see transport settings)");
+    return fail(security != nullptr
+                    ? "cannot create participant: the DDS-Security plugins refused the files "
+                      "(they passed mimic's checks; Fast DDS logs no reason)"
+                    : "cannot create participant (see transport settings)");
   core->publisher_ = core->participant_->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
   core->subscriber_ = core->participant_->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
   if (core->publisher_ == nullptr || core->subscriber_ == nullptr) {

@@ -25,6 +25,8 @@ const Command kCommands[] = {
      "compares runs"},
     {"calibrate", mimic::cli::calibrate_main,
      "robot-led calibration session -> learned per-joint mapping"},
+    {"security", mimic::cli::security_main,
+     "DDS-Security deployment: init | issue | revoke | show (certificates, permissions)"},
 };
 
 void usage() {

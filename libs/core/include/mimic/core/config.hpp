@@ -66,6 +66,15 @@ void visit_dds_config(DdsConfig& c, V& v) {
     "largest RTPS datagram (1472 avoids IP fragmentation)", Range{1024, 65500});
   v("lease_duration_s", c.lease_duration_s,
     "a peer that vanishes (killed, link cut) is unmatched after this", Range{0.5, 3600});
+  v.section("security", c.security,
+            "DDS-Security: authentication, access control, encryption (docs/security.md)");
+}
+template <class V>
+void visit_dds_security(DdsSecurity& c, V& v) {
+  v("enabled", c.enabled, "authenticate, authorise and encrypt with the vendors' builtin plugins");
+  v("directory", c.directory,
+    "deployment directory written by `mimic security init` (public/, identities/<name>/)");
+  v("identity", c.identity, "identity name under identities/; empty = this process's node name");
 }
 }  // namespace mimic::dds
 
@@ -79,6 +88,10 @@ auto visit_struct(S& s, V& v) -> decltype(s.visit(v)) {
 template <class V>
 void visit_struct(dds::DdsConfig& s, V& v) {
   dds::visit_dds_config(s, v);
+}
+template <class V>
+void visit_struct(dds::DdsSecurity& s, V& v) {
+  dds::visit_dds_security(s, v);
 }
 
 namespace detail {

@@ -27,6 +27,17 @@ enum class Vendor { fast, cyclone };
 const char* to_string(Vendor v);
 Expected<Vendor> parse_vendor(const std::string& s);
 
+// DDS-Security (docs/security.md): the vendors' builtin plugins (PKI-DH authentication,
+// Access-Permissions, AES-GCM-GMAC) with the files `mimic security init|issue` writes:
+//   <directory>/public/{identity_ca.pem, permissions_ca.pem, governance.p7s, crl.pem}
+//   <directory>/identities/<identity>/{cert.pem, key.pem, permissions.p7s}
+// Off by default (a single trusted host); the multi-host deploy profile turns it on.
+struct DdsSecurity {
+  bool enabled = false;
+  std::string directory = "/etc/mimic/security";
+  std::string identity;  // the identity's name; empty = the participant's (node's) name
+};
+
 // Deployment-level DDS settings, mapped to both vendors (docs/dds.md). The defaults keep all
 // traffic on loopback without multicast, which works on any single host.
 struct DdsConfig {
@@ -42,6 +53,7 @@ struct DdsConfig {
   int socket_buffer_bytes = 4 << 20;  // UDP send/receive buffers
   int max_message_bytes = 65500;      // largest RTPS datagram; 1472 avoids IP fragmentation
   double lease_duration_s = 5.0;      // a peer that stops announcing itself is dropped after this
+  DdsSecurity security;
 };
 
 Vendor resolve_vendor(const DdsConfig& cfg);  // applies "auto"; throws StartError if invalid

@@ -6,6 +6,7 @@
 
 #include "mimic/core/dds.hpp"
 #include "mimic/core/type_support_def.hpp"
+#include "mimic/security/identity.hpp"
 
 namespace mimic::dds {
 
@@ -23,10 +24,13 @@ class Participant::Backend {
   virtual uint64_t malformed() const = 0;  // sum over every reader ever created
 };
 
-Expected<std::unique_ptr<Participant::Backend>> make_fast_backend(const DdsConfig& cfg,
-                                                                  const std::string& name);
-Expected<std::unique_ptr<Participant::Backend>> make_cyclone_backend(const DdsConfig& cfg,
-                                                                     const std::string& name);
+// `security`: the checked DDS-Security files (absolute paths), or null when dds.security is off.
+Expected<std::unique_ptr<Participant::Backend>> make_fast_backend(
+    const DdsConfig& cfg, const std::string& name, const security::IdentityFiles* security);
+Expected<std::unique_ptr<Participant::Backend>> make_cyclone_backend(
+    const DdsConfig& cfg, const std::string& name, const security::IdentityFiles* security);
+// "file://<absolute path>": the URI form both vendors' security plugins accept
+inline std::string file_uri(const std::string& path) { return "file://" + path; }
 
 // Network helpers shared by both backends.
 // Resolves an interface name ("lo", "eth0") or an IPv4 address to an IPv4 address string.
