@@ -11,7 +11,9 @@
 #
 # Environment: MAIN_JOB_SECONDS (default 20 s of motion), MIMIC_DDS (fast | cyclone),
 # MIMIC_DOMAIN (default 42), MAIN_JOB_BACKEND (mujoco | kinematic), MAIN_JOB_OUT, MAIN_JOB_CAMERA_HZ
-# (the simulated head camera, default 0 = off: the control path is what is measured here).
+# (the simulated head camera, default 0 = off: the control path is what is measured here),
+# MAIN_JOB_SECURITY=1 (DDS-Security on: a fresh deployment from `mimic security init` in
+# $OUT/security, every process authenticated with its own identity, encrypted, access-controlled).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 B=build/release
@@ -28,6 +30,12 @@ mkdir -p "$OUT"
 export MIMIC_STATE_DIR="$OUT/state"
 rm -rf "$MIMIC_STATE_DIR"
 COMMON=(--set dds.domain_id="$DOMAIN" --set dds.topic_namespace="$NS" --log-level warn)
+if [ "${MAIN_JOB_SECURITY:-0}" = "1" ]; then
+  rm -rf "$OUT/security"
+  "$B/tools/mimic/mimic" security init "$OUT/security" --domains "$DOMAIN" --topic-namespace "$NS" \
+    --vendor "${MIMIC_DDS:-fast}" --days 2 >/dev/null
+  COMMON+=(--set dds.security.enabled=true --set dds.security.directory="$OUT/security")
+fi
 pids=()
 cleanup() {
   for p in "${pids[@]}"; do kill "$p" 2>/dev/null || true; done
@@ -43,7 +51,7 @@ if [ "$frames" -gt 2751 ]; then
   replay_args=(--set loop=true) replay_limit=(timeout --signal=TERM "$SECONDS_OF_MOTION")
 fi
 echo "== mimic main job: ${SECONDS_OF_MOTION} s of CMU 01_01 -> mvn_gateway -> retargeter -> safety_filter -> robot_adapter ($BACKEND NAO)"
-echo "   DDS ${MIMIC_DDS:-fast}, domain $DOMAIN, namespace $NS, MVN UDP port $PORT; logs in $OUT/*.log"
+echo "   DDS ${MIMIC_DDS:-fast}$([ "${MAIN_JOB_SECURITY:-0}" = 1 ] && echo " with DDS-Security ($OUT/security)"), domain $DOMAIN, namespace $NS, MVN UDP port $PORT; logs in $OUT/*.log"
 "$B/components/robot_adapter/robot_adapter" "${COMMON[@]}" --set backend="$BACKEND" --set robot=nao_v5 \
   --set speech_dir="$OUT/speech" --set camera_rate_hz="${MAIN_JOB_CAMERA_HZ:-0}" >"$OUT/robot_adapter.log" 2>&1 &
 pids+=($!)

@@ -95,6 +95,8 @@ void VideoSplitterNode::configure(const Config& cfg, Context& ctx) {
     // operator link each get the size their peers use.
     dds::DdsConfig oc = ctx.participant().config();
     oc.max_message_bytes = cfg.output_max_message_bytes;
+    // under DDS-Security the second participant is the same identity as the first
+    if (oc.security.identity.empty()) oc.security.identity = ctx.instance();
     auto p = dds::Participant::create(oc, ctx.instance() + "_stereo");
     if (!p) throw StartError("DDS (output participant): " + p.error().message);
     out_participant_ = *p;

@@ -247,7 +247,7 @@ const Role* find_role(const State& s, const std::string& name) {
 // The topics an identity may publish / subscribe (namespaced), from its roles.
 void grant_topics(const State& s, const IdentityRecord& id, std::vector<std::string>& pub,
                   std::vector<std::string>& sub) {
-  std::set<std::string> p{with_ns(s, "mimic/health")}, q;
+  std::set<std::string> p{with_ns(s, "mimic/health")}, q{with_ns(s, "mimic/health")};
   for (const auto& rn : id.roles) {
     const Role* r = find_role(s, rn);
     if (r == nullptr) continue;
@@ -532,7 +532,7 @@ Expected<std::string> show(const std::string& dir) {
   out << "deployment " << dir << ": domains";
   for (const auto& d : s->domains) out << " " << d;
   out << ", topic namespace '" << s->topic_namespace << "', organisation " << s->organisation
-      << "\n\nroles (publish / subscribe; every role also publishes mimic/health):\n";
+      << "\n\nroles (publish / subscribe; every role also publishes and reads mimic/health):\n";
   for (const auto& r : s->roles) {
     out << "  " << r.name << ": " << r.description << "\n    publish:";
     for (const auto& t : r.publish) out << " " << t;

@@ -9,7 +9,7 @@
 //   permissions.xml
 //
 // Roles are derived from the topic catalogue (docs/topics.md, column "writer role"): what each
-// role may publish and subscribe. Every role may publish mimic/health.
+// role may publish and subscribe. Every role may publish and read mimic/health.
 #include <cstdint>
 #include <string>
 #include <vector>
