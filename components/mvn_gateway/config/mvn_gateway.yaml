@@ -18,6 +18,10 @@ dds:  # DDS deployment settings (docs/dds.md)
   socket_buffer_bytes: 4194304  # UDP socket send/receive buffer size
   max_message_bytes: 65500  # largest RTPS datagram (1472 avoids IP fragmentation)
   lease_duration_s: 5  # a peer that vanishes (killed, link cut) is unmatched after this
+  security:  # DDS-Security: authentication, access control, encryption (docs/security.md)
+    enabled: false  # authenticate, authorise and encrypt with the vendors' builtin plugins
+    directory: /etc/mimic/security  # deployment directory written by `mimic security init` (public/, identities/<name>/)
+    identity: ""  # identity name under identities/; empty = this process's node name
 bind_address: 0.0.0.0  # IPv4 address the UDP socket binds to (0.0.0.0 = every interface)
 port: 9763  # UDP port of the MVN network streamer (0 = any free port, reported as counter 'port')
 character_id: -1  # publish only this MVN character (avatar) id; -1 = every character

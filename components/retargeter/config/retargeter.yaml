@@ -18,6 +18,10 @@ dds:  # DDS deployment settings (docs/dds.md)
   socket_buffer_bytes: 4194304  # UDP socket send/receive buffer size
   max_message_bytes: 65500  # largest RTPS datagram (1472 avoids IP fragmentation)
   lease_duration_s: 5  # a peer that vanishes (killed, link cut) is unmatched after this
+  security:  # DDS-Security: authentication, access control, encryption (docs/security.md)
+    enabled: false  # authenticate, authorise and encrypt with the vendors' builtin plugins
+    directory: /etc/mimic/security  # deployment directory written by `mimic security init` (public/, identities/<name>/)
+    identity: ""  # identity name under identities/; empty = this process's node name
 robot: nao_v5  # robot profile id (robots/<id>/<id>.yaml)
 mapping_file: ""  # per-joint mapping file ("" = robots/<id>/retarget.yaml; docs/retargeting.md)
 input: body_pose  # body input that drives full-body mode: body_pose (MVN) | skeleton (3D joints) | none

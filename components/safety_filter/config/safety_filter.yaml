@@ -18,6 +18,10 @@ dds:  # DDS deployment settings (docs/dds.md)
   socket_buffer_bytes: 4194304  # UDP socket send/receive buffer size
   max_message_bytes: 65500  # largest RTPS datagram (1472 avoids IP fragmentation)
   lease_duration_s: 5  # a peer that vanishes (killed, link cut) is unmatched after this
+  security:  # DDS-Security: authentication, access control, encryption (docs/security.md)
+    enabled: false  # authenticate, authorise and encrypt with the vendors' builtin plugins
+    directory: /etc/mimic/security  # deployment directory written by `mimic security init` (public/, identities/<name>/)
+    identity: ""  # identity name under identities/; empty = this process's node name
 robot: nao_v5  # robot profile id (robots/<id>/<id>.yaml); targets for another robot are refused
 command_rate_hz: 100  # a command goes out at least this often (holding, ramping, stale, between targets); its period is the dt of 'never more than v_max*dt ahead of the measured position'
 command_lifespan_s: 0.1  # DDS lifespan of robot/joint_command: a command not taken within this long after it was written expires in the readers' caches, so a stalled robot adapter never executes it (the adapter also refuses commands older than its max_command_age_s on receipt; clocks in sync; 0 = infinite)

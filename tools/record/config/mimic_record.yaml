@@ -18,6 +18,10 @@ dds:  # DDS deployment settings (docs/dds.md)
   socket_buffer_bytes: 4194304  # UDP socket send/receive buffer size
   max_message_bytes: 65500  # largest RTPS datagram (1472 avoids IP fragmentation)
   lease_duration_s: 5  # a peer that vanishes (killed, link cut) is unmatched after this
+  security:  # DDS-Security: authentication, access control, encryption (docs/security.md)
+    enabled: false  # authenticate, authorise and encrypt with the vendors' builtin plugins
+    directory: /etc/mimic/security  # deployment directory written by `mimic security init` (public/, identities/<name>/)
+    identity: ""  # identity name under identities/; empty = this process's node name
 topics: []  # topics to record, relative to dds.topic_namespace (empty = every topic of a mimic type found by discovery in the namespace, also those appearing later)
 output: recording.mcap  # MCAP file to write (empty = write nothing, only measure rates and gaps)
 duration_s: 0  # stop after this long (0 = until stopped with Ctrl-C / SIGTERM)
