@@ -6,7 +6,8 @@ add_library(mimic_core STATIC
   src/cyclone_backend.cpp
   src/runtime.cpp
   src/step_driver.cpp
-  src/estop.cpp)
+  src/estop.cpp
+  src/source_filter.cpp)
 target_include_directories(mimic_core PUBLIC include PRIVATE internal)
 # Cyclone's DDS-Security plugins (Debian: outside the loader path, named by full path at run time)
 find_library(MIMIC_CYCLONE_SECURITY_AUTH dds_security_auth

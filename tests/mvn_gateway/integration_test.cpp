@@ -381,6 +381,78 @@ TEST(MvnGatewayProcessTest, MalformedDatagramsAreCountedByReasonAndTheGatewayKee
   EXPECT_EQ(gw.wait(milliseconds(1000)), std::optional<int>(0));
 }
 
+// Senders outside allowed_sources (default: loopback) and mvn_host are dropped before decoding,
+// counted apart; the configured MVN host is accepted.
+TEST(MvnGatewayProcessTest, OnlyAllowedSendersAreDecoded) {
+  const int domain = test::domain_for(1);
+  Probe probe(domain);
+  ASSERT_TRUE(probe.ok());
+  const std::string gw_name = "gw_src_" + kPid;
+  test::Process gw(gateway_args(domain, gw_name,
+                                {"--set", "allowed_sources=[127.0.0.1]", "--set",
+                                 "mvn_host=127.0.0.5", "--set", "stale_timeout_s=5"}));
+  const uint16_t port = active_port(probe, gw_name);
+  ASSERT_NE(port, 0);
+  TestSocket stranger(0, 0x7f000002);  // 127.0.0.2
+  TestSocket mvn_pc(0, 0x7f000005);    // 127.0.0.5, the mvn_host
+  ASSERT_TRUE(stranger.bound() && mvn_pc.bound());
+  for (uint32_t k = 0; k < 30; ++k)
+    ASSERT_TRUE(stranger.send_to(port, mvn_test::quat_pose(k).bytes()));
+  for (uint32_t k = 0; k < 20; ++k)
+    ASSERT_TRUE(mvn_pc.send_to(port, mvn_test::quat_pose(100 + k).bytes()));
+  auto h = probe.wait_health(
+      gw_name,
+      [](const msg::Health& m) {
+        return counter_or(m, "dropped_source", 0) >= 30 && counter_or(m, "published", 0) >= 20;
+      },
+      milliseconds(10000));
+  ASSERT_TRUE(h) << "dropped_source "
+                 << counter_or(probe.latest(gw_name).value_or(msg::Health{}), "dropped_source", 0);
+  EXPECT_EQ(counter_or(*h, "dropped_source"), 30u);
+  EXPECT_EQ(counter_or(*h, "published"), 20u) << "only the MVN host's poses";
+  EXPECT_EQ(counter_or(*h, "datagrams"), 20u) << "the stranger's never reach the decoder";
+  EXPECT_GE(counter_or(*h, "dropped"), 30u);
+}
+
+// A second sender (allowed, e.g. a replay left running on the operator PC, or a spoofer on an
+// allowed address) sends one pose of the same suit with a sample counter ~999 ahead. With one
+// decoder for all senders that blanked the next ~999 real samples as "old"; per sender, the real
+// stream keeps publishing every sample and the other sender's pose is dropped while the real one
+// streams the character.
+TEST(MvnGatewayProcessTest, AnotherSenderCannotBlankTheStream) {
+  const int domain = test::domain_for(1);
+  Probe probe(domain);
+  ASSERT_TRUE(probe.ok());
+  const std::string gw_name = "gw_spoof_" + kPid;
+  test::Process gw(gateway_args(domain, gw_name, {"--set", "stale_timeout_s=5"}));
+  const uint16_t port = active_port(probe, gw_name);
+  ASSERT_NE(port, 0);
+  TestSocket real;
+  TestSocket spoofer(0, 0x7f000003);  // 127.0.0.3: inside the default 127.0.0.0/8
+  ASSERT_TRUE(real.bound() && spoofer.bound());
+  constexpr uint32_t kFirst = 5000, kBefore = 20, kAfter = 200;
+  for (uint32_t k = 0; k < kBefore; ++k)
+    ASSERT_TRUE(real.send_to(port, mvn_test::quat_pose(kFirst + k).bytes()));
+  ASSERT_TRUE(probe.wait_health(
+      gw_name, [&](const msg::Health& m) { return counter_or(m, "published", 0) >= kBefore; },
+      milliseconds(10000)));
+  ASSERT_TRUE(spoofer.send_to(port, mvn_test::quat_pose(kFirst + kBefore + 999).bytes()));
+  ASSERT_TRUE(probe.wait_health(
+      gw_name, [&](const msg::Health& m) { return counter_or(m, "dropped_other_source", 0) >= 1; },
+      milliseconds(10000)));
+  for (uint32_t k = kBefore; k < kBefore + kAfter; ++k)
+    ASSERT_TRUE(real.send_to(port, mvn_test::quat_pose(kFirst + k).bytes()));
+  auto h = probe.wait_health(
+      gw_name,
+      [&](const msg::Health& m) { return counter_or(m, "datagrams", 0) >= kBefore + kAfter + 1; },
+      milliseconds(10000));
+  ASSERT_TRUE(h);
+  EXPECT_EQ(counter_or(*h, "published"), kBefore + kAfter) << "every real sample published";
+  EXPECT_EQ(counter_or(*h, "dropped_other_source"), 1u);
+  EXPECT_EQ(counter_or(*h, "out_of_order"), 0u) << "no real sample was taken for an old one";
+  EXPECT_EQ(counter_or(*h, "sources"), 2u);
+}
+
 // Two suits stream into one gateway at once (same port, different character ids, one split).
 // With character_id=-1 each is published with its own id and its own motion; with a filter, only
 // the chosen one is, and the other is counted as filtered.
@@ -640,6 +712,9 @@ TEST(MvnConfigTest, BadValuesExitWithTheBadConfigCodeAndNameTheKey) {
   const std::vector<std::pair<std::vector<std::string>, std::string>> cases = {
       {{MVN_GATEWAY_EXE, "--set", "port=70000"}, "port"},
       {{MVN_GATEWAY_EXE, "--set", "position_unit=inch"}, "position_unit"},
+      {{MVN_GATEWAY_EXE, "--set", "allowed_sources=[10.0.0.0/33]"}, "allowed_sources"},
+      {{MVN_GATEWAY_EXE, "--set", "allowed_sources=[10.0.0.1/8]"}, "allowed_sources"},
+      {{MVN_GATEWAY_EXE, "--set", "mvn_host=mvn-pc"}, "mvn_host"},
       {{MVN_GATEWAY_EXE, "--set", "bind_address=localhost", "--set",
         "dds.domain_id=" + std::to_string(test::domain_for(0))},
        "bind_address"},

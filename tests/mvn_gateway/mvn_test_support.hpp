@@ -55,10 +55,10 @@ inline std::vector<std::string> node_args(const std::string& exe, int domain,
   return a;
 }
 
-// A UDP socket on 127.0.0.1 (port 0 = ephemeral).
+// A UDP socket on 127.0.0.1, or another loopback address (a second sender), port 0 = ephemeral.
 class TestSocket {
  public:
-  explicit TestSocket(uint16_t port = 0) {
+  explicit TestSocket(uint16_t port = 0, uint32_t address = INADDR_LOOPBACK) {
     fd_ = ::socket(AF_INET, SOCK_DGRAM | SOCK_CLOEXEC, 0);
     int buf = 4 << 20;
     ::setsockopt(fd_, SOL_SOCKET, SO_RCVBUF, &buf, sizeof buf);
@@ -66,7 +66,7 @@ class TestSocket {
     sockaddr_in a{};
     a.sin_family = AF_INET;
     a.sin_port = htons(port);
-    a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    a.sin_addr.s_addr = htonl(address);
     bound_ = ::bind(fd_, reinterpret_cast<sockaddr*>(&a), sizeof a) == 0;
   }
   ~TestSocket() { ::close(fd_); }

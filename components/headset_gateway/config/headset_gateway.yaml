@@ -35,4 +35,4 @@ udp:  # source udp
   port: 9770  # UDP port (0 = ephemeral; the bound port is the health counter udp_port)
   unit_tolerance: 0.01  # quaternions with |norm - 1| up to this are normalised, further off they are dropped
   stamp: receive  # source stamp: receive (time of arrival) | sender (packet timestamp; needs synchronised clocks)
-  allowed_sources: []  # sender IPv4 addresses accepted; empty = any
+  allowed_sources: []  # senders accepted: IPv4 addresses or a.b.c.d/prefix blocks; empty = any

@@ -27,11 +27,9 @@ void HeadsetGatewayNode::configure(const Config& cfg, Context& ctx) {
     throw config::ConfigError("udp.bind_address: '" + cfg.udp.bind_address +
                               "' is not an IPv4 address");
   }
-  for (const auto& a : cfg.udp.allowed_sources) {
-    const auto addr = parse_ipv4(a);
-    if (!addr) throw config::ConfigError("udp.allowed_sources: '" + a + "' is not an IPv4 address");
-    allowed_sources_.push_back(*addr);
-  }
+  auto allowed = SourceFilter::parse(cfg.udp.allowed_sources);
+  if (!allowed) throw config::ConfigError("udp.allowed_sources: " + allowed.error().message);
+  allowed_sources_ = *allowed;
 
   if (cfg.source == "udp") {
     auto rx = UdpReceiver::bind(cfg.udp.bind_address, static_cast<uint16_t>(cfg.udp.port));
@@ -131,8 +129,7 @@ void HeadsetGatewayNode::drain_udp() {
     const auto d = udp_->receive(buffer_);
     if (!d) return;
     const int64_t mono = mono_now_ns();
-    if (!allowed_sources_.empty() && std::find(allowed_sources_.begin(), allowed_sources_.end(),
-                                               d->source_be) == allowed_sources_.end()) {
+    if (!allowed_sources_.allows(d->source_be)) {
       stream_->count_bad_source(mono);
       continue;
     }

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "mimic/core/runtime.hpp"
+#include "mimic/core/source_filter.hpp"
 #include "mimic/core/ticker.hpp"
 #include "mimic/headset_gateway/openhmd_headset.hpp"
 #include "mimic/headset_gateway/pose_stream.hpp"
@@ -50,7 +51,8 @@ struct UdpConfig {
       "source stamp: receive (time of arrival) | sender (packet timestamp; needs synchronised "
       "clocks)",
       config::OneOf{{"receive", "sender"}});
-    v("allowed_sources", allowed_sources, "sender IPv4 addresses accepted; empty = any");
+    v("allowed_sources", allowed_sources,
+      "senders accepted: IPv4 addresses or a.b.c.d/prefix blocks; empty = any");
   }
 };
 
@@ -116,7 +118,7 @@ class HeadsetGatewayNode {
   // udp
   std::optional<UdpReceiver> udp_;
   std::optional<PoseStream> stream_;
-  std::vector<uint32_t> allowed_sources_;
+  SourceFilter allowed_sources_;
   std::vector<uint8_t> buffer_;
   std::optional<HeadSample> pending_;
   int64_t next_publish_ns_ = 0;

@@ -18,14 +18,6 @@ std::optional<uint32_t> parse_ipv4(const std::string& s) {
   return a.s_addr;
 }
 
-std::string format_ipv4(uint32_t addr_be) {
-  char buf[INET_ADDRSTRLEN] = {};
-  in_addr a{};
-  a.s_addr = addr_be;
-  inet_ntop(AF_INET, &a, buf, sizeof buf);
-  return buf;
-}
-
 Expected<UdpReceiver> UdpReceiver::bind(const std::string& address, uint16_t port) {
   const auto addr = parse_ipv4(address);
   if (!addr) return fail("'" + address + "' is not an IPv4 address");

@@ -32,3 +32,6 @@ max_character_id: 15  # datagrams of a character id above this are dropped (bad_
 reassembly_timeout_s: 0.25  # a sample split over several datagrams must complete within this
 quaternion_norm_tolerance: 0.01  # | |q| - 1 | above this drops the datagram (out_of_range)
 topic: operator/body_pose  # output topic (BodyPose, QoS sensor_stream)
+allowed_sources: [127.0.0.0/8]  # senders accepted: IPv4 addresses or a.b.c.d/prefix blocks (empty = any); others are dropped (dropped_source)
+mvn_host: ""  # IPv4 address of the PC running MVN, accepted besides allowed_sources ("" = none)
+max_sources: 4  # senders tracked at once, each with its own sample counters; a character belongs to the sender that streams it until that one is stale (others: dropped_other_source)

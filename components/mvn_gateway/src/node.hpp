@@ -1,11 +1,14 @@
 #pragma once
 // mvn_gateway: Xsens MVN network stream (UDP) -> mimic::msg::BodyPose on "operator/body_pose".
+#include <map>
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "body.h"
 #include "mimic/core/runtime.hpp"
+#include "mimic/core/source_filter.hpp"
 #include "mimic/mvn_gateway/decoder.hpp"
 #include "mimic/mvn_gateway/udp.hpp"
 
@@ -30,6 +33,9 @@ class MvnGatewayNode {
     double reassembly_timeout_s = 0.25;
     double quaternion_norm_tolerance = 0.01;
     std::string topic = "operator/body_pose";
+    std::vector<std::string> allowed_sources{"127.0.0.0/8"};
+    std::string mvn_host;
+    int max_sources = 4;
     template <class V>
     void visit(V& v) {
       v("bind_address", bind_address,
@@ -57,6 +63,15 @@ class MvnGatewayNode {
       v("quaternion_norm_tolerance", quaternion_norm_tolerance,
         "| |q| - 1 | above this drops the datagram (out_of_range)", config::Range{1e-6, 0.5});
       v("topic", topic, "output topic (BodyPose, QoS sensor_stream)");
+      v("allowed_sources", allowed_sources,
+        "senders accepted: IPv4 addresses or a.b.c.d/prefix blocks (empty = any); others are "
+        "dropped (dropped_source)");
+      v("mvn_host", mvn_host,
+        "IPv4 address of the PC running MVN, accepted besides allowed_sources (\"\" = none)");
+      v("max_sources", max_sources,
+        "senders tracked at once, each with its own sample counters; a character belongs to the "
+        "sender that streams it until that one is stale (others: dropped_other_source)",
+        config::Range{1, 64});
     }
   };
 
@@ -66,12 +81,28 @@ class MvnGatewayNode {
   void deactivate(Context& ctx);
 
  private:
-  void handle(const uint8_t* data, size_t size, int64_t wall_ns, int64_t mono_ns);
+  void handle(uint32_t source_be, const uint8_t* data, size_t size, int64_t wall_ns,
+              int64_t mono_ns);
+  Decoder* decoder_for(uint32_t source_be, int64_t mono_ns);
+  DecoderCounters counters() const;
   void update_health(Context& ctx, int64_t mono_ns);
 
   Config cfg_;
   double position_scale_ = 1.0;
-  std::optional<Decoder> decoder_;
+  DecoderConfig decoder_cfg_;
+  SourceFilter allowed_;
+  // one decoder per sender: a stream from one address never advances another's sample counters
+  struct Source {
+    Decoder decoder;
+    int64_t last_mono_ns = 0;
+  };
+  std::map<uint32_t, Source> sources_;
+  DecoderCounters retired_;  // counters of senders dropped from sources_
+  struct Owner {
+    uint32_t source_be = 0;
+    int64_t last_mono_ns = 0;
+  };
+  std::map<uint8_t, Owner> owners_;  // character id -> the sender it is taken from
   std::optional<UdpSocket> socket_;
   std::unique_ptr<ReceiveBatch> batch_;
   std::unique_ptr<dds::Writer<msg::BodyPose>> writer_;
@@ -80,6 +111,9 @@ class MvnGatewayNode {
   int64_t active_since_mono_ns_ = 0;
   uint64_t published_ = 0;
   uint64_t filtered_ = 0;
+  uint64_t dropped_source_ = 0;        // sender not in allowed_sources / mvn_host
+  uint64_t dropped_other_source_ = 0;  // a character another live sender streams
+  uint64_t dropped_too_many_sources_ = 0;
   uint64_t truncated_ = 0;
   uint64_t stale_events_ = 0;
   uint8_t status_ = 0;

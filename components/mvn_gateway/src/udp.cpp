@@ -91,7 +91,10 @@ size_t UdpSocket::receive_batch(ReceiveBatch& b) {
   std::array<mmsghdr, ReceiveBatch::kMax> msgs{};
   std::array<iovec, ReceiveBatch::kMax> iov{};
   alignas(cmsghdr) std::array<std::array<uint8_t, kCtl>, ReceiveBatch::kMax> ctl{};
+  std::array<sockaddr_in, ReceiveBatch::kMax> from{};
   for (size_t i = 0; i < ReceiveBatch::kMax; ++i) {
+    msgs[i].msg_hdr.msg_name = &from[i];
+    msgs[i].msg_hdr.msg_namelen = sizeof from[i];
     iov[i].iov_base = b.data(i);
     iov[i].iov_len = ReceiveBatch::kBufferBytes;
     msgs[i].msg_hdr.msg_iov = &iov[i];
@@ -104,6 +107,7 @@ size_t UdpSocket::receive_batch(ReceiveBatch& b) {
   for (size_t i = 0; i < b.count; ++i) {
     b.size[i] = msgs[i].msg_len;
     b.truncated[i] = (msgs[i].msg_hdr.msg_flags & MSG_TRUNC) != 0;
+    b.source_be[i] = from[i].sin_addr.s_addr;
     b.stamp_ns[i] = 0;
     for (cmsghdr* c = CMSG_FIRSTHDR(&msgs[i].msg_hdr); c != nullptr;
          c = CMSG_NXTHDR(&msgs[i].msg_hdr, c)) {

@@ -12,7 +12,6 @@ namespace mimic::headset_gateway {
 
 // Parses a dotted IPv4 address into network byte order; nullopt if it is not one.
 std::optional<uint32_t> parse_ipv4(const std::string& s);
-std::string format_ipv4(uint32_t addr_be);
 
 class UdpReceiver {
  public:

@@ -27,6 +27,7 @@ struct ReceiveBatch {
   std::array<size_t, kMax> size{};
   std::array<int64_t, kMax> stamp_ns{};  // kernel receive time, wall clock (0 if unavailable)
   std::array<bool, kMax> truncated{};
+  std::array<uint32_t, kMax> source_be{};  // sender IPv4 address, network byte order
   const uint8_t* data(size_t i) const { return storage.data() + i * kBufferBytes; }
   uint8_t* data(size_t i) { return storage.data() + i * kBufferBytes; }
 };
