@@ -13,7 +13,9 @@
 # MIMIC_DOMAIN (default 42), MAIN_JOB_BACKEND (mujoco | kinematic), MAIN_JOB_OUT, MAIN_JOB_CAMERA_HZ
 # (the simulated head camera, default 0 = off: the control path is what is measured here),
 # MAIN_JOB_SECURITY=1 (DDS-Security on: a fresh deployment from `mimic security init` in
-# $OUT/security, every process authenticated with its own identity, encrypted, access-controlled).
+# $OUT/security, every process authenticated with its own identity, encrypted, access-controlled),
+# MAIN_JOB_ROBOT_DDS (fast | cyclone: the robot side - safety_filter, robot_adapter - on this vendor,
+# the operator side on MIMIC_DDS: a mixed-vendor deployment).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 B=build/release
@@ -35,7 +37,13 @@ if [ "${MAIN_JOB_SECURITY:-0}" = "1" ]; then
   "$B/tools/mimic/mimic" security init "$OUT/security" --domains "$DOMAIN" --topic-namespace "$NS" \
     --vendor "${MIMIC_DDS:-fast}" --days 2 >/dev/null
   COMMON+=(--set dds.security.enabled=true --set dds.security.directory="$OUT/security")
+  if [ -n "${MAIN_JOB_ROBOT_DDS:-}" ]; then  # identities issued for the vendor they run on
+    "$B/tools/mimic/mimic" security issue "$OUT/security" robot_adapter --role robot --vendor "$MAIN_JOB_ROBOT_DDS" --days 2 >/dev/null
+    "$B/tools/mimic/mimic" security issue "$OUT/security" safety_filter --role safety --vendor "$MAIN_JOB_ROBOT_DDS" --days 2 >/dev/null
+  fi
 fi
+ROBOT=()
+[ -n "${MAIN_JOB_ROBOT_DDS:-}" ] && ROBOT=(--set dds.vendor="$MAIN_JOB_ROBOT_DDS")
 pids=()
 cleanup() {
   for p in "${pids[@]}"; do kill "$p" 2>/dev/null || true; done
@@ -51,11 +59,11 @@ if [ "$frames" -gt 2751 ]; then
   replay_args=(--set loop=true) replay_limit=(timeout --signal=TERM "$SECONDS_OF_MOTION")
 fi
 echo "== mimic main job: ${SECONDS_OF_MOTION} s of CMU 01_01 -> mvn_gateway -> retargeter -> safety_filter -> robot_adapter ($BACKEND NAO)"
-echo "   DDS ${MIMIC_DDS:-fast}$([ "${MAIN_JOB_SECURITY:-0}" = 1 ] && echo " with DDS-Security ($OUT/security)"), domain $DOMAIN, namespace $NS, MVN UDP port $PORT; logs in $OUT/*.log"
-"$B/components/robot_adapter/robot_adapter" "${COMMON[@]}" --set backend="$BACKEND" --set robot=nao_v5 \
+echo "   DDS ${MIMIC_DDS:-fast}$([ -n "${MAIN_JOB_ROBOT_DDS:-}" ] && echo " (robot side $MAIN_JOB_ROBOT_DDS)")$([ "${MAIN_JOB_SECURITY:-0}" = 1 ] && echo " with DDS-Security ($OUT/security)"), domain $DOMAIN, namespace $NS, MVN UDP port $PORT; logs in $OUT/*.log"
+"$B/components/robot_adapter/robot_adapter" "${COMMON[@]}" "${ROBOT[@]}" --set backend="$BACKEND" --set robot=nao_v5 \
   --set speech_dir="$OUT/speech" --set camera_rate_hz="${MAIN_JOB_CAMERA_HZ:-0}" >"$OUT/robot_adapter.log" 2>&1 &
 pids+=($!)
-"$B/components/safety_filter/safety_filter" "${COMMON[@]}" --set robot=nao_v5 ${MAIN_JOB_SAFETY_ARGS:-} >"$OUT/safety_filter.log" 2>&1 &
+"$B/components/safety_filter/safety_filter" "${COMMON[@]}" "${ROBOT[@]}" --set robot=nao_v5 ${MAIN_JOB_SAFETY_ARGS:-} >"$OUT/safety_filter.log" 2>&1 &
 pids+=($!)
 "$B/components/retargeter/retargeter" "${COMMON[@]}" --set robot=nao_v5 >"$OUT/retargeter.log" 2>&1 &
 pids+=($!)

@@ -9,6 +9,7 @@
 //                      [--idle-timeout S] [--discovery-timeout S]
 //   facade_stream send --vendor fast|cyclone --domain D [--channel C] [--qos Q] --count N
 //                      [--rate HZ] [--size B] [--discovery-timeout S] [--settle S]
+//   either: [--security DIR --identity NAME]   DDS-Security with a `mimic security init` directory
 //
 // Start the receiver first. The receiver prints
 //   stream recv: expected N received R (P %) lost L dup_or_old O | one-way us: p50 .. p99 .. max ..
@@ -44,13 +45,14 @@ struct Options {
   double idle_timeout_s = 3;
   double discovery_timeout_s = 15;
   double settle_s = 0.5;
+  std::string security_dir, identity;
 };
 
 [[noreturn]] void usage(const std::string& msg) {
   std::fprintf(stderr,
                "%s\nusage: facade_stream send|recv --vendor fast|cyclone --domain D [--channel C] "
                "[--qos Q] [--count N] [--rate HZ] [--size B] [--idle-timeout S] "
-               "[--discovery-timeout S] [--settle S]\n",
+               "[--discovery-timeout S] [--settle S] [--security DIR --identity NAME]\n",
                msg.c_str());
   std::exit(2);
 }
@@ -86,6 +88,10 @@ Options parse(int argc, char** argv) {
       o.discovery_timeout_s = std::atof(value().c_str());
     else if (a == "--settle")
       o.settle_s = std::atof(value().c_str());
+    else if (a == "--security")
+      o.security_dir = value();
+    else if (a == "--identity")
+      o.identity = value();
     else
       usage("unknown option " + a);
   }
@@ -105,6 +111,11 @@ std::shared_ptr<mimic::dds::Participant> participant(const Options& o, const std
   mimic::dds::DdsConfig cfg;  // defaults: loopback only, no multicast, peers 127.0.0.1
   cfg.vendor = o.vendor;
   cfg.domain_id = o.domain;
+  if (!o.security_dir.empty()) {
+    cfg.security.enabled = true;
+    cfg.security.directory = o.security_dir;
+    cfg.security.identity = o.identity;
+  }
   auto p = mimic::dds::Participant::create(cfg, name);
   if (!p) {
     std::fprintf(stderr, "facade_stream: %s\n", p.error().message.c_str());
@@ -120,7 +131,7 @@ mimic::dds::Qos qos_of(const std::string& name) {
 }
 
 std::string topic(const Options& o) {
-  return o.channel.empty() ? std::string("mimic/bench/stream") : "mimic/bench/stream/" + o.channel;
+  return o.channel.empty() ? std::string("mimic/probe/stream") : "mimic/probe/stream/" + o.channel;
 }
 
 int run_recv(const Options& o) {

@@ -211,6 +211,10 @@ std::string with_ns(const State& s, const std::string& topic) {
   return s.topic_namespace.empty() ? topic : s.topic_namespace + "/" + topic;
 }
 
+// Every topic's submessages encrypted (metadata ENCRYPT: AES-GCM over the whole DATA submessage,
+// so the payload too); discovery and liveliness encrypted. data_protection_kind ENCRYPT (the
+// payload alone) does not work between Fast DDS 2.9 and Cyclone 0.10: nothing arrives across
+// vendors (docs/security.md, "Mixed vendors").
 std::string governance_xml(const State& s) {
   std::ostringstream x;
   x << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
