@@ -8,17 +8,17 @@
 #include <fstream>
 
 #include "mimic/robot_adapter/speech.hpp"
+#include "temp_dir.hpp"
 
 namespace mimic::robot_adapter {
 namespace {
 
 namespace fs = std::filesystem;
 
+// <a private mkdtemp directory>/<tag> (not created: the engine makes it)
 fs::path temp_dir(const std::string& tag) {
-  const fs::path d =
-      fs::temp_directory_path() / ("mimic_speech_test_" + std::to_string(getpid()) + "_" + tag);
-  fs::remove_all(d);
-  return d;
+  static test::TempDir root("mimic-speech-test");
+  return fs::path(root.path()) / tag;
 }
 
 std::string read_all(const fs::path& p) {
@@ -101,8 +101,41 @@ TEST(Speech, OffSpeaksNothingAndAnUnwritableDirectoryFailsClearly) {
   SpeechEngine bad(o);
   for (int i = 0; i < 200 && bad.stats().mode == "starting"; ++i) usleep(10000);
   EXPECT_EQ(bad.stats().mode, "failed");
-  EXPECT_NE(bad.stats().error.find("not writable"), std::string::npos) << bad.stats().error;
+  EXPECT_NE(bad.stats().error.find("cannot create it"), std::string::npos) << bad.stats().error;
   EXPECT_FALSE(bad.say("hello", "", 0, 2));
+}
+
+// Nothing is written through a symbolic link: a speech_dir that is one is refused, and a link
+// planted where the next file's temporary goes is replaced, its target untouched.
+TEST(Speech, SymbolicLinksAreNeverFollowed) {
+  const auto target = temp_dir("target");
+  fs::create_directories(target);
+  const auto link = temp_dir("link");
+  fs::create_directory_symlink(target, link);
+  SpeechOptions o;
+  o.output = "wav";
+  o.dir = link.string();
+  SpeechEngine linked(o);
+  for (int i = 0; i < 200 && linked.stats().mode == "starting"; ++i) usleep(10000);
+  EXPECT_EQ(linked.stats().mode, "failed");
+  EXPECT_NE(linked.stats().error.find("symbolic link"), std::string::npos) << linked.stats().error;
+
+  const auto dir = temp_dir("planted");
+  fs::create_directories(dir);
+  const auto victim = temp_dir("victim.txt");
+  std::ofstream(victim) << "untouched";
+  fs::create_symlink(victim, dir / "speech_7.wav.part");
+  o.dir = dir.string();
+  {
+    SpeechEngine e(o);
+    EXPECT_TRUE(e.say("Hello.", "en", 0, 7));
+    ASSERT_TRUE(e.wait_idle(20000));
+    EXPECT_EQ(e.stats().files, 1u);
+  }
+  EXPECT_EQ(read_all(victim), "untouched");
+  EXPECT_EQ(read_all(dir / "speech_7.wav").substr(0, 4), "RIFF");
+  EXPECT_EQ(fs::status(dir / "speech_7.wav").permissions() & fs::perms::all,
+            fs::perms::owner_read | fs::perms::owner_write);
 }
 
 TEST(Speech, LongTextIsCut) {

@@ -33,7 +33,7 @@ acceleration_scale: 1  # fraction of the profile's acceleration limits the adapt
 tracking_window_rad: 0.35  # the setpoint brakes instead of running further than this ahead of the measured position (a blocked or lagging joint does not wind up a lurch)
 state_dir: ""  # where the e-stop latch is persisted across restarts ("" = $MIMIC_STATE_DIR, else $XDG_STATE_HOME/mimic, else ~/.local/state/mimic)
 camera_rate_hz: 15  # head camera frames per second on robot/camera (mujoco; 0 = off)
-speech_dir: /tmp/mimic_speech  # where speech WAV files go when there is no audio device
+speech_dir: ""  # where speech WAV files go when there is no audio device ("" = <state dir>/speech: $MIMIC_STATE_DIR, $XDG_STATE_HOME/mimic or ~/.local/state/mimic); created 0700, never through a symbolic link
 walk:  # base velocity from robot/walk_command
   timeout_s: 0.2  # no walk_command for this long -> base velocity zero
   max_forward_mps: 0.3  # forward/backward speed limit

@@ -107,7 +107,8 @@ void RobotAdapterNode::configure(const Config& cfg, Context& ctx) {
 
   SpeechOptions so;
   so.output = cfg.speech.output;
-  so.dir = cfg.speech_dir;
+  so.dir =
+      cfg.speech_dir.empty() ? EStopStore::resolve_dir(cfg.state_dir) + "/speech" : cfg.speech_dir;
   so.voice = cfg.speech.voice;
   so.queue_size = static_cast<size_t>(cfg.speech.queue_size);
   so.max_chars = static_cast<size_t>(cfg.speech.max_chars);

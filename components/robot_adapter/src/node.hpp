@@ -120,7 +120,7 @@ struct RobotAdapterConfig {
   double tracking_window_rad = 0.35;
   std::string state_dir;
   double camera_rate_hz = 15;
-  std::string speech_dir = "/tmp/mimic_speech";
+  std::string speech_dir;
   WalkConfig walk;
   KinematicConfig kinematic;
   MujocoConfig mujoco;
@@ -160,7 +160,10 @@ struct RobotAdapterConfig {
       "$XDG_STATE_HOME/mimic, else ~/.local/state/mimic)");
     v("camera_rate_hz", camera_rate_hz,
       "head camera frames per second on robot/camera (mujoco; 0 = off)", config::Range{0, 120});
-    v("speech_dir", speech_dir, "where speech WAV files go when there is no audio device");
+    v("speech_dir", speech_dir,
+      "where speech WAV files go when there is no audio device (\"\" = <state dir>/speech: "
+      "$MIMIC_STATE_DIR, $XDG_STATE_HOME/mimic or ~/.local/state/mimic); created 0700, never "
+      "through a symbolic link");
     v.section("walk", walk, "base velocity from robot/walk_command");
     v.section("kinematic", kinematic, "backend kinematic");
     v.section("mujoco", mujoco, "backend mujoco");

@@ -1,13 +1,16 @@
 #include "mimic/robot_adapter/speech.hpp"
 
 #include <espeak-ng/speak_lib.h>
+#include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <chrono>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
-#include <fstream>
 #include <vector>
 
 #include "mimic/core/clock.hpp"
@@ -37,40 +40,67 @@ int synth_callback(short* wav, int n, espeak_EVENT* events) {
   return 0;  // continue
 }
 
-void put_u32(std::ofstream& f, uint32_t v) {
-  const char b[4] = {char(v & 0xff), char((v >> 8) & 0xff), char((v >> 16) & 0xff),
-                     char((v >> 24) & 0xff)};
-  f.write(b, 4);
-}
-void put_u16(std::ofstream& f, uint16_t v) {
-  const char b[2] = {char(v & 0xff), char((v >> 8) & 0xff)};
-  f.write(b, 2);
+// speech_dir: created mode 0700 if missing; refused if it is a symbolic link or belongs to another
+// user (a directory someone else made in a shared place such as /tmp). "" if usable, else why not.
+std::string prepare_dir(const std::string& dir) {
+  struct stat st {};
+  if (::lstat(dir.c_str(), &st) != 0) {
+    std::error_code ec;
+    fs::create_directories(fs::path(dir).parent_path(), ec);
+    if (::mkdir(dir.c_str(), 0700) != 0 && errno != EEXIST)
+      return "speech_dir '" + dir + "': cannot create it: " + std::strerror(errno);
+    if (::lstat(dir.c_str(), &st) != 0) return "speech_dir '" + dir + "': " + std::strerror(errno);
+  }
+  if (S_ISLNK(st.st_mode)) return "speech_dir '" + dir + "' is a symbolic link (not followed)";
+  if (!S_ISDIR(st.st_mode)) return "speech_dir '" + dir + "' is not a directory";
+  if (st.st_uid != ::geteuid())
+    return "speech_dir '" + dir + "' belongs to another user (uid " + std::to_string(st.st_uid) +
+           ")";
+  if (::access(dir.c_str(), W_OK) != 0) return "speech_dir '" + dir + "' is not writable";
+  return "";
 }
 
+// The WAV file is written to "<name>.part", created new (never through a symbolic link), mode
+// 0600, then renamed over the name (a link there is replaced, not followed).
 bool write_wav(const fs::path& path, const std::vector<short>& s, int rate) {
-  const fs::path tmp = path.string() + ".part";
-  {
-    std::ofstream f(tmp, std::ios::binary);
-    if (!f) return false;
-    const uint32_t data_bytes = static_cast<uint32_t>(s.size() * 2);
-    f.write("RIFF", 4);
-    put_u32(f, 36 + data_bytes);
-    f.write("WAVEfmt ", 8);
-    put_u32(f, 16);
-    put_u16(f, 1);  // PCM
-    put_u16(f, 1);  // mono
-    put_u32(f, static_cast<uint32_t>(rate));
-    put_u32(f, static_cast<uint32_t>(rate) * 2);
-    put_u16(f, 2);
-    put_u16(f, 16);
-    f.write("data", 4);
-    put_u32(f, data_bytes);
-    for (short v : s) put_u16(f, static_cast<uint16_t>(v));  // little endian
-    if (!f) return false;
+  std::string b;
+  auto u32 = [&](uint32_t v) {
+    for (int i = 0; i < 4; ++i) b.push_back(static_cast<char>((v >> (8 * i)) & 0xff));
+  };
+  auto u16 = [&](uint16_t v) {
+    b.push_back(static_cast<char>(v & 0xff));
+    b.push_back(static_cast<char>(v >> 8));
+  };
+  const uint32_t data_bytes = static_cast<uint32_t>(s.size() * 2);
+  b += "RIFF";
+  u32(36 + data_bytes);
+  b += "WAVEfmt ";
+  u32(16);
+  u16(1);  // PCM
+  u16(1);  // mono
+  u32(static_cast<uint32_t>(rate));
+  u32(static_cast<uint32_t>(rate) * 2);
+  u16(2);
+  u16(16);
+  b += "data";
+  u32(data_bytes);
+  for (short v : s) u16(static_cast<uint16_t>(v));  // little endian
+  const std::string tmp = path.string() + ".part";
+  ::unlink(tmp.c_str());  // a leftover (or a planted link) is removed, never written through
+  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0600);
+  if (fd < 0) return false;
+  size_t done = 0;
+  while (done < b.size()) {
+    const ssize_t n = ::write(fd, b.data() + done, b.size() - done);
+    if (n <= 0) break;
+    done += static_cast<size_t>(n);
   }
-  std::error_code ec;
-  fs::rename(tmp, path, ec);
-  return !ec;
+  ::close(fd);
+  if (done != b.size()) {
+    ::unlink(tmp.c_str());
+    return false;
+  }
+  return ::rename(tmp.c_str(), path.c_str()) == 0;
 }
 
 }  // namespace
@@ -155,12 +185,7 @@ void SpeechEngine::run() {
   std::string mode = opt_.output;
   if (mode == "auto") mode = audio_device_present() ? "audio" : "wav";
   std::string error;
-  if (mode == "wav") {
-    std::error_code ec;
-    fs::create_directories(opt_.dir, ec);
-    if (ec || access(opt_.dir.c_str(), W_OK) != 0)
-      error = "speech_dir '" + opt_.dir + "' is not writable";
-  }
+  if (mode == "wav") error = prepare_dir(opt_.dir);
   if (error.empty() && !init(mode)) {
     if (mode == "audio" && opt_.output == "auto" && init("wav")) {
       mode = "wav";

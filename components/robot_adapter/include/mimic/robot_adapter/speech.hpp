@@ -13,10 +13,10 @@ namespace mimic::robot_adapter {
 
 struct SpeechOptions {
   std::string output = "auto";  // auto | audio | wav | off
-  std::string dir = "/tmp/mimic_speech";
-  std::string voice = "en";  // default voice when a request names none
-  size_t queue_size = 8;     // requests waiting; more are dropped (counted)
-  size_t max_chars = 500;    // longer texts are cut
+  std::string dir;              // where WAV files go (the node resolves "" to <state dir>/speech)
+  std::string voice = "en";     // default voice when a request names none
+  size_t queue_size = 8;        // requests waiting; more are dropped (counted)
+  size_t max_chars = 500;       // longer texts are cut
 };
 
 struct SpeechStats {
