@@ -21,6 +21,7 @@
 #include <sstream>
 
 #include "mimic/core/backend.hpp"
+#include "mimic/core/xml_escape.hpp"
 
 namespace mimic::dds {
 namespace {
@@ -185,19 +186,6 @@ const ddsi_sertype_ops kSertypeOps = {
 };
 
 // --- domain / config -------------------------------------------------------------------------
-std::string xml_escape(const std::string& s) {
-  std::string out;
-  for (char c : s) {
-    switch (c) {
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '&': out += "&amp;"; break;
-      case '"': out += "&quot;"; break;
-      default: out += c;
-    }
-  }
-  return out;
-}
 
 std::string cyclone_xml(const DdsConfig& cfg) {
   std::ostringstream x;

@@ -9,6 +9,7 @@
 #include <set>
 #include <sstream>
 
+#include "mimic/core/xml_escape.hpp"
 #include "mimic/security/identity.hpp"
 #include "ossl.hpp"
 
@@ -72,20 +73,6 @@ const std::vector<IdentitySpec>& builtin_identities() {
 namespace {
 
 using namespace ossl;
-
-std::string xml_escape(const std::string& s) {
-  std::string out;
-  for (char c : s) {
-    switch (c) {
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '&': out += "&amp;"; break;
-      case '"': out += "&quot;"; break;
-      default: out += c;
-    }
-  }
-  return out;
-}
 
 int64_t now_s() { return static_cast<int64_t>(std::time(nullptr)); }
 
