@@ -20,6 +20,8 @@
 #   loss2 loss5 loss10 2 / 5 / 10 % random loss on both link ends (iptables statistic)
 #   mixed              operator on Fast DDS, robot on Cyclone DDS (unicast peers)
 #   mixed_rev          operator on Cyclone DDS, robot on Fast DDS
+#   linkcut_secure     linkcut with DDS-Security on (docs/security.md), Fast DDS both sides
+#   linkcut_secure_mixed  the same, operator on Fast DDS, robot on Cyclone DDS
 #
 # --quick: short runs (about 10-20 s of motion each; `--quick all` is the CI entry). Without it the
 # runs are 20-30 s. --seconds S overrides the motion time of every chosen scenario.
@@ -31,7 +33,7 @@ cd "$(dirname "$0")/../.."
 HERE=tests/multihost
 QUICK=0 OUT=out/multihost SECONDS_OVERRIDE="" BACKEND=kinematic
 ALL=(multicast multicast_cyclone unicast discovery_server restart linkcut linkcut_cyclone loss2 loss5 loss10 mixed
-     mixed_rev)
+     mixed_rev linkcut_secure linkcut_secure_mixed)
 chosen=()
 while [ $# -gt 0 ]; do
   case "$1" in
@@ -67,7 +69,7 @@ at() { local d; d=$(awk -v s="$1" -v a="$(mh_now)" -v b="$T0" 'BEGIN{d=s-(a-b)/1
 # run_scenario NAME: the common frame; the scenario's settings are the variables set by conf_NAME.
 run_scenario() {
   local name=$1
-  MODE=unicast VOP=fast VRB=fast LOSS=0 SECS=$(q 10 20) IDLE=3 ECHO_CMD=0 ECHO_STATE_OP=0
+  MODE=unicast VOP=fast VRB=fast LOSS=0 SECS=$(q 10 20) IDLE=3 ECHO_CMD=0 ECHO_STATE_OP=0 SECURE=0
   "conf_$name"
   [ -n "$SECONDS_OVERRIDE" ] && SECS=$SECONDS_OVERRIDE
   MH_OUT="$OUT/$name"
@@ -79,6 +81,19 @@ run_scenario() {
   [ "$LOSS" != 0 ] && mh_loss "$LOSS"
   OPD=$(mh_dds "$VOP" "$MH_OP_IP" "$MODE")
   RBD=$(mh_dds "$VRB" "$MH_RB_IP" "$MODE")
+  OPE=$OPD  # the operator side's `mimic echo`
+  if [ "$SECURE" = 1 ]; then
+    # a deployment for this run: the robot side's identities for its vendor, the operator side's
+    # for its own (docs/security.md, "Mixed vendors")
+    local sec="$MH_OUT/security" id
+    "$BUILD/tools/mimic/mimic" security init "$sec" --domains "$MH_DOMAIN" --vendor "$VRB" --days 2 >/dev/null
+    for id in mvn_gateway:operator retargeter:operator mimic_replay:operator safety_estop:estop echo_op:observer; do
+      "$BUILD/tools/mimic/mimic" security issue "$sec" "${id%%:*}" --role "${id##*:}" --vendor "$VOP" --days 2 >/dev/null
+    done
+    OPD="$OPD --set dds.security.enabled=true --set dds.security.directory=$sec"
+    RBD="$RBD --set dds.security.enabled=true --set dds.security.directory=$sec"
+    OPE="$OPD --set dds.security.identity=echo_op"
+  fi
   if [ "$MODE" = ds ]; then
     mh_start discovery_server "$MH_RB" /usr/bin/fast-discovery-server -i 0 -l "$MH_RB_IP" -p "$MH_DS_PORT"
   fi
@@ -88,10 +103,10 @@ run_scenario() {
   mh_echo target "$MH_RB" "$RBD" robot/joint_target mimic::msg::JointTarget
   mh_echo status "$MH_RB" "$RBD" safety/status mimic::msg::SafetyStatus
   [ "$ECHO_CMD" = 1 ] && mh_echo command "$MH_RB" "$RBD" robot/joint_command mimic::msg::JointCommand
-  [ "$ECHO_STATE_OP" = 1 ] && mh_echo state_op "$MH_OP" "$OPD" robot/joint_state mimic::msg::JointState
+  [ "$ECHO_STATE_OP" = 1 ] && mh_echo state_op "$MH_OP" "$OPE" robot/joint_state mimic::msg::JointState
   # discovery across the link: an operator-side reader sees the robot's safety/status
   # shellcheck disable=SC2086
-  if ip netns exec "$MH_OP" timeout 30 "$BUILD/tools/mimic/mimic" echo safety/status $OPD \
+  if ip netns exec "$MH_OP" timeout 30 "$BUILD/tools/mimic/mimic" echo safety/status $OPE \
       --set type=mimic::msg::SafetyStatus --set count=1 >"$MH_OUT/ready.txt" 2>&1; then
     mh_event ready
   else
@@ -124,6 +139,8 @@ conf_loss5() { LOSS=0.05 SECS=$(q 10 30); }
 conf_loss10() { LOSS=0.10 SECS=$(q 10 30); }
 conf_linkcut() { SECS=$(q 16 20) IDLE=8 ECHO_CMD=1; }
 conf_linkcut_cyclone() { conf_linkcut; VOP=cyclone VRB=cyclone; }
+conf_linkcut_secure() { conf_linkcut; SECURE=1; }
+conf_linkcut_secure_mixed() { conf_linkcut; SECURE=1 VOP=fast VRB=cyclone; }
 conf_restart() { SECS=$(q 20 27) ECHO_CMD=1 ECHO_STATE_OP=1; }
 
 action_linkcut() {
@@ -131,6 +148,8 @@ action_linkcut() {
   sleep 5; mh_restore; mh_log "link up at $(since_t0) s"
 }
 action_linkcut_cyclone() { action_linkcut; }
+action_linkcut_secure() { action_linkcut; }
+action_linkcut_secure_mixed() { action_linkcut; }
 # kill -9 one component, restart it DOWN s later, the next one STEP s after.
 action_restart() {
   local first step down=1 k=0 c
