@@ -183,6 +183,11 @@ Expected<security::IdentityFiles> check_security(const DdsConfig& cfg, const std
   auto files = security::identity_files(dir, id);
   auto info = security::check_identity(files);
   if (!info) return fail("DDS-Security, identity '" + id + "': " + info.error().message);
+  if (vendor)
+    log().info(
+        "DDS-Security on: identity '{}' ({}), valid until {} UTC, {} publish / {} subscribe "
+        "topic patterns",
+        id, info->subject, info->not_after_utc, info->publish.size(), info->subscribe.size());
   if (vendor && info->vendor != to_string(*vendor))
     log().warn(
         "DDS-Security: identity '{}' was issued for {} DDS but runs on {}: it authenticates with "

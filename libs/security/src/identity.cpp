@@ -99,6 +99,7 @@ Expected<IdentityInfo> check_identity(const IdentityFiles& f) {
   IdentityInfo info;
   info.subject = subject(cert->get());
   info.not_after = epoch_seconds(X509_get0_notAfter(cert->get()));
+  info.not_after_utc = iso_utc(info.not_after);
   info.vendor = vendor_class(cert->get());
 
   // governance and permissions: signed by the permissions CA

@@ -21,6 +21,7 @@ IdentityFiles identity_files(const std::string& dir, const std::string& identity
 struct IdentityInfo {
   std::string subject;  // the certificate's subject, RFC 2253
   int64_t not_after = 0;
+  std::string not_after_utc;           // the same as "2027-12-23T10:00:00"
   std::vector<std::string> publish;    // topic patterns of the permissions' allow rule
   std::vector<std::string> subscribe;  // idem
   std::string vendor;                  // the vendor class of the certificate (vendor_class)
