@@ -16,6 +16,12 @@
 # find each other by DDS discovery in any start order, also across the two machines.
 # Real-time settings (MIMIC_RT_* in the env file, docs/latency.md): add -f docker-compose.realtime.yml,
 # which grants the control services SCHED_FIFO and locked memory.
+# DDS-Security (docs/security.md): on by default (MIMIC_SECURITY=on). Every service mounts the
+# machine's copy of the deployment made by `mimic security init` (MIMIC_SECURITY_DIR, default
+# ./security: public/ + the identities of this machine's processes, owned by the image's user) read
+# only at /etc/mimic/security; each process uses the identity named after it. MIMIC_SECURITY=off: a
+# trusted network (the directory must still exist, it may be empty). The discovery-server profile
+# is not a member of a secure deployment: use unicast or multicast with security.
 # Validate without an engine: docker-compose --env-file operator.env config -q
 
 x-mimic: &mimic
@@ -29,9 +35,11 @@ x-mimic: &mimic
     MIMIC_HOST_IP: ${MIMIC_HOST_IP:?set MIMIC_HOST_IP to this machine's address on the robot link}
     MIMIC_PEERS: ${MIMIC_PEERS:-}
     MIMIC_DISCOVERY_SERVER: ${MIMIC_DISCOVERY_SERVER:-}
+    MIMIC_SECURITY: ${MIMIC_SECURITY:-on}
   volumes:
     - ./dds:/etc/mimic/dds:ro
     - ${MIMIC_OUT:-./out}:/var/lib/mimic/out
+    - ${MIMIC_SECURITY_DIR:-./security}:/etc/mimic/security:ro
 
 services:
   # ---- operator machine ------------------------------------------------------------------
@@ -40,6 +48,7 @@ services:
     profiles: [operator]
     command: [mvn_gateway, --set, "realtime.priority=${MIMIC_RT_PRIORITY:-0}", --set, "realtime.lock_memory=${MIMIC_RT_LOCK_MEMORY:-false}",
               --set, "realtime.cpus=${MIMIC_RT_CPUS:-[]}", --set, "bind_address=${MIMIC_MVN_BIND:-0.0.0.0}", --set, "port=${MIMIC_MVN_PORT:-9763}",
+              --set, "mvn_host=${MIMIC_MVN_HOST:-}",
               --log-level, "${MIMIC_LOG_LEVEL:-info}"]
   retargeter:
     <<: *mimic
@@ -56,6 +65,7 @@ services:
     volumes:
       - ./dds:/etc/mimic/dds:ro
       - ${MIMIC_OUT:-./out}:/var/lib/mimic/out
+      - ${MIMIC_SECURITY_DIR:-./security}:/etc/mimic/security:ro
       - /tmp/.X11-unix:/tmp/.X11-unix:ro
     command: [viewer, --set, "display.mode=${MIMIC_VIEWER_MODE:-headless}",
               --set, "display.fullscreen=${MIMIC_VIEWER_FULLSCREEN:-false}", --set, "display.index=${MIMIC_VIEWER_DISPLAY:-0}",
@@ -75,6 +85,7 @@ services:
     volumes: &robot-volumes
       - ./dds:/etc/mimic/dds:ro
       - ${MIMIC_OUT:-./out}:/var/lib/mimic/out
+      - ${MIMIC_SECURITY_DIR:-./security}:/etc/mimic/security:ro
       # the persisted e-stop latch of the safety filter and the robot adapter (docs/safety.md): a
       # named volume, kept across restarts and `down` (not `down -v`), owned by the image's user
       - state:/var/lib/mimic/state

@@ -6,6 +6,8 @@
 #   MIMIC_HOST_IP           this machine's address on the operator<->robot link (dds.interfaces)
 #   MIMIC_PEERS             comma-separated unicast peers, usually both machines (dds.peers)
 #   MIMIC_DISCOVERY_SERVER  ip:port of a Fast DDS discovery server (dds.discovery_server)
+#   MIMIC_SECURITY          on: DDS-Security with the deployment mounted at /etc/mimic/security
+#                           (dds.security.*; each process uses the identity named after it)
 # Unset or empty variables leave the executable's own setting alone. The node's later --set
 # arguments still win: they come after these.
 set -eu
@@ -19,6 +21,9 @@ pre=""
 [ -n "${MIMIC_HOST_IP:-}" ] && pre="$pre --set dds.interfaces=[$MIMIC_HOST_IP]"
 [ -n "${MIMIC_PEERS:-}" ] && pre="$pre --set dds.peers=[$MIMIC_PEERS]"
 [ -n "${MIMIC_DISCOVERY_SERVER:-}" ] && pre="$pre --set dds.discovery_server=$MIMIC_DISCOVERY_SERVER"
+if [ "${MIMIC_SECURITY:-off}" = "on" ]; then
+  pre="$pre --set dds.security.enabled=true --set dds.security.directory=/etc/mimic/security"
+fi
 # `mimic <command>` takes its options after the command name; the others take them anywhere
 if [ "$prog" = "mimic" ] && [ $# -gt 0 ]; then
   cmd="$1"; shift

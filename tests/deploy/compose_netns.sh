@@ -62,7 +62,8 @@ for p in "$DDS_OP" "$DDS_RB"; do
   [ -f "deploy/dds/$p.yaml" ] || { echo "compose_netns.sh: no DDS profile deploy/dds/$p.yaml" >&2; exit 2; }
 done
 
-WORK=/var/tmp/mimic-deploy RUN=/run/mimic-deploy
+# root-owned state, never a shared /tmp or /var/tmp path (docs/security.md, "Files")
+WORK=/var/lib/mimic-deploy RUN=/run/mimic-deploy
 export CONTAINERS_CONF="$ROOT/tests/deploy/containers.conf" CONTAINERS_STORAGE_CONF="$ROOT/tests/deploy/storage.conf"
 # the images the shipped example env files name (MIMIC_IMAGE)
 OP_IMAGE=$(sed -n 's/^MIMIC_IMAGE=//p' deploy/operator.env.example) RB_IMAGE=$(sed -n 's/^MIMIC_IMAGE=//p' deploy/robot.env.example)
@@ -75,7 +76,7 @@ if [ "$PURGE" = 1 ]; then
 fi
 mkdir -p "$WORK" "$RUN" "$OUT"
 OUT="$(cd "$OUT" && pwd)"
-rm -rf "$OUT"/op "$OUT"/rb && mkdir -p "$OUT"/op "$OUT"/rb && chmod 0777 "$OUT"/op "$OUT"/rb
+rm -rf "$OUT"/op "$OUT"/rb && mkdir -p "$OUT"/op "$OUT"/rb  # owned by the image's user below
 log() { printf '[deploy %5.1fs] %s\n' "$(awk -v a="$(date +%s.%N)" -v b="$T0" 'BEGIN{print a-b}')" "$*"; }
 T0=$(date +%s.%N)
 
@@ -155,6 +156,35 @@ OP_MB=$(image_mb "$OP_IMAGE") RB_MB=$(image_mb "$RB_IMAGE") BASE_MB=$(image_mb "
 [ "$FULL" = 1 ] && FULL_MB=$(image_mb "$FULL_IMAGE")
 log "images: $OP_IMAGE ${OP_MB} MB, $RB_IMAGE ${RB_MB} MB$([ "$FULL" = 1 ] && echo ", $FULL_IMAGE ${FULL_MB} MB") (base $BASE: ${BASE_MB} MB)"
 
+# the containers run as the image's user: their output directories and their copy of the security
+# deployment belong to it (no world-writable directory)
+IMAGE_UID=$(podman run --rm --network none --entrypoint id "$RB_IMAGE" -u)
+IMAGE_GID=$(podman run --rm --network none --entrypoint id "$RB_IMAGE" -g)
+chown "$IMAGE_UID:$IMAGE_GID" "$OUT"/op "$OUT"/rb
+
+# ---- DDS-Security: one deployment, each machine gets public/ and its own processes' identities
+# (docs/security.md, "A two-machine site"); made with the image's own `mimic security`
+vendor_of() { case "$1" in cyclone-*) echo cyclone ;; *) echo fast ;; esac; }
+SECURITY=on
+[[ "$DDS_OP$DDS_RB" == *discovery-server* ]] && SECURITY=off  # not a member of a secure domain
+rm -rf "$WORK/site" "$WORK/op-security" "$WORK/rb-security"
+mkdir -p "$WORK/site" "$WORK/op-security" "$WORK/rb-security"
+if [ "$SECURITY" = on ]; then
+  mimic_tool() { podman run --rm --network none --user 0 -e MIMIC_DDS_ARGS=0 -v "$WORK/site:/site" "$RB_IMAGE" mimic "$@"; }
+  mimic_tool security init /site/d --domains 81 --vendor "$(vendor_of "$DDS_OP")" --days 2 >/dev/null
+  for id in safety_filter:safety robot_adapter:robot video_splitter:operator pong:probe safety_estop:estop monitor:observer; do
+    mimic_tool security issue /site/d "${id%%:*}" --role "${id##*:}" --vendor "$(vendor_of "$DDS_RB")" --days 2 >/dev/null
+  done
+  for side in op rb; do
+    ids="mvn_gateway retargeter viewer mimic_replay"
+    [ "$side" = rb ] && ids="safety_filter robot_adapter video_splitter pong safety_estop monitor"
+    cp -a "$WORK/site/d/public" "$WORK/$side-security/"
+    mkdir -p "$WORK/$side-security/identities"
+    for id in $ids; do cp -a "$WORK/site/d/identities/$id" "$WORK/$side-security/identities/"; done
+    chown -R "$IMAGE_UID:$IMAGE_GID" "$WORK/$side-security"
+  done
+  log "DDS-Security deployment: CAs in $WORK/site/d/ca (not mounted), each side's identities in $WORK/{op,rb}-security"
+fi
 # ---- two hosts -----------------------------------------------------------------------------
 # multicast DDS profiles need a route on the link
 netns_pair_up "$OP" "$RB" mdp_op mdp_rb 10.81.0.1 10.81.0.2 multicast
@@ -190,6 +220,11 @@ site deploy/operator.env.example "$WORK/op.env" 10.81.0.1 "$DDS_OP" "$OUT/op" \
   MIMIC_VIEWER_STATS=/var/lib/mimic/out/viewer.json MIMIC_LOG_LEVEL=info
 site deploy/robot.env.example "$WORK/rb.env" 10.81.0.2 "$DDS_RB" "$OUT/rb" MIMIC_RESTART=unless-stopped \
   MIMIC_CAMERA_HZ=10 MIMIC_MONITOR_SECONDS=$((SECONDS_OF_MOTION + 25)) MIMIC_MONITOR_IDLE_EXIT_S=4 MIMIC_LOG_LEVEL=info
+for side in op rb; do
+  sed -i -e "s|^MIMIC_SECURITY=.*|MIMIC_SECURITY=$SECURITY|" \
+    -e "s|^MIMIC_SECURITY_DIR=.*|MIMIC_SECURITY_DIR=$WORK/$side-security|" "$WORK/$side.env"
+  grep -q "^MIMIC_SECURITY=$SECURITY\$" "$WORK/$side.env" || { echo "no MIMIC_SECURITY in the example env file"; exit 1; }
+done
 for side in op rb; do compose "$side" config -q; done
 # the real-time override merges (it is not brought up here: this machine's engine may not raise the
 # rtprio / memlock limits, no CAP_SYS_RESOURCE; tests/realtime checks the settings on processes)
@@ -281,7 +316,7 @@ left=$(podman ps -a -q --filter label=com.docker.compose.project=mimic-op; podma
 
 # ---- verdict -------------------------------------------------------------------------------
 ESTOP_FAIL="$ESTOP_FAIL" ESTOP_FIG="restart_s=$RESTART_S latched_rad=$M_LATCHED latched_code=$C_LATCHED reset_rad=$M_RESET reset_code=$C_RESET enabled_rad=$M_ENABLED" \
-STAGE_SECONDS=$STAGE_SECONDS FROM_BUILD="$FROM_BUILD" python3 - "$OUT" "$BUILD_SECONDS" "$BASE_SECONDS" "$OP_MB" "$RB_MB" "$FULL_MB" "$BASE_MB" "$RUN_SECONDS" "$DOWN_SECONDS" \
+STAGE_SECONDS=$STAGE_SECONDS FROM_BUILD="$FROM_BUILD" SECURITY="$SECURITY" python3 - "$OUT" "$BUILD_SECONDS" "$BASE_SECONDS" "$OP_MB" "$RB_MB" "$FULL_MB" "$BASE_MB" "$RUN_SECONDS" "$DOWN_SECONDS" \
   "$DDS_OP" "$DDS_RB" "${left:-}" <<'PY'
 import json, os, sys
 out, build_s, base_s, op_mb, rb_mb, full_mb, base_mb, run_s, down_s, dds_op, dds_rb, left = sys.argv[1:13]
@@ -311,6 +346,7 @@ if left.strip(): fails.append("containers left after down: " + left.replace("\n"
 if os.environ.get("ESTOP_FAIL"): fails.append("e-stop across restarts: " + os.environ["ESTOP_FAIL"].strip())
 estop = dict(kv.split("=", 1) for kv in os.environ.get("ESTOP_FIG", "").split())
 result = {"passed": not fails, "failures": fails, "dds_operator": dds_op, "dds_robot": dds_rb,
+          "dds_security": os.environ["SECURITY"],
           "base_image_seconds": int(base_s), "build_seconds": int(build_s),
           "stage_seconds": int(os.environ["STAGE_SECONDS"]), "built_from": os.environ["FROM_BUILD"] or "Dockerfile build stage",
           "image_mb": {"operator": int(op_mb), "robot": int(rb_mb), **({"full": int(full_mb)} if int(full_mb) else {})},
