@@ -170,9 +170,14 @@ std::string security_identity(const DdsConfig& cfg, const std::string& name) {
   return cfg.security.identity.empty() ? name : cfg.security.identity;
 }
 
-// The identity's files with absolute paths, verified (docs/security.md, "Start-up errors").
-Expected<security::IdentityFiles> check_security(const DdsConfig& cfg, const std::string& name,
-                                                 std::optional<Vendor> vendor = std::nullopt) {
+struct CheckedIdentity {
+  std::string id;
+  security::IdentityFiles files;  // absolute paths
+  security::IdentityInfo info;
+};
+
+// The identity's files, verified (docs/security.md, "Start-up errors").
+Expected<CheckedIdentity> check_security(const DdsConfig& cfg, const std::string& name) {
   const std::string id = security_identity(cfg, name);
   char* real = ::realpath(cfg.security.directory.c_str(), nullptr);
   if (real == nullptr)
@@ -183,35 +188,22 @@ Expected<security::IdentityFiles> check_security(const DdsConfig& cfg, const std
   auto files = security::identity_files(dir, id);
   auto info = security::check_identity(files);
   if (!info) return fail("DDS-Security, identity '" + id + "': " + info.error().message);
-  if (vendor)
-    log().info(
-        "DDS-Security on: identity '{}' ({}), valid until {} UTC, {} publish / {} subscribe "
-        "topic patterns",
-        id, info->subject, info->not_after_utc, info->publish.size(), info->subscribe.size());
-  if (vendor && info->vendor != to_string(*vendor))
-    log().warn(
-        "DDS-Security: identity '{}' was issued for {} DDS but runs on {}: it authenticates with "
-        "peers of its own vendor, but not with every peer of the other (re-issue it with `mimic "
-        "security issue ... --vendor {}`; docs/security.md)",
-        id, info->vendor, to_string(*vendor), to_string(*vendor));
-  return files;
+  return CheckedIdentity{id, std::move(files), std::move(*info)};
 }
 
 // Why a secure participant could not create an endpoint on `topic`, if its permissions say so.
 std::string access_hint(const DdsConfig& cfg, const std::string& name, const std::string& topic,
                         bool publish) {
   if (!cfg.security.enabled) return "";
-  auto files = check_security(cfg, name);
-  if (!files) return "";
-  auto info = security::check_identity(*files);
-  if (!info) return "";
-  const auto& patterns = publish ? info->publish : info->subscribe;
+  auto checked = check_security(cfg, name);
+  if (!checked) return "";
+  const auto& patterns = publish ? checked->info.publish : checked->info.subscribe;
   if (security::allowed(patterns, topic)) return "";
   std::string list;
   for (const auto& p : patterns) list += (list.empty() ? "" : " ") + p;
-  return std::string("; DDS-Security access control: identity '") + security_identity(cfg, name) +
-         "' may not " + (publish ? "publish" : "subscribe to") + " '" + topic + "' (" +
-         files->permissions + " allows: " + (list.empty() ? "nothing" : list) + ")";
+  return std::string("; DDS-Security access control: identity '") + checked->id + "' may not " +
+         (publish ? "publish" : "subscribe to") + " '" + topic + "' (" +
+         checked->files.permissions + " allows: " + (list.empty() ? "nothing" : list) + ")";
 }
 
 }  // namespace
@@ -227,9 +219,20 @@ Expected<std::shared_ptr<Participant>> Participant::create(const DdsConfig& cfg,
   if (cfg.domain_id < 0 || cfg.domain_id > 232) return fail("dds.domain_id must be 0..232");
   std::optional<security::IdentityFiles> files;
   if (cfg.security.enabled) {
-    auto checked = check_security(cfg, name, vendor);
+    auto checked = check_security(cfg, name);
     if (!checked) return fail(checked.error().message);
-    files = std::move(*checked);
+    const auto& [id, f, info] = *checked;
+    log().info(
+        "DDS-Security on: identity '{}' ({}), valid until {} UTC, {} publish / {} subscribe "
+        "topic patterns",
+        id, info.subject, info.not_after_utc, info.publish.size(), info.subscribe.size());
+    if (info.vendor != to_string(vendor))
+      log().warn(
+          "DDS-Security: identity '{}' was issued for {} DDS but runs on {}: it authenticates "
+          "with peers of its own vendor, but not with every peer of the other (re-issue it with "
+          "`mimic security issue ... --vendor {}`; docs/security.md)",
+          id, info.vendor, to_string(vendor), to_string(vendor));
+    files = f;
   }
   const security::IdentityFiles* sec = files ? &*files : nullptr;
   auto backend = vendor == Vendor::fast ? make_fast_backend(cfg, name, sec)
