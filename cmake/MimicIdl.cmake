@@ -37,7 +37,7 @@ function(mimic_idl_library target)
   endforeach()
   set(py ${PROJECT_SOURCE_DIR}/cmake/mimic_idlgen.py)
   add_custom_command(
-    OUTPUT ${out}/mimic/msg/reflect.hpp ${out}/mimic/msg/all.hpp ${out}/type_support.cpp
+    OUTPUT ${out}/mimic/msg/reflect.hpp ${out}/mimic/msg/all.hpp ${out}/type_support.cpp ${out}/mimic/msg/ros2_definitions.hpp
     COMMAND ${Python3_EXECUTABLE} ${py} --out ${out} ${ARG_IDL}
     WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}
     DEPENDS ${ARG_IDL} ${py}

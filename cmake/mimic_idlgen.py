@@ -6,11 +6,17 @@ Outputs (into OUTDIR):
   mimic/msg/all.hpp         includes every generated message header
   type_support.cpp          the facade's TypeSupport for every top-level message (uses
                             fastddsgen's PubSubTypes; compiled into mimic_msgs only)
+  mimic/msg/ros2_definitions.hpp
+                            per ROS 2 type: its ROS name and its message definition in ROS 2's
+                            .msg syntax with its dependencies (MCAP schema encoding "ros2msg")
   cyclone_c_types.c         (with --c-table) a table of idlc C descriptors, for the
                             wire-compatibility test program
 
 It understands the subset of IDL that mimic uses (modules, @final structs, consts, primitive
 members, strings, sequences and arrays); anything else is an error, so the IDL stays in that subset.
+
+Top-level messages (topic types) are mimic's structs that begin with a Header, and every ROS 2 type
+(a struct in a module <pkg>::msg::dds_, ROS 2's DDS naming; idl/ros2/).
 """
 import argparse
 import os
@@ -46,6 +52,70 @@ class Struct:
     @property
     def c(self):
         return "_".join(self.module + [self.name])
+
+    @property
+    def ros2(self):
+        return len(self.module) == 3 and self.module[1] == "msg" and self.module[2] == "dds_"
+
+    @property
+    def ros2_name(self):  # "sensor_msgs/msg/JointState"
+        return f"{self.module[0]}/msg/{self.name[:-1]}"
+
+    @property
+    def ros2_short(self):  # "sensor_msgs/JointState", as a .msg file names a dependency
+        return f"{self.module[0]}/{self.name[:-1]}"
+
+    @property
+    def c_topic(self):  # the interop test's topic base for this type
+        if self.ros2:
+            return f"rt/mimic_interop/{self.module[0]}/{self.name[:-1]}"
+        return "interop/" + self.name
+
+
+ROS2_PRIMITIVES = {
+    "boolean": "bool", "octet": "byte", "char": "char", "int8": "int8", "uint8": "uint8",
+    "int16": "int16", "uint16": "uint16", "int32": "int32", "uint32": "uint32", "int64": "int64",
+    "uint64": "uint64", "float": "float32", "double": "float64", "string": "string",
+}
+
+
+def ros2_field_type(t, structs_by_cpp, source):
+    m = re.fullmatch(r"sequence < (.+) >", t)
+    if m:
+        return ros2_field_type(m.group(1), structs_by_cpp, source) + "[]"
+    if t in ROS2_PRIMITIVES:
+        return ROS2_PRIMITIVES[t]
+    s = structs_by_cpp.get(t)
+    if s is None or not s.ros2:
+        sys.exit(f"{source}: ROS 2 member type '{t}' is not a primitive, string, sequence or ROS 2 struct")
+    return s.ros2_short
+
+
+def ros2_definition(top, structs_by_cpp):
+    """The message definition ROS 2 tools (rosbag2's MCAP writer, Foxglove) use: the type's own
+    fields, then every struct it depends on once, each after a line of 80 '=' and 'MSG: pkg/Type'."""
+    def fields(s):
+        lines = []
+        for (t, name, dims) in s.members:
+            ft = ros2_field_type(t, structs_by_cpp, s.source)
+            for d in dims:
+                ft += f"[{d}]"
+            lines.append(f"{ft} {name}")
+        return "\n".join(lines) + "\n"
+
+    def deps(s, out):
+        for (t, _, _) in s.members:
+            inner = re.sub(r"^sequence < (.+) >$", r"\1", t)
+            d = structs_by_cpp.get(inner)
+            if d is not None and d.cpp not in [x.cpp for x in out]:
+                out.append(d)
+                deps(d, out)
+        return out
+
+    text = fields(top)
+    for d in deps(top, []):
+        text += "=" * 80 + "\n" + f"MSG: {d.ros2_short}\n" + fields(d)
+    return text
 
 
 def parse(path):
@@ -130,7 +200,13 @@ def main():
     for s in structs:
         if not s.final:
             sys.exit(f"{s.source}: struct {s.name} must be @final (cross-vendor interop needs XCDR1)")
-    top = [s for s in structs if s.members and s.members[0][1] == "header"]
+    ros2 = [s for s in structs if s.ros2]
+    for s in ros2:
+        if not s.name.endswith("_"):
+            sys.exit(f"{s.source}: ROS 2 struct {s.name} must end in '_' (ROS 2's DDS type names)")
+    mimic_top = [s for s in structs if not s.ros2 and s.members and s.members[0][1] == "header"]
+    top = mimic_top + ros2
+    by_cpp = {s.cpp: s for s in structs}
 
     os.makedirs(os.path.join(args.out, "mimic", "msg"), exist_ok=True)
     headers = sorted({os.path.splitext(os.path.basename(p))[0] for p in args.idl})
@@ -160,9 +236,13 @@ def main():
             out.append("  (void)m; (void)v;")
         out.append("}")
         out.append("")
-    out.append("// Every struct of the IDL, and the top-level messages (those that begin with a Header).")
+    out.append("// Every struct of the IDL; mimic's top-level messages (those that begin with a Header);")
+    out.append("// the ROS 2 types (idl/ros2/, every one a possible topic type).")
     out.append("using AllStructs = TypeList<" + ", ".join("::" + s.cpp for s in structs) + ">;")
-    out.append("using AllMessages = TypeList<" + ", ".join("::" + s.cpp for s in top) + ">;")
+    out.append("using AllMessages = TypeList<" + ", ".join("::" + s.cpp for s in mimic_top) + ">;")
+    out.append("using Ros2Messages = TypeList<" + ", ".join("::" + s.cpp for s in ros2) + ">;")
+    out.append("// Every topic type: both lists (mimic echo / record / play, the CDR robustness tests).")
+    out.append("using EveryMessage = TypeList<" + ", ".join("::" + s.cpp for s in top) + ">;")
     out.append("")
     out.append("template <class T> struct TypeName;")
     for s in structs:
@@ -185,16 +265,32 @@ def main():
     out.append("}  // namespace mimic::dds")
     write("type_support.cpp", "\n".join(out) + "\n")
 
+    out = ["// Generated by cmake/mimic_idlgen.py from idl/ros2/*.idl. Do not edit.",
+           "// Ros2Definition<T>: the ROS 2 name (\"pkg/msg/Type\") and the message definition in .msg",
+           "// syntax with every dependency after it (rosbag2 / MCAP schema encoding \"ros2msg\").",
+           "#pragma once", "", '#include "mimic/msg/all.hpp"', "", "namespace mimic::msg {", "",
+           "template <class T> struct Ros2Definition;"]
+    for s in ros2:
+        text = ros2_definition(s, by_cpp)
+        out.append(f"template <> struct Ros2Definition<::{s.cpp}> {{")
+        out.append(f'  static constexpr const char* name = "{s.ros2_name}";')
+        literal = text.replace("\\", "\\\\").replace('"', '\\"').replace("\n", "\\n")
+        out.append(f'  static constexpr const char* text = "{literal}";')
+        out.append("};")
+    out.append("")
+    out.append("}  // namespace mimic::msg")
+    write("mimic/msg/ros2_definitions.hpp", "\n".join(out) + "\n")
+
     if args.c_table:
         out = ["/* Generated by cmake/mimic_idlgen.py from idl/*.idl. Do not edit. */",
                "#include <stddef.h>", '#include "dds/dds.h"']
         for h in headers:
             out.append(f'#include "{h}.h"')
-        out.append("struct mimic_c_type { const char* name; const dds_topic_descriptor_t* desc; };")
+        out.append("struct mimic_c_type { const char* name; const dds_topic_descriptor_t* desc; const char* topic; };")
         out.append("const struct mimic_c_type mimic_c_types[] = {")
         for s in top:
-            out.append(f'  {{"{s.cpp}", &{s.c}_desc}},')
-        out.append("  {NULL, NULL}};")
+            out.append(f'  {{"{s.cpp}", &{s.c}_desc, "{s.c_topic}"}},')
+        out.append("  {NULL, NULL, NULL}};")
         write("cyclone_c_types.c", "\n".join(out) + "\n")
 
 

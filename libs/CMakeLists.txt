@@ -6,9 +6,11 @@
 #   plot         line plots to PNG (the monitor's, the latency report's, the calibration report's)
 #   video        the test pattern and its marker codec, JPEG (libjpeg-turbo), frame checks
 #   security     DDS-Security files: CAs, identities, CRL, signed governance / permissions (OpenSSL)
+#   ros2         ROS 2 names and time on the wire, joint-name maps (the types: idl/ros2/)
 #   learning     the learned mapping of seed 000 / seed 004: datasets, models, inference, training
 add_subdirectory(security)
 add_subdirectory(core)
+add_subdirectory(ros2)
 add_subdirectory(motion)
 add_subdirectory(robot_model)
 add_subdirectory(plot)

@@ -10,7 +10,9 @@
 # trajectories.png}. Exit status 1 if any command or robot state left the URDF limits.
 #
 # Environment: MAIN_JOB_SECONDS (default 20 s of motion), MIMIC_DDS (fast | cyclone),
-# MIMIC_DOMAIN (default 42), MAIN_JOB_BACKEND (mujoco | kinematic), MAIN_JOB_OUT, MAIN_JOB_CAMERA_HZ
+# MIMIC_DOMAIN (default 42), MAIN_JOB_BACKEND (mujoco | kinematic | ros2: the robot adapter drives a
+# ROS 2 ros2_control robot over ROS 2's topics - here ros2_control_sim, a simulated one, in the ROS 2
+# namespace /<the run's namespace>; docs/ros2.md), MAIN_JOB_OUT, MAIN_JOB_CAMERA_HZ
 # (the simulated head camera, default 0 = off: the control path is what is measured here),
 # MAIN_JOB_SECURITY=1 (DDS-Security on: a fresh deployment from `mimic security init` in
 # $OUT/security, every process authenticated with its own identity, encrypted, access-controlled),
@@ -58,9 +60,17 @@ frames=$((SECONDS_OF_MOTION * 120 - 1)) replay_args=(--set end_frame="$frames") 
 if [ "$frames" -gt 2751 ]; then
   replay_args=(--set loop=true) replay_limit=(timeout --signal=TERM "$SECONDS_OF_MOTION")
 fi
-echo "== mimic main job: ${SECONDS_OF_MOTION} s of CMU 01_01 -> mvn_gateway -> retargeter -> safety_filter -> robot_adapter ($BACKEND NAO)"
+echo "== mimic main job: ${SECONDS_OF_MOTION} s of CMU 01_01 -> mvn_gateway -> retargeter -> safety_filter -> robot_adapter ($BACKEND NAO$([ "$BACKEND" = ros2 ] && echo ": ros2_control_sim over ROS 2 topics"))"
 echo "   DDS ${MIMIC_DDS:-fast}$([ -n "${MAIN_JOB_ROBOT_DDS:-}" ] && echo " (robot side $MAIN_JOB_ROBOT_DDS)")$([ "${MAIN_JOB_SECURITY:-0}" = 1 ] && echo " with DDS-Security ($OUT/security)"), domain $DOMAIN, namespace $NS, MVN UDP port $PORT; logs in $OUT/*.log"
-"$B/components/robot_adapter/robot_adapter" "${COMMON[@]}" "${ROBOT[@]}" --set backend="$BACKEND" --set robot=nao_v5 \
+BACKEND_ARGS=()
+if [ "$BACKEND" = ros2 ]; then
+  # the ROS 2 robot: joint_state_broadcaster + forward_command_controller, its own joint orders
+  "$B/components/robot_adapter/ros2_control_sim" "${COMMON[@]}" "${ROBOT[@]}" --set robot=nao_v5 \
+    --set namespace="/$NS" >"$OUT/ros2_control_sim.log" 2>&1 &
+  pids+=($!)
+  BACKEND_ARGS=(--set ros2.namespace="/$NS")
+fi
+"$B/components/robot_adapter/robot_adapter" "${COMMON[@]}" "${ROBOT[@]}" --set backend="$BACKEND" "${BACKEND_ARGS[@]}" --set robot=nao_v5 \
   --set speech_dir="$OUT/speech" --set camera_rate_hz="${MAIN_JOB_CAMERA_HZ:-0}" >"$OUT/robot_adapter.log" 2>&1 &
 pids+=($!)
 "$B/components/safety_filter/safety_filter" "${COMMON[@]}" "${ROBOT[@]}" --set robot=nao_v5 ${MAIN_JOB_SAFETY_ARGS:-} >"$OUT/safety_filter.log" 2>&1 &

@@ -47,6 +47,6 @@ void pick(mimic::msg::TypeList<Ts...>, const uint8_t* data, size_t size) {
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
-  if (size > 0) pick(mimic::msg::AllMessages{}, data, size);
+  if (size > 0) pick(mimic::msg::EveryMessage{}, data, size);
   return 0;
 }

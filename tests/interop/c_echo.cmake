@@ -19,22 +19,26 @@ find_package(Python3 REQUIRED COMPONENTS Interpreter)
 
 set(_c_echo_idl_dir ${PROJECT_SOURCE_DIR}/idl)
 set(_c_echo_out ${CMAKE_CURRENT_BINARY_DIR}/c_echo_gen)
-set(_c_echo_names common body video devices robot safety)
+# mimic's IDL and the ROS 2 types (idl/ros2/, ROS 2's DDS type names)
+set(_c_echo_files common body video devices robot safety
+  ros2/builtin_interfaces ros2/std_msgs ros2/geometry_msgs ros2/sensor_msgs ros2/tf2_msgs
+  ros2/trajectory_msgs)
 
 set(_c_echo_idl "")
-foreach(name ${_c_echo_names})
-  list(APPEND _c_echo_idl ${_c_echo_idl_dir}/${name}.idl)
+foreach(file ${_c_echo_files})
+  list(APPEND _c_echo_idl ${_c_echo_idl_dir}/${file}.idl)
 endforeach()
 
 # idlc C output: <name>.c/.h per IDL file. Only the main file's own types are emitted; an
 # `#include "common.idl"` becomes `#include "common.h"`, resolved through the output dir.
 # Every file depends on all IDL files because of those includes.
 set(_c_echo_sources "")
-foreach(name ${_c_echo_names})
+foreach(file ${_c_echo_files})
+  get_filename_component(name ${file} NAME)
   add_custom_command(
     OUTPUT ${_c_echo_out}/${name}.c ${_c_echo_out}/${name}.h
     COMMAND ${CMAKE_COMMAND} -E make_directory ${_c_echo_out}
-    COMMAND ${MIMIC_IDLC} -l c -I ${_c_echo_idl_dir} -o ${_c_echo_out} ${_c_echo_idl_dir}/${name}.idl
+    COMMAND ${MIMIC_IDLC} -l c -I ${_c_echo_idl_dir} -I ${_c_echo_idl_dir}/ros2 -o ${_c_echo_out} ${_c_echo_idl_dir}/${file}.idl
     DEPENDS ${_c_echo_idl} ${_mimic_idlc_depends}
     COMMENT "idlc (C) ${name}.idl"
     VERBATIM)

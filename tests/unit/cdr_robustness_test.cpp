@@ -125,7 +125,7 @@ void check_all(msg::TypeList<Ts...>, std::mt19937& rng, Tally& tally) {
 TEST(CdrRobustnessTest, CorruptOrTruncatedSamplesOfEveryTypeAreRejectedOrRoundTripOnBothPaths) {
   std::mt19937 rng(42);
   Tally tally;
-  check_all(msg::AllMessages{}, rng, tally);
+  check_all(msg::EveryMessage{}, rng, tally);
   EXPECT_GT(tally.rejected, 0);
   EXPECT_GT(tally.accepted, 0);
   RecordProperty("rejected", tally.rejected);

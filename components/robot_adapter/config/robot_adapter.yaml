@@ -22,7 +22,7 @@ dds:  # DDS deployment settings (docs/dds.md)
     enabled: false  # authenticate, authorise and encrypt with the vendors' builtin plugins
     directory: /etc/mimic/security  # deployment directory written by `mimic security init` (public/, identities/<name>/)
     identity: ""  # identity name under identities/; empty = this process's node name
-backend: mujoco  # mujoco (physics, camera) | kinematic (first-order tracking, no physics)
+backend: mujoco  # mujoco (physics, camera) | kinematic (first-order tracking, no physics) | ros2 (a ROS 2 ros2_control robot over DDS: section ros2, docs/ros2.md)
 robot: nao_v5  # robot profile id (robots/<id>/)
 rate_hz: 100  # control loop and robot/joint_state rate
 command_timeout_s: 0.2  # no valid joint_command for this long (after one arrived) = command source lost: hold
@@ -61,3 +61,14 @@ speech:  # robot/speech through espeak-ng
   voice: en  # espeak-ng voice when a request names none
   queue_size: 8  # requests waiting to be spoken; more are dropped
   max_chars: 500  # longer texts are cut
+ros2:  # backend ros2: the robot's ros2_control topics (docs/ros2.md)
+  namespace: ""  # ROS 2 namespace of the robot ("" = the root, e.g. /robot1)
+  controller: forward_position_controller  # the ros2_control controller that takes the commands
+  interface: forward_command  # forward_command (std_msgs/Float64MultiArray on <controller>/commands) | joint_trajectory (trajectory_msgs/JointTrajectory on <controller>/joint_trajectory)
+  controller_joints: []  # the controller's joints in its order (ROS 2 names; empty = every profile joint in the profile's order)
+  joint_names: {}  # profile joint name -> ROS 2 joint name, where they differ (e.g. {HeadYaw: head_yaw_joint})
+  joint_states_topic: joint_states  # sensor_msgs/JointState of the robot (joint_state_broadcaster), relative to the namespace
+  cmd_vel_topic: ""  # geometry_msgs/Twist for robot/walk_command's base velocity ("" = none, e.g. cmd_vel)
+  state_timeout_s: 0.25  # a commanded joint's position older than this = robot state stale: hold, send nothing
+  start_timeout_s: 10  # at start, wait this long for a state with every commanded joint (else a start-up error)
+  time_from_start_s: 0  # joint_trajectory: the point's time_from_start (0 = one control period)

@@ -232,6 +232,18 @@ EStopLatch::Change AdapterLogic::on_estop(const msg::EStop& e,
   return c;
 }
 
+void AdapterLogic::hold_position(const std::vector<double>& q_measured) {
+  if (q_measured.size() != n_) return;
+  for (size_t i = 0; i < n_; ++i) goal_[i] = profile_.joints()[i].clamp(q_measured[i]);
+  cmd_.positions = goal_;
+  vel_.assign(n_, 0.0);
+  goal_vel_.assign(n_, 0.0);
+  hold_pending_ = true;
+  if (goal_kind_ != Goal::estop) goal_kind_ = Goal::hold;
+  walk_ = {};
+  ++c_.robot_holds;
+}
+
 const BackendCommand& AdapterLogic::tick(int64_t now_ns, double dt,
                                          const std::vector<double>& q_measured) {
   if (have_source_ && !lost_ && !source_active(now_ns)) {

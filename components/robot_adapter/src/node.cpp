@@ -8,6 +8,7 @@
 #include "mimic/core/clock.hpp"
 #include "mimic/robot_adapter/kinematic_backend.hpp"
 #include "mimic/robot_adapter/mujoco_backend.hpp"
+#include "mimic/robot_adapter/ros2_backend.hpp"
 
 namespace mimic::robot_adapter {
 namespace {
@@ -62,7 +63,21 @@ void RobotAdapterNode::configure(const Config& cfg, Context& ctx) {
   if (!store) throw config::ConfigError(store.error().message);
   store_ = std::move(*store);
 
-  if (cfg.backend == "kinematic") {
+  if (cfg.backend == "ros2") {
+    Ros2BackendOptions ro;
+    ro.ros_namespace = cfg.ros2.ros_namespace;
+    ro.controller = cfg.ros2.controller;
+    ro.interface = cfg.ros2.interface;
+    ro.controller_joints = cfg.ros2.controller_joints;
+    ro.joint_names = cfg.ros2.joint_names;
+    ro.joint_states_topic = cfg.ros2.joint_states_topic;
+    ro.cmd_vel_topic = cfg.ros2.cmd_vel_topic;
+    ro.state_timeout_s = cfg.ros2.state_timeout_s;
+    ro.start_timeout_s = cfg.ros2.start_timeout_s;
+    ro.time_from_start_s = cfg.ros2.time_from_start_s;
+    backend_ = std::make_unique<Ros2Backend>(std::move(ro), dp);
+    if (cfg.camera_rate_hz > 0) log().info("backend ros2: no simulated camera");
+  } else if (cfg.backend == "kinematic") {
     KinematicOptions ko;
     ko.time_constant_s = cfg.kinematic.time_constant_s;
     ko.velocity_scale = cfg.velocity_scale;
@@ -95,6 +110,10 @@ void RobotAdapterNode::configure(const Config& cfg, Context& ctx) {
   } catch (const std::exception& e) {
     throw StartError(std::string("backend ") + cfg.backend + ": " + e.what());
   }
+  if (auto* rb = dynamic_cast<Ros2Backend*>(backend_.get())) {
+    log().info("ros2: commands on {} ({}), robot state from {}", rb->command_topic(),
+               cfg.ros2.interface, rb->state_topic());
+  }
   if (auto* mb = dynamic_cast<MujocoBackend*>(backend_.get())) {
     camera_ = mb->camera();
     log().info(
@@ -125,7 +144,11 @@ void RobotAdapterNode::configure(const Config& cfg, Context& ctx) {
 
 void RobotAdapterNode::activate(Context& ctx) {
   const auto q0 = *profile_->posture();
-  backend_->activate(q0);
+  try {
+    backend_->activate(q0);  // a real robot: starts from where it is
+  } catch (const std::exception& e) {
+    throw StartError(std::string("backend ") + cfg_.backend + ": " + e.what());
+  }
   logic_->reset(backend_->read_state().positions, mono_now_ns(), start_wall_ns_);
   std::string err;
   const auto st = store_->load_fail_safe(&err);
@@ -138,7 +161,11 @@ void RobotAdapterNode::activate(Context& ctx) {
   }
   log().info("e-stop state {} ({}); motion needs an operator's enable",
              st.latched ? "LATCHED" : "clear", store_->path());
-  log().info("started in posture '{}'", profile_->neutral().empty() ? "zero" : profile_->neutral());
+  if (cfg_.backend == "ros2")
+    log().info("started where the robot is (its measured joint state)");
+  else
+    log().info("started in posture '{}'",
+               profile_->neutral().empty() ? "zero" : profile_->neutral());
   if (camera_ != nullptr) {
     camera_->wait_started(10000);
     const auto s = camera_->stats();
@@ -185,6 +212,8 @@ StepResult RobotAdapterNode::step(Context& ctx) {
   // stamps, also when the process is starved (a clamp would show a stall as a slow interval and
   // the next one as a spurious acceleration); the setpoint's limits use the same dt.
   const double dt = std::clamp(ns_to_seconds(period_ns), 1e-4, 1.0);
+  // a robot that cannot be commanded now (its link is down): hold where it is
+  if (!backend_->fault().empty()) logic_->hold_position(measured);
   backend_->write_command(logic_->tick(t0, dt, measured));
   backend_->advance(dt);
   publish_state(t0_wall);
@@ -249,6 +278,7 @@ void RobotAdapterNode::update_status(Context& ctx) {
                       kJointCommand, cfg_.command_timeout_s));
   }
   if (logic_->estopped()) raise(msg::STATUS_DEGRADED, logic_->estop_reason());
+  if (const auto f = backend_->fault(); !f.empty()) raise(msg::STATUS_STALE, f + ", holding");
   if (persist_failed_) raise(msg::STATUS_ERROR, "e-stop state not persisted to " + store_->path());
   if (camera_ != nullptr && camera_->failed()) {
     if (!camera_warned_) {
@@ -322,6 +352,8 @@ void RobotAdapterNode::report(Context& ctx, bool force) {
   ctx.set_counter("walk_timeouts", c.walk_timeouts);
   ctx.set_counter("estops", c.estops);
   ctx.set_counter("estop_resets", c.estop_resets);
+  ctx.set_counter("robot_holds", c.robot_holds);
+  for (const auto& [name, value] : backend_->counters()) ctx.set_counter(name, value);
   ctx.set_counter("estop_latched", logic_->estopped() ? 1 : 0);
   ctx.set_counter("enabled", logic_->enabled() ? 1 : 0);
   ctx.set_counter("enables", logic_->estop().enables());

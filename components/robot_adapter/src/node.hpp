@@ -2,6 +2,7 @@
 // robot_adapter: the robot end of the pipeline. Follows robot/joint_command (from the safety
 // filter) on a simulated robot (MuJoCo or kinematic backend), publishes robot/joint_state at the
 // loop rate, the head camera on robot/camera, speaks robot/speech, obeys safety/estop.
+#include <map>
 #include <memory>
 #include <optional>
 #include <string>
@@ -108,6 +109,46 @@ struct SpeechConfig {
   }
 };
 
+struct Ros2Config {
+  std::string ros_namespace;
+  std::string controller = "forward_position_controller";
+  std::string interface = "forward_command";
+  std::vector<std::string> controller_joints;
+  std::map<std::string, std::string> joint_names;
+  std::string joint_states_topic = "joint_states";
+  std::string cmd_vel_topic;
+  double state_timeout_s = 0.25;
+  double start_timeout_s = 10;
+  double time_from_start_s = 0;
+  template <class V>
+  void visit(V& v) {
+    v("namespace", ros_namespace, "ROS 2 namespace of the robot (\"\" = the root, e.g. /robot1)");
+    v("controller", controller, "the ros2_control controller that takes the commands");
+    v("interface", interface,
+      "forward_command (std_msgs/Float64MultiArray on <controller>/commands) | joint_trajectory "
+      "(trajectory_msgs/JointTrajectory on <controller>/joint_trajectory)",
+      config::OneOf{{"forward_command", "joint_trajectory"}});
+    v("controller_joints", controller_joints,
+      "the controller's joints in its order (ROS 2 names; empty = every profile joint in the "
+      "profile's order)");
+    v("joint_names", joint_names,
+      "profile joint name -> ROS 2 joint name, where they differ (e.g. {HeadYaw: head_yaw_joint})");
+    v("joint_states_topic", joint_states_topic,
+      "sensor_msgs/JointState of the robot (joint_state_broadcaster), relative to the namespace");
+    v("cmd_vel_topic", cmd_vel_topic,
+      "geometry_msgs/Twist for robot/walk_command's base velocity (\"\" = none, e.g. cmd_vel)");
+    v("state_timeout_s", state_timeout_s,
+      "a commanded joint's position older than this = robot state stale: hold, send nothing",
+      config::Range{0.01, 10});
+    v("start_timeout_s", start_timeout_s,
+      "at start, wait this long for a state with every commanded joint (else a start-up error)",
+      config::Range{0.1, 600});
+    v("time_from_start_s", time_from_start_s,
+      "joint_trajectory: the point's time_from_start (0 = one control period)",
+      config::Range{0, 10});
+  }
+};
+
 struct RobotAdapterConfig {
   std::string backend = "mujoco";
   std::string robot = "nao_v5";
@@ -126,10 +167,13 @@ struct RobotAdapterConfig {
   MujocoConfig mujoco;
   CameraConfig camera;
   SpeechConfig speech;
+  Ros2Config ros2;
   template <class V>
   void visit(V& v) {
-    v("backend", backend, "mujoco (physics, camera) | kinematic (first-order tracking, no physics)",
-      config::OneOf{{"mujoco", "kinematic"}});
+    v("backend", backend,
+      "mujoco (physics, camera) | kinematic (first-order tracking, no physics) | ros2 (a ROS 2 "
+      "ros2_control robot over DDS: section ros2, docs/ros2.md)",
+      config::OneOf{{"mujoco", "kinematic", "ros2"}});
     v("robot", robot, "robot profile id (robots/<id>/)",
       config::OneOf{{"nao_v5", "head_2dof", "bimanual"}});
     v("rate_hz", rate_hz, "control loop and robot/joint_state rate", config::Range{10, 1000});
@@ -169,6 +213,7 @@ struct RobotAdapterConfig {
     v.section("mujoco", mujoco, "backend mujoco");
     v.section("camera", camera, "simulated head camera (backend mujoco)");
     v.section("speech", speech, "robot/speech through espeak-ng");
+    v.section("ros2", ros2, "backend ros2: the robot's ros2_control topics (docs/ros2.md)");
   }
 };
 

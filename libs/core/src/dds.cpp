@@ -37,8 +37,9 @@ Vendor resolve_vendor(const DdsConfig& cfg) {
 
 namespace {
 const std::vector<Qos>& profiles() {
-  static const std::vector<Qos> all{Qos::sensor_stream(), Qos::command(), Qos::state_latched(),
-                                    Qos::event_latched(), Qos::video()};
+  static const std::vector<Qos> all{Qos::sensor_stream(),   Qos::command(), Qos::state_latched(),
+                                    Qos::event_latched(),   Qos::video(),   Qos::ros2_default(),
+                                    Qos::ros2_sensor_data()};
   return all;
 }
 }  // namespace
@@ -247,7 +248,7 @@ Participant::Participant(DdsConfig cfg, std::string name, Vendor v, std::unique_
 Participant::~Participant() = default;
 
 std::string Participant::full_topic(const std::string& topic) const {
-  if (cfg_.topic_namespace.empty()) return topic;
+  if (cfg_.topic_namespace.empty() || topic.rfind("rt/", 0) == 0) return topic;
   return cfg_.topic_namespace + "/" + topic;
 }
 

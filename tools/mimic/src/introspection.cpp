@@ -127,7 +127,7 @@ class EchoNode {
     cfg_ = cfg;
   }
   void activate(Context& ctx) {
-    static const auto table = echo_table(msg::AllMessages{});
+    static const auto table = echo_table(msg::EveryMessage{});
     std::string type = cfg_.type;
     const std::string full = ctx.participant().full_topic(cfg_.topic);
     const int64_t until = mono_now_ns() + seconds_to_ns(cfg_.discovery_timeout_s);

@@ -50,7 +50,7 @@ std::map<std::string, PublisherFactory> publisher_table(msg::TypeList<Ts...>) {
 }
 
 const std::map<std::string, PublisherFactory>& publishers() {
-  static const auto table = publisher_table(msg::AllMessages{});
+  static const auto table = publisher_table(msg::EveryMessage{});
   return table;
 }
 

@@ -8,11 +8,16 @@
 //                       backend would wait for its next sensor cycle)
 //   read_state()        measured joint positions, velocities, efforts and the base pose
 //   deactivate()        hold still and release the robot
+//   fault()             why the robot cannot be commanded now ("" = it can): a real robot's link
+//                       (stale state, its controller gone); while it says so the adapter holds
+//   counters()          the backend's own health counters
 //
 // Joint vectors are in the profile's joint order.
 #include <cmath>
+#include <cstdint>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "mimic/robot_model/profile.hpp"
@@ -55,6 +60,8 @@ class Backend {
   virtual void advance(double dt_s) = 0;
   virtual const BackendState& read_state() const = 0;
   virtual void deactivate() = 0;
+  virtual std::string fault() const { return {}; }
+  virtual std::vector<std::pair<std::string, uint64_t>> counters() const { return {}; }
 };
 
 // Integrates a base velocity (robot frame) into a planar world pose over dt.

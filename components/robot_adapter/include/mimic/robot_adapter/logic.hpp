@@ -76,6 +76,7 @@ struct LogicCounters {
   uint64_t walk_timeouts = 0;  // a moving base stopped because walk commands stopped
   uint64_t estops = 0;         // engage messages
   uint64_t estop_resets = 0;   // resets that cleared the latch
+  uint64_t robot_holds = 0;    // cycles held because the robot could not be commanded
 };
 
 enum class Goal { neutral, command, hold, posture, estop };
@@ -96,6 +97,10 @@ class AdapterLogic {
   void on_walk_command(const msg::WalkCommand& w, int64_t now_ns);
   void on_posture_request(const msg::PostureRequest& p, int64_t now_ns);
   EStopLatch::Change on_estop(const msg::EStop& e, const std::vector<double>& q_measured);
+  // The robot cannot be commanded (Backend::fault(): its link is down): the setpoint and the goal
+  // are where it is, the walk is zero, not latched. Called every cycle while the fault lasts; the
+  // commands that arrive meanwhile are followed again, velocity-limited, from there once it ends.
+  void hold_position(const std::vector<double>& q_measured);
 
   // One control cycle of dt_s (the time since the previous one): the setpoints for the backend.
   // q_measured (the robot's positions now) bounds how far the setpoint may run ahead; without it

@@ -222,7 +222,8 @@ class YamlEmit {
     out_ << YAML::Key << key << YAML::Value;
     if constexpr (std::is_same_v<T, std::vector<std::string>> ||
                   std::is_same_v<T, std::vector<double>> || std::is_same_v<T, std::vector<int>> ||
-                  std::is_same_v<T, std::map<std::string, double>>) {
+                  std::is_same_v<T, std::map<std::string, double>> ||
+                  std::is_same_v<T, std::map<std::string, std::string>>) {
       out_ << YAML::Flow << value;
     } else {
       out_ << value;

@@ -98,6 +98,14 @@ struct Qos {
   }
   // Large data / video: newest frame wins, never queued.
   static Qos video() { return {"video", Reliability::best_effort, Durability::volatile_, 1}; }
+  // ROS 2's defaults (rmw_qos_profile_default): reliable, volatile, keep last 10 (docs/ros2.md).
+  static Qos ros2_default() {
+    return {"ros2_default", Reliability::reliable, Durability::volatile_, 10};
+  }
+  // ROS 2's sensor-data profile (rmw_qos_profile_sensor_data): best effort, volatile, keep last 5.
+  static Qos ros2_sensor_data() {
+    return {"ros2_sensor_data", Reliability::best_effort, Durability::volatile_, 5};
+  }
   static Expected<Qos> by_name(const std::string& name);
   static const std::vector<std::string>& names();  // of the profiles above, for config validation
 };
@@ -296,7 +304,9 @@ class Participant {
   Participant& operator=(const Participant&) = delete;
 
   // Topic names are relative: "robot/joint_command" becomes "<ns>/robot/joint_command" when a
-  // namespace is configured. Throws StartError when the endpoint cannot be created.
+  // namespace is configured. ROS 2 topics ("rt/...", ROS 2's DDS names: mimic/ros2/names.hpp) are
+  // never prefixed: their namespace is the ROS one, inside the name. Throws StartError when the
+  // endpoint cannot be created.
   template <class T>
   std::unique_ptr<Writer<T>> writer(const std::string& topic, const Qos& qos) {
     const std::string full = full_topic(topic);

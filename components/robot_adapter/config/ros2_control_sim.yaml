@@ -1,0 +1,36 @@
+name: ""  # instance name (default: component name)
+log_level: info  # trace | debug | info | warn | error | off
+health_period_s: 1  # period of the health message
+realtime:  # real-time scheduling, CPU affinity, memory locking
+  priority: 0  # SCHED_FIFO priority of every thread of the process (1..98; 0 = normal scheduling); needs CAP_SYS_NICE or an rtprio limit
+  cpus: []  # CPU affinity: run only on these CPUs (e.g. [1]; empty = any)
+  lock_memory: false  # mlockall: the process's memory stays resident (no page faults on the control path); needs CAP_IPC_LOCK or a memlock limit
+dds:  # DDS deployment settings (docs/dds.md)
+  vendor: auto  # fast | cyclone | auto (= $MIMIC_DDS, else fast)
+  domain_id: 0  # DDS domain id
+  topic_namespace: ""  # prefix for every topic name (several robots on one domain)
+  interfaces: [lo]  # network interfaces (names or IPv4 addresses); empty = all
+  multicast: false  # multicast discovery and data
+  peers: [127.0.0.1]  # unicast discovery peers (IPv4 addresses or host names)
+  max_participants_per_peer: 16  # participant indices probed per peer
+  discovery_server: ""  # Fast DDS discovery server ip:port (Fast DDS only)
+  shared_memory: true  # Fast DDS shared-memory transport between local processes
+  socket_buffer_bytes: 4194304  # UDP socket send/receive buffer size
+  max_message_bytes: 65500  # largest RTPS datagram (1472 avoids IP fragmentation)
+  lease_duration_s: 5  # a peer that vanishes (killed, link cut) is unmatched after this
+  security:  # DDS-Security: authentication, access control, encryption (docs/security.md)
+    enabled: false  # authenticate, authorise and encrypt with the vendors' builtin plugins
+    directory: /etc/mimic/security  # deployment directory written by `mimic security init` (public/, identities/<name>/)
+    identity: ""  # identity name under identities/; empty = this process's node name
+robot: nao_v5  # robot profile id (robots/<id>/): joints, limits, start posture
+namespace: ""  # ROS 2 namespace ("" = the root)
+controller: forward_position_controller  # the controller's name (its command topic is under it)
+interface: forward_command  # forward_command (Float64MultiArray on <controller>/commands) | joint_trajectory (JointTrajectory on <controller>/joint_trajectory)
+controller_joints: []  # the controller's joints in its order (empty = the profile's joints sorted by name)
+joint_state_order: sorted  # order of /joint_states: sorted (by name) | profile | reversed
+extra_joints: [sim_base_wheel_joint]  # joints reported in /joint_states that the profile does not have (position 0)
+state_reliability: reliable  # QoS of /joint_states: reliable (ROS 2's default) | best_effort
+rate_hz: 100  # controller manager update rate = /joint_states rate
+time_constant_s: 0.03  # each joint follows its command with this lag
+stop_state_after_s: 0  # fault injection: /joint_states stops after this long (0 = never)
+unload_controller_after_s: 0  # fault injection: the controller is unloaded after this long (0 = never)
