@@ -1,7 +1,7 @@
-// mimic_interop_peer: echoes every mimic message type through the facade, for the wire tests.
-// Protocol (shared with the C program c_echo.c): read "interop/<Type>/ping", write the sample
-// unchanged (header included) to "interop/<Type>/pong"; QoS command; print "ready" when all
-// endpoints exist. Usage: mimic_interop_peer --domain N --vendor fast|cyclone [--timeout S]
+// mimic_interop_peer: echoes every mimic message type and every ROS 2 type through the facade, for
+// the wire tests. Protocol (shared with the C program c_echo.c; topics.hpp): read "<base>/ping",
+// write the sample unchanged (header included) to "<base>/pong"; QoS command; print "ready" when
+// all endpoints exist. Usage: mimic_interop_peer --domain N --vendor fast|cyclone [--timeout S]
 #include <condition_variable>
 #include <csignal>
 #include <cstdio>
@@ -14,6 +14,7 @@
 
 #include "mimic/core/dds.hpp"
 #include "mimic/msg/introspect.hpp"
+#include "topics.hpp"
 
 namespace {
 
@@ -23,13 +24,13 @@ bool g_pending = false;
 volatile std::sig_atomic_t g_stop = 0;
 
 template <class T>
-std::function<size_t()> make_echo(mimic::dds::Participant& p) {
-  const std::string shortname =
-      std::string(mimic::msg::TypeName<T>::value).substr(std::strlen("mimic::msg::"));
-  std::shared_ptr<mimic::dds::Reader<T>> in =
-      p.reader<T>("interop/" + shortname + "/ping", mimic::dds::Qos::command());
-  std::shared_ptr<mimic::dds::Writer<T>> out =
-      p.writer<T>("interop/" + shortname + "/pong", mimic::dds::Qos::command());
+std::function<size_t()> make_echo(mimic::dds::Participant& p, std::string ping = {},
+                                  std::string pong = {}) {
+  const std::string base = mimic::interop::topic_base<T>();
+  if (ping.empty()) ping = base + "/ping";
+  if (pong.empty()) pong = base + "/pong";
+  std::shared_ptr<mimic::dds::Reader<T>> in = p.reader<T>(ping, mimic::dds::Qos::command());
+  std::shared_ptr<mimic::dds::Writer<T>> out = p.writer<T>(pong, mimic::dds::Qos::command());
   in->on_data([] {
     std::lock_guard<std::mutex> lock(g_mutex);
     g_pending = true;
@@ -47,9 +48,9 @@ std::function<size_t()> make_echo(mimic::dds::Participant& p) {
 }
 
 template <class... Ts>
-std::vector<std::function<size_t()>> make_all(mimic::dds::Participant& p,
-                                              mimic::msg::TypeList<Ts...>) {
-  return {make_echo<Ts>(p)...};
+void make_all(mimic::dds::Participant& p, mimic::msg::TypeList<Ts...>,
+              std::vector<std::function<size_t()>>& out) {
+  (out.push_back(make_echo<Ts>(p)), ...);
 }
 
 }  // namespace
@@ -76,7 +77,10 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "peer: %s\n", participant.error().message.c_str());
     return 3;
   }
-  auto echoes = make_all(**participant, mimic::msg::AllMessages{});
+  std::vector<std::function<size_t()>> echoes;
+  make_all(**participant, mimic::msg::EveryMessage{}, echoes);
+  echoes.push_back(make_echo<sensor_msgs::msg::dds_::JointState_>(
+      **participant, mimic::interop::kJointStates, mimic::interop::kJointStatesEcho));
   std::printf("ready\n");
   std::fflush(stdout);
   size_t echoed = 0;

@@ -38,3 +38,14 @@ if(MIMIC_BUILD_BENCH)
   add_executable(adapter_loop_bench adapter_loop_bench.cpp)
   target_link_libraries(adapter_loop_bench PRIVATE mimic_robot_adapter mimic_options)
 endif()
+
+# The ros2 backend against ros2_control_sim, real processes over DDS (ros2_test.cpp).
+add_executable(robot_adapter_ros2_test ros2_test.cpp)
+target_link_libraries(robot_adapter_ros2_test PRIVATE mimic_robot_model mimic_ros2 mimic_test_support
+  mimic_options)
+target_compile_definitions(robot_adapter_ros2_test PRIVATE
+  ROBOT_ADAPTER_EXE="$<TARGET_FILE:robot_adapter>"
+  ROS2_CONTROL_SIM_EXE="$<TARGET_FILE:ros2_control_sim>")
+add_dependencies(robot_adapter_ros2_test robot_adapter ros2_control_sim)
+gtest_discover_tests(robot_adapter_ros2_test TEST_PREFIX "robot_adapter." PROPERTIES TIMEOUT 120
+  LABELS integration)

@@ -26,7 +26,7 @@ robot: nao_v5  # robot profile id (robots/<id>/): joints, limits, start posture
 namespace: ""  # ROS 2 namespace ("" = the root)
 controller: forward_position_controller  # the controller's name (its command topic is under it)
 interface: forward_command  # forward_command (Float64MultiArray on <controller>/commands) | joint_trajectory (JointTrajectory on <controller>/joint_trajectory)
-controller_joints: []  # the controller's joints in its order (empty = the profile's joints sorted by name)
+controller_joints: []  # the controller's joints in its order (its `joints` parameter; empty = the profile's joints in the profile's order)
 joint_state_order: sorted  # order of /joint_states: sorted (by name) | profile | reversed
 extra_joints: [sim_base_wheel_joint]  # joints reported in /joint_states that the profile does not have (position 0)
 state_reliability: reliable  # QoS of /joint_states: reliable (ROS 2's default) | best_effort

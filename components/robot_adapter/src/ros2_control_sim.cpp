@@ -58,7 +58,9 @@ struct SimConfig {
       "(JointTrajectory on <controller>/joint_trajectory)",
       config::OneOf{{"forward_command", "joint_trajectory"}});
     v("controller_joints", controller_joints,
-      "the controller's joints in its order (empty = the profile's joints sorted by name)");
+      "the controller's joints in its order (its `joints` parameter; empty = the profile's joints "
+      "in "
+      "the profile's order)");
     v("joint_state_order", joint_state_order,
       "order of /joint_states: sorted (by name) | profile | reversed",
       config::OneOf{{"sorted", "profile", "reversed"}});
@@ -94,10 +96,9 @@ class Ros2ControlSimNode {
     if (!p) throw StartError("robot profile: " + p.error().message);
     profile_.emplace(std::move(*p));
     const auto names = profile_->joint_names();
-    // the controller's order
+    // the controller's order (its `joints` parameter)
     if (cfg.controller_joints.empty()) {
       controller_names_ = names;
-      std::sort(controller_names_.begin(), controller_names_.end());
     } else {
       controller_names_ = cfg.controller_joints;
     }
