@@ -1,0 +1,27 @@
+name: ""  # instance name (default: component name)
+log_level: info  # trace | debug | info | warn | error | off
+health_period_s: 1  # period of the health message
+realtime:  # real-time scheduling, CPU affinity, memory locking
+  priority: 0  # SCHED_FIFO priority of every thread of the process (1..98; 0 = normal scheduling); needs CAP_SYS_NICE or an rtprio limit
+  cpus: []  # CPU affinity: run only on these CPUs (e.g. [1]; empty = any)
+  lock_memory: false  # mlockall: the process's memory stays resident (no page faults on the control path); needs CAP_IPC_LOCK or a memlock limit
+dds:  # DDS deployment settings (docs/dds.md)
+  vendor: auto  # fast | cyclone | auto (= $MIMIC_DDS, else fast)
+  domain_id: 0  # DDS domain id
+  topic_namespace: ""  # prefix for every topic name (several robots on one domain)
+  interfaces: [lo]  # network interfaces (names or IPv4 addresses); empty = all
+  multicast: false  # multicast discovery and data
+  peers: [127.0.0.1]  # unicast discovery peers (IPv4 addresses or host names)
+  max_participants_per_peer: 16  # participant indices probed per peer
+  discovery_server: ""  # Fast DDS discovery server ip:port (Fast DDS only)
+  shared_memory: true  # Fast DDS shared-memory transport between local processes
+  socket_buffer_bytes: 4194304  # UDP socket send/receive buffer size
+  max_message_bytes: 65500  # largest RTPS datagram (1472 avoids IP fragmentation)
+  lease_duration_s: 5  # a peer that vanishes (killed, link cut) is unmatched after this
+  security:  # DDS-Security: authentication, access control, encryption (docs/security.md)
+    enabled: false  # authenticate, authorise and encrypt with the vendors' builtin plugins
+    directory: /etc/mimic/security  # deployment directory written by `mimic security init` (public/, identities/<name>/)
+    identity: ""  # identity name under identities/; empty = this process's node name
+mapping: ""  # mapping file (YAML: publish / subscribe lists, docs/ros2.md); "" = the built-in one
+namespace: ""  # ROS 2 namespace for relative ROS 2 names ("" = the root)
+robot: nao_v5  # robot profile id the subscribed inputs are for (walk_twist, joint_goal)
