@@ -80,6 +80,9 @@ ROS2_PRIMITIVES = {
 
 
 def ros2_field_type(t, structs_by_cpp, source):
+    m = re.fullmatch(r"string < (\d+) >", t)
+    if m:
+        return f"string<={m.group(1)}"
     m = re.fullmatch(r"sequence < (.+) >", t)
     if m:
         return ros2_field_type(m.group(1), structs_by_cpp, source) + "[]"
@@ -100,6 +103,8 @@ def ros2_definition(top, structs_by_cpp):
             ft = ros2_field_type(t, structs_by_cpp, s.source)
             for d in dims:
                 ft += f"[{d}]"
+            if ft == "uint8[24]" and s.cpp == "rmw_dds_common::msg::dds_::Gid_":
+                ft = "char[24]"  # as rmw_dds_common's Gid.msg says it (char is uint8 in ROS 2)
             lines.append(f"{ft} {name}")
         return "\n".join(lines) + "\n"
 

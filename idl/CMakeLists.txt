@@ -3,4 +3,4 @@
 mimic_idl_library(mimic_msgs IDL
   common.idl body.idl video.idl devices.idl robot.idl safety.idl
   ros2/builtin_interfaces.idl ros2/std_msgs.idl ros2/geometry_msgs.idl ros2/sensor_msgs.idl
-  ros2/tf2_msgs.idl ros2/trajectory_msgs.idl)
+  ros2/tf2_msgs.idl ros2/trajectory_msgs.idl ros2/rmw_dds_common.idl)

@@ -22,7 +22,7 @@ set(_c_echo_out ${CMAKE_CURRENT_BINARY_DIR}/c_echo_gen)
 # mimic's IDL and the ROS 2 types (idl/ros2/, ROS 2's DDS type names)
 set(_c_echo_files common body video devices robot safety
   ros2/builtin_interfaces ros2/std_msgs ros2/geometry_msgs ros2/sensor_msgs ros2/tf2_msgs
-  ros2/trajectory_msgs)
+  ros2/trajectory_msgs ros2/rmw_dds_common)
 
 set(_c_echo_idl "")
 foreach(file ${_c_echo_files})

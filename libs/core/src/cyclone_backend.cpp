@@ -260,6 +260,13 @@ DomainRegistry& registry() {
 
 std::string guid_hex(const dds_guid_t& g, size_t n) { return hex(g.v, n); }
 
+std::array<uint8_t, 16> guid_of(dds_entity_t e) {
+  std::array<uint8_t, 16> out{};
+  dds_guid_t g;
+  if (dds_get_guid(e, &g) == DDS_RETCODE_OK) std::memcpy(out.data(), g.v, 16);
+  return out;
+}
+
 class CycloneCore {
  public:
   CycloneCore(int domain, dds_entity_t participant) : domain_(domain), participant_(participant) {}
@@ -311,7 +318,14 @@ class CycloneCore {
         name = pname;
         dds_free(pname);
       }
-      out.push_back({guid_hex(p->key, 12), name});
+      std::string user_data;
+      void* ud = nullptr;
+      size_t ud_size = 0;
+      if (p->qos != nullptr && dds_qget_userdata(p->qos, &ud, &ud_size) && ud != nullptr) {
+        user_data.assign(static_cast<const char*>(ud), ud_size);
+        dds_free(ud);
+      }
+      out.push_back({guid_hex(p->key, 12), name, user_data});
     }
     if (n > 0) dds_return_loan(builtin_participants_, samples, n);
     return out;
@@ -392,6 +406,7 @@ class CycloneWriter final : public detail::WriterImpl {
     dds_get_publication_matched_status(w_, &st);
     return st.current_count;
   }
+  std::array<uint8_t, 16> guid() const override { return guid_of(w_); }
 
  private:
   std::shared_ptr<CycloneCore> core_;
@@ -428,6 +443,7 @@ class CycloneReader final : public detail::ReaderImpl {
     return false;
   }
   uint64_t malformed() const override { return malformed_.load(); }
+  std::array<uint8_t, 16> guid() const override { return guid_of(r_); }
   bool has_data() override { return fill(); }
   size_t matched() const override {
     dds_subscription_matched_status_t st{};
@@ -496,6 +512,7 @@ class CycloneBackend final : public Participant::Backend {
   std::vector<DiscoveredParticipant> participants() const override { return core_->participants(); }
   std::vector<DiscoveredEndpoint> endpoints() const override { return core_->endpoints(); }
   uint64_t malformed() const override { return core_->malformed_.load(); }
+  std::array<uint8_t, 16> guid() const override { return guid_of(core_->participant_); }
 
  private:
   std::shared_ptr<CycloneCore> core_;
@@ -513,6 +530,8 @@ Expected<std::unique_ptr<Participant::Backend>> make_cyclone_backend(
   if (auto ok = registry().acquire(cfg); !ok) return fail(ok.error().message);
   dds_qos_t* pq = dds_create_qos();
   dds_qset_entity_name(pq, name.c_str());
+  if (cfg.ros2_graph && security == nullptr)
+    dds_qset_userdata(pq, kRos2UserData, std::strlen(kRos2UserData));
   if (security != nullptr) {
     // Debian installs Cyclone's plugins outside the loader's path: named by full path
     const std::string lib = MIMIC_CYCLONE_SECURITY_LIBDIR;

@@ -1,16 +1,21 @@
 // Vendor-neutral parts of the facade: profiles, signals, sequence tracking, backend dispatch.
 #include "mimic/core/dds.hpp"
 
+#include "mimic/msg/all.hpp"
+
 #include <arpa/inet.h>
 #include <ifaddrs.h>
 #include <netinet/in.h>
 
+#include <cctype>
 #include <cerrno>
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
+#include <mutex>
 
 #include "mimic/core/log.hpp"
+#include "mimic/msg/all.hpp"
 
 #include "mimic/core/backend.hpp"
 
@@ -242,8 +247,74 @@ Expected<std::shared_ptr<Participant>> Participant::create(const DdsConfig& cfg,
   return std::shared_ptr<Participant>(new Participant(cfg, name, vendor, std::move(*backend)));
 }
 
+// dds.ros2_graph: one ROS 2 node per participant, named after it, in the namespace "/" +
+// dds.topic_namespace; its readers and writers listed by GID (ROS 2 Humble: the 16-byte GUID and 8
+// zero bytes). Endpoints are added when they are created, never removed (a deleted endpoint stays
+// listed until the participant ends; ROS 2's graph cache ignores GIDs it has not discovered).
+struct Participant::Ros2Graph {
+  std::mutex mutex;
+  std::unique_ptr<detail::WriterImpl> writer;
+  rmw_dds_common::msg::dds_::ParticipantEntitiesInfo_ info;
+};
+
+namespace {
+
+rmw_dds_common::msg::dds_::Gid_ to_gid(const std::array<uint8_t, 16>& guid) {
+  rmw_dds_common::msg::dds_::Gid_ g;
+  std::array<uint8_t, 24> data{};
+  std::copy(guid.begin(), guid.end(), data.begin());
+  g.data(data);
+  return g;
+}
+
+// A ROS 2 name token: letters, digits and '_', not beginning with a digit.
+std::string ros_token(const std::string& s) {
+  std::string out;
+  for (char c : s) out += (std::isalnum(static_cast<unsigned char>(c)) || c == '_') ? c : '_';
+  if (out.empty() || std::isdigit(static_cast<unsigned char>(out[0]))) out = "_" + out;
+  return out;
+}
+
+}  // namespace
+
 Participant::Participant(DdsConfig cfg, std::string name, Vendor v, std::unique_ptr<Backend> b)
-    : cfg_(std::move(cfg)), name_(std::move(name)), vendor_(v), backend_(std::move(b)) {}
+    : cfg_(std::move(cfg)), name_(std::move(name)), vendor_(v), backend_(std::move(b)) {
+  if (!cfg_.ros2_graph) return;
+  if (cfg_.security.enabled) {
+    log().warn("dds.ros2_graph is off under DDS-Security (no role may write ros_discovery_info)");
+    return;
+  }
+  using Info = rmw_dds_common::msg::dds_::ParticipantEntitiesInfo_;
+  graph_ = std::make_unique<Ros2Graph>();
+  // rmw's own QoS for it: reliable, transient local, keep last 1 (a late joiner gets the last)
+  graph_->writer = backend_->make_writer(
+      type_support<Info>(), "ros_discovery_info",
+      Qos{"ros2_graph", Qos::Reliability::reliable, Qos::Durability::transient_local, 1});
+  graph_->info.gid(to_gid(backend_->guid()));
+  rmw_dds_common::msg::dds_::NodeEntitiesInfo_ node;
+  std::string ns;
+  std::string token;
+  for (size_t i = 0; i <= cfg_.topic_namespace.size(); ++i) {
+    if (i == cfg_.topic_namespace.size() || cfg_.topic_namespace[i] == '/') {
+      if (!token.empty()) ns += "/" + ros_token(token);
+      token.clear();
+    } else {
+      token += cfg_.topic_namespace[i];
+    }
+  }
+  node.node_namespace(ns.empty() ? "/" : ns);
+  node.node_name(ros_token(name_));
+  graph_->info.node_entities_info_seq({node});
+  graph_->writer->write(&graph_->info);
+}
+
+void Participant::announce(const std::array<uint8_t, 16>& guid, bool writer) {
+  if (!graph_) return;
+  std::lock_guard<std::mutex> lock(graph_->mutex);
+  auto& node = graph_->info.node_entities_info_seq()[0];
+  (writer ? node.writer_gid_seq() : node.reader_gid_seq()).push_back(to_gid(guid));
+  graph_->writer->write(&graph_->info);
+}
 
 Participant::~Participant() = default;
 
@@ -256,7 +327,9 @@ std::unique_ptr<detail::WriterImpl> Participant::make_writer(const TypeSupport& 
                                                              const std::string& topic,
                                                              const Qos& qos) {
   try {
-    return backend_->make_writer(ts, topic, qos);
+    auto w = backend_->make_writer(ts, topic, qos);
+    announce(w->guid(), true);
+    return w;
   } catch (const StartError& e) {
     throw StartError(e.what() + access_hint(cfg_, name_, topic, true));
   }
@@ -266,7 +339,9 @@ std::unique_ptr<detail::ReaderImpl> Participant::make_reader(
     const TypeSupport& ts, const std::string& topic, const Qos& qos,
     std::shared_ptr<detail::Signal> signal) {
   try {
-    return backend_->make_reader(ts, topic, qos, std::move(signal));
+    auto r = backend_->make_reader(ts, topic, qos, std::move(signal));
+    announce(r->guid(), false);
+    return r;
   } catch (const StartError& e) {
     throw StartError(e.what() + access_hint(cfg_, name_, topic, false));
   }

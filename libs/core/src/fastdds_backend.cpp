@@ -3,6 +3,7 @@
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
 #include <fastrtps/utils/IPLocator.h>
+#include <cstring>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/domain/DomainParticipantListener.hpp>
@@ -32,6 +33,13 @@ namespace frtps = eprosima::fastrtps::rtps;
 
 std::string prefix_hex(const frtps::GuidPrefix_t& p) { return hex(p.value, 12); }
 
+std::array<uint8_t, 16> guid_bytes(const frtps::GUID_t& g) {
+  std::array<uint8_t, 16> out{};
+  std::memcpy(out.data(), g.guidPrefix.value, 12);
+  std::memcpy(out.data() + 12, g.entityId.value, 4);
+  return out;
+}
+
 uint64_t writer_id_of(const fdds::SampleInfo& info) {
   return hash_bytes(info.publication_handle.value, sizeof(info.publication_handle.value));
 }
@@ -53,7 +61,9 @@ class FastCore : public fdds::DomainParticipantListener {
     const std::string key = prefix_hex(info.info.m_guid.guidPrefix);
     if (info.status == frtps::ParticipantDiscoveryInfo::DISCOVERED_PARTICIPANT ||
         info.status == frtps::ParticipantDiscoveryInfo::CHANGED_QOS_PARTICIPANT) {
-      participants_[key] = info.info.m_participantName.to_string();
+      const auto& ud = info.info.m_userData;
+      participants_[key] = {info.info.m_participantName.to_string(),
+                            std::string(ud.begin(), ud.end())};
     } else {
       participants_.erase(key);
       for (auto it = endpoints_.begin(); it != endpoints_.end();) {
@@ -98,7 +108,7 @@ class FastCore : public fdds::DomainParticipantListener {
   std::vector<DiscoveredParticipant> participants() const {
     std::lock_guard<std::mutex> lock(mutex_);
     std::vector<DiscoveredParticipant> out;
-    for (const auto& [k, n] : participants_) out.push_back({k, n});
+    for (const auto& [k, n] : participants_) out.push_back({k, n.first, n.second});
     return out;
   }
   std::vector<DiscoveredEndpoint> endpoints() const {
@@ -126,7 +136,7 @@ class FastCore : public fdds::DomainParticipantListener {
     }
   }
   mutable std::mutex mutex_;
-  std::map<std::string, std::string> participants_;
+  std::map<std::string, std::pair<std::string, std::string>> participants_;  // name, user data
   std::map<std::string, DiscoveredEndpoint> endpoints_;
   std::mutex entities_mutex_;
   std::set<std::string> registered_;
@@ -158,6 +168,7 @@ class FastWriter final : public detail::WriterImpl {
     w_->get_publication_matched_status(st);
     return static_cast<size_t>(st.current_count);
   }
+  std::array<uint8_t, 16> guid() const override { return guid_bytes(w_->guid()); }
 
  private:
   std::shared_ptr<FastCore> core_;
@@ -204,6 +215,7 @@ class FastReader final : public detail::ReaderImpl, public fdds::DataReaderListe
     r_->get_subscription_matched_status(st);
     return static_cast<size_t>(st.current_count);
   }
+  std::array<uint8_t, 16> guid() const override { return guid_bytes(r_->guid()); }
   fdds::DataReader* r_ = nullptr;
 
  private:
@@ -250,6 +262,7 @@ class FastBackend final : public Participant::Backend {
   std::vector<DiscoveredParticipant> participants() const override { return core_->participants(); }
   std::vector<DiscoveredEndpoint> endpoints() const override { return core_->endpoints(); }
   uint64_t malformed() const override { return core_->malformed_.load(); }
+  std::array<uint8_t, 16> guid() const override { return guid_bytes(core_->participant_->guid()); }
 
  private:
   std::shared_ptr<FastCore> core_;
@@ -286,6 +299,10 @@ Expected<std::unique_ptr<Participant::Backend>> make_fast_backend(
     const DdsConfig& cfg, const std::string& name, const security::IdentityFiles* security) {
   fdds::DomainParticipantQos pq = fdds::PARTICIPANT_QOS_DEFAULT;
   pq.name(name);
+  if (cfg.ros2_graph && security == nullptr) {
+    const std::string ud = kRos2UserData;
+    pq.user_data().setValue(std::vector<frtps::octet>(ud.begin(), ud.end()));
+  }
   if (security != nullptr) {
     // the builtin plugins of Fast DDS 2.9 (docs/security.md)
     auto& props = pq.properties().properties();

@@ -30,6 +30,7 @@ std::string check_name(const std::string& name) {
 Expected<std::string> normalize_namespace(const std::string& ns) {
   if (ns.empty() || ns == "/") return std::string();
   std::string n = ns[0] == '/' ? ns : "/" + ns;
+  if (n.size() > 1 && n.back() == '/') n.pop_back();  // "robot1/" as "/robot1"
   if (const auto why = check_name(n); !why.empty())
     return fail("ROS 2 namespace '" + ns + "' " + why);
   return n;

@@ -66,6 +66,9 @@ void visit_dds_config(DdsConfig& c, V& v) {
     "largest RTPS datagram (1472 avoids IP fragmentation)", Range{1024, 65500});
   v("lease_duration_s", c.lease_duration_s,
     "a peer that vanishes (killed, link cut) is unmatched after this", Range{0.5, 3600});
+  v("ros2_graph", c.ros2_graph,
+    "announce this process as a ROS 2 node (ros_discovery_info), so `ros2 node list` shows it "
+    "(docs/ros2.md)");
   v.section("security", c.security,
             "DDS-Security: authentication, access control, encryption (docs/security.md)");
 }

@@ -3,6 +3,7 @@
 // deployment-level DDS configuration. Two backends (Fast DDS, Cyclone DDS) sit behind it, chosen
 // at run time by `dds.vendor` or the MIMIC_DDS environment variable. No vendor header is included
 // here: T is an IDL-generated class and its TypeSupport is linked from mimic_msgs.
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
@@ -53,6 +54,10 @@ struct DdsConfig {
   int socket_buffer_bytes = 4 << 20;  // UDP send/receive buffers
   int max_message_bytes = 65500;      // largest RTPS datagram; 1472 avoids IP fragmentation
   double lease_duration_s = 5.0;      // a peer that stops announcing itself is dropped after this
+  // Announce this participant as a ROS 2 node (ROS 2 Humble's graph: "enclave=/;" user data and a
+  // rmw_dds_common ParticipantEntitiesInfo on ros_discovery_info), so `ros2 node list` shows it;
+  // docs/ros2.md. Off under DDS-Security (mimic's permissions grant no ROS 2 topics).
+  bool ros2_graph = false;
   DdsSecurity security;
 };
 
@@ -120,6 +125,7 @@ struct DiscoveredEndpoint {
 struct DiscoveredParticipant {
   std::string key;  // GUID prefix, hex
   std::string name;
+  std::string user_data;  // USER_DATA QoS (ROS 2 participants: "enclave=/;")
 };
 
 namespace detail {
@@ -131,6 +137,7 @@ class WriterImpl {
   virtual bool write(const void* sample) = 0;
   virtual size_t matched() const = 0;
   virtual bool wait_for_acks(int64_t timeout_ns) = 0;
+  virtual std::array<uint8_t, 16> guid() const = 0;  // the DDS GUID (prefix + entity id)
 };
 
 class ReaderImpl {
@@ -142,6 +149,7 @@ class ReaderImpl {
   virtual size_t matched() const = 0;
   // Samples that arrived but could not be deserialised (dropped, never handed out).
   virtual uint64_t malformed() const = 0;
+  virtual std::array<uint8_t, 16> guid() const = 0;
 };
 
 // Wakes waiting readers; the middleware's listener only calls notify().
@@ -337,10 +345,13 @@ class Participant {
   std::unique_ptr<detail::ReaderImpl> make_reader(const TypeSupport& ts, const std::string& topic,
                                                   const Qos& qos,
                                                   std::shared_ptr<detail::Signal> signal);
+  struct Ros2Graph;  // dds.ros2_graph: this participant's ROS 2 node announcement (dds.cpp)
+  void announce(const std::array<uint8_t, 16>& guid, bool writer);
   DdsConfig cfg_;
   std::string name_;
   Vendor vendor_;
   std::unique_ptr<Backend> backend_;
+  std::unique_ptr<Ros2Graph> graph_;
 };
 
 }  // namespace mimic::dds

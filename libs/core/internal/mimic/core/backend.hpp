@@ -21,8 +21,12 @@ class Participant::Backend {
       std::shared_ptr<detail::Signal> signal) = 0;
   virtual std::vector<DiscoveredParticipant> participants() const = 0;
   virtual std::vector<DiscoveredEndpoint> endpoints() const = 0;
-  virtual uint64_t malformed() const = 0;  // sum over every reader ever created
+  virtual uint64_t malformed() const = 0;            // sum over every reader ever created
+  virtual std::array<uint8_t, 16> guid() const = 0;  // the participant's GUID (entity id 0x1c1)
 };
+
+// The participant's USER_DATA with dds.ros2_graph on: what ROS 2 participants carry.
+constexpr const char* kRos2UserData = "enclave=/;";
 
 // `security`: the checked DDS-Security files (absolute paths), or null when dds.security is off.
 Expected<std::unique_ptr<Participant::Backend>> make_fast_backend(
