@@ -64,6 +64,7 @@ echo "== mimic main job: ${SECONDS_OF_MOTION} s of CMU 01_01 -> mvn_gateway -> r
 echo "   DDS ${MIMIC_DDS:-fast}$([ -n "${MAIN_JOB_ROBOT_DDS:-}" ] && echo " (robot side $MAIN_JOB_ROBOT_DDS)")$([ "${MAIN_JOB_SECURITY:-0}" = 1 ] && echo " with DDS-Security ($OUT/security)"), domain $DOMAIN, namespace $NS, MVN UDP port $PORT; logs in $OUT/*.log"
 BACKEND_ARGS=()
 if [ "$BACKEND" = ros2 ]; then
+  COMMON+=(--set dds.ros2_graph=true)  # every process a ROS 2 node too (`ros2 node list`)
   # the ROS 2 robot: joint_state_broadcaster + forward_command_controller, its own joint orders
   "$B/components/robot_adapter/ros2_control_sim" "${COMMON[@]}" "${ROBOT[@]}" --set robot=nao_v5 \
     --set namespace="/$NS" >"$OUT/ros2_control_sim.log" 2>&1 &
