@@ -3,10 +3,12 @@
 #                        corruption)
 #   record_process_test  the real executables over DDS: an in-test publisher of every message type and
 #                        mimic_replay (BVH -> operator/skeleton) -> mimic_record -> MCAP -> mimic_play ->
-#                        test readers (field by field; speed 0 / 1 / 4, stepped); bad files; and the
+#                        test readers (field by field; speed 0 / 1 / 4, stepped); bad files; the
 #                        recording decoded by Foxglove's @mcap/core + @foxglove/omgidl-serialization
 #                        (foxglove/decode.mjs; the npm packages pinned by foxglove/package-lock.json,
-#                        installed with `npm ci` into this build dir at test time)
+#                        installed with `npm ci` into this build dir at test time); ROS 2 topics
+#                        (rt/joint_states, rt/tf) recorded as rosbag2 does, decoded by Foxglove's
+#                        @foxglove/rosmsg2-serialization and played back
 add_executable(record_unit_test unit_test.cpp)
 target_link_libraries(record_unit_test PRIVATE mimic_record_core mimic_test_support mimic_options)
 gtest_discover_tests(record_unit_test TEST_PREFIX "record." PROPERTIES TIMEOUT 60 LABELS record)
@@ -14,7 +16,8 @@ gtest_discover_tests(record_unit_test TEST_PREFIX "record." PROPERTIES TIMEOUT 6
 find_program(MIMIC_NODE_EXE node)
 find_program(MIMIC_NPM_EXE npm)
 add_executable(record_process_test process_test.cpp)
-target_link_libraries(record_process_test PRIVATE mimic_record_core mimic_test_support mimic_options)
+target_link_libraries(record_process_test PRIVATE mimic_record_core mimic_ros2 mimic_test_support
+                                                  mimic_options)
 target_compile_definitions(record_process_test PRIVATE
   MIMIC_RECORD_EXE="$<TARGET_FILE:mimic_record>"
   MIMIC_PLAY_EXE="$<TARGET_FILE:mimic_play>"

@@ -1,6 +1,6 @@
 // libFuzzer target (preset fuzz): recordings are external bytes. Any input, read as an MCAP file
-// (strict and allow_truncated) and as the CDR payload of every message type, must end in a
-// clean error or a value, never a crash, hang or huge allocation.
+// (strict and allow_truncated) and as the CDR payload of every message type (mimic's and the ROS 2
+// types), must end in a clean error or a value, never a crash, hang or huge allocation.
 #include <unistd.h>
 
 #include <cstddef>
@@ -28,7 +28,7 @@ void decode_all(mimic::msg::TypeList<Ts...>, const uint8_t* data, size_t size) {
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
-  decode_all(mimic::msg::AllMessages{}, data, size);
+  decode_all(mimic::msg::EveryMessage{}, data, size);
   static const std::string path = "/tmp/fuzz_record_" + std::to_string(getpid()) + ".mcap";
   FILE* f = std::fopen(path.c_str(), "wb");
   if (f == nullptr) return 0;
@@ -40,7 +40,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       std::vector<uint8_t> payload;
       for (const auto& m : r.messages()) {
         r.read(m, payload);
-        decode_all(mimic::msg::AllMessages{}, payload.data(), payload.size());
+        decode_all(mimic::msg::EveryMessage{}, payload.data(), payload.size());
       }
     } catch (const mimic::record::McapError&) {
     }

@@ -2,9 +2,11 @@
 // type and the real mimic_replay (BVH -> operator/skeleton) are recorded, the MCAP file is checked
 // with the reader, played back to test readers and compared field by field (speed 0 / 1 / 4,
 // stepped), bad files end in clear errors, and Foxglove's own MCAP + OMG IDL libraries decode
-// every recorded message type.
+// every recorded message type; ROS 2 topics (rt/joint_states, rt/tf) are recorded as rosbag2
+// records them, decoded by Foxglove's ROS 2 libraries and played back.
 #include <fcntl.h>
 #include <gtest/gtest.h>
+#include <sys/file.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -18,11 +20,15 @@
 #include <thread>
 #include <tuple>
 
+#include "domain.hpp"
 #include "health_probe.hpp"
 #include "mimic/core/dds.hpp"
 #include "mimic/msg/introspect.hpp"
+#include "mimic/msg/ros2_definitions.hpp"
 #include "mimic/record/cdr.hpp"
+#include "mimic/record/json.hpp"
 #include "mimic/record/mcap.hpp"
+#include "mimic/ros2/msgs.hpp"
 #include "process.hpp"
 #include "test_env.hpp"
 
@@ -657,28 +663,43 @@ std::vector<double> json_numbers(const std::string& s) {
   return v;
 }
 
-TEST(RecordProcess, FoxgloveLibrariesDecodeEveryRecordedMessageType) {
-  if (std::string(NODE_EXE).empty() ||
-      std::string(NODE_EXE).find("NOTFOUND") != std::string::npos) {
-    GTEST_SKIP() << "node not found at configure time";
-  }
-  // tests/record/foxglove/package-lock.json (copied here by CMake) pins every package: `npm ci`
-  // installs exactly those versions, again whenever the lock changes
+bool node_found() {
+  return !std::string(NODE_EXE).empty() &&
+         std::string(NODE_EXE).find("NOTFOUND") == std::string::npos;
+}
+
+// tests/record/foxglove/package-lock.json (copied here by CMake) pins every package: `npm ci`
+// installs exactly those versions, again whenever the lock changes (under a file lock: ctest -j
+// runs two tests that need them). Empty on success, else why not.
+std::string install_foxglove_packages() {
   const std::string modules = std::string(RECORD_TEST_DIR) + "/node";
   const auto slurp = [](const std::string& p) {
     std::ifstream f(p);
     return std::string((std::istreambuf_iterator<char>(f)), {});
   };
   const std::string lock = slurp(modules + "/package-lock.json");
-  ASSERT_FALSE(lock.empty()) << modules << "/package-lock.json missing (configure copies it)";
+  if (lock.empty()) return modules + "/package-lock.json missing (configure copies it)";
+  const int fd = open((modules + "/.install.lock").c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  if (fd < 0 || flock(fd, LOCK_EX) != 0) return "cannot lock " + modules + "/.install.lock";
+  std::string error;
   if (slurp(modules + "/installed-package-lock.json") != lock) {
     int code = 0;
     const std::string log = run_capture(
         std::string("cd '") + modules + "' && '" + NPM_EXE + "' ci --no-audit --no-fund 2>&1",
         code);
-    if (code != 0) GTEST_SKIP() << "npm ci of the pinned Foxglove libraries failed:\n" << log;
-    std::ofstream(modules + "/installed-package-lock.json") << lock;
+    if (code != 0)
+      error = "npm ci of the pinned Foxglove libraries failed:\n" + log;
+    else
+      std::ofstream(modules + "/installed-package-lock.json") << lock;
   }
+  close(fd);
+  return error;
+}
+
+TEST(RecordProcess, FoxgloveLibrariesDecodeEveryRecordedMessageType) {
+  if (!node_found()) GTEST_SKIP() << "node not found at configure time";
+  const std::string modules = std::string(RECORD_TEST_DIR) + "/node";
+  if (const auto error = install_foxglove_packages(); !error.empty()) GTEST_SKIP() << error;
   Recording r;
   make_recording(115, 2, /*explicit_topics=*/true, r);
   if (HasFatalFailure()) return;
@@ -715,6 +736,203 @@ TEST(RecordProcess, FoxgloveLibrariesDecodeEveryRecordedMessageType) {
   std::vector<double> bytes(ci.data().begin(), ci.data().end());
   EXPECT_EQ(json_numbers(field("CompressedImage", "data")), bytes);  // sequence<octet>
   std::remove(r.path.c_str());
+}
+
+// ---- ROS 2 topics: recorded as rosbag2 records them, decoded by Foxglove, played back ----------
+// A JointState on rt/joint_states and a TFMessage on rt/tf (ROS 2's DDS names, outside the test's
+// topic namespace: the facade never prefixes rt/ topics) found by the recorder's discovery.
+TEST(RecordProcess, RecordsRos2TopicsAsRosbag2AndFoxgloveDecodesAndPlaysThemBack) {
+  ASSERT_TRUE(node_found()) << "node not found at configure time (scripts/deps.sh installs it)";
+  const std::string modules = std::string(RECORD_TEST_DIR) + "/node";
+  const std::string npm_error = install_foxglove_packages();
+  ASSERT_TRUE(npm_error.empty()) << npm_error;
+  // rt/ names carry no test namespace: a domain of this process's own keeps other runs out
+  const int domain = test::domain_for(0);
+  const std::string path = test_file("ros2.mcap");
+  std::remove(path.c_str());
+  auto p = participant(domain, "ros2_publisher");
+  auto js_writer = p->writer<ros2::JointState>("rt/joint_states", dds::Qos::ros2_default());
+  auto tf_writer = p->writer<ros2::TFMessage>("rt/tf", dds::Qos::ros2_default());
+  test::Process rec(test::node_args(MIMIC_RECORD_EXE, vendor(), domain, test::topic_namespace(),
+                                    {"--set", "output=" + path, "--set", "discovery_s=1"}),
+                    {}, true);
+  ASSERT_TRUE(rec.wait_for_line("mimic_record: recording", milliseconds(20000))) << rec.output();
+  ASSERT_TRUE(js_writer->wait_for_readers(1, milliseconds(15000))) << rec.output();
+  ASSERT_TRUE(tf_writer->wait_for_readers(1, milliseconds(15000))) << rec.output();
+  // the recorder's readers matched the two writers and its own health writer (see make_recording)
+  test::HealthProbe probe(domain, test::topic_namespace(), vendor());
+  ASSERT_TRUE(probe.ok());
+  const auto before = probe.wait_health(
+      "mimic_record",
+      [](const msg::Health& h) { return test::counter_or(h, "matched_writers", 0) >= 3; },
+      milliseconds(20000));
+  ASSERT_TRUE(before) << rec.output();
+  std::vector<ros2::JointState> joint_states;
+  std::vector<ros2::TFMessage> tfs;
+  for (int i = 0; i < 5; ++i) {
+    ros2::JointState m;
+    msg::fill_nondefault(m, static_cast<uint64_t>(i) * 100, 4);
+    m.position()[1] = 0.1 * i - 1.0 / 3.0;  // no short decimal form: compared exactly
+    ASSERT_TRUE(js_writer->write(m));
+    joint_states.push_back(m);
+  }
+  for (int i = 0; i < 3; ++i) {
+    ros2::TFMessage m;
+    msg::fill_nondefault(m, static_cast<uint64_t>(i) * 100 + 7, static_cast<size_t>(i) + 1);
+    ASSERT_TRUE(tf_writer->write(m));
+    tfs.push_back(m);
+  }
+  const uint64_t m0 = test::counter_or(*before, "messages", 0), seq0 = before->header().seq();
+  EXPECT_TRUE(probe.wait_health(
+      "mimic_record",
+      [&](const msg::Health& h) {  // 8 messages, plus the recorder's own health since `before`
+        return test::counter_or(h, "messages", 0) >= m0 + 8 + (h.header().seq() - seq0);
+      },
+      milliseconds(20000)))
+      << rec.output();
+  rec.signal(SIGTERM);
+  const auto code = rec.wait(milliseconds(15000));
+  ASSERT_TRUE(code.has_value()) << rec.output();
+  ASSERT_EQ(*code, 0) << rec.output();
+  const auto js_row = table_row(rec.output(), "rt/joint_states");
+  ASSERT_GE(js_row.size(), 3u) << rec.output();
+  EXPECT_EQ(js_row[1], "sensor_msgs/msg/JointState");
+  EXPECT_EQ(js_row[2], "5") << rec.output();
+  const auto tf_row = table_row(rec.output(), "rt/tf");
+  ASSERT_GE(tf_row.size(), 3u) << rec.output();
+  EXPECT_EQ(tf_row[1], "tf2_msgs/msg/TFMessage");
+  EXPECT_EQ(tf_row[2], "3") << rec.output();
+
+  // the file: rosbag2's channels and schemas (MCAP ros2 profile), the published CDR
+  {
+    McapReader reader(path);
+    std::map<std::string, const McapChannel*> by_topic;
+    for (const auto& [id, ch] : reader.channels()) by_topic[ch.topic] = &ch;
+    ASSERT_EQ(by_topic.count("/joint_states"), 1u) << rec.output();
+    ASSERT_EQ(by_topic.count("/tf"), 1u) << rec.output();
+    std::vector<uint8_t> data;
+    auto check = [&](const std::string& topic, auto tag, const auto& sent) {
+      using T = typename decltype(tag)::type;
+      const McapChannel& ch = *by_topic.at(topic);
+      EXPECT_EQ(ch.message_encoding, "cdr");
+      EXPECT_EQ(ch.metadata.at("mimic.topic"), "rt" + topic);
+      EXPECT_EQ(ch.metadata.at("mimic.type"), msg::TypeName<T>::value);
+      EXPECT_EQ(ch.metadata.count("offered_qos_profiles"), 1u) << "the ros2 profile requires it";
+      const McapSchema& sc = reader.schemas().at(ch.schema_id);
+      EXPECT_EQ(sc.name, msg::Ros2Definition<T>::name);
+      EXPECT_EQ(sc.encoding, "ros2msg");
+      EXPECT_EQ(sc.data, msg::Ros2Definition<T>::text);
+      size_t i = 0;
+      for (const auto& m : reader.messages()) {
+        if (m.channel_id != ch.id) continue;
+        ASSERT_LT(i, sent.size()) << topic;
+        reader.read(m, data);
+        std::vector<uint8_t> want;
+        serialize_cdr(sent[i], want);
+        EXPECT_EQ(data, want) << topic << " #" << i << ": the published CDR, byte for byte";
+        EXPECT_EQ(m.publish_time, m.log_time) << "no publish stamp in ROS 2 types: log time";
+        EXPECT_EQ(m.sequence, i + 1);
+        ++i;
+      }
+      EXPECT_EQ(i, sent.size()) << topic;
+    };
+    check("/joint_states", std::type_identity<ros2::JointState>{}, joint_states);
+    check("/tf", std::type_identity<ros2::TFMessage>{}, tfs);
+  }
+
+  // Foxglove: @mcap/core + @foxglove/rosmsg (schema text) + @foxglove/rosmsg2-serialization decode
+  // every message to exactly the published values
+  {
+    const std::string expected = path + ".expected.jsonl";
+    {
+      std::ofstream f(expected);
+      for (const auto& m : joint_states)
+        f << "{\"topic\": \"/joint_states\", \"values\": " << to_json(m) << "}\n";
+      for (const auto& m : tfs) f << "{\"topic\": \"/tf\", \"values\": " << to_json(m) << "}\n";
+    }
+    int ncode = 0;
+    const std::string out =
+        run_capture(std::string("'") + NODE_EXE + "' '" + FOXGLOVE_SCRIPT + "' '" + modules +
+                        "' '" + path + "' '" + expected + "' 2>&1",
+                    ncode);
+    std::printf("%s", out.substr(0, out.find("field ")).c_str());
+    EXPECT_EQ(ncode, 0) << out;
+    EXPECT_NE(out.find("\nvalues /joint_states 5 equal\n"), std::string::npos) << out;
+    EXPECT_NE(out.find("\nvalues /tf 3 equal\n"), std::string::npos) << out;
+    EXPECT_NE(out.find("type sensor_msgs/msg/JointState 5 /joint_states\n"), std::string::npos)
+        << out;
+    EXPECT_NE(out.find("type tf2_msgs/msg/TFMessage 3 /tf\n"), std::string::npos) << out;
+    EXPECT_NE(out.find("channel /joint_states ros2msg cdr "), std::string::npos) << out;
+    EXPECT_NE(out.find(" 0 errors"), std::string::npos) << out;
+    std::remove(expected.c_str());
+  }
+
+  // mimic_play: channel /joint_states (schema ros2msg) -> rt/joint_states, /tf -> rt/tf
+  auto rp = participant(domain, "ros2_readers");
+  const dds::Qos q{"test", dds::Qos::Reliability::reliable, dds::Qos::Durability::volatile_, 1000};
+  auto js_reader = rp->reader<ros2::JointState>("rt/joint_states", q);
+  auto tf_reader = rp->reader<ros2::TFMessage>("rt/tf", q);
+  std::vector<ros2::JointState> got_js;
+  std::vector<ros2::TFMessage> got_tf;
+  js_writer.reset();  // only mimic_play writes now
+  tf_writer.reset();
+  const auto [pcode, pout] =
+      play(domain, {path, "--set", "speed=0", "--set", "wait_for_readers_s=15"}, [&] {
+        for (auto& m : js_reader->take_all()) got_js.push_back(m);
+        for (auto& m : tf_reader->take_all()) got_tf.push_back(m);
+      });
+  ASSERT_EQ(pcode, 0) << pout;
+  EXPECT_NE(pout.find("mimic_play: done: 8 published, 0 undecodable"), std::string::npos) << pout;
+  ASSERT_EQ(got_js.size(), joint_states.size()) << pout;
+  for (size_t i = 0; i < got_js.size(); ++i) {
+    const auto d = msg::diff(joint_states[i], got_js[i]);
+    EXPECT_TRUE(d.empty()) << "JointState #" << i << ": " << d.front();
+  }
+  ASSERT_EQ(got_tf.size(), tfs.size()) << pout;
+  for (size_t i = 0; i < got_tf.size(); ++i) {
+    const auto d = msg::diff(tfs[i], got_tf[i]);
+    EXPECT_TRUE(d.empty()) << "TFMessage #" << i << ": " << d.front();
+  }
+  std::remove(path.c_str());
+
+  // a file as rosbag2 writes it (no mimic.* metadata, sequence 0, profile ros2): the channel's
+  // ROS 2 name gives the DDS topic; a ROS 2 type mimic does not have is skipped
+  const std::string bag = test_file("rosbag2_style.mcap");
+  {
+    McapWriter w;
+    w.open(bag, "ros2", "rosbag2-style test file");
+    const uint16_t s = w.add_schema(msg::Ros2Definition<ros2::JointState>::name, "ros2msg",
+                                    msg::Ros2Definition<ros2::JointState>::text);
+    const uint16_t c = w.add_channel(s, "/joint_states", "cdr", {{"offered_qos_profiles", ""}});
+    const uint16_t fs = w.add_schema("foo_msgs/msg/Bar", "ros2msg", "int32 a\n");
+    const uint16_t fc = w.add_channel(fs, "/bar", "cdr", {{"offered_qos_profiles", ""}});
+    const uint8_t bar[8] = {0, 1, 0, 0, 7, 0, 0, 0};
+    for (size_t i = 0; i < 3; ++i) {
+      std::vector<uint8_t> cdr;
+      serialize_cdr(joint_states[i], cdr);
+      const uint64_t t = 1'700'000'000'000'000'000ULL + i * 1'000'000;
+      w.write_message(c, 0, t, t, cdr.data(), cdr.size());
+      if (i == 0) w.write_message(fc, 0, t, t, bar, sizeof bar);
+    }
+    w.close();
+  }
+  got_js.clear();
+  const auto [bcode, bout] =
+      play(domain, {bag, "--set", "speed=0", "--set", "wait_for_readers_s=15"}, [&] {
+        for (auto& m : js_reader->take_all()) got_js.push_back(m);
+      });
+  ASSERT_EQ(bcode, 0) << bout;
+  EXPECT_NE(bout.find("unknown schema 'foo_msgs/msg/Bar' (not a ROS 2 type mimic has)"),
+            std::string::npos)
+      << bout;
+  EXPECT_NE(bout.find("mimic_play: done: 3 published, 0 undecodable, 1 skipped"), std::string::npos)
+      << bout;
+  ASSERT_EQ(got_js.size(), 3u) << bout;
+  for (size_t i = 0; i < got_js.size(); ++i) {
+    const auto d = msg::diff(joint_states[i], got_js[i]);
+    EXPECT_TRUE(d.empty()) << "JointState #" << i << ": " << d.front();
+  }
+  std::remove(bag.c_str());
 }
 
 }  // namespace

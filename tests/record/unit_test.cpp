@@ -33,9 +33,10 @@ void write_all(const std::string& p, const std::string& s) {
   f.write(s.data(), static_cast<std::streamsize>(s.size()));
 }
 
+// mimic's own types and the ROS 2 types (idl/ros2: mimic_record records them too)
 TEST(RecordCdr, EveryMessageTypeRoundTripsFieldByField) {
   size_t types = 0;
-  for_each_type(msg::AllMessages{}, [&](auto tag) {
+  for_each_type(msg::EveryMessage{}, [&](auto tag) {
     using T = typename decltype(tag)::type;
     T in;
     msg::fill_nondefault(in, 7, 3);
@@ -52,11 +53,27 @@ TEST(RecordCdr, EveryMessageTypeRoundTripsFieldByField) {
         << msg::TypeName<T>::value << ": " << msg::diff(in, out).front();
     ++types;
   });
-  EXPECT_EQ(types, 21u);
+  EXPECT_GE(types, 21u + 20u);  // mimic's 21 and (at least) the 20 ROS 2 types of the first release
+}
+
+// Fast CDR skips alignment padding without writing it: serialising into a buffer that held a
+// longer payload must still give the bytes a fresh buffer gets (the recorder reuses its buffer).
+TEST(RecordCdr, AReusedBufferGivesTheBytesOfAFreshOne) {
+  for_each_type(msg::EveryMessage{}, [&](auto tag) {
+    using T = typename decltype(tag)::type;
+    T big, small;
+    msg::fill_nondefault(big, 11, 6);
+    msg::fill_nondefault(small, 5, 2);
+    std::vector<uint8_t> reused(1 << 16, 0xee), fresh;
+    serialize_cdr(big, reused);
+    serialize_cdr(small, reused);
+    serialize_cdr(small, fresh);
+    EXPECT_EQ(reused, fresh) << msg::TypeName<T>::value;
+  });
 }
 
 TEST(RecordCdr, TruncatedOrCorruptPayloadsAreRejectedWithoutCrashing) {
-  for_each_type(msg::AllMessages{}, [&](auto tag) {
+  for_each_type(msg::EveryMessage{}, [&](auto tag) {
     using T = typename decltype(tag)::type;
     T in;
     msg::fill_nondefault(in, 3, 4);
@@ -90,6 +107,8 @@ TEST(RecordCdr, SchemaTextHasEveryTypeAndNoPreprocessorLines) {
   for_each_type(msg::AllStructs{}, [&](auto tag) {
     using T = typename decltype(tag)::type;
     std::string name = msg::TypeName<T>::value;
+    // mimic's own structs; the ROS 2 types' channels have their .msg text (ros2msg), not IDL
+    if (name.rfind("mimic::msg::", 0) != 0) return;
     name = name.substr(name.rfind(':') + 1);
     EXPECT_NE(idl.find("struct " + name + " {"), std::string::npos) << name;
   });

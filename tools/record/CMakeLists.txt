@@ -1,5 +1,5 @@
-# mimic_record / mimic_play: recording of mimic topics to MCAP (CDR payloads + OMG IDL schemas)
-# and replay (see README.md, docs/recording.md).
+# mimic_record / mimic_play: recording of mimic and ROS 2 topics to MCAP (CDR payloads + OMG IDL
+# or ROS 2 .msg schemas) and replay (see README.md, docs/recording.md).
 #   mimic_record_core  the MCAP writer/reader, CDR helpers and the IDL schema text
 #   mimic_record       mimic::run<RecordNode>: topics -> .mcap, per-topic rates / bytes / gaps
 #   mimic_play         mimic::run<PlayNode>: .mcap -> topics (original timing, faster, stepped)
@@ -37,7 +37,7 @@ target_include_directories(mimic_record_core PUBLIC include)
 target_link_libraries(mimic_record_core PUBLIC mimic_core fastcdr PRIVATE mimic_options)
 
 add_executable(mimic_record src/record_main.cpp src/record_node.cpp)
-target_link_libraries(mimic_record PRIVATE mimic_record_core mimic_options)
+target_link_libraries(mimic_record PRIVATE mimic_record_core mimic_ros2 mimic_options)
 
 add_executable(mimic_play src/play_main.cpp src/play_node.cpp)
-target_link_libraries(mimic_play PRIVATE mimic_record_core mimic_options)
+target_link_libraries(mimic_play PRIVATE mimic_record_core mimic_ros2 mimic_options)

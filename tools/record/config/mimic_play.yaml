@@ -18,13 +18,14 @@ dds:  # DDS deployment settings (docs/dds.md)
   socket_buffer_bytes: 4194304  # UDP socket send/receive buffer size
   max_message_bytes: 65500  # largest RTPS datagram (1472 avoids IP fragmentation)
   lease_duration_s: 5  # a peer that vanishes (killed, link cut) is unmatched after this
+  ros2_graph: false  # announce this process as a ROS 2 node (ros_discovery_info), so `ros2 node list` shows it (docs/ros2.md)
   security:  # DDS-Security: authentication, access control, encryption (docs/security.md)
     enabled: false  # authenticate, authorise and encrypt with the vendors' builtin plugins
     directory: /etc/mimic/security  # deployment directory written by `mimic security init` (public/, identities/<name>/)
     identity: ""  # identity name under identities/; empty = this process's node name
 input: ""  # MCAP file to play (written by mimic_record)
 allow_truncated: false  # play a file that ends early (recorder killed before its Footer) up to its last complete record
-topics: []  # topics to play, relative names as recorded (empty = all)
+topics: []  # topics to play, relative names as recorded, ROS 2 topics by DDS name (rt/joint_states) (empty = all)
 exclude: [mimic/health]  # topics not played (recorded health messages would look like live nodes to a monitor)
 speed: 1  # timing factor: 1 = original timing, 4 = four times faster, 0 = as fast as possible
 step: false  # publish one message per line read on stdin (Enter key; 'q' quits), ignoring speed

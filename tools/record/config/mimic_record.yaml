@@ -18,11 +18,12 @@ dds:  # DDS deployment settings (docs/dds.md)
   socket_buffer_bytes: 4194304  # UDP socket send/receive buffer size
   max_message_bytes: 65500  # largest RTPS datagram (1472 avoids IP fragmentation)
   lease_duration_s: 5  # a peer that vanishes (killed, link cut) is unmatched after this
+  ros2_graph: false  # announce this process as a ROS 2 node (ros_discovery_info), so `ros2 node list` shows it (docs/ros2.md)
   security:  # DDS-Security: authentication, access control, encryption (docs/security.md)
     enabled: false  # authenticate, authorise and encrypt with the vendors' builtin plugins
     directory: /etc/mimic/security  # deployment directory written by `mimic security init` (public/, identities/<name>/)
     identity: ""  # identity name under identities/; empty = this process's node name
-topics: []  # topics to record, relative to dds.topic_namespace (empty = every topic of a mimic type found by discovery in the namespace, also those appearing later)
+topics: []  # topics to record, relative to dds.topic_namespace; ROS 2 topics by DDS name (rt/joint_states) or ROS 2 name (/joint_states), never prefixed (empty = every topic of a mimic or ROS 2 type found by discovery in the namespace or on rt/, also those appearing later)
 output: recording.mcap  # MCAP file to write (empty = write nothing, only measure rates and gaps)
 duration_s: 0  # stop after this long (0 = until stopped with Ctrl-C / SIGTERM)
 max_messages: 0  # stop after this many messages in total (0 = no limit)

@@ -13,7 +13,9 @@
 
 #include "mimic/core/ticker.hpp"
 #include "mimic/msg/reflect.hpp"
+#include "mimic/msg/ros2_definitions.hpp"
 #include "mimic/record/cdr.hpp"
+#include "mimic/ros2/names.hpp"
 
 namespace mimic::record {
 namespace {
@@ -54,6 +56,18 @@ const std::map<std::string, PublisherFactory>& publishers() {
   return table;
 }
 
+// Schema encoding ros2msg (mimic_record's ROS 2 channels, rosbag2's): by ROS 2 name
+// ("sensor_msgs/msg/JointState").
+template <class... Ts>
+std::map<std::string, PublisherFactory> ros2_publisher_table(msg::TypeList<Ts...>) {
+  return {{msg::Ros2Definition<Ts>::name, &make_publisher<Ts>}...};
+}
+
+const std::map<std::string, PublisherFactory>& ros2_publishers() {
+  static const auto table = ros2_publisher_table(msg::Ros2Messages{});
+  return table;
+}
+
 }  // namespace
 
 void PlayNode::configure(const Config& cfg, Context& ctx) {
@@ -85,22 +99,37 @@ void PlayNode::configure(const Config& cfg, Context& ctx) {
   uint64_t playable = 0;
   for (const auto& [id, ch] : reader_->channels()) {
     Channel c;
-    auto meta = ch.metadata.find("mimic.topic");
-    c.topic = meta != ch.metadata.end() && !meta->second.empty() ? meta->second : ch.topic;
     auto s = reader_->schemas().find(ch.schema_id);
     c.type = s != reader_->schemas().end() ? s->second.name : "";
-    auto factory = publishers().find(c.type);
+    const bool ros2 = s != reader_->schemas().end() && s->second.encoding == "ros2msg";
+    // the topic: mimic.topic as recorded; else, for a ROS 2 channel ("/joint_states", as rosbag2
+    // names it), its DDS topic "rt/joint_states"; else the channel's topic
+    auto meta = ch.metadata.find("mimic.topic");
+    std::string bad_name;
+    if (meta != ch.metadata.end() && !meta->second.empty()) {
+      c.topic = meta->second;
+    } else if (auto dds = ros2 ? ros2::dds_topic(ch.topic) : Expected<std::string>(ch.topic)) {
+      c.topic = *dds;
+    } else {
+      c.topic = ch.topic;
+      bad_name = dds.error().message;
+    }
+    const auto& table = ros2 ? ros2_publishers() : publishers();
+    auto factory = table.find(c.type);
     if (!wanted.empty() && wanted.count(c.topic) == 0) {
       c.why_not = "not in topics";
     } else if (excluded.count(c.topic) != 0) {
       c.why_not = "excluded";
     } else if (s == reader_->schemas().end()) {
       c.why_not = "channel has no schema";
-    } else if (s->second.encoding != "omgidl" || ch.message_encoding != "cdr") {
+    } else if ((s->second.encoding != "omgidl" && !ros2) || ch.message_encoding != "cdr") {
       c.why_not = "unsupported encoding " + s->second.encoding + "/" + ch.message_encoding +
-                  " (need omgidl/cdr)";
-    } else if (factory == publishers().end()) {
-      c.why_not = "unknown schema '" + c.type + "' (not a mimic message type)";
+                  " (need omgidl/cdr or ros2msg/cdr)";
+    } else if (factory == table.end()) {
+      c.why_not = "unknown schema '" + c.type + "' (" +
+                  (ros2 ? "not a ROS 2 type mimic has" : "not a mimic message type") + ")";
+    } else if (!bad_name.empty()) {
+      c.why_not = bad_name;
     } else {
       c.publisher = factory->second(ctx.participant(), c.topic, *qos);
       playable += counts[id];

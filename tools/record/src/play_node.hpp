@@ -1,6 +1,7 @@
 #pragma once
 // mimic_play: republishes the messages of an MCAP recording made by mimic_record on their topics,
-// with their types, at the original timing, faster, as fast as possible, or one at a time.
+// with their types (mimic types: omgidl schemas; ROS 2 types: ros2msg schemas, on rt/ topics), at
+// the original timing, faster, as fast as possible, or one at a time.
 #include <chrono>
 #include <cstdint>
 #include <map>
@@ -51,7 +52,9 @@ class PlayNode {
       v("allow_truncated", allow_truncated,
         "play a file that ends early (recorder killed before its Footer) up to its last complete "
         "record");
-      v("topics", topics, "topics to play, relative names as recorded (empty = all)");
+      v("topics", topics,
+        "topics to play, relative names as recorded, ROS 2 topics by DDS name (rt/joint_states) "
+        "(empty = all)");
       v("exclude", exclude,
         "topics not played (recorded health messages would look like live nodes to a monitor)");
       v("speed", speed,

@@ -7,7 +7,10 @@
 
 #include "mimic/core/clock.hpp"
 #include "mimic/msg/reflect.hpp"
+#include "mimic/msg/ros2_definitions.hpp"
 #include "mimic/record/cdr.hpp"
+#include "mimic/record/json.hpp"
+#include "mimic/ros2/names.hpp"
 
 namespace mimic::record {
 namespace {
@@ -52,14 +55,54 @@ std::unique_ptr<Tap> make_tap(dds::Participant& p, const std::string& topic, con
   return std::make_unique<TypedTap<T>>(p, topic, qos, std::move(on_data));
 }
 
+// What the recorder knows of a DDS type: how to subscribe, and the MCAP schema of its channels.
+struct RecordedType {
+  TapFactory make;
+  std::string schema_name;      // mimic::msg::<Type> / pkg/msg/Type
+  std::string schema_encoding;  // omgidl / ros2msg
+  const std::string* schema_data;
+  bool ros2;  // a ROS 2 type (idl/ros2): schema as rosbag2 writes it
+};
+
 template <class... Ts>
-std::map<std::string, TapFactory> tap_table(msg::TypeList<Ts...>) {
-  return {{msg::TypeName<Ts>::value, &make_tap<Ts>}...};
+void add_mimic_types(std::map<std::string, RecordedType>& table, msg::TypeList<Ts...>) {
+  (table.emplace(msg::TypeName<Ts>::value, RecordedType{&make_tap<Ts>, msg::TypeName<Ts>::value,
+                                                        "omgidl", &idl_schema_text(), false}),
+   ...);
 }
 
-const std::map<std::string, TapFactory>& taps() {
-  static const auto table = tap_table(msg::AllMessages{});
+template <class T>
+const std::string* ros2_text() {
+  static const std::string text = msg::Ros2Definition<T>::text;
+  return &text;
+}
+
+template <class... Ts>
+void add_ros2_types(std::map<std::string, RecordedType>& table, msg::TypeList<Ts...>) {
+  (table.emplace(msg::TypeName<Ts>::value,
+                 RecordedType{&make_tap<Ts>, msg::Ros2Definition<Ts>::name, "ros2msg",
+                              ros2_text<Ts>(), true}),
+   ...);
+}
+
+// By DDS type name: mimic's own messages and the ROS 2 types.
+const std::map<std::string, RecordedType>& taps() {
+  static const auto table = [] {
+    std::map<std::string, RecordedType> t;
+    add_mimic_types(t, msg::AllMessages{});
+    add_ros2_types(t, msg::Ros2Messages{});
+    return t;
+  }();
   return table;
+}
+
+bool is_ros2_topic(const std::string& dds_topic) { return dds_topic.rfind("rt/", 0) == 0; }
+
+// The type column of the table: mimic types without "mimic::msg::", ROS 2 types by ROS 2 name.
+std::string display_type(const std::string& type) {
+  auto it = taps().find(type);
+  if (it != taps().end() && it->second.ros2) return it->second.schema_name;
+  return type.rfind("mimic::msg::", 0) == 0 ? type.substr(12) : type;
 }
 
 std::string human_bytes(double b) {
@@ -79,8 +122,13 @@ std::string human_bytes(double b) {
 
 void RecordNode::configure(const Config& cfg, Context& ctx) {
   cfg_ = cfg;
-  for (const auto& t : cfg_.topics) {
+  for (auto& t : cfg_.topics) {
     if (t.empty()) throw config::ConfigError("topics: empty topic name");
+    if (t[0] == '/') {  // a ROS 2 name: its DDS topic rt/...
+      auto dds = ros2::dds_topic(t);
+      if (!dds) throw config::ConfigError("topics: " + dds.error().message);
+      t = *dds;
+    }
   }
   if (!cfg_.output.empty()) {
     try {
@@ -122,7 +170,7 @@ void RecordNode::discover(Context& ctx) {
     if (type.empty()) return;  // listed but not (yet) discovered
     if (taps().count(type) == 0) {
       if (t.type != type)
-        log().warn("{}: type {} is not a mimic message; not recorded", full, type);
+        log().warn("{}: type {} is neither a mimic nor a ROS 2 message; not recorded", full, type);
       t.type = type;
       return;
     }
@@ -130,10 +178,16 @@ void RecordNode::discover(Context& ctx) {
     subscribe(ctx, t);
   };
   if (cfg_.topics.empty()) {
+    // every topic of a known type in the namespace, and every ROS 2 topic (rt/...: the facade
+    // never prefixes those, so they are outside any namespace). Not ROS 2's graph
+    // (ros_discovery_info, what `ros2 node list` reads): rosbag2 does not record it either, and
+    // played back it would announce nodes that are gone; listed in `topics`, it is recorded.
     for (const auto& e : endpoints) {
-      if (taps().count(e.type) == 0) continue;
-      if (!prefix.empty() && e.topic.rfind(prefix, 0) != 0) continue;
-      add(e.topic.substr(prefix.size()), e.topic, e.type);
+      if (taps().count(e.type) == 0 || e.topic == "ros_discovery_info") continue;
+      if (is_ros2_topic(e.topic))
+        add(e.topic, e.topic, e.type);
+      else if (prefix.empty() || e.topic.rfind(prefix, 0) == 0)
+        add(e.topic.substr(prefix.size()), e.topic, e.type);
     }
   } else {
     for (const auto& rel : cfg_.topics) {
@@ -156,17 +210,27 @@ void RecordNode::subscribe(Context& ctx, Topic& t) {
   auto& p = ctx.participant();
   dds::Qos qos{"record", dds::Qos::Reliability::best_effort, dds::Qos::Durability::volatile_,
                cfg_.queue_depth};
-  t.tap = taps().at(t.type)(p, t.relative, qos, [this] { wakeup_.notify(); });
+  const RecordedType& rt = taps().at(t.type);
+  t.tap = rt.make(p, t.relative, qos, [this] { wakeup_.notify(); });
   if (writer_.is_open()) {
     auto it = schema_ids_.find(t.type);
-    if (it == schema_ids_.end())
-      it = schema_ids_.emplace(t.type, writer_.add_schema(t.type, "omgidl", idl_schema_text()))
+    if (it == schema_ids_.end()) {
+      it = schema_ids_
+               .emplace(t.type,
+                        writer_.add_schema(rt.schema_name, rt.schema_encoding, *rt.schema_data))
                .first;
-    t.channel = writer_.add_channel(it->second, t.full, "cdr",
-                                    {{"mimic.topic", t.relative},
-                                     {"mimic.namespace", p.config().topic_namespace},
-                                     {"mimic.type", t.type},
-                                     {"mimic.dds_vendor", dds::to_string(p.vendor())}});
+    }
+    // A ROS 2 topic's channel is named as rosbag2 names it ("/joint_states"), every other
+    // channel by its full DDS name; mimic.topic is what mimic_play publishes on.
+    const auto ros_name = ros2::ros_topic(t.full);
+    std::map<std::string, std::string> meta{{"mimic.topic", t.relative},
+                                            {"mimic.namespace", p.config().topic_namespace},
+                                            {"mimic.type", t.type},
+                                            {"mimic.dds_vendor", dds::to_string(p.vendor())}};
+    // the MCAP ros2 profile's required channel metadata: the writers' QoS as rosbag2 records it
+    // (a YAML list); discovery does not tell mimic the writers' QoS, so the list is empty
+    if (rt.ros2) meta.emplace("offered_qos_profiles", "[]");
+    t.channel = writer_.add_channel(it->second, ros_name ? *ros_name : t.full, "cdr", meta);
   }
   std::printf("mimic_record: subscribed %s (%s)\n", t.full.c_str(), t.type.c_str());
   std::fflush(stdout);
@@ -189,8 +253,10 @@ StepResult RecordNode::step(Context& ctx) {
       ++total_messages_;
       total_bytes_ += cdr.size();
       if (writer_.is_open()) {
+        // publish_time: the mimic header's publish stamp; without one (ROS 2 types) the log time,
+        // as the MCAP spec asks and rosbag2 writes (header.stamp stays in the payload)
         writer_.write_message(t.channel, ++t.sequence, static_cast<uint64_t>(now),
-                              static_cast<uint64_t>(publish_ns > 0 ? publish_ns : 0), cdr.data(),
+                              static_cast<uint64_t>(publish_ns > 0 ? publish_ns : now), cdr.data(),
                               cdr.size());
       }
     });
@@ -253,23 +319,6 @@ void RecordNode::deactivate(Context& ctx) {
   if (!cfg_.summary_json.empty()) write_json();
 }
 
-namespace {
-std::string json_string(const std::string& s) {
-  std::string o = "\"";
-  for (const char ch : s) {
-    if (ch == '"' || ch == '\\') o += '\\';
-    if (static_cast<unsigned char>(ch) < 0x20) {
-      char b[8];
-      std::snprintf(b, sizeof b, "\\u%04x", ch);
-      o += b;
-    } else {
-      o += ch;
-    }
-  }
-  return o + "\"";
-}
-}  // namespace
-
 void RecordNode::write_json() const {
   FILE* f = std::fopen(cfg_.summary_json.c_str(), "w");
   if (f == nullptr) {
@@ -316,8 +365,7 @@ void RecordNode::print_table() const {
     const double span = static_cast<double>(t.last_ns - t.first_ns) / 1e9;
     const double rate =
         t.messages > 1 && span > 0 ? static_cast<double>(t.messages - 1) / span : 0.0;
-    std::string type = t.type.empty() ? "(not found)" : t.type;
-    if (type.rfind("mimic::msg::", 0) == 0) type = type.substr(12);
+    std::string type = t.type.empty() ? "(not found)" : display_type(t.type);
     if (!t.tap && !t.type.empty()) type += " (not recorded)";
     std::printf("%-36s %-26s %9llu %9.1f %11llu %7llu %5llu %9llu %7zu\n", t.relative.c_str(),
                 type.c_str(), static_cast<unsigned long long>(t.messages), rate,

@@ -1,7 +1,8 @@
 #pragma once
-// mimic_record: subscribes to mimic topics with their IDL types (found by discovery), writes every
-// sample as its CDR payload into an MCAP file with the IDL schema, and reports per-topic rates,
-// bytes and sequence gaps (the introspection figures of a running system).
+// mimic_record: subscribes to mimic topics and ROS 2 topics with their IDL types (found by
+// discovery), writes every sample as its CDR payload into an MCAP file with the schema (mimic
+// types: OMG IDL; ROS 2 types: the .msg definition, channels named as rosbag2 names them), and
+// reports per-topic rates, bytes and sequence gaps (the introspection figures of a running system).
 #include <cstdint>
 #include <functional>
 #include <map>
@@ -31,9 +32,9 @@ class RecordNode {
  public:
   static constexpr const char* kName = "mimic_record";
   static constexpr const char* kDescription =
-      "mimic_record: records mimic topics (CDR payloads + OMG IDL schemas) to an MCAP file that "
-      "Foxglove "
-      "and other MCAP tools open, and reports per-topic rates, bytes and gaps (drops).";
+      "mimic_record: records mimic and ROS 2 topics (CDR payloads + OMG IDL / ROS 2 .msg "
+      "schemas) to an MCAP file that Foxglove and other MCAP tools open, and reports per-topic "
+      "rates, bytes and gaps (drops).";
 
   struct Config {
     std::vector<std::string> topics;
@@ -47,9 +48,10 @@ class RecordNode {
     template <class V>
     void visit(V& v) {
       v("topics", topics,
-        "topics to record, relative to dds.topic_namespace (empty = every topic of a mimic type "
-        "found by "
-        "discovery in the namespace, also those appearing later)");
+        "topics to record, relative to dds.topic_namespace; ROS 2 topics by DDS name "
+        "(rt/joint_states) or ROS 2 name (/joint_states), never prefixed (empty = every topic of "
+        "a mimic or ROS 2 type found by discovery in the namespace or on rt/, also those "
+        "appearing later)");
       v("output", output,
         "MCAP file to write (empty = write nothing, only measure rates and gaps)");
       v("duration_s", duration_s, "stop after this long (0 = until stopped with Ctrl-C / SIGTERM)",

@@ -18,6 +18,7 @@ dds:  # DDS deployment settings (docs/dds.md)
   socket_buffer_bytes: 4194304  # UDP socket send/receive buffer size
   max_message_bytes: 65500  # largest RTPS datagram (1472 avoids IP fragmentation)
   lease_duration_s: 5  # a peer that vanishes (killed, link cut) is unmatched after this
+  ros2_graph: false  # announce this process as a ROS 2 node (ros_discovery_info), so `ros2 node list` shows it (docs/ros2.md)
   security:  # DDS-Security: authentication, access control, encryption (docs/security.md)
     enabled: false  # authenticate, authorise and encrypt with the vendors' builtin plugins
     directory: /etc/mimic/security  # deployment directory written by `mimic security init` (public/, identities/<name>/)

@@ -86,7 +86,7 @@ struct CdrCheck {
     } else if constexpr (msg::IsArray<U>::value) {
       for (auto& e : v) visit(e);
     } else {
-      reflect(v, *this);
+      msg::reflect(v, *this);  // qualified: ADL misses it for the ROS 2 types (::sensor_msgs::...)
     }
   }
 };
@@ -95,7 +95,9 @@ struct CdrCheck {
 
 template <class T>
 void serialize_cdr(const T& msg, std::vector<uint8_t>& out) {
-  out.resize(T::getCdrSerializedSize(msg) + 4);
+  // zeroed, not resized: Fast CDR skips alignment padding without writing it, so a reused buffer
+  // (the recorder's) would carry the previous payload's bytes in the padding
+  out.assign(T::getCdrSerializedSize(msg) + 4, 0);
   eprosima::fastcdr::FastBuffer buffer(reinterpret_cast<char*>(out.data()), out.size());
   eprosima::fastcdr::Cdr ser(buffer, eprosima::fastcdr::Cdr::LITTLE_ENDIANNESS,
                              eprosima::fastcdr::Cdr::DDS_CDR);
