@@ -29,6 +29,7 @@
 #include "mimic/record/json.hpp"
 #include "mimic/record/mcap.hpp"
 #include "mimic/ros2/msgs.hpp"
+#include "npm_packages.hpp"
 #include "process.hpp"
 #include "test_env.hpp"
 
@@ -636,20 +637,7 @@ TEST(RecordProcess, AKilledRecorderLeavesAFilePlayableUpToItsLastFlush) {
 }
 
 // ---- Foxglove: @mcap/core + @foxglove/omgidl-serialization decode every recorded type ----------
-std::string run_capture(const std::string& cmd, int& code) {
-  std::string out;
-  FILE* f = popen(cmd.c_str(), "r");
-  if (f == nullptr) {
-    code = -1;
-    return out;
-  }
-  char buf[4096];
-  size_t n;
-  while ((n = fread(buf, 1, sizeof buf, f)) > 0) out.append(buf, n);
-  const int st = pclose(f);
-  code = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-  return out;
-}
+using test::run_capture;
 
 std::vector<double> json_numbers(const std::string& s) {
   std::vector<double> v;
@@ -672,28 +660,7 @@ bool node_found() {
 // installs exactly those versions, again whenever the lock changes (under a file lock: ctest -j
 // runs two tests that need them). Empty on success, else why not.
 std::string install_foxglove_packages() {
-  const std::string modules = std::string(RECORD_TEST_DIR) + "/node";
-  const auto slurp = [](const std::string& p) {
-    std::ifstream f(p);
-    return std::string((std::istreambuf_iterator<char>(f)), {});
-  };
-  const std::string lock = slurp(modules + "/package-lock.json");
-  if (lock.empty()) return modules + "/package-lock.json missing (configure copies it)";
-  const int fd = open((modules + "/.install.lock").c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
-  if (fd < 0 || flock(fd, LOCK_EX) != 0) return "cannot lock " + modules + "/.install.lock";
-  std::string error;
-  if (slurp(modules + "/installed-package-lock.json") != lock) {
-    int code = 0;
-    const std::string log = run_capture(
-        std::string("cd '") + modules + "' && '" + NPM_EXE + "' ci --no-audit --no-fund 2>&1",
-        code);
-    if (code != 0)
-      error = "npm ci of the pinned Foxglove libraries failed:\n" + log;
-    else
-      std::ofstream(modules + "/installed-package-lock.json") << lock;
-  }
-  close(fd);
-  return error;
+  return test::npm_ci(std::string(RECORD_TEST_DIR) + "/node", NPM_EXE);
 }
 
 TEST(RecordProcess, FoxgloveLibrariesDecodeEveryRecordedMessageType) {

@@ -20,50 +20,15 @@
 #include <vector>
 
 #include "mimic/msg/reflect.hpp"
+#include "npm_packages.hpp"
 
 namespace {
 
-std::string run_capture(const std::string& cmd, int& code) {
-  std::string out;
-  FILE* f = popen(cmd.c_str(), "r");
-  if (f == nullptr) {
-    code = -1;
-    return out;
-  }
-  char buf[4096];
-  size_t n;
-  while ((n = fread(buf, 1, sizeof buf, f)) > 0) out.append(buf, n);
-  const int st = pclose(f);
-  code = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-  return out;
-}
+using mimic::test::run_capture;
 
-std::string slurp(const std::string& p) {
-  std::ifstream f(p);
-  return std::string((std::istreambuf_iterator<char>(f)), {});
-}
-
-// `npm ci` of the pinned packages into ROS2_TEST_DIR/node, once per lock (under a file lock:
-// ctest -j runs the tests of this file at the same time). Empty on success, else npm's log.
+// `npm ci` of the pinned packages into ROS2_TEST_DIR/node (tests/support/npm_packages.hpp).
 std::string install_packages() {
-  const std::string modules = std::string(ROS2_TEST_DIR) + "/node";
-  const std::string lock = slurp(modules + "/package-lock.json");
-  if (lock.empty()) return modules + "/package-lock.json missing (configure copies it)";
-  const int fd = open((modules + "/.install.lock").c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
-  if (fd < 0 || flock(fd, LOCK_EX) != 0) return "cannot lock " + modules + "/.install.lock";
-  std::string error;
-  if (slurp(modules + "/installed-package-lock.json") != lock) {
-    int code = 0;
-    const std::string log = run_capture(
-        std::string("cd '") + modules + "' && '" + NPM_EXE + "' ci --no-audit --no-fund 2>&1",
-        code);
-    if (code != 0)
-      error = "npm ci of the pinned Foxglove libraries failed:\n" + log;
-    else
-      std::ofstream(modules + "/installed-package-lock.json") << lock;
-  }
-  close(fd);
-  return error;
+  return mimic::test::npm_ci(std::string(ROS2_TEST_DIR) + "/node", NPM_EXE);
 }
 
 std::vector<std::string> lines_starting(const std::string& out, const std::string& prefix) {

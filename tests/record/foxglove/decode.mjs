@@ -12,6 +12,7 @@
 import fs from "node:fs";
 import path from "node:path";
 import { createRequire } from "node:module";
+import { canonical, firstDiff } from "../../support/values.mjs";
 
 const [modulesDir, file, expectedFile] = process.argv.slice(2);
 if (!modulesDir || !file) {
@@ -37,40 +38,7 @@ if (expectedFile) {
 }
 const decodedByTopic = new Map();
 
-// Decoded values (typed arrays, BigInt) in to_json's form.
-function canonical(x) {
-  if (typeof x === "bigint") return x.toString();
-  if (ArrayBuffer.isView(x)) return Array.from(x, canonical);
-  if (Array.isArray(x)) return x.map(canonical);
-  if (x !== null && typeof x === "object") {
-    const o = {};
-    for (const [k, v] of Object.entries(x)) o[k] = canonical(v);
-    return o;
-  }
-  return x;
-}
-// The first difference ("path: expected a, decoded b"); numbers compared exactly.
-function firstDiff(want, got, p = "") {
-  const show = (v) => JSON.stringify(v);
-  if (Array.isArray(want) || Array.isArray(got)) {
-    if (!Array.isArray(want) || !Array.isArray(got)) return `${p}: expected ${show(want)}, decoded ${show(got)}`;
-    if (want.length !== got.length) return `${p}.length: expected ${want.length}, decoded ${got.length}`;
-    for (let i = 0; i < want.length; i++) {
-      const d = firstDiff(want[i], got[i], `${p}[${i}]`);
-      if (d) return d;
-    }
-    return undefined;
-  }
-  if (want !== null && typeof want === "object" && got !== null && typeof got === "object") {
-    for (const k of new Set([...Object.keys(want), ...Object.keys(got)])) {
-      const d = firstDiff(want[k], got[k], p ? `${p}.${k}` : k);
-      if (d) return d;
-    }
-    return undefined;
-  }
-  return Object.is(want, got) ? undefined : `${p}: expected ${show(want)}, decoded ${show(got)}`;
-}
-
+// Decoded values (typed arrays, BigInt) in to_json's form: canonical() (tests/support/values.mjs).
 const bytes = fs.readFileSync(file);
 const stream = new McapStreamReader({ validateCrcs: true });
 stream.append(new Uint8Array(bytes.buffer, bytes.byteOffset, bytes.byteLength));

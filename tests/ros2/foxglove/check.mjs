@@ -22,6 +22,7 @@
 import { spawnSync } from "node:child_process";
 import path from "node:path";
 import { createRequire } from "node:module";
+import { canonical, firstDiff } from "../../support/values.mjs";
 
 const [modulesDir, dumpExe, onlyType] = process.argv.slice(2);
 if (!modulesDir || !dumpExe) {
@@ -110,45 +111,6 @@ function toWriterValue(fields, defs, v) {
 }
 
 // Any decoded value (typed arrays, BigInt) -> wire_dump's JSON form, to compare with it.
-function canonical(x) {
-  if (typeof x === "bigint") return x.toString();
-  if (ArrayBuffer.isView(x)) return Array.from(x, canonical);
-  if (Array.isArray(x)) return x.map(canonical);
-  if (x !== null && typeof x === "object") {
-    const o = {};
-    for (const [k, v] of Object.entries(x)) o[k] = canonical(v);
-    return o;
-  }
-  return x;
-}
-
-// The first difference between two field trees ("path: expected a, decoded b"), or undefined. Numbers are
-// compared exactly (Object.is: -0 differs from 0).
-function firstDiff(want, got, p = "") {
-  const show = (v) => JSON.stringify(v, (k, y) => (Object.is(y, -0) ? "-0" : y));
-  if (Array.isArray(want) || Array.isArray(got)) {
-    if (!Array.isArray(want) || !Array.isArray(got))
-      return `${p || "."}: expected ${show(want)}, decoded ${show(got)}`;
-    if (want.length !== got.length)
-      return `${p}.length: expected ${want.length}, decoded ${got.length}`;
-    for (let i = 0; i < want.length; i++) {
-      const d = firstDiff(want[i], got[i], `${p}[${i}]`);
-      if (d) return d;
-    }
-    return undefined;
-  }
-  if (want !== null && typeof want === "object" && got !== null && typeof got === "object") {
-    const keys = new Set([...Object.keys(want), ...Object.keys(got)]);
-    for (const k of keys) {
-      if (!(k in want)) return `${p}.${k}: missing in the expected values`;
-      if (!(k in got)) return `${p}.${k}: missing in the decoded values`;
-      const d = firstDiff(want[k], got[k], p ? `${p}.${k}` : k);
-      if (d) return d;
-    }
-    return undefined;
-  }
-  return Object.is(want, got) ? undefined : `${p || "."}: expected ${show(want)}, decoded ${show(got)}`;
-}
 
 // Where each field's bytes lie in the payload (offsets in the whole buffer, the 4-byte
 // encapsulation header first; alignment counts from its end, as XCDR1 does): [start, end, path].
