@@ -660,7 +660,9 @@ bool node_found() {
 // installs exactly those versions, again whenever the lock changes (under a file lock: ctest -j
 // runs two tests that need them). Empty on success, else why not.
 std::string install_foxglove_packages() {
-  return test::npm_ci(std::string(RECORD_TEST_DIR) + "/node", NPM_EXE);
+  std::string modules(RECORD_TEST_DIR);
+  modules.append("/node");
+  return test::npm_ci(modules, NPM_EXE);
 }
 
 TEST(RecordProcess, FoxgloveLibrariesDecodeEveryRecordedMessageType) {

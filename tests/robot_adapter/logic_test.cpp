@@ -3,6 +3,8 @@
 // e-stop latching, postures, walking.
 #include <gtest/gtest.h>
 
+#include <random>
+
 #include <cmath>
 #include <limits>
 
@@ -613,7 +615,7 @@ TEST(KinematicBackend, RefusesBadInput) {
 
 TEST(KinematicBackend, FirstOrderLagWithTheConfiguredTimeConstant) {
   auto profile = load("bimanual");
-  KinematicBackend b(KinematicOptions{0.1, 1.0});
+  KinematicBackend b(KinematicOptions{0.1, 1.0, false});  // the pure lag
   b.configure(profile);
   auto q0 = *profile.posture();
   b.activate(q0);
@@ -638,7 +640,7 @@ TEST(KinematicBackend, TheMotionDoesNotDependOnHowTimeIsCutIntoCycles) {
   auto profile = load("head_2dof");
   const auto q0 = *profile.posture();
   auto run = [&](const std::vector<double>& cuts) {
-    KinematicBackend b(KinematicOptions{0.02, 1.0});
+    KinematicBackend b(KinematicOptions{0.02, 1.0, false});  // the pure lag
     b.configure(profile);
     b.activate(q0);
     BackendCommand c;
@@ -656,6 +658,53 @@ TEST(KinematicBackend, TheMotionDoesNotDependOnHowTimeIsCutIntoCycles) {
   EXPECT_NEAR(run({0.01, 0.018, 0.002, 0.01}), regular, 1e-12);
   EXPECT_NEAR(run({0.004, 0.016, 0.015, 0.005}), regular, 1e-12);
   EXPECT_GT(regular - q0[0], 0.03);
+}
+
+// A setpoint within the acceleration limit on its own cycles (as AdapterLogic makes it: the
+// velocity of consecutive steps changes by at most a (dt_prev + dt) / 2), with irregular cycles and
+// reversals: the lag alone leaves the limit by up to ~1.3x over consecutive cycles (what `mimic
+// monitor` saw as single-instant state-acceleration excesses), the backend's state does not.
+TEST(KinematicBackend, TheStateStaysWithinTheAccelerationLimitOnIrregularCycles) {
+  auto profile = load("head_2dof");
+  const auto q0 = *profile.posture();
+  const auto& joint = profile.joints()[0];
+  const double a = joint.acceleration_radps2;
+  ASSERT_GT(a, 0);
+  std::mt19937 rng(3);
+  const std::vector<double> cut{0.01, 0.01, 0.009, 0.011, 0.004, 0.016, 0.03, 0.002};
+  // the worst ratio (velocity change between consecutive cycles) / (a (dt_prev + dt) / 2)
+  auto worst = [&](bool limit) {
+    double w = 0;
+    for (int trial = 0; trial < 300; ++trial) {
+      KinematicBackend b(KinematicOptions{0.02, 1.0, limit});
+      b.configure(profile);
+      b.activate(q0);
+      BackendCommand c;
+      c.positions = q0;
+      double v = 0, dt_prev = 0.01, q_prev = q0[0], vs_prev = 0;
+      int sign = 1;
+      for (int k = 0; k < 80; ++k) {
+        const double dt = cut[rng() % cut.size()];
+        // toward the middle of the range (never into a position limit), with random reversals
+        sign = c.positions[0] > 0.5 * (joint.lower_rad + joint.upper_rad) ? -1 : 1;
+        if (rng() % 4 == 0) sign = -sign;
+        v = std::clamp(v + sign * a * 0.5 * (dt_prev + dt), -0.2 * joint.velocity_radps,
+                       0.2 * joint.velocity_radps);
+        c.positions[0] += v * dt;
+        b.write_command(c);
+        b.advance(dt);
+        const double q = b.read_state().positions[0];
+        const double vs = (q - q_prev) / dt;
+        if (k > 0) w = std::max(w, std::abs(vs - vs_prev) / (a * 0.5 * (dt_prev + dt)));
+        q_prev = q;
+        vs_prev = vs;
+        dt_prev = dt;
+      }
+    }
+    return w;
+  };
+  EXPECT_GT(worst(false), 1.05) << "the case this test is about: the lag alone exceeds the limit";
+  EXPECT_LE(worst(true), 1.0 + 1e-9);
 }
 
 }  // namespace

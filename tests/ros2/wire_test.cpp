@@ -28,7 +28,9 @@ using mimic::test::run_capture;
 
 // `npm ci` of the pinned packages into ROS2_TEST_DIR/node (tests/support/npm_packages.hpp).
 std::string install_packages() {
-  return mimic::test::npm_ci(std::string(ROS2_TEST_DIR) + "/node", NPM_EXE);
+  std::string modules(ROS2_TEST_DIR);
+  modules.append("/node");
+  return mimic::test::npm_ci(modules, NPM_EXE);
 }
 
 std::vector<std::string> lines_starting(const std::string& out, const std::string& prefix) {
