@@ -513,7 +513,10 @@ TEST(LostSource, KilledCommandWriterProcessMakesTheAdapterHoldAndReportIt) {
   RecordProperty("stale_after_kill_ms", std::to_string((mono_now_ns() - killed) / 1'000'000));
   EXPECT_NE(h->last_error().find("command source lost"), std::string::npos) << h->last_error();
   EXPECT_EQ(counter(*h, "source_lost"), 1u);
-  // holding: the head stays where it was (the writer's sine would have moved it)
+  // holding: the head stays where it was (the writer's sine would have moved it); it settles onto
+  // the hold within a few mrad after the report (its state's velocity change is limited by the
+  // acceleration limit: kinematic_backend.hpp), where the sine would have moved it by tenths
+  constexpr double kHoldTolerance = 0.005;
   auto s0 = probe.wait_state([](const msg::JointState&) { return true; }, milliseconds(2000));
   ASSERT_TRUE(s0.has_value());
   double lo = s0->positions()[yaw], hi = lo;
@@ -523,10 +526,10 @@ TEST(LostSource, KilledCommandWriterProcessMakesTheAdapterHoldAndReportIt) {
     if (s) {
       lo = std::min(lo, s->positions()[yaw]);
       hi = std::max(hi, s->positions()[yaw]);
-      EXPECT_LT(max_abs_diff(s->positions(), s0->positions()), 0.002);
+      EXPECT_LT(max_abs_diff(s->positions(), s0->positions()), kHoldTolerance);
     }
   }
-  EXPECT_LT(hi - lo, 0.002);
+  EXPECT_LT(hi - lo, kHoldTolerance);
   // a new source: recovery without a jump, status OK again
   std::vector<double> target = *profile.posture();
   target[yaw] = 0.0;
