@@ -35,7 +35,6 @@ void Ros2Backend::configure(const robot_model::RobotProfile& profile) {
   const size_t n = profile_names_.size();
   commanded_.assign(n, false);
   for (size_t i : order_) commanded_[i] = true;
-  seen_.assign(n, false);
   in_msg_.assign(n, false);
   last_seen_ns_.assign(n, 0);
   state_.positions.assign(n, 0.0);
@@ -88,7 +87,6 @@ void Ros2Backend::take_state(int64_t now_ns) {
     bool partial = false;
     for (size_t i = 0; i < in_msg_.size(); ++i) {
       if (in_msg_[i]) {
-        seen_[i] = true;
         last_seen_ns_[i] = now_ns;
       } else if (commanded_[i]) {
         partial = true;
@@ -111,7 +109,6 @@ void Ros2Backend::activate(const std::vector<double>& q0) {
     throw std::invalid_argument("activate: wrong joint count");
   // joints the robot never reports keep the profile's start posture
   for (size_t i = 0; i < q0.size(); ++i) state_.positions[i] = q0[i];
-  std::fill(seen_.begin(), seen_.end(), false);
   std::fill(last_seen_ns_.begin(), last_seen_ns_.end(), 0);
   const int64_t deadline = mono_now_ns() + seconds_to_ns(opt_.start_timeout_s);
   while (oldest_joint().second == 0) {
@@ -123,7 +120,7 @@ void Ros2Backend::activate(const std::vector<double>& q0) {
   if (oldest_joint().second == 0) {
     std::vector<std::string> missing;
     for (size_t i : order_)
-      if (!seen_[i]) missing.push_back(map_->ros_names()[i]);
+      if (last_seen_ns_[i] == 0) missing.push_back(map_->ros_names()[i]);
     throw std::runtime_error(fmt::format(
         "no joint state with every commanded joint on {} (ROS 2 {}) within {:g} s ({} writer(s) "
         "matched; missing: {}): is the robot's joint_state_broadcaster running, in this ROS "
@@ -132,8 +129,8 @@ void Ros2Backend::activate(const std::vector<double>& q0) {
         state_in_->matched_writers(), fmt::join(missing, " ")));
   }
   std::vector<std::string> never;
-  for (size_t i = 0; i < seen_.size(); ++i)
-    if (!seen_[i]) never.push_back(profile_names_[i]);
+  for (size_t i = 0; i < last_seen_ns_.size(); ++i)
+    if (last_seen_ns_[i] == 0) never.push_back(profile_names_[i]);
   if (!never.empty())
     log().warn(
         "ros2: the robot reports no state for {} (held at the start posture, never commanded)",

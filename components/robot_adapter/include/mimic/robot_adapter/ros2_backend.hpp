@@ -70,8 +70,8 @@ class Ros2Backend final : public Backend {
   std::vector<std::string> profile_names_;
   std::optional<ros2::JointMap> map_;
   std::vector<size_t> order_;  // controller joint k -> profile index
-  std::vector<bool> commanded_, seen_, in_msg_;
-  std::vector<int64_t> last_seen_ns_;  // monotonic receipt of each joint's last position
+  std::vector<bool> commanded_, in_msg_;
+  std::vector<int64_t> last_seen_ns_;  // monotonic receipt of each joint's last position (0: never)
   std::string command_topic_, state_topic_;
   std::unique_ptr<dds::Writer<ros2::Float64MultiArray>> forward_out_;
   std::unique_ptr<dds::Writer<ros2::JointTrajectory>> trajectory_out_;
