@@ -8,6 +8,7 @@
 #   security     DDS-Security files: CAs, identities, CRL, signed governance / permissions (OpenSSL)
 #   ros2         ROS 2 names and time on the wire, joint-name maps (the types: idl/ros2/)
 #   learning     the learned mapping of seed 000 / seed 004: datasets, models, inference, training
+#   record       MCAP recordings, CDR payloads, IDL / .msg schemas, typed taps of any topic
 add_subdirectory(security)
 add_subdirectory(core)
 add_subdirectory(ros2)
@@ -16,3 +17,4 @@ add_subdirectory(robot_model)
 add_subdirectory(plot)
 add_subdirectory(video)
 add_subdirectory(learning)
+add_subdirectory(record)

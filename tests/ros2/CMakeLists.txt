@@ -12,7 +12,7 @@ add_executable(ros2_unit_test names_test.cpp)
 target_link_libraries(ros2_unit_test PRIVATE mimic_ros2 GTest::gtest_main mimic_options)
 gtest_discover_tests(ros2_unit_test TEST_PREFIX "ros2." PROPERTIES TIMEOUT 30 LABELS unit)
 
-if(NOT TARGET mimic_record_core)  # tools/record left out (MIMIC_EXCLUDE): its CDR helpers are used
+if(NOT TARGET mimic_record_core)  # libs/record not built: its CDR helpers are used
   return()
 endif()
 add_executable(ros2_wire_dump wire_dump.cpp)

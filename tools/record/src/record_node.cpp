@@ -10,91 +10,13 @@
 #include "mimic/msg/ros2_definitions.hpp"
 #include "mimic/record/cdr.hpp"
 #include "mimic/record/json.hpp"
+#include "mimic/record/taps.hpp"
 #include "mimic/ros2/names.hpp"
 
 namespace mimic::record {
 namespace {
 
-template <class T>
-class TypedTap : public Tap {
- public:
-  TypedTap(dds::Participant& p, const std::string& topic, const dds::Qos& qos,
-           std::function<void()> on_data)
-      : reader_(p.reader<T>(topic, qos)) {
-    reader_->on_data(std::move(on_data));
-  }
-  size_t drain(const Sink& sink) override {
-    size_t n = 0;
-    while (reader_->take_next(sample_)) {
-      serialize_cdr(sample_, buffer_);
-      int64_t publish_ns = 0;
-      if constexpr (dds::detail::HasHeader<T>::value)
-        publish_ns = sample_.header().publish_stamp_ns();
-      sink(buffer_, publish_ns);
-      ++n;
-    }
-    return n;
-  }
-  uint64_t gaps() const override { return reader_->gaps(); }
-  uint64_t out_of_order() const override { return reader_->out_of_order(); }
-  uint64_t malformed() const override { return reader_->malformed(); }
-  size_t matched() const override { return reader_->matched_writers(); }
-
- private:
-  std::unique_ptr<dds::Reader<T>> reader_;
-  T sample_;
-  std::vector<uint8_t> buffer_;
-};
-
-using TapFactory = std::unique_ptr<Tap> (*)(dds::Participant&, const std::string&, const dds::Qos&,
-                                            std::function<void()>);
-
-template <class T>
-std::unique_ptr<Tap> make_tap(dds::Participant& p, const std::string& topic, const dds::Qos& qos,
-                              std::function<void()> on_data) {
-  return std::make_unique<TypedTap<T>>(p, topic, qos, std::move(on_data));
-}
-
-// What the recorder knows of a DDS type: how to subscribe, and the MCAP schema of its channels.
-struct RecordedType {
-  TapFactory make;
-  std::string schema_name;      // mimic::msg::<Type> / pkg/msg/Type
-  std::string schema_encoding;  // omgidl / ros2msg
-  const std::string* schema_data;
-  bool ros2;  // a ROS 2 type (idl/ros2): schema as rosbag2 writes it
-};
-
-template <class... Ts>
-void add_mimic_types(std::map<std::string, RecordedType>& table, msg::TypeList<Ts...>) {
-  (table.emplace(msg::TypeName<Ts>::value, RecordedType{&make_tap<Ts>, msg::TypeName<Ts>::value,
-                                                        "omgidl", &idl_schema_text(), false}),
-   ...);
-}
-
-template <class T>
-const std::string* ros2_text() {
-  static const std::string text = msg::Ros2Definition<T>::text;
-  return &text;
-}
-
-template <class... Ts>
-void add_ros2_types(std::map<std::string, RecordedType>& table, msg::TypeList<Ts...>) {
-  (table.emplace(msg::TypeName<Ts>::value,
-                 RecordedType{&make_tap<Ts>, msg::Ros2Definition<Ts>::name, "ros2msg",
-                              ros2_text<Ts>(), true}),
-   ...);
-}
-
-// By DDS type name: mimic's own messages and the ROS 2 types.
-const std::map<std::string, RecordedType>& taps() {
-  static const auto table = [] {
-    std::map<std::string, RecordedType> t;
-    add_mimic_types(t, msg::AllMessages{});
-    add_ros2_types(t, msg::Ros2Messages{});
-    return t;
-  }();
-  return table;
-}
+const std::map<std::string, TapType>& taps() { return tap_types(); }
 
 bool is_ros2_topic(const std::string& dds_topic) { return dds_topic.rfind("rt/", 0) == 0; }
 
@@ -210,7 +132,7 @@ void RecordNode::subscribe(Context& ctx, Topic& t) {
   auto& p = ctx.participant();
   dds::Qos qos{"record", dds::Qos::Reliability::best_effort, dds::Qos::Durability::volatile_,
                cfg_.queue_depth};
-  const RecordedType& rt = taps().at(t.type);
+  const TapType& rt = taps().at(t.type);
   t.tap = rt.make(p, t.relative, qos, [this] { wakeup_.notify(); });
   if (writer_.is_open()) {
     auto it = schema_ids_.find(t.type);

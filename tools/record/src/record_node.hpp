@@ -13,20 +13,9 @@
 #include "mimic/core/runtime.hpp"
 #include "mimic/core/wakeup.hpp"
 #include "mimic/record/mcap.hpp"
+#include "mimic/record/taps.hpp"
 
 namespace mimic::record {
-
-// One subscribed topic, type erased.
-class Tap {
- public:
-  using Sink = std::function<void(const std::vector<uint8_t>& cdr, int64_t publish_stamp_ns)>;
-  virtual ~Tap() = default;
-  virtual size_t drain(const Sink& sink) = 0;  // takes every queued sample, oldest first
-  virtual uint64_t gaps() const = 0;
-  virtual uint64_t out_of_order() const = 0;
-  virtual uint64_t malformed() const = 0;  // samples that did not deserialise as the topic's type
-  virtual size_t matched() const = 0;
-};
 
 class RecordNode {
  public:
