@@ -1,0 +1,3 @@
+#include "node.hpp"
+
+int main(int argc, char** argv) { return mimic::run<mimic::console::ConsoleNode>(argc, argv); }
