@@ -15,7 +15,7 @@ here="$(cd "$(dirname "$0")" && pwd)"
 common=(mimic mimic_record mimic_play fast-discovery-server mimic-entrypoint)
 case "$target" in
   operator) bins=("${common[@]}" mvn_gateway mimic_replay retargeter viewer headset_gateway headset_udp_send
-                  gamepad_gateway rgbd_gateway pose_estimator virtual_rgbd mimic_sim_operator mimic_train) ;;
+                  gamepad_gateway rgbd_gateway pose_estimator virtual_rgbd mimic_sim_operator mimic_train console) ;;
   robot) bins=("${common[@]}" safety_filter safety_estop robot_adapter video_splitter ros2_gateway ros2_control_sim) ;;
   full) bins=() ;;
   *) echo "stage.sh: unknown target '$target' (operator, robot, full)" >&2; exit 2 ;;

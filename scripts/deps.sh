@@ -26,6 +26,8 @@ PACKAGES=(
   libmujoco-dev libosmesa6-dev libegl-dev libgl-dev espeak-ng libespeak-ng-dev
   # video: JPEG (libjpeg-turbo), capture and files (OpenCV videoio), viewer window
   libturbojpeg0-dev libopencv-videoio-dev libopencv-highgui-dev
+  # the browser console: HTTP + WebSocket (Boost.Beast, header-only; TLS with OpenSSL above)
+  libboost1.74-dev
 )
 TEST_PACKAGES=(
   # headless display for viewer tests and screenshots
@@ -40,6 +42,9 @@ TEST_PACKAGES=(
   clang-format clang-tidy
   # camera_gateway's default file source in tests (vtest.avi); tests read PNGs with OpenCV too
   opencv-doc libopencv-imgcodecs-dev
+  # the browser console's tests: Debian's chromium, headless, driven by puppeteer-core (pinned by
+  # tests/console/js/package-lock.json); fonts for its text
+  chromium fonts-dejavu-core
   # the containerised deployment test (tests/deploy): podman + runc, compose v1, a local base image
   podman runc docker-compose debootstrap
 )

@@ -1,0 +1,210 @@
+// The console as a real process (docs/console.md): the page and its access rules over real
+// sockets, TLS, bad configuration; Foxglove's own ws-protocol client; abuse from many clients.
+#include <gtest/gtest.h>
+#include <signal.h>
+
+#include <filesystem>
+
+#include "console_support.hpp"
+#include "domain.hpp"
+#include "eventually.hpp"
+#include "health_probe.hpp"
+#include "mimic/robot_model/profile.hpp"
+#include "temp_dir.hpp"
+
+namespace mimic {
+namespace {
+
+using std::chrono::milliseconds;
+using test::ConsoleUnderTest;
+
+TEST(ConsoleServer, ServesThePageOnLoopbackAndNothingElse) {
+  ConsoleUnderTest c;
+  ASSERT_TRUE(c.start(test::domain_for())) << c.process->output();
+  EXPECT_TRUE(c.token.empty()) << "loopback needs no token by default";
+  auto r = test::http_request(c.port, "GET", "/");
+  ASSERT_EQ(r.status, 200) << r.headers;
+  EXPECT_NE(r.body.find("<html"), std::string::npos);
+  EXPECT_NE(r.body.find("console.js"), std::string::npos);
+  EXPECT_NE(r.headers.find("Content-Security-Policy"), std::string::npos);
+  r = test::http_request(c.port, "GET", "/console.js");
+  EXPECT_EQ(r.status, 200);
+  EXPECT_NE(r.headers.find("text/javascript"), std::string::npos);
+  EXPECT_EQ(test::http_request(c.port, "GET", "/../../../../etc/passwd").status, 404);
+  EXPECT_EQ(test::http_request(c.port, "GET", "/%2e%2e/%2e%2e/etc/passwd").status, 404);
+  EXPECT_EQ(test::http_request(c.port, "POST", "/").status, 405);
+  EXPECT_EQ(test::http_request(c.port, "HEAD", "/").status, 200);
+  // a WebSocket upgrade without a known subprotocol is refused before the upgrade
+  r = test::http_request(
+      c.port, "GET", "/ws",
+      {"Upgrade: websocket", "Connection: Upgrade", "Sec-WebSocket-Version: 13",
+       "Sec-WebSocket-Key: dGhlIHNhbXBsZSBub25jZQ==", "Sec-WebSocket-Protocol: nonsense"});
+  EXPECT_EQ(r.status, 400);
+  // it listens on loopback only: not on the machine's other addresses
+  EXPECT_NE(c.process->output().find("http://127.0.0.1:"), std::string::npos);
+}
+
+TEST(ConsoleServer, BeyondLoopbackATokenIsGeneratedPrintedAndRequired) {
+  ConsoleUnderTest c;
+  ASSERT_TRUE(c.start(test::domain_for(), {"--set", "bind=0.0.0.0"})) << c.process->output();
+  ASSERT_EQ(c.token.size(), 32u) << c.process->output();
+  EXPECT_EQ(test::http_request(c.port, "GET", "/").status, 401);
+  EXPECT_EQ(test::http_request(c.port, "GET", "/?token=wrong").status, 401);
+  EXPECT_EQ(test::http_request(c.port, "GET", "/?token=" + c.token + "x").status, 401);
+  EXPECT_EQ(test::http_request(c.port, "GET", "/?token=" + c.token).status, 200);
+  EXPECT_EQ(
+      test::http_request(c.port, "GET", "/console.js", {"Authorization: Bearer " + c.token}).status,
+      200);
+  // and from a file
+  test::TempDir dir;
+  const std::string file = dir.path() + "/token";
+  std::ofstream(file) << "0123456789abcdef-file-token\n";
+  ConsoleUnderTest f;
+  ASSERT_TRUE(f.start(test::domain_for(), {"--set", "bind=0.0.0.0", "--set", "token_file=" + file}))
+      << f.process->output();
+  EXPECT_EQ(f.token, "0123456789abcdef-file-token");
+  EXPECT_EQ(test::http_request(f.port, "GET", "/?token=0123456789abcdef-file-token").status, 200);
+  EXPECT_EQ(test::http_request(f.port, "GET", "/").status, 401);
+}
+
+TEST(ConsoleServer, BadConfigurationIsRefusedWithExit2AndABusyPortWithExit3) {
+  auto exit_of = [](std::vector<std::string> extra) {
+    test::Process p(test::named_node_args(CONSOLE_EXE, "console", test::domain_for(), extra), {},
+                    true);
+    auto code = p.wait(milliseconds(30000));
+    p.drain();
+    return std::make_pair(code.value_or(-1), p.output());
+  };
+  for (const auto& bad : std::vector<std::vector<std::string>>{
+           {"--set", "no_such_key=1"},
+           {"--set", "token=short"},
+           {"--set", "token=has spaces in it, 1234"},
+           {"--set", "plot_joints=[NotAJoint]"},
+           {"--set", "port=70000"},
+           {"--set", "token=0123456789abcdef", "--set", "token_file=/etc/hostname"},
+           {"--set", "token_file=/nonexistent/token"},
+           {"--set", "robot=no_such_robot"}}) {
+    auto [code, out] = exit_of(bad);
+    EXPECT_EQ(code, 2) << bad[1] << "\n" << out;
+  }
+  ConsoleUnderTest first;
+  ASSERT_TRUE(first.start(test::domain_for())) << first.process->output();
+  auto [code, out] = exit_of({"--set", "port=" + std::to_string(first.port)});
+  EXPECT_EQ(code, 3) << out;
+  EXPECT_NE(out.find("cannot serve"), std::string::npos) << out;
+  std::tie(code, out) = exit_of({"--set", "tls_cert=/nonexistent.pem", "--set", "tls_key=/x.pem"});
+  EXPECT_EQ(code, 3) << out;
+}
+
+TEST(ConsoleServer, TlsServesHttpsAndWssOnly) {
+  ASSERT_TRUE(std::filesystem::exists(OPENSSL_EXE)) << "openssl (scripts/deps.sh)";
+  ASSERT_EQ(test::console_npm(), "");
+  test::TempDir dir;
+  int code = 0;
+  test::run_capture(std::string(OPENSSL_EXE) +
+                        " req -x509 -newkey ec -pkeyopt ec_paramgen_curve:P-256 " +
+                        "-nodes -days 1 -subj /CN=127.0.0.1 -keyout " + dir.path() +
+                        "/key.pem -out " + dir.path() + "/cert.pem 2>&1",
+                    code);
+  ASSERT_EQ(code, 0);
+  ConsoleUnderTest c;
+  ASSERT_TRUE(c.start(test::domain_for(), {"--set", "tls_cert=" + dir.path() + "/cert.pem", "--set",
+                                           "tls_key=" + dir.path() + "/key.pem"}))
+      << c.process->output();
+  EXPECT_EQ(c.scheme, "https");
+  auto s = test::node_script("tls_check.mjs", {"--port", std::to_string(c.port)});
+  auto rc = s->wait(milliseconds(60000));
+  s->drain();
+  EXPECT_EQ(rc.value_or(-1), 0) << s->output();
+  EXPECT_TRUE(test::final_line(s->output()).value("ok", false)) << s->output();
+}
+
+TEST(ConsoleFoxglove, FoxglovesClientListsChannelsAndDecodesJointStateWithTheAdvertisedSchema) {
+  ASSERT_EQ(test::console_npm(), "");
+  test::Process adapter(
+      test::named_node_args(ROBOT_ADAPTER_EXE, "adapter", test::domain_for(),
+                            {"--set", "backend=kinematic", "--set", "speech.output=off"}),
+      {}, true);
+  ConsoleUnderTest c;
+  ASSERT_TRUE(c.start(test::domain_for())) << c.process->output();
+  auto s = test::node_script(
+      "foxglove_client.mjs",
+      {"--url", c.ws_url(), "--topic", "robot/joint_state", "--count", "5", "--timeout-s", "60"});
+  auto rc = s->wait(milliseconds(90000));
+  s->drain();
+  ASSERT_EQ(rc.value_or(-1), 0) << s->output() << c.process->output();
+  auto profile = robot_model::RobotProfile::load_by_id("nao_v5");
+  ASSERT_TRUE(profile);
+  int decoded = 0;
+  bool channel_listed = false;
+  for (const auto& j : test::json_lines(s->output())) {
+    if (j.value("event", "") == "channels") {
+      for (const auto& ch : j["channels"]) {
+        if (ch["topic"] == "robot/joint_state") {
+          channel_listed = true;
+          EXPECT_EQ(ch["schemaName"], "mimic::msg::JointState");
+          EXPECT_EQ(ch["schemaEncoding"], "omgidl");
+          EXPECT_EQ(ch["encoding"], "cdr");
+        }
+      }
+    }
+    // a decoded message: the robot's own joint names, finite positions, its profile id
+    if (j.value("event", "") != "message" || !j.contains("value")) continue;
+    const nlohmann::json* m = &j["value"];
+    ++decoded;
+    EXPECT_EQ((*m)["robot"], "nao_v5");
+    ASSERT_EQ((*m)["names"].size(), profile->joint_names().size());
+    for (size_t i = 0; i < profile->joint_names().size(); ++i)
+      EXPECT_EQ((*m)["names"][i], profile->joint_names()[i]);
+    for (const auto& p : (*m)["positions"]) EXPECT_TRUE(p.is_number()) << p;
+  }
+  EXPECT_TRUE(channel_listed) << s->output();
+  EXPECT_EQ(decoded, 5) << s->output();
+}
+
+TEST(ConsoleAbuse, BadFramesWrongTokensAndFiftyVanishingClientsLeaveItServingInBoundedMemory) {
+  ASSERT_EQ(test::console_npm(), "");
+  test::HealthProbe probe(test::domain_for(), test::topic_namespace());
+  ASSERT_TRUE(probe.ok());
+  test::Process adapter(
+      test::named_node_args(ROBOT_ADAPTER_EXE, "adapter", test::domain_for(),
+                            {"--set", "backend=kinematic", "--set", "speech.output=off"}),
+      {}, true);
+  const std::string token = "abuse-test-token-0123456789";
+  ConsoleUnderTest c;
+  ASSERT_TRUE(c.start(test::domain_for(), {"--set", "token=" + token})) << c.process->output();
+  ASSERT_EQ(c.token, token);
+  const long rss_before = test::rss_kb(c.process->pid());
+  auto s = test::node_script(
+      "bad_clients.mjs",
+      {"--host", "127.0.0.1", "--port", std::to_string(c.port), "--token", token, "--clients", "50",
+       "--pid", std::to_string(c.process->pid()), "--timeout-s", "120"});
+  auto rc = s->wait(milliseconds(170000));
+  s->drain();
+  EXPECT_EQ(rc.value_or(-1), 0) << s->output();
+  for (const auto& j : test::json_lines(s->output())) {
+    if (j.value("event", "") == "case") {
+      EXPECT_TRUE(j.value("ok", false)) << j.dump();
+    }
+  }
+  const long rss_after = test::rss_kb(c.process->pid());
+  ASSERT_GT(rss_after, 0) << "the console died\n" << c.process->output();
+  std::printf("console RSS: %ld kB before, %ld kB after the abuse\n", rss_before, rss_after);
+  ::testing::Test::RecordProperty("console_rss_before_kb", std::to_string(rss_before));
+  ::testing::Test::RecordProperty("console_rss_after_kb", std::to_string(rss_after));
+  EXPECT_LT(rss_after - rss_before, 64 * 1024) << "memory grew by more than 64 MB";
+  // still serving, and it counted what it refused
+  EXPECT_EQ(test::http_request(c.port, "GET", "/?token=" + token).status, 200);
+  auto h = probe.wait_health(
+      "console",
+      [](const msg::Health& x) {
+        return test::counter_or(x, "refused_auth", 0) > 0 &&
+               test::counter_or(x, "bad_frames", 0) > 0 &&
+               test::counter_or(x, "clients_accepted", 0) >= 150;
+      },
+      milliseconds(10000));
+  EXPECT_TRUE(h) << "refused_auth / bad_frames / clients_accepted not counted";
+}
+
+}  // namespace
+}  // namespace mimic
