@@ -11,7 +11,7 @@ add_library(mimic_console STATIC src/protocol.cpp src/view.cpp src/server.cpp sr
 target_include_directories(mimic_console PUBLIC include)
 target_link_libraries(mimic_console
   PUBLIC mimic_core mimic_msgs nlohmann_json::nlohmann_json Boost::headers OpenSSL::SSL
-  PRIVATE mimic_latency mimic_options)
+  PRIVATE mimic_options)
 target_compile_definitions(mimic_console PUBLIC BOOST_BEAST_USE_STD_STRING_VIEW)
 
 add_executable(console src/main.cpp src/node.cpp)

@@ -24,6 +24,9 @@
 #   camera_rt    camera with realtime.priority=RT_PRIORITY (default 20) for mvn_gateway, retargeter
 #                and safety_filter (the robot adapter, which renders the camera, stays normal);
 #                needs root or an rtprio limit
+#   console      main with the browser console attached (components/console), no client
+#   console_clients  console with 50 WebSocket clients (25 pages, 25 Foxglove clients subscribed to
+#                every channel: tests/console/js/load_clients.mjs, needs the build's npm packages)
 # Raw DDS one-way, beside each run at the pipeline's rate (120 Hz, 1 KiB, best effort like the
 # control topics): half the round trip of ddsperf -u (Cyclone) or fast_native_pingpong
 # --best-effort (Fast DDS) on their own domain. A benchmark: it prints figures and verdicts; its
@@ -87,7 +90,7 @@ PY
 }
 
 run_variant() {  # vendor variant repeat
-  local v=$1 var=$2 rep=$3 dir=$LOGS/$1_$2_$3 backend=mujoco camera=0 st=dds monitor=1 ns port pids=() p rt=()
+  local v=$1 var=$2 rep=$3 dir=$LOGS/$1_$2_$3 backend=mujoco camera=0 st=dds monitor=1 console=0 ns port pids=() p rt=()
   case $var in
     main) ;;
     kinematic) backend=kinematic ;;
@@ -95,6 +98,8 @@ run_variant() {  # vendor variant repeat
     camera) camera=30 ;;
     node_thread) st=node ;;
     camera_rt) camera=30 rt=(--set realtime.priority="${RT_PRIORITY:-20}") ;;
+    console) console=1 ;;
+    console_clients) console=50 ;;
     *) echo "pipeline_bench: unknown variant $var" >&2; exit 2 ;;
   esac
   mkdir -p "$dir"
@@ -119,6 +124,27 @@ run_variant() {  # vendor variant repeat
     "${EXE[mimic]}" monitor "${common[@]}" --set robot=nao_v5 --set duration_s=$((SECS + 60)) \
       --set summary_json="$dir/monitor.json" >"$dir/monitor.txt" 2>&1 &
     pids+=($!)
+  fi
+  if [[ $console -gt 0 ]]; then
+    "$BUILD/components/console/console" "${common[@]}" --set port=0 >"$dir/console.log" 2>&1 &
+    pids+=($!)
+    if [[ $console -gt 1 ]]; then
+      local cport=""
+      for _ in $(seq 200); do
+        cport=$(sed -n 's|^console: serving http://127.0.0.1:\([0-9]*\)/.*|\1|p' "$dir/console.log")
+        [[ -n $cport ]] && break
+        sleep 0.1
+      done
+      if [[ -z $cport ]]; then
+        note "  the console did not start (see $dir/console.log)"; FAILED=1
+      else
+        [[ -d $BUILD/tests/console/js/node_modules ]] ||
+          (cd "$BUILD/tests/console/js" && npm ci --no-audit --no-fund >/dev/null 2>&1)
+        node "$BUILD/tests/console/js/load_clients.mjs" --url "ws://127.0.0.1:$cport/ws" --clients "$console" \
+          >"$dir/clients.log" 2>&1 &
+        pids+=($!)
+      fi
+    fi
   fi
   "${EXE[mimic]}" latency "${common[@]}" --set duration_s=0 --set skip_s=1 \
     --set 'stages=[body_pose,joint_target,joint_command,joint_state]' --set clock.probes=0 \

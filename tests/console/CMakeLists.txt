@@ -29,7 +29,8 @@ if(NOT MIMIC_NODE_EXE OR NOT MIMIC_NPM_EXE OR NOT MIMIC_CHROMIUM_EXE)
 endif()
 # the scripts and the pinned packages together in the build tree: `npm ci` installs exactly the lock
 set(CONSOLE_JS_DIR ${CMAKE_CURRENT_BINARY_DIR}/js)
-foreach(f package.json package-lock.json console_page.mjs foxglove_client.mjs bad_clients.mjs tls_check.mjs)
+foreach(f package.json package-lock.json console_page.mjs foxglove_client.mjs bad_clients.mjs tls_check.mjs
+    load_clients.mjs)
   configure_file(js/${f} ${CONSOLE_JS_DIR}/${f} COPYONLY)
 endforeach()
 set(console_test_defs

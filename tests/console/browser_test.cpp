@@ -18,6 +18,7 @@
 #include "eventually.hpp"
 #include "health_probe.hpp"
 #include "operator.hpp"
+#include "temp_dir.hpp"
 
 namespace mimic {
 namespace {
@@ -99,6 +100,7 @@ double pct(std::vector<double> v, double p) {
 
 struct Pipeline {
   test::HealthProbe probe{test::domain_for(), test::topic_namespace()};
+  test::TempDir state;  // this pipeline's own persisted e-stop latches
   std::vector<std::unique_ptr<test::Process>> procs;
   test::Process* retargeter = nullptr;
   ConsoleUnderTest console;
@@ -107,7 +109,7 @@ struct Pipeline {
                      std::vector<std::string> extra) {
     procs.push_back(std::make_unique<test::Process>(
         test::named_node_args(exe, name, test::domain_for(), std::move(extra)),
-        std::vector<std::string>{}, true));
+        std::vector<std::string>{"MIMIC_STATE_DIR=" + state.path()}, true));
     return procs.back().get();
   }
   std::string outputs() {
@@ -252,7 +254,7 @@ TEST(ConsolePage, ShowsThePipelineLiveAndAClickStopsTheRobotResetOnlyConfirmedNe
   auto status =
       p.probe.participant->reader<msg::SafetyStatus>("safety/status", dds::Qos::state_latched());
   auto latched = test::HealthProbe::wait_sample<msg::SafetyStatus>(
-      *status, [](const msg::SafetyStatus& x) { return true; }, milliseconds(10000));
+      *status, [](const msg::SafetyStatus&) { return true; }, milliseconds(10000));
   ASSERT_TRUE(latched);
   EXPECT_TRUE(latched->estop_latched()) << "the e-stop was reset from a stale page";
   auto after = p.probe.wait_health(

@@ -83,6 +83,8 @@ std::optional<std::string> query_param(std::string_view target, std::string_view
 
 std::string_view path_of(std::string_view target) { return target.substr(0, target.find('?')); }
 
+constexpr std::string_view kCookie = "mimic_console_token";
+
 bool same_secret(const std::string& a, const std::string& b) {
   return a.size() == b.size() && CRYPTO_memcmp(a.data(), b.data(), a.size()) == 0;
 }
@@ -393,6 +395,22 @@ class HttpSession : public std::enable_shared_from_this<HttpSession<Stream>> {
       const std::string_view v = auth->value();
       if (v.substr(0, 7) == "Bearer " && same_secret(std::string(v.substr(7)), token)) return true;
     }
+    // the cookie the page got with index.html (its scripts and styles are fetched without the
+    // query), HttpOnly and SameSite=Strict: another site's page cannot send it
+    for (auto it = req.find(http::field::cookie);
+         it != req.end() && it->name() == http::field::cookie; ++it) {
+      std::string_view c = it->value();
+      while (!c.empty()) {
+        const size_t semi = c.find(';');
+        std::string_view kv = c.substr(0, semi);
+        while (!kv.empty() && kv.front() == ' ') kv.remove_prefix(1);
+        if (kv.substr(0, kCookie.size() + 1) == std::string(kCookie) + "=" &&
+            same_secret(std::string(kv.substr(kCookie.size() + 1)), token))
+          return true;
+        if (semi == std::string_view::npos) break;
+        c.remove_prefix(semi + 1);
+      }
+    }
     return false;
   }
 
@@ -443,6 +461,10 @@ class HttpSession : public std::enable_shared_from_this<HttpSession<Stream>> {
     if (req.method() == http::verb::get) res->body() = it->second.body;
     res->prepare_payload();
     if (req.method() == http::verb::head) res->content_length(it->second.body.size());
+    if (!server_.opt.token.empty())
+      res->set(http::field::set_cookie, std::string(kCookie) + "=" + server_.opt.token +
+                                            "; Path=/; HttpOnly; SameSite=Strict" +
+                                            (server_.tls ? "; Secure" : ""));
     res->keep_alive(req.keep_alive());
     send(res);
   }

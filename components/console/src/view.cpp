@@ -3,8 +3,6 @@
 #include <algorithm>
 #include <cmath>
 
-#include "mimic/latency/counting.hpp"
-
 namespace mimic::console {
 namespace {
 
@@ -14,6 +12,15 @@ double age_s(int64_t now, int64_t then) {
   return then == 0 ? -1 : static_cast<double>(now - then) * 1e-9;
 }
 json finite(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
+
+// Nearest-rank percentile (as `mimic monitor` / `mimic latency` count it); NaN when empty.
+double nearest_rank(std::vector<double>& v, double p) {
+  if (v.empty()) return NAN;
+  const auto k = static_cast<std::ptrdiff_t>(std::min(
+      v.size() - 1, static_cast<size_t>(p / 100.0 * static_cast<double>(v.size() - 1) + 0.5)));
+  std::nth_element(v.begin(), v.begin() + k, v.end());
+  return v[static_cast<size_t>(k)];
+}
 
 const char* status_name(uint8_t s) {
   switch (s) {
@@ -174,8 +181,8 @@ json ConsoleView::state(int64_t now, int64_t now_wall) {
     stages.push_back({{"topic", stage_topics()[i]},
                       {"samples", s.samples},
                       {"rate_hz", static_cast<double>(v.size()) / opt_.latency_window_s},
-                      {"p50_ms", finite(latency::percentile(v, 50))},
-                      {"p99_ms", finite(latency::percentile(v, 99))}});
+                      {"p50_ms", finite(nearest_rank(v, 50))},
+                      {"p99_ms", finite(nearest_rank(v, 99))}});
   }
   j["stages"] = stages;
   if (safety_) {

@@ -35,6 +35,10 @@ const std::vector<Role>& builtin_roles() {
        {"operator/gamepad", "robot/*", "safety/*", "mimic/health"}},
       {"estop", "may engage and reset the e-stop", {"safety/estop"}, {"safety/*"}},
       {"observer", "read-only: monitor, recorder, introspection, console", {}, {"*"}},
+      {"console",
+       "the browser console's operator requests (with observer and estop): speech, modes, postures",
+       {"robot/speech", "robot/mode_request", "robot/posture_request"},
+       {}},
       {"probe", "latency probes (mimic ping / pong)", {"mimic/probe/*"}, {"mimic/probe/*"}},
   };
   return roles;
@@ -60,6 +64,7 @@ const std::vector<IdentitySpec>& builtin_identities() {
       {"safety_filter", {"safety"}},
       {"safety_estop", {"estop"}},
       {"monitor", {"observer"}},
+      {"console", {"observer", "estop", "console"}},
       {"mimic_record", {"observer"}},
       {"topics", {"observer"}},
       {"echo", {"observer"}},
