@@ -140,7 +140,9 @@ run_variant() {  # vendor variant repeat
       else
         [[ -d $BUILD/tests/console/js/node_modules ]] ||
           (cd "$BUILD/tests/console/js" && npm ci --no-audit --no-fund >/dev/null 2>&1)
-        node "$BUILD/tests/console/js/load_clients.mjs" --url "ws://127.0.0.1:$cport/ws" --clients "$console" \
+        # at nice 19: the clients stand for browsers on other machines; the console's own cost is
+        # what is measured
+        nice -n 19 node "$BUILD/tests/console/js/load_clients.mjs" --url "ws://127.0.0.1:$cport/ws" --clients "$console" \
           >"$dir/clients.log" 2>&1 &
         pids+=($!)
       fi

@@ -170,6 +170,18 @@ TEST(ConsoleView, AComponentIsDeadOnceItsHealthIsOlderThanTheTimeout) {
   EXPECT_TRUE(s["components"][0]["alive"].get<bool>());
   EXPECT_FALSE(s["components"][1]["alive"].get<bool>());
   EXPECT_EQ(s["components"][0]["counters"]["drops"], 3);
+  // a process that ended cleanly is listed as exited (not alive, not a fault), then dropped
+  msg::Health done = health("tool");
+  done.state(msg::LIFECYCLE_FINALIZED);
+  v.on_health(done, 12 * kS);
+  json t = v.state(12 * kS + kS / 2, 0);
+  ASSERT_EQ(t["components"].size(), 3u);
+  EXPECT_TRUE(t["components"][2]["exited"].get<bool>());
+  EXPECT_FALSE(t["components"][2]["alive"].get<bool>());
+  EXPECT_FALSE(t["components"][0]["exited"].get<bool>());
+  t = v.state(23 * kS, 0);
+  ASSERT_EQ(t["components"].size(), 2u) << "the exited tool is still listed";
+  EXPECT_EQ(t["components"][1]["instance"], "b") << "a dead component stays listed";
   // a component with a slow health period gets 1.5 of its own interval
   ConsoleView slow(ViewOptions{1.5, 5.0});
   for (int i = 0; i < 10; ++i) slow.on_health(health("s"), i * 4 * kS);

@@ -40,6 +40,7 @@ camera_rate_hz: 10  # robot/camera frames JPEG-encoded per second for the pages 
 camera_quality: 70  # JPEG quality of the camera frames
 stereo_rate_hz: 15  # operator/stereo_view frames forwarded per second (0 = none)
 max_clients: 64  # WebSocket clients at once (pages + Foxglove)
+server_nice: 10  # nice value of the thread serving the pages and Foxglove clients (0..19): on a host shared with the control path it yields the CPU (the DDS side, e-stop included, stays at the process's priority)
 foxglove: true  # serve foxglove.websocket.v1: every mimic / ROS 2 topic as a channel (CDR, OMG IDL or .msg schema)
 record_dir: out/recordings  # where recordings started from the page go (mimic_record, MCAP)
 record_args: []  # extra arguments of mimic_record (e.g. [--set, topics=[...]])

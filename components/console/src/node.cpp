@@ -107,6 +107,7 @@ void ConsoleNode::configure(const Config& cfg, Context& ctx) {
   so.bind = cfg.bind;
   so.port = static_cast<uint16_t>(cfg.port);
   so.max_clients = static_cast<size_t>(cfg.max_clients);
+  so.io_nice = cfg.server_nice;
   so.tls_cert = cfg.tls_cert;
   so.tls_key = cfg.tls_key;
   so.name = "mimic console (" + ctx.instance() + ")";

@@ -37,6 +37,7 @@ struct ConsoleConfig {
   int camera_quality = 70;
   double stereo_rate_hz = 15;
   int max_clients = 64;
+  int server_nice = 10;
   bool foxglove = true;
   std::string record_dir = "out/recordings";
   std::vector<std::string> record_args;
@@ -76,6 +77,11 @@ struct ConsoleConfig {
       "operator/stereo_view frames forwarded per second (0 = none)", config::Range{0, 60});
     v("max_clients", max_clients, "WebSocket clients at once (pages + Foxglove)",
       config::Range{1, 1024});
+    v("server_nice", server_nice,
+      "nice value of the thread serving the pages and Foxglove clients (0..19): on a host shared "
+      "with the control path it yields the CPU (the DDS side, e-stop included, stays at the "
+      "process's priority)",
+      config::Range{0, 19});
     v("foxglove", foxglove,
       "serve foxglove.websocket.v1: every mimic / ROS 2 topic as a channel (CDR, OMG IDL or .msg "
       "schema)");

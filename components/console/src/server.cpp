@@ -2,6 +2,8 @@
 #include "mimic/console/server.hpp"
 
 #include <openssl/crypto.h>
+#include <sys/resource.h>
+#include <unistd.h>
 
 #include <boost/asio.hpp>
 #include <boost/asio/ssl.hpp>
@@ -625,6 +627,11 @@ Expected<void> WebServer::start() {
   s.sweep();
   s.running = true;
   s.thread = std::thread([&s] {
+    // serving pages and Foxglove clients (JSON, video, CDR to dozens of sockets) yields the CPU to
+    // everything else on a shared host: the control path's processes run at nice 0
+    if (s.opt.io_nice != 0 &&
+        setpriority(PRIO_PROCESS, static_cast<id_t>(gettid()), s.opt.io_nice) != 0)
+      log().warn("console server: cannot set the io thread's nice to {}", s.opt.io_nice);
     for (;;) {
       try {
         s.ioc.run();

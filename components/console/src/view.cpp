@@ -149,6 +149,12 @@ json ConsoleView::state(int64_t now, int64_t now_wall) {
   json j;
   j["stamp_ns"] = now_wall;
   json comps = json::array();
+  // a process that ended cleanly (lifecycle finalized: a tool after its job) is listed as exited
+  // for a while, then dropped; one that went silent stays, dead, until it comes back
+  std::erase_if(components_, [&](const auto& kv) {
+    return kv.second.health.state() == msg::LIFECYCLE_FINALIZED &&
+           age_s(now, kv.second.seen_mono) > opt_.exited_keep_s;
+  });
   for (const auto& [key, c] : components_) {
     const msg::Health& h = c.health;
     json counters = json::object();
@@ -164,6 +170,7 @@ json ConsoleView::state(int64_t now, int64_t now_wall) {
                      {"last_error", h.last_error()},
                      {"age_s", age},
                      {"alive", alive(key, now)},
+                     {"exited", h.state() == msg::LIFECYCLE_FINALIZED},
                      {"timeout_s", timeout_s(c)},
                      {"uptime_s", static_cast<double>(h.uptime_ns()) * 1e-9},
                      {"counters", counters}});

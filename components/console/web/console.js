@@ -353,7 +353,9 @@ function renderComponents(list) {
     if (compBody.rows[i] !== tr) compBody.insertBefore(tr, compBody.rows[i] ?? null);
     const alive = c.alive === true;
     const status = statusCode(c.status);
-    const cls = !alive || status === 3 ? 'bad' : status === 0 ? 'ok' : 'warn';
+    // a tool that finished (lifecycle finalized, e.g. safety_estop after its action) is not a fault
+    const exited = c.exited === true;
+    const cls = exited ? 'exited' : !alive || status === 3 ? 'bad' : status === 0 ? 'ok' : 'warn';
     if (tr.className !== cls) tr.className = cls;
     setAttr(tr, 'data-alive', alive);
     setAttr(tr, 'data-status', statusName(c.status));
@@ -362,7 +364,7 @@ function renderComponents(list) {
     setText(cells[1], c.node ?? '');
     setText(cells[2], c.host ? `${c.host}${c.pid ? ':' + c.pid : ''}` : '');
     setText(cells[3], lifecycleName(c.state));
-    setText(cells[4], alive ? statusName(c.status) : `NOT ALIVE (${statusName(c.status)})`);
+    setText(cells[4], exited ? 'exited' : alive ? statusName(c.status) : `NOT ALIVE (${statusName(c.status)})`);
     setText(cells[5], c.last_error ?? '');
     setText(cells[6], age(c.age_s));
     const [nonzero, zero] = counterTexts(c.counters);

@@ -48,5 +48,7 @@ const stop = () => {
   console.log(JSON.stringify({ ok: open === opt.clients, clients: open, messages, bytes, errors }));
   process.exit(open === opt.clients ? 0 : 1);
 };
+// alive until told (the console may close its sockets first, when it is stopped before us)
+setInterval(() => {}, 1000);
 process.on("SIGTERM", stop);
 process.on("SIGINT", stop);

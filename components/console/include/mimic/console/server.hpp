@@ -43,6 +43,7 @@ struct ServerOptions {
   size_t max_subscriptions = 256;  // Foxglove subscriptions per client
   double stall_timeout_s = 10;     // a write pending this long closes the client
   double idle_timeout_s = 15;      // no frame nor pong for this long closes the client
+  int io_nice = 10;                // nice value of the io thread (0 = as the process)
 };
 
 struct ServerStats {

@@ -22,6 +22,7 @@ struct ViewOptions {
   double latency_window_s = 5.0;   // p50 / p99 over this many seconds
   size_t max_components = 256;     // health of more instances is counted, not listed
   size_t max_plot_samples = 2000;  // per series between two state messages
+  double exited_keep_s = 10;       // a cleanly ended process is listed this long
 };
 
 // The pipeline stages whose latency the page shows: source stamp (MVN datagram arrival) -> the
