@@ -30,7 +30,7 @@ endif()
 # the scripts and the pinned packages together in the build tree: `npm ci` installs exactly the lock
 set(CONSOLE_JS_DIR ${CMAKE_CURRENT_BINARY_DIR}/js)
 foreach(f package.json package-lock.json console_page.mjs foxglove_client.mjs bad_clients.mjs tls_check.mjs
-    load_clients.mjs)
+    load_clients.mjs session.mjs)
   configure_file(js/${f} ${CONSOLE_JS_DIR}/${f} COPYONLY)
 endforeach()
 set(console_test_defs
@@ -47,12 +47,14 @@ set(console_test_defs
   MVN_GATEWAY_EXE="$<TARGET_FILE:mvn_gateway>"
   MVN_REPLAY_EXE="$<TARGET_FILE:mimic_replay>"
   CAMERA_GATEWAY_EXE="$<TARGET_FILE:camera_gateway>"
-  VIDEO_SPLITTER_EXE="$<TARGET_FILE:video_splitter>")
+  VIDEO_SPLITTER_EXE="$<TARGET_FILE:video_splitter>"
+  SIM_OPERATOR_EXE="$<TARGET_FILE:mimic_sim_operator>")
 add_executable(console_process_test process_test.cpp)
-target_link_libraries(console_process_test PRIVATE mimic_robot_model mimic_test_support
+target_link_libraries(console_process_test PRIVATE mimic_robot_model mimic_record_core mimic_test_support
   nlohmann_json::nlohmann_json mimic_options)
 target_compile_definitions(console_process_test PRIVATE ${console_test_defs})
-add_dependencies(console_process_test console robot_adapter)
+add_dependencies(console_process_test console robot_adapter safety_filter safety_estop
+  mimic_sim_operator mimic mimic_record)
 gtest_discover_tests(console_process_test TEST_PREFIX "console." PROPERTIES TIMEOUT 180 LABELS integration)
 
 add_executable(console_browser_test browser_test.cpp)

@@ -9,7 +9,9 @@
 #include "domain.hpp"
 #include "eventually.hpp"
 #include "health_probe.hpp"
+#include "mimic/record/mcap.hpp"
 #include "mimic/robot_model/profile.hpp"
+#include "operator.hpp"
 #include "temp_dir.hpp"
 
 namespace mimic {
@@ -204,6 +206,86 @@ TEST(ConsoleAbuse, BadFramesWrongTokensAndFiftyVanishingClientsLeaveItServingInB
       },
       milliseconds(10000));
   EXPECT_TRUE(h) << "refused_auth / bad_frames / clients_accepted not counted";
+}
+
+// A page starts and stops a recording (mimic_record) and runs a calibration session (mimic
+// calibrate, with the simulated operator imitating the robot): what the page shows comes from
+// the tools' own output, what they wrote is checked on disk.
+TEST(ConsoleTools, APageRecordsAndRunsACalibrationSession) {
+  ASSERT_EQ(test::console_npm(), "");
+  test::TempDir dir;
+  test::HealthProbe probe(test::domain_for(), test::topic_namespace());
+  ASSERT_TRUE(probe.ok());
+  test::Process adapter(test::named_node_args(ROBOT_ADAPTER_EXE, "adapter", test::domain_for(),
+                                              {"--set", "backend=kinematic", "--set",
+                                               "speech_dir=" + dir.path() + "/speech"}),
+                        {}, true);
+  test::Process safety(test::named_node_args(SAFETY_FILTER_EXE, "safety", test::domain_for(), {}),
+                       {}, true);
+  for (const char* who : {"adapter", "safety"})
+    ASSERT_TRUE(probe.wait_active(who, milliseconds(30000))) << who;
+  auto e = test::estop_tool(SAFETY_ESTOP_EXE, test::domain_for(), "enable");
+  ASSERT_TRUE(e.ok()) << e.output;
+  test::Process op(test::named_node_args(SIM_OPERATOR_EXE, "operator", test::domain_for(),
+                                         {"--set", "lag_s=0.1", "--set", "noise_deg=1"}),
+                   {}, true);
+  const std::string config = dir.path() + "/console.yaml";
+  std::ofstream(config)
+      << "record_dir: " << dir.path() << "/rec\n"
+      << "calibration_dir: " << dir.path() << "/cal\n"
+      << "calibrate_args: [--set, 'motions=[arms_forward]', --set, repetitions=2, "
+         "--set, speed=3, --set, sample_rate_hz=20, --set, announce_s=0.3, --set, "
+         "countdown_s=0.1, --set, move_s=0.5, --set, 'trainers=[lm]', --set, "
+         "heldout_fraction=0.5]\n";
+  ConsoleUnderTest c;
+  ASSERT_TRUE(c.start(test::domain_for(), {"--config", config})) << c.process->output();
+  const nlohmann::json steps = nlohmann::json::array({
+      {{"send", {{"op", "record"}, {"start", true}}}},
+      {{"wait", "s.recording.active && s.recording.bytes > 2000"}, {"label", "recording"}},
+      {{"send", {{"op", "record"}, {"start", true}}}, {"expect", false}},  // one at a time
+      {{"send", {{"op", "record"}, {"start", false}}}},
+      {{"wait", "!s.recording.active && s.recording.error === ''"}, {"label", "recorded"}},
+      {{"send", {{"op", "record"}, {"start", false}}}, {"expect", false}},  // nothing to stop
+      {{"send", {{"op", "calibrate"}, {"start", true}}}},
+      {{"wait",
+        "s.calibration.active && s.calibration.motions === 1 && "
+        "s.calibration.prompt.length > 0"},
+       {"label", "prompt"}},
+      {{"wait", "s.speech && s.speech.text.length > 0"}, {"label", "the robot speaks"}},
+      {{"wait", "s.calibration.done && !s.calibration.active && s.calibration.results.length > 0"},
+       {"label", "done"}},
+  });
+  auto s = test::node_script("session.mjs",
+                             {"--url", c.ws_url(), "--steps", steps.dump(), "--timeout-s", "300"});
+  auto rc = s->wait(milliseconds(320000));
+  s->drain();
+  ASSERT_EQ(rc.value_or(-1), 0) << s->output() << c.process->output();
+  // the recording is a complete MCAP file with the pipeline's topics
+  std::string file;
+  for (const auto& j : test::json_lines(s->output()))
+    if (j.value("label", "") == "recorded") file = j["state"]["recording"]["file"];
+  ASSERT_FALSE(file.empty()) << s->output();
+  record::McapReader mcap(file);
+  EXPECT_TRUE(mcap.truncated().empty()) << mcap.truncated();
+  bool joint_state = false;
+  for (const auto& [id, ch] : mcap.channels())
+    joint_state = joint_state || ch.topic.find("robot/joint_state") != std::string::npos;
+  EXPECT_TRUE(joint_state) << "robot/joint_state not recorded";
+  EXPECT_GT(mcap.messages().size(), 10u);
+  // the session wrote its model and report; the page had the per-joint results
+  nlohmann::json done;
+  for (const auto& j : test::json_lines(s->output()))
+    if (j.value("label", "") == "done") done = j["state"]["calibration"];
+  const std::string out = done.value("directory", "");
+  for (const char* f : {"model.pb", "report.json", "retarget_learned.yaml"})
+    EXPECT_TRUE(std::filesystem::exists(out + "/" + f)) << out << "/" << f;
+  std::printf("calibration from the page: %zu joint results, summary %s\n", done["results"].size(),
+              done["summary"].dump().c_str());
+  EXPECT_GE(done["results"].size(), 4u);
+  for (const auto& r : done["results"]) {
+    EXPECT_EQ(r["trainer"], "lm");
+    EXPECT_GE(r["train_error_pct"].get<double>(), 0);
+  }
 }
 
 }  // namespace
