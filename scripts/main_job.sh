@@ -17,7 +17,9 @@
 # MAIN_JOB_SECURITY=1 (DDS-Security on: a fresh deployment from `mimic security init` in
 # $OUT/security, every process authenticated with its own identity, encrypted, access-controlled),
 # MAIN_JOB_ROBOT_DDS (fast | cyclone: the robot side - safety_filter, robot_adapter - on this vendor,
-# the operator side on MIMIC_DDS: a mixed-vendor deployment).
+# the operator side on MIMIC_DDS: a mixed-vendor deployment), MAIN_JOB_CONSOLE (1 or a TCP port:
+# the browser console on http://127.0.0.1:<port>/ for the run, default port 8765; with
+# MAIN_JOB_CAMERA_HZ the video splitter too, so the page shows both views; docs/console.md).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 B=build/release
@@ -81,6 +83,18 @@ pids+=($!)
 "$B/components/mvn_gateway/mvn_gateway" "${COMMON[@]}" --set bind_address=127.0.0.1 --set port="$PORT" \
   >"$OUT/mvn_gateway.log" 2>&1 &
 pids+=($!)
+if [ -n "${MAIN_JOB_CONSOLE:-}" ]; then
+  console_port="$MAIN_JOB_CONSOLE"
+  [ "$console_port" = 1 ] && console_port=8765
+  "$B/components/console/console" "${COMMON[@]}" --set port="$console_port" --set robot=nao_v5 \
+    --set record_dir="$OUT/recordings" --set calibration_dir="$OUT/calibration" >"$OUT/console.log" 2>&1 &
+  pids+=($!)
+  if [ "${MAIN_JOB_CAMERA_HZ:-0}" != 0 ]; then
+    "$B/components/video_splitter/video_splitter" "${COMMON[@]}" >"$OUT/video_splitter.log" 2>&1 &
+    pids+=($!)
+  fi
+  echo "-- console: http://127.0.0.1:$console_port/ ($OUT/console.log)"
+fi
 "$B/tools/mimic/mimic" monitor "${COMMON[@]}" --set robot=nao_v5 --set idle_exit_s=2 \
   --set duration_s=$((SECONDS_OF_MOTION + 60)) \
   --set summary_json="$OUT/summary.json" --set plot_png="$OUT/trajectories.png" --set progress_period_s=1 \

@@ -64,4 +64,8 @@ target_compile_definitions(console_browser_test PRIVATE ${console_test_defs}
   CONSOLE_SCREENSHOT_DIR="${CMAKE_CURRENT_BINARY_DIR}/screenshots")
 add_dependencies(console_browser_test console robot_adapter safety_filter safety_estop retargeter
   mvn_gateway mimic_replay camera_gateway video_splitter)
-gtest_discover_tests(console_browser_test TEST_PREFIX "console." PROPERTIES TIMEOUT 300 LABELS integration)
+# label `browser`: the release suite runs it; the ASan suite leaves it out (.ci/run: chromium beside
+# eight sanitised processes on 2 cores buys no memory checking the process tests do not already do
+# on the same server code)
+gtest_discover_tests(console_browser_test TEST_PREFIX "console." PROPERTIES TIMEOUT 300
+  LABELS "integration;browser")
