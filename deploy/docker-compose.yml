@@ -5,6 +5,9 @@
 #   a Fast DDS discovery server (robot machine, MIMIC_DDS_PROFILE=fast-discovery-server): add
 #     --profile discovery-server
 #   a run summary and plot on the robot machine (writes $MIMIC_OUT): add --profile monitor
+#   the browser console (operator machine, http://<host>:${MIMIC_CONSOLE_PORT:-8765}/): add --profile
+#     console; beyond loopback it needs MIMIC_CONSOLE_TOKEN (>= 16 characters) or prints a
+#     generated one (docker-compose logs console)
 #   the operator's e-stop actions (robot machine; the safety filter and the robot adapter start
 #     disabled, also after a restart, and keep a latched e-stop in the volume `state` across restarts):
 #     docker-compose --env-file robot.env run --rm estop safety_estop --set action=enable \
@@ -70,6 +73,13 @@ services:
     command: [viewer, --set, "display.mode=${MIMIC_VIEWER_MODE:-headless}",
               --set, "display.fullscreen=${MIMIC_VIEWER_FULLSCREEN:-false}", --set, "display.index=${MIMIC_VIEWER_DISPLAY:-0}",
               --set, "stats_file=${MIMIC_VIEWER_STATS:-}", --log-level, "${MIMIC_LOG_LEVEL:-info}"]
+  console:
+    <<: *mimic
+    profiles: [console]
+    command: [console, --set, "bind=${MIMIC_CONSOLE_BIND:-127.0.0.1}", --set, "port=${MIMIC_CONSOLE_PORT:-8765}",
+              --set, "token=${MIMIC_CONSOLE_TOKEN:-}", --set, "robot=${MIMIC_ROBOT:-nao_v5}",
+              --set, "record_dir=/var/lib/mimic/out/recordings", --set, "calibration_dir=/var/lib/mimic/out/calibration",
+              --log-level, "${MIMIC_LOG_LEVEL:-info}"]
   replay:
     <<: *mimic
     profiles: [replay]
