@@ -279,6 +279,13 @@ TEST(ConsoleTools, APageRecordsAndRunsACalibrationSession) {
   const std::string out = done.value("directory", "");
   for (const char* f : {"model.pb", "report.json", "retarget_learned.yaml"})
     EXPECT_TRUE(std::filesystem::exists(out + "/" + f)) << out << "/" << f;
+  // its per-joint plots are served to the page (PNG)
+  ASSERT_FALSE(done["plots"].empty()) << done.dump();
+  for (const auto& url : done["plots"]) {
+    const auto r = test::http_request(c.port, "GET", url.get<std::string>());
+    EXPECT_EQ(r.status, 200) << url;
+    EXPECT_EQ(r.body.substr(1, 3), "PNG") << url;
+  }
   std::printf("calibration from the page: %zu joint results, summary %s\n", done["results"].size(),
               done["summary"].dump().c_str());
   EXPECT_GE(done["results"].size(), 4u);

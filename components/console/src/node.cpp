@@ -447,6 +447,7 @@ json ConsoleNode::calibration_json(int64_t now) {
           {"done", calib_.done},
           {"results", calib_.results},
           {"summary", calib_.summary},
+          {"plots", calib_.plots},
           {"error", calibrate_.error},
           {"output", calibrate_.tail},
           {"available", !mimic_exe_.empty()}};
@@ -497,7 +498,24 @@ void ConsoleNode::poll_runners() {
       calib_.progress_pct = 100;
     }
   }
-  if (auto code = calibrate_.child.exit_code(); code && *code == 0) calib_.done = true;
+  if (auto code = calibrate_.child.exit_code(); code && *code == 0 && !calib_.done) {
+    calib_.done = true;
+    // the session's per-joint plots (mimic calibrate's plots/*.png), served beside the page under
+    // a path of this session (a later session's plots never replace what a page shows)
+    std::map<std::string, StaticFile> files;
+    std::error_code ec;
+    const std::string prefix = "/calibration/" + std::to_string(++sessions_) + "/";
+    for (const auto& e : fs::directory_iterator(calibrate_.what + "/plots", ec)) {
+      const std::string name = e.path().filename().string();
+      if (!e.is_regular_file() || e.path().extension() != ".png" || files.size() >= 64) continue;
+      std::ifstream f(e.path(), std::ios::binary);
+      std::string body((std::istreambuf_iterator<char>(f)), {});
+      if (body.empty() || body.size() > 4 * 1024 * 1024) continue;
+      files[prefix + name] = StaticFile{"image/png", std::move(body)};
+    }
+    for (const auto& [path, f] : files) calib_.plots.push_back(path);
+    if (!files.empty()) server_->add_files(std::move(files));
+  }
   ended(calibrate_, "mimic calibrate");
 }
 

@@ -184,7 +184,9 @@ class ConsoleNode {
     bool training = false, done = false;
     nlohmann::json results = nlohmann::json::array();
     nlohmann::json summary = nlohmann::json::array();
+    nlohmann::json plots = nlohmann::json::array();  // URLs of the session's per-joint plots
   } calib_;
+  uint64_t sessions_ = 0;
 
   uint64_t estops_ = 0, resets_ = 0, enables_ = 0, refused_ = 0, requests_ = 0;
 };

@@ -664,6 +664,12 @@ void WebServer::stop() {
 uint16_t WebServer::port() const { return impl_->bound_port; }
 bool WebServer::tls() const { return impl_->tls.has_value(); }
 
+void WebServer::add_files(std::map<std::string, StaticFile> files) {
+  net::post(impl_->ioc, [this, files = std::move(files)]() mutable {
+    for (auto& [path, f] : files) impl_->opt.files[path] = std::move(f);
+  });
+}
+
 void WebServer::set_console_hello(std::string json) {
   std::lock_guard<std::mutex> lock(impl_->mutex);
   impl_->hello = std::move(json);

@@ -452,6 +452,19 @@ function renderCalibration(c) {
   const output = Array.isArray(c.output) ? c.output.join('\n') : '';
   setText($('calib-output'), output);
   $('calib-output').hidden = !output;
+  // the session's per-joint plots (PNG, served by the console) once it is done
+  const plots = $('calib-plots');
+  const urls = Array.isArray(c.plots) ? c.plots.filter((u) => typeof u === 'string' && u.startsWith('/calibration/')) : [];
+  if (plots.dataset.urls !== urls.join(' ')) {
+    plots.dataset.urls = urls.join(' ');
+    plots.replaceChildren(...urls.map((u) => {
+      const img = document.createElement('img');
+      img.src = u;
+      img.alt = img.title = u.split('/').pop().replace(/\.png$/, '');
+      img.className = 'calib-plot';
+      return img;
+    }));
+  }
   const table = $('calib-results');
   const results = Array.isArray(c.results) ? c.results : [];
   table.hidden = !results.length;

@@ -113,42 +113,28 @@ function pageHelpers() {
     visible(el) { return !!el && !el.hidden && el.offsetParent !== null && el.getClientRects().length > 0; },
     // a result with ok:false for a request sent after sinceId
     refused(sinceId) { return mc().results.find((r) => typeof r.id === 'number' && r.id > sinceId && r.ok === false) || null; },
-    // range of the plotted joints' state over the last `windowS` of the plot buffer, counting only
-    // samples after plot time `since` (the plot's newest time when the previous enable was seen)
-    moving(minDelta, windowS, since) {
+    // the largest range of a plotted joint's state over the last `windowS` of the plot buffer,
+    // counting only samples after plot time `since`; null while there is less data than that
+    range(windowS, since) {
       const p = mc().plot.state;
-      if (!p.t.length) return false;
+      if (!p.t.length) return null;
       const end = p.t[p.t.length - 1];
       const first = p.t.find((t) => t > since);
-      if (first === undefined || end - first < windowS) return false;
+      if (first === undefined || end - first < windowS) return null;
+      let widest = 0;
       for (const s of p.values) {
         let lo = Infinity, hi = -Infinity;
         for (let k = p.t.length - 1; k >= 0 && p.t[k] >= end - windowS; k--) {
           if (s[k] < lo) lo = s[k];
           if (s[k] > hi) hi = s[k];
         }
-        if (hi - lo > minDelta) return true;
+        widest = Math.max(widest, hi - lo);
       }
-      return false;
+      return widest;
     },
-    // the plotted joints' state stayed within maxDelta over the last `windowS`, with at least that
-    // much plot data after plot time `since` (the robot holds)
-    still(maxDelta, windowS, since) {
-      const p = mc().plot.state;
-      if (!p.t.length) return false;
-      const end = p.t[p.t.length - 1];
-      const first = p.t.find((t) => t > since);
-      if (first === undefined || end - first < windowS) return false;
-      for (const s of p.values) {
-        let lo = Infinity, hi = -Infinity;
-        for (let k = p.t.length - 1; k >= 0 && p.t[k] >= end - windowS; k--) {
-          if (s[k] < lo) lo = s[k];
-          if (s[k] > hi) hi = s[k];
-        }
-        if (hi - lo > maxDelta) return false;
-      }
-      return true;
-    },
+    // the robot moving (a joint ranged over more than minDelta) / holding (none over maxDelta)
+    moving(minDelta, windowS, since) { const r = this.range(windowS, since); return r !== null && r > minDelta; },
+    still(maxDelta, windowS, since) { const r = this.range(windowS, since); return r !== null && r <= maxDelta; },
     plotEnd() { const p = mc().plot.state; return p.t.length ? p.t[p.t.length - 1] : -Infinity; },
     imgHash(img) {
       const w = Math.min(img.naturalWidth, 320), h = Math.max(1, Math.round(img.naturalHeight * w / img.naturalWidth));

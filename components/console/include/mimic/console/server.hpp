@@ -78,6 +78,8 @@ class WebServer {
   uint16_t port() const;
   bool tls() const;
 
+  // Adds or replaces files served beside the page (e.g. a calibration session's plots), by path.
+  void add_files(std::map<std::string, StaticFile> files);
   // The page's hello, sent first to every new page client (set before start, may change).
   void set_console_hello(std::string json);
   // To every page client; slot != 0: newest wins. The newest state is also sent to new clients.
