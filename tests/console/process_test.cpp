@@ -208,6 +208,70 @@ TEST(ConsoleAbuse, BadFramesWrongTokensAndFiftyVanishingClientsLeaveItServingInB
   EXPECT_TRUE(h) << "refused_auth / bad_frames / clients_accepted not counted";
 }
 
+// The console's engage reaches processes that start later (transient local) until the e-stop is
+// reset; after the reset a restarted robot adapter is not latched again by that old engage.
+TEST(ConsoleEStop, AResetWithdrawsTheConsolesEngageFromWhatLaterProcessesReceive) {
+  ASSERT_EQ(test::console_npm(), "");
+  test::TempDir state;
+  test::HealthProbe probe(test::domain_for(), test::topic_namespace());
+  ASSERT_TRUE(probe.ok());
+  const std::vector<std::string> env{"MIMIC_STATE_DIR=" + state.path()};
+  auto adapter_args =
+      test::named_node_args(ROBOT_ADAPTER_EXE, "adapter", test::domain_for(),
+                            {"--set", "backend=kinematic", "--set", "speech.output=off"});
+  auto adapter = std::make_unique<test::Process>(adapter_args, env, true);
+  test::Process safety(test::named_node_args(SAFETY_FILTER_EXE, "safety", test::domain_for(), {}),
+                       env, true);
+  ConsoleUnderTest c;
+  ASSERT_TRUE(c.start(test::domain_for())) << c.process->output();
+  for (const char* who : {"adapter", "safety"})
+    ASSERT_TRUE(probe.wait_active(who, milliseconds(30000))) << who;
+  auto latched = [&](uint64_t v) {
+    return probe.wait_health(
+        "adapter",
+        [&](const msg::Health& h) {
+          return h.state() == msg::LIFECYCLE_ACTIVE && test::counter_or(h, "estop_latched", 9) == v;
+        },
+        milliseconds(30000));
+  };
+  // engage from the page: latched; a restarted adapter gets the engage (it is still engaged)
+  auto run = [&](const nlohmann::json& steps) {
+    auto s = test::node_script("session.mjs",
+                               {"--url", c.ws_url(), "--steps", steps.dump(), "--timeout-s", "60"});
+    auto rc = s->wait(milliseconds(90000));
+    s->drain();
+    return std::make_pair(rc.value_or(-1), s->output());
+  };
+  auto [rc, out] = run(nlohmann::json::array(
+      {{{"send", {{"op", "estop"}}}}, {{"wait", "s.safety && s.safety.estop_latched"}}}));
+  ASSERT_EQ(rc, 0) << out;
+  ASSERT_TRUE(latched(1));
+  // reset from the page (confirmed, fresh view): unlatched
+  std::tie(rc, out) = run(nlohmann::json::array(
+      {{{"wait", "s.safety && s.safety.estop_latched"}},
+       {{"send", {{"op", "reset"}, {"confirm", true}, {"view_seq", "newest"}}}},
+       {{"wait", "s.safety && !s.safety.estop_latched"}}}));
+  ASSERT_EQ(rc, 0) << out;
+  ASSERT_TRUE(latched(0));
+  // the console withdrew its engage once the reset was through: a restarted adapter stays unlatched
+  ASSERT_TRUE(c.process->wait_for_line("engage is withdrawn", milliseconds(10000)))
+      << c.process->output();
+  adapter->signal(SIGKILL);
+  adapter->wait(milliseconds(10000));
+  adapter = std::make_unique<test::Process>(adapter_args, env, true);
+  auto h = probe.wait_health(
+      "adapter",
+      [](const msg::Health& x) {
+        return x.state() == msg::LIFECYCLE_ACTIVE && test::counter_or(x, "estop_latched", 9) != 9 &&
+               x.uptime_ns() > 1'500'000'000LL;  // past its startup hold: history delivered
+      },
+      milliseconds(30000));
+  ASSERT_TRUE(h) << adapter->output();
+  EXPECT_EQ(test::counter_or(*h, "estop_latched", 9), 0u)
+      << "the restarted adapter was latched by the console's old engage\n"
+      << adapter->output();
+}
+
 // A page starts and stops a recording (mimic_record) and runs a calibration session (mimic
 // calibrate, with the simulated operator imitating the robot): what the page shows comes from
 // the tools' own output, what they wrote is checked on disk.

@@ -176,6 +176,9 @@ void ConsoleNode::configure(const Config& cfg, Context& ctx) {
   wakeup_.attach(*health_, *body_, *target_, *command_, *state_, *safety_, *walk_, *speech_in_,
                  *camera_, *stereo_);
   estop_ = p.writer<msg::EStop>("safety/estop", dds::Qos::event_latched());
+  // every e-stop event, also the console's own: a reset withdraws this console's engage from what
+  // processes that start later receive (see drain())
+  estop_in_ = p.reader<msg::EStop>("safety/estop", dds::Qos::event_latched());
   speech_ = p.writer<msg::Speech>("robot/speech", dds::Qos::command());
   mode_ = p.writer<msg::ModeRequest>("robot/mode_request", dds::Qos::command());
   posture_ = p.writer<msg::PostureRequest>("robot/posture_request", dds::Qos::command());
@@ -223,6 +226,7 @@ std::string ConsoleNode::act(const Request& r, Context& ctx) {
   switch (r.op) {
     case Op::estop:
       estop(true, false, false, "e-stop on the console page");
+      engaged_ = true;
       ++estops_;
       log().warn("console: e-stop engaged from a page");
       return "";
@@ -380,6 +384,21 @@ void ConsoleNode::drain(Context& ctx, int64_t now) {
   while (walk_->take_next(w)) view_.on_walk(w, now);
   msg::Speech sp;
   while (speech_in_->take_next(sp)) view_.on_speech(sp.text(), now);
+  // The engage stays in the writer's history (transient local) for processes that start later,
+  // until the e-stop is reset (by anyone, this console too): then the history goes with a new
+  // writer - once the reset is acknowledged - so a restarted filter or adapter is not latched
+  // again by an engage that was already reset (as gamepad_gateway does).
+  msg::EStop ev;
+  while (estop_in_->take_next(ev)) {
+    if (engaged_ && ev.reset() && !ev.engage()) {
+      estop_->flush(std::chrono::milliseconds(500));
+      estop_ = ctx.participant().writer<msg::EStop>("safety/estop", dds::Qos::event_latched());
+      engaged_ = false;
+      log().info(
+          "console: e-stop reset by '{}': this console's engage is withdrawn for late joiners",
+          ev.source());
+    }
+  }
   const bool pages = server_->console_clients() > 0;
   // the camera: the newest frame, JPEG-encoded at camera_rate_hz while a page is open
   if (auto img = camera_->take_latest()) {
@@ -417,7 +436,6 @@ void ConsoleNode::drain(Context& ctx, int64_t now) {
                                  true, 3, false);
     }
   }
-  (void)ctx;
 }
 
 json ConsoleNode::recording_json(int64_t now) {

@@ -161,6 +161,8 @@ class ConsoleNode {
   std::unique_ptr<dds::Reader<msg::ColorImage>> camera_;
   std::unique_ptr<dds::Reader<msg::CompressedImage>> stereo_;
   std::unique_ptr<dds::Writer<msg::EStop>> estop_;
+  std::unique_ptr<dds::Reader<msg::EStop>> estop_in_;
+  bool engaged_ = false;  // this console's engage is in its writer's history
   std::unique_ptr<dds::Writer<msg::Speech>> speech_;
   std::unique_ptr<dds::Writer<msg::ModeRequest>> mode_;
   std::unique_ptr<dds::Writer<msg::PostureRequest>> posture_;

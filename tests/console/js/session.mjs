@@ -1,6 +1,7 @@
 // A page's session without a browser, for the console's process tests:
 //   node session.mjs --url ws://127.0.0.1:P/ws --steps '[STEP, ...]' [--timeout-s 120]
-// STEP is {"send": {request}} (waits for its result; "expect": false if it must be refused) or
+// STEP is {"send": {request}} (waits for its result; "expect": false if it must be refused;
+// "view_seq": "newest" is replaced by the newest state's seq) or
 // {"wait": "<JavaScript expression over s, the newest state message>", "label": "..."}.
 // Prints {"event":"result",...} / {"event":"waited","label":...,"state":{recording,calibration,
 // safety}} per step and a final {"ok":...}; exit 0 iff every step did what it said.
@@ -57,7 +58,9 @@ ws.on("open", async () => {
   await until(() => true);
   for (const step of opt.steps) {
     if (step.send) {
-      const r = await send(step.send);
+      const req = { ...step.send };
+      if (req.view_seq === "newest") req.view_seq = state.seq;
+      const r = await send(req);
       emit({ event: "result", op: step.send.op, ok: r.ok, error: r.error });
       const expect = step.expect !== false;
       if (r.ok !== expect) finish(false, `${step.send.op}: ok ${r.ok}, expected ${expect}: ${r.error || ""}`);
