@@ -55,7 +55,9 @@ target_link_libraries(console_process_test PRIVATE mimic_robot_model mimic_recor
 target_compile_definitions(console_process_test PRIVATE ${console_test_defs})
 add_dependencies(console_process_test console robot_adapter safety_filter safety_estop
   mimic_sim_operator mimic mimic_record)
-gtest_discover_tests(console_process_test TEST_PREFIX "console." PROPERTIES TIMEOUT 180 LABELS integration)
+# RUN_SERIAL: 50 clients, a calibration session's training, chromium-free but CPU-heavy (see below)
+gtest_discover_tests(console_process_test TEST_PREFIX "console." PROPERTIES TIMEOUT 180
+  LABELS integration RUN_SERIAL TRUE)
 
 add_executable(console_browser_test browser_test.cpp)
 target_link_libraries(console_browser_test PRIVATE mimic_robot_model mimic_test_support
@@ -67,5 +69,7 @@ add_dependencies(console_browser_test console robot_adapter safety_filter safety
 # label `browser`: the release suite runs it; the ASan suite leaves it out (.ci/run: chromium beside
 # eight sanitised processes on 2 cores buys no memory checking the process tests do not already do
 # on the same server code)
+# RUN_SERIAL: chromium and a whole pipeline take the 2 cores; beside them the suite's real-time
+# checks (the soak's acceleration gate) would measure this test's load, not their code
 gtest_discover_tests(console_browser_test TEST_PREFIX "console." PROPERTIES TIMEOUT 300
-  LABELS "integration;browser")
+  LABELS "integration;browser" RUN_SERIAL TRUE)

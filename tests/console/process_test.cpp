@@ -305,7 +305,8 @@ TEST(ConsoleTools, APageRecordsAndRunsACalibrationSession) {
   ASSERT_TRUE(c.start(test::domain_for(), {"--config", config})) << c.process->output();
   const nlohmann::json steps = nlohmann::json::array({
       {{"send", {{"op", "record"}, {"start", true}}}},
-      {{"wait", "s.recording.active && s.recording.bytes > 2000"}, {"label", "recording"}},
+      {{"wait", "s.recording.active && s.recording.seconds > 1.5 && s.recording.bytes > 20000"},
+       {"label", "recording"}},
       {{"send", {{"op", "record"}, {"start", true}}}, {"expect", false}},  // one at a time
       {{"send", {{"op", "record"}, {"start", false}}}},
       {{"wait", "!s.recording.active && s.recording.error === ''"}, {"label", "recorded"}},
