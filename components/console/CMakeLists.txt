@@ -20,9 +20,13 @@ target_link_libraries(console PRIVATE mimic_console mimic_record_core mimic_robo
 target_compile_definitions(console PRIVATE
   MIMIC_CONSOLE_SOURCE_WEB_DIR="${CMAKE_CURRENT_SOURCE_DIR}/web")
 
-# the page beside the executable (build tree), refreshed on every build
-add_custom_command(TARGET console POST_BUILD
-  COMMAND ${CMAKE_COMMAND} -E copy_directory ${CMAKE_CURRENT_SOURCE_DIR}/web
-          $<TARGET_FILE_DIR:console>/web)
+# the page beside the executable (build tree), copied again whenever one of its files changes
+file(GLOB console_web_files CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/web/*)
+add_custom_command(OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/web.stamp
+  COMMAND ${CMAKE_COMMAND} -E copy_directory ${CMAKE_CURRENT_SOURCE_DIR}/web ${CMAKE_CURRENT_BINARY_DIR}/web
+  COMMAND ${CMAKE_COMMAND} -E touch ${CMAKE_CURRENT_BINARY_DIR}/web.stamp
+  DEPENDS ${console_web_files})
+add_custom_target(console_web DEPENDS ${CMAKE_CURRENT_BINARY_DIR}/web.stamp)
+add_dependencies(console console_web)
 include(GNUInstallDirs)
 install(DIRECTORY web/ DESTINATION ${CMAKE_INSTALL_DATADIR}/mimic/console/web)
