@@ -108,20 +108,25 @@ inline HttpReply http_request(uint16_t port, const std::string& method, const st
     close(fd);
     return r;
   }
-  std::string req =
-      method + " " + target + " HTTP/1.1\r\nHost: 127.0.0.1:" + std::to_string(port) + "\r\n";
-  bool connection = false;
+  std::string req = method + " " + target + " HTTP/1.1\r\n";
+  bool connection = false, host = false;
   for (const auto& h : headers) {
     req += h + "\r\n";
     connection = connection || h.rfind("Connection:", 0) == 0;
+    host = host || h.rfind("Host:", 0) == 0;
   }
+  if (!host) req += "Host: 127.0.0.1:" + std::to_string(port) + "\r\n";
   if (!connection) req += "Connection: close\r\n";
   req += "\r\n";
   (void)!write(fd, req.data(), req.size());
   std::string all;
   char buf[8192];
   ssize_t n;
-  while ((n = read(fd, buf, sizeof buf)) > 0) all.append(buf, static_cast<size_t>(n));
+  while ((n = read(fd, buf, sizeof buf)) > 0) {
+    all.append(buf, static_cast<size_t>(n));
+    // an upgrade (101) keeps the connection open: its headers are the whole reply
+    if (all.rfind("HTTP/1.1 101", 0) == 0 && all.find("\r\n\r\n") != std::string::npos) break;
+  }
   close(fd);
   if (all.rfind("HTTP/1.1 ", 0) != 0 || all.size() < 12) return r;
   r.status = std::stoi(all.substr(9, 3));

@@ -42,6 +42,26 @@ TEST(ConsoleServer, ServesThePageOnLoopbackAndNothingElse) {
       {"Upgrade: websocket", "Connection: Upgrade", "Sec-WebSocket-Version: 13",
        "Sec-WebSocket-Key: dGhlIHNhbXBsZSBub25jZQ==", "Sec-WebSocket-Protocol: nonsense"});
   EXPECT_EQ(r.status, 400);
+  // DNS rebinding: a site whose name resolves to 127.0.0.1 sends its own name as Host - refused
+  // (no token on loopback: the Host must be a loopback name)
+  EXPECT_EQ(test::http_request(c.port, "GET", "/", {"Host: evil.example:" + std::to_string(c.port)})
+                .status,
+            403);
+  EXPECT_EQ(
+      test::http_request(c.port, "GET", "/", {"Host: localhost:" + std::to_string(c.port)}).status,
+      200);
+  // Foxglove clients: no Origin (desktop, tools) or a listed web app; other sites are refused
+  auto foxglove_upgrade = [&](const std::string& origin) {
+    std::vector<std::string> h{"Upgrade: websocket", "Connection: Upgrade",
+                               "Sec-WebSocket-Version: 13",
+                               "Sec-WebSocket-Key: dGhlIHNhbXBsZSBub25jZQ==",
+                               "Sec-WebSocket-Protocol: foxglove.websocket.v1"};
+    if (!origin.empty()) h.push_back("Origin: " + origin);
+    return test::http_request(c.port, "GET", "/", h).status;
+  };
+  EXPECT_EQ(foxglove_upgrade("https://evil.example"), 401);
+  EXPECT_EQ(foxglove_upgrade("https://app.foxglove.dev"), 101);
+  EXPECT_EQ(foxglove_upgrade(""), 101);
   // it listens on loopback only: not on the machine's other addresses
   EXPECT_NE(c.process->output().find("http://127.0.0.1:"), std::string::npos);
 }
@@ -53,9 +73,31 @@ TEST(ConsoleServer, BeyondLoopbackATokenIsGeneratedPrintedAndRequired) {
   EXPECT_EQ(test::http_request(c.port, "GET", "/").status, 401);
   EXPECT_EQ(test::http_request(c.port, "GET", "/?token=wrong").status, 401);
   EXPECT_EQ(test::http_request(c.port, "GET", "/?token=" + c.token + "x").status, 401);
-  EXPECT_EQ(test::http_request(c.port, "GET", "/?token=" + c.token).status, 200);
+  const auto page = test::http_request(c.port, "GET", "/?token=" + c.token);
+  EXPECT_EQ(page.status, 200);
   EXPECT_EQ(
       test::http_request(c.port, "GET", "/console.js", {"Authorization: Bearer " + c.token}).status,
+      200);
+  // the page's own scripts come with the cookie index.html set (HttpOnly, SameSite=Strict, its
+  // name per port: cookies are not isolated by port)
+  const std::string cookie = "mimic_console_token_" + std::to_string(c.port);
+  EXPECT_NE(page.headers.find("Set-Cookie: " + cookie + "=" + c.token), std::string::npos)
+      << page.headers;
+  EXPECT_NE(page.headers.find("HttpOnly; SameSite=Strict"), std::string::npos) << page.headers;
+  EXPECT_EQ(
+      test::http_request(c.port, "GET", "/console.js", {"Cookie: a=b; " + cookie + "=" + c.token})
+          .status,
+      200);
+  EXPECT_EQ(
+      test::http_request(c.port, "GET", "/console.js", {"Cookie: " + cookie + "=nope"}).status,
+      401);
+  EXPECT_EQ(
+      test::http_request(c.port, "GET", "/console.js", {"Cookie: mimic_console_token_1=" + c.token})
+          .status,
+      401);  // another port's cookie
+  // with a token, the Host may be the machine's name or address (DNS rebinding needs the token)
+  EXPECT_EQ(
+      test::http_request(c.port, "GET", "/?token=" + c.token, {"Host: robot-laptop:1"}).status,
       200);
   // and from a file
   test::TempDir dir;

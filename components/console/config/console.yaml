@@ -42,6 +42,7 @@ stereo_rate_hz: 15  # operator/stereo_view frames forwarded per second (0 = none
 max_clients: 64  # WebSocket clients at once (pages + Foxglove)
 server_nice: 10  # nice value of the thread serving the pages and Foxglove clients (0..19): on a host shared with the control path it yields the CPU (the DDS side, e-stop included, stays at the process's priority)
 foxglove: true  # serve foxglove.websocket.v1: every mimic / ROS 2 topic as a channel (CDR, OMG IDL or .msg schema)
+foxglove_origins: [https://app.foxglove.dev]  # web origins a Foxglove client may connect from (besides none - the desktop apps - and the console's own), e.g. [https://app.foxglove.dev, https://lichtblick.example.org]
 record_dir: out/recordings  # where recordings started from the page go (mimic_record, MCAP)
 record_args: []  # extra arguments of mimic_record (e.g. [--set, topics=[...]])
 calibration_dir: out/calibration  # where calibration sessions started from the page write their results (mimic calibrate)

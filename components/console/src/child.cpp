@@ -18,7 +18,7 @@ namespace mimic::console {
 Child::~Child() {
   if (pid_ > 0 && !exit_code_) {
     kill(pid_, SIGINT);
-    for (int i = 0; i < 50 && !exit_code_; ++i) {
+    for (int i = 0; i < 150 && !exit_code_; ++i) {  // 3 s: a recorder completes its file
       reap(false);
       if (!exit_code_) usleep(20000);
     }
@@ -45,12 +45,27 @@ Expected<void> Child::start(const std::vector<std::string>& argv) {
   posix_spawn_file_actions_adddup2(&fa, p[1], STDOUT_FILENO);
   posix_spawn_file_actions_adddup2(&fa, p[1], STDERR_FILENO);
   posix_spawn_file_actions_addopen(&fa, STDIN_FILENO, "/dev/null", O_RDONLY, 0);
+  // nothing else of the console's (its listening socket, its clients' sockets) goes to the tool
+  posix_spawn_file_actions_addclosefrom_np(&fa, 3);
+  // the tool starts with no signal blocked and SIGINT / SIGTERM at their defaults (the console's
+  // runtime blocks them for its signal thread)
+  posix_spawnattr_t attr;
+  posix_spawnattr_init(&attr);
+  sigset_t none, deflt;
+  sigemptyset(&none);
+  sigemptyset(&deflt);
+  sigaddset(&deflt, SIGINT);
+  sigaddset(&deflt, SIGTERM);
+  posix_spawnattr_setsigmask(&attr, &none);
+  posix_spawnattr_setsigdefault(&attr, &deflt);
+  posix_spawnattr_setflags(&attr, POSIX_SPAWN_SETSIGMASK | POSIX_SPAWN_SETSIGDEF);
   std::vector<char*> args;
   for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
   args.push_back(nullptr);
   pid_t pid = -1;
-  const int rc = posix_spawn(&pid, args[0], &fa, nullptr, args.data(), environ);
+  const int rc = posix_spawn(&pid, args[0], &fa, &attr, args.data(), environ);
   posix_spawn_file_actions_destroy(&fa);
+  posix_spawnattr_destroy(&attr);
   close(p[1]);
   if (rc != 0) {
     close(p[0]);

@@ -108,6 +108,8 @@ void ConsoleNode::configure(const Config& cfg, Context& ctx) {
   so.port = static_cast<uint16_t>(cfg.port);
   so.max_clients = static_cast<size_t>(cfg.max_clients);
   so.io_nice = cfg.server_nice;
+  so.foxglove = cfg.foxglove;
+  so.foxglove_origins = cfg.foxglove_origins;
   so.tls_cert = cfg.tls_cert;
   so.tls_key = cfg.tls_key;
   so.name = "mimic console (" + ctx.instance() + ")";
@@ -135,10 +137,19 @@ void ConsoleNode::configure(const Config& cfg, Context& ctx) {
 
   WebServer::Handlers h;
   h.console_text = [this](uint64_t client, const std::string& text) {
+    // an e-stop never waits behind other requests, and is never dropped for a full queue
+    const bool estop = text.size() < 256 && text.find("\"estop\"") != std::string::npos;
+    bool queued = true;
     {
       std::lock_guard<std::mutex> lock(incoming_mutex_);
-      if (incoming_.size() < 1024) incoming_.push_back({client, text});
+      if (estop)
+        incoming_.push_front({client, text});
+      else if (incoming_.size() < 256)
+        incoming_.push_back({client, text});
+      else
+        queued = false;
     }
+    if (!queued) server_->console_send(client, result_json("", false, "busy: too many requests"));
     wakeup_.notify();
   };
   h.foxglove_interest = [this](uint32_t channel, int delta) {
@@ -388,15 +399,21 @@ void ConsoleNode::drain(Context& ctx, int64_t now) {
   // until the e-stop is reset (by anyone, this console too): then the history goes with a new
   // writer - once the reset is acknowledged - so a restarted filter or adapter is not latched
   // again by an engage that was already reset (as gamepad_gateway does).
+  if (retired_estop_ &&
+      (now >= retire_at_ || retired_estop_->flush(std::chrono::milliseconds(1)))) {
+    retired_estop_.reset();
+    log().info("console: this console's engage is withdrawn for late joiners");
+  }
   msg::EStop ev;
   while (estop_in_->take_next(ev)) {
     if (engaged_ && ev.reset() && !ev.engage()) {
-      estop_->flush(std::chrono::milliseconds(500));
+      // the old writer goes once its reset is acknowledged (checked every step, at most 2 s), not
+      // waited for here; the new one is matched long before the next e-stop a person presses
+      retired_estop_ = std::move(estop_);
+      retire_at_ = now + 2'000'000'000LL;
       estop_ = ctx.participant().writer<msg::EStop>("safety/estop", dds::Qos::event_latched());
       engaged_ = false;
-      log().info(
-          "console: e-stop reset by '{}': this console's engage is withdrawn for late joiners",
-          ev.source());
+      log().info("console: e-stop reset by '{}'", ev.source());
     }
   }
   const bool pages = server_->console_clients() > 0;
@@ -495,27 +512,28 @@ void ConsoleNode::poll_runners() {
       R"(^\s+\[(\d+)/(\d+)\] (\S+)\s+(\S+)\s+train error\s+([0-9.]+) % of range)");
   static const std::regex summary(R"(^calibrate: (\S+) held-out mean error ([0-9.naN]+) %)");
   std::smatch m;
-  for (const auto& l : lines) {
-    if (std::regex_search(l, m, joint)) {
-      calib_.training = true;
-      calib_.results.push_back({{"joint", m[3].str()},
-                                {"trainer", m[4].str()},
-                                {"train_error_pct", std::stod(m[5].str())},
-                                {"done", std::stoi(m[1].str())},
-                                {"total", std::stoi(m[2].str())}});
-    } else if (std::regex_search(l, m, motion)) {
-      calib_.motion = std::stoi(m[1].str());
-      calib_.motions = std::stoi(m[2].str());
-      calib_.prompt = m[3].str();
-    } else if (std::regex_search(l, m, rep)) {
-      calib_.progress_pct = std::stod(m[1].str());
-    } else if (std::regex_search(l, m, summary)) {
-      calib_.summary.push_back({{"trainer", m[1].str()}, {"heldout_error_pct", m[2].str()}});
-    } else if (l.find("calibrate: training") != std::string::npos) {
-      calib_.training = true;
-      calib_.progress_pct = 100;
+  for (const auto& l : lines) try {
+      if (std::regex_search(l, m, joint)) {
+        calib_.training = true;
+        calib_.results.push_back({{"joint", m[3].str()},
+                                  {"trainer", m[4].str()},
+                                  {"train_error_pct", std::stod(m[5].str())},
+                                  {"done", std::stoi(m[1].str())},
+                                  {"total", std::stoi(m[2].str())}});
+      } else if (std::regex_search(l, m, motion)) {
+        calib_.motion = std::stoi(m[1].str());
+        calib_.motions = std::stoi(m[2].str());
+        calib_.prompt = m[3].str();
+      } else if (std::regex_search(l, m, rep)) {
+        calib_.progress_pct = std::stod(m[1].str());
+      } else if (std::regex_search(l, m, summary)) {
+        calib_.summary.push_back({{"trainer", m[1].str()}, {"heldout_error_pct", m[2].str()}});
+      } else if (l.find("calibrate: training") != std::string::npos) {
+        calib_.training = true;
+        calib_.progress_pct = 100;
+      }
+    } catch (const std::exception&) {  // a number out of range in a line: the line is only shown
     }
-  }
   if (auto code = calibrate_.child.exit_code(); code && *code == 0 && !calib_.done) {
     calib_.done = true;
     // the session's per-joint plots (mimic calibrate's plots/*.png), served beside the page under
@@ -627,7 +645,7 @@ StepResult ConsoleNode::step(Context& ctx) {
   wakeup_.wait_until(std::min(next_state_, next_channels_));
   const int64_t now = mono_now_ns();
   drain(ctx, now);
-  std::vector<Incoming> incoming;
+  std::deque<Incoming> incoming;
   std::vector<std::pair<uint32_t, int>> interest;
   {
     std::lock_guard<std::mutex> lock(incoming_mutex_);

@@ -3,6 +3,7 @@
 // the page shows (health, the pipeline's stages, safety, walking, mode, speech, cameras) and
 // writing only what the operator asks for (e-stop, speech, mode and posture requests); the
 // HTTP + WebSocket server (server.hpp) serves the page and Foxglove's protocol on one port.
+#include <deque>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -39,6 +40,7 @@ struct ConsoleConfig {
   int max_clients = 64;
   int server_nice = 10;
   bool foxglove = true;
+  std::vector<std::string> foxglove_origins = {"https://app.foxglove.dev"};
   std::string record_dir = "out/recordings";
   std::vector<std::string> record_args;
   std::string calibration_dir = "out/calibration";
@@ -85,6 +87,9 @@ struct ConsoleConfig {
     v("foxglove", foxglove,
       "serve foxglove.websocket.v1: every mimic / ROS 2 topic as a channel (CDR, OMG IDL or .msg "
       "schema)");
+    v("foxglove_origins", foxglove_origins,
+      "web origins a Foxglove client may connect from (besides none - the desktop apps - and the "
+      "console's own), e.g. [https://app.foxglove.dev, https://lichtblick.example.org]");
     v("record_dir", record_dir, "where recordings started from the page go (mimic_record, MCAP)");
     v("record_args", record_args, "extra arguments of mimic_record (e.g. [--set, topics=[...]])");
     v("calibration_dir", calibration_dir,
@@ -147,7 +152,7 @@ class ConsoleNode {
   std::vector<std::string> joints_;
   Wakeup wakeup_;
   std::mutex incoming_mutex_;
-  std::vector<Incoming> incoming_;
+  std::deque<Incoming> incoming_;                   // e-stops go to the front
   std::vector<std::pair<uint32_t, int>> interest_;  // under incoming_mutex_
 
   std::unique_ptr<dds::Reader<msg::Health>> health_;
@@ -163,6 +168,9 @@ class ConsoleNode {
   std::unique_ptr<dds::Writer<msg::EStop>> estop_;
   std::unique_ptr<dds::Reader<msg::EStop>> estop_in_;
   bool engaged_ = false;  // this console's engage is in its writer's history
+  // the writer replaced after a reset: kept a while so the reset it sent is delivered reliably
+  std::unique_ptr<dds::Writer<msg::EStop>> retired_estop_;
+  int64_t retire_at_ = 0;
   std::unique_ptr<dds::Writer<msg::Speech>> speech_;
   std::unique_ptr<dds::Writer<msg::ModeRequest>> mode_;
   std::unique_ptr<dds::Writer<msg::PostureRequest>> posture_;

@@ -154,7 +154,7 @@ std::string foxglove_server_info(const std::string& name, const std::string& ses
          {"supportedEncodings", json::array()},
          {"metadata", json::object()},
          {"sessionId", session_id}};
-  return j.dump();
+  return j.dump(-1, ' ', false, json::error_handler_t::replace);
 }
 
 std::string foxglove_advertise(const std::vector<const Channel*>& channels) {
@@ -167,11 +167,13 @@ std::string foxglove_advertise(const std::vector<const Channel*>& channels) {
                     {"schema", c->schema ? *c->schema : std::string()},
                     {"schemaEncoding", c->schema_encoding}});
   }
-  return json{{"op", "advertise"}, {"channels", list}}.dump();
+  return json{{"op", "advertise"}, {"channels", list}}.dump(-1, ' ', false,
+                                                            json::error_handler_t::replace);
 }
 
 std::string foxglove_unadvertise(const std::vector<uint32_t>& ids) {
-  return json{{"op", "unadvertise"}, {"channelIds", ids}}.dump();
+  return json{{"op", "unadvertise"}, {"channelIds", ids}}.dump(-1, ' ', false,
+                                                               json::error_handler_t::replace);
 }
 
 std::string foxglove_status(int level, const std::string& message) {

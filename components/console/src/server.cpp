@@ -1,6 +1,7 @@
 // The console's HTTP + WebSocket server (server.hpp): Boost.Beast sessions on one io thread.
 #include "mimic/console/server.hpp"
 
+#include <fcntl.h>
 #include <openssl/crypto.h>
 #include <sys/resource.h>
 #include <unistd.h>
@@ -85,7 +86,9 @@ std::optional<std::string> query_param(std::string_view target, std::string_view
 
 std::string_view path_of(std::string_view target) { return target.substr(0, target.find('?')); }
 
-constexpr std::string_view kCookie = "mimic_console_token";
+// the token cookie's name carries the port: cookies are not isolated by port (RFC 6265 8.5), so
+// two consoles on one host keep theirs apart
+std::string cookie_name(uint16_t port) { return "mimic_console_token_" + std::to_string(port); }
 
 bool same_secret(const std::string& a, const std::string& b) {
   return a.size() == b.size() && CRYPTO_memcmp(a.data(), b.data(), a.size()) == 0;
@@ -121,12 +124,15 @@ struct WebServer::Impl {
   uint16_t bound_port = 0;
   bool running = false;
   uint64_t next_id = 1;
+  size_t http_sessions = 0;  // connections not (yet) upgraded, TLS handshakes included
+  net::steady_timer accept_retry{ioc};
   std::unordered_map<uint64_t, std::weak_ptr<WsBase>> clients;  // io thread only
   std::shared_ptr<const std::string> last_state;                // io thread only
   std::map<uint32_t, Channel> channels;                         // io thread only
   std::shared_ptr<const std::string> advertise_all;             // io thread only
   std::string session_id;
-  mutable std::mutex mutex;  // hello, stats
+  std::atomic<size_t> posted_bytes{0};  // payloads posted to the io thread, not yet handled
+  mutable std::mutex mutex;             // hello, stats
   std::string hello;
   ServerStats stats;
 
@@ -201,10 +207,17 @@ struct WebServer::Impl {
       for (const auto& [sid, ch] : sub->subscriptions) {
         if (channels.count(ch) == 0) {
           status("subscribe: no channel " + std::to_string(ch));
+          if (s.closed()) return;
           continue;
         }
         if (s.channel_of_sub.count(sid) != 0) {
           status("subscribe: subscription id " + std::to_string(sid) + " is in use");
+          if (s.closed()) return;
+          continue;
+        }
+        if (s.subs_by_channel.count(ch) != 0) {
+          status("subscribe: channel " + std::to_string(ch) + " is already subscribed");
+          if (s.closed()) return;
           continue;
         }
         if (s.channel_of_sub.size() >= opt.max_subscriptions) {
@@ -259,8 +272,9 @@ class WsSession : public WsBase, public std::enable_shared_from_this<WsSession<S
         }));
     ws_.async_accept(req, [self = this->shared_from_this()](beast::error_code ec) {
       if (ec) return self->fail();
+      self->attached_ = true;  // before attach(): a close while attaching detaches
       self->server_.attach(self);
-      self->attached_ = true;
+      if (self->closed_) return;
       self->read();
       self->write();
     });
@@ -363,7 +377,25 @@ template <class Stream>
 class HttpSession : public std::enable_shared_from_this<HttpSession<Stream>> {
  public:
   HttpSession(WebServer::Impl& server, Stream&& stream)
-      : server_(server), stream_(std::move(stream)) {}
+      : server_(server), stream_(std::move(stream)) {
+    ++server_.http_sessions;
+  }
+  ~HttpSession() { --server_.http_sessions; }
+
+  // TLS only: the handshake, then the request
+  void handshake() {
+    beast::get_lowest_layer(stream_).expires_after(std::chrono::seconds(10));
+    if constexpr (!std::is_same_v<Stream, beast::tcp_stream>) {
+      stream_.async_handshake(ssl::stream_base::server,
+                              [self = this->shared_from_this()](beast::error_code e) {
+                                if (e) {
+                                  self->server_.count(&ServerStats::http_errors);
+                                  return self->close();
+                                }
+                                self->read();
+                              });
+    }
+  }
 
   void read() {
     parser_.emplace();
@@ -406,14 +438,28 @@ class HttpSession : public std::enable_shared_from_this<HttpSession<Stream>> {
         const size_t semi = c.find(';');
         std::string_view kv = c.substr(0, semi);
         while (!kv.empty() && kv.front() == ' ') kv.remove_prefix(1);
-        if (kv.substr(0, kCookie.size() + 1) == std::string(kCookie) + "=" &&
-            same_secret(std::string(kv.substr(kCookie.size() + 1)), token))
+        const std::string name = cookie_name(server_.bound_port) + "=";
+        if (kv.substr(0, name.size()) == name &&
+            same_secret(std::string(kv.substr(name.size())), token))
           return true;
         if (semi == std::string_view::npos) break;
         c.remove_prefix(semi + 1);
       }
     }
     return false;
+  }
+
+  // Without a token (loopback) the Host must name this machine's loopback: a site whose name was
+  // rebound to 127.0.0.1 sends its own name as Host, and is refused (DNS rebinding).
+  bool loopback_host(const Request& req) const {
+    if (!server_.opt.token.empty()) return true;
+    auto h = req.find(http::field::host);
+    if (h == req.end()) return false;
+    std::string_view host = h->value();
+    const std::string port = ":" + std::to_string(server_.bound_port);
+    if (host.size() > port.size() && host.substr(host.size() - port.size()) == port)
+      host.remove_suffix(port.size());
+    return host == "127.0.0.1" || host == "localhost" || host == "[::1]";
   }
 
   // A browser page's WebSocket must come from the page itself: its Origin names the host it was
@@ -430,9 +476,25 @@ class HttpSession : public std::enable_shared_from_this<HttpSession<Stream>> {
     return origin.substr(scheme + 3) == h->value();
   }
 
+  // A Foxglove client: no Origin (the desktop apps, tools), the console's own, or one listed in
+  // foxglove_origins (the web apps).
+  bool foxglove_origin(const Request& req) const {
+    auto o = req.find(http::field::origin);
+    if (o == req.end() || same_origin(req)) return true;
+    for (const auto& allowed : server_.opt.foxglove_origins)
+      if (o->value() == allowed) return true;
+    return false;
+  }
+
   void handle(Request req) {
     server_.count(&ServerStats::http_requests);
     if (websocket::is_upgrade(req)) return upgrade(std::move(req));
+    if (!loopback_host(req)) {
+      server_.count(&ServerStats::refused_auth);
+      return respond_error(http::status::forbidden,
+                           "Host must be 127.0.0.1, localhost or [::1] (no token: loopback only)\n",
+                           false);
+    }
     if (req.method() != http::verb::get && req.method() != http::verb::head) {
       server_.count(&ServerStats::http_errors);
       return respond_error(http::status::method_not_allowed, "GET or HEAD only\n",
@@ -464,7 +526,7 @@ class HttpSession : public std::enable_shared_from_this<HttpSession<Stream>> {
     res->prepare_payload();
     if (req.method() == http::verb::head) res->content_length(it->second.body.size());
     if (!server_.opt.token.empty())
-      res->set(http::field::set_cookie, std::string(kCookie) + "=" + server_.opt.token +
+      res->set(http::field::set_cookie, cookie_name(server_.bound_port) + "=" + server_.opt.token +
                                             "; Path=/; HttpOnly; SameSite=Strict" +
                                             (server_.tls ? "; Secure" : ""));
     res->keep_alive(req.keep_alive());
@@ -495,10 +557,16 @@ class HttpSession : public std::enable_shared_from_this<HttpSession<Stream>> {
                                kConsoleSubprotocol + " or " + kFoxgloveSubprotocol + "\n",
                            false);
     }
-    if (!authorised(req) || (chosen == kConsoleSubprotocol && !same_origin(req))) {
+    if (chosen == kFoxgloveSubprotocol && !server_.opt.foxglove) {
+      server_.count(&ServerStats::refused_protocol);
+      return respond_error(http::status::bad_request, "the Foxglove protocol is off\n", false);
+    }
+    if (!loopback_host(req) || !authorised(req) ||
+        (chosen == kConsoleSubprotocol ? !same_origin(req) : !foxglove_origin(req))) {
       server_.count(&ServerStats::refused_auth);
       return respond_error(http::status::unauthorized,
-                           authorised(req) ? "foreign origin\n" : "access token required\n", false);
+                           authorised(req) ? "foreign origin or host\n" : "access token required\n",
+                           false);
     }
     if (server_.owner->console_clients() + server_.owner->foxglove_clients() >=
         server_.opt.max_clients) {
@@ -548,28 +616,30 @@ class HttpSession : public std::enable_shared_from_this<HttpSession<Stream>> {
 void WebServer::Impl::accept() {
   acceptor.async_accept(net::make_strand(ioc), [this](beast::error_code ec, tcp::socket socket) {
     if (ec == net::error::operation_aborted) return;
-    if (!ec) {
-      beast::error_code ignored;
-      socket.set_option(tcp::no_delay(true), ignored);
-      if (tls) {
-        auto stream = std::make_shared<beast::ssl_stream<beast::tcp_stream>>(
-            beast::tcp_stream(std::move(socket)), *tls);
-        beast::get_lowest_layer(*stream).expires_after(std::chrono::seconds(10));
-        stream->async_handshake(ssl::stream_base::server, [this, stream](beast::error_code e) {
-          if (e) {
-            count(&ServerStats::http_errors);
-            beast::get_lowest_layer(*stream).close();
-            return;
-          }
-          std::make_shared<HttpSession<beast::ssl_stream<beast::tcp_stream>>>(*this,
-                                                                              std::move(*stream))
-              ->read();
-        });
-      } else {
-        std::make_shared<HttpSession<beast::tcp_stream>>(*this,
-                                                         beast::tcp_stream(std::move(socket)))
-            ->read();
-      }
+    if (ec) {  // e.g. out of file descriptors: try again shortly instead of spinning
+      count(&ServerStats::http_errors);
+      accept_retry.expires_after(std::chrono::milliseconds(100));
+      accept_retry.async_wait([this](beast::error_code e) {
+        if (!e) accept();
+      });
+      return;
+    }
+    beast::error_code ignored;
+    if (http_sessions >= 2 * opt.max_clients + 16) {  // connections that never upgrade are bounded
+      count(&ServerStats::refused_full);
+      socket.close(ignored);
+      accept();
+      return;
+    }
+    socket.set_option(tcp::no_delay(true), ignored);
+    ::fcntl(socket.native_handle(), F_SETFD, FD_CLOEXEC);  // not inherited by the tools it runs
+    if (tls) {
+      auto session = std::make_shared<HttpSession<beast::ssl_stream<beast::tcp_stream>>>(
+          *this, beast::ssl_stream<beast::tcp_stream>(beast::tcp_stream(std::move(socket)), *tls));
+      session->handshake();
+    } else {
+      std::make_shared<HttpSession<beast::tcp_stream>>(*this, beast::tcp_stream(std::move(socket)))
+          ->read();
     }
     accept();
   });
@@ -656,8 +726,8 @@ void WebServer::stop() {
     for (auto& [id, w] : s.clients)
       if (auto c = w.lock()) all.push_back(c);
     for (auto& c : all) c->close_now();
+    s.ioc.stop();  // after the cleanup, so every client got its close
   });
-  s.ioc.stop();
   if (s.thread.joinable()) s.thread.join();
 }
 
@@ -677,7 +747,13 @@ void WebServer::set_console_hello(std::string json) {
 
 void WebServer::console_broadcast(std::shared_ptr<const std::string> data, bool binary,
                                   uint64_t slot, bool keep_for_new_clients) {
+  if (binary && impl_->posted_bytes.load() > impl_->opt.client_queue_bytes * 2) {
+    impl_->count(&ServerStats::frames_dropped);
+    return;
+  }
+  impl_->posted_bytes.fetch_add(data->size());
   net::post(impl_->ioc, [this, data = std::move(data), binary, slot, keep_for_new_clients] {
+    impl_->posted_bytes.fetch_sub(data->size());
     if (keep_for_new_clients) impl_->last_state = data;
     impl_->each(WsBase::Kind::console, [&](WsBase& s) { s.push({data, binary, slot}); });
   });
@@ -730,7 +806,14 @@ void WebServer::foxglove_set_channels(std::vector<Channel> channels) {
 
 void WebServer::foxglove_publish(uint32_t channel, uint64_t receive_ns,
                                  std::shared_ptr<const std::string> payload) {
+  // the io thread (nice 10) may fall behind the node: what waits for it is bounded
+  if (impl_->posted_bytes.load() > impl_->opt.client_queue_bytes * 2) {
+    impl_->count(&ServerStats::frames_dropped);
+    return;
+  }
+  impl_->posted_bytes.fetch_add(payload->size());
   net::post(impl_->ioc, [this, channel, receive_ns, payload = std::move(payload)] {
+    impl_->posted_bytes.fetch_sub(payload->size());
     impl_->each(WsBase::Kind::foxglove, [&](WsBase& c) {
       auto it = c.subs_by_channel.find(channel);
       if (it == c.subs_by_channel.end()) return;

@@ -44,6 +44,9 @@ struct ServerOptions {
   double stall_timeout_s = 10;     // a write pending this long closes the client
   double idle_timeout_s = 15;      // no frame nor pong for this long closes the client
   int io_nice = 10;                // nice value of the io thread (0 = as the process)
+  bool foxglove = true;            // accept foxglove.websocket.v1
+  // Origins a Foxglove web app may connect from (besides no Origin and the console's own)
+  std::vector<std::string> foxglove_origins = {"https://app.foxglove.dev"};
 };
 
 struct ServerStats {
