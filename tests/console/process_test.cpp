@@ -346,6 +346,14 @@ TEST(ConsoleTools, APageRecordsAndRunsACalibrationSession) {
   ConsoleUnderTest c;
   ASSERT_TRUE(c.start(test::domain_for(), {"--config", config})) << c.process->output();
   const nlohmann::json steps = nlohmann::json::array({
+      // the text box: robot/speech, which the robot adapter speaks (its counter, on the page)
+      {{"send", {{"op", "say"}, {"text", "Hello from the console page"}, {"language", "en"}}}},
+      {{"wait", "s.speech && s.speech.text === 'Hello from the console page'"}},
+      {{"wait",
+        "s.components.some((c) => c.instance === 'adapter' && "
+        "c.counters.speech_requests >= 1)"},
+       {"label", "the adapter got the speech"}},
+      {{"send", {{"op", "say"}, {"text", std::string(600, 'a')}}}, {"expect", false}},
       {{"send", {{"op", "record"}, {"start", true}}}},
       {{"wait", "s.recording.active && s.recording.seconds > 1.5 && s.recording.bytes > 20000"},
        {"label", "recording"}},
