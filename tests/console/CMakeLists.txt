@@ -56,8 +56,12 @@ target_compile_definitions(console_process_test PRIVATE ${console_test_defs})
 add_dependencies(console_process_test console robot_adapter safety_filter safety_estop
   mimic_sim_operator mimic mimic_record)
 # RUN_SERIAL: 50 clients, a calibration session's training, chromium-free but CPU-heavy (see below)
-gtest_discover_tests(console_process_test TEST_PREFIX "console." PROPERTIES TIMEOUT 180
-  LABELS integration RUN_SERIAL TRUE)
+gtest_discover_tests(console_process_test TEST_PREFIX "console." TEST_FILTER "-ConsoleTools.*"
+  PROPERTIES TIMEOUT 180 LABELS integration RUN_SERIAL TRUE)
+# the calibration session trains a model: minutes under ASan (label slow_under_asan: .ci/run's
+# ASan suite leaves it out, the release suite runs it)
+gtest_discover_tests(console_process_test TEST_PREFIX "console." TEST_FILTER "ConsoleTools.*"
+  PROPERTIES TIMEOUT 180 LABELS slow_under_asan RUN_SERIAL TRUE)
 
 add_executable(console_browser_test browser_test.cpp)
 target_link_libraries(console_browser_test PRIVATE mimic_robot_model mimic_test_support
@@ -72,4 +76,4 @@ add_dependencies(console_browser_test console robot_adapter safety_filter safety
 # RUN_SERIAL: chromium and a whole pipeline take the 2 cores; beside them the suite's real-time
 # checks (the soak's acceleration gate) would measure this test's load, not their code
 gtest_discover_tests(console_browser_test TEST_PREFIX "console." PROPERTIES TIMEOUT 300
-  LABELS "integration;browser" RUN_SERIAL TRUE)
+  LABELS browser RUN_SERIAL TRUE)

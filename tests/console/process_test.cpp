@@ -236,7 +236,14 @@ TEST(ConsoleAbuse, BadFramesWrongTokensAndFiftyVanishingClientsLeaveItServingInB
   std::printf("console RSS: %ld kB before, %ld kB after the abuse\n", rss_before, rss_after);
   ::testing::Test::RecordProperty("console_rss_before_kb", std::to_string(rss_before));
   ::testing::Test::RecordProperty("console_rss_after_kb", std::to_string(rss_after));
-  EXPECT_LT(rss_after - rss_before, 64 * 1024) << "memory grew by more than 64 MB";
+#if defined(__SANITIZE_ADDRESS__)
+  // ASan keeps freed memory in its quarantine (256 MB by default): resident, not leaked
+  const long bound_kb = (64 + 256) * 1024;
+#else
+  const long bound_kb = 64 * 1024;
+#endif
+  EXPECT_LT(rss_after - rss_before, bound_kb)
+      << "memory grew by more than " << bound_kb / 1024 << " MB";
   // still serving, and it counted what it refused
   EXPECT_EQ(test::http_request(c.port, "GET", "/?token=" + token).status, 200);
   auto h = probe.wait_health(
