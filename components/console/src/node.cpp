@@ -60,15 +60,18 @@ std::string stamp_name() {
   return s;
 }
 
+std::string read_whole(const fs::path& path) {
+  std::ifstream f(path, std::ios::binary);
+  return std::string((std::istreambuf_iterator<char>(f)), {});
+}
+
 std::map<std::string, StaticFile> load_web(const std::string& dir) {
   std::map<std::string, StaticFile> files;
   std::error_code ec;
   for (const auto& e : fs::directory_iterator(dir, ec)) {
     if (!e.is_regular_file()) continue;
     const std::string name = e.path().filename().string();
-    std::ifstream f(e.path(), std::ios::binary);
-    std::string body((std::istreambuf_iterator<char>(f)), {});
-    files["/" + name] = StaticFile{content_type_of(name), body};
+    files["/" + name] = StaticFile{content_type_of(name), read_whole(e.path())};
   }
   if (files.count("/index.html") != 0) files["/"] = files["/index.html"];
   return files;
@@ -222,6 +225,16 @@ std::vector<std::string> ConsoleNode::dds_args(Context& ctx) const {
           "--set", "dds.topic_namespace=" + d.topic_namespace};
 }
 
+Expected<void> ConsoleNode::start_runner(Runner& r, const std::vector<std::string>& argv,
+                                         const std::string& what, int64_t now) {
+  if (auto s = r.child.start(argv); !s) return s;
+  r.what = what;
+  r.started_mono = now;
+  r.tail.clear();
+  r.error.clear();
+  return {};
+}
+
 std::string ConsoleNode::act(const Request& r, Context& ctx) {
   const int64_t now = mono_now_ns();
   auto estop = [&](bool engage, bool reset, bool enable, const std::string& reason) {
@@ -315,11 +328,7 @@ std::string ConsoleNode::act(const Request& r, Context& ctx) {
       std::vector<std::string> argv{record_exe_, "--set", "output=" + file, "--log-level", "warn"};
       for (const auto& a : dds_args(ctx)) argv.push_back(a);
       for (const auto& a : cfg_.record_args) argv.push_back(a);
-      if (auto s = record_.child.start(argv); !s) return s.error().message;
-      record_.what = file;
-      record_.started_mono = now;
-      record_.tail.clear();
-      record_.error.clear();
+      if (auto s = start_runner(record_, argv, file, now); !s) return s.error().message;
       log().info("console: recording to {}", file);
       return "";
     }
@@ -337,11 +346,7 @@ std::string ConsoleNode::act(const Request& r, Context& ctx) {
           "--set",    "out_dir=" + dir, "--log-level", "warn"};
       for (const auto& a : dds_args(ctx)) argv.push_back(a);
       for (const auto& a : cfg_.calibrate_args) argv.push_back(a);
-      if (auto s = calibrate_.child.start(argv); !s) return s.error().message;
-      calibrate_.what = dir;
-      calibrate_.started_mono = now;
-      calibrate_.tail.clear();
-      calibrate_.error.clear();
+      if (auto s = start_runner(calibrate_, argv, dir, now); !s) return s.error().message;
       calib_ = Calibration{};
       log().info("console: calibration session into {}", dir);
       return "";
@@ -544,8 +549,7 @@ void ConsoleNode::poll_runners() {
     for (const auto& e : fs::directory_iterator(calibrate_.what + "/plots", ec)) {
       const std::string name = e.path().filename().string();
       if (!e.is_regular_file() || e.path().extension() != ".png" || files.size() >= 64) continue;
-      std::ifstream f(e.path(), std::ios::binary);
-      std::string body((std::istreambuf_iterator<char>(f)), {});
+      std::string body = read_whole(e.path());
       if (body.empty() || body.size() > 4 * 1024 * 1024) continue;
       files[prefix + name] = StaticFile{"image/png", std::move(body)};
     }

@@ -144,6 +144,8 @@ class ConsoleNode {
   nlohmann::json recording_json(int64_t now);
   nlohmann::json calibration_json(int64_t now);
   void poll_runners();
+  Expected<void> start_runner(Runner& r, const std::vector<std::string>& argv,
+                              const std::string& what, int64_t now);
   void set_counters(Context& ctx);
 
   Config cfg_;

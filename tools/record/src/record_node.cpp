@@ -16,14 +16,12 @@
 namespace mimic::record {
 namespace {
 
-const std::map<std::string, TapType>& taps() { return tap_types(); }
-
 bool is_ros2_topic(const std::string& dds_topic) { return dds_topic.rfind("rt/", 0) == 0; }
 
 // The type column of the table: mimic types without "mimic::msg::", ROS 2 types by ROS 2 name.
 std::string display_type(const std::string& type) {
-  auto it = taps().find(type);
-  if (it != taps().end() && it->second.ros2) return it->second.schema_name;
+  auto it = tap_types().find(type);
+  if (it != tap_types().end() && it->second.ros2) return it->second.schema_name;
   return type.rfind("mimic::msg::", 0) == 0 ? type.substr(12) : type;
 }
 
@@ -90,7 +88,7 @@ void RecordNode::discover(Context& ctx) {
     t.relative = rel;
     t.full = full;
     if (type.empty()) return;  // listed but not (yet) discovered
-    if (taps().count(type) == 0) {
+    if (tap_types().count(type) == 0) {
       if (t.type != type)
         log().warn("{}: type {} is neither a mimic nor a ROS 2 message; not recorded", full, type);
       t.type = type;
@@ -105,7 +103,7 @@ void RecordNode::discover(Context& ctx) {
     // (ros_discovery_info, what `ros2 node list` reads): rosbag2 does not record it either, and
     // played back it would announce nodes that are gone; listed in `topics`, it is recorded.
     for (const auto& e : endpoints) {
-      if (taps().count(e.type) == 0 || e.topic == "ros_discovery_info") continue;
+      if (tap_types().count(e.type) == 0 || e.topic == "ros_discovery_info") continue;
       if (is_ros2_topic(e.topic))
         add(e.topic, e.topic, e.type);
       else if (prefix.empty() || e.topic.rfind(prefix, 0) == 0)
@@ -116,7 +114,7 @@ void RecordNode::discover(Context& ctx) {
       const std::string full = p.full_topic(rel);
       std::string type;
       for (const auto& e : endpoints) {
-        if (e.topic == full && taps().count(e.type) != 0) type = e.type;
+        if (e.topic == full && tap_types().count(e.type) != 0) type = e.type;
       }
       if (type.empty()) {
         for (const auto& e : endpoints) {
@@ -132,7 +130,7 @@ void RecordNode::subscribe(Context& ctx, Topic& t) {
   auto& p = ctx.participant();
   dds::Qos qos{"record", dds::Qos::Reliability::best_effort, dds::Qos::Durability::volatile_,
                cfg_.queue_depth};
-  const TapType& rt = taps().at(t.type);
+  const TapType& rt = tap_types().at(t.type);
   t.tap = rt.make(p, t.relative, qos, [this] { wakeup_.notify(); });
   if (writer_.is_open()) {
     auto it = schema_ids_.find(t.type);
